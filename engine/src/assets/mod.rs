@@ -1,0 +1,186 @@
+//! CPU-side asset storage: meshes (one primitive each) and decoded textures. Entities
+//! refer to them by handle; the renderer uploads them to the GPU on first use.
+
+pub mod gltf_import;
+pub mod primitives;
+pub mod texture;
+
+use crate::components::{MeshHandle, TextureHandle};
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec2, Vec3};
+pub use texture::{Filter, SamplerDesc, TextureData, Wrap};
+
+/// Interleaved vertex, the only layout the renderer uses.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    pub uv: [f32; 2],
+    /// Linear RGBA vertex colour (white when the source has none).
+    pub color: [f32; 4],
+    /// xyz tangent, w = bitangent sign (glTF convention).
+    pub tangent: [f32; 4],
+}
+
+/// Axis-aligned bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Aabb {
+    pub const EMPTY: Aabb = Aabb {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
+
+    pub fn is_empty(&self) -> bool {
+        self.min.cmpgt(self.max).any()
+    }
+    pub fn grow(&mut self, p: Vec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+    pub fn union(&self, other: &Aabb) -> Aabb {
+        Aabb {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
+    }
+    pub fn center(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+    pub fn corners(&self) -> [Vec3; 8] {
+        let (a, b) = (self.min, self.max);
+        [
+            Vec3::new(a.x, a.y, a.z),
+            Vec3::new(b.x, a.y, a.z),
+            Vec3::new(a.x, b.y, a.z),
+            Vec3::new(b.x, b.y, a.z),
+            Vec3::new(a.x, a.y, b.z),
+            Vec3::new(b.x, a.y, b.z),
+            Vec3::new(a.x, b.y, b.z),
+            Vec3::new(b.x, b.y, b.z),
+        ]
+    }
+    /// Bounds of this box after an affine transform (conservative: transforms the corners).
+    pub fn transformed(&self, m: &Mat4) -> Aabb {
+        let mut out = Aabb::EMPTY;
+        if !self.is_empty() {
+            for c in self.corners() {
+                out.grow(m.transform_point3(c));
+            }
+        }
+        out
+    }
+}
+
+/// One drawable primitive: triangle list, 32-bit indices.
+#[derive(Clone, Debug)]
+pub struct MeshData {
+    pub name: String,
+    pub vertices: Vec<Vertex>,
+    pub indices: Vec<u32>,
+    pub bounds: Aabb,
+}
+
+impl MeshData {
+    /// Builds a mesh, computing bounds and (where the source had none) tangents.
+    pub fn new(name: String, mut vertices: Vec<Vertex>, indices: Vec<u32>, has_tangents: bool) -> Self {
+        if !has_tangents {
+            compute_tangents(&mut vertices, &indices);
+        }
+        let mut bounds = Aabb::EMPTY;
+        for v in &vertices {
+            bounds.grow(Vec3::from(v.position));
+        }
+        MeshData {
+            name,
+            vertices,
+            indices,
+            bounds,
+        }
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// World-space triangles of this mesh under `model` (for CPU ray casts and tests).
+    pub fn world_triangles(&self, model: &Mat4) -> impl Iterator<Item = [Vec3; 3]> + '_ {
+        let model = *model;
+        self.indices
+            .chunks_exact(3)
+            .map(move |t| [0, 1, 2].map(|k| model.transform_point3(Vec3::from(self.vertices[t[k] as usize].position))))
+    }
+}
+
+/// Per-vertex tangents from UV derivatives, accumulated over the triangles that share a
+/// vertex and Gram-Schmidt orthogonalised against the normal.
+fn compute_tangents(vertices: &mut [Vertex], indices: &[u32]) {
+    let mut tan = vec![Vec3::ZERO; vertices.len()];
+    let mut bit = vec![Vec3::ZERO; vertices.len()];
+    for t in indices.chunks_exact(3) {
+        let [i0, i1, i2] = [t[0] as usize, t[1] as usize, t[2] as usize];
+        let (p0, p1, p2) = (
+            Vec3::from(vertices[i0].position),
+            Vec3::from(vertices[i1].position),
+            Vec3::from(vertices[i2].position),
+        );
+        let (w0, w1, w2) = (
+            Vec2::from(vertices[i0].uv),
+            Vec2::from(vertices[i1].uv),
+            Vec2::from(vertices[i2].uv),
+        );
+        let (e1, e2) = (p1 - p0, p2 - p0);
+        let (d1, d2) = (w1 - w0, w2 - w0);
+        let det = d1.x * d2.y - d2.x * d1.y;
+        if det.abs() < 1e-12 {
+            continue;
+        }
+        let r = 1.0 / det;
+        let sdir = (e1 * d2.y - e2 * d1.y) * r;
+        let tdir = (e2 * d1.x - e1 * d2.x) * r;
+        for i in [i0, i1, i2] {
+            tan[i] += sdir;
+            bit[i] += tdir;
+        }
+    }
+    for (i, v) in vertices.iter_mut().enumerate() {
+        let n = Vec3::from(v.normal);
+        let t = tan[i] - n * n.dot(tan[i]);
+        let t = if t.length_squared() > 1e-12 {
+            t.normalize()
+        } else {
+            n.any_orthonormal_vector()
+        };
+        let w = if n.cross(t).dot(bit[i]) < 0.0 { -1.0 } else { 1.0 };
+        v.tangent = [t.x, t.y, t.z, w];
+    }
+}
+
+/// All CPU assets of a loaded scene.
+#[derive(Default)]
+pub struct Assets {
+    pub meshes: Vec<MeshData>,
+    pub textures: Vec<TextureData>,
+}
+
+impl Assets {
+    pub fn add_mesh(&mut self, mesh: MeshData) -> MeshHandle {
+        self.meshes.push(mesh);
+        MeshHandle((self.meshes.len() - 1) as u32)
+    }
+    pub fn add_texture(&mut self, texture: TextureData) -> TextureHandle {
+        self.textures.push(texture);
+        TextureHandle((self.textures.len() - 1) as u32)
+    }
+    pub fn mesh(&self, h: MeshHandle) -> &MeshData {
+        &self.meshes[h.0 as usize]
+    }
+    pub fn texture(&self, h: TextureHandle) -> &TextureData {
+        &self.textures[h.0 as usize]
+    }
+}

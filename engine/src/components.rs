@@ -1,0 +1,189 @@
+//! ECS components. The scene is a `hecs::World`; these are the only component types the
+//! engine's systems read. `Mobility` is the distinction every later technique uses: the
+//! local-cubemap bake sees `Static` entities only, the runtime techniques (shadow maps,
+//! planar reflections) handle `Dynamic` ones.
+
+use glam::{Mat3, Mat4, Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// Human-readable entity name (unique names are not required, but cameras are found by it).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Name(pub String);
+
+/// Local transform, relative to the `Parent` if there is one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    pub translation: Vec3,
+    pub rotation: Quat,
+    pub scale: Vec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+impl Transform {
+    pub const IDENTITY: Transform = Transform {
+        translation: Vec3::ZERO,
+        rotation: Quat::IDENTITY,
+        scale: Vec3::ONE,
+    };
+
+    pub fn from_translation(translation: Vec3) -> Self {
+        Transform {
+            translation,
+            ..Self::IDENTITY
+        }
+    }
+
+    pub fn from_matrix(m: Mat4) -> Self {
+        let (scale, rotation, translation) = m.to_scale_rotation_translation();
+        Transform {
+            translation,
+            rotation,
+            scale,
+        }
+    }
+
+    /// A transform at `eye` whose forward axis (-Z, the camera and light convention)
+    /// points at `target`. Falls back to another up vector when looking straight up/down.
+    pub fn looking_at(eye: Vec3, target: Vec3, up: Vec3) -> Self {
+        let forward = (target - eye).normalize_or(Vec3::NEG_Z);
+        let up = if forward.cross(up).length_squared() < 1e-8 {
+            Vec3::Z
+        } else {
+            up
+        };
+        let right = forward.cross(up).normalize();
+        let true_up = right.cross(forward);
+        let rotation = Quat::from_mat3(&Mat3::from_cols(right, true_up, -forward));
+        Transform {
+            translation: eye,
+            rotation: rotation.normalize(),
+            scale: Vec3::ONE,
+        }
+    }
+
+    pub fn matrix(&self) -> Mat4 {
+        Mat4::from_scale_rotation_translation(self.scale, self.rotation, self.translation)
+    }
+}
+
+/// The parent in the transform hierarchy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Parent(pub hecs::Entity);
+
+/// World matrix, written by [`crate::systems::propagate_transforms`]; never edited by hand.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GlobalTransform(pub Mat4);
+
+impl Default for GlobalTransform {
+    fn default() -> Self {
+        GlobalTransform(Mat4::IDENTITY)
+    }
+}
+
+impl GlobalTransform {
+    pub fn translation(&self) -> Vec3 {
+        self.0.w_axis.truncate()
+    }
+    /// The -Z axis of the world matrix: where cameras look and lights shine.
+    pub fn forward(&self) -> Vec3 {
+        (-self.0.z_axis.truncate()).normalize_or(Vec3::NEG_Z)
+    }
+}
+
+/// Index of a mesh (one primitive: one vertex/index set, drawn with one material) in
+/// [`crate::assets::Assets::meshes`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct MeshHandle(pub u32);
+
+/// Index of a texture in [`crate::assets::Assets::textures`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TextureHandle(pub u32);
+
+/// glTF metallic-roughness material. Factors are in linear space; the base-colour texture
+/// is sRGB-encoded and multiplied by `base_color` and the vertex colour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: Option<String>,
+    pub base_color: [f32; 4],
+    pub base_color_texture: Option<TextureHandle>,
+    pub metallic: f32,
+    pub roughness: f32,
+    pub emissive: [f32; 3],
+    pub normal_texture: Option<TextureHandle>,
+    pub normal_scale: f32,
+    /// KHR_materials_transmission: fraction of light transmitted through the surface.
+    pub transmission: f32,
+    /// KHR_materials_ior: index of refraction (glTF default 1.5).
+    pub ior: f32,
+    pub double_sided: bool,
+}
+
+impl Default for Material {
+    /// The glTF default material: white, fully metallic factor 1 and roughness 1 per the
+    /// spec. (glTF's default is metallic = 1; a file without a material uses this.)
+    fn default() -> Self {
+        Material {
+            name: None,
+            base_color: [1.0; 4],
+            base_color_texture: None,
+            metallic: 1.0,
+            roughness: 1.0,
+            emissive: [0.0; 3],
+            normal_texture: None,
+            normal_scale: 1.0,
+            transmission: 0.0,
+            ior: 1.5,
+            double_sided: false,
+        }
+    }
+}
+
+/// Static entities never move after load and are baked into local cubemaps; dynamic
+/// entities may move every frame and are handled by shadow maps and planar reflections.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Mobility {
+    #[default]
+    Static,
+    Dynamic,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum LightKind {
+    /// Shines along the entity's -Z axis; `intensity` is illuminance (lux-like units).
+    Directional,
+    /// Radiates from the entity's position; `intensity` is luminous intensity, falling
+    /// off with inverse square distance and smoothly to zero at `range`.
+    Point { range: f32 },
+    /// A point light restricted to a cone around -Z: full inside `inner_deg`, fading to
+    /// zero at `outer_deg` (half-angles, degrees).
+    Spot { range: f32, inner_deg: f32, outer_deg: f32 },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    pub kind: LightKind,
+    /// Linear RGB colour.
+    pub color: [f32; 3],
+    pub intensity: f32,
+}
+
+/// A perspective camera looking along its entity's -Z axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    pub name: String,
+    pub fov_y_deg: f32,
+    pub near: f32,
+    pub far: f32,
+}
+
+impl Camera {
+    /// WebGPU clip space: right-handed view, depth in [0, 1].
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        glam::camera::rh::proj::directx::perspective(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+    }
+}

@@ -1,0 +1,60 @@
+//! Engine errors. Every error that comes from user input names the file (and, where the
+//! format has one, the line and column) and says what is wrong with it.
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+
+    #[error("{path}:{line}:{column}: {message}")]
+    SceneSyntax {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+
+    #[error("{path}: {message}")]
+    Scene { path: PathBuf, message: String },
+
+    #[error("{path}: glTF: {message}")]
+    Gltf { path: PathBuf, message: String },
+
+    #[error("{path}: image: {message}")]
+    Texture { path: PathBuf, message: String },
+
+    #[error("setting `{key}`: {message}")]
+    Setting { key: String, message: String },
+
+    #[error("no GPU adapter found ({0}); install a Vulkan driver (e.g. Mesa's lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1`)")]
+    NoAdapter(String),
+
+    #[error("GPU device request failed: {0}")]
+    Device(String),
+
+    #[error("window surface: {0}")]
+    Surface(String),
+
+    #[error("shader `{name}`: {message}")]
+    Shader { name: String, message: String },
+
+    #[error("GPU readback failed: {0}")]
+    Readback(String),
+}
+
+pub type Result<T, E = EngineError> = std::result::Result<T, E>;
+
+impl EngineError {
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        EngineError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}

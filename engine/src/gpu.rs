@@ -1,0 +1,72 @@
+//! The GPU context: one instance, adapter, device and queue, created either headless
+//! (tests, `render`, `bench`) or compatible with a window surface (`play`).
+
+use crate::error::{EngineError, Result};
+use std::sync::Arc;
+
+pub struct Gpu {
+    pub instance: wgpu::Instance,
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    /// The device can write timestamps around passes (per-pass GPU timing).
+    pub has_timestamps: bool,
+}
+
+impl Gpu {
+    /// An instance on the primary backends (Vulkan/Metal/DX12; `WGPU_BACKEND` overrides).
+    /// GL is left out by default: wgpu's GL backend lacks the cube-map features the
+    /// local-cubemap passes need.
+    pub fn new_instance() -> wgpu::Instance {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = wgpu::Backends::PRIMARY;
+        wgpu::Instance::new(desc.with_env())
+    }
+
+    /// A device with no surface, for offscreen rendering.
+    pub fn headless() -> Result<Gpu> {
+        Self::new(Self::new_instance(), None)
+    }
+
+    /// A device on `instance`, able to present to `surface` when one is given.
+    pub fn new(instance: wgpu::Instance, surface: Option<&wgpu::Surface<'_>>) -> Result<Gpu> {
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: surface,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| EngineError::NoAdapter(e.to_string()))?;
+        let info = adapter.get_info();
+        let available = adapter.features();
+        let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS;
+        let required_features = available & wanted;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("engine device"),
+            required_features,
+            required_limits: wgpu::Limits::default().using_resolution(adapter.limits()),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| EngineError::Device(e.to_string()))?;
+        // A validation error outside an error scope is a bug; log it loudly instead of
+        // letting wgpu's default handler abort the process.
+        device.on_uncaptured_error(Arc::new(|e| log::error!("uncaptured wgpu error: {e}")));
+        log::info!("adapter: {} ({:?}, {:?})", info.name, info.backend, info.device_type);
+        Ok(Gpu {
+            instance,
+            adapter,
+            device,
+            queue,
+            info,
+            has_timestamps: required_features.contains(wgpu::Features::TIMESTAMP_QUERY),
+        })
+    }
+
+    /// Blocks until all submitted work has finished.
+    pub fn wait_idle(&self) {
+        let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+    }
+}

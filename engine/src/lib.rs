@@ -1,0 +1,18 @@
+//! A small wgpu engine for indoor scenes lit with local cubemaps, shadow maps and planar
+//! reflections. The scene is a `hecs::World`; systems are plain functions over it; the
+//! renderer runs one struct per pass in the order `render::Renderer::render` shows.
+
+pub mod assets;
+pub mod components;
+pub mod error;
+pub mod gpu;
+pub mod render;
+pub mod scene;
+pub mod settings;
+pub mod shaders;
+pub mod systems;
+
+pub use error::{EngineError, Result};
+pub use glam;
+pub use hecs;
+pub use wgpu;

@@ -1,0 +1,497 @@
+//! GPU copies of the scene's assets and the per-draw data every scene-drawing pass uses.
+//!
+//! Meshes and textures are uploaded on first use and kept; material texture bind groups
+//! are cached by their texture pair. Each frame, [`GpuScene::prepare`] writes one
+//! [`DrawUniforms`] per mesh entity into a dynamic-offset buffer and returns the draw
+//! list. The bind group layouts here are shared by every pass that draws scene geometry:
+//! group 0 frame/view, group 1 draw, group 2 material textures.
+
+use super::uniforms::{DrawUniforms, FrameUniforms};
+use crate::assets::{Assets, Filter, SamplerDesc, TextureData, Vertex, Wrap};
+use crate::components::{GlobalTransform, Material, MeshHandle, Mobility, TextureHandle};
+use hecs::World;
+use std::collections::HashMap;
+use wgpu::util::DeviceExt;
+
+pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 5] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4, 4 => Float32x4];
+
+pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Vertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &VERTEX_ATTRIBUTES,
+    }
+}
+
+pub struct GpuMesh {
+    pub vertices: wgpu::Buffer,
+    pub indices: wgpu::Buffer,
+    pub index_count: u32,
+}
+
+/// One draw: a mesh with its material textures and its slot in the draw buffer.
+#[derive(Clone, Debug)]
+pub struct DrawItem {
+    pub mesh: MeshHandle,
+    pub textures: (Option<TextureHandle>, Option<TextureHandle>),
+    pub uniform_offset: u32,
+    pub double_sided: bool,
+    pub mobility: Mobility,
+}
+
+/// The bind group layouts of scene-drawing passes.
+pub struct SceneLayouts {
+    pub frame: wgpu::BindGroupLayout,
+    pub draw: wgpu::BindGroupLayout,
+    pub material: wgpu::BindGroupLayout,
+}
+
+/// A view's per-frame uniforms (camera and lights) with its bind group. A pass that draws
+/// the scene from another viewpoint owns another one.
+pub struct ViewBinding {
+    pub buffer: wgpu::Buffer,
+    pub bind_group: wgpu::BindGroup,
+}
+
+impl ViewBinding {
+    pub fn new(device: &wgpu::Device, layouts: &SceneLayouts, label: &str) -> Self {
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: std::mem::size_of::<FrameUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout: &layouts.frame,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: buffer.as_entire_binding(),
+            }],
+        });
+        ViewBinding { buffer, bind_group }
+    }
+
+    pub fn write(&self, queue: &wgpu::Queue, uniforms: &FrameUniforms) {
+        queue.write_buffer(&self.buffer, 0, bytemuck::bytes_of(uniforms));
+    }
+}
+
+pub struct GpuScene {
+    pub layouts: SceneLayouts,
+    meshes: HashMap<MeshHandle, GpuMesh>,
+    textures: HashMap<TextureHandle, wgpu::TextureView>,
+    texture_samplers: HashMap<TextureHandle, SamplerDesc>,
+    samplers: HashMap<SamplerDesc, wgpu::Sampler>,
+    materials: HashMap<(Option<TextureHandle>, Option<TextureHandle>), wgpu::BindGroup>,
+    white: wgpu::TextureView,
+    flat_normal: wgpu::TextureView,
+    draw_buffer: wgpu::Buffer,
+    draw_bind_group: wgpu::BindGroup,
+    draw_capacity: usize,
+    draw_stride: u32,
+    draw_staging: Vec<u8>,
+}
+
+fn uniform_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    dynamic: bool,
+    size: usize,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: dynamic,
+            min_binding_size: wgpu::BufferSize::new(size as u64),
+        },
+        count: None,
+    }
+}
+
+fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
+fn mip_count(w: u32, h: u32) -> u32 {
+    32 - w.max(h).leading_zeros()
+}
+
+fn srgb_to_linear(c: u8) -> f32 {
+    let c = c as f32 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn linear_to_srgb(c: f32) -> u8 {
+    let c = c.clamp(0.0, 1.0);
+    let s = if c <= 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0 + 0.5) as u8
+}
+
+/// The full mip chain, level 0 first, each level a 2x2 box filter of the one above;
+/// colour is averaged in linear space (averaging sRGB values darkens edges).
+fn mip_chain(tex: &TextureData) -> Vec<u8> {
+    let mut out = tex.rgba8.clone();
+    let (mut w, mut h) = (tex.width as usize, tex.height as usize);
+    let mut level = tex.rgba8.clone();
+    let decode = |c: u8, ch: usize| {
+        if tex.srgb && ch < 3 {
+            srgb_to_linear(c)
+        } else {
+            c as f32 / 255.0
+        }
+    };
+    let encode = |v: f32, ch: usize| {
+        if tex.srgb && ch < 3 {
+            linear_to_srgb(v)
+        } else {
+            (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+        }
+    };
+    while w > 1 || h > 1 {
+        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+        let mut next = vec![0u8; nw * nh * 4];
+        for y in 0..nh {
+            for x in 0..nw {
+                for ch in 0..4 {
+                    let mut sum = 0.0;
+                    for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                        let sx = (x * 2 + dx).min(w - 1);
+                        let sy = (y * 2 + dy).min(h - 1);
+                        sum += decode(level[(sy * w + sx) * 4 + ch], ch);
+                    }
+                    next[(y * nw + x) * 4 + ch] = encode(sum * 0.25, ch);
+                }
+            }
+        }
+        out.extend_from_slice(&next);
+        level = next;
+        w = nw;
+        h = nh;
+    }
+    out
+}
+
+fn create_texture(device: &wgpu::Device, queue: &wgpu::Queue, tex: &TextureData) -> wgpu::TextureView {
+    let mips = if tex.sampler.mipmap.is_some() {
+        mip_count(tex.width, tex.height)
+    } else {
+        1
+    };
+    let data = if mips > 1 { mip_chain(tex) } else { tex.rgba8.clone() };
+    let texture = device.create_texture_with_data(
+        queue,
+        &wgpu::TextureDescriptor {
+            label: Some(&tex.name),
+            size: wgpu::Extent3d {
+                width: tex.width,
+                height: tex.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: mips,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: if tex.srgb {
+                wgpu::TextureFormat::Rgba8UnormSrgb
+            } else {
+                wgpu::TextureFormat::Rgba8Unorm
+            },
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &data,
+    );
+    texture.create_view(&wgpu::TextureViewDescriptor::default())
+}
+
+fn solid_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    name: &str,
+    rgba: [u8; 4],
+    srgb: bool,
+) -> wgpu::TextureView {
+    let tex = TextureData {
+        name: name.into(),
+        width: 1,
+        height: 1,
+        rgba8: rgba.to_vec(),
+        srgb,
+        sampler: SamplerDesc::GLTF_DEFAULT,
+    };
+    create_texture(device, queue, &tex)
+}
+
+fn wgpu_sampler(device: &wgpu::Device, s: &SamplerDesc) -> wgpu::Sampler {
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => wgpu::AddressMode::Repeat,
+        Wrap::MirroredRepeat => wgpu::AddressMode::MirrorRepeat,
+        Wrap::ClampToEdge => wgpu::AddressMode::ClampToEdge,
+    };
+    let filter = |f: Filter| match f {
+        Filter::Nearest => wgpu::FilterMode::Nearest,
+        Filter::Linear => wgpu::FilterMode::Linear,
+    };
+    device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("material sampler"),
+        address_mode_u: wrap(s.wrap_u),
+        address_mode_v: wrap(s.wrap_v),
+        address_mode_w: wgpu::AddressMode::Repeat,
+        mag_filter: filter(s.mag),
+        min_filter: filter(s.min),
+        mipmap_filter: match s.mipmap {
+            Some(Filter::Linear) => wgpu::MipmapFilterMode::Linear,
+            _ => wgpu::MipmapFilterMode::Nearest,
+        },
+        // Without mipmaps, glTF asks for the base level only.
+        lod_max_clamp: if s.mipmap.is_some() { 32.0 } else { 0.0 },
+        ..Default::default()
+    })
+}
+
+impl GpuScene {
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
+        let vs_fs = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
+        let layouts = SceneLayouts {
+            frame: device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("frame layout"),
+                entries: &[uniform_entry(0, vs_fs, false, std::mem::size_of::<FrameUniforms>())],
+            }),
+            draw: device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("draw layout"),
+                entries: &[uniform_entry(0, vs_fs, true, std::mem::size_of::<DrawUniforms>())],
+            }),
+            material: device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("material layout"),
+                entries: &[texture_entry(0), sampler_entry(1), texture_entry(2), sampler_entry(3)],
+            }),
+        };
+        let align = device.limits().min_uniform_buffer_offset_alignment;
+        let draw_stride = (std::mem::size_of::<DrawUniforms>() as u32).div_ceil(align) * align;
+        let (draw_buffer, draw_bind_group) = Self::draw_storage(device, &layouts, draw_stride, 64);
+        GpuScene {
+            white: solid_texture(device, queue, "white", [255; 4], true),
+            flat_normal: solid_texture(device, queue, "flat normal", [128, 128, 255, 255], false),
+            layouts,
+            meshes: HashMap::new(),
+            textures: HashMap::new(),
+            texture_samplers: HashMap::new(),
+            samplers: HashMap::new(),
+            materials: HashMap::new(),
+            draw_buffer,
+            draw_bind_group,
+            draw_capacity: 64,
+            draw_stride,
+            draw_staging: Vec::new(),
+        }
+    }
+
+    fn draw_storage(
+        device: &wgpu::Device,
+        layouts: &SceneLayouts,
+        stride: u32,
+        capacity: usize,
+    ) -> (wgpu::Buffer, wgpu::BindGroup) {
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("draw uniforms"),
+            size: stride as u64 * capacity as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("draw uniforms"),
+            layout: &layouts.draw,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<DrawUniforms>() as u64),
+                }),
+            }],
+        });
+        (buffer, bind_group)
+    }
+
+    fn upload_mesh(&mut self, device: &wgpu::Device, assets: &Assets, handle: MeshHandle) {
+        if self.meshes.contains_key(&handle) {
+            return;
+        }
+        let mesh = assets.mesh(handle);
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(&mesh.name),
+            contents: bytemuck::cast_slice(&mesh.vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(&mesh.name),
+            contents: bytemuck::cast_slice(&mesh.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        self.meshes.insert(
+            handle,
+            GpuMesh {
+                vertices,
+                indices,
+                index_count: mesh.indices.len() as u32,
+            },
+        );
+    }
+
+    fn upload_texture(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, assets: &Assets, handle: TextureHandle) {
+        if self.textures.contains_key(&handle) {
+            return;
+        }
+        let tex = assets.texture(handle);
+        self.textures.insert(handle, create_texture(device, queue, tex));
+        self.texture_samplers.insert(handle, tex.sampler);
+    }
+
+    fn sampler_for(&mut self, device: &wgpu::Device, tex: Option<TextureHandle>) -> SamplerDesc {
+        let desc = tex
+            .and_then(|t| self.texture_samplers.get(&t).copied())
+            .unwrap_or(SamplerDesc::GLTF_DEFAULT);
+        self.samplers.entry(desc).or_insert_with(|| wgpu_sampler(device, &desc));
+        desc
+    }
+
+    fn material_group(&mut self, device: &wgpu::Device, key: (Option<TextureHandle>, Option<TextureHandle>)) {
+        if self.materials.contains_key(&key) {
+            return;
+        }
+        let base_sampler = self.sampler_for(device, key.0);
+        let normal_sampler = self.sampler_for(device, key.1);
+        let base = key.0.map(|t| &self.textures[&t]).unwrap_or(&self.white);
+        let normal = key.1.map(|t| &self.textures[&t]).unwrap_or(&self.flat_normal);
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("material textures"),
+            layout: &self.layouts.material,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(base),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&self.samplers[&base_sampler]),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(normal),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Sampler(&self.samplers[&normal_sampler]),
+                },
+            ],
+        });
+        self.materials.insert(key, group);
+    }
+
+    /// Uploads what the world's mesh entities need and writes their draw uniforms.
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        world: &World,
+        assets: &Assets,
+    ) -> Vec<DrawItem> {
+        let mut draws = Vec::new();
+        self.draw_staging.clear();
+        let stride = self.draw_stride as usize;
+        for (mesh, material, global, mobility) in world
+            .query::<(&MeshHandle, &Material, &GlobalTransform, Option<&Mobility>)>()
+            .iter()
+        {
+            self.upload_mesh(device, assets, *mesh);
+            for t in [material.base_color_texture, material.normal_texture]
+                .into_iter()
+                .flatten()
+            {
+                self.upload_texture(device, queue, assets, t);
+            }
+            let key = (material.base_color_texture, material.normal_texture);
+            self.material_group(device, key);
+            let offset = self.draw_staging.len();
+            self.draw_staging
+                .extend_from_slice(bytemuck::bytes_of(&DrawUniforms::new(&global.0, material)));
+            self.draw_staging.resize(offset + stride, 0);
+            draws.push(DrawItem {
+                mesh: *mesh,
+                textures: key,
+                uniform_offset: offset as u32,
+                double_sided: material.double_sided,
+                mobility: mobility.copied().unwrap_or_default(),
+            });
+        }
+        if draws.len() > self.draw_capacity {
+            let capacity = draws.len().next_power_of_two();
+            let (buffer, group) = Self::draw_storage(device, &self.layouts, self.draw_stride, capacity);
+            self.draw_buffer = buffer;
+            self.draw_bind_group = group;
+            self.draw_capacity = capacity;
+        }
+        if !self.draw_staging.is_empty() {
+            queue.write_buffer(&self.draw_buffer, 0, &self.draw_staging);
+        }
+        draws
+    }
+
+    pub fn mesh(&self, handle: MeshHandle) -> &GpuMesh {
+        &self.meshes[&handle]
+    }
+    pub fn material_bind_group(&self, item: &DrawItem) -> &wgpu::BindGroup {
+        &self.materials[&item.textures]
+    }
+    pub fn draw_bind_group(&self) -> &wgpu::BindGroup {
+        &self.draw_bind_group
+    }
+
+    /// Records the draws with groups 1 and 2 bound per item; the caller has set the
+    /// pipeline and group 0. `select` picks which items to draw.
+    pub fn record_draws(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        draws: &[DrawItem],
+        select: impl Fn(&DrawItem) -> bool,
+    ) {
+        for item in draws.iter().filter(|d| select(d)) {
+            let mesh = self.mesh(item.mesh);
+            pass.set_bind_group(1, &self.draw_bind_group, &[item.uniform_offset]);
+            pass.set_bind_group(2, self.material_bind_group(item), &[]);
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+        }
+    }
+}

@@ -1,0 +1,214 @@
+//! The renderer: owns one struct per pass and runs them in the order [`Renderer::render`]
+//! shows. Passes take their inputs as arguments and return their outputs; nothing is
+//! shared through hidden frame state.
+//!
+//! Every pass is a labelled render pass with debug groups inside it. Debug groups are
+//! never pushed on the command encoder itself: Mesa's lavapipe (22.3) crashes in
+//! `vkCmdBeginDebugUtilsLabelEXT` recorded outside a render pass.
+
+pub mod forward;
+pub mod gpu_scene;
+pub mod target;
+pub mod tonemap;
+pub mod uniforms;
+
+use crate::components::{Camera, GlobalTransform, Light};
+use crate::error::{EngineError, Result};
+use crate::gpu::Gpu;
+use crate::settings::RenderSettings;
+use forward::ForwardPass;
+use glam::{Mat4, Vec3};
+use gpu_scene::{GpuScene, ViewBinding};
+use hecs::{Entity, World};
+use std::time::Instant;
+use tonemap::TonemapPass;
+use uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
+use wgpu_profiler::{GpuProfiler, GpuProfilerSettings};
+
+/// Where a frame is seen from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraView {
+    pub view: Mat4,
+    pub proj: Mat4,
+    pub position: Vec3,
+}
+
+impl CameraView {
+    pub fn new(camera: &Camera, global: &GlobalTransform, aspect: f32) -> Self {
+        // Cameras are not scaled: take rotation and translation only.
+        let (_, rotation, position) = global.0.to_scale_rotation_translation();
+        let view = Mat4::from_rotation_translation(rotation, position).inverse();
+        CameraView {
+            view,
+            proj: camera.projection(aspect),
+            position,
+        }
+    }
+
+    /// The view of camera entity `entity` in `world`.
+    pub fn of_entity(world: &World, entity: Entity, aspect: f32) -> Option<Self> {
+        let mut q = world.query_one::<(&Camera, &GlobalTransform)>(entity);
+        q.get().ok().map(|(c, g)| CameraView::new(c, g, aspect))
+    }
+
+    pub fn view_proj(&self) -> Mat4 {
+        self.proj * self.view
+    }
+}
+
+/// CPU time spent recording each pass this frame, in milliseconds.
+#[derive(Clone, Debug, Default)]
+pub struct FrameCpuTimes {
+    pub passes: Vec<(&'static str, f64)>,
+}
+
+/// GPU time of each pass in one finished frame, in milliseconds.
+pub type GpuPassTimes = Vec<(String, f64)>;
+
+pub struct Renderer {
+    pub scene: GpuScene,
+    view: ViewBinding,
+    forward: ForwardPass,
+    tonemap: TonemapPass,
+    profiler: GpuProfiler,
+    warned_lights: bool,
+}
+
+fn elapsed_ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+impl Renderer {
+    /// Builds every pipeline up front (shader errors surface here, named), including the
+    /// tone-mapping pipeline for `output_format`.
+    pub fn new(gpu: &Gpu, output_format: wgpu::TextureFormat, settings: &RenderSettings) -> Result<Self> {
+        let device = &gpu.device;
+        let scene = GpuScene::new(device, &gpu.queue);
+        let view = ViewBinding::new(device, &scene.layouts, "camera view");
+        let forward = ForwardPass::new(device, &scene)?;
+        let mut tonemap = TonemapPass::new(device)?;
+        tonemap.prepare_format(device, output_format)?;
+        let profiler = GpuProfiler::new(
+            device,
+            GpuProfilerSettings {
+                enable_timer_queries: settings.profiling && gpu.has_timestamps,
+                enable_debug_groups: true,
+                max_num_pending_frames: 4,
+            },
+        )
+        .map_err(|e| EngineError::Device(format!("profiler: {e}")))?;
+        Ok(Renderer {
+            scene,
+            view,
+            forward,
+            tonemap,
+            profiler,
+            warned_lights: false,
+        })
+    }
+
+    /// Switches GPU timing on or off (takes effect next frame).
+    pub fn set_profiling(&mut self, gpu: &Gpu, on: bool) {
+        let settings = GpuProfilerSettings {
+            enable_timer_queries: on && gpu.has_timestamps,
+            ..self.profiler.settings().clone()
+        };
+        if let Err(e) = self.profiler.change_settings(settings) {
+            log::warn!("profiler settings: {e}");
+        }
+    }
+
+    fn collect_lights(&mut self, world: &World) -> Vec<GpuLight> {
+        let lights: Vec<GpuLight> = world
+            .query::<(&Light, &GlobalTransform)>()
+            .iter()
+            .map(|(l, g)| GpuLight::new(l, g))
+            .collect();
+        if lights.len() > MAX_LIGHTS && !self.warned_lights {
+            log::warn!(
+                "{} lights in the scene; only the first {MAX_LIGHTS} are used",
+                lights.len()
+            );
+            self.warned_lights = true;
+        }
+        lights
+    }
+
+    /// Renders one frame of `world` from `camera` into `output` (of `output_format`,
+    /// `size` pixels). This function is the frame order.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        camera: &CameraView,
+        output: &wgpu::TextureView,
+        output_format: wgpu::TextureFormat,
+        size: (u32, u32),
+    ) -> Result<FrameCpuTimes> {
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let mut cpu = FrameCpuTimes::default();
+        self.tonemap.prepare_format(device, output_format)?;
+
+        // 1. Scene data: uploads on first use, per-draw uniforms, camera and lights.
+        let t = Instant::now();
+        let draws = self.scene.prepare(device, queue, world, assets);
+        let lights = self.collect_lights(world);
+        self.view.write(
+            queue,
+            &FrameUniforms::new(camera.view_proj(), camera.position, settings, &lights),
+        );
+        cpu.passes.push(("prepare", elapsed_ms(t)));
+
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+
+        // 2. Forward shading into HDR.
+        let t = Instant::now();
+        let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
+        let hdr = self.forward.record(
+            device,
+            &mut encoder,
+            &self.profiler,
+            size,
+            &self.view,
+            &self.scene,
+            &draws,
+            sky.into(),
+        );
+        cpu.passes.push(("forward", elapsed_ms(t)));
+
+        // 3. Tone mapping into the output.
+        let t = Instant::now();
+        self.tonemap.record(
+            device,
+            queue,
+            &mut encoder,
+            &self.profiler,
+            &hdr,
+            output,
+            output_format,
+            settings,
+        );
+        cpu.passes.push(("tonemap", elapsed_ms(t)));
+
+        self.profiler.resolve_queries(&mut encoder);
+        queue.submit([encoder.finish()]);
+        if let Err(e) = self.profiler.end_frame() {
+            log::warn!("profiler: {e}");
+        }
+        Ok(cpu)
+    }
+
+    /// GPU pass times of the oldest finished frame, if one is ready (profiling on).
+    pub fn take_gpu_times(&mut self, gpu: &Gpu) -> Option<GpuPassTimes> {
+        let results = self.profiler.process_finished_frame(gpu.queue.get_timestamp_period())?;
+        Some(
+            results
+                .into_iter()
+                .filter_map(|r| r.time.map(|t| (r.label, (t.end - t.start) * 1e3)))
+                .collect(),
+        )
+    }
+}

@@ -1,0 +1,179 @@
+//! Tone mapping: maps the forward pass's HDR colour to the display target, with exposure
+//! and a selectable curve (ACES fit, Reinhard, clamp).
+//!
+//! Input: the HDR target. Output: the caller's colour target (a window surface or an
+//! offscreen texture, any 8-bit RGBA/BGRA format; non-sRGB formats are encoded in the
+//! shader). Shader: `shaders/tonemap.wgsl`. Curve: Narkowicz 2015, "ACES Filmic Tone
+//! Mapping Curve".
+
+use super::uniforms::TonemapUniforms;
+use crate::error::{EngineError, Result};
+use crate::settings::RenderSettings;
+use crate::shaders;
+use std::collections::HashMap;
+use wgpu_profiler::GpuProfiler;
+
+pub struct TonemapPass {
+    module: wgpu::ShaderModule,
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    pipelines: HashMap<wgpu::TextureFormat, wgpu::RenderPipeline>,
+    uniforms: wgpu::Buffer,
+    /// The bind group for the last HDR input, rebuilt only when the input changes.
+    bind_group: Option<(wgpu::TextureView, wgpu::BindGroup)>,
+}
+
+impl TonemapPass {
+    pub fn new(device: &wgpu::Device) -> Result<Self> {
+        let module = shaders::create_module(device, "tonemap.wgsl")?;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("tonemap layout"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<TonemapUniforms>() as u64),
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("tonemap pipeline layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("tonemap uniforms"),
+            size: std::mem::size_of::<TonemapUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(TonemapPass {
+            module,
+            layout,
+            pipeline_layout,
+            pipelines: HashMap::new(),
+            uniforms,
+            bind_group: None,
+        })
+    }
+
+    /// Builds (once per output format) the pipeline writing `format`.
+    pub fn prepare_format(&mut self, device: &wgpu::Device, format: wgpu::TextureFormat) -> Result<()> {
+        if self.pipelines.contains_key(&format) {
+            return Ok(());
+        }
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("tonemap"),
+            layout: Some(&self.pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &self.module,
+                entry_point: Some("vs_fullscreen"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &self.module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(EngineError::Shader {
+                name: "tonemap.wgsl".into(),
+                message: format!("pipeline for {format:?}: {e}"),
+            });
+        }
+        self.pipelines.insert(format, pipeline);
+        Ok(())
+    }
+
+    /// Records the pass from `hdr` into `output` (of `format`, prepared beforehand).
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        profiler: &GpuProfiler,
+        hdr: &wgpu::TextureView,
+        output: &wgpu::TextureView,
+        format: wgpu::TextureFormat,
+        settings: &RenderSettings,
+    ) {
+        queue.write_buffer(
+            &self.uniforms,
+            0,
+            bytemuck::bytes_of(&TonemapUniforms::new(settings, format.is_srgb())),
+        );
+        if self.bind_group.as_ref().is_none_or(|(view, _)| view != hdr) {
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("tonemap inputs"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: self.uniforms.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(hdr),
+                    },
+                ],
+            });
+            self.bind_group = Some((hdr.clone(), group));
+        }
+        let pipeline = self
+            .pipelines
+            .get(&format)
+            .expect("TonemapPass::prepare_format must be called for the output format");
+        let query = profiler.begin_pass_query("tonemap", encoder);
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("tonemap"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: output,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: query.render_pass_timestamp_writes(),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &self.bind_group.as_ref().expect("set above").1, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        profiler.end_query(encoder, query);
+    }
+}

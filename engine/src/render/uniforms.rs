@@ -1,0 +1,143 @@
+//! `#[repr(C)]` twins of the WGSL uniform structs. Each is built from domain types by a
+//! constructor here; a test compares every size with the WGSL struct's size from naga.
+
+use crate::components::{GlobalTransform, Light, LightKind, Material};
+use crate::settings::{RenderSettings, Tonemap};
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat3, Mat4, Vec3};
+
+pub const MAX_LIGHTS: usize = 8;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuLight {
+    pub position_kind: [f32; 4],
+    pub direction_range: [f32; 4],
+    pub radiance_cos_outer: [f32; 4],
+    pub params: [f32; 4],
+}
+
+impl GpuLight {
+    pub fn new(light: &Light, global: &GlobalTransform) -> Self {
+        let p = global.translation();
+        let d = global.forward();
+        let radiance = Vec3::from(light.color) * light.intensity;
+        let (kind, range, cos_outer, cos_inner) = match light.kind {
+            LightKind::Directional => (0.0, 0.0, -1.0, -1.0),
+            LightKind::Point { range } => (1.0, range, -1.0, -1.0),
+            LightKind::Spot {
+                range,
+                inner_deg,
+                outer_deg,
+            } => (2.0, range, outer_deg.to_radians().cos(), inner_deg.to_radians().cos()),
+        };
+        GpuLight {
+            position_kind: [p.x, p.y, p.z, kind],
+            direction_range: [d.x, d.y, d.z, range],
+            radiance_cos_outer: [radiance.x, radiance.y, radiance.z, cos_outer],
+            params: [cos_inner, 0.0, 0.0, 0.0],
+        }
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct FrameUniforms {
+    pub view_proj: [[f32; 4]; 4],
+    pub camera_position: [f32; 4],
+    pub ambient_sky: [f32; 4],
+    pub ambient_ground: [f32; 4],
+    pub light_count: u32,
+    pub _pad: [u32; 3],
+    pub lights: [GpuLight; MAX_LIGHTS],
+}
+
+impl FrameUniforms {
+    /// Lights beyond [`MAX_LIGHTS`] are dropped (with a warning from the caller).
+    pub fn new(view_proj: Mat4, camera_position: Vec3, settings: &RenderSettings, lights: &[GpuLight]) -> Self {
+        let a = &settings.ambient;
+        let sky = Vec3::from(a.sky) * a.intensity;
+        let ground = Vec3::from(a.ground) * a.intensity;
+        let mut out = FrameUniforms {
+            view_proj: view_proj.to_cols_array_2d(),
+            camera_position: camera_position.extend(1.0).into(),
+            ambient_sky: sky.extend(0.0).into(),
+            ambient_ground: ground.extend(0.0).into(),
+            light_count: lights.len().min(MAX_LIGHTS) as u32,
+            _pad: [0; 3],
+            lights: [GpuLight::default(); MAX_LIGHTS],
+        };
+        for (dst, src) in out.lights.iter_mut().zip(lights) {
+            *dst = *src;
+        }
+        out
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct DrawUniforms {
+    pub model: [[f32; 4]; 4],
+    pub normal_cols: [[f32; 4]; 3],
+    pub base_color: [f32; 4],
+    pub emissive_metallic: [f32; 4],
+    pub params: [f32; 4],
+    pub flags: [u32; 4],
+}
+
+impl DrawUniforms {
+    pub fn new(model: &Mat4, material: &Material) -> Self {
+        let normal = Mat3::from_mat4(*model).inverse().transpose();
+        let col = |v: Vec3| [v.x, v.y, v.z, 0.0];
+        let e = material.emissive;
+        DrawUniforms {
+            model: model.to_cols_array_2d(),
+            normal_cols: [col(normal.x_axis), col(normal.y_axis), col(normal.z_axis)],
+            base_color: material.base_color,
+            emissive_metallic: [e[0], e[1], e[2], material.metallic],
+            params: [
+                material.roughness,
+                material.normal_scale,
+                material.transmission,
+                material.ior,
+            ],
+            flags: [material.double_sided as u32, 0, 0, 0],
+        }
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct TonemapUniforms {
+    pub exposure: f32,
+    pub curve: u32,
+    pub encode_srgb: u32,
+    pub _pad: u32,
+}
+
+impl TonemapUniforms {
+    pub fn new(settings: &RenderSettings, output_is_srgb: bool) -> Self {
+        TonemapUniforms {
+            exposure: settings.exposure,
+            curve: match settings.tonemap {
+                Tonemap::Aces => 0,
+                Tonemap::Reinhard => 1,
+                Tonemap::Clamp => 2,
+            },
+            encode_srgb: (!output_is_srgb) as u32,
+            _pad: 0,
+        }
+    }
+}
+
+/// (WGSL struct name, shader file, size of the Rust twin) for the layout test.
+pub const LAYOUTS: &[(&str, &str, usize)] = &[
+    ("FrameUniforms", "forward.wgsl", std::mem::size_of::<FrameUniforms>()),
+    ("GpuLight", "forward.wgsl", std::mem::size_of::<GpuLight>()),
+    ("DrawUniforms", "forward.wgsl", std::mem::size_of::<DrawUniforms>()),
+    (
+        "TonemapUniforms",
+        "tonemap.wgsl",
+        std::mem::size_of::<TonemapUniforms>(),
+    ),
+];

@@ -1,0 +1,550 @@
+//! Scenes: the RON file format, loading it into a `hecs::World` plus assets, and the
+//! summary `game inspect` prints.
+//!
+//! A scene file is a list of entities; each may carry a mesh (a glTF file, by path
+//! relative to the scene file, or a built-in primitive), a material override, a light
+//! and a camera. Unknown fields are errors (so a typo is never silently dropped), and
+//! syntax errors report the file, line and column. See `assets/scenes/default.ron`.
+
+use crate::assets::gltf_import::{load_gltf, spawn_gltf, GltfStats};
+use crate::assets::primitives::Primitive;
+use crate::assets::{Aabb, Assets, SamplerDesc, TextureData};
+use crate::components::*;
+use crate::error::{EngineError, Result};
+use crate::settings::RenderSettings;
+use crate::systems::propagate_transforms;
+use glam::{EulerRot, Quat, Vec3};
+use hecs::{Entity, World};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    #[serde(default)]
+    pub settings: RenderSettings,
+    #[serde(default)]
+    pub entities: Vec<EntityDesc>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EntityDesc {
+    pub name: String,
+    /// Name of an earlier entity whose transform this one is relative to.
+    #[serde(default)]
+    pub parent: Option<String>,
+    #[serde(default)]
+    pub transform: TransformDesc,
+    #[serde(default)]
+    pub mobility: Mobility,
+    #[serde(default)]
+    pub mesh: Option<MeshSource>,
+    /// Overrides applied field by field on top of the mesh's own material(s).
+    #[serde(default)]
+    pub material: Option<MaterialDesc>,
+    #[serde(default)]
+    pub light: Option<LightDesc>,
+    #[serde(default)]
+    pub camera: Option<CameraDesc>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum MeshSource {
+    /// A glTF/GLB file, relative to the scene file.
+    Gltf(String),
+    Primitive(Primitive),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TransformDesc {
+    pub translation: [f32; 3],
+    /// Euler angles in degrees: (pitch about X, yaw about Y, roll about Z), applied as
+    /// yaw * pitch * roll.
+    pub rotation_deg: [f32; 3],
+    pub scale: [f32; 3],
+    /// If set, replaces `rotation_deg` so the entity's -Z axis points at this point.
+    pub look_at: Option<[f32; 3]>,
+}
+
+impl Default for TransformDesc {
+    fn default() -> Self {
+        TransformDesc {
+            translation: [0.0; 3],
+            rotation_deg: [0.0; 3],
+            scale: [1.0; 3],
+            look_at: None,
+        }
+    }
+}
+
+impl TransformDesc {
+    pub fn to_transform(&self) -> Transform {
+        let translation = Vec3::from(self.translation);
+        let rotation = match self.look_at {
+            Some(target) => Transform::looking_at(translation, target.into(), Vec3::Y).rotation,
+            None => {
+                let [p, y, r] = self.rotation_deg.map(f32::to_radians);
+                Quat::from_euler(EulerRot::YXZ, y, p, r)
+            }
+        };
+        Transform {
+            translation,
+            rotation,
+            scale: self.scale.into(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MaterialDesc {
+    /// Linear RGBA.
+    pub base_color: Option<[f32; 4]>,
+    /// PNG/JPEG, relative to the scene file.
+    pub base_color_texture: Option<String>,
+    pub metallic: Option<f32>,
+    pub roughness: Option<f32>,
+    pub emissive: Option<[f32; 3]>,
+    pub transmission: Option<f32>,
+    pub ior: Option<f32>,
+    pub double_sided: Option<bool>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightDesc {
+    pub kind: LightKind,
+    #[serde(default = "white")]
+    pub color: [f32; 3],
+    pub intensity: f32,
+}
+
+fn white() -> [f32; 3] {
+    [1.0; 3]
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraDesc {
+    pub fov_y_deg: f32,
+    pub near: f32,
+    pub far: f32,
+}
+
+impl Default for CameraDesc {
+    fn default() -> Self {
+        CameraDesc {
+            fov_y_deg: 60.0,
+            near: 0.05,
+            far: 200.0,
+        }
+    }
+}
+
+/// The material a built-in primitive gets before overrides: a neutral dielectric (the
+/// glTF default material is fully metallic, which looks black without an environment).
+pub fn primitive_material() -> Material {
+    Material {
+        metallic: 0.0,
+        roughness: 0.6,
+        ..Material::default()
+    }
+}
+
+/// A loaded scene: the world, its assets, and the render settings from the file.
+pub struct Scene {
+    pub path: PathBuf,
+    pub world: World,
+    pub assets: Assets,
+    pub settings: RenderSettings,
+    /// Per glTF file referenced: what it contained (for `inspect`).
+    pub gltf_stats: Vec<(PathBuf, GltfStats)>,
+}
+
+/// The default demo scene shipped with the engine.
+pub fn default_scene_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenes/default.ron")
+}
+
+fn scene_err(path: &Path, message: impl Into<String>) -> EngineError {
+    EngineError::Scene {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// Parses scene text; `path` names the file in errors.
+pub fn parse_scene(path: &Path, text: &str) -> Result<SceneFile> {
+    ron::Options::default()
+        .from_str::<SceneFile>(text)
+        .map_err(|e| EngineError::SceneSyntax {
+            path: path.to_path_buf(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })
+}
+
+fn check_finite(path: &Path, entity: &str, what: &str, values: &[f32]) -> Result<()> {
+    if values.iter().any(|v| !v.is_finite()) {
+        return Err(scene_err(
+            path,
+            format!("entity `{entity}`: {what} {values:?} is not finite"),
+        ));
+    }
+    Ok(())
+}
+
+impl Scene {
+    pub fn load(path: &Path) -> Result<Scene> {
+        let text = std::fs::read_to_string(path).map_err(|e| EngineError::io(path, e))?;
+        let file = parse_scene(path, &text)?;
+        Scene::from_file(path, &file)
+    }
+
+    /// Builds the world from a parsed scene file; `path` is the base for relative paths.
+    pub fn from_file(path: &Path, file: &SceneFile) -> Result<Scene> {
+        let base = path.parent().unwrap_or(Path::new("."));
+        let mut world = World::new();
+        let mut assets = Assets::default();
+        let mut gltf_stats = Vec::new();
+        let mut by_name: HashMap<&str, Entity> = HashMap::new();
+        let mut primitive_meshes: HashMap<Primitive, MeshHandle> = HashMap::new();
+        let mut texture_files: HashMap<PathBuf, TextureHandle> = HashMap::new();
+
+        for desc in &file.entities {
+            let name = desc.name.as_str();
+            let t = &desc.transform;
+            check_finite(path, name, "translation", &t.translation)?;
+            check_finite(path, name, "rotation_deg", &t.rotation_deg)?;
+            check_finite(path, name, "scale", &t.scale)?;
+            if t.scale.contains(&0.0) {
+                return Err(scene_err(
+                    path,
+                    format!("entity `{name}`: scale {:?} has a zero component", t.scale),
+                ));
+            }
+            if by_name.contains_key(name) {
+                return Err(scene_err(path, format!("entity name `{name}` is used twice")));
+            }
+
+            let e = world.spawn((Name(desc.name.clone()), t.to_transform(), desc.mobility));
+            by_name.insert(name, e);
+            if let Some(parent) = &desc.parent {
+                let p = *by_name.get(parent.as_str()).ok_or_else(|| {
+                    scene_err(
+                        path,
+                        format!("entity `{name}`: parent `{parent}` is not an earlier entity"),
+                    )
+                })?;
+                world.insert_one(e, Parent(p)).expect("entity just spawned");
+            }
+
+            let mut override_material = |base_material: &Material, assets: &mut Assets| -> Result<Material> {
+                let mut m = base_material.clone();
+                if let Some(o) = &desc.material {
+                    apply_material_desc(path, base, name, o, &mut m, assets, &mut texture_files)?;
+                }
+                Ok(m)
+            };
+
+            match &desc.mesh {
+                Some(MeshSource::Primitive(p)) => {
+                    let mesh = *primitive_meshes.entry(*p).or_insert_with(|| assets.add_mesh(p.mesh()));
+                    let material = override_material(&primitive_material(), &mut assets)?;
+                    world.insert(e, (mesh, material)).expect("entity just spawned");
+                }
+                Some(MeshSource::Gltf(rel)) => {
+                    let file = base.join(rel);
+                    let gltf = load_gltf(&file, &mut assets)
+                        .map_err(|err| scene_err(path, format!("entity `{name}`: {err}")))?;
+                    let spawned = spawn_gltf(&mut world, &gltf, e, desc.mobility);
+                    // Overrides apply on top of each primitive's own material.
+                    if desc.material.is_some() {
+                        for s in spawned {
+                            let current = world.get::<&Material>(s).ok().map(|m| (*m).clone());
+                            if let Some(current) = current {
+                                let m = override_material(&current, &mut assets)?;
+                                world.insert_one(s, m).expect("entity just spawned");
+                            }
+                        }
+                    }
+                    gltf_stats.push((file, gltf.stats));
+                }
+                None => {
+                    if desc.material.is_some() {
+                        return Err(scene_err(path, format!("entity `{name}`: has a material but no mesh")));
+                    }
+                }
+            }
+
+            if let Some(l) = &desc.light {
+                check_light(path, name, l)?;
+                world
+                    .insert_one(
+                        e,
+                        Light {
+                            kind: l.kind,
+                            color: l.color,
+                            intensity: l.intensity,
+                        },
+                    )
+                    .expect("entity just spawned");
+            }
+            if let Some(c) = &desc.camera {
+                if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0 && c.near > 0.0 && c.far > c.near) {
+                    return Err(scene_err(
+                        path,
+                        format!("entity `{name}`: camera needs 0 < fov_y_deg < 180 and 0 < near < far, got {c:?}"),
+                    ));
+                }
+                world
+                    .insert_one(
+                        e,
+                        Camera {
+                            name: desc.name.clone(),
+                            fov_y_deg: c.fov_y_deg,
+                            near: c.near,
+                            far: c.far,
+                        },
+                    )
+                    .expect("entity just spawned");
+            }
+        }
+        propagate_transforms(&mut world);
+        Ok(Scene {
+            path: path.to_path_buf(),
+            world,
+            assets,
+            settings: file.settings,
+            gltf_stats,
+        })
+    }
+
+    /// A scene holding one glTF file, framed by an automatic camera ("auto") and lit by a
+    /// default directional light from above-front-left: for `game render --gltf`.
+    pub fn from_gltf(path: &Path) -> Result<Scene> {
+        let mut world = World::new();
+        let mut assets = Assets::default();
+        let gltf = load_gltf(path, &mut assets)?;
+        let root = world.spawn((Name("model".into()), Transform::IDENTITY, Mobility::Static));
+        spawn_gltf(&mut world, &gltf, root, Mobility::Static);
+        let bounds = gltf.bounds(&assets);
+        world.spawn((
+            Name("sun".into()),
+            Transform::looking_at(Vec3::new(-1.0, 2.0, 1.5), Vec3::ZERO, Vec3::Y),
+            Light {
+                kind: LightKind::Directional,
+                color: [1.0, 0.97, 0.92],
+                intensity: 3.0,
+            },
+        ));
+        let camera = Camera {
+            name: "auto".into(),
+            fov_y_deg: 45.0,
+            near: 0.01,
+            far: 100.0,
+        };
+        let transform = framing_transform(&bounds, &camera, 1.0);
+        let far = (transform.translation - bounds.center()).length() * 4.0 + 1.0;
+        world.spawn((
+            Name("auto".into()),
+            transform,
+            Camera {
+                near: far * 1e-4,
+                far,
+                ..camera
+            },
+        ));
+        propagate_transforms(&mut world);
+        Ok(Scene {
+            path: path.to_path_buf(),
+            world,
+            assets,
+            settings: RenderSettings::default(),
+            gltf_stats: vec![(path.to_path_buf(), gltf.stats)],
+        })
+    }
+
+    /// Finds a camera by name, or the first camera when `name` is None.
+    pub fn camera(&self, name: Option<&str>) -> Option<Entity> {
+        let mut q = self.world.query::<(Entity, &Camera)>();
+        let mut it = q.iter();
+        match name {
+            Some(n) => it.find(|(_, c)| c.name == n).map(|(e, _)| e),
+            None => it.next().map(|(e, _)| e),
+        }
+    }
+
+    pub fn camera_names(&self) -> Vec<String> {
+        self.world.query::<&Camera>().iter().map(|c| c.name.clone()).collect()
+    }
+
+    /// World-space bounds of every mesh entity.
+    pub fn bounds(&self) -> Aabb {
+        let mut out = Aabb::EMPTY;
+        for (mesh, global) in self.world.query::<(&MeshHandle, &GlobalTransform)>().iter() {
+            out = out.union(&self.assets.mesh(*mesh).bounds.transformed(&global.0));
+        }
+        out
+    }
+
+    /// Counts for `game inspect`, in print order.
+    pub fn summary(&self) -> Vec<(&'static str, usize)> {
+        let w = &self.world;
+        let mesh_entities: Vec<MeshHandle> = w.query::<&MeshHandle>().iter().copied().collect();
+        let triangles: usize = mesh_entities
+            .iter()
+            .map(|m| self.assets.mesh(*m).triangle_count())
+            .sum();
+        let mut materials: Vec<Material> = Vec::new();
+        for m in w.query::<&Material>().iter() {
+            if !materials.contains(m) {
+                materials.push(m.clone());
+            }
+        }
+        let gltf_meshes: usize = self.gltf_stats.iter().map(|(_, s)| s.meshes).sum();
+        let primitive_sources = {
+            let mut distinct: Vec<MeshHandle> = mesh_entities.clone();
+            distinct.sort();
+            distinct.dedup();
+            distinct.len()
+                - self
+                    .gltf_stats
+                    .iter()
+                    .map(|(_, s)| s.primitives)
+                    .sum::<usize>()
+                    .min(distinct.len())
+        };
+        let mobility = |m: Mobility| w.query::<&Mobility>().iter().filter(|x| **x == m).count();
+        vec![
+            ("entities", w.len() as usize),
+            ("meshes", gltf_meshes + primitive_sources),
+            ("primitives", mesh_entities.len()),
+            ("triangles", triangles),
+            ("materials", materials.len()),
+            ("textures", self.assets.textures.len()),
+            ("lights", w.query::<&Light>().iter().count()),
+            ("cameras", w.query::<&Camera>().iter().count()),
+            ("static", mobility(Mobility::Static)),
+            ("dynamic", mobility(Mobility::Dynamic)),
+        ]
+    }
+}
+
+/// A camera transform that frames `bounds` (its bounding sphere fills the vertical field
+/// of view), looking from the front-right and slightly above.
+pub fn framing_transform(bounds: &Aabb, camera: &Camera, aspect: f32) -> Transform {
+    let (center, radius) = if bounds.is_empty() {
+        (Vec3::ZERO, 1.0)
+    } else {
+        (bounds.center(), ((bounds.max - bounds.min).length() * 0.5).max(1e-3))
+    };
+    let half_fov =
+        (camera.fov_y_deg.to_radians() * 0.5).min((camera.fov_y_deg.to_radians() * 0.5 * aspect).atan().max(1e-3));
+    let distance = radius / half_fov.sin() * 1.05;
+    let dir = Vec3::new(0.6, 0.45, 1.0).normalize();
+    Transform::looking_at(center + dir * distance, center, Vec3::Y)
+}
+
+fn check_light(path: &Path, name: &str, l: &LightDesc) -> Result<()> {
+    check_finite(path, name, "light color", &l.color)?;
+    check_finite(path, name, "light intensity", &[l.intensity])?;
+    if l.intensity < 0.0 || l.color.iter().any(|c| *c < 0.0) {
+        return Err(scene_err(
+            path,
+            format!("entity `{name}`: light color and intensity must be >= 0"),
+        ));
+    }
+    match l.kind {
+        LightKind::Directional => {}
+        LightKind::Point { range } => {
+            if !(range > 0.0 && range.is_finite()) {
+                return Err(scene_err(
+                    path,
+                    format!("entity `{name}`: point light range {range} must be > 0"),
+                ));
+            }
+        }
+        LightKind::Spot {
+            range,
+            inner_deg,
+            outer_deg,
+        } => {
+            if !(range > 0.0 && range.is_finite()) {
+                return Err(scene_err(
+                    path,
+                    format!("entity `{name}`: spot light range {range} must be > 0"),
+                ));
+            }
+            if !(0.0 <= inner_deg && inner_deg < outer_deg && outer_deg < 90.0) {
+                return Err(scene_err(
+                    path,
+                    format!("entity `{name}`: spot cone needs 0 <= inner_deg < outer_deg < 90, got {inner_deg}, {outer_deg}"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn apply_material_desc(
+    path: &Path,
+    base: &Path,
+    name: &str,
+    o: &MaterialDesc,
+    m: &mut Material,
+    assets: &mut Assets,
+    texture_files: &mut HashMap<PathBuf, TextureHandle>,
+) -> Result<()> {
+    let unit = |what: &str, v: f32| -> Result<f32> {
+        if (0.0..=1.0).contains(&v) {
+            Ok(v)
+        } else {
+            Err(scene_err(
+                path,
+                format!("entity `{name}`: material {what} {v} is outside [0, 1]"),
+            ))
+        }
+    };
+    if let Some(c) = o.base_color {
+        check_finite(path, name, "material base_color", &c)?;
+        m.base_color = c;
+    }
+    if let Some(v) = o.metallic {
+        m.metallic = unit("metallic", v)?;
+    }
+    if let Some(v) = o.roughness {
+        m.roughness = unit("roughness", v)?;
+    }
+    if let Some(v) = o.transmission {
+        m.transmission = unit("transmission", v)?;
+    }
+    if let Some(e) = o.emissive {
+        check_finite(path, name, "material emissive", &e)?;
+        m.emissive = e;
+    }
+    if let Some(ior) = o.ior {
+        if !(ior >= 1.0 && ior.is_finite()) {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: material ior {ior} must be >= 1"),
+            ));
+        }
+        m.ior = ior;
+    }
+    if let Some(d) = o.double_sided {
+        m.double_sided = d;
+    }
+    if let Some(rel) = &o.base_color_texture {
+        let file = base.join(rel);
+        let h = *texture_files.entry(file.clone()).or_insert_with(|| {
+            assets.add_texture(TextureData::load_or_fallback(&file, true, SamplerDesc::GLTF_DEFAULT))
+        });
+        m.base_color_texture = Some(h);
+    }
+    Ok(())
+}

@@ -1,0 +1,156 @@
+//! Render settings: read from the scene file's `settings: (...)` block and overridable
+//! per run with `--set KEY=VALUE`. Every key that `set` accepts is listed in [`KEYS`].
+
+use crate::error::{EngineError, Result};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Tonemap {
+    /// ACES filmic fit (Narkowicz 2015): the default for viewing.
+    #[default]
+    Aces,
+    Reinhard,
+    /// No curve, only clamp to [0, 1]: lets tests compare against closed-form shading.
+    Clamp,
+}
+
+/// Hemisphere ambient: `sky` from above, `ground` from below, blended by the normal's Y.
+/// Stands in for indirect light until local cubemaps provide it; also the background.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AmbientSettings {
+    pub sky: [f32; 3],
+    pub ground: [f32; 3],
+    pub intensity: f32,
+}
+
+impl Default for AmbientSettings {
+    fn default() -> Self {
+        AmbientSettings {
+            sky: [0.55, 0.65, 0.8],
+            ground: [0.25, 0.22, 0.2],
+            intensity: 0.3,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderSettings {
+    /// Linear multiplier applied before tone mapping.
+    pub exposure: f32,
+    pub tonemap: Tonemap,
+    pub ambient: AmbientSettings,
+    /// GPU timestamp queries per pass (costs a little; off unless asked).
+    pub profiling: bool,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings {
+            exposure: 1.0,
+            tonemap: Tonemap::default(),
+            ambient: AmbientSettings::default(),
+            profiling: false,
+        }
+    }
+}
+
+/// Keys accepted by [`RenderSettings::set`], with the value each takes.
+pub const KEYS: &[(&str, &str)] = &[
+    ("exposure", "number > 0"),
+    ("tonemap", "aces | reinhard | clamp"),
+    ("ambient.sky", "r,g,b"),
+    ("ambient.ground", "r,g,b"),
+    ("ambient.intensity", "number >= 0"),
+    ("profiling", "true | false"),
+];
+
+fn bad(key: &str, message: String) -> EngineError {
+    EngineError::Setting {
+        key: key.to_string(),
+        message,
+    }
+}
+
+fn parse_f32(key: &str, value: &str) -> Result<f32> {
+    value
+        .trim()
+        .parse::<f32>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| bad(key, format!("`{value}` is not a finite number")))
+}
+
+fn parse_rgb(key: &str, value: &str) -> Result<[f32; 3]> {
+    let parts: Vec<&str> = value.split(',').collect();
+    if parts.len() != 3 {
+        return Err(bad(key, format!("`{value}` is not r,g,b")));
+    }
+    let mut out = [0.0; 3];
+    for (o, p) in out.iter_mut().zip(parts) {
+        *o = parse_f32(key, p)?;
+        if *o < 0.0 {
+            return Err(bad(key, format!("`{value}` has a negative component")));
+        }
+    }
+    Ok(out)
+}
+
+fn parse_bool(key: &str, value: &str) -> Result<bool> {
+    match value.trim() {
+        "true" | "on" | "1" => Ok(true),
+        "false" | "off" | "0" => Ok(false),
+        _ => Err(bad(key, format!("`{value}` is not true/false"))),
+    }
+}
+
+impl RenderSettings {
+    /// Applies one `KEY=VALUE` override.
+    pub fn set(&mut self, key: &str, value: &str) -> Result<()> {
+        match key {
+            "exposure" => {
+                let v = parse_f32(key, value)?;
+                if v <= 0.0 {
+                    return Err(bad(key, format!("{v} must be > 0")));
+                }
+                self.exposure = v;
+            }
+            "tonemap" => {
+                self.tonemap = match value.trim().to_ascii_lowercase().as_str() {
+                    "aces" => Tonemap::Aces,
+                    "reinhard" => Tonemap::Reinhard,
+                    "clamp" => Tonemap::Clamp,
+                    _ => return Err(bad(key, format!("`{value}` is not one of aces, reinhard, clamp"))),
+                }
+            }
+            "ambient.sky" => self.ambient.sky = parse_rgb(key, value)?,
+            "ambient.ground" => self.ambient.ground = parse_rgb(key, value)?,
+            "ambient.intensity" => {
+                let v = parse_f32(key, value)?;
+                if v < 0.0 {
+                    return Err(bad(key, format!("{v} must be >= 0")));
+                }
+                self.ambient.intensity = v;
+            }
+            "profiling" => self.profiling = parse_bool(key, value)?,
+            _ => {
+                let known: Vec<&str> = KEYS.iter().map(|(k, _)| *k).collect();
+                return Err(bad(key, format!("unknown setting; known: {}", known.join(", "))));
+            }
+        }
+        Ok(())
+    }
+
+    /// Applies `KEY=VALUE` strings in order (as given on the command line).
+    pub fn apply_overrides<S: AsRef<str>>(&mut self, overrides: &[S]) -> Result<()> {
+        for o in overrides {
+            let o = o.as_ref();
+            let (k, v) = o
+                .split_once('=')
+                .ok_or_else(|| bad(o, "expected KEY=VALUE".to_string()))?;
+            self.set(k.trim(), v)?;
+        }
+        Ok(())
+    }
+}

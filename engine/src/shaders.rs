@@ -1,0 +1,71 @@
+//! WGSL sources, embedded at compile time from `shaders/`. WGSL has no include, so a line
+//! `//!include common/NAME.wgsl` is replaced by that file (each file at most once per
+//! composed module). [`ENTRY_SHADERS`] lists every shader a pipeline is built from; a
+//! CPU-only test validates each composed module with naga.
+
+use crate::error::{EngineError, Result};
+
+/// Every WGSL file under `shaders/`, by path relative to it.
+pub const FILES: &[(&str, &str)] = &[
+    ("common/frame.wgsl", include_str!("../../shaders/common/frame.wgsl")),
+    ("common/brdf.wgsl", include_str!("../../shaders/common/brdf.wgsl")),
+    ("common/lights.wgsl", include_str!("../../shaders/common/lights.wgsl")),
+    ("forward.wgsl", include_str!("../../shaders/forward.wgsl")),
+    ("tonemap.wgsl", include_str!("../../shaders/tonemap.wgsl")),
+];
+
+/// Shaders that pipelines are built from (the rest are included pieces).
+pub const ENTRY_SHADERS: &[&str] = &["forward.wgsl", "tonemap.wgsl"];
+
+fn file(name: &str) -> Option<&'static str> {
+    FILES.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+}
+
+/// The shader `name` with its includes resolved.
+pub fn compose(name: &str) -> Result<String> {
+    let mut out = String::new();
+    let mut included = Vec::new();
+    compose_into(name, &mut out, &mut included)?;
+    Ok(out)
+}
+
+fn compose_into(name: &str, out: &mut String, included: &mut Vec<String>) -> Result<()> {
+    let source = file(name).ok_or_else(|| EngineError::Shader {
+        name: name.to_string(),
+        message: "no such shader file".into(),
+    })?;
+    included.push(name.to_string());
+    for line in source.lines() {
+        if let Some(dep) = line.trim().strip_prefix("//!include ") {
+            let dep = dep.trim();
+            if !included.iter().any(|i| i == dep) {
+                compose_into(dep, out, included).map_err(|e| EngineError::Shader {
+                    name: name.to_string(),
+                    message: format!("include: {e}"),
+                })?;
+            }
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    Ok(())
+}
+
+/// Compiles `name` on the device, turning a validation failure into an error that names
+/// the shader (instead of wgpu's default panic handler).
+pub fn create_module(device: &wgpu::Device, name: &str) -> Result<wgpu::ShaderModule> {
+    let source = compose(name)?;
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(EngineError::Shader {
+            name: name.to_string(),
+            message: e.to_string(),
+        });
+    }
+    Ok(module)
+}

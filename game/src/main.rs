@@ -1,0 +1,162 @@
+//! `game`: plays the demo level (the default), renders scenes headless, inspects scene
+//! and glTF files, and benchmarks the renderer.
+
+mod controller;
+mod headless;
+mod hud;
+mod inspect;
+mod play;
+
+use anyhow::Result;
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "game",
+    version,
+    about = "Local-cubemap engine: play, render, inspect and benchmark scenes"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Open a window on a scene (default: the shipped demo scene) and fly around it.
+    Play(PlayArgs),
+    /// Render a scene (or a lone glTF file) headless to a PNG.
+    Render(RenderArgs),
+    /// Print what a scene (.ron) or glTF (.gltf/.glb) file contains, one `name: count` per line.
+    Inspect(InspectArgs),
+    /// Render N frames headless and write timings as JSON.
+    Bench(BenchArgs),
+}
+
+/// Options shared by every command that renders.
+#[derive(Args, Clone, Debug, Default)]
+pub struct SettingsArgs {
+    /// Override a render setting from the scene, e.g. `--set exposure=1.5` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct PlayArgs {
+    /// Scene file (RON); the shipped default scene when omitted.
+    pub scene: Option<PathBuf>,
+    /// Camera to start from (the scene's first camera when omitted).
+    #[arg(long)]
+    pub camera: Option<String>,
+    /// Exit after this many frames.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub frames: Option<u64>,
+    /// Write the last frame to this PNG before exiting (with --frames, or on Esc).
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Window size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    #[command(flatten)]
+    pub settings: SettingsArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Scene file (RON); the shipped default scene when omitted.
+    #[arg(conflicts_with = "gltf")]
+    pub scene: Option<PathBuf>,
+    /// Render this glTF file alone, framed by an automatic camera and a default light.
+    #[arg(long)]
+    pub gltf: Option<PathBuf>,
+    /// Output PNG.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(1..=8192))]
+    pub width: u32,
+    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(1..=8192))]
+    pub height: u32,
+    /// Camera name (the scene's first camera when omitted).
+    #[arg(long)]
+    pub camera: Option<String>,
+    #[command(flatten)]
+    pub settings: SettingsArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct InspectArgs {
+    /// A scene (.ron) or glTF (.gltf, .glb) file.
+    pub file: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Scene file (RON); the shipped default scene when omitted.
+    pub scene: Option<PathBuf>,
+    /// Frames to time (after the warm-up frames).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: u32,
+    /// Untimed frames first (lavapipe compiles shaders at first draw).
+    #[arg(long, default_value_t = 3)]
+    pub warmup: u32,
+    /// Write the JSON report here (stdout when omitted).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(1..=8192))]
+    pub width: u32,
+    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(1..=8192))]
+    pub height: u32,
+    /// Camera name (the scene's first camera when omitted).
+    #[arg(long)]
+    pub camera: Option<String>,
+    #[command(flatten)]
+    pub settings: SettingsArgs,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once('x').ok_or_else(|| format!("`{s}` is not WIDTHxHEIGHT"))?;
+    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|v| (1..=8192).contains(v));
+    match (parse(w), parse(h)) {
+        (Some(w), Some(h)) => Ok((w, h)),
+        _ => Err(format!("`{s}` is not WIDTHxHEIGHT with sides in 1..=8192")),
+    }
+}
+
+/// The scene to use: the argument, or the shipped default.
+pub fn scene_path(arg: &Option<PathBuf>) -> PathBuf {
+    arg.clone().unwrap_or_else(engine::scene::default_scene_path)
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        None => play::run(PlayArgs {
+            scene: None,
+            camera: None,
+            frames: None,
+            screenshot: None,
+            size: (1280, 720),
+            settings: SettingsArgs::default(),
+        }),
+        Some(Command::Play(args)) => play::run(args),
+        Some(Command::Render(args)) => headless::render(args),
+        Some(Command::Inspect(args)) => inspect::run(args),
+        Some(Command::Bench(args)) => headless::bench(args),
+    }
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(
+        env_logger::Env::default().default_filter_or("warn,naga=error,wgpu_hal=error,wgpu_core=error"),
+    )
+    .init();
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

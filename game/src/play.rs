@@ -1,0 +1,326 @@
+//! `game play`: a window on a scene with a fly/orbit camera and the HUD. `--frames N`
+//! exits after N frames and `--screenshot PATH` saves the last one (for tests under
+//! xvfb-run).
+
+use crate::controller::CameraController;
+use crate::headless::load_scene;
+use crate::hud::Hud;
+use crate::{scene_path, PlayArgs};
+use anyhow::{anyhow, Context, Result};
+use engine::components::Transform;
+use engine::gpu::Gpu;
+use engine::hecs::Entity;
+use engine::render::target::{read_texture_rgba8, OffscreenTarget};
+use engine::render::{CameraView, Renderer};
+use engine::scene::Scene;
+use engine::systems::propagate_transforms;
+use std::sync::Arc;
+use std::time::Instant;
+use winit::application::ApplicationHandler;
+use winit::event::{DeviceEvent, ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::window::{Window, WindowId};
+
+pub fn run(args: PlayArgs) -> Result<()> {
+    let path = scene_path(&args.scene);
+    let scene = load_scene(&path, &args.settings.overrides)?;
+    let camera = scene.camera(args.camera.as_deref()).ok_or_else(|| match &args.camera {
+        Some(name) => anyhow!(
+            "{}: no camera named `{name}` (cameras: {})",
+            path.display(),
+            scene.camera_names().join(", ")
+        ),
+        None => anyhow!("{}: the scene has no camera", path.display()),
+    })?;
+    let start = *scene
+        .world
+        .get::<&Transform>(camera)
+        .map_err(|_| anyhow!("camera has no transform"))?;
+    let bounds = scene.bounds();
+    let orbit = if bounds.is_empty() {
+        5.0
+    } else {
+        (bounds.center() - start.translation).length()
+    };
+    let event_loop = EventLoop::new().context("opening the window system (is DISPLAY set? try xvfb-run)")?;
+    event_loop.set_control_flow(ControlFlow::Poll);
+    let mut app = App {
+        controller: CameraController::from_transform(&start, orbit),
+        args,
+        scene,
+        camera,
+        window: None,
+        frames: 0,
+        last_frame: Instant::now(),
+        error: None,
+    };
+    event_loop.run_app(&mut app).context("event loop")?;
+    match app.error {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+struct WindowState {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    gpu: Gpu,
+    renderer: Renderer,
+    hud: Hud,
+    profiling: bool,
+}
+
+struct App {
+    args: PlayArgs,
+    scene: Scene,
+    camera: Entity,
+    controller: CameraController,
+    window: Option<WindowState>,
+    frames: u64,
+    last_frame: Instant,
+    error: Option<anyhow::Error>,
+}
+
+impl App {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: anyhow::Error) {
+        self.error = Some(e);
+        event_loop.exit();
+    }
+
+    fn create_window(&mut self, event_loop: &ActiveEventLoop) -> Result<WindowState> {
+        let (w, h) = self.args.size;
+        let title = format!("game — {}", self.scene.path.display());
+        let window = Arc::new(
+            event_loop
+                .create_window(
+                    Window::default_attributes()
+                        .with_title(title)
+                        .with_inner_size(winit::dpi::PhysicalSize::new(w, h)),
+                )
+                .context("creating the window")?,
+        );
+        let instance = Gpu::new_instance();
+        let surface = instance
+            .create_surface(window.clone())
+            .context("creating the window surface")?;
+        let gpu = Gpu::new(instance, Some(&surface))?;
+        let caps = surface.get_capabilities(&gpu.adapter);
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| f.is_srgb())
+            .or_else(|| caps.formats.first().copied())
+            .ok_or_else(|| anyhow!("the surface supports no format on {}", gpu.info.name))?;
+        // COPY_SRC lets `--screenshot` read the presented image itself.
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | (caps.usages & wgpu::TextureUsages::COPY_SRC);
+        let size = window.inner_size();
+        let config = wgpu::SurfaceConfiguration {
+            usage,
+            format,
+            color_space: wgpu::SurfaceColorSpace::Auto,
+            width: size.width.max(1),
+            height: size.height.max(1),
+            present_mode: wgpu::PresentMode::AutoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps.alpha_modes[0],
+            view_formats: vec![],
+        };
+        surface.configure(&gpu.device, &config);
+        let renderer = Renderer::new(&gpu, format, &self.scene.settings)?;
+        let hud = Hud::new(&window, &gpu.device, format);
+        Ok(WindowState {
+            profiling: self.scene.settings.profiling,
+            window,
+            surface,
+            config,
+            gpu,
+            renderer,
+            hud,
+        })
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
+        let Some(ws) = self.window.as_mut() else { return Ok(()) };
+        let size = ws.window.inner_size();
+        if size.width == 0 || size.height == 0 {
+            return Ok(()); // minimised: nothing to draw
+        }
+        let now = Instant::now();
+        let dt = (now - self.last_frame).as_secs_f32();
+        self.last_frame = now;
+
+        // Systems, in frame order: input → camera transform → hierarchy.
+        self.controller.update(dt);
+        if let Ok(mut t) = self.scene.world.get::<&mut Transform>(self.camera) {
+            *t = self.controller.transform();
+        }
+        propagate_transforms(&mut self.scene.world);
+
+        let frame = match ws.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                ws.surface.configure(&ws.gpu.device, &ws.config);
+                return Ok(());
+            }
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return Ok(()),
+            other => return Err(anyhow!("surface: {other:?}")),
+        };
+        let target = frame.texture.create_view(&Default::default());
+        let aspect = ws.config.width as f32 / ws.config.height as f32;
+        let view =
+            CameraView::of_entity(&self.scene.world, self.camera, aspect).ok_or_else(|| anyhow!("camera lost"))?;
+        let extent = (ws.config.width, ws.config.height);
+        let cpu = ws.renderer.render(
+            &ws.gpu,
+            &self.scene.world,
+            &self.scene.assets,
+            &self.scene.settings,
+            &view,
+            &target,
+            ws.config.format,
+            extent,
+        )?;
+        let gpu_times = ws.renderer.take_gpu_times(&ws.gpu);
+        ws.hud.record(dt as f64 * 1e3, cpu, gpu_times);
+        let mut encoder = ws
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hud") });
+        ws.hud
+            .draw(&ws.window, &ws.gpu.device, &ws.gpu.queue, &mut encoder, &target, extent);
+        ws.gpu.queue.submit([encoder.finish()]);
+
+        self.frames += 1;
+        let last = self.args.frames.is_some_and(|n| self.frames >= n);
+        if last {
+            if let Some(path) = &self.args.screenshot {
+                save_screenshot(ws, &frame.texture, &self.scene, &view, path)?;
+            }
+        }
+        ws.window.pre_present_notify();
+        ws.gpu.queue.present(frame);
+        if last {
+            event_loop.exit();
+        }
+        Ok(())
+    }
+}
+
+/// Saves what the window shows. Reads the surface texture when it allows copies; else
+/// renders the same view offscreen (without the HUD).
+fn save_screenshot(
+    ws: &mut WindowState,
+    surface: &wgpu::Texture,
+    scene: &Scene,
+    view: &CameraView,
+    path: &std::path::Path,
+) -> Result<()> {
+    let image = if ws.config.usage.contains(wgpu::TextureUsages::COPY_SRC) {
+        read_texture_rgba8(&ws.gpu.device, &ws.gpu.queue, surface)?
+    } else {
+        let size = (ws.config.width, ws.config.height);
+        let target = OffscreenTarget::new(&ws.gpu.device, size);
+        ws.renderer.render(
+            &ws.gpu,
+            &scene.world,
+            &scene.assets,
+            &scene.settings,
+            view,
+            &target.view,
+            target.format,
+            size,
+        )?;
+        target.read_rgba8(&ws.gpu.device, &ws.gpu.queue)?
+    };
+    image
+        .save(path)
+        .with_context(|| format!("writing {}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_some() {
+            return;
+        }
+        match self.create_window(event_loop) {
+            Ok(ws) => {
+                ws.window.request_redraw();
+                self.window = Some(ws);
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(ws) = self.window.as_mut() else { return };
+        let consumed = ws.hud.on_event(&ws.window, &event);
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                if size.width > 0 && size.height > 0 {
+                    ws.config.width = size.width;
+                    ws.config.height = size.height;
+                    ws.surface.configure(&ws.gpu.device, &ws.config);
+                }
+            }
+            WindowEvent::Focused(false) => self.controller.release_all(),
+            WindowEvent::KeyboardInput { event, .. } => {
+                let PhysicalKey::Code(code) = event.physical_key else {
+                    return;
+                };
+                let pressed = event.state == ElementState::Pressed;
+                match code {
+                    KeyCode::Escape if pressed => {
+                        event_loop.exit();
+                    }
+                    KeyCode::F1 if pressed && !event.repeat => ws.hud.visible = !ws.hud.visible,
+                    KeyCode::F2 if pressed && !event.repeat => {
+                        ws.profiling = !ws.profiling;
+                        ws.renderer.set_profiling(&ws.gpu, ws.profiling);
+                    }
+                    _ if !consumed => self.controller.key(code, pressed),
+                    _ => {}
+                }
+            }
+            WindowEvent::MouseInput { state, button, .. } if !consumed => {
+                let pressed = state == ElementState::Pressed;
+                match button {
+                    MouseButton::Left => self.controller.mouse_button(true, pressed),
+                    MouseButton::Right => self.controller.mouse_button(false, pressed),
+                    _ => {}
+                }
+            }
+            WindowEvent::MouseWheel { delta, .. } if !consumed => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                self.controller.scroll(lines);
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.redraw(event_loop) {
+                    self.fail(event_loop, e);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn device_event(&mut self, _event_loop: &ActiveEventLoop, _id: winit::event::DeviceId, event: DeviceEvent) {
+        if let DeviceEvent::MouseMotion { delta } = event {
+            self.controller
+                .mouse_motion(engine::glam::Vec2::new(delta.0 as f32, delta.1 as f32));
+        }
+    }
+
+    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
+        if let Some(ws) = &self.window {
+            ws.window.request_redraw();
+        }
+    }
+}

@@ -1,0 +1,32 @@
+// Per-frame inputs shared by every pass that draws the scene from the camera
+// (bind group 0). Mirrors `FrameUniforms` in engine/src/render/uniforms.rs.
+
+const MAX_LIGHTS: u32 = 8u;
+const LIGHT_DIRECTIONAL: u32 = 0u;
+const LIGHT_POINT: u32 = 1u;
+const LIGHT_SPOT: u32 = 2u;
+
+struct GpuLight {
+    // xyz: world position (point/spot); w: kind (LIGHT_*), as float.
+    position_kind: vec4<f32>,
+    // xyz: direction the light travels (unit); w: range (point/spot).
+    direction_range: vec4<f32>,
+    // rgb: colour * intensity (linear); w: cos(outer cone half-angle).
+    radiance_cos_outer: vec4<f32>,
+    // x: cos(inner cone half-angle); yzw: unused.
+    params: vec4<f32>,
+}
+
+struct FrameUniforms {
+    view_proj: mat4x4<f32>,
+    // xyz: camera world position.
+    camera_position: vec4<f32>,
+    // rgb: hemisphere ambient from above / below (already scaled by intensity).
+    ambient_sky: vec4<f32>,
+    ambient_ground: vec4<f32>,
+    light_count: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+    lights: array<GpuLight, MAX_LIGHTS>,
+}
