@@ -2,7 +2,10 @@
 //! (tests, `render`, `bench`) or compatible with a window surface (`play`).
 
 use crate::error::{EngineError, Result};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
+
+const MAX_LOGGED_ERRORS: usize = 8;
 
 pub struct Gpu {
     pub instance: wgpu::Instance,
@@ -52,8 +55,14 @@ impl Gpu {
         }))
         .map_err(|e| EngineError::Device(e.to_string()))?;
         // A validation error outside an error scope is a bug; log it loudly instead of
-        // letting wgpu's default handler abort the process.
-        device.on_uncaptured_error(Arc::new(|e| log::error!("uncaptured wgpu error: {e}")));
+        // letting wgpu's default handler abort the process. A per-frame error would flood
+        // the log, so only the first few are printed.
+        let seen = AtomicUsize::new(0);
+        device.on_uncaptured_error(Arc::new(move |e| match seen.fetch_add(1, Ordering::Relaxed) {
+            n if n < MAX_LOGGED_ERRORS => log::error!("uncaptured wgpu error: {e}"),
+            MAX_LOGGED_ERRORS => log::error!("further uncaptured wgpu errors are not logged"),
+            _ => {}
+        }));
         log::info!("adapter: {} ({:?}, {:?})", info.name, info.backend, info.device_type);
         Ok(Gpu {
             instance,

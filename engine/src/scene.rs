@@ -214,6 +214,7 @@ impl Scene {
         let mut by_name: HashMap<&str, Entity> = HashMap::new();
         let mut primitive_meshes: HashMap<Primitive, MeshHandle> = HashMap::new();
         let mut texture_files: HashMap<PathBuf, TextureHandle> = HashMap::new();
+        let mut gltf_files: HashMap<PathBuf, crate::assets::gltf_import::GltfScene> = HashMap::new();
 
         for desc in &file.entities {
             let name = desc.name.as_str();
@@ -259,9 +260,17 @@ impl Scene {
                 }
                 Some(MeshSource::Gltf(rel)) => {
                     let file = base.join(rel);
-                    let gltf = load_gltf(&file, &mut assets)
-                        .map_err(|err| scene_err(path, format!("entity `{name}`: {err}")))?;
-                    let spawned = spawn_gltf(&mut world, &gltf, e, desc.mobility);
+                    // Each file is loaded once; further entities instance the same meshes.
+                    let gltf = match gltf_files.get(&file) {
+                        Some(g) => g,
+                        None => {
+                            let g = load_gltf(&file, &mut assets)
+                                .map_err(|err| scene_err(path, format!("entity `{name}`: {err}")))?;
+                            gltf_stats.push((file.clone(), g.stats.clone()));
+                            gltf_files.entry(file.clone()).or_insert(g)
+                        }
+                    };
+                    let spawned = spawn_gltf(&mut world, gltf, e, desc.mobility);
                     // Overrides apply on top of each primitive's own material.
                     if desc.material.is_some() {
                         for s in spawned {
@@ -272,7 +281,6 @@ impl Scene {
                             }
                         }
                     }
-                    gltf_stats.push((file, gltf.stats));
                 }
                 None => {
                     if desc.material.is_some() {

@@ -159,13 +159,13 @@ mod tests {
     #[test]
     fn w_moves_forward_at_speed() {
         let mut c = CameraController::from_transform(&Transform::IDENTITY, 4.0);
-        c.speed = 2.0;
+        c.speed = 4.0;
         c.key(KeyCode::KeyW, true);
-        c.update(0.5);
+        c.update(0.25);
         assert!(approx(c.position, Vec3::new(0.0, 0.0, -1.0)), "{:?}", c.position);
         c.key(KeyCode::KeyW, false);
         c.key(KeyCode::KeyD, true);
-        c.update(0.5);
+        c.update(0.25);
         assert!(approx(c.position, Vec3::new(1.0, 0.0, -1.0)), "{:?}", c.position);
     }
 

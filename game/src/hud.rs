@@ -1,4 +1,5 @@
-//! The play-mode HUD (egui): frame time and per-pass CPU/GPU times, toggled with F1.
+//! The play-mode HUD (egui): frame time and per-pass CPU/GPU times, toggled with F1
+//! (hidden at start unless `--hud`).
 //! Drawn over the tone-mapped frame on the window surface.
 
 use engine::render::{FrameCpuTimes, GpuPassTimes};
@@ -27,7 +28,7 @@ impl Hud {
             Some(device.limits().max_texture_dimension_2d as usize),
         );
         Hud {
-            visible: true,
+            visible: false,
             context,
             state,
             renderer: egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::default()),
@@ -74,7 +75,7 @@ impl Hud {
         let input = self.state.take_egui_input(window);
         let mean = self.mean_frame_ms();
         let (cpu, gpu) = (&self.cpu, &self.gpu);
-        let output = self.context.run_pass(input, |ctx| {
+        let mut output = self.context.run_pass(input, |ctx| {
             egui::Window::new("Engine")
                 .default_pos([12.0, 12.0])
                 .resizable(false)
@@ -99,14 +100,18 @@ impl Hud {
                     ui.label("F1 HUD · F2 GPU timing · WASD/QE fly · RMB look · LMB orbit · wheel dolly · Esc quit");
                 });
         });
-        self.state.handle_platform_output(window, output.platform_output);
+        self.state
+            .handle_platform_output(window, std::mem::take(&mut output.platform_output));
+        let mut textures = std::mem::take(&mut output.textures_delta);
         let pixels_per_point = output.pixels_per_point;
-        let jobs = self.context.tessellate(output.shapes, pixels_per_point);
+        let jobs = self
+            .context
+            .tessellate(std::mem::take(&mut output.shapes), pixels_per_point);
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: [size.0, size.1],
             pixels_per_point,
         };
-        for (id, deltas) in &output.textures_delta.set {
+        for (id, deltas) in &textures.set {
             for delta in deltas {
                 self.renderer.update_texture(device, queue, *id, delta);
             }
@@ -134,8 +139,10 @@ impl Hud {
             });
             self.renderer.render(&mut pass.forget_lifetime(), &jobs, &screen);
         }
-        for id in &output.textures_delta.free {
+        for id in &textures.free {
             self.renderer.free_texture(id);
         }
+        // Applied above; epaint asserts that nothing is dropped unapplied.
+        textures.clear();
     }
 }

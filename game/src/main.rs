@@ -56,6 +56,9 @@ pub struct PlayArgs {
     /// Write the last frame to this PNG before exiting (with --frames, or on Esc).
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
+    /// Show the HUD (frame and pass timings) from the start; F1 toggles it.
+    #[arg(long)]
+    pub hud: bool,
     /// Window size in pixels, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
@@ -136,6 +139,7 @@ fn run(cli: Cli) -> Result<()> {
             camera: None,
             frames: None,
             screenshot: None,
+            hud: false,
             size: (1280, 720),
             settings: SettingsArgs::default(),
         }),

@@ -126,11 +126,13 @@ impl App {
             present_mode: wgpu::PresentMode::AutoVsync,
             desired_maximum_frame_latency: 2,
             alpha_mode: caps.alpha_modes[0],
-            view_formats: vec![],
+            // egui blends in gamma space: it draws through a non-sRGB view.
+            view_formats: vec![format.remove_srgb_suffix()],
         };
         surface.configure(&gpu.device, &config);
         let renderer = Renderer::new(&gpu, format, &self.scene.settings)?;
-        let hud = Hud::new(&window, &gpu.device, format);
+        let mut hud = Hud::new(&window, &gpu.device, format.remove_srgb_suffix());
+        hud.visible = self.args.hud;
         Ok(WindowState {
             profiling: self.scene.settings.profiling,
             window,
@@ -189,8 +191,18 @@ impl App {
             .gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hud") });
-        ws.hud
-            .draw(&ws.window, &ws.gpu.device, &ws.gpu.queue, &mut encoder, &target, extent);
+        let hud_target = frame.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(ws.config.format.remove_srgb_suffix()),
+            ..Default::default()
+        });
+        ws.hud.draw(
+            &ws.window,
+            &ws.gpu.device,
+            &ws.gpu.queue,
+            &mut encoder,
+            &hud_target,
+            extent,
+        );
         ws.gpu.queue.submit([encoder.finish()]);
 
         self.frames += 1;

@@ -1,1 +1,115 @@
+//! Scene-test harness: a headless GPU, rendering a scene to an RGBA8 image, golden-image
+//! comparison with FLIP, and CPU references (a ray caster over the scene's triangles and
+//! the BRDF the shaders use) that GPU results are checked against.
 
+pub mod golden;
+pub mod raycast;
+pub mod shading;
+
+use anyhow::{anyhow, Result};
+use engine::gpu::Gpu;
+use engine::render::target::OffscreenTarget;
+use engine::render::{CameraView, Renderer};
+use engine::scene::Scene;
+use std::path::PathBuf;
+
+/// The repository root (tests run with the test crate as working directory).
+pub fn repo_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A scene fixture under `tests/scenes/` or `assets/scenes/`, by path from the root.
+pub fn fixture(path: &str) -> PathBuf {
+    repo_root().join(path)
+}
+
+/// The headless GPU, or `None` (with a loud message) when there is none outside CI.
+/// Under `CI=true` a missing adapter fails the test: CI must never pass by skipping.
+pub fn gpu() -> Option<Gpu> {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // Mesa logs a harmless error per process without it.
+        let dir = std::env::temp_dir().join(format!("xdg-runtime-{}", std::process::id()));
+        let _ = std::fs::create_dir_all(&dir);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700));
+        }
+        // SAFETY: set before any thread of this test reads the environment for it.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+    }
+    match Gpu::headless() {
+        Ok(gpu) => Some(gpu),
+        Err(e) => {
+            if std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false") {
+                panic!("CI=true but no GPU adapter is available: {e}");
+            }
+            eprintln!("\n!!!!!!!! SKIPPING GPU TEST: {e} !!!!!!!!\n");
+            None
+        }
+    }
+}
+
+/// Gets the GPU or returns from the test (failing under CI, see [`gpu`]).
+#[macro_export]
+macro_rules! require_gpu {
+    () => {
+        match $crate::gpu() {
+            Some(gpu) => gpu,
+            None => return,
+        }
+    };
+}
+
+/// Renders `scene` from camera `camera` (or its first) at `size`, and reads it back.
+pub fn render(gpu: &Gpu, scene: &Scene, camera: Option<&str>, size: (u32, u32)) -> Result<image::RgbaImage> {
+    let view = camera_view(scene, camera, size)?;
+    render_view(gpu, scene, &view, size)
+}
+
+pub fn camera_view(scene: &Scene, camera: Option<&str>, size: (u32, u32)) -> Result<CameraView> {
+    let entity = scene.camera(camera).ok_or_else(|| anyhow!("no camera {camera:?}"))?;
+    CameraView::of_entity(&scene.world, entity, size.0 as f32 / size.1 as f32)
+        .ok_or_else(|| anyhow!("camera without transform"))
+}
+
+pub fn render_view(gpu: &Gpu, scene: &Scene, view: &CameraView, size: (u32, u32)) -> Result<image::RgbaImage> {
+    let target = OffscreenTarget::new(&gpu.device, size);
+    let mut renderer = Renderer::new(gpu, target.format, &scene.settings)?;
+    renderer.render(
+        gpu,
+        &scene.world,
+        &scene.assets,
+        &scene.settings,
+        view,
+        &target.view,
+        target.format,
+        size,
+    )?;
+    Ok(target.read_rgba8(&gpu.device, &gpu.queue)?)
+}
+
+/// Where tests write images for inspection (ignored by git).
+pub fn out_dir() -> PathBuf {
+    let dir = repo_root().join("target/test-images");
+    let _ = std::fs::create_dir_all(&dir);
+    dir
+}
+
+pub fn srgb_to_linear(c: u8) -> f32 {
+    let c = c as f32 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+pub fn linear_to_srgb(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}

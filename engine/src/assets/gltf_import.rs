@@ -84,7 +84,28 @@ pub fn load_gltf(path: &Path, assets: &mut Assets) -> Result<GltfScene> {
 /// is the base for relative URIs.
 pub fn load_gltf_from_slice(path: &Path, bytes: &[u8], assets: &mut Assets) -> Result<GltfScene> {
     let base = path.parent().unwrap_or(Path::new("."));
-    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(bytes).map_err(|e| err(path, e.to_string()))?;
+    // Parse, pre-check what gltf-json's validator would index without checking (it
+    // panics on a POSITION accessor index out of range), then validate.
+    let gltf::Gltf { document, blob } =
+        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(path, e.to_string()))?;
+    let json = document.into_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, accessor) in &prim.attributes {
+                if accessor.value() >= json.accessors.len() {
+                    return Err(err(
+                        path,
+                        format!(
+                            "meshes[{m}].primitives[{p}].attributes[{semantic:?}] = {} is out of range ({} accessors)",
+                            accessor.value(),
+                            json.accessors.len()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    let document = gltf::Document::from_json(json).map_err(|e| err(path, format!("invalid glTF: {e}")))?;
 
     for ext in document.extensions_required() {
         if !SUPPORTED_REQUIRED_EXTENSIONS.contains(&ext) {

@@ -1,0 +1,307 @@
+//! The `game` binary end to end: help, flag errors, inspect, render, bench and play.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn out(name: &str) -> PathBuf {
+    let dir = root().join("target/test-images");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn game(args: &[&str]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_game"));
+    cmd.args(args).current_dir(root());
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        let dir = std::env::temp_dir().join("game-cli-xdg");
+        std::fs::create_dir_all(&dir).unwrap();
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).unwrap();
+        }
+        cmd.env("XDG_RUNTIME_DIR", dir);
+    }
+    cmd.output().expect("running game")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
+}
+
+/// True if the GPU commands can run here; under CI a missing adapter is a failure.
+fn have_gpu() -> bool {
+    let o = game(&[
+        "render",
+        "--out",
+        out("probe.png").to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "64",
+    ]);
+    if o.status.success() {
+        return true;
+    }
+    let err = text(&o.stderr);
+    assert!(!in_ci(), "CI=true but `game render` failed: {err}");
+    eprintln!("\n!!!!!!!! SKIPPING GPU CLI TEST: {err} !!!!!!!!\n");
+    false
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for (sub, needle) in [
+        ("play", "--screenshot"),
+        ("render", "--gltf"),
+        ("inspect", "FILE"),
+        ("bench", "--json"),
+    ] {
+        let o = game(&[sub, "--help"]);
+        assert!(o.status.success(), "{sub} --help failed");
+        let help = text(&o.stdout);
+        assert!(help.contains(needle) && help.contains("--help"), "{sub} help: {help}");
+    }
+    let o = game(&["--help"]);
+    assert!(text(&o.stdout).contains("inspect"));
+}
+
+#[test]
+fn bad_flags_exit_2_with_claps_error() {
+    for args in [
+        &["render", "--widht", "5"][..],
+        &["render", "--out", "x.png", "--width", "0"],
+        &["bench", "--frames", "zero"],
+        &["play", "--size", "12"],
+        &["frobnicate"],
+    ] {
+        let o = game(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o.stderr));
+        assert!(text(&o.stderr).contains("error"), "{args:?}");
+    }
+}
+
+fn lines(o: &Output) -> Vec<String> {
+    text(&o.stdout).lines().map(str::to_owned).collect()
+}
+
+#[test]
+fn inspect_counts_gltf_and_scenes() {
+    let o = game(&["inspect", "tests/data/gltf/BoxTextured.gltf"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let l = lines(&o);
+    for expected in [
+        "nodes: 3",
+        "meshes: 1",
+        "primitives: 1",
+        "triangles: 12",
+        "materials: 1",
+        "textures: 1",
+        "images: 1",
+        "lights: 0",
+    ] {
+        assert!(l.iter().any(|x| x == expected), "missing `{expected}` in {l:?}");
+    }
+    let o = game(&["inspect", "tests/scenes/gltf_instance.ron"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let l = lines(&o);
+    for expected in [
+        "meshes: 1",
+        "primitives: 2",
+        "triangles: 24",
+        "textures: 1",
+        "cameras: 1",
+        "static: 7",
+        "dynamic: 5",
+        "lights: 0",
+    ] {
+        assert!(l.iter().any(|x| x == expected), "missing `{expected}` in {l:?}");
+    }
+    // Every line is `name: count`.
+    assert!(
+        l.iter()
+            .all(|x| x.split_once(": ").is_some_and(|(_, n)| n.parse::<usize>().is_ok())),
+        "{l:?}"
+    );
+}
+
+#[test]
+fn inspect_rejects_broken_files_cleanly() {
+    let dir = root().join("target/test-scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let broken_gltf = dir.join("broken.gltf");
+    std::fs::write(
+        &broken_gltf,
+        "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [{\"primitives\": [{\"attributes\": {\"POSITION\": 7}}]}]}",
+    )
+    .unwrap();
+    let broken_ron = dir.join("broken.ron");
+    std::fs::write(&broken_ron, "(entities: [(name: 3)])").unwrap();
+    let missing = dir.join("missing.gltf");
+    let unknown = dir.join("notes.txt");
+    std::fs::write(&unknown, "hello").unwrap();
+    for file in [&broken_gltf, &broken_ron, &missing, &unknown] {
+        let o = game(&["inspect", file.to_str().unwrap()]);
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{}: {err}", file.display());
+        let name = file.file_name().unwrap().to_str().unwrap();
+        assert!(
+            err.starts_with("error: ") && err.contains(name),
+            "{}: {err}",
+            file.display()
+        );
+        assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
+
+fn read_png(path: &Path) -> image::RgbaImage {
+    image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgba8()
+}
+
+/// Fraction of pixels that differ clearly from the top-left (background) pixel.
+fn foreground_fraction(img: &image::RgbaImage) -> f64 {
+    let bg = *img.get_pixel(0, 0);
+    let diff = img
+        .pixels()
+        .filter(|p| (0..3).map(|c| (p[c] as i32 - bg[c] as i32).abs()).sum::<i32>() > 24)
+        .count();
+    diff as f64 / (img.width() * img.height()) as f64
+}
+
+#[test]
+fn render_default_scene_and_each_sample() {
+    if !have_gpu() {
+        return;
+    }
+    let png = out("cli-default.png");
+    let o = game(&[
+        "render",
+        "--out",
+        png.to_str().unwrap(),
+        "--width",
+        "256",
+        "--height",
+        "256",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let img = read_png(&png);
+    assert_eq!(img.dimensions(), (256, 256));
+    assert!(foreground_fraction(&img) > 0.5, "the room fills the view");
+
+    let o = game(&["render", "--camera", "nosuch", "--out", png.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("main, top"),
+        "lists cameras: {}",
+        text(&o.stderr)
+    );
+
+    for sample in ["Box", "BoxTextured"] {
+        let png = out(&format!("cli-{sample}.png"));
+        let file = format!("tests/data/gltf/{sample}.gltf");
+        let o = game(&[
+            "render",
+            "--gltf",
+            &file,
+            "--out",
+            png.to_str().unwrap(),
+            "--width",
+            "128",
+            "--height",
+            "128",
+        ]);
+        assert!(o.status.success(), "{sample}: {}", text(&o.stderr));
+        let f = foreground_fraction(&read_png(&png));
+        // The automatic camera frames the model: it fills a good part of the view
+        // without spilling over the edges.
+        assert!(f > 0.2 && f < 0.8, "{sample}: foreground {f}");
+    }
+}
+
+#[test]
+fn bench_writes_the_report() {
+    if !have_gpu() {
+        return;
+    }
+    let json_path = out("bench.json");
+    let o = game(&[
+        "bench",
+        "--frames",
+        "5",
+        "--warmup",
+        "1",
+        "--width",
+        "256",
+        "--height",
+        "128",
+        "--json",
+        json_path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
+    assert!(v["adapter"].is_string() && v["backend"].is_string());
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64(), v["frames"].as_u64()),
+        (Some(256), Some(128), Some(5))
+    );
+    let f = &v["frame_ms"];
+    let (median, min, max) = (
+        f["median"].as_f64().unwrap(),
+        f["min"].as_f64().unwrap(),
+        f["max"].as_f64().unwrap(),
+    );
+    assert!(min > 0.0 && min <= median && median <= max, "{f}");
+    for pass in ["forward", "tonemap"] {
+        let p = &v["passes"][pass];
+        assert!(p["cpu_ms_median"].as_f64().is_some(), "{pass}: {p}");
+        // GPU times are null only where the adapter lacks timestamp queries.
+        assert!(
+            p["gpu_ms_median"].is_null() || p["gpu_ms_median"].as_f64().unwrap() > 0.0,
+            "{pass}: {p}"
+        );
+        if v["adapter"].as_str().unwrap().contains("llvmpipe") {
+            assert!(p["gpu_ms_median"].as_f64().is_some(), "lavapipe has timestamps: {p}");
+        }
+    }
+    assert!(v["settings"]["exposure"].is_number());
+    assert_eq!(v["settings"]["profiling"], true);
+}
+
+#[test]
+fn play_runs_frames_and_writes_a_screenshot() {
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        assert!(!in_ci(), "CI=true but no DISPLAY: run the tests under xvfb-run");
+        eprintln!("\n!!!!!!!! SKIPPING PLAY TEST: no DISPLAY (use xvfb-run) !!!!!!!!\n");
+        return;
+    }
+    let png = out("play.png");
+    let _ = std::fs::remove_file(&png);
+    let o = game(&[
+        "play",
+        "--frames",
+        "60",
+        "--size",
+        "320x192",
+        "--screenshot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let img = read_png(&png);
+    assert_eq!(img.dimensions(), (320, 192));
+    assert!(foreground_fraction(&img) > 0.3, "the window shows the scene");
+
+    let o = game(&["play", "no/such/scene.ron", "--frames", "1"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("no/such/scene.ron"));
+}
