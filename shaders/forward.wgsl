@@ -1,11 +1,14 @@
-// Forward pass: PBR-lite direct lighting + hemisphere ambient into the HDR target.
+// Forward pass: direct lighting from the scene's lights, image-based reflections and
+// refractions from locally corrected cubemap probes (hemisphere ambient where no probe
+// reaches), emissive, into the HDR target.
 // Bind groups: 0 frame (camera, lights), 1 draw (transform + material factors, dynamic
-// offset), 2 material textures. Group 3 is left for environment inputs (local cubemaps,
-// shadow maps) added by later passes.
+// offset), 2 material textures, 3 environment (probes).
 
 //!include common/frame.wgsl
 //!include common/brdf.wgsl
 //!include common/lights.wgsl
+//!include common/local_correction.wgsl
+//!include common/probes.wgsl
 
 struct DrawUniforms {
     model: mat4x4<f32>,
@@ -18,9 +21,12 @@ struct DrawUniforms {
     emissive_metallic: vec4<f32>,
     // x: roughness, y: normal scale, z: transmission, w: ior.
     params: vec4<f32>,
-    // x: double sided (0/1).
+    // x: double sided (0/1); y: pinned probe index, NO_PROBE for none; z: dispersion
+    // as bitcast f32 (IOR spread between red and blue).
     flags: vec4<u32>,
 }
+
+const NO_PROBE: u32 = 0xffffffffu;
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(0) var<uniform> draw: DrawUniforms;
@@ -28,6 +34,8 @@ struct DrawUniforms {
 @group(2) @binding(1) var base_color_sampler: sampler;
 @group(2) @binding(2) var normal_texture: texture_2d<f32>;
 @group(2) @binding(3) var normal_sampler: sampler;
+@group(2) @binding(4) var emissive_texture: texture_2d<f32>;
+@group(2) @binding(5) var emissive_sampler: sampler;
 
 struct VertexInput {
     @location(0) position: vec3<f32>,
@@ -69,20 +77,69 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     if (!front_facing && draw.flags.x != 0u) {
         n = -n;
     }
-    // Tangent-space normal map (a flat 1x1 texture when the material has none).
+    // Tangent-space normal map (a flat 1x1 texture when the material has none). Sampled
+    // in uniform control flow: implicit-derivative sampling may not sit in a branch.
+    let normal_sample = textureSample(normal_texture, normal_sampler, in.uv).xyz * 2.0 - 1.0;
     let tangent_len = length(t);
     if (tangent_len > 1e-6) {
         t = t / tangent_len;
         let b = cross(n, t) * in.tangent.w;
-        var tn = textureSample(normal_texture, normal_sampler, in.uv).xyz * 2.0 - 1.0;
-        tn = vec3<f32>(tn.xy * draw.params.y, tn.z);
+        let tn = vec3<f32>(normal_sample.xy * draw.params.y, normal_sample.z);
         n = normalize(mat3x3<f32>(t, b, n) * tn);
     }
 
-    let v = normalize(frame.camera_position.xyz - in.world_position);
-    let surface = SurfaceParams(base.rgb, draw.emissive_metallic.a, draw.params.x);
-    let color = direct_lighting(surface, in.world_position, n, v)
-        + ambient_lighting(surface, n, v)
-        + draw.emissive_metallic.rgb;
+    let p = in.world_position;
+    let v = normalize(frame.camera_position.xyz - p);
+    let metallic = draw.emissive_metallic.a;
+    let roughness = draw.params.x;
+    let transmission = draw.params.z;
+    let surface = SurfaceParams(base.rgb, metallic, roughness);
+    let pinned = select(-1, i32(draw.flags.y), draw.flags.y != NO_PROBE);
+
+    // Hemisphere ambient: the diffuse indirect term, and the fallback for reflections
+    // where no probe reaches.
+    let ambient = mix(frame.ambient_ground.rgb, frame.ambient_sky.rgb, n.y * 0.5 + 0.5);
+    let n_dot_v = max(dot(n, v), 1e-4);
+    let f0 = mix(vec3<f32>(0.04), base.rgb, metallic);
+    // Roughness-aware Schlick for image-based light (Fdez-Agüera 2019).
+    let f_env = f0 + (max(vec3<f32>(1.0 - roughness), f0) - f0) * pow(1.0 - n_dot_v, 5.0);
+
+    let reflected = sample_probes(p, reflect(-v, n), roughness, pinned);
+    let reflection = reflected.radiance + (1.0 - reflected.weight) * ambient;
+
+    // Refraction into the surface (n1 = air, n2 = ior). WGSL's refract takes n1/n2 and
+    // returns zero on total internal reflection, where the reflection takes over.
+    var transmitted = reflection;
+    if (transmission > 0.0) {
+        let eta = 1.0 / max(draw.params.w, 1.0);
+        let dispersion = bitcast<f32>(draw.flags.z);
+        var refracted = vec3<f32>(0.0);
+        if (dispersion > 0.0) {
+            // Per-channel IOR: red bends least, blue most.
+            let etas = vec3<f32>(1.0 / (draw.params.w - dispersion * 0.5), eta, 1.0 / (draw.params.w + dispersion * 0.5));
+            for (var c = 0; c < 3; c++) {
+                let t = refract(-v, n, etas[c]);
+                let sampled = sample_probes(p, select(reflect(-v, n), t, dot(t, t) > 0.0), roughness, pinned);
+                refracted[c] = (sampled.radiance + (1.0 - sampled.weight) * ambient)[c];
+            }
+        } else {
+            let t = refract(-v, n, eta);
+            if (dot(t, t) > 0.0) {
+                let sampled = sample_probes(p, t, roughness, pinned);
+                refracted = sampled.radiance + (1.0 - sampled.weight) * ambient;
+            } else {
+                refracted = reflection;
+            }
+        }
+        transmitted = refracted * base.rgb;
+    }
+
+    let diffuse_albedo = (vec3<f32>(1.0) - f_env) * (1.0 - metallic) * base.rgb;
+    let indirect = diffuse_albedo * ambient * (1.0 - transmission)
+        + (vec3<f32>(1.0) - f_env) * (1.0 - metallic) * transmission * transmitted
+        + f_env * reflection;
+    let direct = direct_lighting(surface, p, n, v) * (1.0 - transmission * (1.0 - metallic));
+    let color = direct + indirect
+        + draw.emissive_metallic.rgb * textureSample(emissive_texture, emissive_sampler, in.uv).rgb;
     return vec4<f32>(color, base.a);
 }

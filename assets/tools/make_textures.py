@@ -62,8 +62,15 @@ def checker(x, y):
     return (235, 235, 235, 255) if on else (40, 90, 160, 255)
 
 
+def checker_mono(x, y):
+    """White / grey checker (8x8 squares per texture): tints emissive walls in tests."""
+    on = ((x // 16) + (y // 16)) % 2 == 0
+    return (255, 255, 255, 255) if on else (90, 90, 90, 255)
+
+
 if __name__ == "__main__":
     os.makedirs(OUT, exist_ok=True)
     write_png(os.path.join(OUT, "floor_tiles.png"), 256, 256, tiles)
     write_png(os.path.join(OUT, "plaster.png"), 128, 128, plaster)
     write_png(os.path.join(OUT, "checker.png"), 256, 256, checker)
+    write_png(os.path.join(OUT, "checker_mono.png"), 128, 128, checker_mono)

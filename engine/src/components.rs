@@ -114,13 +114,37 @@ pub struct Material {
     pub metallic: f32,
     pub roughness: f32,
     pub emissive: [f32; 3],
+    /// sRGB emissive texture, multiplied by `emissive`.
+    pub emissive_texture: Option<TextureHandle>,
     pub normal_texture: Option<TextureHandle>,
     pub normal_scale: f32,
     /// KHR_materials_transmission: fraction of light transmitted through the surface.
     pub transmission: f32,
     /// KHR_materials_ior: index of refraction (glTF default 1.5).
     pub ior: f32,
+    /// Spread of the IOR between red and blue for refraction (0: none). Per-channel
+    /// IOR: red uses ior - dispersion/2, blue ior + dispersion/2.
+    pub dispersion: f32,
     pub double_sided: bool,
+}
+
+impl Material {
+    /// The textures this material samples, in bind-group order.
+    pub fn textures(&self) -> MaterialTextures {
+        MaterialTextures {
+            base_color: self.base_color_texture,
+            normal: self.normal_texture,
+            emissive: self.emissive_texture,
+        }
+    }
+}
+
+/// The texture set of a material: the key of its GPU bind group.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct MaterialTextures {
+    pub base_color: Option<TextureHandle>,
+    pub normal: Option<TextureHandle>,
+    pub emissive: Option<TextureHandle>,
 }
 
 impl Default for Material {
@@ -134,10 +158,12 @@ impl Default for Material {
             metallic: 1.0,
             roughness: 1.0,
             emissive: [0.0; 3],
+            emissive_texture: None,
             normal_texture: None,
             normal_scale: 1.0,
             transmission: 0.0,
             ior: 1.5,
+            dispersion: 0.0,
             double_sided: false,
         }
     }
@@ -187,3 +213,53 @@ impl Camera {
         glam::camera::rh::proj::directx::perspective(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
     }
 }
+
+/// An oriented box: `transform` maps the unit cube [-0.5, 0.5]^3 to the box (its scale is
+/// the box size, its rotation the box orientation). Axis-aligned boxes have no rotation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrientedBox {
+    pub center: Vec3,
+    pub rotation: Quat,
+    pub size: Vec3,
+}
+
+impl OrientedBox {
+    /// World → box space, where the box is [-1, 1]^3. Affine maps keep a ray's parameter
+    /// `t`, so ray/box exits computed in this space hold in world space.
+    pub fn world_to_unit(&self) -> Mat4 {
+        Mat4::from_scale_rotation_translation(self.size * 0.5, self.rotation, self.center).inverse()
+    }
+
+    /// World → box space in metres (rotation and translation only).
+    pub fn world_to_local(&self) -> Mat4 {
+        Mat4::from_rotation_translation(self.rotation, self.center).inverse()
+    }
+
+    pub fn contains(&self, p: Vec3) -> bool {
+        let q = self.world_to_unit().transform_point3(p);
+        q.abs().max_element() <= 1.0
+    }
+}
+
+/// A local-cubemap probe: a cubemap baked from `bake_position` (C) of the static scene,
+/// looked up with local correction against the `proxy` box, applied to fragments inside
+/// `influence` with weights that fall off over `blend_margin` metres inside its faces.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReflectionProbe {
+    pub name: String,
+    pub bake_position: Vec3,
+    pub proxy: OrientedBox,
+    pub influence: OrientedBox,
+    pub blend_margin: f32,
+    /// Face size in texels (a power of two).
+    pub resolution: u32,
+    /// Radiance mip levels; level k is prefiltered for roughness k / (mips - 1).
+    pub mips: u32,
+    /// Entities hidden from this probe's bake (a refractive object baked from inside).
+    pub hidden: Vec<hecs::Entity>,
+}
+
+/// Pins an entity's lookups to one probe instead of blending the probes around it (a
+/// refractive object uses the probe baked at its own centre).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PinnedProbe(pub hecs::Entity);

@@ -48,6 +48,52 @@ pub struct EntityDesc {
     pub light: Option<LightDesc>,
     #[serde(default)]
     pub camera: Option<CameraDesc>,
+    /// A local-cubemap probe whose proxy box is this entity's transform applied to the
+    /// unit cube (translation = centre, rotation, scale = size).
+    #[serde(default)]
+    pub probe: Option<ProbeDesc>,
+    /// Name of the probe this entity's lookups use alone (instead of blending).
+    #[serde(default)]
+    pub probe_pin: Option<String>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeDesc {
+    /// World position the cube is baked from (C); the proxy box centre when omitted.
+    #[serde(default)]
+    pub bake_point: Option<[f32; 3]>,
+    /// Where the probe applies; the proxy box grown by `blend_margin` when omitted.
+    #[serde(default)]
+    pub influence: Option<BoxDesc>,
+    /// Metres inside the influence faces over which the weight falls from 1 to 0.
+    #[serde(default = "default_blend_margin")]
+    pub blend_margin: f32,
+    /// Face size in texels: a power of two in 8..=1024.
+    #[serde(default = "default_probe_resolution")]
+    pub resolution: u32,
+    /// Radiance mips (level k for roughness k/(mips-1)); default down to 4x4 texels.
+    #[serde(default)]
+    pub mips: Option<u32>,
+    /// Entities (with their children) left out of this probe's bake.
+    #[serde(default)]
+    pub hide: Vec<String>,
+}
+
+fn default_blend_margin() -> f32 {
+    0.5
+}
+fn default_probe_resolution() -> u32 {
+    128
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxDesc {
+    pub center: [f32; 3],
+    pub size: [f32; 3],
+    #[serde(default)]
+    pub rotation_deg: [f32; 3],
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -108,8 +154,12 @@ pub struct MaterialDesc {
     pub metallic: Option<f32>,
     pub roughness: Option<f32>,
     pub emissive: Option<[f32; 3]>,
+    /// PNG/JPEG multiplied by `emissive`, relative to the scene file.
+    pub emissive_texture: Option<String>,
     pub transmission: Option<f32>,
     pub ior: Option<f32>,
+    /// IOR spread between red and blue (per-channel refraction).
+    pub dispersion: Option<f32>,
     pub double_sided: Option<bool>,
 }
 
@@ -323,6 +373,7 @@ impl Scene {
             }
         }
         propagate_transforms(&mut world);
+        add_probes(path, file, &mut world, &by_name)?;
         Ok(Scene {
             path: path.to_path_buf(),
             world,
@@ -439,6 +490,7 @@ impl Scene {
             ("cameras", w.query::<&Camera>().iter().count()),
             ("static", mobility(Mobility::Static)),
             ("dynamic", mobility(Mobility::Dynamic)),
+            ("probes", w.query::<&ReflectionProbe>().iter().count()),
         ]
     }
 }
@@ -456,6 +508,157 @@ pub fn framing_transform(bounds: &Aabb, camera: &Camera, aspect: f32) -> Transfo
     let distance = radius / half_fov.sin() * 1.05;
     let dir = Vec3::new(0.6, 0.45, 1.0).normalize();
     Transform::looking_at(center + dir * distance, center, Vec3::Y)
+}
+
+/// `root` and every entity below it in the hierarchy.
+pub fn with_descendants(world: &World, root: Entity) -> Vec<Entity> {
+    let links: Vec<(Entity, Entity)> = world
+        .query::<(Entity, &Parent)>()
+        .iter()
+        .map(|(e, p)| (e, p.0))
+        .collect();
+    let mut out = vec![root];
+    let mut i = 0;
+    while i < out.len() {
+        let parent = out[i];
+        for (child, p) in &links {
+            if *p == parent && !out.contains(child) {
+                out.push(*child);
+            }
+        }
+        i += 1;
+    }
+    out
+}
+
+/// Builds the probes (their boxes come from world transforms, so after propagation),
+/// resolves `hide` and `probe_pin` names, and checks what a probe needs to be valid.
+fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMap<&str, Entity>) -> Result<()> {
+    let lookup = |who: &str, what: &str, name: &str| -> Result<Entity> {
+        by_name.get(name).copied().ok_or_else(|| {
+            scene_err(
+                path,
+                format!("entity `{who}`: {what} `{name}` is not an entity of the scene"),
+            )
+        })
+    };
+    let mut first: Option<(String, u32, u32)> = None;
+    for desc in &file.entities {
+        let Some(p) = &desc.probe else { continue };
+        let name = desc.name.as_str();
+        let entity = by_name[name];
+        let global = world.get::<&GlobalTransform>(entity).map(|g| g.0).unwrap_or_default();
+        let (scale, rotation, center) = global.to_scale_rotation_translation();
+        if scale.min_element() <= 0.0 {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: probe proxy box size {scale:?} must be positive"),
+            ));
+        }
+        let proxy = OrientedBox {
+            center,
+            rotation,
+            size: scale,
+        };
+        let influence = match &p.influence {
+            Some(b) => {
+                check_finite(path, name, "influence center", &b.center)?;
+                check_finite(path, name, "influence size", &b.size)?;
+                check_finite(path, name, "influence rotation_deg", &b.rotation_deg)?;
+                if b.size.iter().any(|v| *v <= 0.0) {
+                    return Err(scene_err(
+                        path,
+                        format!("entity `{name}`: influence size {:?} must be positive", b.size),
+                    ));
+                }
+                let [px, py, pz] = b.rotation_deg.map(f32::to_radians);
+                OrientedBox {
+                    center: b.center.into(),
+                    rotation: Quat::from_euler(EulerRot::YXZ, py, px, pz),
+                    size: b.size.into(),
+                }
+            }
+            // The proxy grown by the margin, so surfaces on the room's own boundary (its
+            // floor and walls) get full weight.
+            None => OrientedBox {
+                size: proxy.size + Vec3::splat(2.0 * p.blend_margin.max(0.0)),
+                ..proxy
+            },
+        };
+        let bake_position = match p.bake_point {
+            Some(c) => {
+                check_finite(path, name, "bake_point", &c)?;
+                Vec3::from(c)
+            }
+            None => center,
+        };
+        if !proxy.contains(bake_position) {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: bake_point {bake_position:?} is outside the probe's proxy box (centre {center:?}, size {scale:?})"),
+            ));
+        }
+        if !(p.blend_margin.is_finite() && p.blend_margin >= 0.0) {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: blend_margin {} must be >= 0", p.blend_margin),
+            ));
+        }
+        let res = p.resolution;
+        if !(8..=1024).contains(&res) || !res.is_power_of_two() {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: probe resolution {res} must be a power of two in 8..=1024"),
+            ));
+        }
+        let full_chain = 32 - res.leading_zeros();
+        let mips = p.mips.unwrap_or(full_chain.saturating_sub(2).max(1));
+        if mips == 0 || mips > full_chain {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: probe mips {mips} must be in 1..={full_chain} for resolution {res}"),
+            ));
+        }
+        match &first {
+            None => first = Some((name.to_string(), res, mips)),
+            Some((other, r, m)) if (*r, *m) != (res, mips) => {
+                return Err(scene_err(
+                    path,
+                    format!("entity `{name}`: probe resolution/mips {res}/{mips} differ from `{other}`'s {r}/{m}; all probes of a scene share them"),
+                ));
+            }
+            Some(_) => {}
+        }
+        let mut hidden = Vec::new();
+        for h in &p.hide {
+            hidden.extend(with_descendants(world, lookup(name, "hidden entity", h)?));
+        }
+        let probe = ReflectionProbe {
+            name: name.to_string(),
+            bake_position,
+            proxy,
+            influence,
+            blend_margin: p.blend_margin,
+            resolution: res,
+            mips,
+            hidden,
+        };
+        world.insert_one(entity, probe).expect("entity exists");
+    }
+    for desc in &file.entities {
+        let Some(pin) = &desc.probe_pin else { continue };
+        let probe = lookup(&desc.name, "probe_pin", pin)?;
+        if world.get::<&ReflectionProbe>(probe).is_err() {
+            return Err(scene_err(
+                path,
+                format!("entity `{}`: probe_pin `{pin}` has no probe", desc.name),
+            ));
+        }
+        for e in with_descendants(world, by_name[desc.name.as_str()]) {
+            world.insert_one(e, PinnedProbe(probe)).expect("entity exists");
+        }
+    }
+    Ok(())
 }
 
 fn check_light(path: &Path, name: &str, l: &LightDesc) -> Result<()> {
@@ -544,15 +747,29 @@ fn apply_material_desc(
         }
         m.ior = ior;
     }
+    if let Some(d) = o.dispersion {
+        if !(0.0..=0.5).contains(&d) {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: material dispersion {d} is outside [0, 0.5]"),
+            ));
+        }
+        m.dispersion = d;
+    }
     if let Some(d) = o.double_sided {
         m.double_sided = d;
     }
-    if let Some(rel) = &o.base_color_texture {
+    let mut texture = |rel: &String| {
         let file = base.join(rel);
-        let h = *texture_files.entry(file.clone()).or_insert_with(|| {
+        *texture_files.entry(file.clone()).or_insert_with(|| {
             assets.add_texture(TextureData::load_or_fallback(&file, true, SamplerDesc::GLTF_DEFAULT))
-        });
-        m.base_color_texture = Some(h);
+        })
+    };
+    if let Some(rel) = &o.base_color_texture {
+        m.base_color_texture = Some(texture(rel));
+    }
+    if let Some(rel) = &o.emissive_texture {
+        m.emissive_texture = Some(texture(rel));
     }
     Ok(())
 }

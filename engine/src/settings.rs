@@ -34,6 +34,25 @@ impl Default for AmbientSettings {
     }
 }
 
+/// Local-cubemap lookups.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LcSettings {
+    /// Probes contribute reflections and refractions (off: hemisphere ambient only).
+    pub probes: bool,
+    /// Ray-box local correction of every lookup (off: the "infinite" cubemap lookup).
+    pub correction: bool,
+}
+
+impl Default for LcSettings {
+    fn default() -> Self {
+        LcSettings {
+            probes: true,
+            correction: true,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RenderSettings {
@@ -41,6 +60,7 @@ pub struct RenderSettings {
     pub exposure: f32,
     pub tonemap: Tonemap,
     pub ambient: AmbientSettings,
+    pub lc: LcSettings,
     /// GPU timestamp queries per pass (costs a little; off unless asked).
     pub profiling: bool,
 }
@@ -51,6 +71,7 @@ impl Default for RenderSettings {
             exposure: 1.0,
             tonemap: Tonemap::default(),
             ambient: AmbientSettings::default(),
+            lc: LcSettings::default(),
             profiling: false,
         }
     }
@@ -63,6 +84,8 @@ pub const KEYS: &[(&str, &str)] = &[
     ("ambient.sky", "r,g,b"),
     ("ambient.ground", "r,g,b"),
     ("ambient.intensity", "number >= 0"),
+    ("lc.probes", "true | false"),
+    ("lc.correction", "true | false"),
     ("profiling", "true | false"),
 ];
 
@@ -133,6 +156,8 @@ impl RenderSettings {
                 }
                 self.ambient.intensity = v;
             }
+            "lc.probes" => self.lc.probes = parse_bool(key, value)?,
+            "lc.correction" => self.lc.correction = parse_bool(key, value)?,
             "profiling" => self.profiling = parse_bool(key, value)?,
             _ => {
                 let known: Vec<&str> = KEYS.iter().map(|(k, _)| *k).collect();

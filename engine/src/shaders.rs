@@ -10,12 +10,19 @@ pub const FILES: &[(&str, &str)] = &[
     ("common/frame.wgsl", include_str!("../../shaders/common/frame.wgsl")),
     ("common/brdf.wgsl", include_str!("../../shaders/common/brdf.wgsl")),
     ("common/lights.wgsl", include_str!("../../shaders/common/lights.wgsl")),
+    ("common/cube.wgsl", include_str!("../../shaders/common/cube.wgsl")),
+    (
+        "common/local_correction.wgsl",
+        include_str!("../../shaders/common/local_correction.wgsl"),
+    ),
+    ("common/probes.wgsl", include_str!("../../shaders/common/probes.wgsl")),
     ("forward.wgsl", include_str!("../../shaders/forward.wgsl")),
     ("tonemap.wgsl", include_str!("../../shaders/tonemap.wgsl")),
+    ("prefilter.wgsl", include_str!("../../shaders/prefilter.wgsl")),
 ];
 
 /// Shaders that pipelines are built from (the rest are included pieces).
-pub const ENTRY_SHADERS: &[&str] = &["forward.wgsl", "tonemap.wgsl"];
+pub const ENTRY_SHADERS: &[&str] = &["forward.wgsl", "tonemap.wgsl", "prefilter.wgsl"];
 
 fn file(name: &str) -> Option<&'static str> {
     FILES.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)

@@ -31,8 +31,33 @@ pub fn camera_view(scene: &Scene, camera: Option<&str>, aspect: f32) -> Result<C
     CameraView::of_entity(&scene.world, entity, aspect).ok_or_else(|| anyhow!("camera entity has no transform"))
 }
 
-/// Renders one frame of `scene` to an image (used by `render` and the tests' harness
-/// does the same through the engine API).
+/// A renderer for `scene` writing `format`, with the scene's probes baked (with a
+/// progress bar on a terminal).
+pub fn scene_renderer(gpu: &Gpu, scene: &Scene, format: wgpu::TextureFormat) -> Result<Renderer> {
+    let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
+    let probes = scene
+        .summary()
+        .into_iter()
+        .find(|(k, _)| *k == "probes")
+        .map(|(_, n)| n)
+        .unwrap_or(0);
+    if probes > 0 {
+        let bar = indicatif::ProgressBar::new(probes as u64).with_style(
+            indicatif::ProgressStyle::with_template("baking probes {bar:30} {pos}/{len} {msg}")
+                .expect("static template"),
+        );
+        let start = Instant::now();
+        renderer.bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |done, _, name| {
+            bar.set_position(done as u64);
+            bar.set_message(name.to_string());
+        })?;
+        bar.finish_and_clear();
+        log::info!("baked {probes} probe(s) in {:.2} s", start.elapsed().as_secs_f64());
+    }
+    Ok(renderer)
+}
+
+/// Renders one frame of `scene` to an image.
 pub fn render_image(
     gpu: &Gpu,
     scene: &Scene,
@@ -41,7 +66,7 @@ pub fn render_image(
     size: (u32, u32),
 ) -> Result<image::RgbaImage> {
     let target = OffscreenTarget::new(&gpu.device, size);
-    let mut renderer = Renderer::new(gpu, target.format, settings)?;
+    let mut renderer = scene_renderer(gpu, scene, target.format)?;
     renderer.render(
         gpu,
         &scene.world,
@@ -101,7 +126,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     let view = camera_view(&scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
     let gpu = Gpu::headless()?;
     let target = OffscreenTarget::new(&gpu.device, size);
-    let mut renderer = Renderer::new(&gpu, target.format, &scene.settings)?;
+    let mut renderer = scene_renderer(&gpu, &scene, target.format)?;
 
     let mut frame_ms = Vec::with_capacity(args.frames as usize);
     let mut cpu: BTreeMap<&'static str, Vec<f64>> = BTreeMap::new();

@@ -130,7 +130,7 @@ impl App {
             view_formats: vec![format.remove_srgb_suffix()],
         };
         surface.configure(&gpu.device, &config);
-        let renderer = Renderer::new(&gpu, format, &self.scene.settings)?;
+        let renderer = crate::headless::scene_renderer(&gpu, &self.scene, format)?;
         let mut hud = Hud::new(&window, &gpu.device, format.remove_srgb_suffix());
         hud.visible = self.args.hud;
         Ok(WindowState {

@@ -40,13 +40,3 @@ fn direct_lighting(s: SurfaceParams, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -
     }
     return total;
 }
-
-// Hemisphere ambient, weighted like a diffuse surface plus a rough specular share.
-fn ambient_lighting(s: SurfaceParams, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
-    let sky_weight = n.y * 0.5 + 0.5;
-    let irradiance = mix(frame.ambient_ground.rgb, frame.ambient_sky.rgb, sky_weight);
-    let f0 = mix(vec3<f32>(0.04), s.base_color, s.metallic);
-    let f = fresnel_schlick(f0, max(dot(n, v), 0.0));
-    let diffuse = (vec3<f32>(1.0) - f) * (1.0 - s.metallic) * s.base_color;
-    return (diffuse + f) * irradiance;
-}

@@ -185,3 +185,30 @@ impl Pinhole {
         }
     }
 }
+
+/// Bilinear sample (repeat wrap, texel centres at half-integers) of a texture at `uv`,
+/// in linear RGBA (sRGB textures decoded first, as the GPU does).
+pub fn sample_texture(tex: &engine::assets::TextureData, uv: Vec2) -> engine::glam::Vec4 {
+    let (w, h) = (tex.width as i64, tex.height as i64);
+    let fetch = |x: i64, y: i64| {
+        let (x, y) = (x.rem_euclid(w) as usize, y.rem_euclid(h) as usize);
+        let i = (y * w as usize + x) * 4;
+        let c = |k: usize| {
+            let v = tex.rgba8[i + k];
+            if tex.srgb && k < 3 {
+                crate::srgb_to_linear(v)
+            } else {
+                v as f32 / 255.0
+            }
+        };
+        engine::glam::Vec4::new(c(0), c(1), c(2), c(3))
+    };
+    let x = uv.x * w as f32 - 0.5;
+    let y = uv.y * h as f32 - 0.5;
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let (x0, y0) = (x0 as i64, y0 as i64);
+    let top = fetch(x0, y0).lerp(fetch(x0 + 1, y0), fx);
+    let bottom = fetch(x0, y0 + 1).lerp(fetch(x0 + 1, y0 + 1), fx);
+    top.lerp(bottom, fy)
+}

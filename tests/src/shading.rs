@@ -40,3 +40,39 @@ pub fn brdf_times_cos(base_color: Vec3, metallic: f32, roughness: f32, n: Vec3, 
     let diffuse = (Vec3::ONE - f) * (1.0 - metallic) * base_color / PI;
     (diffuse + specular) * n_dot_l
 }
+
+/// Direction to the light (unit) and the irradiance it delivers at `p` before N·L, as
+/// `sample_light` in `shaders/common/lights.wgsl` computes it.
+pub fn sample_light(
+    light: &engine::components::Light,
+    global: &engine::components::GlobalTransform,
+    p: Vec3,
+) -> (Vec3, Vec3) {
+    use engine::components::LightKind;
+    let radiance = Vec3::from(light.color) * light.intensity;
+    let dir = global.forward();
+    let (range, cone) = match light.kind {
+        LightKind::Directional => return (-dir, radiance),
+        LightKind::Point { range } => (range, None),
+        LightKind::Spot {
+            range,
+            inner_deg,
+            outer_deg,
+        } => (
+            range,
+            Some((inner_deg.to_radians().cos(), outer_deg.to_radians().cos())),
+        ),
+    };
+    let offset = global.translation() - p;
+    let dist2 = offset.length_squared().max(1e-8);
+    let to_light = offset / dist2.sqrt();
+    let ratio = dist2 / (range * range);
+    let window = (1.0 - ratio * ratio).clamp(0.0, 1.0);
+    let mut attenuation = window * window / dist2;
+    if let Some((cos_inner, cos_outer)) = cone {
+        let cos_angle = (-to_light).dot(dir);
+        let t = ((cos_angle - cos_outer) / (cos_inner - cos_outer).max(1e-4)).clamp(0.0, 1.0);
+        attenuation *= t * t;
+    }
+    (to_light, radiance * attenuation)
+}

@@ -239,7 +239,8 @@ fn punctual_lights_skins_and_animations() {
             "extensionsUsed": ["KHR_lights_punctual"],
             "extensions": {"KHR_lights_punctual": {"lights": [{"type": "spot", "color": [1.0, 0.5, 0.25], "intensity": 40.0,
                 "range": 9.0, "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.5}}]}},
-            "nodes": [{"mesh": 0, "children": [1]}, {"extensions": {"KHR_lights_punctual": {"light": 0}}, "translation": [0.0, 3.0, 0.0]}],
+            "nodes": [{"mesh": 0, "skin": 0, "children": [1]}, {"extensions": {"KHR_lights_punctual": {"light": 0}}, "translation": [0.0, 3.0, 0.0]}],
+            "skins": [{"joints": [1]}],
             "bufferViews": [{"buffer": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 8}],
             "accessors": [position_accessor(0, 4), {"bufferView": 1, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0.0], "max": [1.0]}],
             "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "mode": 6}]}],
@@ -254,6 +255,8 @@ fn punctual_lights_skins_and_animations() {
         Err(e) => panic!("{e}"),
     };
     assert_eq!(scene.stats.animations, 1);
+    assert_eq!(scene.stats.skins, 1);
+    assert_eq!(scene.stats.triangles, 2, "the rest-pose mesh is loaded");
     assert_eq!(scene.stats.lights, 1);
     let light = scene.nodes[1].light.expect("light on node 1");
     match light.kind {
@@ -268,6 +271,31 @@ fn punctual_lights_skins_and_animations() {
         other => panic!("expected a spot light, got {other:?}"),
     }
     assert_eq!(light.color, [1.0, 0.5, 0.25]);
+}
+
+#[test]
+fn vertex_colours_load_normalised() {
+    let mut bytes = f32_bytes(&QUAD);
+    bytes.extend_from_slice(&[255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 0]);
+    let d = doc(
+        &bytes,
+        json!({
+            "bufferViews": [{"buffer": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 16}],
+            "accessors": [position_accessor(0, 4), {"bufferView": 1, "componentType": 5121, "normalized": true, "count": 4, "type": "VEC4"}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "COLOR_0": 1}, "mode": 6}]}],
+        }),
+    );
+    let (assets, scene) = load(&d).unwrap();
+    let mesh = assets.mesh(scene.nodes[0].primitives[0].0);
+    let colors: Vec<[f32; 4]> = mesh.vertices.iter().map(|v| v.color).collect();
+    for expected in [
+        [1.0, 0.0, 0.0, 1.0],
+        [0.0, 1.0, 0.0, 1.0],
+        [0.0, 0.0, 1.0, 1.0],
+        [1.0, 1.0, 1.0, 0.0],
+    ] {
+        assert!(colors.contains(&expected), "{expected:?} not in {colors:?}");
+    }
 }
 
 #[test]

@@ -5,7 +5,7 @@ use engine::components::{GlobalTransform, Light};
 use engine::glam::Vec3;
 use engine::scene::Scene;
 use scene_tests::raycast::{Pinhole, RayCaster};
-use scene_tests::shading::brdf_times_cos;
+use scene_tests::shading::{brdf_times_cos, sample_light};
 use scene_tests::{fixture, linear_to_srgb, out_dir, render, require_gpu};
 
 const SIZE: (u32, u32) = (256, 192);
@@ -159,4 +159,108 @@ fn directional_light_shading_matches_the_cpu_brdf() {
         wrong_mean > 10.0 * mean.max(1.0 / 255.0),
         "a mirrored light should fail clearly: {wrong_mean}"
     );
+}
+
+#[test]
+fn point_and_spot_lights_match_the_cpu_model() {
+    let gpu = require_gpu!();
+    let scene = Scene::load(&fixture("tests/scenes/floor_lights.ron")).unwrap();
+    let image = render(&gpu, &scene, None, SIZE).unwrap();
+    image.save(out_dir().join("floor_lights.png")).unwrap();
+    let lights: Vec<(Light, GlobalTransform)> = scene
+        .world
+        .query::<(&Light, &GlobalTransform)>()
+        .iter()
+        .map(|(l, g)| (*l, *g))
+        .collect();
+    let caster = RayCaster::new(&scene);
+    let camera = Pinhole::new(&scene, scene.camera(None).unwrap(), SIZE);
+
+    // `ignore_falloff` evaluates the wrong model: no range window and no cone.
+    let predict = |hit: &scene_tests::raycast::Hit, ignore_falloff: bool| -> [f32; 3] {
+        let m = &hit.material;
+        let base = Vec3::new(m.base_color[0], m.base_color[1], m.base_color[2]);
+        let v = (camera.position - hit.position).normalize();
+        let mut radiance = Vec3::ZERO;
+        for (light, global) in &lights {
+            let (l, irradiance) = if ignore_falloff {
+                let offset = global.translation() - hit.position;
+                (
+                    offset.normalize(),
+                    Vec3::from(light.color) * light.intensity / offset.length_squared(),
+                )
+            } else {
+                sample_light(light, global, hit.position)
+            };
+            radiance += brdf_times_cos(base, m.metallic, m.roughness, hit.normal, v, l) * irradiance;
+        }
+        [
+            linear_to_srgb(radiance.x),
+            linear_to_srgb(radiance.y),
+            linear_to_srgb(radiance.z),
+        ]
+    };
+    let (mut n, mut sum, mut max, mut wrong_sum) = (0usize, 0.0f32, 0.0f32, 0.0f32);
+    let (mut in_cone, mut unlit) = (0, 0);
+    for y in (0..SIZE.1).step_by(2) {
+        for x in (0..SIZE.0).step_by(2) {
+            let Some(hit) = caster.cast(&camera.ray(x, y, SIZE)) else {
+                continue;
+            };
+            let px = image.get_pixel(x, y);
+            let cpu = predict(&hit, false);
+            let wrong = predict(&hit, true);
+            for c in 0..3 {
+                let g = px[c] as f32 / 255.0;
+                let e = (g - cpu[c]).abs();
+                sum += e;
+                max = max.max(e);
+                wrong_sum += (g - wrong[c]).abs();
+                n += 1;
+            }
+            if cpu[2] > 0.5 && cpu[0] < cpu[2] {
+                in_cone += 1;
+            }
+            if cpu == [0.0; 3] {
+                unlit += 1;
+            }
+        }
+    }
+    let (mean, wrong_mean) = (sum / n as f32, wrong_sum / n as f32);
+    eprintln!(
+        "point+spot shading: {} samples, mean abs error {:.2}/255, max {:.2}/255; model without range window and cone: mean {:.2}/255",
+        n / 3,
+        mean * 255.0,
+        max * 255.0,
+        wrong_mean * 255.0
+    );
+    assert!(
+        in_cone > 50 && unlit > 50,
+        "fixture should show the spot's disc and unlit floor ({in_cone}, {unlit})"
+    );
+    assert!(mean < 1.5 / 255.0, "mean error {mean}");
+    assert!(max < 6.0 / 255.0, "max error {max}");
+    assert!(
+        wrong_mean > 10.0 * mean.max(1.0 / 255.0),
+        "the wrong model should fail clearly: {wrong_mean}"
+    );
+}
+
+#[test]
+fn projection_follows_webgpu_depth_convention() {
+    // Depth 0 at the near plane, 1 at the far plane, +Y up in clip space.
+    let camera = engine::components::Camera {
+        name: "c".into(),
+        fov_y_deg: 60.0,
+        near: 0.5,
+        far: 50.0,
+    };
+    let proj = camera.projection(1.5);
+    let clip = |z: f32, y: f32| {
+        let c = proj * engine::glam::Vec4::new(0.0, y, z, 1.0);
+        (c.z / c.w, c.y / c.w)
+    };
+    assert!(clip(-0.5, 0.0).0.abs() < 1e-6);
+    assert!((clip(-50.0, 0.0).0 - 1.0).abs() < 1e-5);
+    assert!(clip(-2.0, 0.5).1 > 0.0, "+Y in view space is up on screen");
 }

@@ -497,6 +497,7 @@ impl Importer<'_> {
         let normal_scale = normal.as_ref().map(|n| n.scale()).unwrap_or(1.0);
         let normal_texture = normal.map(|n| self.texture(n.texture(), false));
         let emissive_strength = m.emissive_strength().unwrap_or(1.0);
+        let emissive_texture = m.emissive_texture().map(|info| self.texture(info.texture(), true));
         Material {
             name: m.name().map(str::to_owned),
             base_color: pbr.base_color_factor(),
@@ -504,10 +505,12 @@ impl Importer<'_> {
             metallic: pbr.metallic_factor(),
             roughness: pbr.roughness_factor(),
             emissive: m.emissive_factor().map(|c| c * emissive_strength),
+            emissive_texture,
             normal_texture,
             normal_scale,
             transmission: m.transmission().map(|t| t.transmission_factor()).unwrap_or(0.0),
             ior: m.ior().unwrap_or(1.5),
+            dispersion: 0.0,
             double_sided: m.double_sided(),
         }
     }

@@ -1,41 +1,52 @@
-//! Forward pass: draws every mesh entity with metallic-roughness shading (direct light
-//! from the scene's lights plus the hemisphere ambient) into an HDR colour target with a
-//! depth buffer, cleared to the ambient sky colour.
+//! Forward pass: draws mesh entities with metallic-roughness shading — direct light from
+//! the scene's lights, reflections and refractions from locally corrected probes (with
+//! the hemisphere ambient where no probe reaches), emissive — into an HDR colour target
+//! with a depth buffer, cleared to the ambient sky colour.
 //!
 //! Inputs: the view binding (group 0), the prepared draw list and its GPU scene (groups 1
-//! and 2). Output: the HDR target (`Rgba16Float`), returned for the tone-mapping pass.
-//! Shader: `shaders/forward.wgsl`. BRDF: glTF 2.0 spec, appendix B.
+//! and 2), the environment (group 3), and which draws to include. Output: the colour and
+//! depth targets given. The same pass renders the camera view (counter-clockwise front
+//! faces) and probe bakes (cube-face views are mirrored, so clockwise). Shader:
+//! `shaders/forward.wgsl`. BRDF: glTF 2.0 spec, appendix B.
 
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
-use crate::error::Result;
+use crate::error::{EngineError, Result};
 use crate::shaders;
 use wgpu_profiler::GpuProfiler;
 
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-struct Targets {
-    size: (u32, u32),
-    hdr: wgpu::TextureView,
-    depth: wgpu::TextureView,
+/// Where the pass draws.
+pub struct ForwardTarget<'a> {
+    pub color: &'a wgpu::TextureView,
+    pub depth: &'a wgpu::TextureView,
 }
 
 pub struct ForwardPass {
     /// Back faces culled (the glTF default) / drawn (double-sided materials).
     pipeline_culled: wgpu::RenderPipeline,
     pipeline_double_sided: wgpu::RenderPipeline,
-    targets: Option<Targets>,
+    label: &'static str,
 }
 
 impl ForwardPass {
-    pub fn new(device: &wgpu::Device, scene: &GpuScene) -> Result<Self> {
+    /// `front_face`: `Ccw` for camera views, `Cw` for mirrored views (cube faces).
+    pub fn new(
+        device: &wgpu::Device,
+        scene: &GpuScene,
+        environment: &wgpu::BindGroupLayout,
+        front_face: wgpu::FrontFace,
+        label: &'static str,
+    ) -> Result<Self> {
         let module = shaders::create_module(device, "forward.wgsl")?;
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("forward layout"),
+            label: Some(label),
             bind_group_layouts: &[
                 Some(&scene.layouts.frame),
                 Some(&scene.layouts.draw),
                 Some(&scene.layouts.material),
+                Some(environment),
             ],
             immediate_size: 0,
         });
@@ -51,7 +62,7 @@ impl ForwardPass {
                 },
                 primitive: wgpu::PrimitiveState {
                     topology: wgpu::PrimitiveTopology::TriangleList,
-                    front_face: wgpu::FrontFace::Ccw,
+                    front_face,
                     cull_mode: cull,
                     ..Default::default()
                 },
@@ -81,7 +92,7 @@ impl ForwardPass {
         let pipeline_culled = pipeline(Some(wgpu::Face::Back), "forward (culled)");
         let pipeline_double_sided = pipeline(None, "forward (double-sided)");
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(crate::error::EngineError::Shader {
+            return Err(EngineError::Shader {
                 name: "forward.wgsl".into(),
                 message: format!("pipeline: {e}"),
             });
@@ -89,62 +100,30 @@ impl ForwardPass {
         Ok(ForwardPass {
             pipeline_culled,
             pipeline_double_sided,
-            targets: None,
+            label,
         })
     }
 
-    fn targets(&mut self, device: &wgpu::Device, size: (u32, u32)) -> &Targets {
-        if self.targets.as_ref().is_none_or(|t| t.size != size) {
-            let make = |label: &str, format| {
-                device
-                    .create_texture(&wgpu::TextureDescriptor {
-                        label: Some(label),
-                        size: wgpu::Extent3d {
-                            width: size.0,
-                            height: size.1,
-                            depth_or_array_layers: 1,
-                        },
-                        mip_level_count: 1,
-                        sample_count: 1,
-                        dimension: wgpu::TextureDimension::D2,
-                        format,
-                        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-                        view_formats: &[],
-                    })
-                    .create_view(&Default::default())
-            };
-            self.targets = Some(Targets {
-                size,
-                hdr: make("hdr colour", HDR_FORMAT),
-                depth: make("depth", DEPTH_FORMAT),
-            });
-        }
-        self.targets.as_ref().expect("just created")
-    }
-
-    /// Records the pass; returns the HDR colour target it wrote.
+    /// Records the pass over the draws `select` accepts. `timed` adds GPU timestamps.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
-        &mut self,
-        device: &wgpu::Device,
+        &self,
         encoder: &mut wgpu::CommandEncoder,
-        profiler: &GpuProfiler,
-        size: (u32, u32),
+        profiler: Option<&GpuProfiler>,
+        target: ForwardTarget<'_>,
         view: &ViewBinding,
         scene: &GpuScene,
+        environment: &wgpu::BindGroup,
         draws: &[DrawItem],
+        select: impl Fn(&DrawItem) -> bool,
         clear: [f32; 3],
-    ) -> wgpu::TextureView {
-        let targets = {
-            let t = self.targets(device, size);
-            (t.hdr.clone(), t.depth.clone())
-        };
-        let query = profiler.begin_pass_query("forward", encoder);
+    ) {
+        let query = profiler.map(|p| p.begin_pass_query(self.label, encoder));
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("forward"),
+                label: Some(self.label),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &targets.0,
+                    view: target.color,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
@@ -158,28 +137,72 @@ impl ForwardPass {
                     },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &targets.1,
+                    view: target.depth,
                     depth_ops: Some(wgpu::Operations {
                         load: wgpu::LoadOp::Clear(1.0),
                         store: wgpu::StoreOp::Discard,
                     }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: query.render_pass_timestamp_writes(),
+                timestamp_writes: query.as_ref().and_then(|q| q.render_pass_timestamp_writes()),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
             pass.set_bind_group(0, &view.bind_group, &[]);
+            pass.set_bind_group(3, environment, &[]);
             pass.push_debug_group("single-sided");
             pass.set_pipeline(&self.pipeline_culled);
-            scene.record_draws(&mut pass, draws, |d| !d.double_sided);
+            scene.record_draws(&mut pass, draws, |d| !d.double_sided && select(d));
             pass.pop_debug_group();
             pass.push_debug_group("double-sided");
             pass.set_pipeline(&self.pipeline_double_sided);
-            scene.record_draws(&mut pass, draws, |d| d.double_sided);
+            scene.record_draws(&mut pass, draws, |d| d.double_sided && select(d));
             pass.pop_debug_group();
         }
-        profiler.end_query(encoder, query);
-        targets.0
+        if let (Some(p), Some(q)) = (profiler, query) {
+            p.end_query(encoder, q);
+        }
+    }
+}
+
+/// Colour (HDR) and depth textures of one size, recreated when the size changes.
+pub struct FrameTargets {
+    pub size: (u32, u32),
+    pub hdr: wgpu::TextureView,
+    pub depth: wgpu::TextureView,
+}
+
+impl FrameTargets {
+    pub fn new(device: &wgpu::Device, size: (u32, u32), label: &str) -> Self {
+        let make = |what: &str, format| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(&format!("{label} {what}")),
+                    size: wgpu::Extent3d {
+                        width: size.0,
+                        height: size.1,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                })
+                .create_view(&Default::default())
+        };
+        FrameTargets {
+            size,
+            hdr: make("hdr colour", HDR_FORMAT),
+            depth: make("depth", DEPTH_FORMAT),
+        }
+    }
+
+    pub fn target(&self) -> ForwardTarget<'_> {
+        ForwardTarget {
+            color: &self.hdr,
+            depth: &self.depth,
+        }
     }
 }

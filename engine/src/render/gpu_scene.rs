@@ -8,7 +8,9 @@
 
 use super::uniforms::{DrawUniforms, FrameUniforms};
 use crate::assets::{Assets, Filter, SamplerDesc, TextureData, Vertex, Wrap};
-use crate::components::{GlobalTransform, Material, MeshHandle, Mobility, TextureHandle};
+use crate::components::{
+    GlobalTransform, Material, MaterialTextures, MeshHandle, Mobility, PinnedProbe, TextureHandle,
+};
 use hecs::World;
 use std::collections::HashMap;
 use wgpu::util::DeviceExt;
@@ -33,8 +35,9 @@ pub struct GpuMesh {
 /// One draw: a mesh with its material textures and its slot in the draw buffer.
 #[derive(Clone, Debug)]
 pub struct DrawItem {
+    pub entity: hecs::Entity,
     pub mesh: MeshHandle,
-    pub textures: (Option<TextureHandle>, Option<TextureHandle>),
+    pub textures: MaterialTextures,
     pub uniform_offset: u32,
     pub double_sided: bool,
     pub mobility: Mobility,
@@ -84,7 +87,7 @@ pub struct GpuScene {
     textures: HashMap<TextureHandle, wgpu::TextureView>,
     texture_samplers: HashMap<TextureHandle, SamplerDesc>,
     samplers: HashMap<SamplerDesc, wgpu::Sampler>,
-    materials: HashMap<(Option<TextureHandle>, Option<TextureHandle>), wgpu::BindGroup>,
+    materials: HashMap<MaterialTextures, wgpu::BindGroup>,
     white: wgpu::TextureView,
     flat_normal: wgpu::TextureView,
     draw_buffer: wgpu::Buffer,
@@ -293,7 +296,14 @@ impl GpuScene {
             }),
             material: device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("material layout"),
-                entries: &[texture_entry(0), sampler_entry(1), texture_entry(2), sampler_entry(3)],
+                entries: &[
+                    texture_entry(0),
+                    sampler_entry(1),
+                    texture_entry(2),
+                    sampler_entry(3),
+                    texture_entry(4),
+                    sampler_entry(5),
+                ],
             }),
         };
         let align = device.limits().min_uniform_buffer_offset_alignment;
@@ -377,76 +387,85 @@ impl GpuScene {
         self.texture_samplers.insert(handle, tex.sampler);
     }
 
-    fn sampler_for(&mut self, device: &wgpu::Device, tex: Option<TextureHandle>) -> SamplerDesc {
-        let desc = tex
-            .and_then(|t| self.texture_samplers.get(&t).copied())
-            .unwrap_or(SamplerDesc::GLTF_DEFAULT);
-        self.samplers.entry(desc).or_insert_with(|| wgpu_sampler(device, &desc));
-        desc
+    fn sampler_desc(&self, tex: Option<TextureHandle>) -> SamplerDesc {
+        tex.and_then(|t| self.texture_samplers.get(&t).copied())
+            .unwrap_or(SamplerDesc::GLTF_DEFAULT)
     }
 
-    fn material_group(&mut self, device: &wgpu::Device, key: (Option<TextureHandle>, Option<TextureHandle>)) {
+    fn material_group(&mut self, device: &wgpu::Device, key: MaterialTextures) {
         if self.materials.contains_key(&key) {
             return;
         }
-        let base_sampler = self.sampler_for(device, key.0);
-        let normal_sampler = self.sampler_for(device, key.1);
-        let base = key.0.map(|t| &self.textures[&t]).unwrap_or(&self.white);
-        let normal = key.1.map(|t| &self.textures[&t]).unwrap_or(&self.flat_normal);
+        // (texture, fallback when absent) in binding order; each followed by its sampler.
+        let slots = [
+            (key.base_color, &self.white),
+            (key.normal, &self.flat_normal),
+            (key.emissive, &self.white),
+        ];
+        let samplers: Vec<SamplerDesc> = slots.iter().map(|(t, _)| self.sampler_desc(*t)).collect();
+        for desc in &samplers {
+            self.samplers.entry(*desc).or_insert_with(|| wgpu_sampler(device, desc));
+        }
+        let mut entries = Vec::with_capacity(6);
+        for (i, ((texture, fallback), sampler)) in slots.iter().zip(&samplers).enumerate() {
+            let view = texture.map(|t| &self.textures[&t]).unwrap_or(fallback);
+            entries.push(wgpu::BindGroupEntry {
+                binding: 2 * i as u32,
+                resource: wgpu::BindingResource::TextureView(view),
+            });
+            entries.push(wgpu::BindGroupEntry {
+                binding: 2 * i as u32 + 1,
+                resource: wgpu::BindingResource::Sampler(&self.samplers[sampler]),
+            });
+        }
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("material textures"),
             layout: &self.layouts.material,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(base),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&self.samplers[&base_sampler]),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(normal),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::Sampler(&self.samplers[&normal_sampler]),
-                },
-            ],
+            entries: &entries,
         });
         self.materials.insert(key, group);
     }
 
     /// Uploads what the world's mesh entities need and writes their draw uniforms.
+    /// `probe_slot` maps a probe entity to its atlas slot (for `PinnedProbe`).
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         world: &World,
         assets: &Assets,
+        probe_slot: impl Fn(hecs::Entity) -> Option<u32>,
     ) -> Vec<DrawItem> {
         let mut draws = Vec::new();
         self.draw_staging.clear();
         let stride = self.draw_stride as usize;
-        for (mesh, material, global, mobility) in world
-            .query::<(&MeshHandle, &Material, &GlobalTransform, Option<&Mobility>)>()
+        for (entity, mesh, material, global, mobility, pinned) in world
+            .query::<(
+                hecs::Entity,
+                &MeshHandle,
+                &Material,
+                &GlobalTransform,
+                Option<&Mobility>,
+                Option<&PinnedProbe>,
+            )>()
             .iter()
         {
             self.upload_mesh(device, assets, *mesh);
-            for t in [material.base_color_texture, material.normal_texture]
-                .into_iter()
-                .flatten()
-            {
+            let key = material.textures();
+            for t in [key.base_color, key.normal, key.emissive].into_iter().flatten() {
                 self.upload_texture(device, queue, assets, t);
             }
-            let key = (material.base_color_texture, material.normal_texture);
             self.material_group(device, key);
             let offset = self.draw_staging.len();
             self.draw_staging
-                .extend_from_slice(bytemuck::bytes_of(&DrawUniforms::new(&global.0, material)));
+                .extend_from_slice(bytemuck::bytes_of(&DrawUniforms::new(
+                    &global.0,
+                    material,
+                    pinned.and_then(|p| probe_slot(p.0)),
+                )));
             self.draw_staging.resize(offset + stride, 0);
             draws.push(DrawItem {
+                entity,
                 mesh: *mesh,
                 textures: key,
                 uniform_offset: offset as u32,

@@ -8,18 +8,24 @@
 
 pub mod forward;
 pub mod gpu_scene;
+pub mod prefilter;
+pub mod probe_bake;
+pub mod probes;
 pub mod target;
 pub mod tonemap;
 pub mod uniforms;
 
+use crate::components::ReflectionProbe;
 use crate::components::{Camera, GlobalTransform, Light};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::settings::RenderSettings;
-use forward::ForwardPass;
+use forward::{ForwardPass, FrameTargets};
 use glam::{Mat4, Vec3};
 use gpu_scene::{GpuScene, ViewBinding};
 use hecs::{Entity, World};
+use probe_bake::ProbeBakePass;
+use probes::ProbeAtlas;
 use std::time::Instant;
 use tonemap::TonemapPass;
 use uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
@@ -67,11 +73,25 @@ pub type GpuPassTimes = Vec<(String, f64)>;
 
 pub struct Renderer {
     pub scene: GpuScene,
+    pub probes: ProbeAtlas,
     view: ViewBinding,
+    targets: Option<FrameTargets>,
     forward: ForwardPass,
+    probe_bake: ProbeBakePass,
     tonemap: TonemapPass,
     profiler: GpuProfiler,
     warned_lights: bool,
+}
+
+/// The scene's probes in a stable order (by name, then entity).
+pub fn scene_probes(world: &World) -> Vec<(Entity, ReflectionProbe)> {
+    let mut probes: Vec<(Entity, ReflectionProbe)> = world
+        .query::<(Entity, &ReflectionProbe)>()
+        .iter()
+        .map(|(e, p)| (e, p.clone()))
+        .collect();
+    probes.sort_by(|a, b| a.1.name.cmp(&b.1.name).then(a.0.cmp(&b.0)));
+    probes
 }
 
 fn elapsed_ms(t: Instant) -> f64 {
@@ -85,22 +105,29 @@ impl Renderer {
         let device = &gpu.device;
         let scene = GpuScene::new(device, &gpu.queue);
         let view = ViewBinding::new(device, &scene.layouts, "camera view");
-        let forward = ForwardPass::new(device, &scene)?;
+        let probes = ProbeAtlas::new(device);
+        let forward = ForwardPass::new(device, &scene, &probes.layout, wgpu::FrontFace::Ccw, "forward")?;
+        let probe_bake = ProbeBakePass::new(device, &scene, &probes)?;
         let mut tonemap = TonemapPass::new(device)?;
         tonemap.prepare_format(device, output_format)?;
         let profiler = GpuProfiler::new(
             device,
             GpuProfilerSettings {
                 enable_timer_queries: settings.profiling && gpu.has_timestamps,
-                enable_debug_groups: true,
+                // The profiler's debug groups go on the encoder, which lavapipe cannot take
+                // (see above); passes push their own inside themselves.
+                enable_debug_groups: false,
                 max_num_pending_frames: 4,
             },
         )
         .map_err(|e| EngineError::Device(format!("profiler: {e}")))?;
         Ok(Renderer {
             scene,
+            probes,
             view,
+            targets: None,
             forward,
+            probe_bake,
             tonemap,
             profiler,
             warned_lights: false,
@@ -152,29 +179,43 @@ impl Renderer {
         let mut cpu = FrameCpuTimes::default();
         self.tonemap.prepare_format(device, output_format)?;
 
-        // 1. Scene data: uploads on first use, per-draw uniforms, camera and lights.
+        // 1. Scene data: uploads on first use, per-draw uniforms, camera, lights, probes.
         let t = Instant::now();
-        let draws = self.scene.prepare(device, queue, world, assets);
+        let atlas = &self.probes;
+        let draws = self.scene.prepare(device, queue, world, assets, |p| atlas.slot(p));
         let lights = self.collect_lights(world);
         self.view.write(
             queue,
             &FrameUniforms::new(camera.view_proj(), camera.position, settings, &lights),
         );
+        let probes = scene_probes(world);
+        let probe_refs: Vec<(Entity, &ReflectionProbe)> = probes.iter().map(|(e, p)| (*e, p)).collect();
+        self.probes.write_uniforms(queue, &probe_refs, settings.lc.correction);
+        if self.targets.as_ref().is_none_or(|t| t.size != size) {
+            self.targets = Some(FrameTargets::new(device, size, "frame"));
+        }
+        let targets = self.targets.as_ref().expect("just created");
         cpu.passes.push(("prepare", elapsed_ms(t)));
 
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
 
-        // 2. Forward shading into HDR.
+        // 2. Forward shading into HDR, with the baked probes (or none when switched off).
         let t = Instant::now();
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
-        let hdr = self.forward.record(
-            device,
+        let environment = if settings.lc.probes {
+            self.probes.bind_group()
+        } else {
+            self.probes.empty_bind_group()
+        };
+        self.forward.record(
             &mut encoder,
-            &self.profiler,
-            size,
+            Some(&self.profiler),
+            targets.target(),
             &self.view,
             &self.scene,
+            environment,
             &draws,
+            |_| true,
             sky.into(),
         );
         cpu.passes.push(("forward", elapsed_ms(t)));
@@ -186,7 +227,7 @@ impl Renderer {
             queue,
             &mut encoder,
             &self.profiler,
-            &hdr,
+            &targets.hdr,
             output,
             output_format,
             settings,
@@ -199,6 +240,44 @@ impl Renderer {
             log::warn!("profiler: {e}");
         }
         Ok(cpu)
+    }
+
+    /// Bakes every probe of `world` from its static entities (and resizes the atlas to
+    /// fit). Blocks until the GPU is done. Returns the number of probes baked.
+    pub fn bake_probes(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        mut progress: impl FnMut(usize, usize, &str),
+    ) -> Result<usize> {
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let probes = scene_probes(world);
+        let probe_refs: Vec<(Entity, &ReflectionProbe)> = probes.iter().map(|(e, p)| (*e, p)).collect();
+        self.probes.configure(device, &probe_refs);
+        let atlas = &self.probes;
+        let draws = self.scene.prepare(device, queue, world, assets, |p| atlas.slot(p));
+        let lights = self.collect_lights(world);
+        for (i, (entity, probe)) in probes.iter().enumerate() {
+            progress(i, probes.len(), &probe.name);
+            let slot = self.probes.slot(*entity).expect("configured above");
+            self.probe_bake.bake(
+                device,
+                queue,
+                &self.scene,
+                &self.probes,
+                &draws,
+                &lights,
+                settings,
+                probe,
+                slot,
+            );
+            // One probe at a time: the face views are reused by the next bake.
+            gpu.wait_idle();
+        }
+        progress(probes.len(), probes.len(), "");
+        Ok(probes.len())
     }
 
     /// GPU pass times of the oldest finished frame, if one is ready (profiling on).

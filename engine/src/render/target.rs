@@ -113,3 +113,80 @@ pub fn read_texture_rgba8(
     }
     image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| EngineError::Readback("size mismatch".into()))
 }
+
+/// Reads one layer and mip of an `Rgba16Float` texture (e.g. a probe face) as linear RGBA,
+/// row by row from the top.
+pub fn read_layer_rgba16f(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    layer: u32,
+    mip: u32,
+) -> Result<(u32, u32, Vec<[f32; 4]>)> {
+    if texture.format() != wgpu::TextureFormat::Rgba16Float {
+        return Err(EngineError::Readback(format!(
+            "expected Rgba16Float, got {:?}",
+            texture.format()
+        )));
+    }
+    let w = (texture.width() >> mip).max(1);
+    let h = (texture.height() >> mip).max(1);
+    let unpadded = w * 8;
+    let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("layer readback"),
+        size: padded as u64 * h as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("layer readback"),
+    });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: mip,
+            origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
+    queue.submit([encoder.finish()]);
+    let slice = buffer.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| EngineError::Readback(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| EngineError::Readback(e.to_string()))?
+        .map_err(|e| EngineError::Readback(e.to_string()))?;
+    let mut texels = Vec::with_capacity((w * h) as usize);
+    {
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| EngineError::Readback(e.to_string()))?;
+        for row in data.chunks(padded as usize).take(h as usize) {
+            for px in row[..unpadded as usize].chunks_exact(8) {
+                let c = |i: usize| half::f16::from_bits(u16::from_le_bytes([px[i], px[i + 1]])).to_f32();
+                texels.push([c(0), c(2), c(4), c(6)]);
+            }
+        }
+    }
+    buffer.unmap();
+    Ok((w, h, texels))
+}

@@ -7,6 +7,8 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4, Vec3};
 
 pub const MAX_LIGHTS: usize = 8;
+/// `DrawUniforms::flags[1]` when the draw is not pinned to a probe.
+pub const NO_PROBE: u32 = u32::MAX;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
@@ -86,7 +88,8 @@ pub struct DrawUniforms {
 }
 
 impl DrawUniforms {
-    pub fn new(model: &Mat4, material: &Material) -> Self {
+    /// `pinned_probe`: the probe slot this draw is pinned to, if any.
+    pub fn new(model: &Mat4, material: &Material, pinned_probe: Option<u32>) -> Self {
         let normal = Mat3::from_mat4(*model).inverse().transpose();
         let col = |v: Vec3| [v.x, v.y, v.z, 0.0];
         let e = material.emissive;
@@ -101,7 +104,12 @@ impl DrawUniforms {
                 material.transmission,
                 material.ior,
             ],
-            flags: [material.double_sided as u32, 0, 0, 0],
+            flags: [
+                material.double_sided as u32,
+                pinned_probe.unwrap_or(NO_PROBE),
+                material.dispersion.to_bits(),
+                0,
+            ],
         }
     }
 }
@@ -141,3 +149,69 @@ pub const LAYOUTS: &[(&str, &str, usize)] = &[
         std::mem::size_of::<TonemapUniforms>(),
     ),
 ];
+
+pub const MAX_PROBES: usize = 8;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuProbe {
+    pub proxy_world_to_box: [[f32; 4]; 4],
+    pub influence_world_to_local: [[f32; 4]; 4],
+    pub bake_position_layer: [f32; 4],
+    pub influence_half_margin: [f32; 4],
+    pub params: [f32; 4],
+}
+
+impl GpuProbe {
+    pub fn new(probe: &crate::components::ReflectionProbe, layer: u32, local_correction: bool) -> Self {
+        let c = probe.bake_position;
+        let half = probe.influence.size * 0.5;
+        GpuProbe {
+            proxy_world_to_box: probe.proxy.world_to_unit().to_cols_array_2d(),
+            influence_world_to_local: probe.influence.world_to_local().to_cols_array_2d(),
+            bake_position_layer: [c.x, c.y, c.z, layer as f32],
+            influence_half_margin: [half.x, half.y, half.z, probe.blend_margin],
+            params: [probe.mips as f32, local_correction as u32 as f32, 0.0, 0.0],
+        }
+    }
+}
+
+impl Default for GpuProbe {
+    fn default() -> Self {
+        Zeroable::zeroed()
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ProbeUniforms {
+    pub count: u32,
+    pub _pad: [u32; 3],
+    pub probes: [GpuProbe; MAX_PROBES],
+}
+
+impl ProbeUniforms {
+    pub fn new(probes: &[GpuProbe]) -> Self {
+        let mut out: ProbeUniforms = Zeroable::zeroed();
+        out.count = probes.len().min(MAX_PROBES) as u32;
+        for (dst, src) in out.probes.iter_mut().zip(probes) {
+            *dst = *src;
+        }
+        out
+    }
+}
+
+/// Per-face uniforms of the prefilter pass.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct PrefilterUniforms {
+    /// Cube face (0..6, WebGPU order +X, -X, +Y, -Y, +Z, -Z).
+    pub face: u32,
+    pub sample_count: u32,
+    pub roughness: f32,
+    /// Size of the source cube's base level, for the filtered-importance-sampling LOD.
+    pub source_size: f32,
+    /// Source level read by the downsample (the level above the one written).
+    pub source_level: f32,
+    pub _pad: [f32; 3],
+}

@@ -1,0 +1,172 @@
+//! Probe bake: renders the static scene into the six faces of a cube from the probe's
+//! bake position C, then hands the cube to the prefilter pass, which writes the probe's
+//! radiance mips into its atlas slot. Runs on request only (load without a current bake,
+//! the editor, `game bake`), never per frame.
+//!
+//! Inputs: the prepared draws (only `Static` ones not hidden from this probe are drawn),
+//! the lights, the probe. Output: the probe's atlas slot. Faces follow WebGPU's cube
+//! convention (+X, -X, +Y, -Y, +Z, -Z; see `shaders/common/cube.wgsl`); seen from inside,
+//! a face is a mirror image of an ordinary camera view, so the faces are drawn with
+//! clockwise front faces. Shaders: `shaders/forward.wgsl` (with no probes bound, so the
+//! bake shows direct and ambient light) and `shaders/prefilter.wgsl`.
+
+use super::forward::{ForwardPass, ForwardTarget, DEPTH_FORMAT};
+use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
+use super::prefilter::PrefilterPass;
+use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
+use super::uniforms::{FrameUniforms, GpuLight};
+use crate::components::{Mobility, ReflectionProbe};
+use crate::error::Result;
+use crate::settings::RenderSettings;
+use glam::{Mat4, Vec3, Vec4};
+
+/// (right, up, forward) of each face's camera: the direction through face texel (s, t)
+/// in [-1, 1]^2 (t down) is forward + s * right - t * up. Same table as
+/// `cube_face_direction` in `shaders/common/cube.wgsl`.
+pub const FACE_BASES: [(Vec3, Vec3, Vec3); 6] = [
+    (Vec3::NEG_Z, Vec3::Y, Vec3::X),
+    (Vec3::Z, Vec3::Y, Vec3::NEG_X),
+    (Vec3::X, Vec3::NEG_Z, Vec3::Y),
+    (Vec3::X, Vec3::Z, Vec3::NEG_Y),
+    (Vec3::X, Vec3::Y, Vec3::Z),
+    (Vec3::NEG_X, Vec3::Y, Vec3::NEG_Z),
+];
+
+/// World → view matrix of face `face` seen from `c` (view space looks down -Z).
+pub fn face_view(face: usize, c: Vec3) -> Mat4 {
+    let (right, up, forward) = FACE_BASES[face];
+    let back = -forward;
+    Mat4::from_cols(
+        Vec4::new(right.x, up.x, back.x, 0.0),
+        Vec4::new(right.y, up.y, back.y, 0.0),
+        Vec4::new(right.z, up.z, back.z, 0.0),
+        Vec4::new(-right.dot(c), -up.dot(c), -back.dot(c), 1.0),
+    )
+}
+
+/// Near and far planes of the face cameras.
+const FACE_NEAR: f32 = 0.02;
+const FACE_FAR: f32 = 500.0;
+
+struct Scratch {
+    size: u32,
+    cube: wgpu::Texture,
+    depth: wgpu::TextureView,
+}
+
+pub struct ProbeBakePass {
+    forward: ForwardPass,
+    faces: Vec<ViewBinding>,
+    prefilter: PrefilterPass,
+    scratch: Option<Scratch>,
+}
+
+impl ProbeBakePass {
+    pub fn new(device: &wgpu::Device, scene: &GpuScene, atlas: &ProbeAtlas) -> Result<Self> {
+        Ok(ProbeBakePass {
+            forward: ForwardPass::new(device, scene, &atlas.layout, wgpu::FrontFace::Cw, "probe bake")?,
+            faces: (0..6)
+                .map(|f| ViewBinding::new(device, &scene.layouts, &format!("probe face {f}")))
+                .collect(),
+            prefilter: PrefilterPass::new(device)?,
+            scratch: None,
+        })
+    }
+
+    fn scratch(&mut self, device: &wgpu::Device, size: u32) -> &Scratch {
+        if self.scratch.as_ref().is_none_or(|s| s.size != size) {
+            let mips = 32 - size.leading_zeros();
+            let cube = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("probe bake cube"),
+                size: wgpu::Extent3d {
+                    width: size,
+                    height: size,
+                    depth_or_array_layers: 6,
+                },
+                mip_level_count: mips,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: RADIANCE_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            let depth = device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some("probe bake depth"),
+                    size: wgpu::Extent3d {
+                        width: size,
+                        height: size,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: DEPTH_FORMAT,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                })
+                .create_view(&Default::default());
+            self.scratch = Some(Scratch { size, cube, depth });
+        }
+        self.scratch.as_ref().expect("just created")
+    }
+
+    /// Bakes `probe` (entity `probe_entity`) into atlas slot `slot` and submits the work.
+    #[allow(clippy::too_many_arguments)]
+    pub fn bake(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &GpuScene,
+        atlas: &ProbeAtlas,
+        draws: &[DrawItem],
+        lights: &[GpuLight],
+        settings: &RenderSettings,
+        probe: &ReflectionProbe,
+        slot: u32,
+    ) {
+        let c = probe.bake_position;
+        let proj = glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR);
+        for (face, view) in self.faces.iter().enumerate() {
+            view.write(
+                queue,
+                &FrameUniforms::new(proj * face_view(face, c), c, settings, lights),
+            );
+        }
+        let size = probe.resolution;
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("probe bake"),
+        });
+        let scratch = self.scratch(device, size);
+        let (cube, depth) = (scratch.cube.clone(), scratch.depth.clone());
+        let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
+        let visible = |d: &DrawItem| d.mobility == Mobility::Static && !probe.hidden.contains(&d.entity);
+        for (face, view) in self.faces.iter().enumerate() {
+            let color = cube.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("probe bake face"),
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_array_layer: face as u32,
+                array_layer_count: Some(1),
+                base_mip_level: 0,
+                mip_level_count: Some(1),
+                ..Default::default()
+            });
+            self.forward.record(
+                &mut encoder,
+                None,
+                ForwardTarget {
+                    color: &color,
+                    depth: &depth,
+                },
+                view,
+                scene,
+                atlas.empty_bind_group(),
+                draws,
+                visible,
+                sky.into(),
+            );
+        }
+        self.prefilter.record(device, queue, &mut encoder, &cube, atlas, slot);
+        queue.submit([encoder.finish()]);
+    }
+}
