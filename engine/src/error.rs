@@ -44,6 +44,9 @@ pub enum EngineError {
     #[error("shader `{name}`: {message}")]
     Shader { name: String, message: String },
 
+    #[error("{path}: probe bake: {message}")]
+    Bake { path: PathBuf, message: String },
+
     #[error("GPU readback failed: {0}")]
     Readback(String),
 }

@@ -1,8 +1,9 @@
 //! Headless commands: `render` (one frame to PNG) and `bench` (timed frames to JSON).
 
-use crate::{scene_path, BenchArgs, RenderArgs};
+use crate::{scene_path, BakeArgs, BenchArgs, RenderArgs};
 use anyhow::{anyhow, Context, Result};
 use engine::gpu::Gpu;
+use engine::probe_cache::{self, ProbeStatus};
 use engine::render::target::OffscreenTarget;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
@@ -31,30 +32,47 @@ pub fn camera_view(scene: &Scene, camera: Option<&str>, aspect: f32) -> Result<C
     CameraView::of_entity(&scene.world, entity, aspect).ok_or_else(|| anyhow!("camera entity has no transform"))
 }
 
-/// A renderer for `scene` writing `format`, with the scene's probes baked (with a
-/// progress bar on a terminal).
+/// A renderer for `scene` writing `format`, with the scene's probes loaded from their
+/// bake files, or baked (with a progress bar) and written when missing or stale.
 pub fn scene_renderer(gpu: &Gpu, scene: &Scene, format: wgpu::TextureFormat) -> Result<Renderer> {
     let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
-    let probes = scene
-        .summary()
-        .into_iter()
-        .find(|(k, _)| *k == "probes")
-        .map(|(_, n)| n)
-        .unwrap_or(0);
-    if probes > 0 {
-        let bar = indicatif::ProgressBar::new(probes as u64).with_style(
-            indicatif::ProgressStyle::with_template("baking probes {bar:30} {pos}/{len} {msg}")
-                .expect("static template"),
-        );
-        let start = Instant::now();
-        renderer.bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |done, _, name| {
-            bar.set_position(done as u64);
-            bar.set_message(name.to_string());
-        })?;
-        bar.finish_and_clear();
-        log::info!("baked {probes} probe(s) in {:.2} s", start.elapsed().as_secs_f64());
-    }
+    sync_bakes(&mut renderer, gpu, scene, &probe_cache::bake_dir(&scene.path), false)?;
     Ok(renderer)
+}
+
+/// Brings the probes up to date with a progress bar; says what was baked and why.
+pub fn sync_bakes(
+    renderer: &mut Renderer,
+    gpu: &Gpu,
+    scene: &Scene,
+    dir: &Path,
+    force: bool,
+) -> Result<Vec<(String, ProbeStatus)>> {
+    let bar = indicatif::ProgressBar::hidden().with_style(
+        indicatif::ProgressStyle::with_template("baking probes {bar:30} {pos}/{len} {msg}").expect("static template"),
+    );
+    let start = Instant::now();
+    let report = probe_cache::sync_probes(renderer, gpu, scene, dir, force, |done, total, name| {
+        if total > 0 && bar.is_hidden() {
+            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+        }
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+        bar.set_message(name.to_string());
+    })?;
+    bar.finish_and_clear();
+    let baked = report
+        .iter()
+        .filter(|(_, s)| matches!(s, ProbeStatus::Baked(_)))
+        .count();
+    if baked > 0 {
+        eprintln!(
+            "baked {baked} probe(s) in {:.2} s into {}",
+            start.elapsed().as_secs_f64(),
+            dir.display()
+        );
+    }
+    Ok(report)
 }
 
 /// Renders one frame of `scene` to an image.
@@ -86,6 +104,9 @@ pub fn render(args: RenderArgs) -> Result<()> {
         None => Scene::load(&scene_path(&args.scene))?,
     };
     scene.settings.apply_overrides(&args.settings.overrides)?;
+    if let Some(probe) = &args.debug_probe {
+        return debug_probe(&scene, probe, &args.out);
+    }
     let size = (args.width, args.height);
     let view = camera_view(&scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
     let gpu = Gpu::headless()?;
@@ -194,5 +215,81 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         }
         None => println!("{text}"),
     }
+    Ok(())
+}
+
+pub fn bake(args: BakeArgs) -> Result<()> {
+    let path = scene_path(&args.scene);
+    let scene = load_scene(&path, &args.settings.overrides)?;
+    let dir = args.out.clone().unwrap_or_else(|| probe_cache::bake_dir(&path));
+    let gpu = Gpu::headless()?;
+    let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
+    let report = sync_bakes(&mut renderer, &gpu, &scene, &dir, true)?;
+    if report.is_empty() {
+        println!("{}: no probes to bake", path.display());
+    }
+    for (name, _) in report {
+        println!("wrote {}", probe_cache::probe_file(&dir, &name).display());
+    }
+    Ok(())
+}
+
+/// Tone-maps a linear RGBA16F texel for display (ACES fit, sRGB).
+fn display_rgb(texel: [f32; 4], exposure: f32) -> [u8; 3] {
+    let aces = |x: f32| {
+        let x = (x * exposure).max(0.0);
+        ((x * (2.51 * x + 0.03)) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
+    };
+    let srgb = |c: f32| {
+        if c <= 0.0031308 {
+            c * 12.92
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        }
+    };
+    [0, 1, 2].map(|i| (srgb(aces(texel[i])) * 255.0 + 0.5) as u8)
+}
+
+/// Writes a probe's six faces (mip 0) as a horizontal cross: +Y on top, then -X, +Z, +X,
+/// -Z, and -Y below +Z, each face as seen from inside the probe.
+fn debug_probe(scene: &Scene, name: &str, out: &Path) -> Result<()> {
+    let gpu = Gpu::headless()?;
+    let mut renderer = scene_renderer(&gpu, scene, OffscreenTarget::FORMAT)?;
+    let probes = renderer.configure_probes(&gpu, &scene.world);
+    let slot = probes.iter().position(|(_, p)| p.name == name).ok_or_else(|| {
+        let names: Vec<&str> = probes.iter().map(|(_, p)| p.name.as_str()).collect();
+        anyhow!(
+            "{}: no probe named `{name}` (probes: {})",
+            scene.path.display(),
+            names.join(", ")
+        )
+    })?;
+    let size = renderer.probes.face_size;
+    // (face, column, row) in the cross.
+    let layout = [
+        (2u32, 1u32, 0u32),
+        (1, 0, 1),
+        (4, 1, 1),
+        (0, 2, 1),
+        (5, 3, 1),
+        (3, 1, 2),
+    ];
+    let mut image = image::RgbaImage::from_pixel(4 * size, 3 * size, image::Rgba([24, 24, 24, 255]));
+    for (face, col, row) in layout {
+        let (_, _, texels) = engine::render::target::read_layer_rgba16f(
+            &gpu.device,
+            &gpu.queue,
+            &renderer.probes.radiance,
+            slot as u32 * 6 + face,
+            0,
+        )?;
+        for (i, t) in texels.iter().enumerate() {
+            let (x, y) = (i as u32 % size, i as u32 / size);
+            let [r, g, b] = display_rgb(*t, scene.settings.exposure);
+            image.put_pixel(col * size + x, row * size + y, image::Rgba([r, g, b, 255]));
+        }
+    }
+    image.save(out).with_context(|| format!("writing {}", out.display()))?;
+    println!("wrote {} (probe `{name}`, {size}x{size} faces)", out.display());
     Ok(())
 }

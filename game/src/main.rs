@@ -33,6 +33,20 @@ enum Command {
     Inspect(InspectArgs),
     /// Render N frames headless and write timings as JSON.
     Bench(BenchArgs),
+    /// Bake every local-cubemap probe of a scene and write them as KTX2 files.
+    Bake(BakeArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct BakeArgs {
+    /// Scene file (RON); the shipped default scene when omitted.
+    pub scene: Option<PathBuf>,
+    /// Folder for the KTX2 files (default: `<scene>.bake/` beside the scene, where
+    /// play/render/bench look for them).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub settings: SettingsArgs,
 }
 
 /// Options shared by every command that renders.
@@ -84,6 +98,9 @@ pub struct RenderArgs {
     /// Camera name (the scene's first camera when omitted).
     #[arg(long)]
     pub camera: Option<String>,
+    /// Instead of a frame, write the six faces of this probe's bake (mip 0) as a cross.
+    #[arg(long, value_name = "PROBE", conflicts_with = "gltf")]
+    pub debug_probe: Option<String>,
     #[command(flatten)]
     pub settings: SettingsArgs,
 }
@@ -147,6 +164,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Render(args)) => headless::render(args),
         Some(Command::Inspect(args)) => inspect::run(args),
         Some(Command::Bench(args)) => headless::bench(args),
+        Some(Command::Bake(args)) => headless::bake(args),
     }
 }
 

@@ -59,9 +59,10 @@ struct ProbeSample {
 }
 
 // Blends every probe whose influence contains `p`; weights are normalised when they
-// overlap past 1, so they always sum to at most 1. `pinned` >= 0 uses that probe alone.
+// overlap past 1, so they always sum to at most 1. `pinned` >= 0 uses that probe alone
+// (when it is bound: bakes bind no probes at all).
 fn sample_probes(p: vec3<f32>, d: vec3<f32>, roughness: f32, pinned: i32) -> ProbeSample {
-    if (pinned >= 0) {
+    if (pinned >= 0 && u32(pinned) < probe_data.count) {
         return ProbeSample(probe_radiance_lookup(u32(pinned), p, d, roughness), 1.0);
     }
     var total = 0.0;

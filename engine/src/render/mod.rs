@@ -242,7 +242,16 @@ impl Renderer {
         Ok(cpu)
     }
 
-    /// Bakes every probe of `world` from its static entities (and resizes the atlas to
+    /// Sizes the probe atlas for `world`'s probes (slot i = i-th probe by name). Returns
+    /// the probes in slot order. Reallocating loses baked contents: bake or upload after.
+    pub fn configure_probes(&mut self, gpu: &Gpu, world: &World) -> Vec<(Entity, ReflectionProbe)> {
+        let probes = scene_probes(world);
+        let refs: Vec<(Entity, &ReflectionProbe)> = probes.iter().map(|(e, p)| (*e, p)).collect();
+        self.probes.configure(&gpu.device, &refs);
+        probes
+    }
+
+    /// Bakes every probe of `world` from its static entities (and sizes the atlas to
     /// fit). Blocks until the GPU is done. Returns the number of probes baked.
     pub fn bake_probes(
         &mut self,
@@ -250,18 +259,38 @@ impl Renderer {
         world: &World,
         assets: &crate::assets::Assets,
         settings: &RenderSettings,
-        mut progress: impl FnMut(usize, usize, &str),
+        progress: impl FnMut(usize, usize, &str),
     ) -> Result<usize> {
+        let probes = self.configure_probes(gpu, world);
+        let all: Vec<Entity> = probes.iter().map(|(e, _)| *e).collect();
+        self.bake_selected(gpu, world, assets, settings, &all, progress)?;
+        Ok(all.len())
+    }
+
+    /// Bakes the probes `which` (already configured). Blocks until the GPU is done.
+    pub fn bake_selected(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        which: &[Entity],
+        mut progress: impl FnMut(usize, usize, &str),
+    ) -> Result<()> {
         let (device, queue) = (&gpu.device, &gpu.queue);
-        let probes = scene_probes(world);
-        let probe_refs: Vec<(Entity, &ReflectionProbe)> = probes.iter().map(|(e, p)| (*e, p)).collect();
-        self.probes.configure(device, &probe_refs);
         let atlas = &self.probes;
         let draws = self.scene.prepare(device, queue, world, assets, |p| atlas.slot(p));
         let lights = self.collect_lights(world);
-        for (i, (entity, probe)) in probes.iter().enumerate() {
-            progress(i, probes.len(), &probe.name);
-            let slot = self.probes.slot(*entity).expect("configured above");
+        for (i, entity) in which.iter().enumerate() {
+            let probe = world
+                .get::<&ReflectionProbe>(*entity)
+                .map(|p| (*p).clone())
+                .map_err(|_| EngineError::Device("bake of an entity without a probe".into()))?;
+            progress(i, which.len(), &probe.name);
+            let slot = self
+                .probes
+                .slot(*entity)
+                .ok_or_else(|| EngineError::Device(format!("probe `{}` is not in the atlas", probe.name)))?;
             self.probe_bake.bake(
                 device,
                 queue,
@@ -270,14 +299,62 @@ impl Renderer {
                 &draws,
                 &lights,
                 settings,
-                probe,
+                &probe,
                 slot,
             );
             // One probe at a time: the face views are reused by the next bake.
             gpu.wait_idle();
         }
-        progress(probes.len(), probes.len(), "");
-        Ok(probes.len())
+        progress(which.len(), which.len(), "");
+        Ok(())
+    }
+
+    /// Copies a probe's baked radiance (all mips) to the CPU.
+    pub fn download_probe(&self, gpu: &Gpu, slot: u32) -> Result<crate::probe_cache::CubeData> {
+        let mut levels = Vec::with_capacity(self.probes.mips as usize);
+        for mip in 0..self.probes.mips {
+            let mut level = Vec::new();
+            for face in 0..6 {
+                let (_, _, bytes) =
+                    target::read_layer_bytes(&gpu.device, &gpu.queue, &self.probes.radiance, slot * 6 + face, mip)?;
+                level.extend_from_slice(&bytes);
+            }
+            levels.push(level);
+        }
+        Ok(crate::probe_cache::CubeData {
+            size: self.probes.face_size,
+            levels,
+        })
+    }
+
+    /// Uploads a probe's radiance (as read from a bake file) into its atlas slot.
+    pub fn upload_probe(&self, gpu: &Gpu, slot: u32, cube: &crate::probe_cache::CubeData) {
+        for (mip, level) in cube.levels.iter().enumerate() {
+            let s = cube.level_size(mip);
+            gpu.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.probes.radiance,
+                    mip_level: mip as u32,
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: 0,
+                        z: slot * 6,
+                    },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                level,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(s * 8),
+                    rows_per_image: Some(s),
+                },
+                wgpu::Extent3d {
+                    width: s,
+                    height: s,
+                    depth_or_array_layers: 6,
+                },
+            );
+        }
     }
 
     /// GPU pass times of the oldest finished frame, if one is ready (profiling on).

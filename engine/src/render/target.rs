@@ -123,6 +123,25 @@ pub fn read_layer_rgba16f(
     layer: u32,
     mip: u32,
 ) -> Result<(u32, u32, Vec<[f32; 4]>)> {
+    let (w, h, bytes) = read_layer_bytes(device, queue, texture, layer, mip)?;
+    let texels = bytes
+        .chunks_exact(8)
+        .map(|px| {
+            let c = |i: usize| half::f16::from_bits(u16::from_le_bytes([px[i], px[i + 1]])).to_f32();
+            [c(0), c(2), c(4), c(6)]
+        })
+        .collect();
+    Ok((w, h, texels))
+}
+
+/// Reads one layer and mip of an `Rgba16Float` texture as its raw bytes, tightly packed.
+pub fn read_layer_bytes(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    layer: u32,
+    mip: u32,
+) -> Result<(u32, u32, Vec<u8>)> {
     if texture.format() != wgpu::TextureFormat::Rgba16Float {
         return Err(EngineError::Readback(format!(
             "expected Rgba16Float, got {:?}",
@@ -175,18 +194,15 @@ pub fn read_layer_rgba16f(
     rx.recv()
         .map_err(|e| EngineError::Readback(e.to_string()))?
         .map_err(|e| EngineError::Readback(e.to_string()))?;
-    let mut texels = Vec::with_capacity((w * h) as usize);
+    let mut bytes = Vec::with_capacity((unpadded * h) as usize);
     {
         let data = slice
             .get_mapped_range()
             .map_err(|e| EngineError::Readback(e.to_string()))?;
         for row in data.chunks(padded as usize).take(h as usize) {
-            for px in row[..unpadded as usize].chunks_exact(8) {
-                let c = |i: usize| half::f16::from_bits(u16::from_le_bytes([px[i], px[i + 1]])).to_f32();
-                texels.push([c(0), c(2), c(4), c(6)]);
-            }
+            bytes.extend_from_slice(&row[..unpadded as usize]);
         }
     }
     buffer.unmap();
-    Ok((w, h, texels))
+    Ok((w, h, bytes))
 }

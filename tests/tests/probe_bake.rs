@@ -1,0 +1,166 @@
+//! Probe bakes on disk: the KTX2 container round-trips through the `ktx2` crate texel
+//! for texel, the content hash tells a current bake from a stale one, damaged files are
+//! rejected, and `sync_probes` loads what is current and re-bakes what is not.
+
+use engine::components::{Mobility, Name, Transform};
+use engine::glam::Vec3;
+use engine::hecs::Entity;
+use engine::probe_cache::{decode_ktx2, encode_ktx2, probe_file, probe_hash, sync_probes, CubeData, ProbeStatus};
+use engine::render::target::OffscreenTarget;
+use engine::render::{scene_probes, Renderer};
+use engine::scene::Scene;
+use scene_tests::{fixture, require_gpu};
+use std::path::Path;
+
+fn test_cube(size: u32, mips: usize) -> CubeData {
+    let levels = (0..mips)
+        .map(|m| {
+            let n = CubeData::level_bytes(size, m);
+            (0..n).map(|i| ((i * 7 + m * 13) % 251) as u8).collect()
+        })
+        .collect();
+    CubeData { size, levels }
+}
+
+#[test]
+fn ktx2_round_trips_through_the_ktx2_crate() {
+    let cube = test_cube(16, 4);
+    let bytes = encode_ktx2(&cube, 0x1234_5678_9abc_def0);
+    let reader = ktx2::Reader::new(&bytes[..]).expect("the ktx2 crate parses our file");
+    let h = reader.header();
+    assert_eq!(h.format, Some(ktx2::Format::R16G16B16A16_SFLOAT));
+    assert_eq!(
+        (h.pixel_width, h.pixel_height, h.face_count, h.level_count, h.type_size),
+        (16, 16, 6, 4, 2)
+    );
+    let dfd = reader.basic_dfd().expect("basic data format descriptor");
+    assert_eq!(dfd.bytes_planes[0], 8);
+    assert_eq!(dfd.sample_information.len(), 4, "R, G, B, A samples");
+    assert_eq!(reader.transfer_function(), Some(ktx2::TransferFunction::Linear));
+    for (m, level) in reader.levels().enumerate() {
+        assert_eq!(level.data, &cube.levels[m][..], "level {m}");
+    }
+    let (back, hash) = decode_ktx2(Path::new("mem.ktx2"), &bytes, 16, 4).unwrap();
+    assert_eq!(back, cube);
+    assert_eq!(hash, 0x1234_5678_9abc_def0);
+}
+
+#[test]
+fn damaged_or_mismatched_files_are_rejected() {
+    let cube = test_cube(8, 2);
+    let bytes = encode_ktx2(&cube, 7);
+    let p = Path::new("bad.ktx2");
+    for (what, data, size, mips) in [
+        ("truncated", bytes[..bytes.len() - 100].to_vec(), 8, 2),
+        ("garbage", b"not a ktx file at all, no".to_vec(), 8, 2),
+        ("wrong size", bytes.clone(), 16, 2),
+        ("wrong mips", bytes.clone(), 8, 3),
+    ] {
+        let err = decode_ktx2(p, &data, size, mips).unwrap_err().to_string();
+        eprintln!("{what}: {err}");
+        assert!(err.contains("bad.ktx2"), "{what}: {err}");
+    }
+    let mut wrong_version = bytes.clone();
+    wrong_version[5] = b'1'; // «KTX 10»
+    assert!(decode_ktx2(p, &wrong_version, 8, 2).is_err());
+}
+
+fn entity(scene: &Scene, name: &str) -> Entity {
+    scene
+        .world
+        .query::<(Entity, &Name)>()
+        .iter()
+        .find(|(_, n)| n.0 == name)
+        .map(|(e, _)| e)
+        .unwrap()
+}
+
+#[test]
+fn the_hash_follows_static_content_only() {
+    let mut scene = Scene::load(&fixture("tests/scenes/lc_room.ron")).unwrap();
+    let probe = scene_probes(&scene.world)[0].1.clone();
+    let base = probe_hash(&scene.world, &scene.assets, &scene.settings, &probe);
+    assert_eq!(
+        base,
+        probe_hash(&scene.world, &scene.assets, &scene.settings, &probe),
+        "deterministic"
+    );
+
+    // A dynamic entity, moved anywhere, leaves the hash alone.
+    let mesh = *scene
+        .world
+        .get::<&engine::components::MeshHandle>(entity(&scene, "floor"))
+        .unwrap();
+    let ball = scene.world.spawn((
+        Name("ball".into()),
+        Transform::from_translation(Vec3::new(0.5, 1.0, 0.5)),
+        Mobility::Dynamic,
+        mesh,
+        engine::components::Material::default(),
+    ));
+    engine::systems::propagate_transforms(&mut scene.world);
+    assert_eq!(base, probe_hash(&scene.world, &scene.assets, &scene.settings, &probe));
+    scene.world.get::<&mut Transform>(ball).unwrap().translation.x += 1.0;
+    engine::systems::propagate_transforms(&mut scene.world);
+    assert_eq!(base, probe_hash(&scene.world, &scene.assets, &scene.settings, &probe));
+
+    // Moving a static wall, or changing a probe setting, makes the bake stale.
+    let wall = entity(&scene, "wall_neg_x");
+    scene.world.get::<&mut Transform>(wall).unwrap().translation.x -= 0.1;
+    engine::systems::propagate_transforms(&mut scene.world);
+    let moved = probe_hash(&scene.world, &scene.assets, &scene.settings, &probe);
+    assert_ne!(base, moved);
+    let mut other = probe.clone();
+    other.bake_position.x += 0.1;
+    assert_ne!(moved, probe_hash(&scene.world, &scene.assets, &scene.settings, &other));
+}
+
+#[test]
+fn sync_loads_current_bakes_and_rebakes_stale_ones() {
+    let gpu = require_gpu!();
+    let dir = scene_tests::repo_root().join("target/test-bakes/sync");
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut scene = Scene::load(&fixture("tests/scenes/lc_room.ron")).unwrap();
+    let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    let report = sync_probes(&mut renderer, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
+    assert_eq!(
+        report,
+        vec![("probe".to_string(), ProbeStatus::Baked("no bake on disk".into()))]
+    );
+    let baked = renderer.download_probe(&gpu, 0).unwrap();
+    assert!(probe_file(&dir, "probe").exists());
+
+    // A fresh renderer loads the file: same texels, no bake.
+    let mut fresh = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    let report = sync_probes(&mut fresh, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
+    assert_eq!(report, vec![("probe".to_string(), ProbeStatus::Loaded)]);
+    assert_eq!(
+        fresh.download_probe(&gpu, 0).unwrap(),
+        baked,
+        "loaded texels equal the baked ones"
+    );
+
+    // A static change makes it stale: re-baked, and the bake differs.
+    let wall = entity(&scene, "wall_neg_z");
+    scene
+        .world
+        .get::<&mut engine::components::Material>(wall)
+        .unwrap()
+        .emissive = [1.0, 1.0, 1.0];
+    let report = sync_probes(&mut fresh, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
+    assert!(
+        matches!(&report[0].1, ProbeStatus::Baked(why) if why.contains("changed")),
+        "{report:?}"
+    );
+    assert_ne!(fresh.download_probe(&gpu, 0).unwrap(), baked);
+
+    // A truncated file is not trusted.
+    let file = probe_file(&dir, "probe");
+    let bytes = std::fs::read(&file).unwrap();
+    std::fs::write(&file, &bytes[..bytes.len() / 2]).unwrap();
+    let report = sync_probes(&mut fresh, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
+    assert!(
+        matches!(&report[0].1, ProbeStatus::Baked(why) if why.contains("unreadable")),
+        "{report:?}"
+    );
+}
