@@ -107,16 +107,21 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let reflected = sample_probes(p, reflect(-v, n), roughness, pinned);
     let reflection = reflected.radiance + (1.0 - reflected.weight) * ambient;
 
-    // Refraction into the surface (n1 = air, n2 = ior). WGSL's refract takes n1/n2 and
-    // returns zero on total internal reflection, where the reflection takes over.
+    // Refraction at the surface. Entering (a front face): n1 = air, n2 = ior. Leaving (the
+    // back face of a double-sided material, seen from inside the medium): n1 = ior,
+    // n2 = air. WGSL's refract takes n1/n2 and returns zero on total internal reflection,
+    // where the reflection takes over.
     var transmitted = reflection;
     if (transmission > 0.0) {
-        let eta = 1.0 / max(draw.params.w, 1.0);
+        let ior = max(draw.params.w, 1.0);
+        let leaving = !front_facing && draw.flags.x != 0u;
+        let eta = select(1.0 / ior, ior, leaving);
         let dispersion = bitcast<f32>(draw.flags.z);
         var refracted = vec3<f32>(0.0);
         if (dispersion > 0.0) {
             // Per-channel IOR: red bends least, blue most.
-            let etas = vec3<f32>(1.0 / (draw.params.w - dispersion * 0.5), eta, 1.0 / (draw.params.w + dispersion * 0.5));
+            let iors = vec3<f32>(ior - dispersion * 0.5, ior, ior + dispersion * 0.5);
+            let etas = select(vec3<f32>(1.0) / iors, iors, leaving);
             for (var c = 0; c < 3; c++) {
                 let t = refract(-v, n, etas[c]);
                 let sampled = sample_probes(p, select(reflect(-v, n), t, dot(t, t) > 0.0), roughness, pinned);

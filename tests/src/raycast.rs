@@ -112,8 +112,13 @@ impl RayCaster {
 
     /// The nearest hit along `ray`, if any.
     pub fn cast(&self, ray: &Ray) -> Option<Hit> {
+        self.cast_excluding(ray, &[])
+    }
+
+    /// The nearest hit along `ray` on any entity but those in `skip`.
+    pub fn cast_excluding(&self, ray: &Ray, skip: &[Entity]) -> Option<Hit> {
         let mut best: Option<(f32, &MeshInstance, &Triangle, f32, f32)> = None;
-        for mesh in &self.meshes {
+        for mesh in self.meshes.iter().filter(|m| !skip.contains(&m.entity)) {
             let t_max = best.as_ref().map(|b| b.0).unwrap_or(f32::INFINITY);
             if !ray_aabb(ray, &mesh.bounds, t_max) {
                 continue;

@@ -299,3 +299,331 @@ fn the_bake_excludes_dynamic_entities() {
     let c = read_faces(&gpu, &baked_renderer(&gpu, &build(&with_static)));
     assert_ne!(a, c, "a static ball should appear in the bake");
 }
+
+// ---- refraction -------------------------------------------------------------------
+
+/// GLSL/WGSL `refract`: `None` on total internal reflection.
+fn refract(i: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+    let d = n.dot(i);
+    let k = 1.0 - eta * eta * (1.0 - d * d);
+    (k >= 0.0).then(|| eta * i - (eta * d + k.sqrt()) * n)
+}
+
+/// The room with a transmissive object (`object` entity text) added, hidden from the probe,
+/// which is baked from `bake_point` and to which the object is pinned.
+fn room_with(object: &str, bake_point: [f32; 3]) -> SceneFile {
+    let mut file = room_file();
+    let extra = parse_scene(std::path::Path::new("inline.ron"), &format!("(entities: [{object}])")).unwrap();
+    let name = extra.entities[0].name.clone();
+    let mut entity = extra.entities[0].clone();
+    entity.probe_pin = Some("probe".into());
+    file.entities.push(entity);
+    let probe = file.entities.iter_mut().find(|e| e.name == "probe").unwrap();
+    let p = probe.probe.as_mut().unwrap();
+    p.bake_point = Some(bake_point);
+    p.hide = vec![name];
+    file
+}
+
+/// Compares every pixel of `object` with the CPU model of the forward shader's
+/// transmission (roughness 0, metallic 0, transmission 1, white): the Fresnel mix of the
+/// traced reflection and the traced refraction, refracted once at the surface with
+/// `eta(front_facing)` (n1/n2), TIR falling back to the reflection.
+fn compare_refraction(
+    gpu: &engine::gpu::Gpu,
+    scene: &Scene,
+    object: &str,
+    eta: impl Fn(bool) -> f32,
+    name: &str,
+) -> (Comparison, usize) {
+    let image = scene_tests::render(gpu, scene, None, SIZE).unwrap();
+    image.save(out_dir().join(format!("{name}.png"))).unwrap();
+    let caster = RayCaster::new(scene);
+    let camera = Pinhole::new(scene, scene.camera(None).unwrap(), SIZE);
+    let target = entity(scene, object);
+    let skip = [target];
+    let (mut errors, mut tir) = (Vec::new(), 0);
+    for y in 0..SIZE.1 {
+        for x in 0..SIZE.0 {
+            let ray = camera.ray(x, y, SIZE);
+            let Some(hit) = caster.cast(&ray) else { continue };
+            if hit.entity != target {
+                continue;
+            }
+            let front = hit.face_normal.dot(ray.dir) < 0.0;
+            let n = if front { hit.normal } else { -hit.normal };
+            let n_dot_v = n.dot(-ray.dir).max(1e-4);
+            let f = 0.04 + 0.96 * (1.0 - n_dot_v).powi(5);
+            let origin = hit.position;
+            let view = caster_skip(&caster, &skip);
+            let see = |dir: Vec3| traced_skip(scene, &view, &Ray { origin, dir });
+            let Some(reflection) = see(ray.dir - 2.0 * ray.dir.dot(n) * n) else {
+                continue;
+            };
+            let transmitted = match refract(ray.dir, n, eta(front)) {
+                Some(t) => match see(t) {
+                    Some(c) => c,
+                    None => continue,
+                },
+                None => {
+                    tir += 1;
+                    reflection
+                }
+            };
+            let expected = ((1.0 - f) * transmitted + f * reflection)
+                .to_array()
+                .map(linear_to_srgb);
+            let px = image.get_pixel(x, y);
+            errors.push((0..3).map(|c| (px[c] as f32 / 255.0 - expected[c]).abs()).sum::<f32>() / 3.0);
+        }
+    }
+    let n = errors.len();
+    let mean = errors.iter().sum::<f32>() / n.max(1) as f32;
+    errors.sort_by(f32::total_cmp);
+    let median = errors.get(n / 2).copied().unwrap_or(1.0);
+    (
+        Comparison {
+            mean,
+            median,
+            pixels: n,
+        },
+        tir,
+    )
+}
+
+/// A caster view that skips `skip` (the transmissive object is not in the probe).
+fn caster_skip<'a>(caster: &'a RayCaster, skip: &'a [Entity]) -> SkipCaster<'a> {
+    SkipCaster { caster, skip }
+}
+
+struct SkipCaster<'a> {
+    caster: &'a RayCaster,
+    skip: &'a [Entity],
+}
+
+fn traced_skip(scene: &Scene, c: &SkipCaster, ray: &Ray) -> Option<Vec3> {
+    let hit = c.caster.cast_excluding(ray, c.skip)?;
+    let m = &hit.material;
+    let tex = m
+        .emissive_texture
+        .map(|t| sample_texture(scene.assets.texture(t), hit.uv))
+        .unwrap_or(Vec4::ONE);
+    Some(Vec3::from(m.emissive) * tex.truncate())
+}
+
+const GLASS: &str =
+    "base_color: Some((1.0, 1.0, 1.0, 1.0)), metallic: Some(0.0), roughness: Some(0.0), transmission: Some(1.0)";
+
+fn assert_refraction(file: SceneFile, object: &str, ior: f32, name: &str) {
+    let gpu = require_gpu!();
+    let scene = build(&file);
+    let (right, _) = compare_refraction(&gpu, &scene, object, |front| if front { 1.0 / ior } else { ior }, name);
+    // The same pixels against an unbent ray (eta = 1): what a missing refraction gives.
+    let (straight, _) = compare_refraction(&gpu, &scene, object, |_| 1.0, &format!("{name}-straight"));
+    eprintln!(
+        "{name}: {} pixels, Snell model error median {:.1}/255 mean {:.1}/255; unbent-ray model median {:.1}/255 mean {:.1}/255",
+        right.pixels,
+        right.median * 255.0,
+        right.mean * 255.0,
+        straight.median * 255.0,
+        straight.mean * 255.0
+    );
+    assert!(right.pixels > 1500, "{name}: the object should cover the view");
+    assert!(
+        right.median < MEDIAN_LIMIT && right.mean < MEAN_LIMIT,
+        "{name}: median {} mean {}",
+        right.median,
+        right.mean
+    );
+    assert!(
+        straight.mean > 2.0 * right.mean.max(MEDIAN_LIMIT),
+        "{name}: an unbent ray should not match: {}",
+        straight.mean
+    );
+}
+
+#[test]
+fn refraction_through_a_flat_pane_follows_snell() {
+    let pane = format!(
+        "(name: \"pane\", transform: (translation: (0.0, 1.4, 0.5), rotation_deg: (90.0, 0.0, 0.0), scale: (4.0, 1.0, 2.4)), mesh: Some(Primitive(Plane)), material: Some(({GLASS}, ior: Some(1.5))))"
+    );
+    assert_refraction(room_with(&pane, [0.0, 1.4, 0.5]), "pane", 1.5, "refraction_pane");
+}
+
+#[test]
+fn refraction_through_a_sphere_follows_snell() {
+    let sphere = format!(
+        "(name: \"ball\", transform: (translation: (0.2, 1.3, 0.8), scale: (1.6, 1.6, 1.6)), mesh: Some(Primitive(Sphere)), material: Some(({GLASS}, ior: Some(1.33))))"
+    );
+    // A sphere magnifies what lies behind it (it acts as a lens), so it needs more probe
+    // texels than a flat pane for the same error: 256² faces instead of 128².
+    let mut file = room_with(&sphere, [0.2, 1.3, 0.8]);
+    let probe = file.entities.iter_mut().find(|e| e.name == "probe").unwrap();
+    probe.probe.as_mut().unwrap().resolution = 256;
+    assert_refraction(file, "ball", 1.33, "refraction_sphere");
+}
+
+#[test]
+fn total_internal_reflection_falls_back_to_the_reflection() {
+    let gpu = require_gpu!();
+    // A double-sided water surface seen from below (from inside the water): past the
+    // critical angle (48.8° for 1.33) refraction is impossible and the surface mirrors.
+    let water = format!(
+        "(name: \"water\", transform: (translation: (0.0, 2.2, 0.0), scale: (6.0, 1.0, 8.0)), mesh: Some(Primitive(Plane)), material: Some(({GLASS}, ior: Some(1.33), double_sided: Some(true))))"
+    );
+    let mut file = room_with(&water, [0.0, 1.5, 0.0]);
+    let camera = file.entities.iter_mut().find(|e| e.name == "camera").unwrap();
+    camera.transform.translation = [0.3, 0.5, 1.2];
+    camera.transform.look_at = Some([0.0, 2.2, -0.6]);
+    let scene = build(&file);
+    let ior = 1.33;
+    let (right, tir) = compare_refraction(
+        &gpu,
+        &scene,
+        "water",
+        |front| if front { 1.0 / ior } else { ior },
+        "tir",
+    );
+    eprintln!(
+        "TIR: {} water pixels, {tir} past the critical angle; error median {:.1}/255 mean {:.1}/255",
+        right.pixels,
+        right.median * 255.0,
+        right.mean * 255.0
+    );
+    assert!(
+        tir > 500 && tir < right.pixels - 500,
+        "the view should show both refraction and TIR ({tir} of {})",
+        right.pixels
+    );
+    assert!(
+        right.median < MEDIAN_LIMIT && right.mean < MEAN_LIMIT,
+        "median {} mean {}",
+        right.median,
+        right.mean
+    );
+}
+
+// ---- blending ---------------------------------------------------------------------
+
+/// Colour at the centre of a small dynamic mirror moved in steps along +X across two
+/// overlapping probes whose bakes differ (probe B does not see the +Z wall the mirror
+/// reflects).
+fn sweep(gpu: &engine::gpu::Gpu, margin: f32) -> Vec<[f32; 3]> {
+    let mut file = room_file();
+    file.entities.retain(|e| e.name != "probe");
+    let text = format!(
+        "(entities: [
+            (name: \"probe_a\", parent: Some(\"room\"), transform: (translation: (0.0, 1.5, 0.0), scale: (6.0, 3.0, 8.0)),
+             probe: Some((resolution: 64, blend_margin: {margin}, bake_point: Some((-1.5, 1.5, 0.0)),
+                          influence: Some((center: (-1.5, 1.5, 0.0), size: (4.0, 5.0, 10.0)))))),
+            (name: \"probe_b\", parent: Some(\"room\"), transform: (translation: (0.0, 1.5, 0.0), scale: (6.0, 3.0, 8.0)),
+             probe: Some((resolution: 64, blend_margin: {margin}, bake_point: Some((1.5, 1.5, 0.0)), hide: [\"wall_pos_z\"],
+                          influence: Some((center: (1.5, 1.5, 0.0), size: (4.0, 5.0, 10.0)))))),
+            (name: \"ball\", mobility: Dynamic, transform: (translation: (-2.0, 1.5, 0.0), rotation_deg: (90.0, 0.0, 0.0), scale: (0.6, 1.0, 0.6)),
+             mesh: Some(Primitive(Plane)), material: Some((metallic: Some(1.0), roughness: Some(0.0), base_color: Some((1.0, 1.0, 1.0, 1.0))))),
+        ])"
+    );
+    file.entities
+        .extend(parse_scene(std::path::Path::new("inline.ron"), &text).unwrap().entities);
+    let camera = file.entities.iter_mut().find(|e| e.name == "camera").unwrap();
+    camera.transform.translation = [0.0, 1.5, 3.0];
+    camera.transform.look_at = None;
+    camera.camera.as_mut().unwrap().fov_y_deg = 80.0;
+    // The wall the sphere's centre reflects is flat-coloured, so the measured colour moves
+    // only with the probe weights, not with the checker sliding across the mirror.
+    let wall = file.entities.iter_mut().find(|e| e.name == "wall_pos_z").unwrap();
+    wall.material.as_mut().unwrap().emissive_texture = None;
+    let mut scene = build(&file);
+    let size = (128, 128);
+    let target = OffscreenTarget::new(&gpu.device, size);
+    let mut renderer = Renderer::new(gpu, target.format, &scene.settings).unwrap();
+    // Baked once: moving a dynamic object never needs a bake.
+    renderer
+        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    let ball = entity(&scene, "ball");
+    let camera = entity(&scene, "camera");
+    let mut colours = Vec::new();
+    for step in 0..=40 {
+        // The camera moves with the mirror, so the mirror always reflects straight back
+        // towards the +Z wall and only the probe weights change along the way.
+        let x = -2.0 + 0.1 * step as f32;
+        scene
+            .world
+            .get::<&mut engine::components::Transform>(ball)
+            .unwrap()
+            .translation
+            .x = x;
+        scene
+            .world
+            .get::<&mut engine::components::Transform>(camera)
+            .unwrap()
+            .translation
+            .x = x;
+        engine::systems::propagate_transforms(&mut scene.world);
+        let view = scene_tests::camera_view(&scene, None, size).unwrap();
+        renderer
+            .render(
+                gpu,
+                &scene.world,
+                &scene.assets,
+                &scene.settings,
+                &view,
+                &target.view,
+                target.format,
+                size,
+            )
+            .unwrap();
+        let image = target.read_rgba8(&gpu.device, &gpu.queue).unwrap();
+        let clip = view.view_proj() * Vec4::new(x, 1.5, 0.0, 1.0);
+        let (px, py) = (
+            ((clip.x / clip.w * 0.5 + 0.5) * size.0 as f32) as u32,
+            ((0.5 - clip.y / clip.w * 0.5) * size.1 as f32) as u32,
+        );
+        let mut sum = [0.0f32; 3];
+        for dy in 0..5 {
+            for dx in 0..5 {
+                let p = image.get_pixel(
+                    (px + dx).saturating_sub(2).min(size.0 - 1),
+                    (py + dy).saturating_sub(2).min(size.1 - 1),
+                );
+                for c in 0..3 {
+                    // Linear radiance: the blend is linear in it (sRGB would stretch the
+                    // steps near black).
+                    sum[c] += scene_tests::srgb_to_linear(p[c]) / 25.0;
+                }
+            }
+        }
+        colours.push(sum);
+    }
+    colours
+}
+
+fn max_step(colours: &[[f32; 3]]) -> f32 {
+    colours
+        .windows(2)
+        .map(|w| (0..3).map(|c| (w[1][c] - w[0][c]).abs()).fold(0.0, f32::max))
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn blending_across_overlapping_probes_is_continuous() {
+    let gpu = require_gpu!();
+    let blended = sweep(&gpu, 1.0);
+    let hard = sweep(&gpu, 0.01);
+    let total = (0..3)
+        .map(|c| (blended[40][c] - blended[0][c]).abs())
+        .fold(0.0, f32::max);
+    eprintln!(
+        "probe blend over 41 positions 0.1 m apart: total change {:.3}, largest step {:.3} with a 1 m margin, {:.3} with a 1 cm margin",
+        total,
+        max_step(&blended),
+        max_step(&hard)
+    );
+    assert!(total > 0.3, "the two probes should differ clearly at the ends: {total}");
+    // 0.1 m steps across 1 m margins change the weights by 0.1 a step: no step may exceed
+    // 15% of the total change (in linear radiance).
+    assert!(max_step(&blended) < 0.15 * total, "blend jumps: {:?}", blended);
+    // The bound can fail: a near-hard switch between the probes breaks it.
+    assert!(max_step(&hard) > 0.2 * total, "a 1 cm margin should jump: {:?}", hard);
+}
