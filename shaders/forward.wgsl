@@ -2,29 +2,15 @@
 // refractions from locally corrected cubemap probes (hemisphere ambient where no probe
 // reaches), emissive, into the HDR target.
 // Bind groups: 0 frame (camera, lights), 1 draw (transform + material factors, dynamic
-// offset), 2 material textures, 3 environment (probes).
+// offset), 2 material textures, 3 environment (probes, shadow maps).
 
 //!include common/frame.wgsl
+//!include common/draw.wgsl
 //!include common/brdf.wgsl
 //!include common/lights.wgsl
 //!include common/local_correction.wgsl
 //!include common/probes.wgsl
-
-struct DrawUniforms {
-    model: mat4x4<f32>,
-    // Inverse-transpose of the model's upper 3x3, as three columns (xyz).
-    normal_col0: vec4<f32>,
-    normal_col1: vec4<f32>,
-    normal_col2: vec4<f32>,
-    base_color: vec4<f32>,
-    // rgb: emissive (linear); a: metallic.
-    emissive_metallic: vec4<f32>,
-    // x: roughness, y: normal scale, z: transmission, w: ior.
-    params: vec4<f32>,
-    // x: double sided (0/1); y: pinned probe index, NO_PROBE for none; z: dispersion
-    // as bitcast f32 (IOR spread between red and blue).
-    flags: vec4<u32>,
-}
+//!include common/shadows.wgsl
 
 const NO_PROBE: u32 = 0xffffffffu;
 
@@ -36,14 +22,6 @@ const NO_PROBE: u32 = 0xffffffffu;
 @group(2) @binding(3) var normal_sampler: sampler;
 @group(2) @binding(4) var emissive_texture: texture_2d<f32>;
 @group(2) @binding(5) var emissive_sampler: sampler;
-
-struct VertexInput {
-    @location(0) position: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) uv: vec2<f32>,
-    @location(3) color: vec4<f32>,
-    @location(4) tangent: vec4<f32>,
-}
 
 struct VertexOutput {
     @builtin(position) clip: vec4<f32>,
@@ -143,8 +121,34 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let indirect = diffuse_albedo * ambient * (1.0 - transmission)
         + (vec3<f32>(1.0) - f_env) * (1.0 - metallic) * transmission * transmitted
         + f_env * reflection;
-    let direct = direct_lighting(surface, p, n, v) * (1.0 - transmission * (1.0 - metallic));
+    // Direct light, each light's share seen through the room's boundary (LC shadows).
+    var direct = vec3<f32>(0.0);
+    for (var i = 0u; i < min(frame.light_count, MAX_LIGHTS); i++) {
+        let light = frame.lights[i];
+        let ls = sample_light(light, p);
+        var visibility = vec3<f32>(1.0);
+        if ((frame.shadow_flags & SHADOWS_LC) != 0u) {
+            let is_local = u32(light.position_kind.w) != LIGHT_DIRECTIONAL;
+            visibility = probe_light_visibility(p, ls.to_light, light.params.y, is_local, light.position_kind.xyz);
+        }
+        // Final direct visibility = LC visibility x shadow-map visibility (DESIGN.md §2.5).
+        if ((frame.shadow_flags & SHADOWS_MAP) != 0u && light.params.z >= 0.0) {
+            visibility *= shadow_map_visibility(u32(light.params.z), p, n);
+        }
+        direct += brdf_times_cos(surface, n, v, ls.to_light) * ls.irradiance * visibility;
+    }
+    direct *= 1.0 - transmission * (1.0 - metallic);
     let color = direct + indirect
         + draw.emissive_metallic.rgb * textureSample(emissive_texture, emissive_sampler, in.uv).rgb;
     return vec4<f32>(color, base.a);
+}
+
+// What the LC shadow bake stores for a boundary surface (DESIGN.md §2.4): its
+// transmittance, RGB tinted by the base colour (stained glass), A scalar. Opaque
+// surfaces store 0; where the bake sees no surface (an opening) the clear colour, 1.
+@fragment
+fn fs_transmittance(in: VertexOutput) -> @location(0) vec4<f32> {
+    let base = draw.base_color * in.color * textureSample(base_color_texture, base_color_sampler, in.uv);
+    let t = draw.params.z;
+    return vec4<f32>(base.rgb * t, t);
 }

@@ -196,6 +196,20 @@ pub struct Light {
     /// Linear RGB colour.
     pub color: [f32; 3],
     pub intensity: f32,
+    /// Local-cubemap shadow softness k, in transmittance mips per metre between the
+    /// shaded point and where its ray to the light leaves the room (0: hard shadows).
+    pub softness: f32,
+}
+
+/// What an entity is to shadows. `Boundary`: part of the room's shell, baked into the
+/// probes' transmittance (its shadows come from local cubemaps). `Interior`: an object
+/// inside the room, not baked; it casts shadow-map shadows. Static entities default to
+/// `Boundary`, dynamic ones are always `Interior`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ShadowRole {
+    #[default]
+    Boundary,
+    Interior,
 }
 
 /// A perspective camera looking along its entity's -Z axis.

@@ -1,5 +1,6 @@
-//! Baked probes on disk: one KTX2 cubemap per probe (`R16G16B16A16_SFLOAT`, six faces,
-//! every radiance mip), next to the scene in `<scene>.bake/`, keyed by a hash of what the
+//! Baked probes on disk: two KTX2 cubemaps per probe (`R16G16B16A16_SFLOAT`, six faces,
+//! every mip): `<probe>.ktx2` (radiance) and `<probe>.transmittance.ktx2` (LC shadows),
+//! next to the scene in `<scene>.bake/`, keyed by a hash of what the
 //! bake saw (static entities, their meshes and materials, lights, ambient) and of the
 //! probe's settings (and of the bake's shaders). A run loads a bake whose hash matches and re-bakes (saying why) one
 //! that is missing, stale or unreadable; nothing is ever used stale.
@@ -10,6 +11,7 @@
 use crate::assets::Assets;
 use crate::components::{GlobalTransform, Light, Material, MeshHandle, Mobility, ReflectionProbe, TextureHandle};
 use crate::error::{EngineError, Result};
+use crate::render::{ProbeTexture, Renderer};
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
 use std::path::{Path, PathBuf};
@@ -340,11 +342,21 @@ pub enum ProbeStatus {
     Baked(String),
 }
 
-/// Makes the renderer's probes current for `scene`: loads each probe's bake from `dir`
-/// when its hash matches, bakes the others (all of them with `force`) and writes their
+/// The files of probe `name` in `dir`: radiance and transmittance.
+pub fn probe_files(dir: &Path, name: &str) -> [(ProbeTexture, PathBuf); 2] {
+    let radiance = probe_file(dir, name);
+    let transmittance = radiance.with_extension("transmittance.ktx2");
+    [
+        (ProbeTexture::Radiance, radiance),
+        (ProbeTexture::Transmittance, transmittance),
+    ]
+}
+
+/// Makes the renderer's probes current for `scene`: loads each probe's bakes from `dir`
+/// when their hash matches, bakes the others (all of them with `force`) and writes their
 /// files. Reports what happened to each probe, by name.
 pub fn sync_probes(
-    renderer: &mut crate::render::Renderer,
+    renderer: &mut Renderer,
     gpu: &crate::gpu::Gpu,
     scene: &crate::scene::Scene,
     dir: &Path,
@@ -358,20 +370,38 @@ pub fn sync_probes(
     for (slot, (entity, probe)) in probes.iter().enumerate() {
         let hash = probe_hash(&scene.world, &scene.assets, &scene.settings, probe);
         hashes.push(hash);
-        let file = probe_file(dir, &probe.name);
+        let shapes = |which| match which {
+            ProbeTexture::Radiance => probe.mips,
+            ProbeTexture::Transmittance => crate::render::probes::full_chain(probe.resolution),
+        };
         let reason = if force {
             Some("forced".to_string())
-        } else if !file.exists() {
-            Some("no bake on disk".to_string())
         } else {
-            match read_ktx2(&file, probe.resolution, probe.mips) {
-                Ok((cube, stored)) if stored == hash => {
-                    renderer.upload_probe(gpu, slot as u32, &cube);
-                    None
+            let mut loaded = Vec::new();
+            let mut why = None;
+            for (which, file) in probe_files(dir, &probe.name) {
+                if !file.exists() {
+                    why = Some("no bake on disk".to_string());
+                    break;
                 }
-                Ok(_) => Some("the scene changed since the bake (hash differs)".to_string()),
-                Err(e) => Some(format!("unreadable bake: {e}")),
+                match read_ktx2(&file, probe.resolution, shapes(which)) {
+                    Ok((cube, stored)) if stored == hash => loaded.push((which, cube)),
+                    Ok(_) => {
+                        why = Some("the scene changed since the bake (hash differs)".to_string());
+                        break;
+                    }
+                    Err(e) => {
+                        why = Some(format!("unreadable bake: {e}"));
+                        break;
+                    }
+                }
             }
+            if why.is_none() {
+                for (which, cube) in &loaded {
+                    renderer.upload_probe(gpu, slot as u32, *which, cube);
+                }
+            }
+            why
         };
         match reason {
             None => report.push((probe.name.clone(), ProbeStatus::Loaded)),
@@ -394,8 +424,10 @@ pub fn sync_probes(
     )?;
     for (slot, _, why) in to_bake {
         let (_, probe) = &probes[slot];
-        let cube = renderer.download_probe(gpu, slot as u32)?;
-        write_ktx2(&probe_file(dir, &probe.name), &cube, hashes[slot])?;
+        for (which, file) in probe_files(dir, &probe.name) {
+            let cube = renderer.download_probe(gpu, slot as u32, which)?;
+            write_ktx2(&file, &cube, hashes[slot])?;
+        }
         report.push((probe.name.clone(), ProbeStatus::Baked(why)));
     }
     Ok(report)

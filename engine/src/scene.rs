@@ -55,6 +55,10 @@ pub struct EntityDesc {
     /// Name of the probe this entity's lookups use alone (instead of blending).
     #[serde(default)]
     pub probe_pin: Option<String>,
+    /// `Boundary` (default for static entities: baked into LC shadows) or `Interior`
+    /// (not baked: casts shadow-map shadows). Dynamic entities are always `Interior`.
+    #[serde(default)]
+    pub shadow_role: Option<ShadowRole>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -170,6 +174,13 @@ pub struct LightDesc {
     #[serde(default = "white")]
     pub color: [f32; 3],
     pub intensity: f32,
+    /// LC shadow softness, transmittance mips per metre (0: hard).
+    #[serde(default = "default_softness")]
+    pub softness: f32,
+}
+
+fn default_softness() -> f32 {
+    1.0
 }
 
 fn white() -> [f32; 3] {
@@ -348,6 +359,7 @@ impl Scene {
                             kind: l.kind,
                             color: l.color,
                             intensity: l.intensity,
+                            softness: l.softness,
                         },
                     )
                     .expect("entity just spawned");
@@ -373,6 +385,22 @@ impl Scene {
             }
         }
         propagate_transforms(&mut world);
+        // Shadow roles: inherited by a glTF entity's children.
+        for desc in &file.entities {
+            let role = match (desc.mobility, desc.shadow_role) {
+                (Mobility::Dynamic, Some(ShadowRole::Boundary)) => {
+                    return Err(scene_err(
+                        path,
+                        format!("entity `{}`: a dynamic entity cannot be a shadow boundary", desc.name),
+                    ));
+                }
+                (Mobility::Dynamic, _) => ShadowRole::Interior,
+                (Mobility::Static, role) => role.unwrap_or_default(),
+            };
+            for e in with_descendants(&world, by_name[desc.name.as_str()]) {
+                world.insert_one(e, role).expect("entity exists");
+            }
+        }
         add_probes(path, file, &mut world, &by_name)?;
         Ok(Scene {
             path: path.to_path_buf(),
@@ -399,6 +427,7 @@ impl Scene {
                 kind: LightKind::Directional,
                 color: [1.0, 0.97, 0.92],
                 intensity: 3.0,
+                softness: 1.0,
             },
         ));
         let camera = Camera {
@@ -664,6 +693,12 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
 fn check_light(path: &Path, name: &str, l: &LightDesc) -> Result<()> {
     check_finite(path, name, "light color", &l.color)?;
     check_finite(path, name, "light intensity", &[l.intensity])?;
+    if !(l.softness.is_finite() && l.softness >= 0.0) {
+        return Err(scene_err(
+            path,
+            format!("entity `{name}`: light softness {} must be >= 0", l.softness),
+        ));
+    }
     if l.intensity < 0.0 || l.color.iter().any(|c| *c < 0.0) {
         return Err(scene_err(
             path,

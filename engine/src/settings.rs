@@ -34,6 +34,54 @@ impl Default for AmbientSettings {
     }
 }
 
+/// What renders shadows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ShadowMode {
+    /// LC shadows for the room's boundary, shadow maps for interior objects.
+    #[default]
+    Lc,
+    /// Shadow maps for everything, the static shell included (what a renderer without
+    /// LC must do when the light moves).
+    Shadowmap,
+    /// No shadows.
+    None,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ShadowSettings {
+    pub mode: ShadowMode,
+    /// LC shadows (with mode `Lc`).
+    pub lc: bool,
+    /// Shadow maps (with modes `Lc` and `Shadowmap`).
+    pub map: bool,
+    /// Shadow map edge in texels.
+    pub map_size: u32,
+    /// PCF kernel edge in taps (1 = a single comparison).
+    pub pcf: u32,
+}
+
+impl Default for ShadowSettings {
+    fn default() -> Self {
+        ShadowSettings {
+            mode: ShadowMode::Lc,
+            lc: true,
+            map: true,
+            map_size: 1024,
+            pcf: 3,
+        }
+    }
+}
+
+impl ShadowSettings {
+    /// The frame's shadow bits (see `render::uniforms::SHADOWS_*`).
+    pub fn flags(&self) -> u32 {
+        let lc = self.mode == ShadowMode::Lc && self.lc;
+        let map = self.mode != ShadowMode::None && self.map;
+        (lc as u32) | ((map as u32) << 1)
+    }
+}
+
 /// Local-cubemap lookups.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -61,6 +109,7 @@ pub struct RenderSettings {
     pub tonemap: Tonemap,
     pub ambient: AmbientSettings,
     pub lc: LcSettings,
+    pub shadows: ShadowSettings,
     /// GPU timestamp queries per pass (costs a little; off unless asked).
     pub profiling: bool,
 }
@@ -72,6 +121,7 @@ impl Default for RenderSettings {
             tonemap: Tonemap::default(),
             ambient: AmbientSettings::default(),
             lc: LcSettings::default(),
+            shadows: ShadowSettings::default(),
             profiling: false,
         }
     }
@@ -86,6 +136,11 @@ pub const KEYS: &[(&str, &str)] = &[
     ("ambient.intensity", "number >= 0"),
     ("lc.probes", "true | false"),
     ("lc.correction", "true | false"),
+    ("shadows.mode", "lc | shadowmap | none"),
+    ("shadows.lc", "true | false"),
+    ("shadows.map", "true | false"),
+    ("shadows.map_size", "power of two in 128..=8192"),
+    ("shadows.pcf", "odd number in 1..=9"),
     ("profiling", "true | false"),
 ];
 
@@ -158,6 +213,36 @@ impl RenderSettings {
             }
             "lc.probes" => self.lc.probes = parse_bool(key, value)?,
             "lc.correction" => self.lc.correction = parse_bool(key, value)?,
+            "shadows.mode" => {
+                self.shadows.mode = match value.trim().to_ascii_lowercase().as_str() {
+                    "lc" => ShadowMode::Lc,
+                    "shadowmap" => ShadowMode::Shadowmap,
+                    "none" => ShadowMode::None,
+                    _ => return Err(bad(key, format!("`{value}` is not one of lc, shadowmap, none"))),
+                }
+            }
+            "shadows.lc" => self.shadows.lc = parse_bool(key, value)?,
+            "shadows.map" => self.shadows.map = parse_bool(key, value)?,
+            "shadows.map_size" => {
+                let v: u32 = value
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad(key, format!("`{value}` is not a whole number")))?;
+                if !(128..=8192).contains(&v) || !v.is_power_of_two() {
+                    return Err(bad(key, format!("{v} must be a power of two in 128..=8192")));
+                }
+                self.shadows.map_size = v;
+            }
+            "shadows.pcf" => {
+                let v: u32 = value
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad(key, format!("`{value}` is not a whole number")))?;
+                if !(1..=9).contains(&v) || v % 2 == 0 {
+                    return Err(bad(key, format!("{v} must be odd, in 1..=9")));
+                }
+                self.shadows.pcf = v;
+            }
             "profiling" => self.profiling = parse_bool(key, value)?,
             _ => {
                 let known: Vec<&str> = KEYS.iter().map(|(k, _)| *k).collect();

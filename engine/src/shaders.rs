@@ -16,13 +16,16 @@ pub const FILES: &[(&str, &str)] = &[
         include_str!("../../shaders/common/local_correction.wgsl"),
     ),
     ("common/probes.wgsl", include_str!("../../shaders/common/probes.wgsl")),
+    ("common/draw.wgsl", include_str!("../../shaders/common/draw.wgsl")),
+    ("common/shadows.wgsl", include_str!("../../shaders/common/shadows.wgsl")),
     ("forward.wgsl", include_str!("../../shaders/forward.wgsl")),
     ("tonemap.wgsl", include_str!("../../shaders/tonemap.wgsl")),
     ("prefilter.wgsl", include_str!("../../shaders/prefilter.wgsl")),
+    ("shadow_map.wgsl", include_str!("../../shaders/shadow_map.wgsl")),
 ];
 
 /// Shaders that pipelines are built from (the rest are included pieces).
-pub const ENTRY_SHADERS: &[&str] = &["forward.wgsl", "tonemap.wgsl", "prefilter.wgsl"];
+pub const ENTRY_SHADERS: &[&str] = &["forward.wgsl", "tonemap.wgsl", "prefilter.wgsl", "shadow_map.wgsl"];
 
 fn file(name: &str) -> Option<&'static str> {
     FILES.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)

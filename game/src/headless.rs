@@ -229,7 +229,9 @@ pub fn bake(args: BakeArgs) -> Result<()> {
         println!("{}: no probes to bake", path.display());
     }
     for (name, _) in report {
-        println!("wrote {}", probe_cache::probe_file(&dir, &name).display());
+        for (_, file) in probe_cache::probe_files(&dir, &name) {
+            println!("wrote {}", file.display());
+        }
     }
     Ok(())
 }

@@ -305,3 +305,42 @@ fn play_runs_frames_and_writes_a_screenshot() {
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("no/such/scene.ron"));
 }
+
+#[test]
+fn bake_writes_ktx2_files_and_debug_probe_writes_a_cross() {
+    if !have_gpu() {
+        return;
+    }
+    let dir = root().join("target/test-bakes/cli");
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = game(&["bake", "assets/scenes/default.ron", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    for probe in ["hall_probe", "glass_probe"] {
+        let file = dir.join(format!("{probe}.ktx2"));
+        let bytes = std::fs::read(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        assert_eq!(&bytes[..12], b"\xABKTX 20\xBB\r\n\x1A\n", "{probe}: KTX2 identifier");
+    }
+    let png = out("cli-cross.png");
+    let o = game(&["render", "--debug-probe", "hall_probe", "--out", png.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let img = read_png(&png);
+    assert_eq!(img.dimensions(), (4 * 128, 3 * 128), "a 4x3 cross of 128² faces");
+    // Every face of the cross holds the room, not the background fill.
+    for (col, row) in [(1, 0), (0, 1), (1, 1), (2, 1), (3, 1), (1, 2)] {
+        let p = img.get_pixel(col * 128 + 64, row * 128 + 64);
+        assert!(
+            p[0] > 40 || p[1] > 40 || p[2] > 40,
+            "face at ({col}, {row}) is empty: {p:?}"
+        );
+    }
+    let o = game(&["render", "--debug-probe", "nosuch", "--out", png.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("glass_probe, hall_probe"),
+        "{}",
+        text(&o.stderr)
+    );
+
+    let o = game(&["inspect", "assets/scenes/default.ron"]);
+    assert!(lines(&o).iter().any(|l| l == "probes: 2"), "{:?}", lines(&o));
+}

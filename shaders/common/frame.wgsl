@@ -5,6 +5,8 @@ const MAX_LIGHTS: u32 = 8u;
 const LIGHT_DIRECTIONAL: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;
+const SHADOWS_LC: u32 = 1u;
+const SHADOWS_MAP: u32 = 2u;
 
 struct GpuLight {
     // xyz: world position (point/spot); w: kind (LIGHT_*), as float.
@@ -13,7 +15,8 @@ struct GpuLight {
     direction_range: vec4<f32>,
     // rgb: colour * intensity (linear); w: cos(outer cone half-angle).
     radiance_cos_outer: vec4<f32>,
-    // x: cos(inner cone half-angle); yzw: unused.
+    // x: cos(inner cone half-angle); y: LC shadow softness (mips per metre);
+    // z: shadow-map index (-1: none); w: unused.
     params: vec4<f32>,
 }
 
@@ -25,7 +28,8 @@ struct FrameUniforms {
     ambient_sky: vec4<f32>,
     ambient_ground: vec4<f32>,
     light_count: u32,
-    _pad0: u32,
+    // SHADOWS_* bits.
+    shadow_flags: u32,
     _pad1: u32,
     _pad2: u32,
     lights: array<GpuLight, MAX_LIGHTS>,

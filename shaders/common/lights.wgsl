@@ -1,5 +1,4 @@
-// Direct lighting from the frame's light list. Needs common/frame.wgsl and
-// common/brdf.wgsl, and a `frame: FrameUniforms` binding.
+// Punctual lights: direction and irradiance at a point. Needs common/frame.wgsl.
 
 // Direction towards the light (unit) and the irradiance it delivers at `p`
 // (before N.L), for one light.
@@ -30,13 +29,4 @@ fn sample_light(light: GpuLight, p: vec3<f32>) -> LightSample {
         attenuation *= t * t;
     }
     return LightSample(to_light, radiance * attenuation);
-}
-
-fn direct_lighting(s: SurfaceParams, p: vec3<f32>, n: vec3<f32>, v: vec3<f32>) -> vec3<f32> {
-    var total = vec3<f32>(0.0);
-    for (var i = 0u; i < min(frame.light_count, MAX_LIGHTS); i++) {
-        let ls = sample_light(frame.lights[i], p);
-        total += brdf_times_cos(s, n, v, ls.to_light) * ls.irradiance;
-    }
-    return total;
 }

@@ -7,7 +7,7 @@ use engine::glam::Vec3;
 use engine::hecs::Entity;
 use engine::probe_cache::{decode_ktx2, encode_ktx2, probe_file, probe_hash, sync_probes, CubeData, ProbeStatus};
 use engine::render::target::OffscreenTarget;
-use engine::render::{scene_probes, Renderer};
+use engine::render::{scene_probes, ProbeTexture, Renderer};
 use engine::scene::Scene;
 use scene_tests::{fixture, require_gpu};
 use std::path::Path;
@@ -127,7 +127,7 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
         report,
         vec![("probe".to_string(), ProbeStatus::Baked("no bake on disk".into()))]
     );
-    let baked = renderer.download_probe(&gpu, 0).unwrap();
+    let baked = renderer.download_probe(&gpu, 0, ProbeTexture::Radiance).unwrap();
     assert!(probe_file(&dir, "probe").exists());
 
     // A fresh renderer loads the file: same texels, no bake.
@@ -135,7 +135,7 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
     let report = sync_probes(&mut fresh, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
     assert_eq!(report, vec![("probe".to_string(), ProbeStatus::Loaded)]);
     assert_eq!(
-        fresh.download_probe(&gpu, 0).unwrap(),
+        fresh.download_probe(&gpu, 0, ProbeTexture::Radiance).unwrap(),
         baked,
         "loaded texels equal the baked ones"
     );
@@ -152,7 +152,7 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
         matches!(&report[0].1, ProbeStatus::Baked(why) if why.contains("changed")),
         "{report:?}"
     );
-    assert_ne!(fresh.download_probe(&gpu, 0).unwrap(), baked);
+    assert_ne!(fresh.download_probe(&gpu, 0, ProbeTexture::Radiance).unwrap(), baked);
 
     // A truncated file is not trusted.
     let file = probe_file(&dir, "probe");

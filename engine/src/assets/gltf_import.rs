@@ -242,6 +242,7 @@ fn punctual_light(l: &gltf::khr_lights_punctual::Light) -> Light {
         kind,
         color: l.color(),
         intensity: l.intensity(),
+        softness: 1.0,
     }
 }
 

@@ -32,11 +32,13 @@ pub struct ForwardPass {
 
 impl ForwardPass {
     /// `front_face`: `Ccw` for camera views, `Cw` for mirrored views (cube faces).
+    /// `fragment`: `fs_main` (shading) or `fs_transmittance` (the LC shadow bake).
     pub fn new(
         device: &wgpu::Device,
         scene: &GpuScene,
         environment: &wgpu::BindGroupLayout,
         front_face: wgpu::FrontFace,
+        fragment: &str,
         label: &'static str,
     ) -> Result<Self> {
         let module = shaders::create_module(device, "forward.wgsl")?;
@@ -76,7 +78,7 @@ impl ForwardPass {
                 multisample: Default::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: &module,
-                    entry_point: Some("fs_main"),
+                    entry_point: Some(fragment),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format: HDR_FORMAT,

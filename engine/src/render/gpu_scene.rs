@@ -9,7 +9,7 @@
 use super::uniforms::{DrawUniforms, FrameUniforms};
 use crate::assets::{Assets, Filter, SamplerDesc, TextureData, Vertex, Wrap};
 use crate::components::{
-    GlobalTransform, Material, MaterialTextures, MeshHandle, Mobility, PinnedProbe, TextureHandle,
+    GlobalTransform, Material, MaterialTextures, MeshHandle, Mobility, PinnedProbe, ShadowRole, TextureHandle,
 };
 use hecs::World;
 use std::collections::HashMap;
@@ -41,6 +41,7 @@ pub struct DrawItem {
     pub uniform_offset: u32,
     pub double_sided: bool,
     pub mobility: Mobility,
+    pub shadow_role: ShadowRole,
 }
 
 /// The bind group layouts of scene-drawing passes.
@@ -439,7 +440,7 @@ impl GpuScene {
         let mut draws = Vec::new();
         self.draw_staging.clear();
         let stride = self.draw_stride as usize;
-        for (entity, mesh, material, global, mobility, pinned) in world
+        for (entity, mesh, material, global, mobility, pinned, role) in world
             .query::<(
                 hecs::Entity,
                 &MeshHandle,
@@ -447,6 +448,7 @@ impl GpuScene {
                 &GlobalTransform,
                 Option<&Mobility>,
                 Option<&PinnedProbe>,
+                Option<&ShadowRole>,
             )>()
             .iter()
         {
@@ -471,6 +473,10 @@ impl GpuScene {
                 uniform_offset: offset as u32,
                 double_sided: material.double_sided,
                 mobility: mobility.copied().unwrap_or_default(),
+                shadow_role: role.copied().unwrap_or(match mobility.copied().unwrap_or_default() {
+                    Mobility::Static => ShadowRole::Boundary,
+                    Mobility::Dynamic => ShadowRole::Interior,
+                }),
             });
         }
         if draws.len() > self.draw_capacity {
@@ -494,6 +500,23 @@ impl GpuScene {
     }
     pub fn draw_bind_group(&self) -> &wgpu::BindGroup {
         &self.draw_bind_group
+    }
+
+    /// Records the draws' geometry with only group 1 bound per item (depth-only passes,
+    /// whose pipelines have no material group).
+    pub fn record_draws_geometry(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        draws: &[DrawItem],
+        select: impl Fn(&DrawItem) -> bool,
+    ) {
+        for item in draws.iter().filter(|d| select(d)) {
+            let mesh = self.mesh(item.mesh);
+            pass.set_bind_group(1, &self.draw_bind_group, &[item.uniform_offset]);
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+        }
     }
 
     /// Records the draws with groups 1 and 2 bound per item; the caller has set the

@@ -6,26 +6,31 @@
 //! never pushed on the command encoder itself: Mesa's lavapipe (22.3) crashes in
 //! `vkCmdBeginDebugUtilsLabelEXT` recorded outside a render pass.
 
+pub mod environment;
 pub mod forward;
 pub mod gpu_scene;
 pub mod prefilter;
 pub mod probe_bake;
 pub mod probes;
+pub mod shadow_map;
 pub mod target;
 pub mod tonemap;
 pub mod uniforms;
 
-use crate::components::ReflectionProbe;
 use crate::components::{Camera, GlobalTransform, Light};
+use crate::components::{MeshHandle, ReflectionProbe, ShadowRole};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::settings::RenderSettings;
+use crate::settings::ShadowMode;
+use environment::Environment;
 use forward::{ForwardPass, FrameTargets};
 use glam::{Mat4, Vec3};
 use gpu_scene::{GpuScene, ViewBinding};
 use hecs::{Entity, World};
 use probe_bake::ProbeBakePass;
 use probes::ProbeAtlas;
+use shadow_map::{ShadowMapPass, ShadowView};
 use std::time::Instant;
 use tonemap::TonemapPass;
 use uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
@@ -74,6 +79,8 @@ pub type GpuPassTimes = Vec<(String, f64)>;
 pub struct Renderer {
     pub scene: GpuScene,
     pub probes: ProbeAtlas,
+    pub shadow_maps: ShadowMapPass,
+    environment: Environment,
     view: ViewBinding,
     targets: Option<FrameTargets>,
     forward: ForwardPass,
@@ -81,6 +88,31 @@ pub struct Renderer {
     tonemap: TonemapPass,
     profiler: GpuProfiler,
     warned_lights: bool,
+    /// Probe bakes performed by this renderer (tests check that moving lights or
+    /// dynamic objects never causes one).
+    pub bakes_done: usize,
+}
+
+/// The two cubes each probe bakes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProbeTexture {
+    /// Prefiltered radiance (reflections, refractions).
+    Radiance,
+    /// Boundary transmittance with plain-blur mips (LC shadows).
+    Transmittance,
+}
+
+impl ProbeTexture {
+    pub const ALL: [ProbeTexture; 2] = [ProbeTexture::Radiance, ProbeTexture::Transmittance];
+}
+
+/// World bounds of every mesh entity (a directional light's shadow frustum covers them).
+pub fn scene_bounds(world: &World, assets: &crate::assets::Assets) -> crate::assets::Aabb {
+    let mut out = crate::assets::Aabb::EMPTY;
+    for (mesh, global) in world.query::<(&MeshHandle, &GlobalTransform)>().iter() {
+        out = out.union(&assets.mesh(*mesh).bounds.transformed(&global.0));
+    }
+    out
 }
 
 /// The scene's probes in a stable order (by name, then entity).
@@ -106,8 +138,17 @@ impl Renderer {
         let scene = GpuScene::new(device, &gpu.queue);
         let view = ViewBinding::new(device, &scene.layouts, "camera view");
         let probes = ProbeAtlas::new(device);
-        let forward = ForwardPass::new(device, &scene, &probes.layout, wgpu::FrontFace::Ccw, "forward")?;
-        let probe_bake = ProbeBakePass::new(device, &scene, &probes)?;
+        let environment = Environment::new(device);
+        let shadow_maps = ShadowMapPass::new(device, &scene)?;
+        let forward = ForwardPass::new(
+            device,
+            &scene,
+            &environment.layout,
+            wgpu::FrontFace::Ccw,
+            "fs_main",
+            "forward",
+        )?;
+        let probe_bake = ProbeBakePass::new(device, &scene, &environment)?;
         let mut tonemap = TonemapPass::new(device)?;
         tonemap.prepare_format(device, output_format)?;
         let profiler = GpuProfiler::new(
@@ -124,6 +165,8 @@ impl Renderer {
         Ok(Renderer {
             scene,
             probes,
+            shadow_maps,
+            environment,
             view,
             targets: None,
             forward,
@@ -131,6 +174,7 @@ impl Renderer {
             tonemap,
             profiler,
             warned_lights: false,
+            bakes_done: 0,
         })
     }
 
@@ -145,11 +189,13 @@ impl Renderer {
         }
     }
 
-    fn collect_lights(&mut self, world: &World) -> Vec<GpuLight> {
+    /// The scene's lights, with each one's shadow-map layer when `shadows` plans one.
+    fn collect_lights(&mut self, world: &World, shadows: &[Option<ShadowView>]) -> Vec<GpuLight> {
         let lights: Vec<GpuLight> = world
             .query::<(&Light, &GlobalTransform)>()
             .iter()
-            .map(|(l, g)| GpuLight::new(l, g))
+            .enumerate()
+            .map(|(i, (l, g))| GpuLight::new(l, g, shadows.get(i).copied().flatten().map(|v| v.layer)))
             .collect();
         if lights.len() > MAX_LIGHTS && !self.warned_lights {
             log::warn!(
@@ -183,12 +229,24 @@ impl Renderer {
         let t = Instant::now();
         let atlas = &self.probes;
         let draws = self.scene.prepare(device, queue, world, assets, |p| atlas.slot(p));
-        let lights = self.collect_lights(world);
+        let light_list: Vec<(Light, GlobalTransform)> = world
+            .query::<(&Light, &GlobalTransform)>()
+            .iter()
+            .map(|(l, g)| (*l, *g))
+            .collect();
+        let shadow_plan = self
+            .shadow_maps
+            .plan(&light_list, &scene_bounds(world, assets), settings);
+        let lights = self.collect_lights(world, &shadow_plan);
         self.view.write(
             queue,
             &FrameUniforms::new(camera.view_proj(), camera.position, settings, &lights),
         );
-        let probes = scene_probes(world);
+        let probes = if settings.lc.probes {
+            scene_probes(world)
+        } else {
+            Vec::new()
+        };
         let probe_refs: Vec<(Entity, &ReflectionProbe)> = probes.iter().map(|(e, p)| (*e, p)).collect();
         self.probes.write_uniforms(queue, &probe_refs, settings.lc.correction);
         if self.targets.as_ref().is_none_or(|t| t.size != size) {
@@ -199,14 +257,30 @@ impl Renderer {
 
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
 
-        // 2. Forward shading into HDR, with the baked probes (or none when switched off).
+        // 2. Shadow maps of the casters the shadow mode asks for: interior objects (LC
+        //    shadows take the room's shell), or everything in `shadowmap` mode.
+        let t = Instant::now();
+        if settings.shadows.flags() & uniforms::SHADOWS_MAP != 0 {
+            let views: Vec<ShadowView> = shadow_plan.iter().flatten().copied().collect();
+            let everything = settings.shadows.mode == ShadowMode::Shadowmap;
+            self.shadow_maps.record(
+                device,
+                queue,
+                &mut encoder,
+                &self.profiler,
+                &self.scene,
+                &draws,
+                |d| everything || d.shadow_role == ShadowRole::Interior,
+                &views,
+                settings,
+            );
+        }
+        cpu.passes.push(("shadow_map", elapsed_ms(t)));
+
+        // 3. Forward shading into HDR, with probes and shadow maps.
         let t = Instant::now();
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
-        let environment = if settings.lc.probes {
-            self.probes.bind_group()
-        } else {
-            self.probes.empty_bind_group()
-        };
+        let environment = self.environment.bind_group(device, &self.probes, &self.shadow_maps);
         self.forward.record(
             &mut encoder,
             Some(&self.profiler),
@@ -220,7 +294,7 @@ impl Renderer {
         );
         cpu.passes.push(("forward", elapsed_ms(t)));
 
-        // 3. Tone mapping into the output.
+        // 4. Tone mapping into the output.
         let t = Instant::now();
         self.tonemap.record(
             device,
@@ -280,7 +354,7 @@ impl Renderer {
         let (device, queue) = (&gpu.device, &gpu.queue);
         let atlas = &self.probes;
         let draws = self.scene.prepare(device, queue, world, assets, |p| atlas.slot(p));
-        let lights = self.collect_lights(world);
+        let lights = self.collect_lights(world, &[]);
         for (i, entity) in which.iter().enumerate() {
             let probe = world
                 .get::<&ReflectionProbe>(*entity)
@@ -296,12 +370,14 @@ impl Renderer {
                 queue,
                 &self.scene,
                 &self.probes,
+                &self.environment,
                 &draws,
                 &lights,
                 settings,
                 &probe,
                 slot,
             );
+            self.bakes_done += 1;
             // One probe at a time: the face views are reused by the next bake.
             gpu.wait_idle();
         }
@@ -309,31 +385,39 @@ impl Renderer {
         Ok(())
     }
 
-    /// Copies a probe's baked radiance (all mips) to the CPU.
-    pub fn download_probe(&self, gpu: &Gpu, slot: u32) -> Result<crate::probe_cache::CubeData> {
-        let mut levels = Vec::with_capacity(self.probes.mips as usize);
-        for mip in 0..self.probes.mips {
+    fn probe_texture(&self, which: ProbeTexture) -> &wgpu::Texture {
+        match which {
+            ProbeTexture::Radiance => &self.probes.radiance,
+            ProbeTexture::Transmittance => &self.probes.transmittance,
+        }
+    }
+
+    /// Copies one of a probe's baked cubes (all mips) to the CPU.
+    pub fn download_probe(&self, gpu: &Gpu, slot: u32, which: ProbeTexture) -> Result<crate::probe_cache::CubeData> {
+        let texture = self.probe_texture(which);
+        let mut levels = Vec::with_capacity(texture.mip_level_count() as usize);
+        for mip in 0..texture.mip_level_count() {
             let mut level = Vec::new();
             for face in 0..6 {
-                let (_, _, bytes) =
-                    target::read_layer_bytes(&gpu.device, &gpu.queue, &self.probes.radiance, slot * 6 + face, mip)?;
+                let (_, _, bytes) = target::read_layer_bytes(&gpu.device, &gpu.queue, texture, slot * 6 + face, mip)?;
                 level.extend_from_slice(&bytes);
             }
             levels.push(level);
         }
         Ok(crate::probe_cache::CubeData {
-            size: self.probes.face_size,
+            size: texture.width(),
             levels,
         })
     }
 
-    /// Uploads a probe's radiance (as read from a bake file) into its atlas slot.
-    pub fn upload_probe(&self, gpu: &Gpu, slot: u32, cube: &crate::probe_cache::CubeData) {
+    /// Uploads one of a probe's cubes (as read from a bake file) into its atlas slot.
+    pub fn upload_probe(&self, gpu: &Gpu, slot: u32, which: ProbeTexture, cube: &crate::probe_cache::CubeData) {
+        let texture = self.probe_texture(which);
         for (mip, level) in cube.levels.iter().enumerate() {
             let s = cube.level_size(mip);
             gpu.queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
-                    texture: &self.probes.radiance,
+                    texture,
                     mip_level: mip as u32,
                     origin: wgpu::Origin3d {
                         x: 0,
@@ -360,11 +444,17 @@ impl Renderer {
     /// GPU pass times of the oldest finished frame, if one is ready (profiling on).
     pub fn take_gpu_times(&mut self, gpu: &Gpu) -> Option<GpuPassTimes> {
         let results = self.profiler.process_finished_frame(gpu.queue.get_timestamp_period())?;
-        Some(
-            results
-                .into_iter()
-                .filter_map(|r| r.time.map(|t| (r.label, (t.end - t.start) * 1e3)))
-                .collect(),
-        )
+        // A pass recorded several times a frame (one shadow map per light) counts once,
+        // with the sum of its times.
+        let mut times: GpuPassTimes = Vec::new();
+        for r in results {
+            let Some(t) = r.time else { continue };
+            let ms = (t.end - t.start) * 1e3;
+            match times.iter_mut().find(|(label, _)| *label == r.label) {
+                Some((_, total)) => *total += ms,
+                None => times.push((r.label, ms)),
+            }
+        }
+        Some(times)
     }
 }

@@ -1,6 +1,8 @@
 //! Cube-map filtering for probes: builds a plain-blur mip chain of a freshly baked cube
 //! (each level a 2x2 box filter of the one above), then writes a probe's radiance mips
-//! into the atlas, level k convolved with GGX for roughness k / (mips - 1).
+//! into the atlas, level k convolved with GGX for roughness k / (mips - 1). The same blur
+//! chain, alone, gives the transmittance mips LC shadows sample (DESIGN.md §2.4: a plain
+//! blur, not the roughness prefilter).
 //!
 //! Inputs: the baked cube (all mips allocated, level 0 filled). Outputs: the blur chain
 //! (in the input) and the prefiltered levels of one atlas slot. Shader:
@@ -22,6 +24,7 @@ pub struct PrefilterPass {
     prefilter: wgpu::RenderPipeline,
     sampler: wgpu::Sampler,
     uniforms: wgpu::Buffer,
+    blur_uniforms: wgpu::Buffer,
     stride: u64,
     capacity: u64,
 }
@@ -111,68 +114,30 @@ impl PrefilterPass {
         let align = device.limits().min_uniform_buffer_offset_alignment as u64;
         let stride = (std::mem::size_of::<PrefilterUniforms>() as u64).div_ceil(align) * align;
         let capacity = 6 * 32;
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("prefilter uniforms"),
-            size: stride * capacity,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let buffer = |label| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: stride * capacity,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let uniforms = buffer("prefilter uniforms");
+        let blur_uniforms = buffer("blur uniforms");
         Ok(PrefilterPass {
             layout,
             downsample,
             prefilter,
             sampler,
             uniforms,
+            blur_uniforms,
             stride,
             capacity,
         })
     }
 
-    /// Records the blur chain of `baked` (a cube with all mips) and the prefiltered levels
-    /// of atlas slot `slot`. One draw per face and level; each draw's parameters sit at
-    /// their own dynamic offset, written once before the encoder is submitted.
-    pub fn record(
-        &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
-        baked: &wgpu::Texture,
-        atlas: &ProbeAtlas,
-        slot: u32,
-    ) {
-        let source_mips = baked.mip_level_count();
-        let size = baked.width() as f32;
-        let mut params: Vec<PrefilterUniforms> = Vec::new();
-        for level in 1..source_mips {
-            for face in 0..6 {
-                params.push(PrefilterUniforms {
-                    face,
-                    sample_count: 1,
-                    roughness: 0.0,
-                    source_size: size,
-                    source_level: (level - 1) as f32,
-                    _pad: [0.0; 3],
-                });
-            }
-        }
-        let downsample_draws = params.len();
-        for mip in 0..atlas.mips {
-            let roughness = if atlas.mips > 1 {
-                mip as f32 / (atlas.mips - 1) as f32
-            } else {
-                0.0
-            };
-            for face in 0..6 {
-                params.push(PrefilterUniforms {
-                    face,
-                    sample_count: PREFILTER_SAMPLES,
-                    roughness,
-                    source_size: size,
-                    source_level: 0.0,
-                    _pad: [0.0; 3],
-                });
-            }
-        }
+    /// Writes `params` (one entry per draw) at their dynamic offsets in `buffer`.
+    fn write_params(&self, queue: &wgpu::Queue, buffer: &wgpu::Buffer, params: &[PrefilterUniforms]) {
         assert!(
             params.len() as u64 <= self.capacity,
             "more cube levels than the prefilter buffer holds"
@@ -182,98 +147,180 @@ impl PrefilterPass {
             let at = i * self.stride as usize;
             bytes[at..at + std::mem::size_of::<PrefilterUniforms>()].copy_from_slice(bytemuck::bytes_of(p));
         }
-        queue.write_buffer(&self.uniforms, 0, &bytes);
+        queue.write_buffer(buffer, 0, &bytes);
+    }
 
-        // A cube view per source level range: the downsample of level k reads level k - 1
-        // while writing level k, so it must not see level k (one subresource cannot be
-        // read and written in one pass).
-        let source_view = |base: u32, count: u32| {
-            baked.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("baked cube"),
+    fn bind_group(&self, device: &wgpu::Device, buffer: &wgpu::Buffer, view: &wgpu::TextureView) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("prefilter inputs"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(std::mem::size_of::<PrefilterUniforms>() as u64),
+                    }),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        })
+    }
+
+    /// One full-screen draw into `target` with the parameters at `index`.
+    fn draw(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        pipeline: &wgpu::RenderPipeline,
+        group: &wgpu::BindGroup,
+        target: &wgpu::TextureView,
+        index: usize,
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("prefilter"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, group, &[(index as u64 * self.stride) as u32]);
+        pass.draw(0..3, 0..1);
+    }
+
+    /// Parameters of the blur chain of a cube of `mips` levels of `size`: levels 1.. read
+    /// the level above.
+    fn blur_params(size: u32, mips: u32) -> Vec<PrefilterUniforms> {
+        (1..mips)
+            .flat_map(|level| {
+                (0..6).map(move |face| PrefilterUniforms {
+                    face,
+                    sample_count: 1,
+                    roughness: 0.0,
+                    source_size: size as f32,
+                    source_level: (level - 1) as f32,
+                    _pad: [0.0; 3],
+                })
+            })
+            .collect()
+    }
+
+    /// Records the blur chain of the cube at layers `base_layer..base_layer + 6` of
+    /// `texture` (level k from level k - 1), using the parameters from `first_index` on.
+    fn record_chain(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        buffer: &wgpu::Buffer,
+        texture: &wgpu::Texture,
+        base_layer: u32,
+        first_index: usize,
+    ) {
+        for level in 1..texture.mip_level_count() {
+            // Level k reads level k - 1 through a one-level cube view: one subresource
+            // cannot be read and written in one pass.
+            let source = texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("blur source"),
                 dimension: Some(wgpu::TextureViewDimension::Cube),
-                base_mip_level: base,
-                mip_level_count: Some(count),
+                base_mip_level: level - 1,
+                mip_level_count: Some(1),
+                base_array_layer: base_layer,
+                array_layer_count: Some(6),
                 ..Default::default()
-            })
-        };
-        let bind_group = |view: &wgpu::TextureView| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("prefilter inputs"),
-                layout: &self.layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                            buffer: &self.uniforms,
-                            offset: 0,
-                            size: wgpu::BufferSize::new(std::mem::size_of::<PrefilterUniforms>() as u64),
-                        }),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::Sampler(&self.sampler),
-                    },
-                ],
-            })
-        };
-        let draw = |encoder: &mut wgpu::CommandEncoder,
-                    pipeline: &wgpu::RenderPipeline,
-                    group: &wgpu::BindGroup,
-                    target: &wgpu::TextureView,
-                    index: usize| {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("prefilter"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
             });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, group, &[(index as u64 * self.stride) as u32]);
-            pass.draw(0..3, 0..1);
-        };
-        for level in 1..source_mips {
-            // Level k reads level k - 1 through a one-level view of it.
-            let group = bind_group(&source_view(level - 1, 1));
+            let group = self.bind_group(device, buffer, &source);
             for face in 0..6u32 {
-                let target = baked.create_view(&wgpu::TextureViewDescriptor {
-                    label: Some("baked face"),
+                let target = texture.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("blur target"),
                     dimension: Some(wgpu::TextureViewDimension::D2),
-                    base_array_layer: face,
+                    base_array_layer: base_layer + face,
                     array_layer_count: Some(1),
                     base_mip_level: level,
                     mip_level_count: Some(1),
                     ..Default::default()
                 });
-                let index = ((level - 1) * 6 + face) as usize;
-                draw(encoder, &self.downsample, &group, &target, index);
+                let index = first_index + ((level - 1) * 6 + face) as usize;
+                self.draw(encoder, &self.downsample, &group, &target, index);
             }
         }
-        let full = bind_group(&source_view(0, source_mips));
+    }
+
+    /// Records the blur chain of `baked` (a cube with all mips, level 0 filled) and the
+    /// prefiltered radiance levels of atlas slot `slot`.
+    pub fn record_radiance(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        baked: &wgpu::Texture,
+        atlas: &ProbeAtlas,
+        slot: u32,
+    ) {
+        let size = baked.width();
+        let mut params = Self::blur_params(size, baked.mip_level_count());
+        let prefilter_start = params.len();
+        for mip in 0..atlas.mips {
+            let roughness = if atlas.mips > 1 {
+                mip as f32 / (atlas.mips - 1) as f32
+            } else {
+                0.0
+            };
+            params.extend((0..6).map(|face| PrefilterUniforms {
+                face,
+                sample_count: PREFILTER_SAMPLES,
+                roughness,
+                source_size: size as f32,
+                source_level: 0.0,
+                _pad: [0.0; 3],
+            }));
+        }
+        self.write_params(queue, &self.uniforms, &params);
+        self.record_chain(device, encoder, &self.uniforms, baked, 0, 0);
+        let full = baked.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("baked cube"),
+            dimension: Some(wgpu::TextureViewDimension::Cube),
+            ..Default::default()
+        });
+        let group = self.bind_group(device, &self.uniforms, &full);
         for mip in 0..atlas.mips {
             for face in 0..6u32 {
-                let index = downsample_draws + (mip * 6 + face) as usize;
-                draw(
-                    encoder,
-                    &self.prefilter,
-                    &full,
-                    &atlas.face_view(slot, face, mip),
-                    index,
-                );
+                let index = prefilter_start + (mip * 6 + face) as usize;
+                let target = ProbeAtlas::face_view(&atlas.radiance, slot, face, mip);
+                self.draw(encoder, &self.prefilter, &group, &target, index);
             }
         }
+    }
+
+    /// Records the plain-blur chain of atlas slot `slot` of `texture` (level 0 filled).
+    /// Uses its own parameter buffer, so it can share a submission with
+    /// [`Self::record_radiance`].
+    pub fn record_blur(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        slot: u32,
+    ) {
+        let params = Self::blur_params(texture.width(), texture.mip_level_count());
+        self.write_params(queue, &self.blur_uniforms, &params);
+        self.record_chain(device, encoder, &self.blur_uniforms, texture, slot * 6, 0);
     }
 }

@@ -1,6 +1,8 @@
 //! Probe bake: renders the static scene into the six faces of a cube from the probe's
 //! bake position C, then hands the cube to the prefilter pass, which writes the probe's
-//! radiance mips into its atlas slot. Runs on request only (load without a current bake,
+//! radiance mips into its atlas slot; then renders the transmittance of the room's
+//! boundary (static `Boundary` entities) from C into the slot's transmittance cube and
+//! blurs its mip chain, for LC shadows. Runs on request only (load without a current bake,
 //! the editor, `game bake`), never per frame.
 //!
 //! Inputs: the prepared draws (only `Static` ones not hidden from this probe are drawn),
@@ -10,12 +12,13 @@
 //! clockwise front faces. Shaders: `shaders/forward.wgsl` (with no probes bound, so the
 //! bake shows direct and ambient light) and `shaders/prefilter.wgsl`.
 
+use super::environment::Environment;
 use super::forward::{ForwardPass, ForwardTarget, DEPTH_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::prefilter::PrefilterPass;
 use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
 use super::uniforms::{FrameUniforms, GpuLight};
-use crate::components::{Mobility, ReflectionProbe};
+use crate::components::{Mobility, ReflectionProbe, ShadowRole};
 use crate::error::Result;
 use crate::settings::RenderSettings;
 use glam::{Mat4, Vec3, Vec4};
@@ -56,15 +59,31 @@ struct Scratch {
 
 pub struct ProbeBakePass {
     forward: ForwardPass,
+    transmittance: ForwardPass,
     faces: Vec<ViewBinding>,
     prefilter: PrefilterPass,
     scratch: Option<Scratch>,
 }
 
 impl ProbeBakePass {
-    pub fn new(device: &wgpu::Device, scene: &GpuScene, atlas: &ProbeAtlas) -> Result<Self> {
+    pub fn new(device: &wgpu::Device, scene: &GpuScene, environment: &Environment) -> Result<Self> {
         Ok(ProbeBakePass {
-            forward: ForwardPass::new(device, scene, &atlas.layout, wgpu::FrontFace::Cw, "probe bake")?,
+            forward: ForwardPass::new(
+                device,
+                scene,
+                &environment.layout,
+                wgpu::FrontFace::Cw,
+                "fs_main",
+                "probe bake",
+            )?,
+            transmittance: ForwardPass::new(
+                device,
+                scene,
+                &environment.layout,
+                wgpu::FrontFace::Cw,
+                "fs_transmittance",
+                "transmittance bake",
+            )?,
             faces: (0..6)
                 .map(|f| ViewBinding::new(device, &scene.layouts, &format!("probe face {f}")))
                 .collect(),
@@ -119,6 +138,7 @@ impl ProbeBakePass {
         queue: &wgpu::Queue,
         scene: &GpuScene,
         atlas: &ProbeAtlas,
+        environment: &Environment,
         draws: &[DrawItem],
         lights: &[GpuLight],
         settings: &RenderSettings,
@@ -128,10 +148,10 @@ impl ProbeBakePass {
         let c = probe.bake_position;
         let proj = glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR);
         for (face, view) in self.faces.iter().enumerate() {
-            view.write(
-                queue,
-                &FrameUniforms::new(proj * face_view(face, c), c, settings, lights),
-            );
+            let mut frame = FrameUniforms::new(proj * face_view(face, c), c, settings, lights);
+            // The bake binds no probes and no shadow maps: it sees unshadowed direct light.
+            frame.shadow_flags = 0;
+            view.write(queue, &frame);
         }
         let size = probe.resolution;
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -160,13 +180,37 @@ impl ProbeBakePass {
                 },
                 view,
                 scene,
-                atlas.empty_bind_group(),
+                environment.empty(),
                 draws,
                 visible,
                 sky.into(),
             );
         }
-        self.prefilter.record(device, queue, &mut encoder, &cube, atlas, slot);
+        self.prefilter
+            .record_radiance(device, queue, &mut encoder, &cube, atlas, slot);
+
+        // LC shadows: the boundary's transmittance, seen from C; interior objects are
+        // left to the shadow maps.
+        let boundary = |d: &DrawItem| visible(d) && d.shadow_role == ShadowRole::Boundary;
+        for (face, view) in self.faces.iter().enumerate() {
+            let color = ProbeAtlas::face_view(&atlas.transmittance, slot, face as u32, 0);
+            self.transmittance.record(
+                &mut encoder,
+                None,
+                ForwardTarget {
+                    color: &color,
+                    depth: &depth,
+                },
+                view,
+                scene,
+                environment.empty(),
+                draws,
+                boundary,
+                [1.0; 3],
+            );
+        }
+        self.prefilter
+            .record_blur(device, queue, &mut encoder, &atlas.transmittance, slot);
         queue.submit([encoder.finish()]);
     }
 }

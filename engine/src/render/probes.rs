@@ -1,10 +1,12 @@
-//! GPU storage of local-cubemap probes: one cube-array texture holding every probe's
-//! prefiltered radiance (six layers per probe, all mips), the probe uniforms, and the
-//! environment bind group (group 3) of scene-drawing passes.
+//! GPU storage of local-cubemap probes: a cube-array texture holding every probe's
+//! prefiltered radiance (six layers per probe, all mips), another holding the
+//! transmittance of each probe's room boundary (a full chain of plain-blur mips, for LC
+//! shadows), the probe uniforms, and the environment bind group (group 3) of
+//! scene-drawing passes.
 //!
 //! All probes of a scene share one face size and mip count (a cube array has one size);
-//! the scene loader checks it. Bakes render with [`ProbeAtlas::empty_bind_group`] so a
-//! probe never samples the texture it is being written into.
+//! the scene loader checks it. The environment bind group that exposes the atlas to
+//! shaders is built in `environment.rs`.
 
 use super::uniforms::{GpuProbe, ProbeUniforms};
 use crate::components::ReflectionProbe;
@@ -13,19 +15,21 @@ use hecs::Entity;
 pub const RADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 pub struct ProbeAtlas {
-    pub layout: wgpu::BindGroupLayout,
     pub radiance: wgpu::Texture,
-    uniforms: wgpu::Buffer,
-    sampler: wgpu::Sampler,
-    bind_group: wgpu::BindGroup,
-    empty_bind_group: wgpu::BindGroup,
+    /// RGB: tinted transmittance of the room's boundary; A: scalar transmittance
+    /// (1 = light passes, 0 = opaque). Mip k + 1 is a 2x2 box blur of mip k.
+    pub transmittance: wgpu::Texture,
+    pub uniforms: wgpu::Buffer,
+    pub sampler: wgpu::Sampler,
+    /// Bumped whenever the textures are reallocated (bind groups must be rebuilt).
+    pub generation: u64,
     /// Probe entity of each atlas slot (slot i = layers 6i..6i+6).
     pub slots: Vec<Entity>,
     pub face_size: u32,
     pub mips: u32,
 }
 
-fn cube_array(device: &wgpu::Device, label: &str, size: u32, mips: u32, probes: u32) -> wgpu::Texture {
+pub fn cube_array(device: &wgpu::Device, label: &str, size: u32, mips: u32, probes: u32) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
@@ -45,39 +49,13 @@ fn cube_array(device: &wgpu::Device, label: &str, size: u32, mips: u32, probes: 
     })
 }
 
+/// Mips of a full chain down to 1x1.
+pub fn full_chain(size: u32) -> u32 {
+    32 - size.leading_zeros()
+}
+
 impl ProbeAtlas {
     pub fn new(device: &wgpu::Device) -> Self {
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("environment layout"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<ProbeUniforms>() as u64),
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::CubeArray,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
-        });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("probe sampler"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -85,71 +63,22 @@ impl ProbeAtlas {
             mipmap_filter: wgpu::MipmapFilterMode::Linear,
             ..Default::default()
         });
-        let new_uniforms = |label| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: std::mem::size_of::<ProbeUniforms>() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
-        let uniforms = new_uniforms("probe uniforms");
-        // The empty environment: no probes, a 1x1 stand-in texture; its uniforms stay zero.
-        let empty_uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("no probes"),
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("probe uniforms"),
             size: std::mem::size_of::<ProbeUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let empty_texture = cube_array(device, "no probes", 1, 1, 1);
-        let empty_bind_group =
-            Self::make_bind_group(device, &layout, &empty_uniforms, &empty_texture, &sampler, "no probes");
-        let radiance = cube_array(device, "probe radiance", 1, 1, 1);
-        let bind_group = Self::make_bind_group(device, &layout, &uniforms, &radiance, &sampler, "environment");
         ProbeAtlas {
-            layout,
-            radiance,
+            radiance: cube_array(device, "probe radiance", 1, 1, 1),
+            transmittance: cube_array(device, "probe transmittance", 1, 1, 1),
             uniforms,
             sampler,
-            bind_group,
-            empty_bind_group,
+            generation: 0,
             slots: Vec::new(),
             face_size: 1,
             mips: 1,
         }
-    }
-
-    fn make_bind_group(
-        device: &wgpu::Device,
-        layout: &wgpu::BindGroupLayout,
-        uniforms: &wgpu::Buffer,
-        texture: &wgpu::Texture,
-        sampler: &wgpu::Sampler,
-        label: &str,
-    ) -> wgpu::BindGroup {
-        let view = texture.create_view(&wgpu::TextureViewDescriptor {
-            label: Some(label),
-            dimension: Some(wgpu::TextureViewDimension::CubeArray),
-            ..Default::default()
-        });
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(label),
-            layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::Sampler(sampler),
-                },
-            ],
-        })
     }
 
     /// Makes room for `probes` (in slot order), reallocating the atlas when the count, face
@@ -164,16 +93,16 @@ impl ProbeAtlas {
         }
         self.face_size = size;
         self.mips = mips;
-        self.radiance = cube_array(device, "probe radiance", size, mips, self.slots.len() as u32);
-        self.bind_group = Self::make_bind_group(
-            device,
-            &self.layout,
-            &self.uniforms,
-            &self.radiance,
-            &self.sampler,
-            "environment",
-        );
+        let count = self.slots.len() as u32;
+        self.radiance = cube_array(device, "probe radiance", size, mips, count);
+        self.transmittance = cube_array(device, "probe transmittance", size, full_chain(size), count);
+        self.generation += 1;
         true
+    }
+
+    /// Mips of the transmittance chain (down to 1x1: the softest shadow blurs a whole face).
+    pub fn transmittance_mips(&self) -> u32 {
+        full_chain(self.face_size)
     }
 
     pub fn slot(&self, probe: Entity) -> Option<u32> {
@@ -185,24 +114,17 @@ impl ProbeAtlas {
     pub fn write_uniforms(&self, queue: &wgpu::Queue, probes: &[(Entity, &ReflectionProbe)], local_correction: bool) {
         let gpu: Vec<GpuProbe> = probes
             .iter()
-            .filter_map(|(e, p)| self.slot(*e).map(|slot| GpuProbe::new(p, slot, local_correction)))
+            .filter_map(|(e, p)| {
+                self.slot(*e)
+                    .map(|slot| GpuProbe::new(p, slot, local_correction, self.transmittance_mips()))
+            })
             .collect();
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&ProbeUniforms::new(&gpu)));
     }
 
-    /// Group 3 with every baked probe.
-    pub fn bind_group(&self) -> &wgpu::BindGroup {
-        &self.bind_group
-    }
-
-    /// Group 3 with no probes (ambient only): for bakes.
-    pub fn empty_bind_group(&self) -> &wgpu::BindGroup {
-        &self.empty_bind_group
-    }
-
-    /// A 2D view of one face and mip of slot `slot`, for writing.
-    pub fn face_view(&self, slot: u32, face: u32, mip: u32) -> wgpu::TextureView {
-        self.radiance.create_view(&wgpu::TextureViewDescriptor {
+    /// A 2D view of one face and mip of slot `slot` of an atlas texture, for writing.
+    pub fn face_view(texture: &wgpu::Texture, slot: u32, face: u32, mip: u32) -> wgpu::TextureView {
+        texture.create_view(&wgpu::TextureViewDescriptor {
             label: Some("probe face"),
             dimension: Some(wgpu::TextureViewDimension::D2),
             base_array_layer: slot * 6 + face,

@@ -20,7 +20,8 @@ pub struct GpuLight {
 }
 
 impl GpuLight {
-    pub fn new(light: &Light, global: &GlobalTransform) -> Self {
+    /// `shadow_map`: the light's layer in the shadow-map array, if it has one.
+    pub fn new(light: &Light, global: &GlobalTransform, shadow_map: Option<u32>) -> Self {
         let p = global.translation();
         let d = global.forward();
         let radiance = Vec3::from(light.color) * light.intensity;
@@ -37,7 +38,12 @@ impl GpuLight {
             position_kind: [p.x, p.y, p.z, kind],
             direction_range: [d.x, d.y, d.z, range],
             radiance_cos_outer: [radiance.x, radiance.y, radiance.z, cos_outer],
-            params: [cos_inner, 0.0, 0.0, 0.0],
+            params: [
+                cos_inner,
+                light.softness,
+                shadow_map.map(|i| i as f32).unwrap_or(-1.0),
+                0.0,
+            ],
         }
     }
 }
@@ -50,9 +56,16 @@ pub struct FrameUniforms {
     pub ambient_sky: [f32; 4],
     pub ambient_ground: [f32; 4],
     pub light_count: u32,
-    pub _pad: [u32; 3],
+    /// `SHADOWS_*` bits.
+    pub shadow_flags: u32,
+    pub _pad: [u32; 2],
     pub lights: [GpuLight; MAX_LIGHTS],
 }
+
+/// `FrameUniforms::shadow_flags`: LC shadows from the probes' transmittance.
+pub const SHADOWS_LC: u32 = 1;
+/// `FrameUniforms::shadow_flags`: shadow maps.
+pub const SHADOWS_MAP: u32 = 2;
 
 impl FrameUniforms {
     /// Lights beyond [`MAX_LIGHTS`] are dropped (with a warning from the caller).
@@ -66,7 +79,8 @@ impl FrameUniforms {
             ambient_sky: sky.extend(0.0).into(),
             ambient_ground: ground.extend(0.0).into(),
             light_count: lights.len().min(MAX_LIGHTS) as u32,
-            _pad: [0; 3],
+            shadow_flags: settings.shadows.flags(),
+            _pad: [0; 2],
             lights: [GpuLight::default(); MAX_LIGHTS],
         };
         for (dst, src) in out.lights.iter_mut().zip(lights) {
@@ -163,7 +177,12 @@ pub struct GpuProbe {
 }
 
 impl GpuProbe {
-    pub fn new(probe: &crate::components::ReflectionProbe, layer: u32, local_correction: bool) -> Self {
+    pub fn new(
+        probe: &crate::components::ReflectionProbe,
+        layer: u32,
+        local_correction: bool,
+        transmittance_mips: u32,
+    ) -> Self {
         let c = probe.bake_position;
         let half = probe.influence.size * 0.5;
         GpuProbe {
@@ -171,7 +190,12 @@ impl GpuProbe {
             influence_world_to_local: probe.influence.world_to_local().to_cols_array_2d(),
             bake_position_layer: [c.x, c.y, c.z, layer as f32],
             influence_half_margin: [half.x, half.y, half.z, probe.blend_margin],
-            params: [probe.mips as f32, local_correction as u32 as f32, 0.0, 0.0],
+            params: [
+                probe.mips as f32,
+                local_correction as u32 as f32,
+                transmittance_mips as f32,
+                0.0,
+            ],
         }
     }
 }
@@ -214,4 +238,14 @@ pub struct PrefilterUniforms {
     /// Source level read by the downsample (the level above the one written).
     pub source_level: f32,
     pub _pad: [f32; 3],
+}
+
+pub const MAX_SHADOW_MAPS: usize = 4;
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ShadowUniforms {
+    pub light_view_proj: [[[f32; 4]; 4]; MAX_SHADOW_MAPS],
+    /// x: 1 / map size; y: PCF radius in taps; z: normal offset (m); w: depth bias.
+    pub params: [f32; 4],
 }

@@ -1,0 +1,212 @@
+//! The environment bind group (group 3) of scene-drawing passes: the probe atlas (radiance
+//! and transmittance cube arrays, probe list) and the shadow maps (depth array, comparison
+//! sampler, light matrices). Rebuilt only when one of them reallocates its textures.
+//! Bakes bind [`Environment::empty`]: no probes and no shadow maps, so a probe never
+//! samples what it is writing.
+
+use super::probes::{cube_array, ProbeAtlas};
+use super::shadow_map::{ShadowMapPass, SHADOW_FORMAT};
+use super::uniforms::{ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
+
+pub struct Environment {
+    pub layout: wgpu::BindGroupLayout,
+    empty: wgpu::BindGroup,
+    current: Option<((u64, u64), wgpu::BindGroup)>,
+}
+
+fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty,
+        count: None,
+    }
+}
+
+fn uniform<T>() -> wgpu::BindingType {
+    wgpu::BindingType::Buffer {
+        ty: wgpu::BufferBindingType::Uniform,
+        has_dynamic_offset: false,
+        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<T>() as u64),
+    }
+}
+
+fn cube_array_binding() -> wgpu::BindingType {
+    wgpu::BindingType::Texture {
+        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+        view_dimension: wgpu::TextureViewDimension::CubeArray,
+        multisampled: false,
+    }
+}
+
+/// The resources one environment bind group points at.
+struct Resources<'a> {
+    probe_uniforms: &'a wgpu::Buffer,
+    radiance: &'a wgpu::Texture,
+    transmittance: &'a wgpu::Texture,
+    probe_sampler: &'a wgpu::Sampler,
+    shadow_maps: &'a wgpu::Texture,
+    shadow_sampler: &'a wgpu::Sampler,
+    shadow_uniforms: &'a wgpu::Buffer,
+}
+
+impl Environment {
+    pub fn new(device: &wgpu::Device) -> Self {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("environment layout"),
+            entries: &[
+                entry(0, uniform::<ProbeUniforms>()),
+                entry(1, cube_array_binding()),
+                entry(2, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
+                entry(3, cube_array_binding()),
+                entry(
+                    4,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                ),
+                entry(5, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison)),
+                entry(6, uniform::<ShadowUniforms>()),
+            ],
+        });
+        // Stand-ins for bakes: zeroed uniforms (no probes), 1x1 textures.
+        let zeroed = |label, size: usize| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size as u64,
+                usage: wgpu::BufferUsages::UNIFORM,
+                mapped_at_creation: false,
+            })
+        };
+        let no_probes = zeroed("no probes", std::mem::size_of::<ProbeUniforms>());
+        let no_shadows = zeroed("no shadow maps", std::mem::size_of::<ShadowUniforms>());
+        let cube = cube_array(device, "no probes", 1, 1, 1);
+        let depth = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("no shadow maps"),
+            size: wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: MAX_SHADOW_MAPS as u32,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: SHADOW_FORMAT,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("stand-in sampler"),
+            ..Default::default()
+        });
+        let compare = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("stand-in comparison sampler"),
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let empty = Self::make(
+            device,
+            &layout,
+            Resources {
+                probe_uniforms: &no_probes,
+                radiance: &cube,
+                transmittance: &cube,
+                probe_sampler: &sampler,
+                shadow_maps: &depth,
+                shadow_sampler: &compare,
+                shadow_uniforms: &no_shadows,
+            },
+            "no environment",
+        );
+        Environment {
+            layout,
+            empty,
+            current: None,
+        }
+    }
+
+    fn make(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, r: Resources<'_>, label: &str) -> wgpu::BindGroup {
+        let cube_view = |t: &wgpu::Texture| {
+            t.create_view(&wgpu::TextureViewDescriptor {
+                label: Some(label),
+                dimension: Some(wgpu::TextureViewDimension::CubeArray),
+                ..Default::default()
+            })
+        };
+        let (radiance, transmittance) = (cube_view(r.radiance), cube_view(r.transmittance));
+        let shadows = r.shadow_maps.create_view(&wgpu::TextureViewDescriptor {
+            label: Some(label),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        });
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: r.probe_uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&radiance),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(r.probe_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&transmittance),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&shadows),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::Sampler(r.shadow_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: r.shadow_uniforms.as_entire_binding(),
+                },
+            ],
+        })
+    }
+
+    /// The group over the current probe atlas and shadow maps.
+    pub fn bind_group(
+        &mut self,
+        device: &wgpu::Device,
+        atlas: &ProbeAtlas,
+        shadows: &ShadowMapPass,
+    ) -> &wgpu::BindGroup {
+        let key = (atlas.generation, shadows.generation);
+        if self.current.as_ref().is_none_or(|(k, _)| *k != key) {
+            let group = Self::make(
+                device,
+                &self.layout,
+                Resources {
+                    probe_uniforms: &atlas.uniforms,
+                    radiance: &atlas.radiance,
+                    transmittance: &atlas.transmittance,
+                    probe_sampler: &atlas.sampler,
+                    shadow_maps: &shadows.texture,
+                    shadow_sampler: &shadows.sampler,
+                    shadow_uniforms: &shadows.uniforms,
+                },
+                "environment",
+            );
+            self.current = Some((key, group));
+        }
+        &self.current.as_ref().expect("just built").1
+    }
+
+    /// No probes, no shadow maps: for bakes.
+    pub fn empty(&self) -> &wgpu::BindGroup {
+        &self.empty
+    }
+}

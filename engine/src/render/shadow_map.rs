@@ -1,0 +1,273 @@
+//! Shadow maps: each frame, renders the depth of the shadow casters from each directional
+//! or spot light (up to four, in light order) into one layer of a depth-texture array.
+//! Point lights get no shadow map (their shadows come from LC only).
+//!
+//! Inputs: the prepared draws and which of them cast (interior objects, or everything in
+//! `shadows.mode = shadowmap`), the lights, the bounds of the scene (a directional light's
+//! orthographic frustum is fitted to them). Output: the depth array and the uniforms the
+//! forward pass samples it with (PCF, normal offset, slope-scaled raster bias). Shader:
+//! `shaders/shadow_map.wgsl`; lookups in `shaders/common/shadows.wgsl`.
+
+use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
+use super::uniforms::{FrameUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
+use crate::assets::Aabb;
+use crate::components::{GlobalTransform, Light, LightKind};
+use crate::error::{EngineError, Result};
+use crate::settings::RenderSettings;
+use crate::shaders;
+use glam::{Mat4, Vec3};
+use wgpu_profiler::GpuProfiler;
+
+pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// A light that gets a shadow map this frame: its layer and view-projection.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowView {
+    pub layer: u32,
+    pub view_proj: Mat4,
+    /// World size of one shadow-map texel (at the light's range midpoint for spots).
+    pub texel_world: f32,
+}
+
+/// The view-projection of a shadow-casting light, or None for point lights.
+pub fn light_view_proj(
+    light: &Light,
+    global: &GlobalTransform,
+    scene_bounds: &Aabb,
+    map_size: u32,
+) -> Option<ShadowView> {
+    let dir = global.forward();
+    let up = if dir.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
+    match light.kind {
+        LightKind::Directional => {
+            if scene_bounds.is_empty() {
+                return None;
+            }
+            let center = scene_bounds.center();
+            let radius = (scene_bounds.max - scene_bounds.min).length() * 0.5;
+            let eye = center - dir * (radius * 2.0);
+            let view = glam::camera::rh::view::look_to_mat4(eye, dir, up);
+            // Fit the orthographic box to the bounds as the light sees them.
+            let mut light_space = Aabb::EMPTY;
+            for c in scene_bounds.corners() {
+                light_space.grow(view.transform_point3(c));
+            }
+            let (min, max) = (light_space.min, light_space.max);
+            let proj = glam::camera::rh::proj::directx::orthographic(min.x, max.x, min.y, max.y, -max.z, -min.z);
+            let texel_world = (max.x - min.x).max(max.y - min.y) / map_size as f32;
+            Some(ShadowView {
+                layer: 0,
+                view_proj: proj * view,
+                texel_world,
+            })
+        }
+        LightKind::Spot { range, outer_deg, .. } => {
+            let eye = global.translation();
+            let view = glam::camera::rh::view::look_to_mat4(eye, dir, up);
+            let fov = (outer_deg * 2.0 + 2.0).to_radians().min(std::f32::consts::PI * 0.95);
+            let near = (range * 0.002).max(0.01);
+            let proj = glam::camera::rh::proj::directx::perspective(fov, 1.0, near, range);
+            let texel_world = 2.0 * (fov * 0.5).tan() * range * 0.5 / map_size as f32;
+            Some(ShadowView {
+                layer: 0,
+                view_proj: proj * view,
+                texel_world,
+            })
+        }
+        LightKind::Point { .. } => None,
+    }
+}
+
+pub struct ShadowMapPass {
+    pipeline: wgpu::RenderPipeline,
+    views: Vec<ViewBinding>,
+    pub uniforms: wgpu::Buffer,
+    pub sampler: wgpu::Sampler,
+    /// The depth array, `MAX_SHADOW_MAPS` layers of `size` squared.
+    pub texture: wgpu::Texture,
+    pub size: u32,
+    /// Bumped when the texture is reallocated (bind groups must be rebuilt).
+    pub generation: u64,
+}
+
+fn depth_array(device: &wgpu::Device, size: u32) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("shadow maps"),
+        size: wgpu::Extent3d {
+            width: size,
+            height: size,
+            depth_or_array_layers: MAX_SHADOW_MAPS as u32,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: SHADOW_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    })
+}
+
+impl ShadowMapPass {
+    pub fn new(device: &wgpu::Device, scene: &GpuScene) -> Result<Self> {
+        let module = shaders::create_module(device, "shadow_map.wgsl")?;
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow map layout"),
+            bind_group_layouts: &[Some(&scene.layouts.frame), Some(&scene.layouts.draw)],
+            immediate_size: 0,
+        });
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow map"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_depth"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout())],
+            },
+            primitive: wgpu::PrimitiveState {
+                // Both faces cast: thin or open casters must not leak light.
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: SHADOW_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                // Slope-scaled bias: grazing surfaces need more (acne), facing ones less.
+                bias: wgpu::DepthBiasState {
+                    constant: 2,
+                    slope_scale: 1.5,
+                    clamp: 0.0,
+                },
+            }),
+            multisample: Default::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(EngineError::Shader {
+                name: "shadow_map.wgsl".into(),
+                message: format!("pipeline: {e}"),
+            });
+        }
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shadow uniforms"),
+            size: std::mem::size_of::<ShadowUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow comparison sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let size = 1;
+        Ok(ShadowMapPass {
+            pipeline,
+            views: (0..MAX_SHADOW_MAPS)
+                .map(|i| ViewBinding::new(device, &scene.layouts, &format!("shadow view {i}")))
+                .collect(),
+            uniforms,
+            sampler,
+            texture: depth_array(device, size),
+            size,
+            generation: 0,
+        })
+    }
+
+    /// Picks the shadowed lights (directional and spot, first four) and their matrices.
+    /// Returns, per light in order, its shadow view if it has one.
+    pub fn plan(
+        &self,
+        lights: &[(Light, GlobalTransform)],
+        bounds: &Aabb,
+        settings: &RenderSettings,
+    ) -> Vec<Option<ShadowView>> {
+        let mut next = 0u32;
+        lights
+            .iter()
+            .map(|(light, global)| {
+                if next as usize >= MAX_SHADOW_MAPS {
+                    return None;
+                }
+                let mut view = light_view_proj(light, global, bounds, settings.shadows.map_size)?;
+                view.layer = next;
+                next += 1;
+                Some(view)
+            })
+            .collect()
+    }
+
+    /// Records the depth of the draws `casts` accepts for each planned light. Reallocates
+    /// the array when `shadows.map_size` changed.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        profiler: &GpuProfiler,
+        scene: &GpuScene,
+        draws: &[DrawItem],
+        casts: impl Fn(&DrawItem) -> bool,
+        views: &[ShadowView],
+        settings: &RenderSettings,
+    ) {
+        let size = settings.shadows.map_size;
+        if size != self.size {
+            self.texture = depth_array(device, size);
+            self.size = size;
+            self.generation += 1;
+        }
+        let mut uniforms: ShadowUniforms = bytemuck::Zeroable::zeroed();
+        let mut texel_world: f32 = 0.0;
+        for view in views {
+            uniforms.light_view_proj[view.layer as usize] = view.view_proj.to_cols_array_2d();
+            texel_world = texel_world.max(view.texel_world);
+        }
+        let radius = (settings.shadows.pcf.max(1) / 2) as f32;
+        // One and a half texels of normal offset (more with a wider PCF kernel, which
+        // reaches further from the shaded point); the raster state carries the slope bias.
+        uniforms.params = [1.0 / size as f32, radius, texel_world * (1.5 + radius), 0.0005];
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        for view in views {
+            let binding = &self.views[view.layer as usize];
+            let frame = FrameUniforms::new(view.view_proj, Vec3::ZERO, settings, &[]);
+            binding.write(queue, &frame);
+            let layer = self.texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("shadow map layer"),
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_array_layer: view.layer,
+                array_layer_count: Some(1),
+                ..Default::default()
+            });
+            let query = profiler.begin_pass_query("shadow_map", encoder);
+            {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("shadow map"),
+                    color_attachments: &[],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &layer,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Store,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: query.render_pass_timestamp_writes(),
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &binding.bind_group, &[]);
+                scene.record_draws_geometry(&mut pass, draws, &casts);
+            }
+            profiler.end_query(encoder, query);
+        }
+    }
+}
