@@ -1,5 +1,5 @@
 // Cube-map filtering for local-cubemap probes, one face and mip level per draw:
-// - fs_downsample: a 2x2 box filter of the level above (the plain blur chain used as
+// - fs_downsample: a 4x4 tent filter of the level above (the plain blur chain used as
 //   the source of importance sampling, and by LC shadows for their transmittance mips);
 // - fs_prefilter: GGX-convolved radiance for one roughness (split-sum prefilter, Karis
 //   2013) with filtered importance sampling (Křivánek & Colbert 2008) to avoid noise.
@@ -40,10 +40,17 @@ fn vs_fullscreen(@builtin(vertex_index) index: u32) -> VertexOutput {
 
 @fragment
 fn fs_downsample(in: VertexOutput) -> @location(0) vec4<f32> {
-    // At a texel centre of this level, bilinear filtering of the level above averages
-    // exactly its 2x2 block.
-    let dir = cube_face_direction(params.face, in.uv);
-    return textureSampleLevel(source, source_sampler, dir, params.source_level);
+    // Four bilinear taps half a texel of this level (one texel of the level above) off
+    // the texel centre: a 4x4 tent over the level above. A plain 2x2 box would leave
+    // blocks at the coarse levels that soft LC shadows sample. Taps past the face edge
+    // fall on the neighbouring face, as directions do.
+    let half_texel = 0.5 / (params.source_size / exp2(params.source_level + 1.0));
+    var sum = vec4<f32>(0.0);
+    for (var i = 0u; i < 4u; i++) {
+        let offset = vec2<f32>(select(-half_texel, half_texel, (i & 1u) != 0u), select(-half_texel, half_texel, (i & 2u) != 0u));
+        sum += textureSampleLevel(source, source_sampler, cube_face_direction(params.face, in.uv + offset), params.source_level);
+    }
+    return sum * 0.25;
 }
 
 const PI: f32 = 3.14159265358979;

@@ -325,13 +325,14 @@ fn bake_writes_ktx2_files_and_debug_probe_writes_a_cross() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let img = read_png(&png);
     assert_eq!(img.dimensions(), (4 * 128, 3 * 128), "a 4x3 cross of 128² faces");
-    // Every face of the cross holds the room, not the background fill.
+    // Every face of the cross holds the room (it varies), not the flat background fill.
     for (col, row) in [(1, 0), (0, 1), (1, 1), (2, 1), (3, 1), (1, 2)] {
-        let p = img.get_pixel(col * 128 + 64, row * 128 + 64);
-        assert!(
-            p[0] > 40 || p[1] > 40 || p[2] > 40,
-            "face at ({col}, {row}) is empty: {p:?}"
-        );
+        let values: Vec<u8> = (0..128u32)
+            .flat_map(|y| (0..128u32).map(move |x| (x, y)))
+            .map(|(x, y)| img.get_pixel(col * 128 + x, row * 128 + y)[1])
+            .collect();
+        let (lo, hi) = (values.iter().min().unwrap(), values.iter().max().unwrap());
+        assert!(hi - lo > 8, "face at ({col}, {row}) is flat: {lo}..{hi}");
     }
     let o = game(&["render", "--debug-probe", "nosuch", "--out", png.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));

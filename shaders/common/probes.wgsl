@@ -14,7 +14,8 @@ struct GpuProbe {
     // xyz: influence half extents (m); w: blend margin (m).
     influence_half_margin: vec4<f32>,
     // x: radiance mip count; y: 1 = local correction on, 0 = infinite lookup;
-    // z: transmittance mip count.
+    // z: transmittance mip count; w: 1 = shadows only (a bake's own probe, whose
+    // radiance is not there yet).
     params: vec4<f32>,
 }
 
@@ -64,13 +65,13 @@ struct ProbeSample {
 // overlap past 1, so they always sum to at most 1. `pinned` >= 0 uses that probe alone
 // (when it is bound: bakes bind no probes at all).
 fn sample_probes(p: vec3<f32>, d: vec3<f32>, roughness: f32, pinned: i32) -> ProbeSample {
-    if (pinned >= 0 && u32(pinned) < probe_data.count) {
+    if (pinned >= 0 && u32(pinned) < probe_data.count && probe_data.probes[pinned].params.w < 0.5) {
         return ProbeSample(probe_radiance_lookup(u32(pinned), p, d, roughness), 1.0);
     }
     var total = 0.0;
     var radiance = vec3<f32>(0.0);
     for (var i = 0u; i < min(probe_data.count, MAX_PROBES); i++) {
-        let w = probe_weight(i, p);
+        let w = select(probe_weight(i, p), 0.0, probe_data.probes[i].params.w > 0.5);
         if (w > 0.0) {
             radiance += w * probe_radiance_lookup(i, p, d, roughness);
             total += w;

@@ -11,6 +11,8 @@ use super::uniforms::{ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
 pub struct Environment {
     pub layout: wgpu::BindGroupLayout,
     empty: wgpu::BindGroup,
+    /// Shadow-map stand-ins for bakes: depth array, comparison sampler, zeroed uniforms.
+    stand_in: (wgpu::Texture, wgpu::Sampler, wgpu::Buffer),
     current: Option<((u64, u64), wgpu::BindGroup)>,
 }
 
@@ -123,6 +125,7 @@ impl Environment {
         Environment {
             layout,
             empty,
+            stand_in: (depth, compare, no_shadows),
             current: None,
         }
     }
@@ -203,6 +206,31 @@ impl Environment {
             self.current = Some((key, group));
         }
         &self.current.as_ref().expect("just built").1
+    }
+
+    /// The atlas's textures with `probe_uniforms` (the probe being baked) and no shadow
+    /// maps: for the radiance pass of a bake, which reads the probe's transmittance
+    /// while it writes a separate cube.
+    pub fn bake_bind_group(
+        &self,
+        device: &wgpu::Device,
+        atlas: &ProbeAtlas,
+        probe_uniforms: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
+        Self::make(
+            device,
+            &self.layout,
+            Resources {
+                probe_uniforms,
+                radiance: &atlas.radiance,
+                transmittance: &atlas.transmittance,
+                probe_sampler: &atlas.sampler,
+                shadow_maps: &self.stand_in.0,
+                shadow_sampler: &self.stand_in.1,
+                shadow_uniforms: &self.stand_in.2,
+            },
+            "bake environment",
+        )
     }
 
     /// No probes, no shadow maps: for bakes.

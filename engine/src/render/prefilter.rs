@@ -1,5 +1,5 @@
 //! Cube-map filtering for probes: builds a plain-blur mip chain of a freshly baked cube
-//! (each level a 2x2 box filter of the one above), then writes a probe's radiance mips
+//! (each level a 4x4 tent filter of the one above), then writes a probe's radiance mips
 //! into the atlas, level k convolved with GGX for roughness k / (mips - 1). The same blur
 //! chain, alone, gives the transmittance mips LC shadows sample (DESIGN.md §2.4: a plain
 //! blur, not the roughness prefilter).

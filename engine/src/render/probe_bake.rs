@@ -1,23 +1,25 @@
 //! Probe bake: renders the static scene into the six faces of a cube from the probe's
 //! bake position C, then hands the cube to the prefilter pass, which writes the probe's
-//! radiance mips into its atlas slot; then renders the transmittance of the room's
-//! boundary (static `Boundary` entities) from C into the slot's transmittance cube and
-//! blurs its mip chain, for LC shadows. Runs on request only (load without a current bake,
+//! radiance mips into its atlas slot. Before that it renders the transmittance of the
+//! room's boundary (static `Boundary` entities) from C into the slot's transmittance cube
+//! and blurs its mip chain: LC shadows at run time, and the shadows of the bake's own
+//! direct light. Runs on request only (load without a current bake,
 //! the editor, `game bake`), never per frame.
 //!
 //! Inputs: the prepared draws (only `Static` ones not hidden from this probe are drawn),
 //! the lights, the probe. Output: the probe's atlas slot. Faces follow WebGPU's cube
 //! convention (+X, -X, +Y, -Y, +Z, -Z; see `shaders/common/cube.wgsl`); seen from inside,
 //! a face is a mirror image of an ordinary camera view, so the faces are drawn with
-//! clockwise front faces. Shaders: `shaders/forward.wgsl` (with no probes bound, so the
-//! bake shows direct and ambient light) and `shaders/prefilter.wgsl`.
+//! clockwise front faces. Shaders: `shaders/forward.wgsl` (`fs_transmittance`, then
+//! `fs_main` with this probe's transmittance bound and no radiance: the bake shows direct
+//! light, LC-shadowed, and ambient) and `shaders/prefilter.wgsl`.
 
 use super::environment::Environment;
 use super::forward::{ForwardPass, ForwardTarget, DEPTH_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::prefilter::PrefilterPass;
 use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
-use super::uniforms::{FrameUniforms, GpuLight};
+use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms, SHADOWS_LC};
 use crate::components::{Mobility, ReflectionProbe, ShadowRole};
 use crate::error::Result;
 use crate::settings::RenderSettings;
@@ -59,6 +61,7 @@ struct Scratch {
 
 pub struct ProbeBakePass {
     forward: ForwardPass,
+    bake_probe_uniforms: wgpu::Buffer,
     transmittance: ForwardPass,
     faces: Vec<ViewBinding>,
     prefilter: PrefilterPass,
@@ -68,6 +71,12 @@ pub struct ProbeBakePass {
 impl ProbeBakePass {
     pub fn new(device: &wgpu::Device, scene: &GpuScene, environment: &Environment) -> Result<Self> {
         Ok(ProbeBakePass {
+            bake_probe_uniforms: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("bake probe uniforms"),
+                size: std::mem::size_of::<ProbeUniforms>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }),
             forward: ForwardPass::new(
                 device,
                 scene,
@@ -130,7 +139,10 @@ impl ProbeBakePass {
         self.scratch.as_ref().expect("just created")
     }
 
-    /// Bakes `probe` (entity `probe_entity`) into atlas slot `slot` and submits the work.
+    /// Bakes `probe` into atlas slot `slot` and submits the work: first the boundary's
+    /// transmittance (and its blur chain), then the radiance, whose direct light is
+    /// shadowed through that transmittance — exactly right for the boundary's own
+    /// surfaces, which is what the radiance cube mostly shows.
     #[allow(clippy::too_many_arguments)]
     pub fn bake(
         &mut self,
@@ -149,48 +161,33 @@ impl ProbeBakePass {
         let proj = glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR);
         for (face, view) in self.faces.iter().enumerate() {
             let mut frame = FrameUniforms::new(proj * face_view(face, c), c, settings, lights);
-            // The bake binds no probes and no shadow maps: it sees unshadowed direct light.
-            frame.shadow_flags = 0;
+            // LC shadows from this probe alone; no shadow maps in a bake.
+            frame.shadow_flags = SHADOWS_LC;
             view.write(queue, &frame);
         }
+        // The probe list the bake sees: this probe only, applying everywhere, so every
+        // baked surface is shadowed through its transmittance.
+        let mut only_this = GpuProbe::new(probe, slot, true, atlas.transmittance_mips());
+        only_this.influence_world_to_local = Mat4::IDENTITY.to_cols_array_2d();
+        only_this.influence_half_margin = [1e6, 1e6, 1e6, 1.0];
+        only_this.params[3] = 1.0; // shadows only: its radiance is what is being baked
+        queue.write_buffer(
+            &self.bake_probe_uniforms,
+            0,
+            bytemuck::bytes_of(&ProbeUniforms::new(&[only_this])),
+        );
+        let bake_environment = environment.bake_bind_group(device, atlas, &self.bake_probe_uniforms);
+
         let size = probe.resolution;
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("probe bake"),
         });
         let scratch = self.scratch(device, size);
         let (cube, depth) = (scratch.cube.clone(), scratch.depth.clone());
-        let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
         let visible = |d: &DrawItem| d.mobility == Mobility::Static && !probe.hidden.contains(&d.entity);
-        for (face, view) in self.faces.iter().enumerate() {
-            let color = cube.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("probe bake face"),
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: face as u32,
-                array_layer_count: Some(1),
-                base_mip_level: 0,
-                mip_level_count: Some(1),
-                ..Default::default()
-            });
-            self.forward.record(
-                &mut encoder,
-                None,
-                ForwardTarget {
-                    color: &color,
-                    depth: &depth,
-                },
-                view,
-                scene,
-                environment.empty(),
-                draws,
-                visible,
-                sky.into(),
-            );
-        }
-        self.prefilter
-            .record_radiance(device, queue, &mut encoder, &cube, atlas, slot);
 
-        // LC shadows: the boundary's transmittance, seen from C; interior objects are
-        // left to the shadow maps.
+        // 1. Transmittance of the boundary seen from C (interior objects are left to the
+        //    shadow maps); where no surface is seen, the clear value 1: light passes.
         let boundary = |d: &DrawItem| visible(d) && d.shadow_role == ShadowRole::Boundary;
         for (face, view) in self.faces.iter().enumerate() {
             let color = ProbeAtlas::face_view(&atlas.transmittance, slot, face as u32, 0);
@@ -211,6 +208,36 @@ impl ProbeBakePass {
         }
         self.prefilter
             .record_blur(device, queue, &mut encoder, &atlas.transmittance, slot);
+
+        // 2. Radiance of the static scene seen from C, then its prefiltered mips.
+        let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
+        for (face, view) in self.faces.iter().enumerate() {
+            let color = cube.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("probe bake face"),
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_array_layer: face as u32,
+                array_layer_count: Some(1),
+                base_mip_level: 0,
+                mip_level_count: Some(1),
+                ..Default::default()
+            });
+            self.forward.record(
+                &mut encoder,
+                None,
+                ForwardTarget {
+                    color: &color,
+                    depth: &depth,
+                },
+                view,
+                scene,
+                &bake_environment,
+                draws,
+                visible,
+                sky.into(),
+            );
+        }
+        self.prefilter
+            .record_radiance(device, queue, &mut encoder, &cube, atlas, slot);
         queue.submit([encoder.finish()]);
     }
 }

@@ -17,7 +17,7 @@ pub const RADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Floa
 pub struct ProbeAtlas {
     pub radiance: wgpu::Texture,
     /// RGB: tinted transmittance of the room's boundary; A: scalar transmittance
-    /// (1 = light passes, 0 = opaque). Mip k + 1 is a 2x2 box blur of mip k.
+    /// (1 = light passes, 0 = opaque). Mip k + 1 is a blur (4x4 tent) of mip k.
     pub transmittance: wgpu::Texture,
     pub uniforms: wgpu::Buffer,
     pub sampler: wgpu::Sampler,

@@ -1,0 +1,304 @@
+//! LC soft shadows and shadow maps against a CPU ray cast of the same triangles to the
+//! light (DESIGN.md §4): the sunlit patch of a window on the floor, its penumbra growing
+//! with the distance from the opening, a dynamic box's shadow-map shadow, and a moving sun
+//! that needs no bake.
+
+use engine::components::{GlobalTransform, Light, Name, Transform};
+use engine::glam::{Vec3, Vec4};
+use engine::hecs::Entity;
+use engine::render::target::OffscreenTarget;
+use engine::render::{ProbeTexture, Renderer};
+use engine::scene::{parse_scene, Scene, SceneFile};
+use scene_tests::raycast::{Pinhole, Ray, RayCaster};
+use scene_tests::{fixture, out_dir, require_gpu};
+
+const SIZE: (u32, u32) = (256, 256);
+
+fn window_file() -> SceneFile {
+    let path = fixture("tests/scenes/window_room.ron");
+    parse_scene(&path, &std::fs::read_to_string(&path).unwrap()).unwrap()
+}
+
+fn build(file: &SceneFile) -> Scene {
+    Scene::from_file(&fixture("tests/scenes/window_room.ron"), file).unwrap()
+}
+
+fn entity(scene: &Scene, name: &str) -> Entity {
+    scene
+        .world
+        .query::<(Entity, &Name)>()
+        .iter()
+        .find(|(_, n)| n.0 == name)
+        .map(|(e, _)| e)
+        .unwrap()
+}
+
+fn set_softness(file: &mut SceneFile, k: f32) {
+    let sun = file.entities.iter_mut().find(|e| e.name == "sun").unwrap();
+    sun.light.as_mut().unwrap().softness = k;
+}
+
+/// A renderer with the scene's probes baked, and an offscreen target.
+fn setup(gpu: &engine::gpu::Gpu, scene: &Scene) -> (Renderer, OffscreenTarget) {
+    let target = OffscreenTarget::new(&gpu.device, SIZE);
+    let mut renderer = Renderer::new(gpu, target.format, &scene.settings).unwrap();
+    renderer
+        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    (renderer, target)
+}
+
+fn draw(gpu: &engine::gpu::Gpu, scene: &Scene, renderer: &mut Renderer, target: &OffscreenTarget) -> image::RgbaImage {
+    let view = scene_tests::camera_view(scene, None, SIZE).unwrap();
+    renderer
+        .render(
+            gpu,
+            &scene.world,
+            &scene.assets,
+            &scene.settings,
+            &view,
+            &target.view,
+            target.format,
+            SIZE,
+        )
+        .unwrap();
+    target.read_rgba8(&gpu.device, &gpu.queue).unwrap()
+}
+
+fn sun_direction(scene: &Scene) -> Vec3 {
+    let mut q = scene.world.query::<(&Light, &GlobalTransform)>();
+    q.iter().next().unwrap().1.forward()
+}
+
+/// Per pixel: None off the floor, else whether the floor point sees the sun (a CPU ray
+/// cast toward the light through the scene's triangles).
+fn cpu_lit(scene: &Scene, light_dir: Vec3) -> Vec<Option<bool>> {
+    let caster = RayCaster::new(scene);
+    let camera = Pinhole::new(scene, scene.camera(None).unwrap(), SIZE);
+    let floor = entity(scene, "floor");
+    (0..SIZE.1)
+        .flat_map(|y| (0..SIZE.0).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let hit = caster.cast(&camera.ray(x, y, SIZE))?;
+            if hit.entity != floor {
+                return None;
+            }
+            let to_light = Ray {
+                origin: hit.position + hit.normal * 1e-3,
+                dir: -light_dir,
+            };
+            Some(caster.cast(&to_light).is_none())
+        })
+        .collect()
+}
+
+/// Agreement between the GPU's lit/unlit floor pixels (brighter than half the lit level)
+/// and `reference`, over pixels at least two pixels away from any reference edge.
+fn agreement(image: &image::RgbaImage, reference: &[Option<bool>]) -> (f32, usize) {
+    let (w, h) = (SIZE.0 as i32, SIZE.1 as i32);
+    let lum = |x: i32, y: i32| image.get_pixel(x as u32, y as u32)[0] as f32;
+    let lit_level = (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .filter(|(x, y)| reference[(y * w + x) as usize] == Some(true))
+        .map(|(x, y)| lum(x, y))
+        .fold(0.0, f32::max);
+    let (mut agree, mut n) = (0, 0);
+    for y in 2..h - 2 {
+        for x in 2..w - 2 {
+            let Some(r) = reference[(y * w + x) as usize] else {
+                continue;
+            };
+            let near_edge =
+                (-2..=2).any(|dy| (-2..=2).any(|dx| reference[((y + dy) * w + x + dx) as usize] != Some(r)));
+            if near_edge {
+                continue;
+            }
+            n += 1;
+            if (lum(x, y) > 0.5 * lit_level) == r {
+                agree += 1;
+            }
+        }
+    }
+    (agree as f32 / n.max(1) as f32, n)
+}
+
+#[test]
+fn window_patch_matches_ray_casting_to_the_sun() {
+    let gpu = require_gpu!();
+    let scene = build(&window_file());
+    let (mut renderer, target) = setup(&gpu, &scene);
+    let image = draw(&gpu, &scene, &mut renderer, &target);
+    image.save(out_dir().join("window_patch.png")).unwrap();
+    let dir = sun_direction(&scene);
+    let reference = cpu_lit(&scene, dir);
+    let lit_pixels = reference.iter().filter(|r| **r == Some(true)).count();
+    assert!(
+        lit_pixels > 2000,
+        "the fixture's patch should be large: {lit_pixels} px"
+    );
+    let (agree, n) = agreement(&image, &reference);
+    // The check can fail: the patch predicted for the sun mirrored in Z is elsewhere.
+    let wrong = cpu_lit(&scene, Vec3::new(dir.x, dir.y, -dir.z));
+    let (wrong_agree, _) = agreement(&image, &wrong);
+    eprintln!(
+        "window patch: {:.2}% of {n} floor pixels agree with the ray cast (mirrored sun: {:.2}%)",
+        agree * 100.0,
+        wrong_agree * 100.0
+    );
+    assert!(agree >= 0.99, "agreement {agree}");
+    assert!(
+        wrong_agree < 0.97,
+        "a wrong sun direction should disagree: {wrong_agree}"
+    );
+}
+
+/// 10%-90% transition width (pixels) of the floor's brightness across the patch's +Z
+/// edge, in the image column of floor x = `px` (image rows run along +Z).
+fn edge_width(image: &image::RgbaImage, view: &engine::render::CameraView, px: f32, edge_z: f32) -> f32 {
+    let project = |p: Vec3| {
+        let c = view.view_proj() * Vec4::new(p.x, p.y, p.z, 1.0);
+        (
+            ((c.x / c.w * 0.5 + 0.5) * SIZE.0 as f32),
+            ((0.5 - c.y / c.w * 0.5) * SIZE.1 as f32),
+        )
+    };
+    let (col, row) = project(Vec3::new(px, 0.0, edge_z));
+    let col = col.round() as u32;
+    let profile: Vec<f32> = (0..SIZE.1).map(|y| image.get_pixel(col, y)[0] as f32).collect();
+    let centre = row.round() as i32;
+    let lo = (centre - 40).max(0) as usize;
+    let hi = (centre + 40).min(SIZE.1 as i32 - 1) as usize;
+    let lit = profile[lo..centre as usize].iter().copied().fold(0.0, f32::max);
+    let dark = profile[centre as usize..=hi].iter().copied().fold(f32::MAX, f32::min);
+    let at = |frac: f32| {
+        let level = dark + (lit - dark) * frac;
+        (lo..hi)
+            .find(|&y| profile[y] >= level && profile[y + 1] < level)
+            .map(|y| {
+                let t = (profile[y] - level) / (profile[y] - profile[y + 1]).max(1e-3);
+                y as f32 + t
+            })
+    };
+    match (at(0.9), at(0.1)) {
+        (Some(a), Some(b)) => (b - a).abs(),
+        _ => f32::NAN,
+    }
+}
+
+fn penumbra_widths(gpu: &engine::gpu::Gpu, k: f32) -> [f32; 3] {
+    let mut file = window_file();
+    set_softness(&mut file, k);
+    let scene = build(&file);
+    let (mut renderer, target) = setup(gpu, &scene);
+    let image = draw(gpu, &scene, &mut renderer, &target);
+    image.save(out_dir().join(format!("window_soft_{k}.png"))).unwrap();
+    let view = scene_tests::camera_view(&scene, None, SIZE).unwrap();
+    // The +Z edge of the patch at floor x: the ray to the sun leaves through the
+    // window's z = 1 edge, so the edge lies (3 - x) * dz/dx further along +Z.
+    let dir = sun_direction(&scene);
+    let edge = |x: f32| 1.0 + (3.0 - x) * (dir.z / -dir.x);
+    [1.6f32, 1.0, 0.4].map(|x| edge_width(&image, &view, x, edge(x)))
+}
+
+#[test]
+fn penumbra_widens_with_distance_from_the_opening() {
+    let gpu = require_gpu!();
+    let soft = penumbra_widths(&gpu, 0.8);
+    let hard = penumbra_widths(&gpu, 0.0);
+    eprintln!(
+        "penumbra width (px, 10-90%) at 1.8 / 2.6 / 3.4 m from the window: k=0.8: {:.1} / {:.1} / {:.1}; k=0: {:.1} / {:.1} / {:.1}",
+        soft[0], soft[1], soft[2], hard[0], hard[1], hard[2]
+    );
+    assert!(
+        soft.iter().all(|w| w.is_finite()) && hard.iter().all(|w| w.is_finite()),
+        "edges not found"
+    );
+    assert!(soft[0] < soft[1] && soft[1] < soft[2], "monotone growth: {soft:?}");
+    assert!(soft[2] > 1.5 * soft[0], "the far edge is clearly softer: {soft:?}");
+    assert!(hard.iter().all(|w| *w <= 3.0), "k = 0 is near-hard: {hard:?}");
+}
+
+fn with_box(file: &mut SceneFile) {
+    // A dynamic box in the sunbeam, between the window and the floor.
+    let text = "(entities: [(name: \"box\", mobility: Dynamic, transform: (translation: (1.4, 0.7, 0.6), scale: (0.3, 0.3, 0.3)), mesh: Some(Primitive(Cube)), material: Some((base_color: Some((0.8, 0.2, 0.2, 1.0)))))])";
+    file.entities
+        .extend(parse_scene(std::path::Path::new("inline.ron"), text).unwrap().entities);
+}
+
+#[test]
+fn a_dynamic_box_casts_a_shadow_map_shadow_and_stays_out_of_the_bake() {
+    let gpu = require_gpu!();
+    let mut file = window_file();
+    with_box(&mut file);
+    let scene = build(&file);
+    let (mut renderer, target) = setup(&gpu, &scene);
+    let image = draw(&gpu, &scene, &mut renderer, &target);
+    image.save(out_dir().join("window_box.png")).unwrap();
+    // The reference casts through every triangle, the box's included.
+    let reference = cpu_lit(&scene, sun_direction(&scene));
+    let (agree, n) = agreement(&image, &reference);
+    let box_shadow = {
+        let without = cpu_lit(&build(&window_file()), sun_direction(&scene));
+        reference
+            .iter()
+            .zip(&without)
+            .filter(|(a, b)| **a == Some(false) && **b == Some(true))
+            .count()
+    };
+    // Without shadow maps the box's shadow is missing: the check fails.
+    let mut no_maps = build(&file);
+    no_maps.settings.shadows.map = false;
+    let image_no_maps = draw(&gpu, &no_maps, &mut renderer, &target);
+    let (agree_no_maps, _) = agreement(&image_no_maps, &reference);
+    eprintln!(
+        "dynamic box: shadow of {box_shadow} px; {:.2}% of {n} floor pixels agree with the ray cast ({:.2}% without shadow maps)",
+        agree * 100.0,
+        agree_no_maps * 100.0
+    );
+    assert!(box_shadow > 150, "the box should shade part of the patch: {box_shadow}");
+    assert!(agree >= 0.99, "agreement {agree}");
+    assert!(
+        agree_no_maps < agree - 0.005,
+        "without shadow maps the box shadow is missing"
+    );
+
+    // The box is not in the LC bake: the transmittance equals the bake without it.
+    let (plain, _) = setup(&gpu, &build(&window_file()));
+    for which in [ProbeTexture::Transmittance, ProbeTexture::Radiance] {
+        assert_eq!(
+            renderer.download_probe(&gpu, 0, which).unwrap(),
+            plain.download_probe(&gpu, 0, which).unwrap(),
+            "{which:?} bake changed by a dynamic box"
+        );
+    }
+}
+
+#[test]
+fn a_moving_sun_moves_the_shadow_without_a_bake() {
+    let gpu = require_gpu!();
+    let mut scene = build(&window_file());
+    let (mut renderer, target) = setup(&gpu, &scene);
+    assert_eq!(renderer.bakes_done, 1);
+    let before = draw(&gpu, &scene, &mut renderer, &target);
+    let sun = entity(&scene, "sun");
+    *scene.world.get::<&mut Transform>(sun).unwrap() =
+        Transform::looking_at(Vec3::new(4.0, 3.6, 0.5), Vec3::new(0.0, 0.0, -0.6), Vec3::Y);
+    engine::systems::propagate_transforms(&mut scene.world);
+    let after = draw(&gpu, &scene, &mut renderer, &target);
+    after.save(out_dir().join("window_moved_sun.png")).unwrap();
+    let reference = cpu_lit(&scene, sun_direction(&scene));
+    let (agree, n) = agreement(&after, &reference);
+    let changed = before
+        .pixels()
+        .zip(after.pixels())
+        .filter(|(a, b)| (a[0] as i32 - b[0] as i32).abs() > 40)
+        .count();
+    eprintln!(
+        "moved sun: {changed} px changed, {:.2}% of {n} floor pixels agree with the new ray cast, bakes: {}",
+        agree * 100.0,
+        renderer.bakes_done
+    );
+    assert!(changed > 1000, "the patch should move");
+    assert!(agree >= 0.99, "agreement {agree}");
+    assert_eq!(renderer.bakes_done, 1, "moving the light must not bake");
+}
