@@ -273,6 +273,15 @@ pub struct ReflectionProbe {
     pub hidden: Vec<hecs::Entity>,
 }
 
+/// Turns the entity about a world axis through its own position at a constant rate
+/// (a sun crossing the sky, a rotating object). Applied by `systems::animate`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spin {
+    pub axis: [f32; 3],
+    pub deg_per_second: f32,
+}
+
 /// Pins an entity's lookups to one probe instead of blending the probes around it (a
 /// refractive object uses the probe baked at its own centre).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -59,6 +59,9 @@ pub struct EntityDesc {
     /// (not baked: casts shadow-map shadows). Dynamic entities are always `Interior`.
     #[serde(default)]
     pub shadow_role: Option<ShadowRole>,
+    /// Constant rotation about a world axis (e.g. a sun sweeping the sky).
+    #[serde(default)]
+    pub spin: Option<Spin>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -364,6 +367,14 @@ impl Scene {
                     )
                     .expect("entity just spawned");
             }
+            if let Some(spin) = desc.spin {
+                check_finite(path, name, "spin axis", &spin.axis)?;
+                check_finite(path, name, "spin rate", &[spin.deg_per_second])?;
+                if Vec3::from(spin.axis).length_squared() < 1e-12 {
+                    return Err(scene_err(path, format!("entity `{name}`: spin axis is zero")));
+                }
+                world.insert_one(e, spin).expect("entity just spawned");
+            }
             if let Some(c) = &desc.camera {
                 if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0 && c.near > 0.0 && c.far > c.near) {
                     return Err(scene_err(
@@ -478,6 +489,32 @@ impl Scene {
             out = out.union(&self.assets.mesh(*mesh).bounds.transformed(&global.0));
         }
         out
+    }
+
+    /// Splits every triangle of the static entities' meshes into 4^`levels` (benchmarks
+    /// of cost against triangle count). Returns the static triangle count after.
+    pub fn subdivide_static_meshes(&mut self, levels: u32) -> usize {
+        let mut handles: Vec<MeshHandle> = self
+            .world
+            .query::<(&MeshHandle, &Mobility)>()
+            .iter()
+            .filter(|(_, m)| **m == Mobility::Static)
+            .map(|(h, _)| *h)
+            .collect();
+        handles.sort();
+        handles.dedup();
+        for h in &handles {
+            for _ in 0..levels {
+                let finer = self.assets.mesh(*h).subdivided();
+                self.assets.meshes[h.0 as usize] = finer;
+            }
+        }
+        self.world
+            .query::<(&MeshHandle, &Mobility)>()
+            .iter()
+            .filter(|(_, m)| **m == Mobility::Static)
+            .map(|(h, _)| self.assets.mesh(*h).triangle_count())
+            .sum()
     }
 
     /// Counts for `game inspect`, in print order.

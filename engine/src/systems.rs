@@ -1,6 +1,6 @@
 //! Systems: plain functions over the world, run in the order `Engine::update` shows.
 
-use crate::components::{GlobalTransform, Parent, Transform};
+use crate::components::{GlobalTransform, Parent, Spin, Transform};
 use glam::Mat4;
 use hecs::{Entity, World};
 use std::collections::HashMap;
@@ -56,5 +56,14 @@ pub fn propagate_transforms(world: &mut World) {
         if let Some(m) = resolved.get(&e) {
             global.0 = *m;
         }
+    }
+}
+
+/// Advances `Spin` animations by `dt` seconds.
+pub fn animate(world: &mut World, dt: f32) {
+    for (transform, spin) in world.query_mut::<(&mut Transform, &Spin)>() {
+        let axis = glam::Vec3::from(spin.axis).normalize_or(glam::Vec3::Y);
+        let turn = glam::Quat::from_axis_angle(axis, (spin.deg_per_second * dt).to_radians());
+        transform.rotation = (turn * transform.rotation).normalize();
     }
 }

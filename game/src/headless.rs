@@ -138,13 +138,17 @@ fn median(values: &mut [f64]) -> Option<f64> {
 }
 
 pub fn bench(args: BenchArgs) -> Result<()> {
+    if args.compare == Some(crate::Compare::Shadows) {
+        return bench_compare_shadows(&args);
+    }
     let path = scene_path(&args.scene);
     let mut scene = Scene::load(&path)?;
     // The bench asks for GPU timing; `--set profiling=false` still turns it off.
     scene.settings.profiling = true;
     scene.settings.apply_overrides(&args.settings.overrides)?;
     let size = (args.width, args.height);
-    let view = camera_view(&scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
+    // Fail on a bad camera name before any GPU work.
+    camera_view(&scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
     let gpu = Gpu::headless()?;
     let target = OffscreenTarget::new(&gpu.device, size);
     let mut renderer = scene_renderer(&gpu, &scene, target.format)?;
@@ -153,6 +157,10 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     let mut cpu: BTreeMap<&'static str, Vec<f64>> = BTreeMap::new();
     let mut gpu_times: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     for frame in 0..args.warmup + args.frames {
+        // Animations advance a fixed 1/60 s a frame, so runs are repeatable.
+        engine::systems::animate(&mut scene.world, 1.0 / 60.0);
+        engine::systems::propagate_transforms(&mut scene.world);
+        let view = camera_view(&scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
         let start = Instant::now();
         let times = renderer.render(
             &gpu,
@@ -293,5 +301,149 @@ fn debug_probe(scene: &Scene, name: &str, out: &Path) -> Result<()> {
     }
     image.save(out).with_context(|| format!("writing {}", out.display()))?;
     println!("wrote {} (probe `{name}`, {size}x{size} faces)", out.display());
+    Ok(())
+}
+
+/// One configuration of a comparison: its own scene copy, renderer and samples.
+struct BenchConfig {
+    label: String,
+    mode: &'static str,
+    subdivision: u32,
+    triangles: usize,
+    scene: Scene,
+    renderer: Renderer,
+    frame_ms: Vec<f64>,
+    gpu_ms: BTreeMap<String, Vec<f64>>,
+    shadow_bytes: Vec<u64>,
+}
+
+/// `game bench --compare shadows`: LC shadows against a shadow map of the whole static
+/// shell re-rendered every frame, and against no shadows, with the shell at 1x, 4x and
+/// 16x its triangles; configurations interleaved round by round, so machine noise hits
+/// them alike. The sun moves every frame (its `spin`), as it would in the game.
+pub fn bench_compare_shadows(args: &BenchArgs) -> Result<()> {
+    let path = args
+        .scene
+        .clone()
+        .unwrap_or_else(|| engine::scene::default_scene_path().with_file_name("bench_shadows.ron"));
+    let size = (args.width, args.height);
+    let gpu = Gpu::headless()?;
+    let target = OffscreenTarget::new(&gpu.device, size);
+    let mut configs = Vec::new();
+    for (level, subdivision) in [(0u32, 1u32), (1, 4), (2, 16)] {
+        for mode in ["lc", "shadowmap", "none"] {
+            let mut scene = load_scene(&path, &args.settings.overrides)?;
+            scene.settings.profiling = true;
+            scene.settings.set("shadows.mode", mode)?;
+            let triangles = scene.subdivide_static_meshes(level);
+            let mut renderer = Renderer::new(&gpu, target.format, &scene.settings)?;
+            renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+            configs.push(BenchConfig {
+                label: format!("{mode} x{subdivision}"),
+                mode,
+                subdivision,
+                triangles,
+                scene,
+                renderer,
+                frame_ms: Vec::new(),
+                gpu_ms: BTreeMap::new(),
+                shadow_bytes: Vec::new(),
+            });
+        }
+    }
+    let dt = 1.0 / 60.0;
+    for round in 0..=args.rounds {
+        // Round 0 warms up (shader compilation on first draw) and is not recorded.
+        let frames = if round == 0 { args.warmup.max(1) } else { args.frames };
+        for c in configs.iter_mut() {
+            let view = camera_view(&c.scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
+            for _ in 0..frames {
+                engine::systems::animate(&mut c.scene.world, dt);
+                engine::systems::propagate_transforms(&mut c.scene.world);
+                let start = Instant::now();
+                let cpu = c.renderer.render(
+                    &gpu,
+                    &c.scene.world,
+                    &c.scene.assets,
+                    &c.scene.settings,
+                    &view,
+                    &target.view,
+                    target.format,
+                    size,
+                )?;
+                gpu.wait_idle();
+                let ms = start.elapsed().as_secs_f64() * 1e3;
+                if round > 0 {
+                    c.frame_ms.push(ms);
+                    c.shadow_bytes.push(cpu.shadow_bytes);
+                }
+                while let Some(times) = c.renderer.take_gpu_times(&gpu) {
+                    if round > 0 {
+                        for (pass, t) in times {
+                            c.gpu_ms.entry(pass).or_default().push(t);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    let mut rows = Vec::new();
+    let mut medians = BTreeMap::new();
+    for c in configs.iter_mut() {
+        let frame = median(&mut c.frame_ms).unwrap_or(f64::NAN);
+        let bytes = c.shadow_bytes.iter().copied().max().unwrap_or(0);
+        medians.insert((c.mode, c.subdivision), frame);
+        let passes: serde_json::Map<String, serde_json::Value> = c
+            .gpu_ms
+            .iter_mut()
+            .map(|(k, v)| (k.clone(), serde_json::json!(median(v))))
+            .collect();
+        println!(
+            "{:<14} {:>8} tris  frame {:>8.2} ms  shadow writes {:>6.1} MB/frame  gpu {:?}",
+            c.label,
+            c.triangles,
+            frame,
+            bytes as f64 / 1e6,
+            passes
+        );
+        rows.push(serde_json::json!({
+            "config": c.label, "mode": c.mode, "subdivision": c.subdivision, "static_triangles": c.triangles,
+            "frame_ms_median": frame, "frames": c.frame_ms.len(), "shadow_bytes_per_frame": bytes,
+            "gpu_ms_median": passes,
+        }));
+    }
+    let ratio = |a: (&str, u32), b: (&str, u32)| medians[&a] / medians[&b];
+    let mut ratios = serde_json::Map::new();
+    for s in [1u32, 4, 16] {
+        ratios.insert(
+            format!("shadowmap/lc x{s}"),
+            serde_json::json!(ratio(("shadowmap", s), ("lc", s))),
+        );
+        ratios.insert(
+            format!("lc/none x{s}"),
+            serde_json::json!(ratio(("lc", s), ("none", s))),
+        );
+    }
+    ratios.insert("lc x16 / lc x1".into(), serde_json::json!(ratio(("lc", 16), ("lc", 1))));
+    ratios.insert(
+        "shadowmap x16 / shadowmap x1".into(),
+        serde_json::json!(ratio(("shadowmap", 16), ("shadowmap", 1))),
+    );
+    for (k, v) in &ratios {
+        println!("{k:<30} {:.3}", v.as_f64().unwrap_or(f64::NAN));
+    }
+    let report = serde_json::json!({
+        "scene": path.display().to_string(),
+        "adapter": gpu.info.name,
+        "backend": format!("{:?}", gpu.info.backend),
+        "width": size.0, "height": size.1, "rounds": args.rounds, "frames_per_round": args.frames,
+        "configs": rows, "ratios": ratios,
+    });
+    if let Some(out) = &args.json {
+        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
+            .with_context(|| format!("writing {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
     Ok(())
 }

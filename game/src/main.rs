@@ -131,8 +131,21 @@ pub struct BenchArgs {
     /// Camera name (the scene's first camera when omitted).
     #[arg(long)]
     pub camera: Option<String>,
+    /// Compare techniques in one run, interleaved: `shadows` renders shadows.mode =
+    /// lc | shadowmap | none with the static shell subdivided x1, x4, x16 (default scene:
+    /// assets/scenes/bench_shadows.ron) and reports ratios of medians.
+    #[arg(long, value_enum)]
+    pub compare: Option<Compare>,
+    /// Rounds of the interleaved comparison (each config renders --frames per round).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    pub rounds: u32,
     #[command(flatten)]
     pub settings: SettingsArgs,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Compare {
+    Shadows,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {

@@ -154,8 +154,9 @@ impl App {
         let dt = (now - self.last_frame).as_secs_f32();
         self.last_frame = now;
 
-        // Systems, in frame order: input → camera transform → hierarchy.
+        // Systems, in frame order: input → camera → animations → hierarchy.
         self.controller.update(dt);
+        engine::systems::animate(&mut self.scene.world, dt);
         if let Ok(mut t) = self.scene.world.get::<&mut Transform>(self.camera) {
             *t = self.controller.transform();
         }

@@ -345,3 +345,51 @@ fn bake_writes_ktx2_files_and_debug_probe_writes_a_cross() {
     let o = game(&["inspect", "assets/scenes/default.ron"]);
     assert!(lines(&o).iter().any(|l| l == "probes: 2"), "{:?}", lines(&o));
 }
+
+#[test]
+fn bench_compare_shadows_reports_every_mode_and_ratio() {
+    if !have_gpu() {
+        return;
+    }
+    let json_path = out("bench-shadows.json");
+    let o = game(&[
+        "bench",
+        "--compare",
+        "shadows",
+        "--frames",
+        "2",
+        "--rounds",
+        "1",
+        "--warmup",
+        "1",
+        "--width",
+        "128",
+        "--height",
+        "64",
+        "--json",
+        json_path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
+    let configs = v["configs"].as_array().unwrap();
+    assert_eq!(configs.len(), 9, "3 modes x 3 subdivisions");
+    for c in configs {
+        assert!(c["frame_ms_median"].as_f64().unwrap() > 0.0, "{c}");
+        let bytes = c["shadow_bytes_per_frame"].as_u64().unwrap();
+        match c["mode"].as_str().unwrap() {
+            // The whole shell goes into a 2048² depth map every frame...
+            "shadowmap" => assert_eq!(bytes, 2048 * 2048 * 4, "{c}"),
+            // ...while LC shadows write nothing per frame (no dynamic casters here).
+            _ => assert_eq!(bytes, 0, "{c}"),
+        }
+    }
+    let tris: Vec<u64> = configs
+        .iter()
+        .map(|c| c["static_triangles"].as_u64().unwrap())
+        .collect();
+    assert_eq!(tris[3], 4 * tris[0]);
+    assert_eq!(tris[6], 16 * tris[0]);
+    for key in ["shadowmap/lc x1", "lc/none x1", "shadowmap/lc x16", "lc x16 / lc x1"] {
+        assert!(v["ratios"][key].as_f64().is_some_and(|r| r > 0.0), "{key}");
+    }
+}

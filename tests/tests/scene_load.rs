@@ -184,6 +184,22 @@ fn settings_overrides() {
         eprintln!("{bad}: {err}");
         assert!(err.starts_with("setting `"), "{bad}: {err}");
     }
+    s.apply_overrides(&[
+        "shadows.mode=shadowmap",
+        "shadows.pcf=5",
+        "shadows.map_size=2048",
+        "shadows.lc=off",
+        "lc.correction=false",
+    ])
+    .unwrap();
+    assert_eq!(s.shadows.mode, engine::settings::ShadowMode::Shadowmap);
+    assert_eq!(
+        (s.shadows.pcf, s.shadows.map_size, s.shadows.lc, s.lc.correction),
+        (5, 2048, false, false)
+    );
+    for bad in ["shadows.pcf=4", "shadows.map_size=1000", "shadows.mode=raytraced"] {
+        assert!(s.apply_overrides(&[bad]).is_err(), "{bad} accepted");
+    }
     let err = s.apply_overrides(&["nosuch=1"]).unwrap_err().to_string();
     assert!(
         err.contains("exposure") && err.contains("tonemap"),

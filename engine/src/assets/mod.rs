@@ -104,6 +104,45 @@ impl MeshData {
         }
     }
 
+    /// The same surface with every triangle split into four (edge midpoints, attributes
+    /// interpolated): 4x the triangles, for measuring how costs grow with them.
+    pub fn subdivided(&self) -> MeshData {
+        let mut vertices = self.vertices.clone();
+        let mut indices = Vec::with_capacity(self.indices.len() * 4);
+        let mid = |a: &Vertex, b: &Vertex| {
+            let m = |x: &[f32], y: &[f32], out: &mut [f32]| {
+                for i in 0..out.len() {
+                    out[i] = (x[i] + y[i]) * 0.5;
+                }
+            };
+            let mut v = *a;
+            m(&a.position, &b.position, &mut v.position);
+            m(&a.normal, &b.normal, &mut v.normal);
+            m(&a.uv, &b.uv, &mut v.uv);
+            m(&a.color, &b.color, &mut v.color);
+            m(&a.tangent, &b.tangent, &mut v.tangent);
+            v
+        };
+        for t in self.indices.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]];
+            let base = vertices.len() as u32;
+            let (va, vb, vc) = (
+                self.vertices[a as usize],
+                self.vertices[b as usize],
+                self.vertices[c as usize],
+            );
+            vertices.extend_from_slice(&[mid(&va, &vb), mid(&vb, &vc), mid(&vc, &va)]);
+            let (ab, bc, ca) = (base, base + 1, base + 2);
+            indices.extend_from_slice(&[a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca]);
+        }
+        MeshData {
+            name: self.name.clone(),
+            vertices,
+            indices,
+            bounds: self.bounds,
+        }
+    }
+
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }

@@ -26,7 +26,7 @@ use crate::settings::ShadowMode;
 use environment::Environment;
 use forward::{ForwardPass, FrameTargets};
 use glam::{Mat4, Vec3};
-use gpu_scene::{GpuScene, ViewBinding};
+use gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use hecs::{Entity, World};
 use probe_bake::ProbeBakePass;
 use probes::ProbeAtlas;
@@ -71,6 +71,8 @@ impl CameraView {
 #[derive(Clone, Debug, Default)]
 pub struct FrameCpuTimes {
     pub passes: Vec<(&'static str, f64)>,
+    /// Bytes the shadow passes wrote this frame (depth texels of every map rendered).
+    pub shadow_bytes: u64,
 }
 
 /// GPU time of each pass in one finished frame, in milliseconds.
@@ -234,9 +236,17 @@ impl Renderer {
             .iter()
             .map(|(l, g)| (*l, *g))
             .collect();
-        let shadow_plan = self
-            .shadow_maps
-            .plan(&light_list, &scene_bounds(world, assets), settings);
+        // Shadow maps only for lights that have something to cast a shadow: interior
+        // objects, or everything in `shadowmap` mode.
+        let everything = settings.shadows.mode == ShadowMode::Shadowmap;
+        let casts = |d: &DrawItem| everything || d.shadow_role == ShadowRole::Interior;
+        let maps_on = settings.shadows.flags() & uniforms::SHADOWS_MAP != 0 && draws.iter().any(casts);
+        let shadow_plan = if maps_on {
+            self.shadow_maps
+                .plan(&light_list, &scene_bounds(world, assets), settings)
+        } else {
+            Vec::new()
+        };
         let lights = self.collect_lights(world, &shadow_plan);
         self.view.write(
             queue,
@@ -260,17 +270,16 @@ impl Renderer {
         // 2. Shadow maps of the casters the shadow mode asks for: interior objects (LC
         //    shadows take the room's shell), or everything in `shadowmap` mode.
         let t = Instant::now();
-        if settings.shadows.flags() & uniforms::SHADOWS_MAP != 0 {
+        if maps_on {
             let views: Vec<ShadowView> = shadow_plan.iter().flatten().copied().collect();
-            let everything = settings.shadows.mode == ShadowMode::Shadowmap;
-            self.shadow_maps.record(
+            cpu.shadow_bytes = self.shadow_maps.record(
                 device,
                 queue,
                 &mut encoder,
                 &self.profiler,
                 &self.scene,
                 &draws,
-                |d| everything || d.shadow_role == ShadowRole::Interior,
+                casts,
                 &views,
                 settings,
             );

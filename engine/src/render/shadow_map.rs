@@ -204,7 +204,7 @@ impl ShadowMapPass {
     }
 
     /// Records the depth of the draws `casts` accepts for each planned light. Reallocates
-    /// the array when `shadows.map_size` changed.
+    /// the array when `shadows.map_size` changed. Returns the bytes of depth written.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
@@ -217,7 +217,7 @@ impl ShadowMapPass {
         casts: impl Fn(&DrawItem) -> bool,
         views: &[ShadowView],
         settings: &RenderSettings,
-    ) {
+    ) -> u64 {
         let size = settings.shadows.map_size;
         if size != self.size {
             self.texture = depth_array(device, size);
@@ -269,5 +269,6 @@ impl ShadowMapPass {
             }
             profiler.end_query(encoder, query);
         }
+        views.len() as u64 * size as u64 * size as u64 * SHADOW_FORMAT.block_copy_size(None).unwrap_or(4) as u64
     }
 }
