@@ -126,6 +126,11 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     for (var i = 0u; i < min(frame.light_count, MAX_LIGHTS); i++) {
         let light = frame.lights[i];
         let ls = sample_light(light, p);
+        let unshadowed = brdf_times_cos(surface, n, v, ls.to_light) * ls.irradiance;
+        // Facing away or out of range: no light to shadow, skip the lookups.
+        if (all(unshadowed <= vec3<f32>(0.0))) {
+            continue;
+        }
         var visibility = vec3<f32>(1.0);
         if ((frame.shadow_flags & SHADOWS_LC) != 0u) {
             let is_local = u32(light.position_kind.w) != LIGHT_DIRECTIONAL;
@@ -135,7 +140,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         if ((frame.shadow_flags & SHADOWS_MAP) != 0u && light.params.z >= 0.0) {
             visibility *= shadow_map_visibility(u32(light.params.z), p, n);
         }
-        direct += brdf_times_cos(surface, n, v, ls.to_light) * ls.irradiance * visibility;
+        direct += unshadowed * visibility;
     }
     direct *= 1.0 - transmission * (1.0 - metallic);
     let color = direct + indirect

@@ -114,3 +114,26 @@ pub fn linear_to_srgb(c: f32) -> f32 {
         1.055 * c.powf(1.0 / 2.4) - 0.055
     }
 }
+
+/// The entity named `name` in `scene` (panics if there is none: a fixture error).
+pub fn entity_named(scene: &Scene, name: &str) -> engine::hecs::Entity {
+    scene
+        .world
+        .query::<(engine::hecs::Entity, &engine::components::Name)>()
+        .iter()
+        .find(|(_, n)| n.0 == name)
+        .map(|(e, _)| e)
+        .unwrap_or_else(|| panic!("no entity named `{name}`"))
+}
+
+/// A fixture's parsed scene file, for tests that edit it before building the world.
+pub fn scene_file(path: &str) -> engine::scene::SceneFile {
+    let path = fixture(path);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    engine::scene::parse_scene(&path, &text).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Builds a (possibly edited) fixture file, relative paths resolved from `path`.
+pub fn build_scene(path: &str, file: &engine::scene::SceneFile) -> Scene {
+    Scene::from_file(&fixture(path), file).unwrap_or_else(|e| panic!("{e}"))
+}

@@ -4,34 +4,27 @@
 //! off-centre and in a rotated (oriented) room. Plus the cube-face convention and the bake
 //! seeing static entities only.
 
-use engine::components::{Material, Name, ReflectionProbe};
+use engine::components::{Material, ReflectionProbe};
 use engine::glam::{Vec3, Vec4};
 use engine::hecs::Entity;
 use engine::render::target::{read_layer_rgba16f, OffscreenTarget};
 use engine::render::Renderer;
 use engine::scene::{parse_scene, Scene, SceneFile};
 use scene_tests::raycast::{sample_texture, Pinhole, Ray, RayCaster};
-use scene_tests::{fixture, linear_to_srgb, out_dir, require_gpu};
+use scene_tests::{linear_to_srgb, out_dir, require_gpu};
 
 const SIZE: (u32, u32) = (192, 128);
 
 fn room_file() -> SceneFile {
-    let path = fixture("tests/scenes/lc_room.ron");
-    parse_scene(&path, &std::fs::read_to_string(&path).unwrap()).unwrap()
+    scene_tests::scene_file("tests/scenes/lc_room.ron")
 }
 
 fn build(file: &SceneFile) -> Scene {
-    Scene::from_file(&fixture("tests/scenes/lc_room.ron"), file).unwrap()
+    scene_tests::build_scene("tests/scenes/lc_room.ron", file)
 }
 
 fn entity(scene: &Scene, name: &str) -> Entity {
-    scene
-        .world
-        .query::<(Entity, &Name)>()
-        .iter()
-        .find(|(_, n)| n.0 == name)
-        .map(|(e, _)| e)
-        .unwrap()
+    scene_tests::entity_named(scene, name)
 }
 
 /// What a ray sees in the room: the emissive checker of the wall it hits (walls have no

@@ -66,13 +66,7 @@ fn damaged_or_mismatched_files_are_rejected() {
 }
 
 fn entity(scene: &Scene, name: &str) -> Entity {
-    scene
-        .world
-        .query::<(Entity, &Name)>()
-        .iter()
-        .find(|(_, n)| n.0 == name)
-        .map(|(e, _)| e)
-        .unwrap()
+    scene_tests::entity_named(scene, name)
 }
 
 #[test]
@@ -120,7 +114,7 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
     let gpu = require_gpu!();
     let dir = scene_tests::repo_root().join("target/test-bakes/sync");
     let _ = std::fs::remove_dir_all(&dir);
-    let mut scene = Scene::load(&fixture("tests/scenes/lc_room.ron")).unwrap();
+    let scene = Scene::load(&fixture("tests/scenes/lc_room.ron")).unwrap();
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
     let report = sync_probes(&mut renderer, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
     assert_eq!(

@@ -3,34 +3,27 @@
 //! with the distance from the opening, a dynamic box's shadow-map shadow, and a moving sun
 //! that needs no bake.
 
-use engine::components::{GlobalTransform, Light, Name, Transform};
+use engine::components::{GlobalTransform, Light, Transform};
 use engine::glam::{Vec3, Vec4};
 use engine::hecs::Entity;
 use engine::render::target::OffscreenTarget;
 use engine::render::{ProbeTexture, Renderer};
 use engine::scene::{parse_scene, Scene, SceneFile};
 use scene_tests::raycast::{Pinhole, Ray, RayCaster};
-use scene_tests::{fixture, out_dir, require_gpu};
+use scene_tests::{out_dir, require_gpu};
 
 const SIZE: (u32, u32) = (256, 256);
 
 fn window_file() -> SceneFile {
-    let path = fixture("tests/scenes/window_room.ron");
-    parse_scene(&path, &std::fs::read_to_string(&path).unwrap()).unwrap()
+    scene_tests::scene_file("tests/scenes/window_room.ron")
 }
 
 fn build(file: &SceneFile) -> Scene {
-    Scene::from_file(&fixture("tests/scenes/window_room.ron"), file).unwrap()
+    scene_tests::build_scene("tests/scenes/window_room.ron", file)
 }
 
 fn entity(scene: &Scene, name: &str) -> Entity {
-    scene
-        .world
-        .query::<(Entity, &Name)>()
-        .iter()
-        .find(|(_, n)| n.0 == name)
-        .map(|(e, _)| e)
-        .unwrap()
+    scene_tests::entity_named(scene, name)
 }
 
 fn set_softness(file: &mut SceneFile, k: f32) {

@@ -510,13 +510,7 @@ impl GpuScene {
         draws: &[DrawItem],
         select: impl Fn(&DrawItem) -> bool,
     ) {
-        for item in draws.iter().filter(|d| select(d)) {
-            let mesh = self.mesh(item.mesh);
-            pass.set_bind_group(1, &self.draw_bind_group, &[item.uniform_offset]);
-            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..mesh.index_count, 0, 0..1);
-        }
+        self.record(pass, draws, select, false);
     }
 
     /// Records the draws with groups 1 and 2 bound per item; the caller has set the
@@ -527,10 +521,22 @@ impl GpuScene {
         draws: &[DrawItem],
         select: impl Fn(&DrawItem) -> bool,
     ) {
+        self.record(pass, draws, select, true);
+    }
+
+    fn record(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        draws: &[DrawItem],
+        select: impl Fn(&DrawItem) -> bool,
+        materials: bool,
+    ) {
         for item in draws.iter().filter(|d| select(d)) {
             let mesh = self.mesh(item.mesh);
             pass.set_bind_group(1, &self.draw_bind_group, &[item.uniform_offset]);
-            pass.set_bind_group(2, self.material_bind_group(item), &[]);
+            if materials {
+                pass.set_bind_group(2, self.material_bind_group(item), &[]);
+            }
             pass.set_vertex_buffer(0, mesh.vertices.slice(..));
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..mesh.index_count, 0, 0..1);

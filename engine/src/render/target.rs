@@ -61,51 +61,7 @@ pub fn read_texture_rgba8(
     {
         return Err(EngineError::Readback(format!("unsupported format {format:?}")));
     }
-    let unpadded = w * 4;
-    let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("readback"),
-        size: padded as u64 * h as u64,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("readback"),
-    });
-    encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(h),
-            },
-        },
-        texture.size(),
-    );
-    queue.submit([encoder.finish()]);
-    let slice = buffer.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| EngineError::Readback(e.to_string()))?;
-    rx.recv()
-        .map_err(|e| EngineError::Readback(e.to_string()))?
-        .map_err(|e| EngineError::Readback(e.to_string()))?;
-    let mut pixels = Vec::with_capacity((unpadded * h) as usize);
-    {
-        let data = slice
-            .get_mapped_range()
-            .map_err(|e| EngineError::Readback(e.to_string()))?;
-        for row in data.chunks(padded as usize).take(h as usize) {
-            pixels.extend_from_slice(&row[..unpadded as usize]);
-        }
-    }
-    buffer.unmap();
+    let mut pixels = read_subresource(device, queue, texture, 0, 0, 4)?;
     if bgra {
         for px in pixels.chunks_exact_mut(4) {
             px.swap(0, 2);
@@ -150,16 +106,31 @@ pub fn read_layer_bytes(
     }
     let w = (texture.width() >> mip).max(1);
     let h = (texture.height() >> mip).max(1);
-    let unpadded = w * 8;
+    Ok((w, h, read_subresource(device, queue, texture, layer, mip, 8)?))
+}
+
+/// Copies one layer and mip of `texture` (`bytes_per_texel` wide) to the CPU and waits:
+/// rows padded to wgpu's copy alignment on the GPU, tightly packed in the result.
+fn read_subresource(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    layer: u32,
+    mip: u32,
+    bytes_per_texel: u32,
+) -> Result<Vec<u8>> {
+    let w = (texture.width() >> mip).max(1);
+    let h = (texture.height() >> mip).max(1);
+    let unpadded = w * bytes_per_texel;
     let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("layer readback"),
+        label: Some("readback"),
         size: padded as u64 * h as u64,
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
     let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("layer readback"),
+        label: Some("readback"),
     });
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
@@ -204,5 +175,5 @@ pub fn read_layer_bytes(
         }
     }
     buffer.unmap();
-    Ok((w, h, bytes))
+    Ok(bytes)
 }
