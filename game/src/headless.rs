@@ -138,8 +138,8 @@ fn median(values: &mut [f64]) -> Option<f64> {
 }
 
 pub fn bench(args: BenchArgs) -> Result<()> {
-    if args.compare == Some(crate::Compare::Shadows) {
-        return bench_compare_shadows(&args);
+    if let Some(kind) = args.compare {
+        return bench_compare(&args, kind);
     }
     let path = scene_path(&args.scene);
     let mut scene = Scene::load(&path)?;
@@ -317,24 +317,38 @@ struct BenchConfig {
     shadow_bytes: Vec<u64>,
 }
 
-/// `game bench --compare shadows`: LC shadows against a shadow map of the whole static
-/// shell re-rendered every frame, and against no shadows, with the shell at 1x, 4x and
-/// 16x its triangles; configurations interleaved round by round, so machine noise hits
-/// them alike. The sun moves every frame (its `spin`), as it would in the game.
-pub fn bench_compare_shadows(args: &BenchArgs) -> Result<()> {
+/// `game bench --compare KIND`, configurations interleaved round by round so machine
+/// noise hits them alike; animations (the sun's `spin`) advance every frame.
+/// - `shadows`: LC shadows against a shadow map of the whole static shell re-rendered
+///   every frame, and against no shadows, with the shell at 1x, 4x and 16x its triangles.
+/// - `lc`: probes with local correction, without it (infinite lookups), and no probes.
+pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
+    let (default_scene, modes): (&str, &[&'static str]) = match kind {
+        crate::Compare::Shadows => ("bench_shadows.ron", &["lc", "shadowmap", "none"]),
+        crate::Compare::Lc => ("default.ron", &["corrected", "uncorrected", "no-probes"]),
+    };
     let path = args
         .scene
         .clone()
-        .unwrap_or_else(|| engine::scene::default_scene_path().with_file_name("bench_shadows.ron"));
+        .unwrap_or_else(|| engine::scene::default_scene_path().with_file_name(default_scene));
     let size = (args.width, args.height);
     let gpu = Gpu::headless()?;
     let target = OffscreenTarget::new(&gpu.device, size);
     let mut configs = Vec::new();
-    for (level, subdivision) in [(0u32, 1u32), (1, 4), (2, 16)] {
-        for mode in ["lc", "shadowmap", "none"] {
+    let subdivisions: &[(u32, u32)] = match kind {
+        crate::Compare::Shadows => &[(0, 1), (1, 4), (2, 16)],
+        crate::Compare::Lc => &[(0, 1), (1, 4)],
+    };
+    for &(level, subdivision) in subdivisions {
+        for &mode in modes {
             let mut scene = load_scene(&path, &args.settings.overrides)?;
             scene.settings.profiling = true;
-            scene.settings.set("shadows.mode", mode)?;
+            match mode {
+                "corrected" => scene.settings.set("lc.correction", "true")?,
+                "uncorrected" => scene.settings.set("lc.correction", "false")?,
+                "no-probes" => scene.settings.set("lc.probes", "false")?,
+                _ => scene.settings.set("shadows.mode", mode)?,
+            }
             let triangles = scene.subdivide_static_meshes(level);
             let mut renderer = Renderer::new(&gpu, target.format, &scene.settings)?;
             renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
@@ -415,21 +429,38 @@ pub fn bench_compare_shadows(args: &BenchArgs) -> Result<()> {
     }
     let ratio = |a: (&str, u32), b: (&str, u32)| medians[&a] / medians[&b];
     let mut ratios = serde_json::Map::new();
-    for s in [1u32, 4, 16] {
-        ratios.insert(
-            format!("shadowmap/lc x{s}"),
-            serde_json::json!(ratio(("shadowmap", s), ("lc", s))),
-        );
-        ratios.insert(
-            format!("lc/none x{s}"),
-            serde_json::json!(ratio(("lc", s), ("none", s))),
-        );
+    let mut put = |key: String, value: f64| {
+        ratios.insert(key, serde_json::json!(value));
+    };
+    match kind {
+        crate::Compare::Shadows => {
+            for s in [1u32, 4, 16] {
+                put(format!("shadowmap/lc x{s}"), ratio(("shadowmap", s), ("lc", s)));
+                put(format!("lc/none x{s}"), ratio(("lc", s), ("none", s)));
+            }
+            put("lc x16 / lc x1".into(), ratio(("lc", 16), ("lc", 1)));
+            put(
+                "shadowmap x16 / shadowmap x1".into(),
+                ratio(("shadowmap", 16), ("shadowmap", 1)),
+            );
+        }
+        crate::Compare::Lc => {
+            for s in [1u32, 4] {
+                put(
+                    format!("corrected/uncorrected x{s}"),
+                    ratio(("corrected", s), ("uncorrected", s)),
+                );
+                put(
+                    format!("corrected/no-probes x{s}"),
+                    ratio(("corrected", s), ("no-probes", s)),
+                );
+            }
+            put(
+                "corrected x4 / corrected x1".into(),
+                ratio(("corrected", 4), ("corrected", 1)),
+            );
+        }
     }
-    ratios.insert("lc x16 / lc x1".into(), serde_json::json!(ratio(("lc", 16), ("lc", 1))));
-    ratios.insert(
-        "shadowmap x16 / shadowmap x1".into(),
-        serde_json::json!(ratio(("shadowmap", 16), ("shadowmap", 1))),
-    );
     for (k, v) in &ratios {
         println!("{k:<30} {:.3}", v.as_f64().unwrap_or(f64::NAN));
     }

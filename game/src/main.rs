@@ -131,9 +131,9 @@ pub struct BenchArgs {
     /// Camera name (the scene's first camera when omitted).
     #[arg(long)]
     pub camera: Option<String>,
-    /// Compare techniques in one run, interleaved: `shadows` renders shadows.mode =
-    /// lc | shadowmap | none with the static shell subdivided x1, x4, x16 (default scene:
-    /// assets/scenes/bench_shadows.ron) and reports ratios of medians.
+    /// Compare techniques in one run, interleaved, and report ratios of medians:
+    /// `shadows` (default scene assets/scenes/bench_shadows.ron) or `lc` (default scene:
+    /// the demo scene).
     #[arg(long, value_enum)]
     pub compare: Option<Compare>,
     /// Rounds of the interleaved comparison (each config renders --frames per round).
@@ -145,7 +145,10 @@ pub struct BenchArgs {
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Compare {
+    /// shadows.mode = lc | shadowmap | none, static shell x1 / x4 / x16 triangles.
     Shadows,
+    /// Probes with and without local correction, and no probes (x1 / x4 triangles).
+    Lc,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {

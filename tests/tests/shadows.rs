@@ -295,3 +295,61 @@ fn a_moving_sun_moves_the_shadow_without_a_bake() {
     assert!(agree >= 0.99, "agreement {agree}");
     assert_eq!(renderer.bakes_done, 1, "moving the light must not bake");
 }
+
+#[test]
+fn stained_glass_tints_the_lc_shadow() {
+    let gpu = require_gpu!();
+    let tint = [1.0f32, 0.45, 0.2];
+    let mut file = window_file();
+    let text = format!(
+        "(entities: [(name: \"glass\", transform: (translation: (3.0, 1.6, 0.0), scale: (0.02, 1.2, 2.0)), mesh: Some(Primitive(Cube)), material: Some((base_color: Some(({}, {}, {}, 1.0)), transmission: Some(1.0), roughness: Some(0.05))))])",
+        tint[0], tint[1], tint[2]
+    );
+    file.entities
+        .extend(parse_scene(std::path::Path::new("inline.ron"), &text).unwrap().entities);
+    let clear = build(&window_file());
+    let stained = build(&file);
+    let mean_patch_colour = |scene: &Scene| {
+        let (mut renderer, target) = setup(&gpu, scene);
+        let image = draw(&gpu, scene, &mut renderer, &target);
+        // The patch as the clear window lights it (ray cast), away from its edges.
+        let reference = cpu_lit(&clear, sun_direction(&clear));
+        let mut sum = Vec3::ZERO;
+        let mut n = 0;
+        for y in 2..SIZE.1 - 2 {
+            for x in 2..SIZE.0 - 2 {
+                let inside = (-2i32..=2).all(|dy| {
+                    (-2i32..=2).all(|dx| {
+                        reference[((y as i32 + dy) as u32 * SIZE.0 + (x as i32 + dx) as u32) as usize] == Some(true)
+                    })
+                });
+                if inside {
+                    let p = image.get_pixel(x, y);
+                    sum += Vec3::new(
+                        scene_tests::srgb_to_linear(p[0]),
+                        scene_tests::srgb_to_linear(p[1]),
+                        scene_tests::srgb_to_linear(p[2]),
+                    );
+                    n += 1;
+                }
+            }
+        }
+        (sum / n.max(1) as f32, image)
+    };
+    let (white, _) = mean_patch_colour(&clear);
+    let (tinted, image) = mean_patch_colour(&stained);
+    image.save(out_dir().join("window_stained.png")).unwrap();
+    let ratio = tinted / white;
+    eprintln!(
+        "stained glass: patch colour / clear patch colour = ({:.3}, {:.3}, {:.3}), glass tint {tint:?}",
+        ratio.x, ratio.y, ratio.z
+    );
+    for c in 0..3 {
+        assert!(
+            (ratio[c] - tint[c]).abs() < 0.06,
+            "channel {c}: {} vs tint {}",
+            ratio[c],
+            tint[c]
+        );
+    }
+}
