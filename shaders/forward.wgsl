@@ -13,6 +13,7 @@
 //!include common/shadows.wgsl
 
 const NO_PROBE: u32 = 0xffffffffu;
+const PLANAR_MAX_ROUGHNESS: f32 = 0.3;
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(1) @binding(0) var<uniform> draw: DrawUniforms;
@@ -82,8 +83,19 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     // Roughness-aware Schlick for image-based light (Fdez-Agüera 2019).
     let f_env = f0 + (max(vec3<f32>(1.0 - roughness), f0) - f0) * pow(1.0 - n_dot_v, 5.0);
 
-    let reflected = sample_probes(p, reflect(-v, n), roughness, pinned);
-    let reflection = reflected.radiance + (1.0 - reflected.weight) * ambient;
+    var reflected = ProbeSample(vec3<f32>(0.0), 0.0);
+    if ((frame.flags & REFLECTIONS_LC) != 0u) {
+        reflected = sample_probes(p, reflect(-v, n), roughness, pinned);
+    }
+    var reflection = reflected.radiance + (1.0 - reflected.weight) * ambient;
+    // Planar reflection over the LC one (DESIGN.md §2.2), masked by the mirrored view's
+    // alpha; it fades out as the surface gets rough (fully gone at PLANAR_MAX_ROUGHNESS),
+    // where a sharp mirror image would be wrong and the prefiltered cube is right.
+    if (draw.flags.w != 0u && planar_data.enabled > 0.5) {
+        let planar = textureSampleLevel(planar_texture, probe_sampler, in.clip.xy * planar_data.inv_view_size, 0.0);
+        let w = planar.a * clamp(1.0 - roughness / PLANAR_MAX_ROUGHNESS, 0.0, 1.0);
+        reflection = mix(reflection, planar.rgb, w);
+    }
 
     // Refraction at the surface. Entering (a front face): n1 = air, n2 = ior. Leaving (the
     // back face of a double-sided material, seen from inside the medium): n1 = ior,
@@ -132,12 +144,12 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
             continue;
         }
         var visibility = vec3<f32>(1.0);
-        if ((frame.shadow_flags & SHADOWS_LC) != 0u) {
+        if ((frame.flags & SHADOWS_LC) != 0u) {
             let is_local = u32(light.position_kind.w) != LIGHT_DIRECTIONAL;
             visibility = probe_light_visibility(p, ls.to_light, light.params.y, is_local, light.position_kind.xyz);
         }
         // Final direct visibility = LC visibility x shadow-map visibility (DESIGN.md §2.5).
-        if ((frame.shadow_flags & SHADOWS_MAP) != 0u && light.params.z >= 0.0) {
+        if ((frame.flags & SHADOWS_MAP) != 0u && light.params.z >= 0.0) {
             visibility *= shadow_map_visibility(u32(light.params.z), p, n);
         }
         direct += unshadowed * visibility;

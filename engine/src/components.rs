@@ -282,6 +282,22 @@ pub struct Spin {
     pub deg_per_second: f32,
 }
 
+/// A planar reflector (a mirror, a polished floor, water): the plane through the
+/// entity's position with its +Y axis as normal. Each frame the scene is drawn mirrored
+/// about it into a reflection target `resolution_scale` times the view's size, which its
+/// surface then shows over the local-cubemap reflection.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlanarReflector {
+    pub resolution_scale: f32,
+}
+
+impl Default for PlanarReflector {
+    fn default() -> Self {
+        PlanarReflector { resolution_scale: 0.5 }
+    }
+}
+
 /// Pins an entity's lookups to one probe instead of blending the probes around it (a
 /// refractive object uses the probe baked at its own centre).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

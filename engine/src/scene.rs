@@ -62,6 +62,9 @@ pub struct EntityDesc {
     /// Constant rotation about a world axis (e.g. a sun sweeping the sky).
     #[serde(default)]
     pub spin: Option<Spin>,
+    /// This entity's surface is a planar reflector (plane: its position and +Y axis).
+    #[serde(default)]
+    pub planar_reflector: Option<PlanarReflector>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -367,6 +370,18 @@ impl Scene {
                     )
                     .expect("entity just spawned");
             }
+            if let Some(r) = desc.planar_reflector {
+                if !(r.resolution_scale > 0.0 && r.resolution_scale <= 2.0) {
+                    return Err(scene_err(
+                        path,
+                        format!(
+                            "entity `{name}`: planar resolution_scale {} must be in (0, 2]",
+                            r.resolution_scale
+                        ),
+                    ));
+                }
+                world.insert_one(e, r).expect("entity just spawned");
+            }
             if let Some(spin) = desc.spin {
                 check_finite(path, name, "spin axis", &spin.axis)?;
                 check_finite(path, name, "spin rate", &[spin.deg_per_second])?;
@@ -557,6 +572,7 @@ impl Scene {
             ("static", mobility(Mobility::Static)),
             ("dynamic", mobility(Mobility::Dynamic)),
             ("probes", w.query::<&ReflectionProbe>().iter().count()),
+            ("planar_reflectors", w.query::<&PlanarReflector>().iter().count()),
         ]
     }
 }

@@ -82,6 +82,35 @@ impl ShadowSettings {
     }
 }
 
+/// What a planar reflector's mirrored view draws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PlanarMode {
+    Off,
+    /// Dynamic entities only, over a transparent target: the static room comes from the
+    /// local cubemap.
+    #[default]
+    Dynamic,
+    /// The whole scene (the classic technique, for comparison).
+    All,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReflectionSettings {
+    pub planar: PlanarMode,
+    /// Local-cubemap reflections (off: the hemisphere ambient, or the planar view alone).
+    pub lc: bool,
+}
+
+impl Default for ReflectionSettings {
+    fn default() -> Self {
+        ReflectionSettings {
+            planar: PlanarMode::Dynamic,
+            lc: true,
+        }
+    }
+}
+
 /// Local-cubemap lookups.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -110,6 +139,7 @@ pub struct RenderSettings {
     pub ambient: AmbientSettings,
     pub lc: LcSettings,
     pub shadows: ShadowSettings,
+    pub reflections: ReflectionSettings,
     /// GPU timestamp queries per pass (costs a little; off unless asked).
     pub profiling: bool,
 }
@@ -122,6 +152,7 @@ impl Default for RenderSettings {
             ambient: AmbientSettings::default(),
             lc: LcSettings::default(),
             shadows: ShadowSettings::default(),
+            reflections: ReflectionSettings::default(),
             profiling: false,
         }
     }
@@ -141,6 +172,9 @@ pub const KEYS: &[(&str, &str)] = &[
     ("shadows.map", "true | false"),
     ("shadows.map_size", "power of two in 128..=8192"),
     ("shadows.pcf", "odd number in 1..=9"),
+    ("reflections.planar", "off | dynamic | all"),
+    ("reflections.lc", "on | off"),
+    ("reflections.mode", "lc | lc+planar | planar-all"),
     ("profiling", "true | false"),
 ];
 
@@ -242,6 +276,23 @@ impl RenderSettings {
                     return Err(bad(key, format!("{v} must be odd, in 1..=9")));
                 }
                 self.shadows.pcf = v;
+            }
+            "reflections.planar" => {
+                self.reflections.planar = match value.trim().to_ascii_lowercase().as_str() {
+                    "off" => PlanarMode::Off,
+                    "dynamic" => PlanarMode::Dynamic,
+                    "all" => PlanarMode::All,
+                    _ => return Err(bad(key, format!("`{value}` is not one of off, dynamic, all"))),
+                }
+            }
+            "reflections.lc" => self.reflections.lc = parse_bool(key, value)?,
+            "reflections.mode" => {
+                (self.reflections.lc, self.reflections.planar) = match value.trim().to_ascii_lowercase().as_str() {
+                    "lc" => (true, PlanarMode::Off),
+                    "lc+planar" => (true, PlanarMode::Dynamic),
+                    "planar-all" => (false, PlanarMode::All),
+                    _ => return Err(bad(key, format!("`{value}` is not one of lc, lc+planar, planar-all"))),
+                }
             }
             "profiling" => self.profiling = parse_bool(key, value)?,
             _ => {

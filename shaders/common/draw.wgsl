@@ -14,7 +14,7 @@ struct DrawUniforms {
     // x: roughness, y: normal scale, z: transmission, w: ior.
     params: vec4<f32>,
     // x: double sided (0/1); y: pinned probe index, NO_PROBE for none; z: dispersion
-    // as bitcast f32 (IOR spread between red and blue).
+    // as bitcast f32 (IOR spread between red and blue); w: 1 on a planar reflector.
     flags: vec4<u32>,
 }
 

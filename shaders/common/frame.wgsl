@@ -5,8 +5,10 @@ const MAX_LIGHTS: u32 = 8u;
 const LIGHT_DIRECTIONAL: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;
+// FrameUniforms::flags bits.
 const SHADOWS_LC: u32 = 1u;
 const SHADOWS_MAP: u32 = 2u;
+const REFLECTIONS_LC: u32 = 4u;
 
 struct GpuLight {
     // xyz: world position (point/spot); w: kind (LIGHT_*), as float.
@@ -28,8 +30,8 @@ struct FrameUniforms {
     ambient_sky: vec4<f32>,
     ambient_ground: vec4<f32>,
     light_count: u32,
-    // SHADOWS_* bits.
-    shadow_flags: u32,
+    // SHADOWS_LC | SHADOWS_MAP | REFLECTIONS_LC bits.
+    flags: u32,
     _pad1: u32,
     _pad2: u32,
     lights: array<GpuLight, MAX_LIGHTS>,

@@ -39,3 +39,14 @@ fn shadow_map_visibility(index: u32, p: vec3<f32>, n: vec3<f32>) -> f32 {
     }
     return lit / taps;
 }
+
+// The planar reflection of this frame (bindings 7-8): the mirrored view, alpha marking
+// where it drew something. Sampled at the fragment's screen position.
+struct PlanarUniforms {
+    inv_view_size: vec2<f32>,
+    enabled: f32,
+    _pad: f32,
+}
+
+@group(3) @binding(7) var planar_texture: texture_2d<f32>;
+@group(3) @binding(8) var<uniform> planar_data: PlanarUniforms;

@@ -1,19 +1,25 @@
 //! The environment bind group (group 3) of scene-drawing passes: the probe atlas (radiance
-//! and transmittance cube arrays, probe list) and the shadow maps (depth array, comparison
-//! sampler, light matrices). Rebuilt only when one of them reallocates its textures.
-//! Bakes bind [`Environment::empty`]: no probes and no shadow maps, so a probe never
-//! samples what it is writing.
+//! and transmittance cube arrays, probe list), the shadow maps (depth array, comparison
+//! sampler, light matrices) and the planar reflection (target, uniforms). Rebuilt only
+//! when one of them reallocates its textures. Bakes bind [`Environment::empty`] (no
+//! probes, shadow maps or planar reflection) and the planar pass a group without its own
+//! target, so no pass samples what it is writing.
 
+use super::planar_reflection::PlanarReflectionPass;
 use super::probes::{cube_array, ProbeAtlas};
 use super::shadow_map::{ShadowMapPass, SHADOW_FORMAT};
-use super::uniforms::{ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
+use super::uniforms::{PlanarUniforms, ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
 
 pub struct Environment {
     pub layout: wgpu::BindGroupLayout,
     empty: wgpu::BindGroup,
     /// Shadow-map stand-ins for bakes: depth array, comparison sampler, zeroed uniforms.
     stand_in: (wgpu::Texture, wgpu::Sampler, wgpu::Buffer),
-    current: Option<((u64, u64), wgpu::BindGroup)>,
+    /// Planar stand-ins: a 1x1 texture and zeroed uniforms (no planar reflection).
+    planar_stand_in: (wgpu::Texture, wgpu::Buffer),
+    /// (atlas, shadow maps, planar target) generations → the full group, and the group
+    /// for the planar pass itself.
+    current: Option<((u64, u64, u64), wgpu::BindGroup, wgpu::BindGroup)>,
 }
 
 fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
@@ -50,6 +56,8 @@ struct Resources<'a> {
     shadow_maps: &'a wgpu::Texture,
     shadow_sampler: &'a wgpu::Sampler,
     shadow_uniforms: &'a wgpu::Buffer,
+    planar: &'a wgpu::Texture,
+    planar_uniforms: &'a wgpu::Buffer,
 }
 
 impl Environment {
@@ -71,6 +79,15 @@ impl Environment {
                 ),
                 entry(5, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison)),
                 entry(6, uniform::<ShadowUniforms>()),
+                entry(
+                    7,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                ),
+                entry(8, uniform::<PlanarUniforms>()),
             ],
         });
         // Stand-ins for bakes: zeroed uniforms (no probes), 1x1 textures.
@@ -84,6 +101,21 @@ impl Environment {
         };
         let no_probes = zeroed("no probes", std::mem::size_of::<ProbeUniforms>());
         let no_shadows = zeroed("no shadow maps", std::mem::size_of::<ShadowUniforms>());
+        let no_planar = zeroed("no planar reflection", std::mem::size_of::<PlanarUniforms>());
+        let planar_texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("no planar reflection"),
+            size: wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba16Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
         let cube = cube_array(device, "no probes", 1, 1, 1);
         let depth = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("no shadow maps"),
@@ -119,6 +151,8 @@ impl Environment {
                 shadow_maps: &depth,
                 shadow_sampler: &compare,
                 shadow_uniforms: &no_shadows,
+                planar: &planar_texture,
+                planar_uniforms: &no_planar,
             },
             "no environment",
         );
@@ -126,6 +160,7 @@ impl Environment {
             layout,
             empty,
             stand_in: (depth, compare, no_shadows),
+            planar_stand_in: (planar_texture, no_planar),
             current: None,
         }
     }
@@ -144,6 +179,7 @@ impl Environment {
             dimension: Some(wgpu::TextureViewDimension::D2Array),
             ..Default::default()
         });
+        let planar = r.planar.create_view(&Default::default());
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some(label),
             layout,
@@ -176,36 +212,56 @@ impl Environment {
                     binding: 6,
                     resource: r.shadow_uniforms.as_entire_binding(),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 7,
+                    resource: wgpu::BindingResource::TextureView(&planar),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: r.planar_uniforms.as_entire_binding(),
+                },
             ],
         })
     }
 
-    /// The group over the current probe atlas and shadow maps.
-    pub fn bind_group(
+    /// The groups over the current probe atlas, shadow maps and planar reflection: the
+    /// full one (forward pass) and one without the planar target (the planar pass).
+    pub fn bind_groups(
         &mut self,
         device: &wgpu::Device,
         atlas: &ProbeAtlas,
         shadows: &ShadowMapPass,
-    ) -> &wgpu::BindGroup {
-        let key = (atlas.generation, shadows.generation);
-        if self.current.as_ref().is_none_or(|(k, _)| *k != key) {
-            let group = Self::make(
+        planar: &PlanarReflectionPass,
+    ) -> (&wgpu::BindGroup, &wgpu::BindGroup) {
+        let key = (atlas.generation, shadows.generation, planar.generation);
+        if self.current.as_ref().is_none_or(|(k, _, _)| *k != key) {
+            let resources = |planar_texture, planar_uniforms| Resources {
+                probe_uniforms: &atlas.uniforms,
+                radiance: &atlas.radiance,
+                transmittance: &atlas.transmittance,
+                probe_sampler: &atlas.sampler,
+                shadow_maps: &shadows.texture,
+                shadow_sampler: &shadows.sampler,
+                shadow_uniforms: &shadows.uniforms,
+                planar: planar_texture,
+                planar_uniforms,
+            };
+            let full = Self::make(
                 device,
                 &self.layout,
-                Resources {
-                    probe_uniforms: &atlas.uniforms,
-                    radiance: &atlas.radiance,
-                    transmittance: &atlas.transmittance,
-                    probe_sampler: &atlas.sampler,
-                    shadow_maps: &shadows.texture,
-                    shadow_sampler: &shadows.sampler,
-                    shadow_uniforms: &shadows.uniforms,
-                },
+                resources(planar.texture(), &planar.uniforms),
                 "environment",
             );
-            self.current = Some((key, group));
+            let without_planar = Self::make(
+                device,
+                &self.layout,
+                resources(&self.planar_stand_in.0, &self.planar_stand_in.1),
+                "environment without planar",
+            );
+            self.current = Some((key, full, without_planar));
         }
-        &self.current.as_ref().expect("just built").1
+        let (_, full, without_planar) = self.current.as_ref().expect("just built");
+        (full, without_planar)
     }
 
     /// The atlas's textures with `probe_uniforms` (the probe being baked) and no shadow
@@ -228,6 +284,8 @@ impl Environment {
                 shadow_maps: &self.stand_in.0,
                 shadow_sampler: &self.stand_in.1,
                 shadow_uniforms: &self.stand_in.2,
+                planar: &self.planar_stand_in.0,
+                planar_uniforms: &self.planar_stand_in.1,
             },
             "bake environment",
         )

@@ -106,7 +106,8 @@ impl ForwardPass {
         })
     }
 
-    /// Records the pass over the draws `select` accepts. `timed` adds GPU timestamps.
+    /// Records the pass over the draws `select` accepts, after clearing the colour target
+    /// to `clear` (RGBA). `profiler` adds GPU timestamps.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
@@ -118,7 +119,7 @@ impl ForwardPass {
         environment: &wgpu::BindGroup,
         draws: &[DrawItem],
         select: impl Fn(&DrawItem) -> bool,
-        clear: [f32; 3],
+        clear: [f32; 4],
     ) {
         let query = profiler.map(|p| p.begin_pass_query(self.label, encoder));
         {
@@ -133,7 +134,7 @@ impl ForwardPass {
                             r: clear[0] as f64,
                             g: clear[1] as f64,
                             b: clear[2] as f64,
-                            a: 1.0,
+                            a: clear[3] as f64,
                         }),
                         store: wgpu::StoreOp::Store,
                     },

@@ -9,7 +9,8 @@
 use super::uniforms::{DrawUniforms, FrameUniforms};
 use crate::assets::{Assets, Filter, SamplerDesc, TextureData, Vertex, Wrap};
 use crate::components::{
-    GlobalTransform, Material, MaterialTextures, MeshHandle, Mobility, PinnedProbe, ShadowRole, TextureHandle,
+    GlobalTransform, Material, MaterialTextures, MeshHandle, Mobility, PinnedProbe, PlanarReflector, ShadowRole,
+    TextureHandle,
 };
 use hecs::World;
 use std::collections::HashMap;
@@ -42,6 +43,10 @@ pub struct DrawItem {
     pub double_sided: bool,
     pub mobility: Mobility,
     pub shadow_role: ShadowRole,
+    /// World bounds (culling against a reflector's plane).
+    pub bounds: crate::assets::Aabb,
+    /// The surface of a planar reflector.
+    pub planar: bool,
 }
 
 /// The bind group layouts of scene-drawing passes.
@@ -440,7 +445,7 @@ impl GpuScene {
         let mut draws = Vec::new();
         self.draw_staging.clear();
         let stride = self.draw_stride as usize;
-        for (entity, mesh, material, global, mobility, pinned, role) in world
+        for (entity, mesh, material, global, mobility, pinned, role, planar) in world
             .query::<(
                 hecs::Entity,
                 &MeshHandle,
@@ -449,6 +454,7 @@ impl GpuScene {
                 Option<&Mobility>,
                 Option<&PinnedProbe>,
                 Option<&ShadowRole>,
+                Option<&PlanarReflector>,
             )>()
             .iter()
         {
@@ -464,6 +470,7 @@ impl GpuScene {
                     &global.0,
                     material,
                     pinned.and_then(|p| probe_slot(p.0)),
+                    planar.is_some(),
                 )));
             self.draw_staging.resize(offset + stride, 0);
             draws.push(DrawItem {
@@ -477,6 +484,8 @@ impl GpuScene {
                     Mobility::Static => ShadowRole::Boundary,
                     Mobility::Dynamic => ShadowRole::Interior,
                 }),
+                bounds: assets.mesh(*mesh).bounds.transformed(&global.0),
+                planar: planar.is_some(),
             });
         }
         if draws.len() > self.draw_capacity {

@@ -9,6 +9,7 @@
 pub mod environment;
 pub mod forward;
 pub mod gpu_scene;
+pub mod planar_reflection;
 pub mod prefilter;
 pub mod probe_bake;
 pub mod probes;
@@ -18,16 +19,17 @@ pub mod tonemap;
 pub mod uniforms;
 
 use crate::components::{Camera, GlobalTransform, Light};
-use crate::components::{MeshHandle, ReflectionProbe, ShadowRole};
+use crate::components::{MeshHandle, PlanarReflector, ReflectionProbe, ShadowRole};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::settings::RenderSettings;
-use crate::settings::ShadowMode;
+use crate::settings::{PlanarMode, ShadowMode};
 use environment::Environment;
 use forward::{ForwardPass, FrameTargets};
 use glam::{Mat4, Vec3};
 use gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use hecs::{Entity, World};
+use planar_reflection::PlanarReflectionPass;
 use probe_bake::ProbeBakePass;
 use probes::ProbeAtlas;
 use shadow_map::{ShadowMapPass, ShadowView};
@@ -82,6 +84,7 @@ pub struct Renderer {
     pub scene: GpuScene,
     pub probes: ProbeAtlas,
     pub shadow_maps: ShadowMapPass,
+    planar: PlanarReflectionPass,
     environment: Environment,
     view: ViewBinding,
     targets: Option<FrameTargets>,
@@ -151,6 +154,7 @@ impl Renderer {
             "forward",
         )?;
         let probe_bake = ProbeBakePass::new(device, &scene, &environment)?;
+        let planar = PlanarReflectionPass::new(device, &scene, &environment.layout)?;
         let mut tonemap = TonemapPass::new(device)?;
         tonemap.prepare_format(device, output_format)?;
         let profiler = GpuProfiler::new(
@@ -168,6 +172,7 @@ impl Renderer {
             scene,
             probes,
             shadow_maps,
+            planar,
             environment,
             view,
             targets: None,
@@ -286,10 +291,46 @@ impl Renderer {
         }
         cpu.passes.push(("shadow_map", elapsed_ms(t)));
 
-        // 3. Forward shading into HDR, with probes and shadow maps.
+        // 3. Planar reflection: the mirrored view of the first reflector, if any.
+        let t = Instant::now();
+        let reflector = world
+            .query::<(&PlanarReflector, &GlobalTransform)>()
+            .iter()
+            .next()
+            .map(|(r, g)| {
+                (
+                    *r,
+                    planar_reflection::Plane::from_point_normal(g.translation(), g.0.y_axis.truncate()),
+                )
+            });
+        let planar_on = settings.reflections.planar != PlanarMode::Off && reflector.is_some();
+        if let Some((r, _)) = reflector {
+            self.planar.prepare(device, size, r.resolution_scale);
+        }
+        let (environment, environment_without_planar) =
+            self.environment
+                .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
+        match reflector {
+            Some((_, plane)) if planar_on => self.planar.record(
+                queue,
+                &mut encoder,
+                &self.profiler,
+                &self.scene,
+                environment_without_planar,
+                &draws,
+                camera,
+                &plane,
+                &lights,
+                settings,
+                size,
+            ),
+            _ => self.planar.disable(queue),
+        }
+        cpu.passes.push(("planar_reflection", elapsed_ms(t)));
+
+        // 4. Forward shading into HDR, with probes, shadow maps and the planar reflection.
         let t = Instant::now();
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
-        let environment = self.environment.bind_group(device, &self.probes, &self.shadow_maps);
         self.forward.record(
             &mut encoder,
             Some(&self.profiler),
@@ -299,11 +340,11 @@ impl Renderer {
             environment,
             &draws,
             |_| true,
-            sky.into(),
+            sky.extend(1.0).into(),
         );
         cpu.passes.push(("forward", elapsed_ms(t)));
 
-        // 4. Tone mapping into the output.
+        // 5. Tone mapping into the output.
         let t = Instant::now();
         self.tonemap.record(
             device,

@@ -162,7 +162,7 @@ impl ProbeBakePass {
         for (face, view) in self.faces.iter().enumerate() {
             let mut frame = FrameUniforms::new(proj * face_view(face, c), c, settings, lights);
             // LC shadows from this probe alone; no shadow maps in a bake.
-            frame.shadow_flags = SHADOWS_LC;
+            frame.flags = SHADOWS_LC;
             view.write(queue, &frame);
         }
         // The probe list the bake sees: this probe only, applying everywhere, so every
@@ -203,7 +203,7 @@ impl ProbeBakePass {
                 environment.empty(),
                 draws,
                 boundary,
-                [1.0; 3],
+                [1.0; 4],
             );
         }
         self.prefilter
@@ -233,7 +233,7 @@ impl ProbeBakePass {
                 &bake_environment,
                 draws,
                 visible,
-                sky.into(),
+                sky.extend(1.0).into(),
             );
         }
         self.prefilter

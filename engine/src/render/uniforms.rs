@@ -56,16 +56,18 @@ pub struct FrameUniforms {
     pub ambient_sky: [f32; 4],
     pub ambient_ground: [f32; 4],
     pub light_count: u32,
-    /// `SHADOWS_*` bits.
-    pub shadow_flags: u32,
+    /// `SHADOWS_LC | SHADOWS_MAP | REFLECTIONS_LC` bits.
+    pub flags: u32,
     pub _pad: [u32; 2],
     pub lights: [GpuLight; MAX_LIGHTS],
 }
 
-/// `FrameUniforms::shadow_flags`: LC shadows from the probes' transmittance.
+/// `FrameUniforms::flags`: LC shadows from the probes' transmittance.
 pub const SHADOWS_LC: u32 = 1;
-/// `FrameUniforms::shadow_flags`: shadow maps.
+/// `FrameUniforms::flags`: shadow maps.
 pub const SHADOWS_MAP: u32 = 2;
+/// `FrameUniforms::flags`: reflections from the probes.
+pub const REFLECTIONS_LC: u32 = 4;
 
 impl FrameUniforms {
     /// Lights beyond [`MAX_LIGHTS`] are dropped (with a warning from the caller).
@@ -79,7 +81,7 @@ impl FrameUniforms {
             ambient_sky: sky.extend(0.0).into(),
             ambient_ground: ground.extend(0.0).into(),
             light_count: lights.len().min(MAX_LIGHTS) as u32,
-            shadow_flags: settings.shadows.flags(),
+            flags: settings.shadows.flags() | if settings.reflections.lc { REFLECTIONS_LC } else { 0 },
             _pad: [0; 2],
             lights: [GpuLight::default(); MAX_LIGHTS],
         };
@@ -103,7 +105,7 @@ pub struct DrawUniforms {
 
 impl DrawUniforms {
     /// `pinned_probe`: the probe slot this draw is pinned to, if any.
-    pub fn new(model: &Mat4, material: &Material, pinned_probe: Option<u32>) -> Self {
+    pub fn new(model: &Mat4, material: &Material, pinned_probe: Option<u32>, planar_receiver: bool) -> Self {
         let normal = Mat3::from_mat4(*model).inverse().transpose();
         let col = |v: Vec3| [v.x, v.y, v.z, 0.0];
         let e = material.emissive;
@@ -122,7 +124,7 @@ impl DrawUniforms {
                 material.double_sided as u32,
                 pinned_probe.unwrap_or(NO_PROBE),
                 material.dispersion.to_bits(),
-                0,
+                planar_receiver as u32,
             ],
         }
     }
@@ -248,4 +250,15 @@ pub struct ShadowUniforms {
     pub light_view_proj: [[[f32; 4]; 4]; MAX_SHADOW_MAPS],
     /// x: 1 / map size; y: PCF radius in taps; z: normal offset (m); w: depth bias.
     pub params: [f32; 4],
+}
+
+/// How the forward pass finds the planar reflection (group 3, binding 8).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct PlanarUniforms {
+    /// 1 / (the view's size in pixels): screen uv of a fragment.
+    pub inv_view_size: [f32; 2],
+    /// 1 when a planar reflection was rendered this frame.
+    pub enabled: f32,
+    pub _pad: f32,
 }

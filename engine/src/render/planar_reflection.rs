@@ -1,0 +1,256 @@
+//! Planar reflection: draws the scene mirrored about a reflector's plane into a reflection
+//! target whose alpha marks where something was drawn; the forward pass shows it on the
+//! reflector's surface over the local-cubemap reflection.
+//!
+//! Inputs: the camera, the reflector (plane through its position, normal its +Y axis), the
+//! prepared draws, the environment without the planar target. Output: the reflection
+//! target (`Rgba16Float`, `resolution_scale` times the view) and its uniforms. The
+//! mirrored camera has an oblique near plane on the reflector's plane (Lengyel, "Oblique
+//! View Frustum Depth Projection and Clipping", JGT 2005), so nothing behind the mirror
+//! leaks in; mirroring flips the winding, so front faces are clockwise. Entities wholly on
+//! the far side of the plane are culled. What it draws is `reflections.planar`: dynamic
+//! entities only (default) or everything. Shader: `shaders/forward.wgsl`.
+
+use super::forward::{ForwardPass, ForwardTarget, DEPTH_FORMAT, HDR_FORMAT};
+use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
+use super::uniforms::{FrameUniforms, GpuLight, PlanarUniforms};
+use super::CameraView;
+use crate::components::Mobility;
+use crate::error::Result;
+use crate::settings::{PlanarMode, RenderSettings};
+use glam::{Mat4, Vec3, Vec4};
+use wgpu_profiler::GpuProfiler;
+
+/// A reflector's plane in world space: points `p` with `normal·p = offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    pub normal: Vec3,
+    pub offset: f32,
+}
+
+impl Plane {
+    pub fn from_point_normal(point: Vec3, normal: Vec3) -> Self {
+        let normal = normal.normalize();
+        Plane {
+            normal,
+            offset: normal.dot(point),
+        }
+    }
+
+    pub fn signed_distance(&self, p: Vec3) -> f32 {
+        self.normal.dot(p) - self.offset
+    }
+
+    /// The reflection about this plane, as an affine matrix.
+    pub fn reflection(&self) -> Mat4 {
+        let n = self.normal;
+        let d = self.offset;
+        Mat4::from_cols(
+            Vec4::new(1.0 - 2.0 * n.x * n.x, -2.0 * n.y * n.x, -2.0 * n.z * n.x, 0.0),
+            Vec4::new(-2.0 * n.x * n.y, 1.0 - 2.0 * n.y * n.y, -2.0 * n.z * n.y, 0.0),
+            Vec4::new(-2.0 * n.x * n.z, -2.0 * n.y * n.z, 1.0 - 2.0 * n.z * n.z, 0.0),
+            Vec4::new(2.0 * d * n.x, 2.0 * d * n.y, 2.0 * d * n.z, 1.0),
+        )
+    }
+}
+
+/// The mirrored view of `camera` about `plane`, its projection made oblique so the near
+/// plane is the reflector's plane (clip z >= 0 exactly on the reflected side).
+pub fn mirrored_view(camera: &CameraView, plane: &Plane) -> CameraView {
+    let view = camera.view * plane.reflection();
+    // The plane in mirrored view space, oriented so the camera's side of the mirror
+    // (which the mirrored camera looks through) is positive... i.e. the visible side.
+    let world_plane = Vec4::new(plane.normal.x, plane.normal.y, plane.normal.z, -plane.offset);
+    let side = if plane.signed_distance(camera.position) >= 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
+    let c = view.inverse().transpose() * (world_plane * side);
+    // Lengyel for depth in [0, 1]: replace the z row with the clip plane scaled so the far
+    // plane still passes through the frustum corner opposite the near plane.
+    let proj = camera.proj;
+    let q = proj.inverse() * Vec4::new(c.x.signum(), c.y.signum(), 1.0, 1.0);
+    let row3 = c * (proj.row(3).dot(q) / c.dot(q));
+    let mut rows = [proj.row(0), proj.row(1), row3, proj.row(3)];
+    if !rows[2].is_finite() {
+        rows[2] = proj.row(2);
+    }
+    let oblique = Mat4::from_cols(rows[0], rows[1], rows[2], rows[3]).transpose();
+    CameraView {
+        view,
+        proj: oblique,
+        position: plane.reflection().transform_point3(camera.position),
+    }
+}
+
+struct Target {
+    size: (u32, u32),
+    color: wgpu::Texture,
+    color_view: wgpu::TextureView,
+    depth: wgpu::TextureView,
+}
+
+pub struct PlanarReflectionPass {
+    forward: ForwardPass,
+    view: ViewBinding,
+    target: Option<Target>,
+    pub uniforms: wgpu::Buffer,
+    /// Bumped when the target is reallocated (bind groups must be rebuilt).
+    pub generation: u64,
+}
+
+fn make_target(device: &wgpu::Device, size: (u32, u32)) -> Target {
+    let texture = |label, format, usage| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    };
+    let color = texture(
+        "planar reflection",
+        HDR_FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+    );
+    let depth = texture(
+        "planar reflection depth",
+        DEPTH_FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT,
+    );
+    Target {
+        size,
+        color_view: color.create_view(&Default::default()),
+        color,
+        depth: depth.create_view(&Default::default()),
+    }
+}
+
+impl PlanarReflectionPass {
+    pub fn new(device: &wgpu::Device, scene: &GpuScene, environment_layout: &wgpu::BindGroupLayout) -> Result<Self> {
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("planar uniforms"),
+            size: std::mem::size_of::<PlanarUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut pass = PlanarReflectionPass {
+            forward: ForwardPass::new(
+                device,
+                scene,
+                environment_layout,
+                wgpu::FrontFace::Cw,
+                "fs_main",
+                "planar reflection",
+            )?,
+            view: ViewBinding::new(device, &scene.layouts, "mirrored view"),
+            target: None,
+            uniforms,
+            generation: 0,
+        };
+        pass.ensure_target(device, (1, 1));
+        Ok(pass)
+    }
+
+    fn ensure_target(&mut self, device: &wgpu::Device, size: (u32, u32)) {
+        if self.target.as_ref().is_none_or(|t| t.size != size) {
+            self.target = Some(make_target(device, size));
+            self.generation += 1;
+        }
+    }
+
+    /// The reflection target (sampled by the forward pass).
+    pub fn texture(&self) -> &wgpu::Texture {
+        &self.target.as_ref().expect("created in new").color
+    }
+
+    /// Sizes the target for a `view_size` view at `scale`; call before the environment
+    /// bind group is taken for the frame.
+    pub fn prepare(&mut self, device: &wgpu::Device, view_size: (u32, u32), scale: f32) {
+        let size = (
+            ((view_size.0 as f32 * scale).round() as u32).max(1),
+            ((view_size.1 as f32 * scale).round() as u32).max(1),
+        );
+        self.ensure_target(device, size);
+    }
+
+    /// Writes "no planar reflection this frame".
+    pub fn disable(&self, queue: &wgpu::Queue) {
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&PlanarUniforms::zeroed_value()));
+    }
+
+    /// Records the mirrored view of the draws `settings.reflections.planar` selects, culled
+    /// against `plane`. The caller binds `environment` without the planar target.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &mut self,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        profiler: &GpuProfiler,
+        scene: &GpuScene,
+        environment: &wgpu::BindGroup,
+        draws: &[DrawItem],
+        camera: &CameraView,
+        plane: &Plane,
+        lights: &[GpuLight],
+        settings: &RenderSettings,
+        view_size: (u32, u32),
+    ) {
+        let mirrored = mirrored_view(camera, plane);
+        let mut frame = FrameUniforms::new(mirrored.view_proj(), mirrored.position, settings, lights);
+        // The mirrored view is lit as the scene is; its own surfaces show no planar term.
+        frame.flags = FrameUniforms::new(camera.view_proj(), camera.position, settings, lights).flags;
+        self.view.write(queue, &frame);
+        queue.write_buffer(
+            &self.uniforms,
+            0,
+            bytemuck::bytes_of(&PlanarUniforms {
+                inv_view_size: [1.0 / view_size.0 as f32, 1.0 / view_size.1 as f32],
+                enabled: 1.0,
+                _pad: 0.0,
+            }),
+        );
+        let camera_side = plane.signed_distance(camera.position).signum();
+        let dynamic_only = settings.reflections.planar == PlanarMode::Dynamic;
+        let select = |d: &DrawItem| {
+            // Not the mirror itself, not what the mode leaves out, not what lies wholly
+            // behind the mirror (it could never appear in it).
+            let in_front = d
+                .bounds
+                .corners()
+                .iter()
+                .any(|c| plane.signed_distance(*c) * camera_side > 0.0);
+            !d.planar && in_front && (!dynamic_only || d.mobility == Mobility::Dynamic)
+        };
+        let target = self.target.as_ref().expect("created in new");
+        self.forward.record(
+            encoder,
+            Some(profiler),
+            ForwardTarget {
+                color: &target.color_view,
+                depth: &target.depth,
+            },
+            &self.view,
+            scene,
+            environment,
+            draws,
+            select,
+            [0.0; 4],
+        );
+    }
+}
+
+impl PlanarUniforms {
+    fn zeroed_value() -> Self {
+        bytemuck::Zeroable::zeroed()
+    }
+}
