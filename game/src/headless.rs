@@ -326,6 +326,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
     let (default_scene, modes): (&str, &[&'static str]) = match kind {
         crate::Compare::Shadows => ("bench_shadows.ron", &["lc", "shadowmap", "none"]),
         crate::Compare::Lc => ("default.ron", &["corrected", "uncorrected", "no-probes"]),
+        crate::Compare::Reflections => ("bench_reflections.ron", &["lc", "lc+planar", "planar-all"]),
     };
     let path = args
         .scene
@@ -336,7 +337,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
     let target = OffscreenTarget::new(&gpu.device, size);
     let mut configs = Vec::new();
     let subdivisions: &[(u32, u32)] = match kind {
-        crate::Compare::Shadows => &[(0, 1), (1, 4), (2, 16)],
+        crate::Compare::Shadows | crate::Compare::Reflections => &[(0, 1), (1, 4), (2, 16)],
         crate::Compare::Lc => &[(0, 1), (1, 4)],
     };
     for &(level, subdivision) in subdivisions {
@@ -347,6 +348,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
                 "corrected" => scene.settings.set("lc.correction", "true")?,
                 "uncorrected" => scene.settings.set("lc.correction", "false")?,
                 "no-probes" => scene.settings.set("lc.probes", "false")?,
+                _ if kind == crate::Compare::Reflections => scene.settings.set("reflections.mode", mode)?,
                 _ => scene.settings.set("shadows.mode", mode)?,
             }
             let triangles = scene.subdivide_static_meshes(level);
@@ -459,6 +461,20 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
                 "corrected x4 / corrected x1".into(),
                 ratio(("corrected", 4), ("corrected", 1)),
             );
+        }
+        crate::Compare::Reflections => {
+            for s in [1u32, 4, 16] {
+                put(
+                    format!("planar-all/(lc+planar) x{s}"),
+                    ratio(("planar-all", s), ("lc+planar", s)),
+                );
+                put(format!("(lc+planar)/lc x{s}"), ratio(("lc+planar", s), ("lc", s)));
+            }
+            put(
+                "planar-all x16 / x1".into(),
+                ratio(("planar-all", 16), ("planar-all", 1)),
+            );
+            put("lc+planar x16 / x1".into(), ratio(("lc+planar", 16), ("lc+planar", 1)));
         }
     }
     for (k, v) in &ratios {

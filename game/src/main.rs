@@ -132,8 +132,8 @@ pub struct BenchArgs {
     #[arg(long)]
     pub camera: Option<String>,
     /// Compare techniques in one run, interleaved, and report ratios of medians:
-    /// `shadows` (default scene assets/scenes/bench_shadows.ron) or `lc` (default scene:
-    /// the demo scene).
+    /// `shadows` (default scene assets/scenes/bench_shadows.ron), `reflections`
+    /// (assets/scenes/bench_reflections.ron) or `lc` (the demo scene).
     #[arg(long, value_enum)]
     pub compare: Option<Compare>,
     /// Rounds of the interleaved comparison (each config renders --frames per round).
@@ -149,6 +149,8 @@ pub enum Compare {
     Shadows,
     /// Probes with and without local correction, and no probes (x1 / x4 triangles).
     Lc,
+    /// reflections.mode = lc | lc+planar | planar-all, static scene x1 / x4 / x16.
+    Reflections,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
