@@ -150,7 +150,7 @@ impl PlanarReflectionPass {
                 environment_layout,
                 wgpu::FrontFace::Cw,
                 "fs_main",
-                "planar reflection",
+                "planar_reflection",
             )?,
             view: ViewBinding::new(device, &scene.layouts, "mirrored view"),
             target: None,
