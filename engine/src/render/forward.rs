@@ -10,6 +10,7 @@
 //! `shaders/forward.wgsl`. BRDF: glTF 2.0 spec, appendix B.
 
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
+use super::target::texture_2d;
 use crate::error::{EngineError, Result};
 use crate::shaders;
 use wgpu_profiler::GpuProfiler;
@@ -178,22 +179,8 @@ pub struct FrameTargets {
 impl FrameTargets {
     pub fn new(device: &wgpu::Device, size: (u32, u32), label: &str) -> Self {
         let make = |what: &str, format| {
-            device
-                .create_texture(&wgpu::TextureDescriptor {
-                    label: Some(&format!("{label} {what}")),
-                    size: wgpu::Extent3d {
-                        width: size.0,
-                        height: size.1,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                })
-                .create_view(&Default::default())
+            let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+            texture_2d(device, &format!("{label} {what}"), size, format, usage).create_view(&Default::default())
         };
         FrameTargets {
             size,

@@ -13,6 +13,7 @@
 
 use super::forward::{ForwardPass, ForwardTarget, DEPTH_FORMAT, HDR_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
+use super::target::texture_2d;
 use super::uniforms::{FrameUniforms, GpuLight, PlanarUniforms};
 use super::CameraView;
 use crate::components::Mobility;
@@ -101,29 +102,17 @@ pub struct PlanarReflectionPass {
 }
 
 fn make_target(device: &wgpu::Device, size: (u32, u32)) -> Target {
-    let texture = |label, format, usage| {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width: size.0,
-                height: size.1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        })
-    };
-    let color = texture(
+    let color = texture_2d(
+        device,
         "planar reflection",
+        size,
         HDR_FORMAT,
         wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
     );
-    let depth = texture(
+    let depth = texture_2d(
+        device,
         "planar reflection depth",
+        size,
         DEPTH_FORMAT,
         wgpu::TextureUsages::RENDER_ATTACHMENT,
     );

@@ -19,6 +19,7 @@ use super::forward::{ForwardPass, ForwardTarget, DEPTH_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::prefilter::PrefilterPass;
 use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
+use super::target::texture_2d;
 use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms, SHADOWS_LC};
 use crate::components::{Mobility, ReflectionProbe, ShadowRole};
 use crate::error::Result;
@@ -118,22 +119,14 @@ impl ProbeBakePass {
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
                 view_formats: &[],
             });
-            let depth = device
-                .create_texture(&wgpu::TextureDescriptor {
-                    label: Some("probe bake depth"),
-                    size: wgpu::Extent3d {
-                        width: size,
-                        height: size,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: DEPTH_FORMAT,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                    view_formats: &[],
-                })
-                .create_view(&Default::default());
+            let depth = texture_2d(
+                device,
+                "probe bake depth",
+                (size, size),
+                DEPTH_FORMAT,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            )
+            .create_view(&Default::default());
             self.scratch = Some(Scratch { size, cube, depth });
         }
         self.scratch.as_ref().expect("just created")
@@ -212,15 +205,7 @@ impl ProbeBakePass {
         // 2. Radiance of the static scene seen from C, then its prefiltered mips.
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
         for (face, view) in self.faces.iter().enumerate() {
-            let color = cube.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("probe bake face"),
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: face as u32,
-                array_layer_count: Some(1),
-                base_mip_level: 0,
-                mip_level_count: Some(1),
-                ..Default::default()
-            });
+            let color = ProbeAtlas::face_view(&cube, 0, face as u32, 0);
             self.forward.record(
                 &mut encoder,
                 None,
