@@ -252,9 +252,9 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
     }
     out.extend_from_slice(&0u64.to_le_bytes()); // no supercompression global data
     out.extend_from_slice(&0u64.to_le_bytes());
-    for m in 0..levels as usize {
-        let len = cube.levels[m].len() as u64;
-        for v in [level_offsets[m] as u64, len, len] {
+    for (level, offset) in cube.levels.iter().zip(&level_offsets) {
+        let len = level.len() as u64;
+        for v in [*offset as u64, len, len] {
             out.extend_from_slice(&v.to_le_bytes());
         }
     }

@@ -272,7 +272,7 @@ impl RenderSettings {
                     .trim()
                     .parse()
                     .map_err(|_| bad(key, format!("`{value}` is not a whole number")))?;
-                if !(1..=9).contains(&v) || v % 2 == 0 {
+                if !(1..=9).contains(&v) || v.is_multiple_of(2) {
                     return Err(bad(key, format!("{v} must be odd, in 1..=9")));
                 }
                 self.shadows.pcf = v;

@@ -274,12 +274,12 @@ impl ApplicationHandler for App {
         let consumed = ws.hud.on_event(&ws.window, &event);
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
-            WindowEvent::Resized(size) => {
-                if size.width > 0 && size.height > 0 {
-                    ws.config.width = size.width;
-                    ws.config.height = size.height;
-                    ws.surface.configure(&ws.gpu.device, &ws.config);
-                }
+            // A minimised window reports zero size: keep the old configuration (frames are
+            // skipped while it is zero).
+            WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
+                ws.config.width = size.width;
+                ws.config.height = size.height;
+                ws.surface.configure(&ws.gpu.device, &ws.config);
             }
             WindowEvent::Focused(false) => self.controller.release_all(),
             WindowEvent::KeyboardInput { event, .. } => {

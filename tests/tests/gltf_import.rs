@@ -106,7 +106,7 @@ fn indexed_quad(component_type: u32, index_bytes: Vec<u8>) -> Vec<u8> {
     let mut bytes = f32_bytes(&QUAD);
     let index_offset = bytes.len();
     bytes.extend_from_slice(&index_bytes);
-    while bytes.len() % 4 != 0 {
+    while !bytes.len().is_multiple_of(4) {
         bytes.push(0);
     }
     doc(
