@@ -6,6 +6,7 @@ pub mod assets;
 pub mod components;
 pub mod error;
 pub mod gpu;
+pub mod lc;
 pub mod probe_cache;
 pub mod render;
 pub mod scene;
