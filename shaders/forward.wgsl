@@ -101,8 +101,8 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     // back face of a double-sided material, seen from inside the medium): n1 = ior,
     // n2 = air. WGSL's refract takes n1/n2 and returns zero on total internal reflection,
     // where the reflection takes over.
-    var transmitted = reflection;
-    if (transmission > 0.0) {
+    var transmitted = ambient * base.rgb;
+    if (transmission > 0.0 && (frame.flags & REFRACTION_LC) != 0u) {
         let ior = max(draw.params.w, 1.0);
         let leaving = !front_facing && draw.flags.x != 0u;
         let eta = select(1.0 / ior, ior, leaving);

@@ -119,6 +119,9 @@ pub struct LcSettings {
     pub probes: bool,
     /// Ray-box local correction of every lookup (off: the "infinite" cubemap lookup).
     pub correction: bool,
+    /// Refraction through transmissive materials from the probes (off: they show the
+    /// ambient term through them).
+    pub refraction: bool,
 }
 
 impl Default for LcSettings {
@@ -126,6 +129,7 @@ impl Default for LcSettings {
         LcSettings {
             probes: true,
             correction: true,
+            refraction: true,
         }
     }
 }
@@ -167,6 +171,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("ambient.intensity", "number >= 0"),
     ("lc.probes", "true | false"),
     ("lc.correction", "true | false"),
+    ("lc.refraction", "true | false"),
     ("shadows.mode", "lc | shadowmap | none"),
     ("shadows.lc", "true | false"),
     ("shadows.map", "true | false"),
@@ -247,6 +252,7 @@ impl RenderSettings {
             }
             "lc.probes" => self.lc.probes = parse_bool(key, value)?,
             "lc.correction" => self.lc.correction = parse_bool(key, value)?,
+            "lc.refraction" => self.lc.refraction = parse_bool(key, value)?,
             "shadows.mode" => {
                 self.shadows.mode = match value.trim().to_ascii_lowercase().as_str() {
                     "lc" => ShadowMode::Lc,

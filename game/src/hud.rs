@@ -68,6 +68,7 @@ impl Hud {
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
         size: (u32, u32),
+        settings: &engine::settings::RenderSettings,
     ) {
         if !self.visible {
             return;
@@ -97,6 +98,16 @@ impl Hud {
                             ui.end_row();
                         }
                     });
+                    let on = |b: bool| if b { "on" } else { "off" };
+                    ui.label(format!(
+                        "1 LC reflections {} · 2 LC correction {} · 3 LC shadows {} · 4 shadow maps {} · 5 planar {:?} · 6 refraction {}",
+                        on(settings.reflections.lc),
+                        on(settings.lc.correction),
+                        on(settings.shadows.lc),
+                        on(settings.shadows.map),
+                        settings.reflections.planar,
+                        on(settings.lc.refraction)
+                    ));
                     ui.label("F1 HUD · F2 GPU timing · WASD/QE fly · RMB look · LMB orbit · wheel dolly · Esc quit");
                 });
         });

@@ -203,6 +203,7 @@ impl App {
             &mut encoder,
             &hud_target,
             extent,
+            &self.scene.settings,
         );
         ws.gpu.queue.submit([encoder.finish()]);
 
@@ -292,6 +293,16 @@ impl ApplicationHandler for App {
                         event_loop.exit();
                     }
                     KeyCode::F1 if pressed && !event.repeat => ws.hud.visible = !ws.hud.visible,
+                    KeyCode::Digit1
+                    | KeyCode::Digit2
+                    | KeyCode::Digit3
+                    | KeyCode::Digit4
+                    | KeyCode::Digit5
+                    | KeyCode::Digit6
+                        if pressed && !event.repeat =>
+                    {
+                        toggle_technique(&mut self.scene.settings, code);
+                    }
                     KeyCode::F2 if pressed && !event.repeat => {
                         ws.profiling = !ws.profiling;
                         ws.renderer.set_profiling(&ws.gpu, ws.profiling);
@@ -335,5 +346,25 @@ impl ApplicationHandler for App {
         if let Some(ws) = &self.window {
             ws.window.request_redraw();
         }
+    }
+}
+
+/// Number keys switch the techniques, to see what each contributes.
+fn toggle_technique(s: &mut engine::settings::RenderSettings, key: KeyCode) {
+    use engine::settings::PlanarMode;
+    match key {
+        KeyCode::Digit1 => s.reflections.lc = !s.reflections.lc,
+        KeyCode::Digit2 => s.lc.correction = !s.lc.correction,
+        KeyCode::Digit3 => s.shadows.lc = !s.shadows.lc,
+        KeyCode::Digit4 => s.shadows.map = !s.shadows.map,
+        KeyCode::Digit5 => {
+            s.reflections.planar = match s.reflections.planar {
+                PlanarMode::Off => PlanarMode::Dynamic,
+                PlanarMode::Dynamic => PlanarMode::All,
+                PlanarMode::All => PlanarMode::Off,
+            }
+        }
+        KeyCode::Digit6 => s.lc.refraction = !s.lc.refraction,
+        _ => {}
     }
 }

@@ -9,6 +9,7 @@ const LIGHT_SPOT: u32 = 2u;
 const SHADOWS_LC: u32 = 1u;
 const SHADOWS_MAP: u32 = 2u;
 const REFLECTIONS_LC: u32 = 4u;
+const REFRACTION_LC: u32 = 8u;
 
 struct GpuLight {
     // xyz: world position (point/spot); w: kind (LIGHT_*), as float.
@@ -30,7 +31,7 @@ struct FrameUniforms {
     ambient_sky: vec4<f32>,
     ambient_ground: vec4<f32>,
     light_count: u32,
-    // SHADOWS_LC | SHADOWS_MAP | REFLECTIONS_LC bits.
+    // SHADOWS_LC | SHADOWS_MAP | REFLECTIONS_LC | REFRACTION_LC bits.
     flags: u32,
     _pad1: u32,
     _pad2: u32,

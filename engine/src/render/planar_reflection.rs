@@ -195,9 +195,7 @@ impl PlanarReflectionPass {
         view_size: (u32, u32),
     ) {
         let mirrored = mirrored_view(camera, plane);
-        let mut frame = FrameUniforms::new(mirrored.view_proj(), mirrored.position, settings, lights);
-        // The mirrored view is lit as the scene is; its own surfaces show no planar term.
-        frame.flags = FrameUniforms::new(camera.view_proj(), camera.position, settings, lights).flags;
+        let frame = FrameUniforms::new(mirrored.view_proj(), mirrored.position, settings, lights);
         self.view.write(queue, &frame);
         queue.write_buffer(
             &self.uniforms,

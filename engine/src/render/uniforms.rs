@@ -56,7 +56,7 @@ pub struct FrameUniforms {
     pub ambient_sky: [f32; 4],
     pub ambient_ground: [f32; 4],
     pub light_count: u32,
-    /// `SHADOWS_LC | SHADOWS_MAP | REFLECTIONS_LC` bits.
+    /// `SHADOWS_LC | SHADOWS_MAP | REFLECTIONS_LC | REFRACTION_LC` bits.
     pub flags: u32,
     pub _pad: [u32; 2],
     pub lights: [GpuLight; MAX_LIGHTS],
@@ -68,6 +68,8 @@ pub const SHADOWS_LC: u32 = 1;
 pub const SHADOWS_MAP: u32 = 2;
 /// `FrameUniforms::flags`: reflections from the probes.
 pub const REFLECTIONS_LC: u32 = 4;
+/// `FrameUniforms::flags`: refraction from the probes.
+pub const REFRACTION_LC: u32 = 8;
 
 impl FrameUniforms {
     /// Lights beyond [`MAX_LIGHTS`] are dropped (with a warning from the caller).
@@ -81,7 +83,9 @@ impl FrameUniforms {
             ambient_sky: sky.extend(0.0).into(),
             ambient_ground: ground.extend(0.0).into(),
             light_count: lights.len().min(MAX_LIGHTS) as u32,
-            flags: settings.shadows.flags() | if settings.reflections.lc { REFLECTIONS_LC } else { 0 },
+            flags: settings.shadows.flags()
+                | if settings.reflections.lc { REFLECTIONS_LC } else { 0 }
+                | if settings.lc.refraction { REFRACTION_LC } else { 0 },
             _pad: [0; 2],
             lights: [GpuLight::default(); MAX_LIGHTS],
         };
