@@ -144,7 +144,7 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
             continue;
         }
         var visibility = vec3<f32>(1.0);
-        if ((frame.flags & SHADOWS_LC) != 0u) {
+        if ((frame.flags & SHADOWS_LC) != 0u && light.params.w > 0.5) {
             let is_local = u32(light.position_kind.w) != LIGHT_DIRECTIONAL;
             visibility = probe_light_visibility(p, ls.to_light, light.params.y, is_local, light.position_kind.xyz);
         }

@@ -199,6 +199,9 @@ pub struct Light {
     /// Local-cubemap shadow softness k, in transmittance mips per metre between the
     /// shaded point and where its ray to the light leaves the room (0: hard shadows).
     pub softness: f32,
+    /// Whether the probes' boundary transmittance shadows this light (LC shadows). A light
+    /// inside the room should say `false`: the technique assumes lights outside.
+    pub lc_shadows: bool,
 }
 
 /// What an entity is to shadows. `Boundary`: part of the room's shell, baked into the

@@ -9,11 +9,14 @@
 //! the checks a bake needs (format, size, faces, levels, byte lengths, hash).
 
 use crate::assets::Assets;
-use crate::components::{GlobalTransform, Light, Material, MeshHandle, Mobility, ReflectionProbe, TextureHandle};
+use crate::components::{
+    GlobalTransform, Light, LightKind, Material, MeshHandle, Mobility, ReflectionProbe, ShadowRole, TextureHandle,
+};
 use crate::error::{EngineError, Result};
 use crate::render::{ProbeTexture, Renderer};
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
+use std::hash::Hash;
 use std::path::{Path, PathBuf};
 
 /// Bumped whenever the bake's output for the same inputs changes (shading, prefilter).
@@ -53,6 +56,16 @@ impl Default for Fnv {
     }
 }
 
+/// Lets `#[derive(Hash)]` types feed the same stable hash.
+impl std::hash::Hasher for Fnv {
+    fn write(&mut self, bytes: &[u8]) {
+        self.bytes(bytes);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
 impl Fnv {
     pub fn bytes(&mut self, data: &[u8]) -> &mut Self {
         for b in data {
@@ -83,8 +96,7 @@ fn texture_hash(assets: &Assets, t: Option<TextureHandle>) -> u64 {
             .u64(tex.height as u64)
             .bytes(&tex.rgba8)
             .u64(tex.srgb as u64);
-        h.u64(format!("{:?}", tex.sampler).len() as u64)
-            .bytes(format!("{:?}", tex.sampler).as_bytes());
+        tex.sampler.hash(&mut h);
     }
     h.finish()
 }
@@ -109,8 +121,15 @@ fn material_hash(assets: &Assets, m: &Material) -> u64 {
 /// Hash of everything `probe`'s bake depends on. Entity order does not matter.
 pub fn probe_hash(world: &World, assets: &Assets, settings: &RenderSettings, probe: &ReflectionProbe) -> u64 {
     let mut parts: Vec<u64> = Vec::new();
-    for (entity, mesh, material, global, mobility) in world
-        .query::<(Entity, &MeshHandle, &Material, &GlobalTransform, Option<&Mobility>)>()
+    for (entity, mesh, material, global, mobility, role) in world
+        .query::<(
+            Entity,
+            &MeshHandle,
+            &Material,
+            &GlobalTransform,
+            Option<&Mobility>,
+            Option<&ShadowRole>,
+        )>()
         .iter()
     {
         if mobility.copied().unwrap_or_default() != Mobility::Static || probe.hidden.contains(&entity) {
@@ -121,13 +140,22 @@ pub fn probe_hash(world: &World, assets: &Assets, settings: &RenderSettings, pro
         h.bytes(bytemuck::cast_slice(&data.vertices))
             .bytes(bytemuck::cast_slice(&data.indices));
         h.f32s(&global.0.to_cols_array()).u64(material_hash(assets, material));
+        // Boundary entities are in the transmittance bake, interior ones are not.
+        h.u64(matches!(role.copied().unwrap_or_default(), ShadowRole::Boundary) as u64);
         parts.push(h.finish());
     }
     for (light, global) in world.query::<(&Light, &GlobalTransform)>().iter() {
         let mut h = Fnv::default();
-        h.bytes(format!("{:?}", light.kind).as_bytes())
-            .f32s(&light.color)
-            .f32s(&[light.intensity]);
+        match light.kind {
+            LightKind::Directional => h.u64(0),
+            LightKind::Point { range } => h.u64(1).f32s(&[range]),
+            LightKind::Spot {
+                range,
+                inner_deg,
+                outer_deg,
+            } => h.u64(2).f32s(&[range, inner_deg, outer_deg]),
+        };
+        h.f32s(&light.color).f32s(&[light.intensity]);
         h.f32s(&global.0.to_cols_array());
         parts.push(h.finish());
     }
@@ -144,6 +172,10 @@ pub fn probe_hash(world: &World, assets: &Assets, settings: &RenderSettings, pro
     let a = &settings.ambient;
     h.f32s(&a.sky).f32s(&a.ground).f32s(&[a.intensity]);
     h.f32s(&probe.bake_position.to_array());
+    // The proxy box shapes the bake's own LC-shadowed direct light.
+    h.f32s(&probe.proxy.center.to_array())
+        .f32s(&probe.proxy.rotation.to_array())
+        .f32s(&probe.proxy.size.to_array());
     h.u64(probe.resolution as u64).u64(probe.mips as u64);
     h.finish()
 }

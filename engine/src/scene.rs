@@ -183,6 +183,13 @@ pub struct LightDesc {
     /// LC shadow softness, transmittance mips per metre (0: hard).
     #[serde(default = "default_softness")]
     pub softness: f32,
+    /// LC shadows for this light (default true; say false for a lamp inside the room).
+    #[serde(default = "yes")]
+    pub lc_shadows: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn default_softness() -> f32 {
@@ -366,6 +373,7 @@ impl Scene {
                             color: l.color,
                             intensity: l.intensity,
                             softness: l.softness,
+                            lc_shadows: l.lc_shadows,
                         },
                     )
                     .expect("entity just spawned");
@@ -428,6 +436,8 @@ impl Scene {
             }
         }
         add_probes(path, file, &mut world, &by_name)?;
+        warn_lights_inside_probes(path, &world);
+        check_limits(path, &world, &assets)?;
         Ok(Scene {
             path: path.to_path_buf(),
             world,
@@ -454,6 +464,7 @@ impl Scene {
                 color: [1.0, 0.97, 0.92],
                 intensity: 3.0,
                 softness: 1.0,
+                lc_shadows: true,
             },
         ));
         let camera = Camera {
@@ -739,6 +750,54 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
         for e in with_descendants(world, by_name[desc.name.as_str()]) {
             world.insert_one(e, PinnedProbe(probe)).expect("entity exists");
         }
+    }
+    Ok(())
+}
+
+/// LC shadows treat the room's boundary as lying between the light and the room; a point
+/// or spot light inside a probe's proxy box is not shadowed by that probe. Say so once
+/// per light at load.
+fn warn_lights_inside_probes(path: &Path, world: &World) {
+    let probes: Vec<ReflectionProbe> = world.query::<&ReflectionProbe>().iter().cloned().collect();
+    for (name, light, global) in world.query::<(&Name, &Light, &GlobalTransform)>().iter() {
+        if matches!(light.kind, LightKind::Directional) || !light.lc_shadows {
+            continue;
+        }
+        let at = global.translation();
+        for probe in probes.iter().filter(|p| p.proxy.contains(at)) {
+            log::warn!(
+                "{}: light `{}` at {at:?} is inside probe `{}`'s proxy box; LC shadows assume lights outside the boundary, so that probe does not shadow it (shadow maps still do); say `lc_shadows: false` on the light if that is meant",
+                path.display(),
+                name.0,
+                probe.name
+            );
+        }
+    }
+}
+
+/// Most entities and triangles a scene may hold: beyond these a load is refused with a
+/// clear error rather than failing later in an allocation.
+pub const MAX_ENTITIES: usize = 200_000;
+pub const MAX_TRIANGLES: usize = 20_000_000;
+
+fn check_limits(path: &Path, world: &World, assets: &Assets) -> Result<()> {
+    let entities = world.len() as usize;
+    if entities > MAX_ENTITIES {
+        return Err(scene_err(
+            path,
+            format!("{entities} entities exceed the limit of {MAX_ENTITIES}"),
+        ));
+    }
+    let triangles: usize = world
+        .query::<&MeshHandle>()
+        .iter()
+        .map(|m| assets.mesh(*m).triangle_count())
+        .sum();
+    if triangles > MAX_TRIANGLES {
+        return Err(scene_err(
+            path,
+            format!("{triangles} triangles exceed the limit of {MAX_TRIANGLES}"),
+        ));
     }
     Ok(())
 }

@@ -19,7 +19,7 @@ struct GpuLight {
     // rgb: colour * intensity (linear); w: cos(outer cone half-angle).
     radiance_cos_outer: vec4<f32>,
     // x: cos(inner cone half-angle); y: LC shadow softness (mips per metre);
-    // z: shadow-map index (-1: none); w: unused.
+    // z: shadow-map index (-1: none); w: 1 = LC shadows apply to this light.
     params: vec4<f32>,
 }
 

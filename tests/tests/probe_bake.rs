@@ -107,6 +107,12 @@ fn the_hash_follows_static_content_only() {
     let mut other = probe.clone();
     other.bake_position.x += 0.1;
     assert_ne!(moved, probe_hash(&scene.world, &scene.assets, &scene.settings, &other));
+    // So does making a boundary wall an interior object (it leaves the transmittance bake).
+    scene
+        .world
+        .insert_one(wall, engine::components::ShadowRole::Interior)
+        .unwrap();
+    assert_ne!(moved, probe_hash(&scene.world, &scene.assets, &scene.settings, &probe));
 }
 
 #[test]

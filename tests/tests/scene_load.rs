@@ -128,6 +128,28 @@ fn meaning_errors_name_the_entity() {
 }
 
 #[test]
+fn lights_say_whether_lc_shadows_apply() {
+    let text = "(entities: [
+        (name: \"sun\", light: Some((kind: Directional, intensity: 2.0, softness: 0.5))),
+        (name: \"lamp\", light: Some((kind: Point(range: 5.0), intensity: 9.0, lc_shadows: false))),
+    ])";
+    let scene = Scene::from_file(
+        Path::new("inline.ron"),
+        &parse_scene(Path::new("inline.ron"), text).unwrap(),
+    )
+    .unwrap();
+    let lights: Vec<(String, Light)> = scene
+        .world
+        .query::<(&Name, &Light)>()
+        .iter()
+        .map(|(n, l)| (n.0.clone(), *l))
+        .collect();
+    let get = |name: &str| lights.iter().find(|(n, _)| n == name).unwrap().1;
+    assert!(get("sun").lc_shadows && get("sun").softness == 0.5);
+    assert!(!get("lamp").lc_shadows);
+}
+
+#[test]
 fn a_missing_texture_falls_back_with_a_warning() {
     let path = write_scene(
         "texture.ron",

@@ -243,6 +243,7 @@ fn punctual_light(l: &gltf::khr_lights_punctual::Light) -> Light {
         color: l.color(),
         intensity: l.intensity(),
         softness: 1.0,
+        lc_shadows: true,
     }
 }
 

@@ -42,7 +42,7 @@ impl GpuLight {
                 cos_inner,
                 light.softness,
                 shadow_map.map(|i| i as f32).unwrap_or(-1.0),
-                0.0,
+                light.lc_shadows as u32 as f32,
             ],
         }
     }
