@@ -63,8 +63,7 @@ impl Hud {
     pub fn draw(
         &mut self,
         window: &Window,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
+        gpu: &engine::gpu::Gpu,
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
         size: (u32, u32),
@@ -73,6 +72,7 @@ impl Hud {
         if !self.visible {
             return;
         }
+        let (device, queue) = (&gpu.device, &gpu.queue);
         let input = self.state.take_egui_input(window);
         let mean = self.mean_frame_ms();
         let (cpu, gpu) = (&self.cpu, &self.gpu);

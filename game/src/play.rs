@@ -198,8 +198,7 @@ impl App {
         });
         ws.hud.draw(
             &ws.window,
-            &ws.gpu.device,
-            &ws.gpu.queue,
+            &ws.gpu,
             &mut encoder,
             &hud_target,
             extent,
