@@ -257,13 +257,16 @@ impl Renderer {
             queue,
             &FrameUniforms::new(camera.view_proj(), camera.position, settings, &lights),
         );
-        let probes = if settings.lc.probes {
-            scene_probes(world)
-        } else {
-            Vec::new()
-        };
-        let probe_refs: Vec<(Entity, &ReflectionProbe)> = probes.iter().map(|(e, p)| (*e, p)).collect();
-        self.probes.write_uniforms(queue, &probe_refs, settings.lc.correction);
+        {
+            // Each probe's slot comes from the atlas, so the query's order does not matter.
+            let mut query = world.query::<(Entity, &ReflectionProbe)>();
+            let probes: Vec<(Entity, &ReflectionProbe)> = if settings.lc.probes {
+                query.iter().collect()
+            } else {
+                Vec::new()
+            };
+            self.probes.write_uniforms(queue, &probes, settings.lc.correction);
+        }
         if self.targets.as_ref().is_none_or(|t| t.size != size) {
             self.targets = Some(FrameTargets::new(device, size, "frame"));
         }
