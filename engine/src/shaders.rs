@@ -62,20 +62,28 @@ fn compose_into(name: &str, out: &mut String, included: &mut Vec<String>) -> Res
     Ok(())
 }
 
-/// Compiles `name` on the device, turning a validation failure into an error that names
-/// the shader (instead of wgpu's default panic handler).
+/// Runs `create` (shader module or pipeline creation for shader `name`) inside a
+/// validation error scope, turning a failure into an error that names the shader and
+/// `what` was being built, instead of wgpu's default panic handler.
+pub fn validated<T>(device: &wgpu::Device, name: &str, what: &str, create: impl FnOnce() -> T) -> Result<T> {
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let created = create();
+    match pollster::block_on(scope.pop()) {
+        Some(e) => Err(EngineError::Shader {
+            name: name.to_string(),
+            message: format!("{what}: {e}"),
+        }),
+        None => Ok(created),
+    }
+}
+
+/// Compiles `name` on the device; a validation failure is an error naming the shader.
 pub fn create_module(device: &wgpu::Device, name: &str) -> Result<wgpu::ShaderModule> {
     let source = compose(name)?;
-    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(name),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    if let Some(e) = pollster::block_on(scope.pop()) {
-        return Err(EngineError::Shader {
-            name: name.to_string(),
-            message: e.to_string(),
-        });
-    }
-    Ok(module)
+    validated(device, name, "module", || {
+        device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(name),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        })
+    })
 }

@@ -83,19 +83,8 @@ pub fn render_image(
     view: &CameraView,
     size: (u32, u32),
 ) -> Result<image::RgbaImage> {
-    let target = OffscreenTarget::new(&gpu.device, size);
-    let mut renderer = scene_renderer(gpu, scene, target.format)?;
-    renderer.render(
-        gpu,
-        &scene.world,
-        &scene.assets,
-        settings,
-        view,
-        &target.view,
-        target.format,
-        size,
-    )?;
-    Ok(target.read_rgba8(&gpu.device, &gpu.queue)?)
+    let mut renderer = scene_renderer(gpu, scene, OffscreenTarget::FORMAT)?;
+    Ok(renderer.render_image(gpu, &scene.world, &scene.assets, settings, view, size)?)
 }
 
 pub fn render(args: RenderArgs) -> Result<()> {

@@ -10,7 +10,7 @@ use anyhow::{anyhow, Context, Result};
 use engine::components::Transform;
 use engine::gpu::Gpu;
 use engine::hecs::Entity;
-use engine::render::target::{read_texture_rgba8, OffscreenTarget};
+use engine::render::target::read_texture_rgba8;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
 use engine::systems::propagate_transforms;
@@ -235,18 +235,8 @@ fn save_screenshot(
         read_texture_rgba8(&ws.gpu.device, &ws.gpu.queue, surface)?
     } else {
         let size = (ws.config.width, ws.config.height);
-        let target = OffscreenTarget::new(&ws.gpu.device, size);
-        ws.renderer.render(
-            &ws.gpu,
-            &scene.world,
-            &scene.assets,
-            &scene.settings,
-            view,
-            &target.view,
-            target.format,
-            size,
-        )?;
-        target.read_rgba8(&ws.gpu.device, &ws.gpu.queue)?
+        ws.renderer
+            .render_image(&ws.gpu, &scene.world, &scene.assets, &scene.settings, view, size)?
     };
     image
         .save(path)

@@ -74,20 +74,9 @@ pub fn camera_view(scene: &Scene, camera: Option<&str>, size: (u32, u32)) -> Res
 }
 
 pub fn render_view(gpu: &Gpu, scene: &Scene, view: &CameraView, size: (u32, u32)) -> Result<image::RgbaImage> {
-    let target = OffscreenTarget::new(&gpu.device, size);
-    let mut renderer = Renderer::new(gpu, target.format, &scene.settings)?;
+    let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings)?;
     renderer.bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
-    renderer.render(
-        gpu,
-        &scene.world,
-        &scene.assets,
-        &scene.settings,
-        view,
-        &target.view,
-        target.format,
-        size,
-    )?;
-    Ok(target.read_rgba8(&gpu.device, &gpu.queue)?)
+    Ok(renderer.render_image(gpu, &scene.world, &scene.assets, &scene.settings, view, size)?)
 }
 
 /// Where tests write images for inspection (ignored by git).

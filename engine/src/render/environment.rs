@@ -5,6 +5,7 @@
 //! probes, shadow maps or planar reflection) and the planar pass a group without its own
 //! target, so no pass samples what it is writing.
 
+use super::bindings::{fragment, texture, uniform, COMPARISON_SAMPLER, FILTERING_SAMPLER};
 use super::planar_reflection::PlanarReflectionPass;
 use super::probes::{cube_array, ProbeAtlas};
 use super::shadow_map::{ShadowMapPass, SHADOW_FORMAT};
@@ -20,31 +21,6 @@ pub struct Environment {
     /// (atlas, shadow maps, planar target) generations → the full group, and the group
     /// for the planar pass itself.
     current: Option<((u64, u64, u64), wgpu::BindGroup, wgpu::BindGroup)>,
-}
-
-fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty,
-        count: None,
-    }
-}
-
-fn uniform<T>() -> wgpu::BindingType {
-    wgpu::BindingType::Buffer {
-        ty: wgpu::BufferBindingType::Uniform,
-        has_dynamic_offset: false,
-        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<T>() as u64),
-    }
-}
-
-fn cube_array_binding() -> wgpu::BindingType {
-    wgpu::BindingType::Texture {
-        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-        view_dimension: wgpu::TextureViewDimension::CubeArray,
-        multisampled: false,
-    }
 }
 
 /// The resources one environment bind group points at.
@@ -65,11 +41,11 @@ impl Environment {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("environment layout"),
             entries: &[
-                entry(0, uniform::<ProbeUniforms>()),
-                entry(1, cube_array_binding()),
-                entry(2, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
-                entry(3, cube_array_binding()),
-                entry(
+                fragment(0, uniform::<ProbeUniforms>(false)),
+                fragment(1, texture(wgpu::TextureViewDimension::CubeArray, true)),
+                fragment(2, FILTERING_SAMPLER),
+                fragment(3, texture(wgpu::TextureViewDimension::CubeArray, true)),
+                fragment(
                     4,
                     wgpu::BindingType::Texture {
                         sample_type: wgpu::TextureSampleType::Depth,
@@ -77,17 +53,10 @@ impl Environment {
                         multisampled: false,
                     },
                 ),
-                entry(5, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison)),
-                entry(6, uniform::<ShadowUniforms>()),
-                entry(
-                    7,
-                    wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                ),
-                entry(8, uniform::<PlanarUniforms>()),
+                fragment(5, COMPARISON_SAMPLER),
+                fragment(6, uniform::<ShadowUniforms>(false)),
+                fragment(7, texture(wgpu::TextureViewDimension::D2, true)),
+                fragment(8, uniform::<PlanarUniforms>(false)),
             ],
         });
         // Stand-ins for bakes: zeroed uniforms (no probes), 1x1 textures.

@@ -11,7 +11,7 @@
 
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
 use super::target::texture_2d;
-use crate::error::{EngineError, Result};
+use crate::error::Result;
 use crate::shaders;
 use wgpu_profiler::GpuProfiler;
 
@@ -91,15 +91,12 @@ impl ForwardPass {
                 cache: None,
             })
         };
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let pipeline_culled = pipeline(Some(wgpu::Face::Back), "forward (culled)");
-        let pipeline_double_sided = pipeline(None, "forward (double-sided)");
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(EngineError::Shader {
-                name: "forward.wgsl".into(),
-                message: format!("pipeline: {e}"),
-            });
-        }
+        let (pipeline_culled, pipeline_double_sided) = shaders::validated(device, "forward.wgsl", "pipeline", || {
+            (
+                pipeline(Some(wgpu::Face::Back), "forward (culled)"),
+                pipeline(None, "forward (double-sided)"),
+            )
+        })?;
         Ok(ForwardPass {
             pipeline_culled,
             pipeline_double_sided,

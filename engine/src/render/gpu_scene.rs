@@ -6,6 +6,7 @@
 //! list. The bind group layouts here are shared by every pass that draws scene geometry:
 //! group 0 frame/view, group 1 draw, group 2 material textures.
 
+use super::bindings;
 use super::uniforms::{DrawUniforms, FrameUniforms};
 use crate::assets::{Assets, Filter, SamplerDesc, TextureData, Vertex, Wrap};
 use crate::components::{
@@ -103,44 +104,8 @@ pub struct GpuScene {
     draw_staging: Vec<u8>,
 }
 
-fn uniform_entry(
-    binding: u32,
-    visibility: wgpu::ShaderStages,
-    dynamic: bool,
-    size: usize,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: dynamic,
-            min_binding_size: wgpu::BufferSize::new(size as u64),
-        },
-        count: None,
-    }
-}
-
-fn texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: true },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    }
-}
-
-fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-        count: None,
-    }
+fn texture_2d() -> wgpu::BindingType {
+    bindings::texture(wgpu::TextureViewDimension::D2, true)
 }
 
 fn mip_count(w: u32, h: u32) -> u32 {
@@ -294,22 +259,23 @@ impl GpuScene {
         let layouts = SceneLayouts {
             frame: device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("frame layout"),
-                entries: &[uniform_entry(0, vs_fs, false, std::mem::size_of::<FrameUniforms>())],
+                entries: &[bindings::entry(0, vs_fs, bindings::uniform::<FrameUniforms>(false))],
             }),
             draw: device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("draw layout"),
-                entries: &[uniform_entry(0, vs_fs, true, std::mem::size_of::<DrawUniforms>())],
+                entries: &[bindings::entry(0, vs_fs, bindings::uniform::<DrawUniforms>(true))],
             }),
             material: device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("material layout"),
-                entries: &[
-                    texture_entry(0),
-                    sampler_entry(1),
-                    texture_entry(2),
-                    sampler_entry(3),
-                    texture_entry(4),
-                    sampler_entry(5),
-                ],
+                // Base colour, normal and emissive textures, each followed by its sampler.
+                entries: &[0, 2, 4]
+                    .map(|b| {
+                        [
+                            bindings::fragment(b, texture_2d()),
+                            bindings::fragment(b + 1, bindings::FILTERING_SAMPLER),
+                        ]
+                    })
+                    .concat(),
             }),
         };
         let align = device.limits().min_uniform_buffer_offset_alignment;

@@ -6,6 +6,7 @@
 //! never pushed on the command encoder itself: Mesa's lavapipe (22.3) crashes in
 //! `vkCmdBeginDebugUtilsLabelEXT` recorded outside a render pass.
 
+pub mod bindings;
 pub mod environment;
 pub mod forward;
 pub mod gpu_scene;
@@ -367,6 +368,22 @@ impl Renderer {
             log::warn!("profiler: {e}");
         }
         Ok(cpu)
+    }
+
+    /// Renders one frame into a new offscreen target and reads it back (`game render`,
+    /// screenshots, tests).
+    pub fn render_image(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        camera: &CameraView,
+        size: (u32, u32),
+    ) -> Result<image::RgbaImage> {
+        let target = target::OffscreenTarget::new(&gpu.device, size);
+        self.render(gpu, world, assets, settings, camera, &target.view, target.format, size)?;
+        target.read_rgba8(&gpu.device, &gpu.queue)
     }
 
     /// Sizes the probe atlas for `world`'s probes (slot i = i-th probe by name). Returns

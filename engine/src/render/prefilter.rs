@@ -10,9 +10,10 @@
 //! split-sum prefilter; Křivánek & Colbert, "Real-time Shading with Filtered Importance
 //! Sampling" (2008).
 
+use super::bindings;
 use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
 use super::uniforms::PrefilterUniforms;
-use crate::error::{EngineError, Result};
+use crate::error::Result;
 use crate::shaders;
 
 /// GGX samples per texel of the prefiltered levels.
@@ -35,32 +36,9 @@ impl PrefilterPass {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("prefilter layout"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: true,
-                        min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<PrefilterUniforms>() as u64),
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::Cube,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                bindings::fragment(0, bindings::uniform::<PrefilterUniforms>(true)),
+                bindings::fragment(1, bindings::texture(wgpu::TextureViewDimension::Cube, true)),
+                bindings::fragment(2, bindings::FILTERING_SAMPLER),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -68,7 +46,6 @@ impl PrefilterPass {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let pipeline = |entry: &str| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(entry),
@@ -96,14 +73,9 @@ impl PrefilterPass {
                 cache: None,
             })
         };
-        let downsample = pipeline("fs_downsample");
-        let prefilter = pipeline("fs_prefilter");
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(EngineError::Shader {
-                name: "prefilter.wgsl".into(),
-                message: format!("pipeline: {e}"),
-            });
-        }
+        let (downsample, prefilter) = shaders::validated(device, "prefilter.wgsl", "pipeline", || {
+            (pipeline("fs_downsample"), pipeline("fs_prefilter"))
+        })?;
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("prefilter sampler"),
             mag_filter: wgpu::FilterMode::Linear,

@@ -182,47 +182,78 @@ impl ProbeBakePass {
         // 1. Transmittance of the boundary seen from C (interior objects are left to the
         //    shadow maps); where no surface is seen, the clear value 1: light passes.
         let boundary = |d: &DrawItem| visible(d) && d.shadow_role == ShadowRole::Boundary;
-        for (face, view) in self.faces.iter().enumerate() {
-            let color = ProbeAtlas::face_view(&atlas.transmittance, slot, face as u32, 0);
-            self.transmittance.record(
-                &mut encoder,
-                None,
-                ForwardTarget {
-                    color: &color,
-                    depth: &depth,
-                },
-                view,
-                scene,
-                environment.empty(),
-                draws,
-                boundary,
-                [1.0; 4],
-            );
-        }
+        let faces = CubeFaces {
+            views: &self.faces,
+            depth: &depth,
+            scene,
+            draws,
+        };
+        faces.record(
+            &self.transmittance,
+            &mut encoder,
+            &atlas.transmittance,
+            slot,
+            environment.empty(),
+            boundary,
+            [1.0; 4],
+        );
         self.prefilter
             .record_blur(device, queue, &mut encoder, &atlas.transmittance, slot);
 
         // 2. Radiance of the static scene seen from C, then its prefiltered mips.
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
-        for (face, view) in self.faces.iter().enumerate() {
-            let color = ProbeAtlas::face_view(&cube, 0, face as u32, 0);
-            self.forward.record(
-                &mut encoder,
-                None,
-                ForwardTarget {
-                    color: &color,
-                    depth: &depth,
-                },
-                view,
-                scene,
-                &bake_environment,
-                draws,
-                visible,
-                sky.extend(1.0).into(),
-            );
-        }
+        faces.record(
+            &self.forward,
+            &mut encoder,
+            &cube,
+            0,
+            &bake_environment,
+            visible,
+            sky.extend(1.0).into(),
+        );
         self.prefilter
             .record_radiance(device, queue, &mut encoder, &cube, atlas, slot);
         queue.submit([encoder.finish()]);
+    }
+}
+
+/// What every face draw of a bake shares: the six face views, the depth buffer, the draws.
+struct CubeFaces<'a> {
+    views: &'a [ViewBinding],
+    depth: &'a wgpu::TextureView,
+    scene: &'a GpuScene,
+    draws: &'a [DrawItem],
+}
+
+impl CubeFaces<'_> {
+    /// Records `pass` into mip 0 of the six faces of cube `slot` of `texture`.
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &self,
+        pass: &ForwardPass,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        slot: u32,
+        environment: &wgpu::BindGroup,
+        select: impl Fn(&DrawItem) -> bool,
+        clear: [f32; 4],
+    ) {
+        for (face, view) in self.views.iter().enumerate() {
+            let color = ProbeAtlas::face_view(texture, slot, face as u32, 0);
+            pass.record(
+                encoder,
+                None,
+                ForwardTarget {
+                    color: &color,
+                    depth: self.depth,
+                },
+                view,
+                self.scene,
+                environment,
+                self.draws,
+                &select,
+                clear,
+            );
+        }
     }
 }

@@ -12,7 +12,7 @@ use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
 use super::uniforms::{FrameUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
 use crate::assets::Aabb;
 use crate::components::{GlobalTransform, Light, LightKind};
-use crate::error::{EngineError, Result};
+use crate::error::Result;
 use crate::settings::RenderSettings;
 use crate::shaders;
 use glam::{Mat4, Vec3};
@@ -115,44 +115,39 @@ impl ShadowMapPass {
             bind_group_layouts: &[Some(&scene.layouts.frame), Some(&scene.layouts.draw)],
             immediate_size: 0,
         });
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("shadow map"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_depth"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout())],
-            },
-            primitive: wgpu::PrimitiveState {
-                // Both faces cast: thin or open casters must not leak light.
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: SHADOW_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                // Slope-scaled bias: grazing surfaces need more (acne), facing ones less.
-                bias: wgpu::DepthBiasState {
-                    constant: 2,
-                    slope_scale: 1.5,
-                    clamp: 0.0,
+        let pipeline = shaders::validated(device, "shadow_map.wgsl", "pipeline", || {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("shadow map"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_depth"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vertex_layout())],
                 },
-            }),
-            multisample: Default::default(),
-            fragment: None,
-            multiview_mask: None,
-            cache: None,
-        });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(EngineError::Shader {
-                name: "shadow_map.wgsl".into(),
-                message: format!("pipeline: {e}"),
-            });
-        }
+                primitive: wgpu::PrimitiveState {
+                    // Both faces cast: thin or open casters must not leak light.
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: SHADOW_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    // Slope-scaled bias: grazing surfaces need more (acne), facing ones less.
+                    bias: wgpu::DepthBiasState {
+                        constant: 2,
+                        slope_scale: 1.5,
+                        clamp: 0.0,
+                    },
+                }),
+                multisample: Default::default(),
+                fragment: None,
+                multiview_mask: None,
+                cache: None,
+            })
+        })?;
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shadow uniforms"),
             size: std::mem::size_of::<ShadowUniforms>() as u64,
