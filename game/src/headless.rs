@@ -146,24 +146,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     let mut cpu: BTreeMap<&'static str, Vec<f64>> = BTreeMap::new();
     let mut gpu_times: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     for frame in 0..args.warmup + args.frames {
-        // Animations advance a fixed 1/60 s a frame, so runs are repeatable.
-        engine::systems::animate(&mut scene.world, 1.0 / 60.0);
-        engine::systems::propagate_transforms(&mut scene.world);
-        let view = camera_view(&scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
-        let start = Instant::now();
-        let times = renderer.render(
-            &gpu,
-            &scene.world,
-            &scene.assets,
-            &scene.settings,
-            &view,
-            &target.view,
-            target.format,
-            size,
-        )?;
-        // A frame ends when the GPU is done with it.
-        gpu.wait_idle();
-        let elapsed = start.elapsed().as_secs_f64() * 1e3;
+        let (elapsed, times) = bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
         let timed = frame >= args.warmup;
         if timed {
             frame_ms.push(elapsed);
@@ -356,28 +339,12 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             });
         }
     }
-    let dt = 1.0 / 60.0;
     for round in 0..=args.rounds {
         // Round 0 warms up (shader compilation on first draw) and is not recorded.
         let frames = if round == 0 { args.warmup.max(1) } else { args.frames };
         for c in configs.iter_mut() {
-            let view = camera_view(&c.scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
             for _ in 0..frames {
-                engine::systems::animate(&mut c.scene.world, dt);
-                engine::systems::propagate_transforms(&mut c.scene.world);
-                let start = Instant::now();
-                let cpu = c.renderer.render(
-                    &gpu,
-                    &c.scene.world,
-                    &c.scene.assets,
-                    &c.scene.settings,
-                    &view,
-                    &target.view,
-                    target.format,
-                    size,
-                )?;
-                gpu.wait_idle();
-                let ms = start.elapsed().as_secs_f64() * 1e3;
+                let (ms, cpu) = bench_frame(&gpu, &mut c.renderer, &mut c.scene, args.camera.as_deref(), &target)?;
                 if round > 0 {
                     c.frame_ms.push(ms);
                     c.shadow_bytes.push(cpu.shadow_bytes);
@@ -482,4 +449,33 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
         println!("wrote {}", out.display());
     }
     Ok(())
+}
+
+/// One benchmark frame: animations advance a fixed 1/60 s (runs are repeatable), then the
+/// frame is rendered and waited for (a frame ends when the GPU is done with it). Returns
+/// its wall time in milliseconds and the CPU times of its passes.
+fn bench_frame(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    scene: &mut Scene,
+    camera: Option<&str>,
+    target: &OffscreenTarget,
+) -> Result<(f64, engine::render::FrameCpuTimes)> {
+    engine::systems::animate(&mut scene.world, 1.0 / 60.0);
+    engine::systems::propagate_transforms(&mut scene.world);
+    let size = target.size;
+    let view = camera_view(scene, camera, size.0 as f32 / size.1 as f32)?;
+    let start = Instant::now();
+    let cpu = renderer.render(
+        gpu,
+        &scene.world,
+        &scene.assets,
+        &scene.settings,
+        &view,
+        &target.view,
+        target.format,
+        size,
+    )?;
+    gpu.wait_idle();
+    Ok((start.elapsed().as_secs_f64() * 1e3, cpu))
 }
