@@ -528,8 +528,7 @@ fn sweep(gpu: &engine::gpu::Gpu, margin: f32) -> Vec<[f32; 3]> {
     wall.material.as_mut().unwrap().emissive_texture = None;
     let mut scene = build(&file);
     let size = (128, 128);
-    let target = OffscreenTarget::new(&gpu.device, size);
-    let mut renderer = Renderer::new(gpu, target.format, &scene.settings).unwrap();
+    let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
     // Baked once: moving a dynamic object never needs a bake.
     renderer
         .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
@@ -555,19 +554,9 @@ fn sweep(gpu: &engine::gpu::Gpu, margin: f32) -> Vec<[f32; 3]> {
             .x = x;
         engine::systems::propagate_transforms(&mut scene.world);
         let view = scene_tests::camera_view(&scene, None, size).unwrap();
-        renderer
-            .render(
-                gpu,
-                &scene.world,
-                &scene.assets,
-                &scene.settings,
-                &view,
-                &target.view,
-                target.format,
-                size,
-            )
+        let image = renderer
+            .render_image(gpu, &scene.world, &scene.assets, &scene.settings, &view, size)
             .unwrap();
-        let image = target.read_rgba8(&gpu.device, &gpu.queue).unwrap();
         let clip = view.view_proj() * Vec4::new(x, 1.5, 0.0, 1.0);
         let (px, py) = (
             ((clip.x / clip.w * 0.5 + 0.5) * size.0 as f32) as u32,

@@ -31,31 +31,20 @@ fn set_softness(file: &mut SceneFile, k: f32) {
     sun.light.as_mut().unwrap().softness = k;
 }
 
-/// A renderer with the scene's probes baked, and an offscreen target.
-fn setup(gpu: &engine::gpu::Gpu, scene: &Scene) -> (Renderer, OffscreenTarget) {
-    let target = OffscreenTarget::new(&gpu.device, SIZE);
-    let mut renderer = Renderer::new(gpu, target.format, &scene.settings).unwrap();
+/// A renderer with the scene's probes baked.
+fn setup(gpu: &engine::gpu::Gpu, scene: &Scene) -> Renderer {
+    let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
     renderer
         .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
         .unwrap();
-    (renderer, target)
+    renderer
 }
 
-fn draw(gpu: &engine::gpu::Gpu, scene: &Scene, renderer: &mut Renderer, target: &OffscreenTarget) -> image::RgbaImage {
+fn draw(gpu: &engine::gpu::Gpu, scene: &Scene, renderer: &mut Renderer) -> image::RgbaImage {
     let view = scene_tests::camera_view(scene, None, SIZE).unwrap();
     renderer
-        .render(
-            gpu,
-            &scene.world,
-            &scene.assets,
-            &scene.settings,
-            &view,
-            &target.view,
-            target.format,
-            SIZE,
-        )
-        .unwrap();
-    target.read_rgba8(&gpu.device, &gpu.queue).unwrap()
+        .render_image(gpu, &scene.world, &scene.assets, &scene.settings, &view, SIZE)
+        .unwrap()
 }
 
 fn sun_direction(scene: &Scene) -> Vec3 {
@@ -119,8 +108,8 @@ fn agreement(image: &image::RgbaImage, reference: &[Option<bool>]) -> (f32, usiz
 fn window_patch_matches_ray_casting_to_the_sun() {
     let gpu = require_gpu!();
     let scene = build(&window_file());
-    let (mut renderer, target) = setup(&gpu, &scene);
-    let image = draw(&gpu, &scene, &mut renderer, &target);
+    let mut renderer = setup(&gpu, &scene);
+    let image = draw(&gpu, &scene, &mut renderer);
     image.save(out_dir().join("window_patch.png")).unwrap();
     let dir = sun_direction(&scene);
     let reference = cpu_lit(&scene, dir);
@@ -182,8 +171,8 @@ fn penumbra_widths(gpu: &engine::gpu::Gpu, k: f32) -> [f32; 3] {
     let mut file = window_file();
     set_softness(&mut file, k);
     let scene = build(&file);
-    let (mut renderer, target) = setup(gpu, &scene);
-    let image = draw(gpu, &scene, &mut renderer, &target);
+    let mut renderer = setup(gpu, &scene);
+    let image = draw(gpu, &scene, &mut renderer);
     image.save(out_dir().join(format!("window_soft_{k}.png"))).unwrap();
     let view = scene_tests::camera_view(&scene, None, SIZE).unwrap();
     // The +Z edge of the patch at floor x: the ray to the sun leaves through the
@@ -224,8 +213,8 @@ fn a_dynamic_box_casts_a_shadow_map_shadow_and_stays_out_of_the_bake() {
     let mut file = window_file();
     with_box(&mut file);
     let scene = build(&file);
-    let (mut renderer, target) = setup(&gpu, &scene);
-    let image = draw(&gpu, &scene, &mut renderer, &target);
+    let mut renderer = setup(&gpu, &scene);
+    let image = draw(&gpu, &scene, &mut renderer);
     image.save(out_dir().join("window_box.png")).unwrap();
     // The reference casts through every triangle, the box's included.
     let reference = cpu_lit(&scene, sun_direction(&scene));
@@ -241,7 +230,7 @@ fn a_dynamic_box_casts_a_shadow_map_shadow_and_stays_out_of_the_bake() {
     // Without shadow maps the box's shadow is missing: the check fails.
     let mut no_maps = build(&file);
     no_maps.settings.shadows.map = false;
-    let image_no_maps = draw(&gpu, &no_maps, &mut renderer, &target);
+    let image_no_maps = draw(&gpu, &no_maps, &mut renderer);
     let (agree_no_maps, _) = agreement(&image_no_maps, &reference);
     eprintln!(
         "dynamic box: shadow of {box_shadow} px; {:.2}% of {n} floor pixels agree with the ray cast ({:.2}% without shadow maps)",
@@ -256,7 +245,7 @@ fn a_dynamic_box_casts_a_shadow_map_shadow_and_stays_out_of_the_bake() {
     );
 
     // The box is not in the LC bake: the transmittance equals the bake without it.
-    let (plain, _) = setup(&gpu, &build(&window_file()));
+    let plain = setup(&gpu, &build(&window_file()));
     for which in [ProbeTexture::Transmittance, ProbeTexture::Radiance] {
         assert_eq!(
             renderer.download_probe(&gpu, 0, which).unwrap(),
@@ -270,14 +259,14 @@ fn a_dynamic_box_casts_a_shadow_map_shadow_and_stays_out_of_the_bake() {
 fn a_moving_sun_moves_the_shadow_without_a_bake() {
     let gpu = require_gpu!();
     let mut scene = build(&window_file());
-    let (mut renderer, target) = setup(&gpu, &scene);
+    let mut renderer = setup(&gpu, &scene);
     assert_eq!(renderer.bakes_done, 1);
-    let before = draw(&gpu, &scene, &mut renderer, &target);
+    let before = draw(&gpu, &scene, &mut renderer);
     let sun = entity(&scene, "sun");
     *scene.world.get::<&mut Transform>(sun).unwrap() =
         Transform::looking_at(Vec3::new(4.0, 3.6, 0.5), Vec3::new(0.0, 0.0, -0.6), Vec3::Y);
     engine::systems::propagate_transforms(&mut scene.world);
-    let after = draw(&gpu, &scene, &mut renderer, &target);
+    let after = draw(&gpu, &scene, &mut renderer);
     after.save(out_dir().join("window_moved_sun.png")).unwrap();
     let reference = cpu_lit(&scene, sun_direction(&scene));
     let (agree, n) = agreement(&after, &reference);
@@ -310,8 +299,8 @@ fn stained_glass_tints_the_lc_shadow() {
     let clear = build(&window_file());
     let stained = build(&file);
     let mean_patch_colour = |scene: &Scene| {
-        let (mut renderer, target) = setup(&gpu, scene);
-        let image = draw(&gpu, scene, &mut renderer, &target);
+        let mut renderer = setup(&gpu, scene);
+        let image = draw(&gpu, scene, &mut renderer);
         // The patch as the clear window lights it (ray cast), away from its edges.
         let reference = cpu_lit(&clear, sun_direction(&clear));
         let mut sum = Vec3::ZERO;
