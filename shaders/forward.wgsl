@@ -41,7 +41,7 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     out.clip = frame.view_proj * world;
     out.world_position = world.xyz;
     out.normal = normal_matrix * in.normal;
-    out.uv = in.uv;
+    out.uv = world_aligned_uv(in.uv, world.xyz, out.normal, draw.uv_params.x);
     out.color = in.color;
     out.tangent = vec4<f32>((draw.model * vec4<f32>(in.tangent.xyz, 0.0)).xyz, in.tangent.w);
     return out;

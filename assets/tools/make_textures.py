@@ -12,7 +12,8 @@ import zlib
 OUT = os.path.join(os.path.dirname(__file__), "..", "textures")
 
 
-def write_png(path, width, height, pixel):
+def png_bytes(width, height, pixel):
+    """An RGBA8 PNG of `pixel(x, y) -> (r, g, b, a)`."""
     rows = bytearray()
     for y in range(height):
         rows.append(0)  # filter: none
@@ -27,8 +28,12 @@ def write_png(path, width, height, pixel):
     png += chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0))
     png += chunk(b"IDAT", zlib.compress(bytes(rows), 9))
     png += chunk(b"IEND", b"")
+    return png
+
+
+def write_png(path, width, height, pixel):
     with open(path, "wb") as f:
-        f.write(png)
+        f.write(png_bytes(width, height, pixel))
 
 
 def hash01(x, y, seed):

@@ -3,6 +3,7 @@
 //! renderer runs one struct per pass in the order `render::Renderer::render` shows.
 
 pub mod assets;
+pub mod camera_path;
 pub mod components;
 pub mod error;
 pub mod gpu;

@@ -110,6 +110,7 @@ fn material_hash(assets: &Assets, m: &Material) -> u64 {
         m.transmission,
         m.ior,
         m.dispersion,
+        m.world_uv_tile,
     ]);
     h.f32s(&m.emissive).u64(m.double_sided as u64);
     for t in [m.base_color_texture, m.normal_texture, m.emissive_texture] {

@@ -9,6 +9,7 @@
 use crate::assets::gltf_import::{load_gltf, spawn_gltf, GltfStats};
 use crate::assets::primitives::Primitive;
 use crate::assets::{Aabb, Assets, SamplerDesc, TextureData};
+use crate::camera_path::CameraPath;
 use crate::components::*;
 use crate::error::{EngineError, Result};
 use crate::settings::RenderSettings;
@@ -26,6 +27,9 @@ pub struct SceneFile {
     pub settings: RenderSettings,
     #[serde(default)]
     pub entities: Vec<EntityDesc>,
+    /// Scripted camera paths (`game play --path NAME`).
+    #[serde(default)]
+    pub camera_paths: Vec<CameraPath>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -65,6 +69,18 @@ pub struct EntityDesc {
     /// This entity's surface is a planar reflector (plane: its position and +Y axis).
     #[serde(default)]
     pub planar_reflector: Option<PlanarReflector>,
+    /// Moves around a closed loop of waypoints (dynamic entities only).
+    #[serde(default)]
+    pub path: Option<PathFollow>,
+    /// Bobs up and down (dynamic entities only).
+    #[serde(default)]
+    pub bob: Option<Bob>,
+    /// Time of day: this directional light follows the sun's arc.
+    #[serde(default)]
+    pub day_cycle: Option<DayCycle>,
+    /// The player collects this entity by coming within `radius` metres.
+    #[serde(default)]
+    pub collectible: Option<Collectible>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -171,6 +187,9 @@ pub struct MaterialDesc {
     /// IOR spread between red and blue (per-channel refraction).
     pub dispersion: Option<f32>,
     pub double_sided: Option<bool>,
+    /// Metres per texture repeat of world-aligned texture coordinates (walls, floors:
+    /// the texture keeps its size whatever the entity's scale).
+    pub world_uv: Option<f32>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -236,6 +255,7 @@ pub struct Scene {
     pub settings: RenderSettings,
     /// Per glTF file referenced: what it contained (for `inspect`).
     pub gltf_stats: Vec<(PathBuf, GltfStats)>,
+    pub camera_paths: Vec<CameraPath>,
 }
 
 /// The default demo scene shipped with the engine.
@@ -398,6 +418,7 @@ impl Scene {
                 }
                 world.insert_one(e, spin).expect("entity just spawned");
             }
+            add_motion(path, desc, &mut world, e)?;
             if let Some(c) = &desc.camera {
                 if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0 && c.near > 0.0 && c.far > c.near) {
                     return Err(scene_err(
@@ -438,12 +459,25 @@ impl Scene {
         add_probes(path, file, &mut world, &by_name)?;
         warn_lights_inside_probes(path, &world);
         check_limits(path, &world, &assets)?;
+        let mut names = std::collections::HashSet::new();
+        for p in &file.camera_paths {
+            if let Some(problem) = p.problem() {
+                return Err(scene_err(path, problem));
+            }
+            if !names.insert(p.name.as_str()) {
+                return Err(scene_err(path, format!("camera path name `{}` is used twice", p.name)));
+            }
+        }
+        // Place animated entities where their animation starts (the sun at its hour).
+        crate::systems::animate(&mut world, 0.0);
+        propagate_transforms(&mut world);
         Ok(Scene {
             path: path.to_path_buf(),
             world,
             assets,
             settings: file.settings,
             gltf_stats,
+            camera_paths: file.camera_paths.clone(),
         })
     }
 
@@ -491,6 +525,7 @@ impl Scene {
             assets,
             settings: RenderSettings::default(),
             gltf_stats: vec![(path.to_path_buf(), gltf.stats)],
+            camera_paths: Vec::new(),
         })
     }
 
@@ -586,6 +621,100 @@ impl Scene {
             ("planar_reflectors", w.query::<&PlanarReflector>().iter().count()),
         ]
     }
+}
+
+/// Checks and attaches the animation and gameplay components of one entity.
+fn add_motion(path: &Path, desc: &EntityDesc, world: &mut World, e: Entity) -> Result<()> {
+    let name = desc.name.as_str();
+    let dynamic_only = |what: &str| -> Result<()> {
+        if desc.mobility == Mobility::Static {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: `{what}` moves the entity, so it must be `mobility: Dynamic`"),
+            ));
+        }
+        Ok(())
+    };
+    if let Some(p) = &desc.path {
+        dynamic_only("path")?;
+        for point in &p.points {
+            check_finite(path, name, "path point", point)?;
+        }
+        if p.points.len() < 2 || !(p.speed.is_finite() && p.speed >= 0.0) || p.length() <= 0.0 {
+            return Err(scene_err(
+                path,
+                format!(
+                    "entity `{name}`: a path needs two or more distinct points and a speed >= 0 (got {} points, speed {})",
+                    p.points.len(),
+                    p.speed
+                ),
+            ));
+        }
+        world.insert_one(e, p.clone()).expect("entity just spawned");
+    }
+    if let Some(b) = desc.bob {
+        dynamic_only("bob")?;
+        check_finite(path, name, "bob", &[b.height, b.period_s, b.phase_s])?;
+        if b.period_s <= 0.0 {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: bob period_s {} must be > 0", b.period_s),
+            ));
+        }
+        world.insert_one(e, b).expect("entity just spawned");
+    }
+    if let Some(d) = desc.day_cycle {
+        check_finite(
+            path,
+            name,
+            "day_cycle",
+            &[
+                d.hour,
+                d.seconds_per_hour,
+                d.noon_azimuth_deg,
+                d.noon_elevation_deg,
+                d.sunrise,
+                d.sunset,
+            ],
+        )?;
+        if !matches!(desc.light.map(|l| l.kind), Some(LightKind::Directional)) {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: day_cycle needs a Directional light on the entity"),
+            ));
+        }
+        if !(0.0 <= d.sunrise && d.sunrise < d.sunset && d.sunset <= 24.0) || d.seconds_per_hour < 0.0 {
+            return Err(scene_err(
+                path,
+                format!(
+                    "entity `{name}`: day_cycle needs 0 <= sunrise < sunset <= 24 and seconds_per_hour >= 0 (got {}..{}, {})",
+                    d.sunrise, d.sunset, d.seconds_per_hour
+                ),
+            ));
+        }
+        if !(0.0..=90.0).contains(&d.noon_elevation_deg) {
+            return Err(scene_err(
+                path,
+                format!(
+                    "entity `{name}`: noon_elevation_deg {} is outside [0, 90]",
+                    d.noon_elevation_deg
+                ),
+            ));
+        }
+        let mut d = d;
+        d.advance(0.0); // bring the start hour into daylight
+        world.insert_one(e, d).expect("entity just spawned");
+    }
+    if let Some(c) = desc.collectible {
+        if !(c.radius.is_finite() && c.radius > 0.0) {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: collectible radius {} must be > 0", c.radius),
+            ));
+        }
+        world.insert_one(e, c).expect("entity just spawned");
+    }
+    Ok(())
 }
 
 /// A camera transform that frames `bounds` (its bounding sphere fills the vertical field
@@ -884,6 +1013,15 @@ fn apply_material_desc(
     if let Some(e) = o.emissive {
         check_finite(path, name, "material emissive", &e)?;
         m.emissive = e;
+    }
+    if let Some(tile) = o.world_uv {
+        if !(tile > 0.0 && tile.is_finite()) {
+            return Err(scene_err(
+                path,
+                format!("entity `{name}`: material world_uv {tile} must be a positive number of metres"),
+            ));
+        }
+        m.world_uv_tile = tile;
     }
     if let Some(ior) = o.ior {
         if !(ior >= 1.0 && ior.is_finite()) {

@@ -297,7 +297,7 @@ struct BenchConfig {
 pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
     let (default_scene, modes): (&str, &[&'static str]) = match kind {
         crate::Compare::Shadows => ("bench_shadows.ron", &["lc", "shadowmap", "none"]),
-        crate::Compare::Lc => ("default.ron", &["corrected", "uncorrected", "no-probes"]),
+        crate::Compare::Lc => ("gallery.ron", &["corrected", "uncorrected", "no-probes"]),
         crate::Compare::Reflections => ("bench_reflections.ron", &["lc", "lc+planar", "planar-all"]),
     };
     let path = args

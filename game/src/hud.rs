@@ -1,10 +1,34 @@
-//! The play-mode HUD (egui): frame time and per-pass CPU/GPU times, toggled with F1
-//! (hidden at start unless `--hud`).
-//! Drawn over the tone-mapped frame on the window surface.
+//! The play-mode HUD (egui), drawn over the tone-mapped frame on the window surface:
+//! - always: the game's status (crystals found, time of day, walk/fly) and, once every
+//!   crystal is found, the win message;
+//! - F1 (or `--hud`): the engine panel, frame time and per-pass CPU/GPU times, and the
+//!   technique switches.
 
+use crate::controller::Mode;
+use crate::gameplay::CrystalHunt;
+use engine::components::DayCycle;
 use engine::render::{FrameCpuTimes, GpuPassTimes};
 use std::collections::VecDeque;
 use winit::window::Window;
+
+/// What the HUD shows besides the timings: the game's state and the render settings.
+pub struct GameStatus<'a> {
+    pub settings: &'a engine::settings::RenderSettings,
+    pub hunt: &'a CrystalHunt,
+    /// The sun's clock, if the scene has one.
+    pub day: Option<DayCycle>,
+    pub mode: Mode,
+    /// Following a scripted camera path (no player input).
+    pub scripted: bool,
+    /// The cursor is grabbed for mouse look.
+    pub grabbed: bool,
+}
+
+/// "10:30".
+fn clock(hour: f32) -> String {
+    let minutes = (hour.rem_euclid(24.0) * 60.0).round() as u32 % (24 * 60);
+    format!("{:02}:{:02}", minutes / 60, minutes % 60)
+}
 
 pub struct Hud {
     pub visible: bool,
@@ -59,6 +83,40 @@ impl Hud {
         self.frame_ms.iter().sum::<f64>() / self.frame_ms.len().max(1) as f64
     }
 
+    /// What the HUD shows, as one JSON object (printed when `--frames` ends a run, so
+    /// tests can check the numbers): frames drawn, frame time mean and median over the
+    /// last 120 frames, the last frame's CPU pass times, the last GPU pass times (when
+    /// profiling is on), the crystals and the clock.
+    pub fn report(&self, frames: u64, status: &GameStatus) -> String {
+        let mut sorted: Vec<f64> = self.frame_ms.iter().copied().collect();
+        sorted.sort_by(f64::total_cmp);
+        let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
+        let cpu: serde_json::Map<String, serde_json::Value> = self
+            .cpu
+            .passes
+            .iter()
+            .map(|(n, ms)| (n.to_string(), (*ms).into()))
+            .collect();
+        let gpu: serde_json::Map<String, serde_json::Value> = self
+            .gpu
+            .iter()
+            .flatten()
+            .map(|(n, ms)| (n.clone(), (*ms).into()))
+            .collect();
+        serde_json::json!({
+            "frames": frames,
+            "frame_ms_mean": self.mean_frame_ms(),
+            "frame_ms_median": median,
+            "cpu_ms": cpu,
+            "gpu_ms": gpu,
+            "crystals": { "collected": status.hunt.collected.len(), "total": status.hunt.total },
+            "won": status.hunt.won(),
+            "hour": status.day.map(|d| d.hour),
+            "mode": if status.scripted { "scripted".to_string() } else { format!("{:?}", status.mode).to_lowercase() },
+        })
+        .to_string()
+    }
+
     /// Draws the HUD into `target` (already holding the frame).
     pub fn draw(
         &mut self,
@@ -67,16 +125,18 @@ impl Hud {
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
         size: (u32, u32),
-        settings: &engine::settings::RenderSettings,
+        status: &GameStatus,
     ) {
-        if !self.visible {
-            return;
-        }
+        let settings = status.settings;
         let (device, queue) = (&gpu.device, &gpu.queue);
         let input = self.state.take_egui_input(window);
         let mean = self.mean_frame_ms();
-        let (cpu, gpu) = (&self.cpu, &self.gpu);
+        let (cpu, gpu, visible) = (&self.cpu, &self.gpu, self.visible);
         let mut output = self.context.run_pass(input, |ctx| {
+            game_overlay(ctx, status);
+            if !visible {
+                return;
+            }
             egui::Window::new("Engine")
                 .default_pos([12.0, 12.0])
                 .resizable(false)
@@ -108,7 +168,11 @@ impl Hud {
                         settings.reflections.planar,
                         on(settings.lc.refraction)
                     ));
-                    ui.label("F1 HUD · F2 GPU timing · WASD/QE fly · RMB look · LMB orbit · wheel dolly · Esc quit");
+                    ui.label(match status.mode {
+                        Mode::Walk => "WASD walk · Shift run · Space jump · mouse look (click grabs, Esc lets go) · F fly",
+                        Mode::Fly => "WASD/QE fly · Shift faster · RMB look · LMB orbit · wheel dolly · F walk",
+                    });
+                    ui.label("T pause the sun · [ ] time of day · F1 HUD · F2 GPU timing · Esc quit");
                 });
         });
         self.state
@@ -155,5 +219,72 @@ impl Hud {
         }
         // Applied above; epaint asserts that nothing is dropped unapplied.
         textures.clear();
+    }
+}
+
+/// The game's own corner of the screen: crystals, clock, mode; the win message.
+fn game_overlay(ctx: &egui::Context, status: &GameStatus) {
+    let frame = egui::Frame::new()
+        .fill(egui::Color32::from_black_alpha(150))
+        .corner_radius(6)
+        .inner_margin(egui::Margin::symmetric(12, 8));
+    egui::Area::new(egui::Id::unique("game_status"))
+        .anchor(egui::Align2::RIGHT_TOP, [-12.0, 12.0])
+        .interactable(false)
+        .show(ctx, |ui| {
+            frame.show(ui, |ui| {
+                if status.hunt.active() {
+                    ui.label(
+                        egui::RichText::new(status.hunt.progress())
+                            .size(22.0)
+                            .strong()
+                            .color(egui::Color32::from_rgb(120, 230, 255)),
+                    );
+                }
+                if let Some(day) = status.day {
+                    let paused = if day.paused { " (paused)" } else { "" };
+                    ui.label(
+                        egui::RichText::new(format!("Sun {}{paused}", clock(day.hour)))
+                            .size(15.0)
+                            .color(egui::Color32::from_rgb(255, 225, 170)),
+                    );
+                }
+                let mode = match (status.scripted, status.mode) {
+                    (true, _) => "scripted path",
+                    (false, Mode::Walk) if status.grabbed => "walking",
+                    (false, Mode::Walk) => "walking (click to look around)",
+                    (false, Mode::Fly) => "flying",
+                };
+                ui.label(
+                    egui::RichText::new(mode)
+                        .size(13.0)
+                        .color(egui::Color32::from_gray(200)),
+                );
+            });
+        });
+    if let Some(message) = status.hunt.win_message() {
+        egui::Area::new(egui::Id::unique("win"))
+            .anchor(egui::Align2::CENTER_CENTER, [0.0, -40.0])
+            .interactable(false)
+            .show(ctx, |ui| {
+                frame.show(ui, |ui| {
+                    ui.label(
+                        egui::RichText::new(message)
+                            .size(30.0)
+                            .strong()
+                            .color(egui::Color32::from_rgb(255, 240, 160)),
+                    );
+                });
+            });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn clock_formats_hours_and_minutes() {
+        assert_eq!(super::clock(10.5), "10:30");
+        assert_eq!(super::clock(6.0), "06:00");
+        assert_eq!(super::clock(17.999), "18:00");
     }
 }

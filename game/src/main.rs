@@ -1,7 +1,9 @@
 //! `game`: plays the demo level (the default), renders scenes headless, inspects scene
 //! and glTF files, and benchmarks the renderer.
 
+mod collision;
 mod controller;
+mod gameplay;
 mod headless;
 mod hud;
 mod inspect;
@@ -64,6 +66,13 @@ pub struct PlayArgs {
     /// Camera to start from (the scene's first camera when omitted).
     #[arg(long)]
     pub camera: Option<String>,
+    /// Follow the scene's scripted camera path NAME instead of the player's input; the
+    /// simulation then runs on a fixed 30 Hz clock, so runs are reproducible.
+    #[arg(long, value_name = "NAME")]
+    pub path: Option<String>,
+    /// Start in free-fly mode instead of walking (F toggles).
+    #[arg(long)]
+    pub fly: bool,
     /// Exit after this many frames.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub frames: Option<u64>,
@@ -133,7 +142,7 @@ pub struct BenchArgs {
     pub camera: Option<String>,
     /// Compare techniques in one run, interleaved, and report ratios of medians:
     /// `shadows` (default scene assets/scenes/bench_shadows.ron), `reflections`
-    /// (assets/scenes/bench_reflections.ron) or `lc` (the demo scene).
+    /// (assets/scenes/bench_reflections.ron) or `lc` (assets/scenes/gallery.ron).
     #[arg(long, value_enum)]
     pub compare: Option<Compare>,
     /// Rounds of the interleaved comparison (each config renders --frames per round).
@@ -172,6 +181,8 @@ fn run(cli: Cli) -> Result<()> {
         None => play::run(PlayArgs {
             scene: None,
             camera: None,
+            path: None,
+            fly: false,
             frames: None,
             screenshot: None,
             hud: false,

@@ -1,13 +1,21 @@
-//! `game play`: a window on a scene with a fly/orbit camera and the HUD. `--frames N`
-//! exits after N frames and `--screenshot PATH` saves the last one (for tests under
-//! xvfb-run).
+//! `game play`: the game in a window. The player walks the level (or flies, F), collects
+//! the crystals, scrubs the time of day, switches techniques and watches the HUD.
+//! `--path NAME` follows a scripted camera path on a fixed 30 Hz clock; `--frames N`
+//! exits after N frames and `--screenshot PATH` saves the last one, and then a `hud:`
+//! line reports what the HUD measured (for tests under xvfb-run).
+//!
+//! Per frame, in order: input → player (or path) → animations → gameplay → hierarchy →
+//! render → HUD.
 
-use crate::controller::CameraController;
+use crate::collision::Colliders;
+use crate::controller::{CameraController, Mode, EYE_HEIGHT};
+use crate::gameplay::CrystalHunt;
 use crate::headless::load_scene;
-use crate::hud::Hud;
+use crate::hud::{GameStatus, Hud};
 use crate::{scene_path, PlayArgs};
 use anyhow::{anyhow, Context, Result};
-use engine::components::Transform;
+use engine::camera_path::CameraPath;
+use engine::components::{DayCycle, Mobility, Transform};
 use engine::gpu::Gpu;
 use engine::hecs::Entity;
 use engine::render::target::read_texture_rgba8;
@@ -20,7 +28,12 @@ use winit::application::ApplicationHandler;
 use winit::event::{DeviceEvent, ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{KeyCode, PhysicalKey};
-use winit::window::{Window, WindowId};
+use winit::window::{CursorGrabMode, Window, WindowId};
+
+/// The clock of scripted runs (`--path`): every frame advances the world by this much.
+const PATH_DT: f32 = 1.0 / 30.0;
+/// In-game hours per second while [ or ] is held.
+const SCRUB_HOURS_PER_SECOND: f32 = 2.0;
 
 pub fn run(args: PlayArgs) -> Result<()> {
     let path = scene_path(&args.scene);
@@ -37,16 +50,53 @@ pub fn run(args: PlayArgs) -> Result<()> {
         .world
         .get::<&Transform>(camera)
         .map_err(|_| anyhow!("camera has no transform"))?;
+    let path_to_follow = match &args.path {
+        Some(name) => Some(
+            scene
+                .camera_paths
+                .iter()
+                .find(|p| &p.name == name)
+                .cloned()
+                .ok_or_else(|| {
+                    let names: Vec<&str> = scene.camera_paths.iter().map(|p| p.name.as_str()).collect();
+                    anyhow!(
+                        "{}: no camera path named `{name}` (paths: {})",
+                        path.display(),
+                        if names.is_empty() {
+                            "none".to_string()
+                        } else {
+                            names.join(", ")
+                        }
+                    )
+                })?,
+        ),
+        None => None,
+    };
     let bounds = scene.bounds();
     let orbit = if bounds.is_empty() {
         5.0
     } else {
         (bounds.center() - start.translation).length()
     };
+    let colliders = Colliders::from_world(&scene.world, &scene.assets, Mobility::Static);
+    let mut controller = CameraController::from_transform(&start, orbit);
+    // Walk where there is ground under the start (else, e.g. a lone model, fly).
+    let has_ground =
+        crate::collision::ground_height(colliders.boxes.iter(), &controller.body, controller.feet()).is_some();
+    if has_ground && !args.fly {
+        controller.set_mode(Mode::Walk);
+    }
+    let hunt = CrystalHunt::new(&scene.world);
     let event_loop = EventLoop::new().context("opening the window system (is DISPLAY set? try xvfb-run)")?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let mut app = App {
-        controller: CameraController::from_transform(&start, orbit),
+        controller,
+        start,
+        colliders,
+        hunt,
+        path: path_to_follow,
+        scrub: 0.0,
+        grabbed: false,
         args,
         scene,
         camera,
@@ -77,6 +127,15 @@ struct App {
     scene: Scene,
     camera: Entity,
     controller: CameraController,
+    /// Where the player starts (and respawns after falling out of the level).
+    start: Transform,
+    colliders: Colliders,
+    hunt: CrystalHunt,
+    path: Option<CameraPath>,
+    /// -1, 0 or +1 while [ or ] is held.
+    scrub: f32,
+    /// The cursor is grabbed for mouse look (walk mode).
+    grabbed: bool,
     window: Option<WindowState>,
     frames: u64,
     last_frame: Instant,
@@ -151,16 +210,44 @@ impl App {
             return Ok(()); // minimised: nothing to draw
         }
         let now = Instant::now();
-        let dt = (now - self.last_frame).as_secs_f32();
+        let wall_dt = (now - self.last_frame).as_secs_f32();
         self.last_frame = now;
+        let dt = if self.path.is_some() { PATH_DT } else { wall_dt };
 
-        // Systems, in frame order: input → camera → animations → hierarchy.
-        self.controller.update(dt);
-        engine::systems::animate(&mut self.scene.world, dt);
+        // Systems, in frame order: player (or path) → animations → gameplay → hierarchy.
+        let camera_transform = match &self.path {
+            Some(path) => {
+                let t = path.sample(self.frames as f32 * PATH_DT);
+                self.controller.position = t.translation;
+                t
+            }
+            None => {
+                let dynamic = Colliders::from_world(&self.scene.world, &self.scene.assets, Mobility::Dynamic);
+                self.controller.update(dt, self.colliders.chain(&dynamic));
+                if self.controller.position.y < -20.0 {
+                    log::warn!("fell out of the level; back to the start");
+                    let mode = self.controller.mode;
+                    self.controller = CameraController::from_transform(&self.start, self.controller.orbit_distance);
+                    self.controller.set_mode(mode);
+                }
+                self.controller.transform()
+            }
+        };
         if let Ok(mut t) = self.scene.world.get::<&mut Transform>(self.camera) {
-            *t = self.controller.transform();
+            *t = camera_transform;
         }
+        if self.scrub != 0.0 {
+            engine::systems::scrub_day(&mut self.scene.world, self.scrub * SCRUB_HOURS_PER_SECOND * dt);
+        }
+        engine::systems::animate(&mut self.scene.world, dt);
         propagate_transforms(&mut self.scene.world);
+        let feet = camera_transform.translation - engine::glam::Vec3::Y * EYE_HEIGHT;
+        for name in self
+            .hunt
+            .update(&mut self.scene.world, feet, self.controller.body.height, dt)
+        {
+            println!("collected {name} ({})", self.hunt.progress());
+        }
 
         let frame = match ws.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
@@ -187,7 +274,15 @@ impl App {
             extent,
         )?;
         let gpu_times = ws.renderer.take_gpu_times(&ws.gpu);
-        ws.hud.record(dt as f64 * 1e3, cpu, gpu_times);
+        ws.hud.record(wall_dt as f64 * 1e3, cpu, gpu_times);
+        let status = GameStatus {
+            settings: &self.scene.settings,
+            hunt: &self.hunt,
+            day: self.scene.world.query::<&DayCycle>().iter().next().copied(),
+            mode: self.controller.mode,
+            scripted: self.path.is_some(),
+            grabbed: self.grabbed,
+        };
         let mut encoder = ws
             .gpu
             .device
@@ -196,14 +291,8 @@ impl App {
             format: Some(ws.config.format.remove_srgb_suffix()),
             ..Default::default()
         });
-        ws.hud.draw(
-            &ws.window,
-            &ws.gpu,
-            &mut encoder,
-            &hud_target,
-            extent,
-            &self.scene.settings,
-        );
+        ws.hud
+            .draw(&ws.window, &ws.gpu, &mut encoder, &hud_target, extent, &status);
         ws.gpu.queue.submit([encoder.finish()]);
 
         self.frames += 1;
@@ -216,9 +305,30 @@ impl App {
         ws.window.pre_present_notify();
         ws.gpu.queue.present(frame);
         if last {
+            println!("hud: {}", ws.hud.report(self.frames, &status));
             event_loop.exit();
         }
         Ok(())
+    }
+
+    /// Grabs the cursor for mouse look (walk mode) or lets it go.
+    fn set_grab(&mut self, grab: bool) {
+        let Some(ws) = &self.window else { return };
+        if grab {
+            let grabbed = ws
+                .window
+                .set_cursor_grab(CursorGrabMode::Locked)
+                .or_else(|_| ws.window.set_cursor_grab(CursorGrabMode::Confined));
+            if let Err(e) = grabbed {
+                log::warn!("cannot grab the cursor ({e}); hold the right mouse button to look");
+                return;
+            }
+        } else {
+            let _ = ws.window.set_cursor_grab(CursorGrabMode::None);
+        }
+        ws.window.set_cursor_visible(!grab);
+        self.grabbed = grab;
+        self.controller.mouse_look = grab;
     }
 }
 
@@ -260,28 +370,63 @@ impl ApplicationHandler for App {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
-        let Some(ws) = self.window.as_mut() else { return };
-        let consumed = ws.hud.on_event(&ws.window, &event);
+        let consumed = match self.window.as_mut() {
+            Some(ws) => ws.hud.on_event(&ws.window, &event),
+            None => return,
+        };
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             // A minimised window reports zero size: keep the old configuration (frames are
             // skipped while it is zero).
             WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
-                ws.config.width = size.width;
-                ws.config.height = size.height;
-                ws.surface.configure(&ws.gpu.device, &ws.config);
+                if let Some(ws) = self.window.as_mut() {
+                    ws.config.width = size.width;
+                    ws.config.height = size.height;
+                    ws.surface.configure(&ws.gpu.device, &ws.config);
+                }
             }
-            WindowEvent::Focused(false) => self.controller.release_all(),
+            WindowEvent::Focused(false) => {
+                self.controller.release_all();
+                self.scrub = 0.0;
+                self.set_grab(false);
+            }
             WindowEvent::KeyboardInput { event, .. } => {
                 let PhysicalKey::Code(code) = event.physical_key else {
                     return;
                 };
                 let pressed = event.state == ElementState::Pressed;
                 match code {
-                    KeyCode::Escape if pressed => {
-                        event_loop.exit();
+                    // Esc first lets the cursor go, then quits.
+                    KeyCode::Escape if pressed && self.grabbed => self.set_grab(false),
+                    KeyCode::Escape if pressed => event_loop.exit(),
+                    KeyCode::KeyF if pressed && !event.repeat => {
+                        let mode = match self.controller.mode {
+                            Mode::Walk => Mode::Fly,
+                            Mode::Fly => Mode::Walk,
+                        };
+                        self.controller.set_mode(mode);
+                        if mode == Mode::Fly {
+                            self.set_grab(false);
+                        }
                     }
-                    KeyCode::F1 if pressed && !event.repeat => ws.hud.visible = !ws.hud.visible,
+                    KeyCode::KeyT if pressed && !event.repeat => {
+                        for day in self.scene.world.query_mut::<&mut DayCycle>() {
+                            day.paused = !day.paused;
+                        }
+                    }
+                    KeyCode::BracketLeft | KeyCode::BracketRight => {
+                        let dir = if code == KeyCode::BracketLeft { -1.0 } else { 1.0 };
+                        if pressed {
+                            self.scrub = dir;
+                        } else if self.scrub == dir {
+                            self.scrub = 0.0;
+                        }
+                    }
+                    KeyCode::F1 if pressed && !event.repeat => {
+                        if let Some(ws) = self.window.as_mut() {
+                            ws.hud.visible = !ws.hud.visible;
+                        }
+                    }
                     KeyCode::Digit1
                     | KeyCode::Digit2
                     | KeyCode::Digit3
@@ -293,8 +438,10 @@ impl ApplicationHandler for App {
                         toggle_technique(&mut self.scene.settings, code);
                     }
                     KeyCode::F2 if pressed && !event.repeat => {
-                        ws.profiling = !ws.profiling;
-                        ws.renderer.set_profiling(&ws.gpu, ws.profiling);
+                        if let Some(ws) = self.window.as_mut() {
+                            ws.profiling = !ws.profiling;
+                            ws.renderer.set_profiling(&ws.gpu, ws.profiling);
+                        }
                     }
                     _ if !consumed => self.controller.key(code, pressed),
                     _ => {}
@@ -302,6 +449,10 @@ impl ApplicationHandler for App {
             }
             WindowEvent::MouseInput { state, button, .. } if !consumed => {
                 let pressed = state == ElementState::Pressed;
+                if pressed && self.controller.mode == Mode::Walk && !self.grabbed && self.path.is_none() {
+                    self.set_grab(true);
+                    return;
+                }
                 match button {
                     MouseButton::Left => self.controller.mouse_button(true, pressed),
                     MouseButton::Right => self.controller.mouse_button(false, pressed),

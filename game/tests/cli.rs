@@ -202,7 +202,7 @@ fn render_default_scene_and_each_sample() {
     let o = game(&["render", "--camera", "nosuch", "--out", png.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(
-        text(&o.stderr).contains("main, top"),
+        text(&o.stderr).contains("main, overview"),
         "lists cameras: {}",
         text(&o.stderr)
     );
@@ -278,11 +278,106 @@ fn bench_writes_the_report() {
     assert_eq!(v["settings"]["profiling"], true);
 }
 
-#[test]
-fn play_runs_frames_and_writes_a_screenshot() {
+fn have_display() -> bool {
     if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
         assert!(!in_ci(), "CI=true but no DISPLAY: run the tests under xvfb-run");
         eprintln!("\n!!!!!!!! SKIPPING PLAY TEST: no DISPLAY (use xvfb-run) !!!!!!!!\n");
+        return false;
+    }
+    true
+}
+
+/// The `hud: {...}` line `play --frames` prints at the end.
+fn hud_report(o: &Output) -> serde_json::Value {
+    let stdout = text(&o.stdout);
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("hud: "))
+        .unwrap_or_else(|| panic!("no hud line in {stdout}"));
+    serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}"))
+}
+
+/// The demo level along its scripted `tour` path: 120 frames on the fixed 30 Hz clock
+/// (4 s) in a real window, which pick up the two crystals the path passes; the
+/// screenshot (with the game's HUD corner) matches the golden, and what the HUD measured
+/// is sane.
+#[test]
+fn play_follows_a_scripted_path_collects_crystals_and_matches_the_golden() {
+    if !have_display() {
+        return;
+    }
+    let png = out("play-tour.png");
+    let _ = std::fs::remove_file(&png);
+    let o = game(&[
+        "play",
+        "--path",
+        "tour",
+        "--frames",
+        "120",
+        "--size",
+        "640x360",
+        "--set",
+        "profiling=true",
+        "--screenshot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    assert!(
+        stdout.contains("collected crystal_1") && stdout.contains("collected crystal_2"),
+        "{stdout}"
+    );
+    let img = read_png(&png);
+    assert_eq!(img.dimensions(), (640, 360));
+    let stats = scene_tests::golden::check("play_tour", &img, scene_tests::golden::Thresholds::default())
+        .unwrap_or_else(|e| panic!("{e:#}"));
+    eprintln!("play_tour FLIP: {stats:?}");
+
+    let hud = hud_report(&o);
+    assert_eq!(hud["frames"], 120, "{hud}");
+    assert_eq!(hud["crystals"]["collected"], 2, "{hud}");
+    assert_eq!(hud["crystals"]["total"], 6, "{hud}");
+    assert_eq!(hud["won"], false);
+    assert_eq!(hud["mode"], "scripted");
+    // The sun's clock: 10:30 + 4 s at 20 s per hour.
+    let hour = hud["hour"].as_f64().unwrap();
+    assert!((hour - 10.7).abs() < 0.01, "{hour}");
+    let mean = hud["frame_ms_mean"].as_f64().unwrap();
+    let median = hud["frame_ms_median"].as_f64().unwrap();
+    assert!(mean.is_finite() && mean > 0.0 && mean < 60_000.0, "{hud}");
+    assert!(median > 0.0 && median <= mean * 10.0, "{hud}");
+    // Every pass of the frame is timed on the GPU, each a positive part of the frame.
+    let gpu = hud["gpu_ms"].as_object().unwrap();
+    let mut gpu_total = 0.0;
+    for pass in ["shadow_map", "planar_reflection", "forward", "tonemap"] {
+        let ms = gpu
+            .get(pass)
+            .and_then(|v| v.as_f64())
+            .unwrap_or_else(|| panic!("no GPU time for {pass}: {hud}"));
+        assert!(ms.is_finite() && ms > 0.0, "{pass}: {ms}");
+        gpu_total += ms;
+    }
+    assert!(
+        gpu["forward"].as_f64().unwrap() > gpu["tonemap"].as_f64().unwrap(),
+        "{hud}"
+    );
+    assert!(
+        gpu_total < mean * 3.0 + 50.0,
+        "GPU passes {gpu_total} ms vs frame {mean} ms"
+    );
+    let cpu = hud["cpu_ms"].as_object().unwrap();
+    assert!(
+        cpu.values()
+            .all(|v| v.as_f64().is_some_and(|ms| (0.0..10_000.0).contains(&ms))),
+        "{hud}"
+    );
+}
+
+/// Real-time play on the level: walking mode from the start camera, the window shows the
+/// scene; a missing scene is a clean error.
+#[test]
+fn play_walks_the_level_in_real_time_and_rejects_a_missing_scene() {
+    if !have_display() {
         return;
     }
     let png = out("play.png");
@@ -290,7 +385,7 @@ fn play_runs_frames_and_writes_a_screenshot() {
     let o = game(&[
         "play",
         "--frames",
-        "60",
+        "10",
         "--size",
         "320x192",
         "--screenshot",
@@ -300,10 +395,20 @@ fn play_runs_frames_and_writes_a_screenshot() {
     let img = read_png(&png);
     assert_eq!(img.dimensions(), (320, 192));
     assert!(foreground_fraction(&img) > 0.3, "the window shows the scene");
+    let hud = hud_report(&o);
+    assert_eq!(hud["mode"], "walk", "{hud}");
+    assert_eq!(hud["crystals"]["collected"], 0, "{hud}");
 
     let o = game(&["play", "no/such/scene.ron", "--frames", "1"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("no/such/scene.ron"));
+    let o = game(&["play", "--path", "nosuch", "--frames", "1"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("no camera path named `nosuch` (paths: tour)"),
+        "{}",
+        text(&o.stderr)
+    );
 }
 
 #[test]
@@ -315,7 +420,7 @@ fn bake_writes_ktx2_files_and_debug_probe_writes_a_cross() {
     let _ = std::fs::remove_dir_all(&dir);
     let o = game(&["bake", "assets/scenes/default.ron", "--out", dir.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o.stderr));
-    for probe in ["hall_probe", "glass_probe"] {
+    for probe in ["hall_probe", "alcove_probe", "ice_probe"] {
         let file = dir.join(format!("{probe}.ktx2"));
         let bytes = std::fs::read(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
         assert_eq!(&bytes[..12], b"\xABKTX 20\xBB\r\n\x1A\n", "{probe}: KTX2 identifier");
@@ -337,13 +442,13 @@ fn bake_writes_ktx2_files_and_debug_probe_writes_a_cross() {
     let o = game(&["render", "--debug-probe", "nosuch", "--out", png.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(
-        text(&o.stderr).contains("glass_probe, hall_probe"),
+        text(&o.stderr).contains("alcove_probe, hall_probe, ice_probe"),
         "{}",
         text(&o.stderr)
     );
 
     let o = game(&["inspect", "assets/scenes/default.ron"]);
-    assert!(lines(&o).iter().any(|l| l == "probes: 2"), "{:?}", lines(&o));
+    assert!(lines(&o).iter().any(|l| l == "probes: 3"), "{:?}", lines(&o));
 }
 
 #[test]

@@ -16,6 +16,27 @@ struct DrawUniforms {
     // x: double sided (0/1); y: pinned probe index, NO_PROBE for none; z: dispersion
     // as bitcast f32 (IOR spread between red and blue); w: 1 on a planar reflector.
     flags: vec4<u32>,
+    // x: metres per texture repeat of world-aligned UVs (0: the mesh's UVs).
+    uv_params: vec4<f32>,
+}
+
+// Texture coordinates of a world-aligned material: the world position projected along
+// the normal's dominant axis (walls keep their texel density at any scale); the mesh's
+// own UVs when `tile` is 0.
+fn world_aligned_uv(mesh_uv: vec2<f32>, world_position: vec3<f32>, world_normal: vec3<f32>, tile: f32) -> vec2<f32> {
+    if tile <= 0.0 {
+        return mesh_uv;
+    }
+    let n = abs(world_normal);
+    var uv: vec2<f32>;
+    if n.x >= n.y && n.x >= n.z {
+        uv = vec2<f32>(world_position.z, -world_position.y);
+    } else if n.y >= n.z {
+        uv = world_position.xz;
+    } else {
+        uv = vec2<f32>(world_position.x, -world_position.y);
+    }
+    return uv / tile;
 }
 
 struct VertexInput {

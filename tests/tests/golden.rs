@@ -1,4 +1,5 @@
-//! Golden images (FLIP) of the shipped default scene and a shared glTF sample. The
+//! Golden images (FLIP) of the shipped scenes (the demo level and the calibration
+//! gallery) and a shared glTF sample. The
 //! geometry and shading are proven by render_geometry.rs; these catch everything else
 //! that changes a picture (materials, textures, tone mapping, lights).
 
@@ -7,11 +8,19 @@ use scene_tests::golden::{check, flip, Thresholds};
 use scene_tests::{fixture, render, require_gpu};
 
 #[test]
-fn default_scene_main_camera() {
+fn level_overview_camera() {
     let gpu = require_gpu!();
     let scene = Scene::load(&engine::scene::default_scene_path()).unwrap();
+    let image = render(&gpu, &scene, Some("overview"), (320, 180)).unwrap();
+    check("level_overview", &image, Thresholds::default()).unwrap();
+}
+
+#[test]
+fn gallery_scene_main_camera() {
+    let gpu = require_gpu!();
+    let scene = Scene::load(&fixture("assets/scenes/gallery.ron")).unwrap();
     let image = render(&gpu, &scene, Some("main"), (256, 192)).unwrap();
-    check("default_main", &image, Thresholds::default()).unwrap();
+    check("gallery_main", &image, Thresholds::default()).unwrap();
 
     // The comparison is not blind: the image mirrored left-right, or rendered with the
     // other camera, is far outside the same thresholds.

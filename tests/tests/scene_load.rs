@@ -13,8 +13,8 @@ fn summary(scene: &Scene) -> std::collections::HashMap<&'static str, usize> {
 }
 
 #[test]
-fn default_scene_loads() {
-    let scene = Scene::load(&engine::scene::default_scene_path()).unwrap();
+fn gallery_scene_loads() {
+    let scene = Scene::load(&fixture("assets/scenes/gallery.ron")).unwrap();
     let s = summary(&scene);
     assert_eq!(s["lights"], 2);
     assert_eq!(s["cameras"], 2);
@@ -22,6 +22,52 @@ fn default_scene_loads() {
     assert_eq!(s["textures"], 3);
     assert!(s["triangles"] > 1000);
     assert!(scene.camera(Some("main")).is_some() && scene.camera(Some("top")).is_some());
+}
+
+/// The demo level holds what its issue asks for: two blending probes plus the ice
+/// sculpture's own, a planar floor, a refractive object pinned to its probe, a tinted
+/// pane, static interior casters, dynamic movers, six collectible crystals, a sun on a
+/// day cycle and a scripted path.
+#[test]
+fn demo_level_has_every_ingredient() {
+    let scene = Scene::load(&engine::scene::default_scene_path()).unwrap();
+    let s = summary(&scene);
+    assert_eq!(s["probes"], 3);
+    assert_eq!(s["planar_reflectors"], 1);
+    let w = &scene.world;
+    assert_eq!(w.query::<&Collectible>().iter().count(), 6);
+    assert_eq!(w.query::<&PathFollow>().iter().count(), 3);
+    assert_eq!(w.query::<(&DayCycle, &Light)>().iter().count(), 1);
+    let refractive: Vec<bool> = w
+        .query::<(&Material, Option<&PinnedProbe>)>()
+        .iter()
+        .filter(|(m, _)| m.transmission > 0.5 && m.ior > 1.0)
+        .map(|(_, pin)| pin.is_some())
+        .collect();
+    assert!(refractive.len() >= 2, "ice sculpture and the tinted pane");
+    let tinted = w
+        .query::<&Material>()
+        .iter()
+        .filter(|m| m.transmission > 0.0 && m.base_color[1] < 0.6)
+        .count();
+    assert_eq!(tinted, 1, "the rose pane");
+    assert!(refractive.iter().filter(|pinned| **pinned).count() >= 1);
+    let interior_static = w
+        .query::<(&MeshHandle, &Mobility, &ShadowRole)>()
+        .iter()
+        .filter(|(_, m, r)| **m == Mobility::Static && **r == ShadowRole::Interior)
+        .count();
+    assert!(interior_static >= 6, "{interior_static}");
+    let paths: Vec<&str> = scene.camera_paths.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(paths, ["tour"]);
+    // Two probes blend across the archway: both influences cover its middle.
+    let arch = Vec3::new(8.2, 1.5, 0.0);
+    let covering = w
+        .query::<&ReflectionProbe>()
+        .iter()
+        .filter(|p| p.influence.contains(arch))
+        .count();
+    assert_eq!(covering, 2);
 }
 
 #[test]
@@ -227,4 +273,59 @@ fn settings_overrides() {
         err.contains("exposure") && err.contains("tonemap"),
         "lists the known keys: {err}"
     );
+}
+
+#[test]
+fn animation_gameplay_and_path_errors_name_the_entity() {
+    let cases = [
+        (
+            "static_path.ron",
+            r#"(entities: [(name: "crate", path: Some((points: [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0)], speed: 1.0)))])"#,
+            "entity `crate`: `path` moves the entity, so it must be `mobility: Dynamic`",
+        ),
+        (
+            "short_path.ron",
+            r#"(entities: [(name: "crate", mobility: Dynamic, path: Some((points: [(0.0, 0.0, 0.0)], speed: 1.0)))])"#,
+            "entity `crate`: a path needs two or more distinct points",
+        ),
+        (
+            "bad_bob.ron",
+            r#"(entities: [(name: "gem", mobility: Dynamic, bob: Some((height: 0.1, period_s: 0.0)))])"#,
+            "entity `gem`: bob period_s 0 must be > 0",
+        ),
+        (
+            "day_without_sun.ron",
+            r#"(entities: [(name: "sun", day_cycle: Some((hour: 9.0, seconds_per_hour: 1.0, noon_elevation_deg: 40.0)))])"#,
+            "entity `sun`: day_cycle needs a Directional light",
+        ),
+        (
+            "bad_day.ron",
+            r#"(entities: [(name: "sun", light: Some((kind: Directional, intensity: 1.0)), day_cycle: Some((hour: 9.0, seconds_per_hour: 1.0, noon_elevation_deg: 40.0, sunrise: 19.0)))])"#,
+            "0 <= sunrise < sunset <= 24",
+        ),
+        (
+            "bad_collectible.ron",
+            r#"(entities: [(name: "gem", collectible: Some((radius: -1.0)))])"#,
+            "entity `gem`: collectible radius -1 must be > 0",
+        ),
+        (
+            "bad_world_uv.ron",
+            r#"(entities: [(name: "wall", mesh: Some(Primitive(Cube)), material: Some((world_uv: Some(0.0))))])"#,
+            "entity `wall`: material world_uv 0 must be a positive number of metres",
+        ),
+        (
+            "one_key_path.ron",
+            r#"(camera_paths: [(name: "tour", keys: [(time: 0.0, position: (0.0, 1.0, 0.0), look_at: (0.0, 1.0, -1.0))])])"#,
+            "camera path `tour` needs at least two keys",
+        ),
+        (
+            "backwards_path.ron",
+            r#"(camera_paths: [(name: "tour", keys: [(time: 1.0, position: (0.0, 1.0, 0.0), look_at: (0.0, 1.0, -1.0)), (time: 0.5, position: (1.0, 1.0, 0.0), look_at: (0.0, 1.0, -1.0))])])"#,
+            "camera path `tour`: key 1 time 0.5 is not after key 0 time 1",
+        ),
+    ];
+    for (name, text, expected) in cases {
+        let msg = load_err(name, text);
+        assert!(msg.contains(expected), "{name}: {msg}");
+    }
 }

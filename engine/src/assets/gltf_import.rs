@@ -513,6 +513,7 @@ impl Importer<'_> {
             transmission: m.transmission().map(|t| t.transmission_factor()).unwrap_or(0.0),
             ior: m.ior().unwrap_or(1.5),
             dispersion: 0.0,
+            world_uv_tile: 0.0,
             double_sided: m.double_sided(),
         }
     }

@@ -105,6 +105,8 @@ pub struct DrawUniforms {
     pub emissive_metallic: [f32; 4],
     pub params: [f32; 4],
     pub flags: [u32; 4],
+    /// x: metres per texture repeat of world-aligned UVs (0: the mesh's UVs); yzw unused.
+    pub uv_params: [f32; 4],
 }
 
 impl DrawUniforms {
@@ -130,6 +132,7 @@ impl DrawUniforms {
                 material.dispersion.to_bits(),
                 planar_receiver as u32,
             ],
+            uv_params: [material.world_uv_tile, 0.0, 0.0, 0.0],
         }
     }
 }
