@@ -38,6 +38,9 @@ pub enum EngineError {
     #[error("GPU device request failed: {0}")]
     Device(String),
 
+    #[error("the GPU device was lost ({0}); the driver reset or the GPU went away, so rendering cannot go on")]
+    DeviceLost(String),
+
     #[error("window surface: {0}")]
     Surface(String),
 

@@ -3,7 +3,7 @@
 
 use crate::error::{EngineError, Result};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 const MAX_LOGGED_ERRORS: usize = 8;
 
@@ -15,6 +15,8 @@ pub struct Gpu {
     pub info: wgpu::AdapterInfo,
     /// The device can write timestamps around passes (per-pass GPU timing).
     pub has_timestamps: bool,
+    /// Set by wgpu's device-lost callback: why the device was lost.
+    lost: Arc<Mutex<Option<String>>>,
 }
 
 impl Gpu {
@@ -63,6 +65,16 @@ impl Gpu {
             MAX_LOGGED_ERRORS => log::error!("further uncaptured wgpu errors are not logged"),
             _ => {}
         }));
+        // A lost device (driver reset, GPU removed, or destroyed) makes every later call
+        // a no-op or an error; remember why, so the frame loop can stop with a message.
+        let lost = Arc::new(Mutex::new(None));
+        let lost_in_callback = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            log::error!("GPU device lost: {reason:?}: {message}");
+            if let Ok(mut slot) = lost_in_callback.lock() {
+                *slot = Some(format!("{reason:?}: {message}"));
+            }
+        });
         log::info!("adapter: {} ({:?}, {:?})", info.name, info.backend, info.device_type);
         Ok(Gpu {
             instance,
@@ -71,7 +83,17 @@ impl Gpu {
             queue,
             info,
             has_timestamps: required_features.contains(wgpu::Features::TIMESTAMP_QUERY),
+            lost,
         })
+    }
+
+    /// An error if the device has been lost (checked at the start of every frame and
+    /// bake, so the caller stops with a clear message instead of drawing nothing).
+    pub fn check_lost(&self) -> Result<()> {
+        match self.lost.lock().ok().and_then(|slot| slot.clone()) {
+            Some(reason) => Err(EngineError::DeviceLost(reason)),
+            None => Ok(()),
+        }
     }
 
     /// Blocks until all submitted work has finished.

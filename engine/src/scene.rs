@@ -294,7 +294,13 @@ fn check_finite(path: &Path, entity: &str, what: &str, values: &[f32]) -> Result
 
 impl Scene {
     pub fn load(path: &Path) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(|e| EngineError::io(path, e))?;
+        let bytes = crate::assets::read_asset_file(path)?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            EngineError::io(
+                path,
+                std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text: {e}")),
+            )
+        })?;
         let file = parse_scene(path, &text)?;
         Scene::from_file(path, &file)
     }

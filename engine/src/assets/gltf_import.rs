@@ -76,7 +76,7 @@ fn err(path: &Path, message: impl Into<String>) -> EngineError {
 
 /// Loads a `.gltf` or `.glb` file, adding its meshes and textures to `assets`.
 pub fn load_gltf(path: &Path, assets: &mut Assets) -> Result<GltfScene> {
-    let bytes = std::fs::read(path).map_err(|e| EngineError::io(path, e))?;
+    let bytes = super::read_asset_file(path)?;
     load_gltf_from_slice(path, &bytes, assets)
 }
 
@@ -112,7 +112,7 @@ pub fn load_gltf_from_slice(path: &Path, bytes: &[u8], assets: &mut Assets) -> R
             return Err(err(path, format!("requires unsupported extension `{ext}`")));
         }
     }
-    let buffers = gltf::import_buffers(&document, Some(base), blob).map_err(|e| err(path, format!("buffers: {e}")))?;
+    let buffers = load_buffers(path, base, &document, blob)?;
     check_accessors(path, &document, &buffers)?;
 
     let mut importer = Importer {
@@ -551,25 +551,62 @@ impl Importer<'_> {
                     )
                 })
             }
-            gltf::image::Source::Uri { uri, .. } => {
-                if let Some(rest) = uri.strip_prefix("data:") {
-                    let (header, payload) = rest
-                        .split_once(',')
-                        .ok_or_else(|| err(self.path, format!("{what}: malformed data URI")))?;
-                    if !header.ends_with(";base64") {
-                        return Err(err(self.path, format!("{what}: data URI is not base64")));
-                    }
-                    use base64::Engine as _;
-                    base64::engine::general_purpose::STANDARD
-                        .decode(payload)
-                        .map_err(|e| err(self.path, format!("{what}: bad base64: {e}")))
-                } else {
-                    let file = self.base.join(percent_decode(uri));
-                    std::fs::read(&file).map_err(|e| EngineError::io(file, e))
-                }
-            }
+            gltf::image::Source::Uri { uri, .. } => uri_bytes(self.path, self.base, uri, &what),
         }
     }
+}
+
+/// The bytes a glTF URI names: a base64 data URI, or a file relative to the glTF file
+/// (read through `read_asset_file`, so a device or a huge file is refused).
+fn uri_bytes(path: &Path, base: &Path, uri: &str, what: &str) -> Result<Vec<u8>> {
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (header, payload) = rest
+            .split_once(',')
+            .ok_or_else(|| err(path, format!("{what}: malformed data URI")))?;
+        if !header.ends_with(";base64") {
+            return Err(err(path, format!("{what}: data URI is not base64")));
+        }
+        use base64::Engine as _;
+        base64::engine::general_purpose::STANDARD
+            .decode(payload)
+            .map_err(|e| err(path, format!("{what}: bad base64: {e}")))
+    } else {
+        super::read_asset_file(&base.join(percent_decode(uri))).map_err(|e| err(path, format!("{what}: {e}")))
+    }
+}
+
+/// Every buffer of the document: the GLB binary chunk or a URI, at least `byteLength`
+/// long (padded to a multiple of four, as accessors may read whole words).
+fn load_buffers(
+    path: &Path,
+    base: &Path,
+    document: &gltf::Document,
+    mut blob: Option<Vec<u8>>,
+) -> Result<Vec<gltf::buffer::Data>> {
+    document
+        .buffers()
+        .map(|buffer| {
+            let what = format!("buffers[{}]", buffer.index());
+            let mut data = match buffer.source() {
+                gltf::buffer::Source::Bin => blob
+                    .take()
+                    .ok_or_else(|| err(path, format!("{what}: names the GLB binary chunk, which is missing")))?,
+                gltf::buffer::Source::Uri(uri) => uri_bytes(path, base, uri, &what)?,
+            };
+            if data.len() < buffer.length() {
+                return Err(err(
+                    path,
+                    format!(
+                        "{what}: {} bytes, shorter than its byteLength {}",
+                        data.len(),
+                        buffer.length()
+                    ),
+                ));
+            }
+            data.resize(data.len().next_multiple_of(4), 0);
+            Ok(gltf::buffer::Data(data))
+        })
+        .collect()
 }
 
 fn sampler_desc(s: &gltf::texture::Sampler) -> SamplerDesc {

@@ -6,8 +6,10 @@ pub mod primitives;
 pub mod texture;
 
 use crate::components::{MeshHandle, TextureHandle};
+use crate::error::{EngineError, Result};
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec2, Vec3};
+use std::path::Path;
 pub use texture::{Filter, SamplerDesc, TextureData, Wrap};
 
 /// Interleaved vertex, the only layout the renderer uses.
@@ -222,4 +224,27 @@ impl Assets {
     pub fn texture(&self, h: TextureHandle) -> &TextureData {
         &self.textures[h.0 as usize]
     }
+}
+
+/// The largest file the engine reads whole (a scene, glTF, buffer, image or bake): far
+/// above any real asset, and a guard against a path that names a device (`/dev/zero`)
+/// or a file that is no asset, which would otherwise be read until memory runs out.
+pub const MAX_FILE_BYTES: u64 = 1 << 31;
+
+/// Reads a whole asset file, refusing anything but a regular file of at most
+/// `MAX_FILE_BYTES`, with an error naming the file.
+pub fn read_asset_file(path: &Path) -> Result<Vec<u8>> {
+    let meta = std::fs::metadata(path).map_err(|e| EngineError::io(path, e))?;
+    let refuse =
+        |message: String| EngineError::io(path, std::io::Error::new(std::io::ErrorKind::InvalidInput, message));
+    if !meta.is_file() {
+        return Err(refuse("not a regular file".into()));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(refuse(format!(
+            "{} bytes, over the limit of {MAX_FILE_BYTES} bytes for an asset file",
+            meta.len()
+        )));
+    }
+    std::fs::read(path).map_err(|e| EngineError::io(path, e))
 }

@@ -88,7 +88,7 @@ impl TextureData {
     }
 
     pub fn load(path: &Path, srgb: bool, sampler: SamplerDesc) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| EngineError::io(path, e))?;
+        let bytes = super::read_asset_file(path)?;
         Self::decode(&path.display().to_string(), &bytes, srgb, sampler)
     }
 

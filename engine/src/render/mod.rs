@@ -229,6 +229,7 @@ impl Renderer {
         output_format: wgpu::TextureFormat,
         size: (u32, u32),
     ) -> Result<FrameCpuTimes> {
+        gpu.check_lost()?;
         let (device, queue) = (&gpu.device, &gpu.queue);
         let mut cpu = FrameCpuTimes::default();
         self.tonemap.prepare_format(device, output_format)?;
@@ -421,6 +422,7 @@ impl Renderer {
         which: &[Entity],
         mut progress: impl FnMut(usize, usize, &str),
     ) -> Result<()> {
+        gpu.check_lost()?;
         let (device, queue) = (&gpu.device, &gpu.queue);
         let atlas = &self.probes;
         let draws = self.scene.prepare(device, queue, world, assets, |p| atlas.slot(p));
