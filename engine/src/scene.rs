@@ -6,7 +6,7 @@
 //! and a camera. Unknown fields are errors (so a typo is never silently dropped), and
 //! syntax errors report the file, line and column. See `assets/scenes/default.ron`.
 
-use crate::assets::gltf_import::{load_gltf, spawn_gltf, GltfStats};
+use crate::assets::gltf_import::{load_gltf, load_gltf_from_slice, spawn_gltf, GltfStats};
 use crate::assets::primitives::Primitive;
 use crate::assets::{Aabb, Assets, SamplerDesc, TextureData};
 use crate::camera_path::CameraPath;
@@ -294,14 +294,19 @@ fn check_finite(path: &Path, entity: &str, what: &str, values: &[f32]) -> Result
 
 impl Scene {
     pub fn load(path: &Path) -> Result<Scene> {
-        let bytes = crate::assets::read_asset_file(path)?;
-        let text = String::from_utf8(bytes).map_err(|e| {
+        Scene::from_bytes(path, &crate::assets::read_asset_file(path)?)
+    }
+
+    /// Parses and builds a scene from the bytes of a scene file; `path` names it in
+    /// errors and is the base of its relative paths. (The scene fuzz target's entry.)
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
             EngineError::io(
                 path,
                 std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text: {e}")),
             )
         })?;
-        let file = parse_scene(path, &text)?;
+        let file = parse_scene(path, text)?;
         Scene::from_file(path, &file)
     }
 
@@ -490,9 +495,15 @@ impl Scene {
     /// A scene holding one glTF file, framed by an automatic camera ("auto") and lit by a
     /// default directional light from above-front-left: for `game render --gltf`.
     pub fn from_gltf(path: &Path) -> Result<Scene> {
+        Scene::from_gltf_bytes(path, &crate::assets::read_asset_file(path)?)
+    }
+
+    /// [`Scene::from_gltf`] from the bytes of a glTF or GLB file (the glTF fuzz target's
+    /// entry: parsing, buffers, accessors, import, the node hierarchy and its bounds).
+    pub fn from_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
         let mut world = World::new();
         let mut assets = Assets::default();
-        let gltf = load_gltf(path, &mut assets)?;
+        let gltf = load_gltf_from_slice(path, bytes, &mut assets)?;
         let root = world.spawn((Name("model".into()), Transform::IDENTITY, Mobility::Static));
         spawn_gltf(&mut world, &gltf, root, Mobility::Static);
         let bounds = gltf.bounds(&assets);

@@ -52,9 +52,36 @@ fn paths_that_are_no_regular_file_are_refused_before_reading() {
     )
     .unwrap();
     let mut assets = engine::assets::Assets::default();
-    let err = engine::assets::gltf_import::load_gltf(&gltf, &mut assets)
-        .err()
-        .expect("refused")
-        .to_string();
+    let Err(err) = engine::assets::gltf_import::load_gltf(&gltf, &mut assets) else {
+        panic!("a /dev/zero buffer was accepted");
+    };
+    let err = err.to_string();
     assert!(err.contains("/dev/zero") && err.contains("not a regular file"), "{err}");
+}
+
+/// A shader that does not compile, created through the engine's error scope, comes back
+/// as an error naming the shader and what failed, not as a panic or a logged error.
+#[test]
+fn a_broken_shader_is_an_error_naming_it() {
+    let gpu = require_gpu!();
+    let device = &gpu.device;
+    let err = engine::shaders::validated(device, "broken.wgsl", "module", || {
+        device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("broken.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(
+                "@fragment fn fs() -> @location(0) vec4<f32> { return undefined_name; }".into(),
+            ),
+        })
+    })
+    .map(|_| ())
+    .unwrap_err();
+    let message = err.to_string();
+    assert!(
+        matches!(err, EngineError::Shader { .. })
+            && message.contains("broken.wgsl")
+            && message.contains("undefined_name"),
+        "{message}"
+    );
+    // The device is still usable: a valid module after the broken one is fine.
+    engine::shaders::create_module(device, "tonemap.wgsl").expect("a good shader after a bad one");
 }

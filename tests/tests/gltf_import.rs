@@ -409,3 +409,39 @@ fn malformed_files_are_errors_not_panics() {
         }
     }
 }
+
+/// Zero-length and NaN normals would shade as NaN (black or garbage): they are replaced
+/// by the faces' normal (+Z for the quad), the good ones are kept.
+#[test]
+fn degenerate_normals_are_replaced_by_face_normals() {
+    let mut bytes = f32_bytes(&QUAD);
+    bytes.extend(f32_bytes(&[
+        0.0,
+        0.0,
+        0.0,
+        f32::NAN,
+        0.0,
+        1.0,
+        0.0,
+        0.0,
+        1.0,
+        0.0,
+        0.6,
+        0.8,
+    ]));
+    let gltf = doc(
+        &bytes,
+        json!({
+            "bufferViews": [{"buffer": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 48}],
+            "accessors": [position_accessor(0, 4), {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}}]}],
+        }),
+    );
+    let (assets, _) = load(&gltf).unwrap();
+    let normals: Vec<[f32; 3]> = assets.meshes[0].vertices.iter().map(|v| v.normal).collect();
+    assert_eq!(normals.len(), 4);
+    assert_eq!(normals[0], [0.0, 0.0, 1.0]);
+    assert_eq!(normals[1], [0.0, 0.0, 1.0]);
+    assert_eq!(normals[2], [0.0, 0.0, 1.0]);
+    assert_eq!(normals[3], [0.0, 0.6, 0.8]);
+}

@@ -461,6 +461,36 @@ impl Importer<'_> {
             }
         };
 
+        // Zero-length or non-finite normals would shade as NaN: replace each with the
+        // area-weighted normal of the triangles around the vertex, and say so once.
+        let normals = normals.map(|mut normals| {
+            let bad: Vec<bool> = normals
+                .iter()
+                .map(|n| {
+                    let v = Vec3::from(*n);
+                    !v.is_finite() || v.length_squared() < 1e-12
+                })
+                .collect();
+            let count = bad.iter().filter(|b| **b).count();
+            if count > 0 {
+                log::warn!(
+                    "{}: primitive {name}: {count} of {n} normals are zero or not finite; using the faces' normals there",
+                    path.display()
+                );
+                let mut sums = vec![Vec3::ZERO; n];
+                for tri in indices.chunks_exact(3) {
+                    let p = [0, 1, 2].map(|k| Vec3::from(positions[tri[k] as usize]));
+                    let area_normal = (p[1] - p[0]).cross(p[2] - p[0]);
+                    for &i in tri {
+                        sums[i as usize] += area_normal;
+                    }
+                }
+                for i in (0..n).filter(|&i| bad[i]) {
+                    normals[i] = sums[i].normalize_or(Vec3::Z).into();
+                }
+            }
+            normals
+        });
         let vertex = |i: usize| Vertex {
             position: positions[i],
             normal: normals.as_ref().map(|v| v[i]).unwrap_or([0.0, 0.0, 1.0]),
