@@ -135,6 +135,9 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         + f_env * reflection;
     // Direct light, each light's share seen through the room's boundary (LC shadows).
     var direct = vec3<f32>(0.0);
+    // For the LC-visibility debug view: visibility weighted by each light's share.
+    var lc_visibility = vec3<f32>(0.0);
+    var lc_weight = 0.0;
     for (var i = 0u; i < min(frame.light_count, MAX_LIGHTS); i++) {
         let light = frame.lights[i];
         let ls = sample_light(light, p);
@@ -148,6 +151,9 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
             let is_local = u32(light.position_kind.w) != LIGHT_DIRECTIONAL;
             visibility = probe_light_visibility(p, ls.to_light, light.params.y, is_local, light.position_kind.xyz);
         }
+        let share = dot(unshadowed, vec3<f32>(0.2126, 0.7152, 0.0722));
+        lc_visibility += visibility * share;
+        lc_weight += share;
         // Final direct visibility = LC visibility x shadow-map visibility (DESIGN.md §2.5).
         if ((frame.flags & SHADOWS_MAP) != 0u && light.params.z >= 0.0) {
             visibility *= shadow_map_visibility(u32(light.params.z), p, n);
@@ -155,9 +161,14 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
         direct += unshadowed * visibility;
     }
     direct *= 1.0 - transmission * (1.0 - metallic);
-    let color = direct + indirect
-        + draw.emissive_metallic.rgb * textureSample(emissive_texture, emissive_sampler, in.uv).rgb;
-    return vec4<f32>(color, base.a);
+    let emitted = draw.emissive_metallic.rgb * textureSample(emissive_texture, emissive_sampler, in.uv).rgb;
+    if (frame.debug_view == 1u) {
+        return vec4<f32>(lc_visibility / max(lc_weight, 1e-6), 1.0);
+    }
+    if (frame.debug_view == 2u) {
+        return vec4<f32>(reflection, 1.0);
+    }
+    return vec4<f32>(direct + indirect + emitted, base.a);
 }
 
 // What the LC shadow bake stores for a boundary surface (DESIGN.md §2.4): its

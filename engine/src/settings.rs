@@ -146,6 +146,30 @@ pub struct RenderSettings {
     pub reflections: ReflectionSettings,
     /// GPU timestamp queries per pass (costs a little; off unless asked).
     pub profiling: bool,
+    /// What the forward pass outputs: the shaded image, or one term of it (editor views).
+    pub debug_view: DebugView,
+}
+
+/// A single term of the shading in place of the image (editor debug views).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DebugView {
+    #[default]
+    None,
+    /// The LC shadow visibility of the direct lights (light-weighted; RGB shows tints).
+    LcVisibility,
+    /// The reflection term alone (local cubemaps + planar, before Fresnel).
+    Reflection,
+}
+
+impl DebugView {
+    /// The value the forward shader compares against (`FrameUniforms::debug_view`).
+    pub fn code(self) -> u32 {
+        match self {
+            DebugView::None => 0,
+            DebugView::LcVisibility => 1,
+            DebugView::Reflection => 2,
+        }
+    }
 }
 
 impl Default for RenderSettings {
@@ -158,6 +182,7 @@ impl Default for RenderSettings {
             shadows: ShadowSettings::default(),
             reflections: ReflectionSettings::default(),
             profiling: false,
+            debug_view: DebugView::None,
         }
     }
 }
@@ -181,6 +206,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("reflections.lc", "on | off"),
     ("reflections.mode", "lc | lc+planar | planar-all"),
     ("profiling", "true | false"),
+    ("debug.view", "none | lc-visibility | reflection"),
 ];
 
 fn bad(key: &str, message: String) -> EngineError {
@@ -301,6 +327,19 @@ impl RenderSettings {
                 }
             }
             "profiling" => self.profiling = parse_bool(key, value)?,
+            "debug.view" => {
+                self.debug_view = match value.trim().to_ascii_lowercase().as_str() {
+                    "none" => DebugView::None,
+                    "lc-visibility" => DebugView::LcVisibility,
+                    "reflection" => DebugView::Reflection,
+                    _ => {
+                        return Err(bad(
+                            key,
+                            format!("`{value}` is not one of none, lc-visibility, reflection"),
+                        ))
+                    }
+                }
+            }
             _ => {
                 let known: Vec<&str> = KEYS.iter().map(|(k, _)| *k).collect();
                 return Err(bad(key, format!("unknown setting; known: {}", known.join(", "))));

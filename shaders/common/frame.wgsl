@@ -33,7 +33,8 @@ struct FrameUniforms {
     light_count: u32,
     // SHADOWS_LC | SHADOWS_MAP | REFLECTIONS_LC | REFRACTION_LC bits.
     flags: u32,
-    _pad1: u32,
-    _pad2: u32,
+    // 0: the shaded image; 1: LC visibility only; 2: reflection only (editor views).
+    debug_view: u32,
+    _pad: u32,
     lights: array<GpuLight, MAX_LIGHTS>,
 }

@@ -254,6 +254,15 @@ fn wgpu_sampler(device: &wgpu::Device, s: &SamplerDesc) -> wgpu::Sampler {
 }
 
 impl GpuScene {
+    /// Drops the uploaded meshes, textures and material bind groups: for a world rebuilt
+    /// with new `Assets`, whose handles number other meshes and textures.
+    pub fn forget_assets(&mut self) {
+        self.meshes.clear();
+        self.textures.clear();
+        self.texture_samplers.clear();
+        self.materials.clear();
+    }
+
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
         let vs_fs = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
         let layouts = SceneLayouts {

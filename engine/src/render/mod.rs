@@ -422,39 +422,69 @@ impl Renderer {
         which: &[Entity],
         mut progress: impl FnMut(usize, usize, &str),
     ) -> Result<()> {
-        gpu.check_lost()?;
-        let (device, queue) = (&gpu.device, &gpu.queue);
-        let atlas = &self.probes;
-        let draws = self.scene.prepare(device, queue, world, assets, |p| atlas.slot(p));
-        let lights = self.collect_lights(world, &[]);
         for (i, entity) in which.iter().enumerate() {
-            let probe = world
+            let name = world
                 .get::<&ReflectionProbe>(*entity)
-                .map(|p| (*p).clone())
-                .map_err(|_| EngineError::Device("bake of an entity without a probe".into()))?;
-            progress(i, which.len(), &probe.name);
-            let slot = self
-                .probes
-                .slot(*entity)
-                .ok_or_else(|| EngineError::Device(format!("probe `{}` is not in the atlas", probe.name)))?;
-            self.probe_bake.bake(
-                device,
-                queue,
-                &self.scene,
-                &self.probes,
-                &self.environment,
-                &draws,
-                &lights,
-                settings,
-                &probe,
-                slot,
-            );
-            self.bakes_done += 1;
+                .map(|p| p.name.clone())
+                .unwrap_or_default();
+            progress(i, which.len(), &name);
+            for step in 0..probe_bake::BAKE_STEPS {
+                self.bake_step(gpu, world, assets, settings, *entity, step)?;
+            }
             // One probe at a time: the face views are reused by the next bake.
             gpu.wait_idle();
         }
         progress(which.len(), which.len(), "");
         Ok(())
+    }
+
+    /// Records and submits step `step` (of `probe_bake::BAKE_STEPS`) of the bake of the
+    /// probe on entity `probe` (already configured), without waiting: the editor spreads
+    /// a bake over frames this way. The last step counts the bake in `bakes_done`.
+    pub fn bake_step(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        probe: Entity,
+        step: u32,
+    ) -> Result<()> {
+        gpu.check_lost()?;
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let desc = world
+            .get::<&ReflectionProbe>(probe)
+            .map(|p| (*p).clone())
+            .map_err(|_| EngineError::Device("bake of an entity without a probe".into()))?;
+        let slot = self
+            .probes
+            .slot(probe)
+            .ok_or_else(|| EngineError::Device(format!("probe `{}` is not in the atlas", desc.name)))?;
+        let atlas = &self.probes;
+        let draws = self.scene.prepare(device, queue, world, assets, |p| atlas.slot(p));
+        let lights = self.collect_lights(world, &[]);
+        self.probe_bake.bake_step(
+            device,
+            queue,
+            &self.scene,
+            &self.probes,
+            &self.environment,
+            &draws,
+            &lights,
+            settings,
+            &desc,
+            slot,
+            step,
+        );
+        if step + 1 == probe_bake::BAKE_STEPS {
+            self.bakes_done += 1;
+        }
+        Ok(())
+    }
+
+    /// Forgets the uploaded meshes and textures (the world was rebuilt with new assets).
+    pub fn forget_scene_assets(&mut self) {
+        self.scene.forget_assets();
     }
 
     fn probe_texture(&self, which: ProbeTexture) -> &wgpu::Texture {

@@ -132,12 +132,15 @@ impl ProbeBakePass {
         self.scratch.as_ref().expect("just created")
     }
 
-    /// Bakes `probe` into atlas slot `slot` and submits the work: first the boundary's
-    /// transmittance (and its blur chain), then the radiance, whose direct light is
-    /// shadowed through that transmittance — exactly right for the boundary's own
-    /// surfaces, which is what the radiance cube mostly shows.
+    /// One step of the bake of `probe` into atlas slot `slot` (`step` in `0..BAKE_STEPS`),
+    /// submitted on its own, so a caller can spread a bake over frames (the editor's
+    /// re-bake keeps the UI live). First the boundary's transmittance: steps 0-5 draw its
+    /// faces, 6 blurs its chain; then the radiance, whose direct light is shadowed
+    /// through that transmittance (exactly right for the boundary's own surfaces, which
+    /// the radiance cube mostly shows): 7-12 draw its faces, 13 prefilters them into the
+    /// atlas. Steps must run in order.
     #[allow(clippy::too_many_arguments)]
-    pub fn bake(
+    pub fn bake_step(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -149,13 +152,15 @@ impl ProbeBakePass {
         settings: &RenderSettings,
         probe: &ReflectionProbe,
         slot: u32,
+        step: u32,
     ) {
         let c = probe.bake_position;
         let proj = glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR);
         for (face, view) in self.faces.iter().enumerate() {
             let mut frame = FrameUniforms::new(proj * face_view(face, c), c, settings, lights);
-            // LC shadows from this probe alone; no shadow maps in a bake.
+            // LC shadows from this probe alone; no shadow maps in a bake; never a debug view.
             frame.flags = SHADOWS_LC;
+            frame.debug_view = 0;
             view.write(queue, &frame);
         }
         // The probe list the bake sees: this probe only, applying everywhere, so every
@@ -178,44 +183,52 @@ impl ProbeBakePass {
         let scratch = self.scratch(device, size);
         let (cube, depth) = (scratch.cube.clone(), scratch.depth.clone());
         let visible = |d: &DrawItem| d.mobility == Mobility::Static && !probe.hidden.contains(&d.entity);
-
-        // 1. Transmittance of the boundary seen from C (interior objects are left to the
-        //    shadow maps); where no surface is seen, the clear value 1: light passes.
-        let boundary = |d: &DrawItem| visible(d) && d.shadow_role == ShadowRole::Boundary;
         let faces = CubeFaces {
             views: &self.faces,
             depth: &depth,
             scene,
             draws,
         };
-        faces.record(
-            &self.transmittance,
-            &mut encoder,
-            &atlas.transmittance,
-            slot,
-            environment.empty(),
-            boundary,
-            [1.0; 4],
-        );
-        self.prefilter
-            .record_blur(device, queue, &mut encoder, &atlas.transmittance, slot);
-
-        // 2. Radiance of the static scene seen from C, then its prefiltered mips.
+        // Transmittance: the boundary seen from C (interior objects are left to the
+        // shadow maps); where no surface is seen, the clear value 1: light passes.
+        let boundary = |d: &DrawItem| visible(d) && d.shadow_role == ShadowRole::Boundary;
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
-        faces.record(
-            &self.forward,
-            &mut encoder,
-            &cube,
-            0,
-            &bake_environment,
-            visible,
-            sky.extend(1.0).into(),
-        );
-        self.prefilter
-            .record_radiance(device, queue, &mut encoder, &cube, atlas, slot);
+        match step {
+            0..6 => faces.record(
+                step as usize,
+                &self.transmittance,
+                &mut encoder,
+                &atlas.transmittance,
+                slot,
+                environment.empty(),
+                boundary,
+                [1.0; 4],
+            ),
+            6 => self
+                .prefilter
+                .record_blur(device, queue, &mut encoder, &atlas.transmittance, slot),
+            // Radiance of the static scene seen from C, then its prefiltered mips.
+            7..13 => faces.record(
+                step as usize - 7,
+                &self.forward,
+                &mut encoder,
+                &cube,
+                0,
+                &bake_environment,
+                visible,
+                sky.extend(1.0).into(),
+            ),
+            13 => self
+                .prefilter
+                .record_radiance(device, queue, &mut encoder, &cube, atlas, slot),
+            _ => return,
+        }
         queue.submit([encoder.finish()]);
     }
 }
+
+/// Steps of a bake (see [`ProbeBakePass::bake_step`]).
+pub const BAKE_STEPS: u32 = 14;
 
 /// What every face draw of a bake shares: the six face views, the depth buffer, the draws.
 struct CubeFaces<'a> {
@@ -226,10 +239,11 @@ struct CubeFaces<'a> {
 }
 
 impl CubeFaces<'_> {
-    /// Records `pass` into mip 0 of the six faces of cube `slot` of `texture`.
+    /// Records `pass` into mip 0 of face `face` of cube `slot` of `texture`.
     #[allow(clippy::too_many_arguments)]
     fn record(
         &self,
+        face: usize,
         pass: &ForwardPass,
         encoder: &mut wgpu::CommandEncoder,
         texture: &wgpu::Texture,
@@ -238,22 +252,20 @@ impl CubeFaces<'_> {
         select: impl Fn(&DrawItem) -> bool,
         clear: [f32; 4],
     ) {
-        for (face, view) in self.views.iter().enumerate() {
-            let color = ProbeAtlas::face_view(texture, slot, face as u32, 0);
-            pass.record(
-                encoder,
-                None,
-                ForwardTarget {
-                    color: &color,
-                    depth: self.depth,
-                },
-                view,
-                self.scene,
-                environment,
-                self.draws,
-                &select,
-                clear,
-            );
-        }
+        let color = ProbeAtlas::face_view(texture, slot, face as u32, 0);
+        pass.record(
+            encoder,
+            None,
+            ForwardTarget {
+                color: &color,
+                depth: self.depth,
+            },
+            &self.views[face],
+            self.scene,
+            environment,
+            self.draws,
+            &select,
+            clear,
+        );
     }
 }

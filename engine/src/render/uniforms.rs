@@ -58,7 +58,9 @@ pub struct FrameUniforms {
     pub light_count: u32,
     /// `SHADOWS_LC | SHADOWS_MAP | REFLECTIONS_LC | REFRACTION_LC` bits.
     pub flags: u32,
-    pub _pad: [u32; 2],
+    /// `DebugView::code`: 0 the image, 1 LC visibility, 2 reflection only.
+    pub debug_view: u32,
+    pub _pad: u32,
     pub lights: [GpuLight; MAX_LIGHTS],
 }
 
@@ -86,7 +88,8 @@ impl FrameUniforms {
             flags: settings.shadows.flags()
                 | if settings.reflections.lc { REFLECTIONS_LC } else { 0 }
                 | if settings.lc.refraction { REFRACTION_LC } else { 0 },
-            _pad: [0; 2],
+            debug_view: settings.debug_view.code(),
+            _pad: 0,
             lights: [GpuLight::default(); MAX_LIGHTS],
         };
         for (dst, src) in out.lights.iter_mut().zip(lights) {
