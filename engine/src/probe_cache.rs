@@ -457,11 +457,25 @@ pub fn sync_probes(
     )?;
     for (slot, _, why) in to_bake {
         let (_, probe) = &probes[slot];
-        for (which, file) in probe_files(dir, &probe.name) {
-            let cube = renderer.download_probe(gpu, slot as u32, which)?;
-            write_ktx2(&file, &cube, hashes[slot])?;
-        }
+        save_probe(renderer, gpu, slot as u32, &probe.name, hashes[slot], dir)?;
         report.push((probe.name.clone(), ProbeStatus::Baked(why)));
     }
     Ok(report)
+}
+
+/// Writes the bake in atlas slot `slot` (both cubes) to `dir` with the scene hash it was
+/// baked from, so the next load finds it current.
+pub fn save_probe(
+    renderer: &Renderer,
+    gpu: &crate::gpu::Gpu,
+    slot: u32,
+    name: &str,
+    hash: u64,
+    dir: &Path,
+) -> Result<()> {
+    for (which, file) in probe_files(dir, name) {
+        let cube = renderer.download_probe(gpu, slot, which)?;
+        write_ktx2(&file, &cube, hash)?;
+    }
+    Ok(())
 }

@@ -20,66 +20,66 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
     #[serde(default)]
     pub settings: RenderSettings,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub entities: Vec<EntityDesc>,
     /// Scripted camera paths (`game play --path NAME`).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub camera_paths: Vec<CameraPath>,
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EntityDesc {
     pub name: String,
     /// Name of an earlier entity whose transform this one is relative to.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parent: Option<String>,
     #[serde(default)]
     pub transform: TransformDesc,
     #[serde(default)]
     pub mobility: Mobility,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<MeshSource>,
     /// Overrides applied field by field on top of the mesh's own material(s).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub material: Option<MaterialDesc>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub light: Option<LightDesc>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub camera: Option<CameraDesc>,
     /// A local-cubemap probe whose proxy box is this entity's transform applied to the
     /// unit cube (translation = centre, rotation, scale = size).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub probe: Option<ProbeDesc>,
     /// Name of the probe this entity's lookups use alone (instead of blending).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub probe_pin: Option<String>,
     /// `Boundary` (default for static entities: baked into LC shadows) or `Interior`
     /// (not baked: casts shadow-map shadows). Dynamic entities are always `Interior`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shadow_role: Option<ShadowRole>,
     /// Constant rotation about a world axis (e.g. a sun sweeping the sky).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spin: Option<Spin>,
     /// This entity's surface is a planar reflector (plane: its position and +Y axis).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub planar_reflector: Option<PlanarReflector>,
     /// Moves around a closed loop of waypoints (dynamic entities only).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub path: Option<PathFollow>,
     /// Bobs up and down (dynamic entities only).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bob: Option<Bob>,
     /// Time of day: this directional light follows the sun's arc.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub day_cycle: Option<DayCycle>,
     /// The player collects this entity by coming within `radius` metres.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub collectible: Option<Collectible>,
 }
 
@@ -87,10 +87,10 @@ pub struct EntityDesc {
 #[serde(deny_unknown_fields)]
 pub struct ProbeDesc {
     /// World position the cube is baked from (C); the proxy box centre when omitted.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bake_point: Option<[f32; 3]>,
     /// Where the probe applies; the proxy box grown by `blend_margin` when omitted.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub influence: Option<BoxDesc>,
     /// Metres inside the influence faces over which the weight falls from 1 to 0.
     #[serde(default = "default_blend_margin")]
@@ -99,10 +99,10 @@ pub struct ProbeDesc {
     #[serde(default = "default_probe_resolution")]
     pub resolution: u32,
     /// Radiance mips (level k for roughness k/(mips-1)); default down to 4x4 texels.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mips: Option<u32>,
     /// Entities (with their children) left out of this probe's bake.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub hide: Vec<String>,
 }
 
@@ -138,6 +138,7 @@ pub struct TransformDesc {
     pub rotation_deg: [f32; 3],
     pub scale: [f32; 3],
     /// If set, replaces `rotation_deg` so the entity's -Z axis points at this point.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub look_at: Option<[f32; 3]>,
 }
 
@@ -174,21 +175,32 @@ impl TransformDesc {
 #[serde(deny_unknown_fields, default)]
 pub struct MaterialDesc {
     /// Linear RGBA.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub base_color: Option<[f32; 4]>,
     /// PNG/JPEG, relative to the scene file.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub base_color_texture: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub metallic: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub roughness: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub emissive: Option<[f32; 3]>,
     /// PNG/JPEG multiplied by `emissive`, relative to the scene file.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub emissive_texture: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub transmission: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub ior: Option<f32>,
     /// IOR spread between red and blue (per-channel refraction).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub dispersion: Option<f32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub double_sided: Option<bool>,
     /// Metres per texture repeat of world-aligned texture coordinates (walls, floors:
     /// the texture keeps its size whatever the entity's scale).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub world_uv: Option<f32>,
 }
 

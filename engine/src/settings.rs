@@ -147,6 +147,8 @@ pub struct RenderSettings {
     /// GPU timestamp queries per pass (costs a little; off unless asked).
     pub profiling: bool,
     /// What the forward pass outputs: the shaded image, or one term of it (editor views).
+    /// A view setting, not part of a scene file.
+    #[serde(skip)]
     pub debug_view: DebugView,
 }
 

@@ -246,6 +246,16 @@ fn debug_probe(scene: &Scene, name: &str, out: &Path) -> Result<()> {
             names.join(", ")
         )
     })?;
+    let image = probe_cross(&renderer, &gpu, slot as u32, scene.settings.exposure)?;
+    let size = renderer.probes.face_size;
+    image.save(out).with_context(|| format!("writing {}", out.display()))?;
+    println!("wrote {} (probe `{name}`, {size}x{size} faces)", out.display());
+    Ok(())
+}
+
+/// The six faces (mip 0) of the radiance bake in atlas slot `slot` as a 4x3 cross
+/// (+Y on top; -X, +Z, +X, -Z; -Y below), tone mapped for display.
+pub fn probe_cross(renderer: &Renderer, gpu: &Gpu, slot: u32, exposure: f32) -> Result<image::RgbaImage> {
     let size = renderer.probes.face_size;
     // (face, column, row) in the cross.
     let layout = [
@@ -262,18 +272,16 @@ fn debug_probe(scene: &Scene, name: &str, out: &Path) -> Result<()> {
             &gpu.device,
             &gpu.queue,
             &renderer.probes.radiance,
-            slot as u32 * 6 + face,
+            slot * 6 + face,
             0,
         )?;
         for (i, t) in texels.iter().enumerate() {
             let (x, y) = (i as u32 % size, i as u32 / size);
-            let [r, g, b] = display_rgb(*t, scene.settings.exposure);
+            let [r, g, b] = display_rgb(*t, exposure);
             image.put_pixel(col * size + x, row * size + y, image::Rgba([r, g, b, 255]));
         }
     }
-    image.save(out).with_context(|| format!("writing {}", out.display()))?;
-    println!("wrote {} (probe `{name}`, {size}x{size} faces)", out.display());
-    Ok(())
+    Ok(image)
 }
 
 /// One configuration of a comparison: its own scene copy, renderer and samples.

@@ -5,6 +5,7 @@
 //!   technique switches.
 
 use crate::controller::Mode;
+use crate::egui_layer::EguiLayer;
 use crate::gameplay::CrystalHunt;
 use engine::components::DayCycle;
 use engine::render::{FrameCpuTimes, GpuPassTimes};
@@ -32,9 +33,7 @@ fn clock(hour: f32) -> String {
 
 pub struct Hud {
     pub visible: bool,
-    context: egui::Context,
-    state: egui_winit::State,
-    renderer: egui_wgpu::Renderer,
+    egui: EguiLayer,
     frame_ms: VecDeque<f64>,
     cpu: FrameCpuTimes,
     gpu: Option<GpuPassTimes>,
@@ -42,20 +41,9 @@ pub struct Hud {
 
 impl Hud {
     pub fn new(window: &Window, device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
-        let context = egui::Context::default();
-        let state = egui_winit::State::new(
-            context.clone(),
-            egui::ViewportId::ROOT,
-            window,
-            Some(window.scale_factor() as f32),
-            None,
-            Some(device.limits().max_texture_dimension_2d as usize),
-        );
         Hud {
             visible: false,
-            context,
-            state,
-            renderer: egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::default()),
+            egui: EguiLayer::new(window, device, format),
             frame_ms: VecDeque::new(),
             cpu: FrameCpuTimes::default(),
             gpu: None,
@@ -64,7 +52,8 @@ impl Hud {
 
     /// Gives egui the event; true if egui used it (so the camera should not).
     pub fn on_event(&mut self, window: &Window, event: &winit::event::WindowEvent) -> bool {
-        self.visible && self.state.on_window_event(window, event).consumed
+        let consumed = self.egui.on_event(window, event);
+        self.visible && consumed
     }
 
     pub fn record(&mut self, frame_ms: f64, cpu: FrameCpuTimes, gpu: Option<GpuPassTimes>) {
@@ -128,11 +117,9 @@ impl Hud {
         status: &GameStatus,
     ) {
         let settings = status.settings;
-        let (device, queue) = (&gpu.device, &gpu.queue);
-        let input = self.state.take_egui_input(window);
         let mean = self.mean_frame_ms();
-        let (cpu, gpu, visible) = (&self.cpu, &self.gpu, self.visible);
-        let mut output = self.context.run_pass(input, |ctx| {
+        let (cpu, gpu_times, visible) = (&self.cpu, &self.gpu, self.visible);
+        let output = self.egui.run(window, |ctx| {
             game_overlay(ctx, status);
             if !visible {
                 return;
@@ -150,7 +137,7 @@ impl Hud {
                         for (name, ms) in &cpu.passes {
                             ui.label(*name);
                             ui.label(format!("{ms:.2}"));
-                            let g = gpu
+                            let g = gpu_times
                                 .as_ref()
                                 .and_then(|g| g.iter().find(|(n, _)| n == name))
                                 .map(|(_, v)| *v);
@@ -175,50 +162,7 @@ impl Hud {
                     ui.label("T pause the sun · [ ] time of day · F1 HUD · F2 GPU timing · Esc quit");
                 });
         });
-        self.state
-            .handle_platform_output(window, std::mem::take(&mut output.platform_output));
-        let mut textures = std::mem::take(&mut output.textures_delta);
-        let pixels_per_point = output.pixels_per_point;
-        let jobs = self
-            .context
-            .tessellate(std::mem::take(&mut output.shapes), pixels_per_point);
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [size.0, size.1],
-            pixels_per_point,
-        };
-        for (id, deltas) in &textures.set {
-            for delta in deltas {
-                self.renderer.update_texture(device, queue, *id, delta);
-            }
-        }
-        let extra = self.renderer.update_buffers(device, queue, encoder, &jobs, &screen);
-        if !extra.is_empty() {
-            queue.submit(extra);
-        }
-        {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("hud"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            self.renderer.render(&mut pass.forget_lifetime(), &jobs, &screen);
-        }
-        for id in &textures.free {
-            self.renderer.free_texture(id);
-        }
-        // Applied above; epaint asserts that nothing is dropped unapplied.
-        textures.clear();
+        self.egui.paint(gpu, encoder, target, size, None, output);
     }
 }
 

@@ -3,11 +3,14 @@
 
 mod collision;
 mod controller;
+mod editor;
+mod egui_layer;
 mod gameplay;
 mod headless;
 mod hud;
 mod inspect;
 mod play;
+mod window;
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
@@ -37,6 +40,26 @@ enum Command {
     Bench(BenchArgs),
     /// Bake every local-cubemap probe of a scene and write them as KTX2 files.
     Bake(BakeArgs),
+    /// Open a scene in the editor: outliner, inspector, gizmos, live re-bake, undo, save.
+    Edit(EditArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct EditArgs {
+    /// Scene file (RON); the shipped default scene when omitted.
+    pub scene: Option<PathBuf>,
+    /// Select this entity at start.
+    #[arg(long, value_name = "NAME")]
+    pub select: Option<String>,
+    /// Exit after this many frames (tests).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub frames: Option<u64>,
+    /// Write the last frame (panels included) to this PNG before exiting (with --frames).
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+    /// Window size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
 }
 
 #[derive(Args, Debug)]
@@ -194,6 +217,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Inspect(args)) => inspect::run(args),
         Some(Command::Bench(args)) => headless::bench(args),
         Some(Command::Bake(args)) => headless::bake(args),
+        Some(Command::Edit(args)) => editor::run(args),
     }
 }
 

@@ -12,23 +12,21 @@ use crate::controller::{CameraController, Mode, EYE_HEIGHT};
 use crate::gameplay::CrystalHunt;
 use crate::headless::load_scene;
 use crate::hud::{GameStatus, Hud};
+use crate::window::WindowGpu;
 use crate::{scene_path, PlayArgs};
 use anyhow::{anyhow, Context, Result};
 use engine::camera_path::CameraPath;
 use engine::components::{DayCycle, Mobility, Transform};
-use engine::gpu::Gpu;
 use engine::hecs::Entity;
-use engine::render::target::read_texture_rgba8;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
 use engine::systems::propagate_transforms;
-use std::sync::Arc;
 use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::{DeviceEvent, ElementState, MouseButton, MouseScrollDelta, WindowEvent};
-use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::event_loop::ActiveEventLoop;
 use winit::keyboard::{KeyCode, PhysicalKey};
-use winit::window::{CursorGrabMode, Window, WindowId};
+use winit::window::{CursorGrabMode, WindowId};
 
 /// The clock of scripted runs (`--path`): every frame advances the world by this much.
 const PATH_DT: f32 = 1.0 / 30.0;
@@ -87,8 +85,6 @@ pub fn run(args: PlayArgs) -> Result<()> {
         controller.set_mode(Mode::Walk);
     }
     let hunt = CrystalHunt::new(&scene.world);
-    let event_loop = EventLoop::new().context("opening the window system (is DISPLAY set? try xvfb-run)")?;
-    event_loop.set_control_flow(ControlFlow::Poll);
     let mut app = App {
         controller,
         start,
@@ -105,18 +101,12 @@ pub fn run(args: PlayArgs) -> Result<()> {
         last_frame: Instant::now(),
         error: None,
     };
-    event_loop.run_app(&mut app).context("event loop")?;
-    match app.error {
-        Some(e) => Err(e),
-        None => Ok(()),
-    }
+    crate::window::run_event_loop(&mut app)?;
+    app.error.map_or(Ok(()), Err)
 }
 
 struct WindowState {
-    window: Arc<Window>,
-    surface: wgpu::Surface<'static>,
-    config: wgpu::SurfaceConfiguration,
-    gpu: Gpu,
+    win: WindowGpu,
     renderer: Renderer,
     hud: Hud,
     profiling: bool,
@@ -149,55 +139,14 @@ impl App {
     }
 
     fn create_window(&mut self, event_loop: &ActiveEventLoop) -> Result<WindowState> {
-        let (w, h) = self.args.size;
         let title = format!("game — {}", self.scene.path.display());
-        let window = Arc::new(
-            event_loop
-                .create_window(
-                    Window::default_attributes()
-                        .with_title(title)
-                        .with_inner_size(winit::dpi::PhysicalSize::new(w, h)),
-                )
-                .context("creating the window")?,
-        );
-        let instance = Gpu::new_instance();
-        let surface = instance
-            .create_surface(window.clone())
-            .context("creating the window surface")?;
-        let gpu = Gpu::new(instance, Some(&surface))?;
-        let caps = surface.get_capabilities(&gpu.adapter);
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| f.is_srgb())
-            .or_else(|| caps.formats.first().copied())
-            .ok_or_else(|| anyhow!("the surface supports no format on {}", gpu.info.name))?;
-        // COPY_SRC lets `--screenshot` read the presented image itself.
-        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | (caps.usages & wgpu::TextureUsages::COPY_SRC);
-        let size = window.inner_size();
-        let config = wgpu::SurfaceConfiguration {
-            usage,
-            format,
-            color_space: wgpu::SurfaceColorSpace::Auto,
-            width: size.width.max(1),
-            height: size.height.max(1),
-            present_mode: wgpu::PresentMode::AutoVsync,
-            desired_maximum_frame_latency: 2,
-            alpha_mode: caps.alpha_modes[0],
-            // egui blends in gamma space: it draws through a non-sRGB view.
-            view_formats: vec![format.remove_srgb_suffix()],
-        };
-        surface.configure(&gpu.device, &config);
-        let renderer = crate::headless::scene_renderer(&gpu, &self.scene, format)?;
-        let mut hud = Hud::new(&window, &gpu.device, format.remove_srgb_suffix());
+        let win = WindowGpu::create(event_loop, &title, self.args.size)?;
+        let renderer = crate::headless::scene_renderer(&win.gpu, &self.scene, win.config.format)?;
+        let mut hud = Hud::new(&win.window, &win.gpu.device, win.ui_format());
         hud.visible = self.args.hud;
         Ok(WindowState {
             profiling: self.scene.settings.profiling,
-            window,
-            surface,
-            config,
-            gpu,
+            win,
             renderer,
             hud,
         })
@@ -205,10 +154,9 @@ impl App {
 
     fn redraw(&mut self, event_loop: &ActiveEventLoop) -> Result<()> {
         let Some(ws) = self.window.as_mut() else { return Ok(()) };
-        let size = ws.window.inner_size();
-        if size.width == 0 || size.height == 0 {
-            return Ok(()); // minimised: nothing to draw
-        }
+        let Some(frame) = ws.win.acquire()? else {
+            return Ok(()); // minimised or the surface was reconfigured: skip this frame
+        };
         let now = Instant::now();
         let wall_dt = (now - self.last_frame).as_secs_f32();
         self.last_frame = now;
@@ -249,31 +197,23 @@ impl App {
             println!("collected {name} ({})", self.hunt.progress());
         }
 
-        let frame = match ws.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                ws.surface.configure(&ws.gpu.device, &ws.config);
-                return Ok(());
-            }
-            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return Ok(()),
-            other => return Err(anyhow!("surface: {other:?}")),
-        };
         let target = frame.texture.create_view(&Default::default());
-        let aspect = ws.config.width as f32 / ws.config.height as f32;
+        let extent = ws.win.extent();
+        let aspect = extent.0 as f32 / extent.1 as f32;
         let view =
             CameraView::of_entity(&self.scene.world, self.camera, aspect).ok_or_else(|| anyhow!("camera lost"))?;
-        let extent = (ws.config.width, ws.config.height);
+        let gpu = &ws.win.gpu;
         let cpu = ws.renderer.render(
-            &ws.gpu,
+            gpu,
             &self.scene.world,
             &self.scene.assets,
             &self.scene.settings,
             &view,
             &target,
-            ws.config.format,
+            ws.win.config.format,
             extent,
         )?;
-        let gpu_times = ws.renderer.take_gpu_times(&ws.gpu);
+        let gpu_times = ws.renderer.take_gpu_times(gpu);
         ws.hud.record(wall_dt as f64 * 1e3, cpu, gpu_times);
         let status = GameStatus {
             settings: &self.scene.settings,
@@ -283,27 +223,23 @@ impl App {
             scripted: self.path.is_some(),
             grabbed: self.grabbed,
         };
-        let mut encoder = ws
-            .gpu
+        let mut encoder = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hud") });
-        let hud_target = frame.texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(ws.config.format.remove_srgb_suffix()),
-            ..Default::default()
-        });
+        let hud_target = ws.win.ui_view(&frame);
         ws.hud
-            .draw(&ws.window, &ws.gpu, &mut encoder, &hud_target, extent, &status);
-        ws.gpu.queue.submit([encoder.finish()]);
+            .draw(&ws.win.window, gpu, &mut encoder, &hud_target, extent, &status);
+        gpu.queue.submit([encoder.finish()]);
 
         self.frames += 1;
         let last = self.args.frames.is_some_and(|n| self.frames >= n);
         if last {
             if let Some(path) = &self.args.screenshot {
-                save_screenshot(ws, &frame.texture, &self.scene, &view, path)?;
+                save_screenshot(ws, &frame, &self.scene, &view, path)?;
             }
         }
-        ws.window.pre_present_notify();
-        ws.gpu.queue.present(frame);
+        ws.win.window.pre_present_notify();
+        ws.win.gpu.queue.present(frame);
         if last {
             println!("hud: {}", ws.hud.report(self.frames, &status));
             event_loop.exit();
@@ -314,19 +250,19 @@ impl App {
     /// Grabs the cursor for mouse look (walk mode) or lets it go.
     fn set_grab(&mut self, grab: bool) {
         let Some(ws) = &self.window else { return };
+        let window = &ws.win.window;
         if grab {
-            let grabbed = ws
-                .window
+            let grabbed = window
                 .set_cursor_grab(CursorGrabMode::Locked)
-                .or_else(|_| ws.window.set_cursor_grab(CursorGrabMode::Confined));
+                .or_else(|_| window.set_cursor_grab(CursorGrabMode::Confined));
             if let Err(e) = grabbed {
                 log::warn!("cannot grab the cursor ({e}); hold the right mouse button to look");
                 return;
             }
         } else {
-            let _ = ws.window.set_cursor_grab(CursorGrabMode::None);
+            let _ = window.set_cursor_grab(CursorGrabMode::None);
         }
-        ws.window.set_cursor_visible(!grab);
+        window.set_cursor_visible(!grab);
         self.grabbed = grab;
         self.controller.mouse_look = grab;
     }
@@ -336,17 +272,21 @@ impl App {
 /// renders the same view offscreen (without the HUD).
 fn save_screenshot(
     ws: &mut WindowState,
-    surface: &wgpu::Texture,
+    frame: &wgpu::SurfaceTexture,
     scene: &Scene,
     view: &CameraView,
     path: &std::path::Path,
 ) -> Result<()> {
-    let image = if ws.config.usage.contains(wgpu::TextureUsages::COPY_SRC) {
-        read_texture_rgba8(&ws.gpu.device, &ws.gpu.queue, surface)?
-    } else {
-        let size = (ws.config.width, ws.config.height);
-        ws.renderer
-            .render_image(&ws.gpu, &scene.world, &scene.assets, &scene.settings, view, size)?
+    let image = match ws.win.read_frame(frame)? {
+        Some(image) => image,
+        None => ws.renderer.render_image(
+            &ws.win.gpu,
+            &scene.world,
+            &scene.assets,
+            &scene.settings,
+            view,
+            ws.win.extent(),
+        )?,
     };
     image
         .save(path)
@@ -362,7 +302,7 @@ impl ApplicationHandler for App {
         }
         match self.create_window(event_loop) {
             Ok(ws) => {
-                ws.window.request_redraw();
+                ws.win.window.request_redraw();
                 self.window = Some(ws);
             }
             Err(e) => self.fail(event_loop, e),
@@ -371,7 +311,7 @@ impl ApplicationHandler for App {
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let consumed = match self.window.as_mut() {
-            Some(ws) => ws.hud.on_event(&ws.window, &event),
+            Some(ws) => ws.hud.on_event(&ws.win.window, &event),
             None => return,
         };
         match event {
@@ -380,9 +320,7 @@ impl ApplicationHandler for App {
             // skipped while it is zero).
             WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
                 if let Some(ws) = self.window.as_mut() {
-                    ws.config.width = size.width;
-                    ws.config.height = size.height;
-                    ws.surface.configure(&ws.gpu.device, &ws.config);
+                    ws.win.resize(size);
                 }
             }
             WindowEvent::Focused(false) => {
@@ -440,7 +378,7 @@ impl ApplicationHandler for App {
                     KeyCode::F2 if pressed && !event.repeat => {
                         if let Some(ws) = self.window.as_mut() {
                             ws.profiling = !ws.profiling;
-                            ws.renderer.set_profiling(&ws.gpu, ws.profiling);
+                            ws.renderer.set_profiling(&ws.win.gpu, ws.profiling);
                         }
                     }
                     _ if !consumed => self.controller.key(code, pressed),
@@ -484,7 +422,7 @@ impl ApplicationHandler for App {
 
     fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
         if let Some(ws) = &self.window {
-            ws.window.request_redraw();
+            ws.win.window.request_redraw();
         }
     }
 }

@@ -64,6 +64,7 @@ fn every_subcommand_has_help() {
         ("render", "--gltf"),
         ("inspect", "FILE"),
         ("bench", "--json"),
+        ("edit", "--select"),
     ] {
         let o = game(&[sub, "--help"]);
         assert!(o.status.success(), "{sub} --help failed");
@@ -406,6 +407,42 @@ fn play_walks_the_level_in_real_time_and_rejects_a_missing_scene() {
     assert_eq!(o.status.code(), Some(1));
     assert!(
         text(&o.stderr).contains("no camera path named `nosuch` (paths: tour)"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+/// The editor opens on the level with its panels around the viewport (a probe selected:
+/// its inspector and highlighted gizmo) and matches its golden; a bad selection is a
+/// clean error.
+#[test]
+fn edit_shows_the_panels_and_matches_the_golden() {
+    if !have_display() {
+        return;
+    }
+    let png = out("edit.png");
+    let _ = std::fs::remove_file(&png);
+    let o = game(&[
+        "edit",
+        "--frames",
+        "30",
+        "--size",
+        "1280x720",
+        "--select",
+        "hall_probe",
+        "--screenshot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let img = read_png(&png);
+    assert_eq!(img.dimensions(), (1280, 720));
+    let stats = scene_tests::golden::check("edit_panels", &img, scene_tests::golden::Thresholds::default())
+        .unwrap_or_else(|e| panic!("{e:#}"));
+    eprintln!("edit_panels FLIP: {stats:?}");
+    let o = game(&["edit", "--select", "nosuch", "--frames", "1"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("no entity named `nosuch`"),
         "{}",
         text(&o.stderr)
     );

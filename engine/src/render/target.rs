@@ -107,6 +107,27 @@ pub fn read_layer_rgba16f(
     Ok((w, h, texels))
 }
 
+/// Reads one layer of a `Depth32Float` texture (a shadow map) as depths.
+pub fn read_depth_layer(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    texture: &wgpu::Texture,
+    layer: u32,
+) -> Result<(u32, u32, Vec<f32>)> {
+    if texture.format() != wgpu::TextureFormat::Depth32Float {
+        return Err(EngineError::Readback(format!(
+            "expected Depth32Float, got {:?}",
+            texture.format()
+        )));
+    }
+    let bytes = read_subresource(device, queue, texture, layer, 0, 4)?;
+    let depths = bytes
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    Ok((texture.width(), texture.height(), depths))
+}
+
 /// Reads one layer and mip of an `Rgba16Float` texture as its raw bytes, tightly packed.
 pub fn read_layer_bytes(
     device: &wgpu::Device,

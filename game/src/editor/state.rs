@@ -1,0 +1,391 @@
+//! The editor's model, apart from the window and the GPU: the document, the world built
+//! from it, the selection, what each probe's bake is current for, and the requests the
+//! UI makes of the GPU side (re-bake, debug images). The egui panels (`ui.rs`) edit
+//! this; kittest drives those panels against it without a window or a GPU.
+
+use super::document::Document;
+use anyhow::{Context, Result};
+use engine::components::{Name, Parent, ReflectionProbe};
+use engine::hecs::Entity;
+use engine::probe_cache::probe_hash;
+use engine::scene::{EntityDesc, Scene};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Debug images the editor can show beside the viewport.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum DebugImage {
+    #[default]
+    None,
+    /// The six faces of this probe's radiance bake (mip 0), as a cross.
+    ProbeFaces(String),
+    /// The first shadow map's depth.
+    ShadowMap,
+}
+
+/// A bake spread over frames: probes by name, each in `BAKE_STEPS` steps.
+#[derive(Clone, Debug)]
+pub struct BakeJob {
+    pub probes: Vec<String>,
+    /// Index into `probes` and step within it.
+    pub probe: usize,
+    pub step: u32,
+}
+
+impl BakeJob {
+    pub fn progress(&self) -> f32 {
+        let steps = engine::render::probe_bake::BAKE_STEPS as usize;
+        let done = self.probe * steps + self.step as usize;
+        done as f32 / (self.probes.len() * steps).max(1) as f32
+    }
+}
+
+pub struct Editor {
+    pub doc: Document,
+    /// The world built from the document (the last version that built).
+    pub scene: Scene,
+    built_revision: u64,
+    /// Bumped whenever `scene` is rebuilt (the GPU side re-uploads its assets).
+    pub scene_generation: u64,
+    /// Why the current document does not build (the world shows the last good one).
+    pub build_error: Option<String>,
+    /// The selected entity, by name (names are unique in a scene).
+    pub selected: Option<String>,
+    pub show_gizmos: bool,
+    /// The viewport's shading view (not part of the scene file).
+    pub debug_view: engine::settings::DebugView,
+    pub debug_image: DebugImage,
+    /// Per probe name: the hash of the scene its bake in the atlas was made from.
+    pub baked: HashMap<String, u64>,
+    /// Probes whose bake no longer matches the scene.
+    pub stale: Vec<String>,
+    pub bake_job: Option<BakeJob>,
+    /// The last thing done or gone wrong, for the status bar.
+    pub status: String,
+    /// Set when the user asked to quit with unsaved changes (the UI asks first).
+    pub confirm_quit: bool,
+    /// Set when the user confirmed quitting.
+    pub quit: bool,
+    /// Path typed into "Add glTF".
+    pub gltf_to_add: String,
+}
+
+impl Editor {
+    pub fn open(path: &Path) -> Result<Editor> {
+        let doc = Document::open(path)?;
+        let scene = Scene::from_file(path, &doc.file)?;
+        Ok(Editor::with(doc, scene))
+    }
+
+    pub fn with(doc: Document, scene: Scene) -> Editor {
+        let mut editor = Editor {
+            built_revision: doc.revision,
+            doc,
+            scene,
+            scene_generation: 0,
+            build_error: None,
+            selected: None,
+            show_gizmos: true,
+            debug_view: engine::settings::DebugView::None,
+            debug_image: DebugImage::None,
+            baked: HashMap::new(),
+            stale: Vec::new(),
+            bake_job: None,
+            status: String::new(),
+            confirm_quit: false,
+            quit: false,
+            gltf_to_add: String::new(),
+        };
+        editor.update_stale();
+        editor
+    }
+
+    /// The title bar: file name, and a dirty marker.
+    pub fn title(&self) -> String {
+        let name = self
+            .doc
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        format!("{}{name} — game edit", if self.doc.dirty() { "*" } else { "" })
+    }
+
+    /// Rebuilds the world if the document changed since the last build. A document that
+    /// does not build (say, a zero scale typed in) keeps the last good world and shows
+    /// why; nothing panics and the edit can be undone.
+    pub fn sync(&mut self) {
+        if self.doc.revision == self.built_revision {
+            return;
+        }
+        self.built_revision = self.doc.revision;
+        match Scene::from_file(&self.doc.path, &self.doc.file) {
+            Ok(scene) => {
+                self.scene = scene;
+                self.scene_generation += 1;
+                self.build_error = None;
+                if let Some(name) = &self.selected {
+                    if self.index_of(name).is_none() {
+                        self.selected = None;
+                    }
+                }
+                self.update_stale();
+            }
+            Err(e) => self.build_error = Some(e.to_string()),
+        }
+    }
+
+    /// Recomputes which probes' bakes are out of date (their hash covers the static
+    /// scene, lights, ambient and the probe itself, and ignores dynamic entities).
+    pub fn update_stale(&mut self) {
+        let scene = &self.scene;
+        self.stale = scene_probes(scene)
+            .into_iter()
+            .filter(|(_, p)| {
+                self.baked.get(&p.name) != Some(&probe_hash(&scene.world, &scene.assets, &scene.settings, p))
+            })
+            .map(|(_, p)| p.name)
+            .collect();
+    }
+
+    /// Records that `probe`'s bake now matches the current scene.
+    pub fn mark_baked(&mut self, probe: &str) {
+        if let Some((_, p)) = scene_probes(&self.scene).into_iter().find(|(_, p)| p.name == probe) {
+            let hash = probe_hash(&self.scene.world, &self.scene.assets, &self.scene.settings, &p);
+            self.baked.insert(p.name, hash);
+        }
+        self.update_stale();
+    }
+
+    /// Starts a time-sliced re-bake of the stale probes (or all, when none is stale).
+    pub fn request_rebake(&mut self) {
+        let mut probes = self.stale.clone();
+        if probes.is_empty() {
+            probes = scene_probes(&self.scene).into_iter().map(|(_, p)| p.name).collect();
+        }
+        if !probes.is_empty() {
+            self.status = format!("re-baking {}", probes.join(", "));
+            self.bake_job = Some(BakeJob {
+                probes,
+                probe: 0,
+                step: 0,
+            });
+        }
+    }
+
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.doc.file.entities.iter().position(|e| e.name == name)
+    }
+
+    pub fn selected_index(&self) -> Option<usize> {
+        self.selected.as_deref().and_then(|n| self.index_of(n))
+    }
+
+    /// The document entity a world entity belongs to: itself, or the nearest ancestor
+    /// named in the document (a glTF file's nodes are children of the entity that
+    /// loads it).
+    pub fn owner_name(&self, mut entity: Entity) -> Option<String> {
+        for _ in 0..64 {
+            if let Ok(name) = self.scene.world.get::<&Name>(entity) {
+                if self.index_of(&name.0).is_some() {
+                    return Some(name.0.clone());
+                }
+            }
+            entity = self.scene.world.get::<&Parent>(entity).ok()?.0;
+        }
+        None
+    }
+
+    /// The world entity built for document entity `name`.
+    pub fn entity_named(&self, name: &str) -> Option<Entity> {
+        self.scene
+            .world
+            .query::<(Entity, &Name)>()
+            .iter()
+            .filter(|(e, n)| n.0 == name && self.scene.world.get::<&Parent>(*e).is_err())
+            .map(|(e, _)| e)
+            .next()
+    }
+
+    /// Edits the selected entity's description; `group` names the field (undo grouping).
+    pub fn edit_entity(&mut self, index: usize, group: &str, desc: EntityDesc) -> bool {
+        let key = format!("{}.{group}", self.doc.file.entities[index].name);
+        self.doc.edit(&key, |f| f.entities[index] = desc)
+    }
+
+    pub fn delete_selected(&mut self) {
+        if let Some(i) = self.selected_index() {
+            let name = self.doc.file.entities[i].name.clone();
+            self.doc.seal();
+            self.doc.edit("delete", |f| {
+                f.entities.remove(i);
+            });
+            self.doc.seal();
+            self.selected = None;
+            self.status = format!("deleted {name}");
+        }
+    }
+
+    pub fn duplicate_selected(&mut self) {
+        if let Some(i) = self.selected_index() {
+            let mut copy = self.doc.file.entities[i].clone();
+            copy.name = self.unique_name(&copy.name);
+            copy.transform.translation[0] += 1.0;
+            let name = copy.name.clone();
+            self.doc.seal();
+            self.doc.edit("duplicate", |f| f.entities.insert(i + 1, copy));
+            self.doc.seal();
+            self.status = format!("duplicated as {name}");
+            self.selected = Some(name);
+        }
+    }
+
+    /// Adds an entity that instances the glTF file at `file` (relative paths are
+    /// relative to the working folder), placed at `position`.
+    pub fn add_gltf(&mut self, file: &Path, position: [f32; 3]) -> Result<()> {
+        let absolute = std::fs::canonicalize(file).with_context(|| format!("{}", file.display()))?;
+        // Check it loads before it enters the document.
+        let mut assets = engine::assets::Assets::default();
+        engine::assets::gltf_import::load_gltf(&absolute, &mut assets)?;
+        let scene_dir = std::fs::canonicalize(
+            self.doc
+                .path
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(Path::new(".")),
+        )?;
+        let reference = relative_path(&scene_dir, &absolute);
+        let stem = file
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or("model".into());
+        let name = self.unique_name(&stem);
+        let desc = EntityDesc {
+            name: name.clone(),
+            transform: engine::scene::TransformDesc {
+                translation: position,
+                ..Default::default()
+            },
+            mesh: Some(engine::scene::MeshSource::Gltf(reference)),
+            ..empty_entity(&name)
+        };
+        self.doc.seal();
+        self.doc.edit("add", |f| f.entities.push(desc));
+        self.doc.seal();
+        self.status = format!("added {name} from {}", file.display());
+        self.selected = Some(name);
+        Ok(())
+    }
+
+    fn unique_name(&self, base: &str) -> String {
+        let stem = base.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_');
+        let stem = if stem.is_empty() { base } else { stem };
+        (1..)
+            .map(|i| format!("{stem}_{i}"))
+            .find(|n| self.index_of(n).is_none())
+            .expect("unbounded")
+    }
+}
+
+/// An entity description with nothing but a name.
+pub fn empty_entity(name: &str) -> EntityDesc {
+    engine::scene::parse_scene(Path::new("new"), &format!("(entities: [(name: {name:?})])"))
+        .expect("a name alone is a valid entity")
+        .entities
+        .remove(0)
+}
+
+/// `target` relative to `base`, with `/` separators (as scene files store paths).
+fn relative_path(base: &Path, target: &Path) -> String {
+    let base: Vec<_> = base.components().collect();
+    let target: Vec<_> = target.components().collect();
+    let common = base.iter().zip(&target).take_while(|(a, b)| a == b).count();
+    let mut parts: Vec<String> = std::iter::repeat_n("..".to_string(), base.len() - common).collect();
+    parts.extend(
+        target[common..]
+            .iter()
+            .map(|c| c.as_os_str().to_string_lossy().into_owned()),
+    );
+    parts.join("/")
+}
+
+/// The scene's probes with their world entities, in atlas slot order (by name).
+pub fn scene_probes(scene: &Scene) -> Vec<(Entity, ReflectionProbe)> {
+    engine::render::scene_probes(&scene.world)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn level() -> Editor {
+        Editor::open(&engine::scene::default_scene_path()).unwrap()
+    }
+
+    #[test]
+    fn moving_a_static_wall_makes_bakes_stale_and_a_dynamic_object_does_not() {
+        let mut ed = level();
+        for name in ["hall_probe", "alcove_probe", "ice_probe"] {
+            ed.mark_baked(name);
+        }
+        assert!(ed.stale.is_empty(), "{:?}", ed.stale);
+        let sled = ed.index_of("sled_ring").unwrap();
+        let mut desc = ed.doc.file.entities[sled].clone();
+        desc.transform.translation[2] += 1.0;
+        assert!(ed.edit_entity(sled, "transform", desc));
+        ed.sync();
+        assert!(ed.stale.is_empty(), "a dynamic edit needs no bake: {:?}", ed.stale);
+        let wall = ed.index_of("wall_north").unwrap();
+        let mut desc = ed.doc.file.entities[wall].clone();
+        desc.transform.translation[2] += 0.5;
+        ed.edit_entity(wall, "transform", desc);
+        ed.sync();
+        assert_eq!(ed.stale, ["alcove_probe", "hall_probe", "ice_probe"]);
+        ed.request_rebake();
+        assert_eq!(ed.bake_job.as_ref().unwrap().probes.len(), 3);
+    }
+
+    #[test]
+    fn an_edit_that_does_not_build_keeps_the_last_world_and_says_why() {
+        let mut ed = level();
+        let generation = ed.scene_generation;
+        let i = ed.index_of("pedestal").unwrap();
+        let mut desc = ed.doc.file.entities[i].clone();
+        desc.transform.scale = [0.0, 1.0, 1.0];
+        ed.edit_entity(i, "transform", desc);
+        ed.sync();
+        assert!(
+            ed.build_error.as_deref().unwrap().contains("zero component"),
+            "{:?}",
+            ed.build_error
+        );
+        assert_eq!(ed.scene_generation, generation);
+        ed.doc.undo();
+        ed.sync();
+        assert!(ed.build_error.is_none());
+    }
+
+    #[test]
+    fn duplicate_delete_and_add_gltf_change_the_document() {
+        let mut ed = level();
+        let count = ed.doc.file.entities.len();
+        ed.selected = Some("pedestal".into());
+        ed.duplicate_selected();
+        assert_eq!(ed.selected.as_deref(), Some("pedestal_1"));
+        ed.delete_selected();
+        assert_eq!(ed.doc.file.entities.len(), count);
+        let crystal = engine::scene::default_scene_path().with_file_name("../models/crystal.gltf");
+        ed.add_gltf(&crystal, [1.0, 2.0, 3.0]).unwrap();
+        let added = &ed.doc.file.entities[count];
+        assert_eq!(
+            added.mesh,
+            Some(engine::scene::MeshSource::Gltf("../models/crystal.gltf".into()))
+        );
+        assert_eq!(added.name, "crystal_7", "crystal_1..6 are taken");
+        ed.sync();
+        assert!(ed.build_error.is_none(), "{:?}", ed.build_error);
+        assert!(ed.entity_named("crystal_7").is_some());
+        assert!(ed.add_gltf(Path::new("no/such.gltf"), [0.0; 3]).is_err());
+        assert_eq!(ed.doc.file.entities.len(), count + 1);
+    }
+}

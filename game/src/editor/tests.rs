@@ -1,0 +1,278 @@
+//! The editor driven through its UI (egui_kittest, by accessible names, no window) and
+//! its bake path on the GPU.
+
+use super::document::Document;
+use super::state::Editor;
+use super::{editor_ui, Viewport};
+use egui::accesskit::Role;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use engine::components::{Light, Mobility, ReflectionProbe};
+use engine::glam::Vec3;
+use std::path::{Path, PathBuf};
+
+fn level() -> Editor {
+    Editor::open(&engine::scene::default_scene_path()).unwrap()
+}
+
+fn harness(editor: Editor) -> Harness<'static, Editor> {
+    Harness::builder().with_size(egui::vec2(1500.0, 1400.0)).build_ui_state(
+        |ui, ed: &mut Editor| editor_ui(ui, ed, &mut Viewport::default()),
+        editor,
+    )
+}
+
+fn select(h: &mut Harness<'_, Editor>, name: &str) {
+    h.get_by_role_and_label(Role::Button, name).click();
+    h.run();
+    assert_eq!(h.state().selected.as_deref(), Some(name));
+}
+
+fn set_number(h: &mut Harness<'_, Editor>, label: &str, value: f64) {
+    h.get_by_role_and_label(Role::SpinButton, label)
+        .set_value_accesskit(value);
+    h.run();
+}
+
+fn undo(h: &mut Harness<'_, Editor>) {
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+}
+
+fn world_light(ed: &Editor, name: &str) -> Light {
+    *ed.scene.world.get::<&Light>(ed.entity_named(name).unwrap()).unwrap()
+}
+
+fn world_probe(ed: &Editor, name: &str) -> ReflectionProbe {
+    (*ed.scene
+        .world
+        .get::<&ReflectionProbe>(ed.entity_named(name).unwrap())
+        .unwrap())
+    .clone()
+}
+
+#[test]
+fn inspector_edits_reach_the_world_and_undo_restores_them() {
+    let mut h = harness(level());
+
+    // A light's intensity.
+    select(&mut h, "alcove_lamp");
+    assert_eq!(world_light(h.state(), "alcove_lamp").intensity, 4.0);
+    set_number(&mut h, "intensity", 9.5);
+    assert_eq!(world_light(h.state(), "alcove_lamp").intensity, 9.5);
+    assert!(h.state().doc.dirty() && h.state().title().starts_with('*'));
+    assert!(
+        h.state().stale.contains(&"alcove_probe".to_string()),
+        "lights are baked: {:?}",
+        h.state().stale
+    );
+
+    // A probe's proxy box (its scale) and influence box.
+    select(&mut h, "alcove_probe");
+    set_number(&mut h, "scale x", 5.2);
+    set_number(&mut h, "influence size z", 6.0);
+    let probe = world_probe(h.state(), "alcove_probe");
+    assert!(
+        (probe.proxy.size - Vec3::new(5.2, 3.5, 5.0)).length() < 1e-5,
+        "{:?}",
+        probe.proxy
+    );
+    assert!((probe.influence.size.z - 6.0).abs() < 1e-5, "{:?}", probe.influence);
+
+    // An entity's mobility.
+    select(&mut h, "pedestal");
+    let pedestal = |ed: &Editor| {
+        *ed.scene
+            .world
+            .get::<&Mobility>(ed.entity_named("pedestal").unwrap())
+            .unwrap()
+    };
+    assert_eq!(pedestal(h.state()), Mobility::Static);
+    h.get_by_role_and_label(Role::RadioButton, "Dynamic").click();
+    h.run();
+    assert_eq!(pedestal(h.state()), Mobility::Dynamic);
+
+    // Each edit is one undo step, newest first.
+    undo(&mut h);
+    assert_eq!(pedestal(h.state()), Mobility::Static);
+    undo(&mut h);
+    assert!((world_probe(h.state(), "alcove_probe").influence.size.z - 5.4).abs() < 1e-5);
+    undo(&mut h);
+    assert!((world_probe(h.state(), "alcove_probe").proxy.size.x - 4.6).abs() < 1e-5);
+    undo(&mut h);
+    assert_eq!(world_light(h.state(), "alcove_lamp").intensity, 4.0);
+    assert!(!h.state().doc.dirty());
+    // And redo brings the first edit back.
+    h.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z);
+    h.run();
+    assert_eq!(world_light(h.state(), "alcove_lamp").intensity, 9.5);
+}
+
+#[test]
+fn render_settings_and_menu_actions_go_through_the_document() {
+    let mut h = harness(level());
+    h.get_by_role_and_label(Role::CheckBox, "LC correction").click();
+    h.run();
+    assert!(!h.state().scene.settings.lc.correction);
+    h.get_by_role_and_label(Role::RadioButton, "2048").click();
+    h.run();
+    assert_eq!(h.state().scene.settings.shadows.map_size, 2048);
+    select(&mut h, "sled_ring");
+    h.get_by_role_and_label(Role::Button, "Duplicate").click();
+    h.run();
+    assert_eq!(h.state().selected.as_deref(), Some("sled_ring_1"));
+    assert!(h.state().entity_named("sled_ring_1").is_some());
+    h.get_by_role_and_label(Role::Button, "Delete").click();
+    h.run();
+    assert!(h.state().entity_named("sled_ring_1").is_none());
+    // Quitting with unsaved changes asks first.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Q);
+    h.run();
+    assert!(h.state().confirm_quit && !h.state().quit);
+    h.get_by_role_and_label(Role::Button, "Cancel").click();
+    h.run();
+    assert!(!h.state().confirm_quit && !h.state().quit);
+}
+
+/// A copy of the shipped level in a scratch folder whose `models` and `textures` lead
+/// to the real ones, so saving never touches the shipped file.
+fn scratch_level(name: &str) -> PathBuf {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let dir = root.join("target/test-scenes").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("scenes")).unwrap();
+    for sub in ["models", "textures"] {
+        let target = std::fs::canonicalize(root.join("assets").join(sub)).unwrap();
+        std::os::unix::fs::symlink(target, dir.join(sub)).unwrap();
+    }
+    let path = dir.join("scenes/level.ron");
+    std::fs::copy(engine::scene::default_scene_path(), &path).unwrap();
+    path
+}
+
+/// Every entity's name, world transform, mobility, material, light and probe.
+fn world_fingerprint(scene: &engine::scene::Scene) -> Vec<String> {
+    use engine::components::*;
+    let mut rows: Vec<String> = scene
+        .world
+        .query::<(
+            &Name,
+            Option<&GlobalTransform>,
+            Option<&Mobility>,
+            Option<&Material>,
+            Option<&Light>,
+            Option<&ReflectionProbe>,
+        )>()
+        .iter()
+        .map(|(n, g, m, mat, l, p)| {
+            let p = p.map(|p| (p.name.clone(), p.proxy, p.influence, p.bake_position, p.resolution));
+            format!("{} {:?} {m:?} {mat:?} {l:?} {p:?}", n.0, g.map(|g| g.0))
+        })
+        .collect();
+    rows.sort();
+    rows
+}
+
+#[test]
+fn save_then_load_gives_an_equal_world() {
+    let path = scratch_level("editor-roundtrip");
+    let mut ed = Editor::open(&path).unwrap();
+    let i = ed.index_of("pillar_2").unwrap();
+    let mut desc = ed.doc.file.entities[i].clone();
+    desc.transform.translation = [4.5, 0.0, -2.5];
+    ed.edit_entity(i, "transform", desc);
+    ed.sync();
+    ed.doc.save().unwrap();
+    assert!(!ed.doc.dirty());
+    let reloaded = Document::open(&path).unwrap();
+    assert_eq!(reloaded.file, ed.doc.file, "the document survives the save");
+    let scene = engine::scene::Scene::from_file(&path, &reloaded.file).unwrap();
+    assert_eq!(
+        world_fingerprint(&scene),
+        world_fingerprint(&ed.scene),
+        "and so does the world"
+    );
+    assert_eq!(
+        std::fs::read(path.with_file_name("level.ron.bak")).unwrap(),
+        std::fs::read(engine::scene::default_scene_path()).unwrap(),
+        "the previous version is kept"
+    );
+}
+
+/// The re-bake path the window uses: moving a static wall makes the probes stale and
+/// the time-sliced re-bake changes their bakes; moving a dynamic object neither makes
+/// them stale nor starts a bake.
+#[test]
+fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
+    let Some(gpu) = scene_tests::gpu() else { return };
+    let path = scratch_level("editor-rebake");
+    let mut ed = Editor::open(&path).unwrap();
+    let mut renderer =
+        engine::render::Renderer::new(&gpu, wgpu::TextureFormat::Rgba8Unorm, &ed.scene.settings).unwrap();
+    renderer
+        .bake_probes(
+            &gpu,
+            &ed.scene.world,
+            &ed.scene.assets,
+            &ed.scene.settings,
+            |_, _, _| {},
+        )
+        .unwrap();
+    for (_, p) in super::state::scene_probes(&ed.scene) {
+        ed.mark_baked(&p.name);
+    }
+    let slot = super::state::scene_probes(&ed.scene)
+        .iter()
+        .position(|(_, p)| p.name == "hall_probe")
+        .unwrap() as u32;
+    let bake = |r: &engine::render::Renderer| {
+        r.download_probe(&gpu, slot, engine::render::ProbeTexture::Radiance)
+            .unwrap()
+            .levels[0]
+            .clone()
+    };
+    let before = bake(&renderer);
+    let edit = |ed: &mut Editor, renderer: &mut engine::render::Renderer, name: &str, dz: f32| {
+        let i = ed.index_of(name).unwrap();
+        let mut desc = ed.doc.file.entities[i].clone();
+        desc.transform.translation[2] += dz;
+        ed.edit_entity(i, "transform", desc);
+        ed.doc.seal();
+        ed.sync();
+        super::follow_rebuild(renderer, &gpu, ed);
+    };
+    let bakes = renderer.bakes_done;
+
+    edit(&mut ed, &mut renderer, "sled_ring", 1.0);
+    assert!(ed.stale.is_empty(), "{:?}", ed.stale);
+    assert_eq!(renderer.bakes_done, bakes, "no bake for a dynamic edit");
+
+    edit(&mut ed, &mut renderer, "wall_north", 0.6);
+    assert!(ed.stale.contains(&"hall_probe".to_string()), "{:?}", ed.stale);
+    ed.request_rebake();
+    let mut frames = 0;
+    while ed.bake_job.is_some() {
+        super::run_bake_steps(&mut ed, &mut renderer, &gpu).unwrap();
+        frames += 1;
+        assert!(frames < 200, "the bake never ends");
+    }
+    let steps = engine::render::probe_bake::BAKE_STEPS as usize;
+    assert!(
+        frames >= 3 * steps / super::BAKE_STEPS_PER_FRAME as usize,
+        "spread over {frames} frames"
+    );
+    assert!(ed.stale.is_empty(), "{:?}", ed.stale);
+    assert_eq!(renderer.bakes_done, bakes + 3);
+    assert_ne!(bake(&renderer), before, "the moved wall is in the new bake");
+    // The bakes went where `play` looks for them.
+    let dir = engine::probe_cache::bake_dir(&path);
+    assert!(dir.join("hall_probe.ktx2").exists() && dir.join("hall_probe.transmittance.ktx2").exists());
+}
+
+#[test]
+fn scratch_paths_are_relative_to_the_scene() {
+    // The scratch copy resolves its assets through the links (a sanity check of the
+    // fixture the save and bake tests rely on).
+    let path = scratch_level("editor-paths");
+    assert!(Path::new(&path).with_file_name("../models/crystal.gltf").exists());
+}
