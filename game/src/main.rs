@@ -51,6 +51,12 @@ pub struct EditArgs {
     /// Select this entity at start.
     #[arg(long, value_name = "NAME")]
     pub select: Option<String>,
+    /// Viewport shading at start (the Debug views panel switches it).
+    #[arg(long, value_enum, default_value_t = ViewArg::Shaded)]
+    pub view: ViewArg,
+    /// Debug image at start: `shadow-map`, or a probe's name for its cube faces.
+    #[arg(long, value_name = "IMAGE")]
+    pub image: Option<String>,
     /// Exit after this many frames (tests).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub frames: Option<u64>,
@@ -173,6 +179,13 @@ pub struct BenchArgs {
     pub rounds: u32,
     #[command(flatten)]
     pub settings: SettingsArgs,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ViewArg {
+    Shaded,
+    LcVisibility,
+    Reflection,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

@@ -85,3 +85,25 @@ fn a_broken_shader_is_an_error_naming_it() {
     // The device is still usable: a valid module after the broken one is fine.
     engine::shaders::create_module(device, "tonemap.wgsl").expect("a good shader after a bad one");
 }
+
+/// A texture over the stated size limit is refused with its size, and a scene using it
+/// gets the visible fallback instead of a failed GPU allocation.
+#[test]
+fn an_oversized_texture_falls_back_with_a_clear_warning() {
+    use engine::assets::texture::MAX_TEXTURE_SIZE;
+    use engine::assets::{SamplerDesc, TextureData};
+    let dir = scene_tests::repo_root().join("target/test-scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("too_wide.png");
+    image::RgbaImage::new(MAX_TEXTURE_SIZE + 1, 1).save(&png).unwrap();
+    let err = TextureData::load(&png, true, SamplerDesc::GLTF_DEFAULT)
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        err.contains("too_wide.png") && err.contains("8193x1 is outside 1..=8192"),
+        "{err}"
+    );
+    let fallback = TextureData::load_or_fallback(&png, true, SamplerDesc::GLTF_DEFAULT);
+    assert_eq!((fallback.width, fallback.height), (8, 8), "the magenta checker");
+}

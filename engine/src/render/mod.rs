@@ -422,6 +422,7 @@ impl Renderer {
         which: &[Entity],
         mut progress: impl FnMut(usize, usize, &str),
     ) -> Result<()> {
+        gpu.check_lost()?;
         for (i, entity) in which.iter().enumerate() {
             let name = world
                 .get::<&ReflectionProbe>(*entity)

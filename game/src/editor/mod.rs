@@ -48,6 +48,29 @@ pub fn run(args: EditArgs) -> Result<()> {
         }
         editor.selected = Some(name.clone());
     }
+    editor.debug_view = match args.view {
+        crate::ViewArg::Shaded => engine::settings::DebugView::None,
+        crate::ViewArg::LcVisibility => engine::settings::DebugView::LcVisibility,
+        crate::ViewArg::Reflection => engine::settings::DebugView::Reflection,
+    };
+    editor.debug_image = match args.image.as_deref() {
+        None => DebugImage::None,
+        Some("shadow-map") => DebugImage::ShadowMap,
+        Some(probe) => {
+            let names: Vec<String> = state::scene_probes(&editor.scene)
+                .into_iter()
+                .map(|(_, p)| p.name)
+                .collect();
+            if !names.iter().any(|n| n == probe) {
+                return Err(anyhow!(
+                    "{}: --image takes `shadow-map` or a probe ({}), not `{probe}`",
+                    path.display(),
+                    names.join(", ")
+                ));
+            }
+            DebugImage::ProbeFaces(probe.to_string())
+        }
+    };
     let start = editor
         .scene
         .camera(None)
