@@ -96,10 +96,10 @@ fn an_oversized_texture_falls_back_with_a_clear_warning() {
     std::fs::create_dir_all(&dir).unwrap();
     let png = dir.join("too_wide.png");
     image::RgbaImage::new(MAX_TEXTURE_SIZE + 1, 1).save(&png).unwrap();
-    let err = TextureData::load(&png, true, SamplerDesc::GLTF_DEFAULT)
-        .err()
-        .expect("refused")
-        .to_string();
+    let Err(err) = TextureData::load(&png, true, SamplerDesc::GLTF_DEFAULT) else {
+        panic!("an oversized texture was accepted");
+    };
+    let err = err.to_string();
     assert!(
         err.contains("too_wide.png") && err.contains("8193x1 is outside 1..=8192"),
         "{err}"
