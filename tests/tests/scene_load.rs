@@ -51,7 +51,10 @@ fn demo_level_has_every_ingredient() {
         .filter(|m| m.transmission > 0.0 && m.base_color[1] < 0.6)
         .count();
     assert_eq!(tinted, 1, "the rose pane");
-    assert!(refractive.iter().filter(|pinned| **pinned).count() >= 1);
+    assert!(
+        refractive.iter().all(|pinned| *pinned),
+        "every refractive object is pinned to its probe"
+    );
     let interior_static = w
         .query::<(&MeshHandle, &Mobility, &ShadowRole)>()
         .iter()

@@ -251,11 +251,20 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
     assert!(ed.stale.contains(&"hall_probe".to_string()), "{:?}", ed.stale);
     ed.request_rebake();
     let mut frames = 0;
+    let mut frame_ms = Vec::new();
     while ed.bake_job.is_some() {
+        let start = std::time::Instant::now();
         super::run_bake_steps(&mut ed, &mut renderer, &gpu).unwrap();
+        frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
         frames += 1;
         assert!(frames < 200, "the bake never ends");
     }
+    frame_ms.sort_by(f64::total_cmp);
+    eprintln!(
+        "re-bake of 3 probes over {frames} frames: bake work per frame median {:.1} ms, max {:.1} ms",
+        frame_ms[frame_ms.len() / 2],
+        frame_ms[frame_ms.len() - 1]
+    );
     let steps = engine::render::probe_bake::BAKE_STEPS as usize;
     assert!(
         frames >= 3 * steps / super::BAKE_STEPS_PER_FRAME as usize,
@@ -275,4 +284,72 @@ fn scratch_paths_are_relative_to_the_scene() {
     // fixture the save and bake tests rely on).
     let path = scratch_level("editor-paths");
     assert!(Path::new(&path).with_file_name("../models/crystal.gltf").exists());
+}
+
+/// The viewport with a (stand-in) frame and the level's main camera: a click on a pillar
+/// selects it, and dragging the translate handle's x axis moves it along +X, one undo
+/// step for the whole drag.
+#[test]
+fn viewport_click_picks_and_the_handle_drags_along_its_axis() {
+    type State = (Editor, Viewport);
+    let mut h = Harness::builder().with_size(egui::vec2(1500.0, 900.0)).build_ui_state(
+        |ui, (ed, vp): &mut State| editor_ui(ui, ed, vp),
+        (level(), Viewport::default()),
+    );
+    h.run();
+    let rect = h.state().1.rect.expect("the viewport has a rectangle");
+    let view = {
+        let ed = &h.state().0;
+        let camera = ed.scene.camera(Some("main")).unwrap();
+        engine::render::CameraView::of_entity(&ed.scene.world, camera, rect.width() / rect.height()).unwrap()
+    };
+    h.state_mut().1.texture = Some(egui::TextureId::Managed(0));
+    h.state_mut().1.view = Some(view);
+    let to_screen = |p: Vec3| {
+        let ndc = view.view_proj().project_point3(p);
+        egui::pos2(
+            rect.left() + (ndc.x * 0.5 + 0.5) * rect.width(),
+            rect.top() + (0.5 - ndc.y * 0.5) * rect.height(),
+        )
+    };
+
+    let pillar = Vec3::new(5.0, 2.5, -3.0);
+    let at = to_screen(pillar);
+    h.hover_at(at);
+    h.run();
+    h.drag_at(at);
+    h.run();
+    h.drop_at(at);
+    h.run();
+    assert_eq!(h.state().0.selected.as_deref(), Some("pillar_2"));
+
+    // The handle: origin at the pillar's translation, x tip 0.12 x the distance along +X.
+    let origin = Vec3::new(5.0, 0.0, -3.0);
+    let length = (origin - view.position).length() * 0.12;
+    let (o, tip) = (to_screen(origin), to_screen(origin + Vec3::X * length));
+    let grab = o + (tip - o) * 0.7;
+    let along = (tip - o).normalized() * 60.0;
+    h.hover_at(grab);
+    h.run();
+    h.drag_at(grab);
+    h.run();
+    for k in 1..=6 {
+        h.hover_at(grab + along * (k as f32 / 6.0));
+        h.run();
+    }
+    h.drop_at(grab + along);
+    h.run();
+    let moved = h.state().0.doc.file.entities[h.state().0.index_of("pillar_2").unwrap()]
+        .transform
+        .translation;
+    assert!(
+        moved[0] > 5.2 && (moved[1]).abs() < 1e-4 && (moved[2] + 3.0).abs() < 1e-4,
+        "{moved:?}"
+    );
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    let back = h.state().0.doc.file.entities[h.state().0.index_of("pillar_2").unwrap()]
+        .transform
+        .translation;
+    assert_eq!(back, [5.0, 0.0, -3.0], "one undo undoes the whole drag");
 }
