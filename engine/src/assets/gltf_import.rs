@@ -356,6 +356,56 @@ fn check_accessors(path: &Path, document: &gltf::Document, buffers: &[gltf::buff
             }
         }
     }
+    check_attribute_types(path, document)
+}
+
+/// The accessor type and component type of every attribute the importer reads, and of
+/// the indices, as the glTF spec's attribute table allows (the `gltf` crate's readers
+/// assume them: a VEC2 POSITION would be read as VEC3 past its data). Found by fuzzing.
+fn check_attribute_types(path: &Path, document: &gltf::Document) -> Result<()> {
+    use gltf::accessor::{DataType as C, Dimensions as D};
+    use gltf::Semantic;
+    for mesh in document.meshes() {
+        for prim in mesh.primitives() {
+            let what = |attr: &str| format!("meshes[{}].primitives[{}].{attr}", mesh.index(), prim.index());
+            for (semantic, acc) in prim.attributes() {
+                let (dims, comp, normalized) = (acc.dimensions(), acc.data_type(), acc.normalized());
+                let float_or_unorm = comp == C::F32 || (normalized && matches!(comp, C::U8 | C::U16));
+                let ok = match &semantic {
+                    Semantic::Positions | Semantic::Normals => dims == D::Vec3 && comp == C::F32,
+                    Semantic::Tangents => dims == D::Vec4 && comp == C::F32,
+                    Semantic::TexCoords(_) => dims == D::Vec2 && float_or_unorm,
+                    Semantic::Colors(_) => matches!(dims, D::Vec3 | D::Vec4) && float_or_unorm,
+                    _ => true, // joints, weights, extras: not read
+                };
+                if !ok {
+                    return Err(err(
+                        path,
+                        format!(
+                            "{}: accessor {} is {dims:?} of {comp:?}{}, which the glTF spec does not allow for it",
+                            what(&format!("attributes[{semantic:?}]")),
+                            acc.index(),
+                            if normalized { " (normalized)" } else { "" }
+                        ),
+                    ));
+                }
+            }
+            if let Some(acc) = prim.indices() {
+                if acc.dimensions() != D::Scalar || !matches!(acc.data_type(), C::U8 | C::U16 | C::U32) {
+                    return Err(err(
+                        path,
+                        format!(
+                            "{}: accessor {} is {:?} of {:?}; indices must be unsigned scalars",
+                            what("indices"),
+                            acc.index(),
+                            acc.dimensions(),
+                            acc.data_type()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
     Ok(())
 }
 
