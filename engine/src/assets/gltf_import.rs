@@ -105,6 +105,25 @@ pub fn load_gltf_from_slice(path: &Path, bytes: &[u8], assets: &mut Assets) -> R
             }
         }
     }
+    // gltf's `Image::source` unwraps what the validator leaves unchecked: exactly one of
+    // `uri` and `bufferView`, and a `mimeType` with a view (found by fuzzing).
+    for (i, image) in json.images.iter().enumerate() {
+        let problem = match (&image.uri, &image.buffer_view) {
+            (Some(_), None) => None,
+            (None, Some(view)) if view.value() >= json.buffer_views.len() => Some(format!(
+                "bufferView {} is out of range ({} views)",
+                view.value(),
+                json.buffer_views.len()
+            )),
+            (None, Some(_)) if image.mime_type.is_none() => Some("has a bufferView but no mimeType".to_string()),
+            (None, Some(_)) => None,
+            (Some(_), Some(_)) => Some("has both a uri and a bufferView".to_string()),
+            (None, None) => Some("has neither a uri nor a bufferView".to_string()),
+        };
+        if let Some(problem) = problem {
+            return Err(err(path, format!("images[{i}] {problem}")));
+        }
+    }
     let document = gltf::Document::from_json(json).map_err(|e| err(path, format!("invalid glTF: {e}")))?;
 
     for ext in document.extensions_required() {
