@@ -1,5 +1,5 @@
 //! Systems: plain functions over the world. The frame loops call them in one order
-//! (`game/src/play.rs`: player → `animate` → gameplay → `propagate_transforms`).
+//! (`game/src/play.rs`: player → `animate` → `propagate_transforms` → gameplay).
 
 use crate::components::{Bob, DayCycle, GlobalTransform, Parent, PathFollow, Spin, Transform};
 use glam::{Mat4, Vec3};

@@ -4,7 +4,7 @@
 //! exits after N frames and `--screenshot PATH` saves the last one, and then a `hud:`
 //! line reports what the HUD measured (for tests under xvfb-run).
 //!
-//! Per frame, in order: input → player (or path) → animations → gameplay → hierarchy →
+//! Per frame, in order: input → player (or path) → animations → hierarchy → gameplay →
 //! render → HUD.
 
 use crate::collision::Colliders;
@@ -162,7 +162,7 @@ impl App {
         self.last_frame = now;
         let dt = if self.path.is_some() { PATH_DT } else { wall_dt };
 
-        // Systems, in frame order: player (or path) → animations → gameplay → hierarchy.
+        // Systems, in frame order: player (or path) → animations → hierarchy → gameplay.
         let camera_transform = match &self.path {
             Some(path) => {
                 let t = path.sample(self.frames as f32 * PATH_DT);
