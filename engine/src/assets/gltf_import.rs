@@ -86,6 +86,20 @@ pub fn load_gltf_from_slice(path: &Path, bytes: &[u8], assets: &mut Assets) -> R
     let base = path.parent().unwrap_or(Path::new("."));
     // Parse, pre-check what gltf-json's validator would index without checking (it
     // panics on a POSITION accessor index out of range), then validate.
+    // A GLB header whose total length is under its own 12 bytes underflows a subtraction
+    // in the gltf crate (a panic with overflow checks; found by fuzzing).
+    if let Some(length) = bytes
+        .strip_prefix(b"glTF")
+        .and_then(|rest| rest.get(4..8))
+        .map(|l| u32::from_le_bytes([l[0], l[1], l[2], l[3]]))
+    {
+        if length < 12 {
+            return Err(err(
+                path,
+                format!("GLB header length {length} is shorter than the header"),
+            ));
+        }
+    }
     let gltf::Gltf { document, blob } =
         gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(path, e.to_string()))?;
     let json = document.into_json();
