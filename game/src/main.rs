@@ -1,5 +1,5 @@
-//! `game`: plays the demo level (the default), renders scenes headless, inspects scene
-//! and glTF files, and benchmarks the renderer.
+//! `game`: plays the demo level (the default), edits scenes, renders them headless,
+//! inspects scene and glTF files, bakes probes and benchmarks the renderer.
 
 mod collision;
 mod controller;
@@ -21,7 +21,7 @@ use std::process::ExitCode;
 #[command(
     name = "game",
     version,
-    about = "Local-cubemap engine: play, render, inspect and benchmark scenes"
+    about = "Local-cubemap engine: play, edit, render, inspect, bake and benchmark scenes"
 )]
 struct Cli {
     #[command(subcommand)]
