@@ -280,15 +280,7 @@ mod tests {
         // Off the far edge of the step: falls back to the floor over a few frames.
         m = move_body(boxes.iter(), &body, m.feet, Vec3::new(1.0, 0.0, 0.0), 0.0, 9.81, 0.016);
         for _ in 0..60 {
-            m = move_body(
-                boxes.iter(),
-                &body,
-                m.feet,
-                Vec3::ZERO,
-                m.vertical_velocity,
-                9.81,
-                0.016,
-            );
+            m = stand(&boxes, m, 0.016);
         }
         assert_eq!(m.feet.y, 0.0);
         assert!(m.grounded);
@@ -296,7 +288,6 @@ mod tests {
 
     /// Feet heights of a standing jump at `speed` m/s over `frames` 60 Hz frames.
     fn jump(boxes: &[Aabb], speed: f32, frames: usize) -> Vec<Moved> {
-        let body = Body::default();
         let mut m = Moved {
             feet: Vec3::ZERO,
             vertical_velocity: speed,
@@ -304,18 +295,23 @@ mod tests {
         };
         (0..frames)
             .map(|_| {
-                m = move_body(
-                    boxes.iter(),
-                    &body,
-                    m.feet,
-                    Vec3::ZERO,
-                    m.vertical_velocity,
-                    9.81,
-                    1.0 / 60.0,
-                );
+                m = stand(boxes, m, 1.0 / 60.0);
                 m
             })
             .collect()
+    }
+
+    /// One frame of standing still (gravity and landing only).
+    fn stand(boxes: &[Aabb], m: Moved, dt: f32) -> Moved {
+        move_body(
+            boxes.iter(),
+            &Body::default(),
+            m.feet,
+            Vec3::ZERO,
+            m.vertical_velocity,
+            9.81,
+            dt,
+        )
     }
 
     #[test]
