@@ -314,8 +314,9 @@ fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
     let original = ed.doc.file.entities[index].clone();
     ui.strong(&original.name);
 
-    // Each section edits a copy; a changed copy becomes one undoable edit of the document.
-    let mut desc = original.clone();
+    // Each section edits a copy of the entity as it stands (after the sections above);
+    // a changed copy becomes one undoable edit of the document.
+    let mut desc = ed.doc.file.entities[index].clone();
     egui::CollapsingHeader::new("Transform")
         .default_open(true)
         .show(ui, |ui| {
@@ -328,9 +329,9 @@ fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
             }
             vec3(ui, "scale", &mut t.scale, 0.02);
         });
-    commit(ed, index, "transform", &original, &desc);
+    commit(ed, index, "transform", &desc);
 
-    let mut desc = original.clone();
+    let mut desc = ed.doc.file.entities[index].clone();
     ui.horizontal(|ui| {
         ui.label("mobility");
         ui.radio_value(&mut desc.mobility, Mobility::Static, "Static");
@@ -339,24 +340,24 @@ fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
     if desc.mobility == Mobility::Dynamic && desc.shadow_role == Some(ShadowRole::Boundary) {
         desc.shadow_role = None; // dynamic entities are always interior
     }
-    commit(ed, index, "mobility", &original, &desc);
+    commit(ed, index, "mobility", &desc);
 
     if original.mesh.is_some() {
-        let mut desc = original.clone();
+        let mut desc = ed.doc.file.entities[index].clone();
         material_section(ui, ed, &mut desc);
-        commit(ed, index, "material", &original, &desc);
+        commit(ed, index, "material", &desc);
     }
     if original.light.is_some() {
-        let mut desc = original.clone();
+        let mut desc = ed.doc.file.entities[index].clone();
         light_section(ui, &mut desc);
-        commit(ed, index, "light", &original, &desc);
+        commit(ed, index, "light", &desc);
     }
     if original.probe.is_some() {
-        let mut desc = original.clone();
+        let mut desc = ed.doc.file.entities[index].clone();
         probe_section(ui, &mut desc);
-        commit(ed, index, "probe", &original, &desc);
+        commit(ed, index, "probe", &desc);
     }
-    let mut desc = original.clone();
+    let mut desc = ed.doc.file.entities[index].clone();
     egui::CollapsingHeader::new("Planar reflector")
         .default_open(original.planar_reflector.is_some())
         .show(ui, |ui| {
@@ -374,11 +375,11 @@ fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
                 (false, None) => {}
             }
         });
-    commit(ed, index, "planar", &original, &desc);
+    commit(ed, index, "planar", &desc);
 }
 
-fn commit(ed: &mut Editor, index: usize, group: &str, original: &EntityDesc, desc: &EntityDesc) {
-    if desc != original {
+fn commit(ed: &mut Editor, index: usize, group: &str, desc: &EntityDesc) {
+    if *desc != ed.doc.file.entities[index] {
         ed.edit_entity(index, group, desc.clone());
     }
 }
