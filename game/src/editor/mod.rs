@@ -6,8 +6,8 @@
 //!
 //! Per frame: UI (with last frame's viewport image) → world rebuild if edited → bake
 //! steps → viewport render at the panel's size → debug image → egui over the surface.
-//! Viewport camera: right mouse button looks, WASD/QE fly while it is held or the
-//! pointer is over the view, the wheel dollies; a left click picks, a left drag on an
+//! Viewport camera: right mouse button looks, WASD/QE fly (unless a text field has
+//! focus), the wheel dollies over the view; a left click picks, a left drag on an
 //! axis of the translate handle moves the selection.
 
 mod document;
