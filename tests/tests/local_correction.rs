@@ -24,8 +24,16 @@ impl Box3 {
     }
 }
 
+/// A float in `range`, from an integer grid of 2^20 steps: proptest 1.12's own float
+/// sampler trips a debug assertion of its own now and then (a random seed away from
+/// failing CI), so floats are made from integers.
+fn float(range: std::ops::Range<f32>) -> impl Strategy<Value = f32> {
+    const STEPS: u32 = 1 << 20;
+    (0..STEPS).prop_map(move |k| range.start + (range.end - range.start) * (k as f32 / STEPS as f32))
+}
+
 fn vec3(range: std::ops::Range<f32>) -> impl Strategy<Value = Vec3> {
-    (range.clone(), range.clone(), range).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+    (float(range.clone()), float(range.clone()), float(range)).prop_map(|(x, y, z)| Vec3::new(x, y, z))
 }
 
 fn any_box() -> impl Strategy<Value = Box3> {
