@@ -83,6 +83,31 @@ pub struct EntityDesc {
     pub collectible: Option<Collectible>,
 }
 
+impl EntityDesc {
+    /// An entity with only a name: static, at the origin, no components.
+    pub fn new(name: &str) -> EntityDesc {
+        EntityDesc {
+            name: name.to_string(),
+            parent: None,
+            transform: TransformDesc::default(),
+            mobility: Mobility::default(),
+            mesh: None,
+            material: None,
+            light: None,
+            camera: None,
+            probe: None,
+            probe_pin: None,
+            shadow_role: None,
+            spin: None,
+            planar_reflector: None,
+            path: None,
+            bob: None,
+            day_cycle: None,
+            collectible: None,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProbeDesc {

@@ -31,35 +31,68 @@ impl Default for Body {
     }
 }
 
-/// The boxes the player collides with.
+/// The mesh entities of `mobility` the player collides with: all but collectibles (and
+/// their children), which the player walks into to pick up.
+fn collider_parts(world: &World, mobility: Mobility) -> Vec<(Entity, MeshHandle)> {
+    let collectible: Vec<Entity> = world
+        .query::<Entity>()
+        .with::<&Collectible>()
+        .iter()
+        .flat_map(|e| engine::scene::with_descendants(world, e))
+        .collect();
+    world
+        .query::<(Entity, &MeshHandle, &Mobility)>()
+        .iter()
+        .filter(|(e, _, m)| **m == mobility && !collectible.contains(e))
+        .map(|(e, mesh, _)| (e, *mesh))
+        .collect()
+}
+
+fn world_bounds(world: &World, assets: &Assets, entity: Entity, mesh: MeshHandle) -> Option<Aabb> {
+    let global = world.get::<&GlobalTransform>(entity).ok()?;
+    Some(assets.mesh(mesh).bounds.transformed(&global.0)).filter(|b| !b.is_empty())
+}
+
+/// The boxes of the static level (they never move: computed once at load).
 #[derive(Clone, Debug, Default)]
 pub struct Colliders {
     pub boxes: Vec<Aabb>,
 }
 
 impl Colliders {
-    /// Bounds of every mesh entity of the given mobility, except collectibles (and their
-    /// children), which the player walks into to pick up.
-    pub fn from_world(world: &World, assets: &Assets, mobility: Mobility) -> Colliders {
-        let collectible: Vec<Entity> = world
-            .query::<Entity>()
-            .with::<&Collectible>()
-            .iter()
-            .flat_map(|e| engine::scene::with_descendants(world, e))
-            .collect();
-        let boxes = world
-            .query::<(Entity, &MeshHandle, &GlobalTransform, &Mobility)>()
-            .iter()
-            .filter(|(e, _, _, m)| **m == mobility && !collectible.contains(e))
-            .map(|(_, mesh, global, _)| assets.mesh(*mesh).bounds.transformed(&global.0))
-            .filter(|b| !b.is_empty())
+    pub fn of_static(world: &World, assets: &Assets) -> Colliders {
+        let boxes = collider_parts(world, Mobility::Static)
+            .into_iter()
+            .filter_map(|(e, mesh)| world_bounds(world, assets, e, mesh))
             .collect();
         Colliders { boxes }
     }
+}
 
-    /// Both sets in one, static first.
-    pub fn chain<'a>(&'a self, other: &'a Colliders) -> impl Iterator<Item = &'a Aabb> + Clone {
-        self.boxes.iter().chain(other.boxes.iter())
+/// The moving obstacles: which entities they are is known at load; their boxes are read
+/// each frame into a reused list (an entity gone from the world is skipped).
+#[derive(Clone, Debug, Default)]
+pub struct MovingColliders {
+    parts: Vec<(Entity, MeshHandle)>,
+    pub boxes: Vec<Aabb>,
+}
+
+impl MovingColliders {
+    pub fn of_dynamic(world: &World) -> MovingColliders {
+        MovingColliders {
+            parts: collider_parts(world, Mobility::Dynamic),
+            boxes: Vec::new(),
+        }
+    }
+
+    /// Reads where the moving obstacles are now.
+    pub fn update(&mut self, world: &World, assets: &Assets) {
+        self.boxes.clear();
+        let found = self
+            .parts
+            .iter()
+            .filter_map(|(e, mesh)| world_bounds(world, assets, *e, *mesh));
+        self.boxes.extend(found);
     }
 }
 

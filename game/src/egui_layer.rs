@@ -33,16 +33,8 @@ impl EguiLayer {
         self.state.on_window_event(window, event).consumed
     }
 
-    /// Runs one UI pass over this frame's input, from the root `Ui` (panels).
-    pub fn run_ui(&mut self, window: &Window, ui: impl FnMut(&mut egui::Ui)) -> egui::FullOutput {
-        let input = self.state.take_egui_input(window);
-        let mut output = self.context.run_ui(input, ui);
-        self.state
-            .handle_platform_output(window, std::mem::take(&mut output.platform_output));
-        output
-    }
-
-    /// Runs one UI pass over this frame's input.
+    /// Runs one UI pass over this frame's input (`Context::root_ui` gives the root `Ui`
+    /// for panels).
     pub fn run(&mut self, window: &Window, ui: impl FnMut(&egui::Context)) -> egui::FullOutput {
         let input = self.state.take_egui_input(window);
         let mut output = self.context.run_pass(input, ui);

@@ -7,7 +7,7 @@
 //! Per frame, in order: input → player (or path) → animations → hierarchy → gameplay →
 //! render → HUD.
 
-use crate::collision::Colliders;
+use crate::collision::{Colliders, MovingColliders};
 use crate::controller::{CameraController, Mode, EYE_HEIGHT};
 use crate::gameplay::CrystalHunt;
 use crate::headless::load_scene;
@@ -16,7 +16,7 @@ use crate::window::WindowGpu;
 use crate::{scene_path, PlayArgs};
 use anyhow::{anyhow, Context, Result};
 use engine::camera_path::CameraPath;
-use engine::components::{DayCycle, Mobility, Transform};
+use engine::components::{DayCycle, Transform};
 use engine::hecs::Entity;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
@@ -76,7 +76,8 @@ pub fn run(args: PlayArgs) -> Result<()> {
     } else {
         (bounds.center() - start.translation).length()
     };
-    let colliders = Colliders::from_world(&scene.world, &scene.assets, Mobility::Static);
+    let colliders = Colliders::of_static(&scene.world, &scene.assets);
+    let moving = MovingColliders::of_dynamic(&scene.world);
     let mut controller = CameraController::from_transform(&start, orbit);
     // Walk where there is ground under the start (else, e.g. a lone model, fly).
     let has_ground =
@@ -89,6 +90,7 @@ pub fn run(args: PlayArgs) -> Result<()> {
         controller,
         start,
         colliders,
+        moving,
         hunt,
         path: path_to_follow,
         scrub: 0.0,
@@ -120,6 +122,7 @@ struct App {
     /// Where the player starts (and respawns after falling out of the level).
     start: Transform,
     colliders: Colliders,
+    moving: MovingColliders,
     hunt: CrystalHunt,
     path: Option<CameraPath>,
     /// -1, 0 or +1 while [ or ] is held.
@@ -170,8 +173,9 @@ impl App {
                 t
             }
             None => {
-                let dynamic = Colliders::from_world(&self.scene.world, &self.scene.assets, Mobility::Dynamic);
-                self.controller.update(dt, self.colliders.chain(&dynamic));
+                self.moving.update(&self.scene.world, &self.scene.assets);
+                let obstacles = self.colliders.boxes.iter().chain(&self.moving.boxes);
+                self.controller.update(dt, obstacles);
                 if self.controller.position.y < -20.0 {
                     log::warn!("fell out of the level; back to the start");
                     let mode = self.controller.mode;

@@ -45,12 +45,7 @@ pub struct RayCaster {
 }
 
 fn ray_aabb(ray: &Ray, b: &Aabb, t_max: f32) -> bool {
-    let inv = ray.dir.recip();
-    let t1 = (b.min - ray.origin) * inv;
-    let t2 = (b.max - ray.origin) * inv;
-    let t_near = t1.min(t2).max_element();
-    let t_far = t1.max(t2).min_element();
-    t_near <= t_far && t_far >= 0.0 && t_near <= t_max
+    b.ray_entry(ray.origin, ray.dir).is_some_and(|t| t <= t_max)
 }
 
 /// Möller–Trumbore; returns (t, u, v) for hits in front of the origin.

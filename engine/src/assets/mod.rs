@@ -67,6 +67,16 @@ impl Aabb {
             Vec3::new(b.x, b.y, b.z),
         ]
     }
+    /// Distance along the ray (`dir` need not be unit; `t` is in its units) to where it
+    /// enters the box, 0 if it starts inside, or None if it misses (slab test).
+    pub fn ray_entry(&self, origin: Vec3, dir: Vec3) -> Option<f32> {
+        let inv = dir.recip();
+        let (t1, t2) = ((self.min - origin) * inv, (self.max - origin) * inv);
+        let near = t1.min(t2).max_element();
+        let far = t1.max(t2).min_element();
+        (near <= far && far >= 0.0).then_some(near.max(0.0))
+    }
+
     /// Bounds of this box after an affine transform (conservative: transforms the corners).
     pub fn transformed(&self, m: &Mat4) -> Aabb {
         let mut out = Aabb::EMPTY;

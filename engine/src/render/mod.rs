@@ -423,6 +423,12 @@ impl Renderer {
         mut progress: impl FnMut(usize, usize, &str),
     ) -> Result<()> {
         gpu.check_lost()?;
+        // One preparation serves every step: nothing else writes the draws in between.
+        let atlas = &self.probes;
+        let draws = self
+            .scene
+            .prepare(&gpu.device, &gpu.queue, world, assets, |p| atlas.slot(p));
+        let lights = self.collect_lights(world, &[]);
         for (i, entity) in which.iter().enumerate() {
             let name = world
                 .get::<&ReflectionProbe>(*entity)
@@ -430,7 +436,7 @@ impl Renderer {
                 .unwrap_or_default();
             progress(i, which.len(), &name);
             for step in 0..probe_bake::BAKE_STEPS {
-                self.bake_step(gpu, world, assets, settings, *entity, step)?;
+                self.record_bake_step(gpu, world, &draws, &lights, settings, *entity, step)?;
             }
             // One probe at a time: the face views are reused by the next bake.
             gpu.wait_idle();
@@ -441,7 +447,8 @@ impl Renderer {
 
     /// Records and submits step `step` (of `probe_bake::BAKE_STEPS`) of the bake of the
     /// probe on entity `probe` (already configured), without waiting: the editor spreads
-    /// a bake over frames this way. The last step counts the bake in `bakes_done`.
+    /// a bake over frames this way. The draws are prepared anew, as the frames between
+    /// steps rewrite them. The last step counts the bake in `bakes_done`.
     pub fn bake_step(
         &mut self,
         gpu: &Gpu,
@@ -452,7 +459,25 @@ impl Renderer {
         step: u32,
     ) -> Result<()> {
         gpu.check_lost()?;
-        let (device, queue) = (&gpu.device, &gpu.queue);
+        let atlas = &self.probes;
+        let draws = self
+            .scene
+            .prepare(&gpu.device, &gpu.queue, world, assets, |p| atlas.slot(p));
+        let lights = self.collect_lights(world, &[]);
+        self.record_bake_step(gpu, world, &draws, &lights, settings, probe, step)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn record_bake_step(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        draws: &[DrawItem],
+        lights: &[GpuLight],
+        settings: &RenderSettings,
+        probe: Entity,
+        step: u32,
+    ) -> Result<()> {
         let desc = world
             .get::<&ReflectionProbe>(probe)
             .map(|p| (*p).clone())
@@ -461,17 +486,14 @@ impl Renderer {
             .probes
             .slot(probe)
             .ok_or_else(|| EngineError::Device(format!("probe `{}` is not in the atlas", desc.name)))?;
-        let atlas = &self.probes;
-        let draws = self.scene.prepare(device, queue, world, assets, |p| atlas.slot(p));
-        let lights = self.collect_lights(world, &[]);
         self.probe_bake.bake_step(
-            device,
-            queue,
+            &gpu.device,
+            &gpu.queue,
             &self.scene,
             &self.probes,
             &self.environment,
-            &draws,
-            &lights,
+            draws,
+            lights,
             settings,
             &desc,
             slot,

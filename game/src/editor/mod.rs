@@ -57,7 +57,7 @@ pub fn run(args: EditArgs) -> Result<()> {
         None => DebugImage::None,
         Some("shadow-map") => DebugImage::ShadowMap,
         Some(probe) => {
-            let names: Vec<String> = state::scene_probes(&editor.scene)
+            let names: Vec<String> = engine::render::scene_probes(&editor.scene.world)
                 .into_iter()
                 .map(|(_, p)| p.name)
                 .collect();
@@ -75,18 +75,7 @@ pub fn run(args: EditArgs) -> Result<()> {
         .scene
         .camera(None)
         .and_then(|c| editor.scene.world.get::<&Transform>(c).ok().map(|t| *t))
-        .unwrap_or_else(|| {
-            engine::scene::framing_transform(
-                &editor.scene.bounds(),
-                &engine::components::Camera {
-                    name: "editor".into(),
-                    fov_y_deg: 60.0,
-                    near: 0.05,
-                    far: 500.0,
-                },
-                16.0 / 9.0,
-            )
-        });
+        .unwrap_or_else(|| engine::scene::framing_transform(&editor.scene.bounds(), &viewport_camera(), 16.0 / 9.0));
     let mut app = App {
         camera: CameraController::from_transform(&start, 5.0),
         editor,
@@ -99,6 +88,16 @@ pub fn run(args: EditArgs) -> Result<()> {
     };
     crate::window::run_event_loop(&mut app)?;
     app.error.map_or(Ok(()), Err)
+}
+
+/// The lens of the editor's viewport camera.
+fn viewport_camera() -> engine::components::Camera {
+    engine::components::Camera {
+        name: "editor".into(),
+        fov_y_deg: 60.0,
+        near: 0.05,
+        far: 500.0,
+    }
 }
 
 struct ViewportTarget {
@@ -144,7 +143,7 @@ impl App {
             &engine::probe_cache::bake_dir(&scene.path),
             false,
         )?;
-        for (_, probe) in state::scene_probes(scene) {
+        for (_, probe) in engine::render::scene_probes(&scene.world) {
             self.editor.mark_baked(&probe.name);
         }
         let egui = EguiLayer::new(&win.window, &win.gpu.device, win.ui_format());
@@ -171,7 +170,9 @@ impl App {
 
         // 1. The panels (they edit the document; the world is rebuilt inside).
         let (editor, viewport) = (&mut self.editor, &mut self.viewport);
-        let output = ew.egui.run_ui(&ew.win.window, |ui| editor_ui(ui, editor, viewport));
+        let output = ew
+            .egui
+            .run(&ew.win.window, |ctx| ctx.root_ui(|ui| editor_ui(ui, editor, viewport)));
         if self.editor.quit {
             event_loop.exit();
         }
@@ -202,12 +203,7 @@ impl App {
             if size.0 >= 8 && size.1 >= 8 {
                 let target = viewport_target(ew, size);
                 let view = CameraView::new(
-                    &engine::components::Camera {
-                        name: "editor".into(),
-                        fov_y_deg: 60.0,
-                        near: 0.05,
-                        far: 500.0,
-                    },
+                    &viewport_camera(),
                     &engine::components::GlobalTransform(self.camera.transform().matrix()),
                     size.0 as f32 / size.1 as f32,
                 );
@@ -322,7 +318,7 @@ fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: &engine::gp
             editor.bake_job = None;
             return Ok(());
         };
-        let probes = state::scene_probes(&editor.scene);
+        let probes = engine::render::scene_probes(&editor.scene.world);
         let Some((slot, (entity, probe))) = probes.iter().enumerate().find(|(_, (_, p))| p.name == name) else {
             job.probe += 1; // deleted since the bake began
             job.step = 0;
@@ -360,7 +356,7 @@ fn update_debug_image(ew: &mut EditorWindow, editor: &Editor, viewport: &mut Vie
         let gpu = &ew.win.gpu;
         let image = match &wanted {
             DebugImage::ProbeFaces(name) => {
-                let probes = state::scene_probes(&editor.scene);
+                let probes = engine::render::scene_probes(&editor.scene.world);
                 let Some(slot) = probes.iter().position(|(_, p)| &p.name == name) else {
                     viewport.debug_texture = None;
                     return Ok(());

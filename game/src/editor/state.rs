@@ -5,9 +5,10 @@
 
 use super::document::Document;
 use anyhow::{Context, Result};
-use engine::components::{Name, Parent, ReflectionProbe};
+use engine::components::{Name, Parent};
 use engine::hecs::Entity;
 use engine::probe_cache::probe_hash;
+use engine::render::scene_probes;
 use engine::scene::{EntityDesc, Scene};
 use std::collections::HashMap;
 use std::path::Path;
@@ -139,7 +140,7 @@ impl Editor {
     /// scene, lights, ambient and the probe itself, and ignores dynamic entities).
     pub fn update_stale(&mut self) {
         let scene = &self.scene;
-        self.stale = scene_probes(scene)
+        self.stale = scene_probes(&scene.world)
             .into_iter()
             .filter(|(_, p)| {
                 self.baked.get(&p.name) != Some(&probe_hash(&scene.world, &scene.assets, &scene.settings, p))
@@ -150,7 +151,10 @@ impl Editor {
 
     /// Records that `probe`'s bake now matches the current scene.
     pub fn mark_baked(&mut self, probe: &str) {
-        if let Some((_, p)) = scene_probes(&self.scene).into_iter().find(|(_, p)| p.name == probe) {
+        if let Some((_, p)) = scene_probes(&self.scene.world)
+            .into_iter()
+            .find(|(_, p)| p.name == probe)
+        {
             let hash = probe_hash(&self.scene.world, &self.scene.assets, &self.scene.settings, &p);
             self.baked.insert(p.name, hash);
         }
@@ -161,7 +165,10 @@ impl Editor {
     pub fn request_rebake(&mut self) {
         let mut probes = self.stale.clone();
         if probes.is_empty() {
-            probes = scene_probes(&self.scene).into_iter().map(|(_, p)| p.name).collect();
+            probes = scene_probes(&self.scene.world)
+                .into_iter()
+                .map(|(_, p)| p.name)
+                .collect();
         }
         if !probes.is_empty() {
             self.status = format!("re-baking {}", probes.join(", "));
@@ -267,7 +274,7 @@ impl Editor {
                 ..Default::default()
             },
             mesh: Some(engine::scene::MeshSource::Gltf(reference)),
-            ..empty_entity(&name)
+            ..EntityDesc::new(&name)
         };
         self.doc.seal();
         self.doc.edit("add", |f| f.entities.push(desc));
@@ -287,14 +294,6 @@ impl Editor {
     }
 }
 
-/// An entity description with nothing but a name.
-pub fn empty_entity(name: &str) -> EntityDesc {
-    engine::scene::parse_scene(Path::new("new"), &format!("(entities: [(name: {name:?})])"))
-        .expect("a name alone is a valid entity")
-        .entities
-        .remove(0)
-}
-
 /// `target` relative to `base`, with `/` separators (as scene files store paths).
 fn relative_path(base: &Path, target: &Path) -> String {
     let base: Vec<_> = base.components().collect();
@@ -307,11 +306,6 @@ fn relative_path(base: &Path, target: &Path) -> String {
             .map(|c| c.as_os_str().to_string_lossy().into_owned()),
     );
     parts.join("/")
-}
-
-/// The scene's probes with their world entities, in atlas slot order (by name).
-pub fn scene_probes(scene: &Scene) -> Vec<(Entity, ReflectionProbe)> {
-    engine::render::scene_probes(&scene.world)
 }
 
 #[cfg(test)]

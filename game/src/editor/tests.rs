@@ -218,10 +218,10 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
             |_, _, _| {},
         )
         .unwrap();
-    for (_, p) in super::state::scene_probes(&ed.scene) {
+    for (_, p) in engine::render::scene_probes(&ed.scene.world) {
         ed.mark_baked(&p.name);
     }
-    let slot = super::state::scene_probes(&ed.scene)
+    let slot = engine::render::scene_probes(&ed.scene.world)
         .iter()
         .position(|(_, p)| p.name == "hall_probe")
         .unwrap() as u32;

@@ -11,7 +11,6 @@
 //! accessible name, so kittest tests drive the panels by name.
 
 use super::state::{DebugImage, Editor};
-use engine::assets::Aabb;
 use engine::components::{LightKind, Mobility, OrientedBox, ReflectionProbe, ShadowRole};
 use engine::glam::{Mat4, Vec2, Vec3};
 use engine::render::CameraView;
@@ -557,7 +556,7 @@ fn debug_views(ui: &mut egui::Ui, ed: &mut Editor, viewport: &Viewport) {
                 ui.label("image");
                 ui.radio_value(&mut ed.debug_image, DebugImage::None, "none");
                 ui.radio_value(&mut ed.debug_image, DebugImage::ShadowMap, "shadow map");
-                for (_, p) in super::state::scene_probes(&ed.scene) {
+                for (_, p) in engine::render::scene_probes(&ed.scene.world) {
                     let name = p.name.clone();
                     ui.radio_value(
                         &mut ed.debug_image,
@@ -721,6 +720,7 @@ fn draw_gizmos(painter: &egui::Painter, ed: &Editor, to_screen: &ScreenProjectio
             painter.circle_filled(p, if bright { 6.0 } else { 4.0 }, egui::Color32::from_rgb(80, 220, 255));
         }
     }
+    let centre = ed.scene.bounds().center();
     for (light, global) in world
         .query::<(&engine::components::Light, &engine::components::GlobalTransform)>()
         .iter()
@@ -731,7 +731,6 @@ fn draw_gizmos(painter: &egui::Painter, ed: &Editor, to_screen: &ScreenProjectio
         match light.kind {
             LightKind::Directional => {
                 // Drawn from above the scene's centre, pointing the way the light goes.
-                let centre = ed.scene.bounds().center();
                 let from = centre - forward * 3.0;
                 to_screen.segment(painter, from, centre - forward * 1.5, egui::Stroke::new(2.0, color));
                 if let Some(p) = to_screen.project(from) {
@@ -855,21 +854,11 @@ fn pick(ed: &Editor, view: &CameraView, to_screen: &ScreenProjection, p: egui::P
         .iter()
     {
         let bounds = ed.scene.assets.mesh(*mesh).bounds.transformed(&g.0);
-        if let Some(t) = ray_box(view.position, dir, &bounds) {
+        if let Some(t) = bounds.ray_entry(view.position, dir) {
             if best.is_none_or(|(b, _)| t < b) {
                 best = Some((t, e));
             }
         }
     }
     best.and_then(|(_, e)| ed.owner_name(e))
-}
-
-/// Distance along the ray to where it enters `b` (0 if it starts inside), if it hits.
-fn ray_box(origin: Vec3, dir: Vec3, b: &Aabb) -> Option<f32> {
-    let inv = dir.recip();
-    let t0 = (b.min - origin) * inv;
-    let t1 = (b.max - origin) * inv;
-    let near = t0.min(t1).max_element();
-    let far = t0.max(t1).min_element();
-    (far >= near.max(0.0)).then_some(near.max(0.0))
 }
