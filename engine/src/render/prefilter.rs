@@ -12,6 +12,7 @@
 
 use super::bindings;
 use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
+use super::target::color_attachment;
 use super::uniforms::PrefilterUniforms;
 use crate::error::Result;
 use crate::shaders;
@@ -158,15 +159,7 @@ impl PrefilterPass {
     ) {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("prefilter"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
+            color_attachments: &[Some(color_attachment(target, wgpu::LoadOp::Clear(wgpu::Color::BLACK)))],
             depth_stencil_attachment: None,
             timestamp_writes: None,
             occlusion_query_set: None,

@@ -107,6 +107,22 @@ pub fn read_layer_rgba16f(
     Ok((w, h, texels))
 }
 
+/// A colour attachment that stores what the pass draws, starting from `load`.
+pub fn color_attachment(
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> wgpu::RenderPassColorAttachment<'_> {
+    wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations {
+            load,
+            store: wgpu::StoreOp::Store,
+        },
+    }
+}
+
 /// Reads one layer of a `Depth32Float` texture (a shadow map) as depths.
 pub fn read_depth_layer(
     device: &wgpu::Device,

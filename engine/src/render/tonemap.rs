@@ -7,6 +7,7 @@
 //! Mapping Curve".
 
 use super::bindings;
+use super::target::color_attachment;
 use super::uniforms::TonemapUniforms;
 use crate::error::Result;
 use crate::settings::RenderSettings;
@@ -134,15 +135,7 @@ impl TonemapPass {
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("tonemap"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: output,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
+                color_attachments: &[Some(color_attachment(output, wgpu::LoadOp::Clear(wgpu::Color::BLACK)))],
                 depth_stencil_attachment: None,
                 timestamp_writes: query.render_pass_timestamp_writes(),
                 occlusion_query_set: None,
