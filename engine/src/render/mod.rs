@@ -424,11 +424,7 @@ impl Renderer {
     ) -> Result<()> {
         gpu.check_lost()?;
         // One preparation serves every step: nothing else writes the draws in between.
-        let atlas = &self.probes;
-        let draws = self
-            .scene
-            .prepare(&gpu.device, &gpu.queue, world, assets, |p| atlas.slot(p));
-        let lights = self.collect_lights(world, &[]);
+        let (draws, lights) = self.bake_inputs(gpu, world, assets);
         for (i, entity) in which.iter().enumerate() {
             let name = world
                 .get::<&ReflectionProbe>(*entity)
@@ -459,12 +455,22 @@ impl Renderer {
         step: u32,
     ) -> Result<()> {
         gpu.check_lost()?;
+        let (draws, lights) = self.bake_inputs(gpu, world, assets);
+        self.record_bake_step(gpu, world, &draws, &lights, settings, probe, step)
+    }
+
+    /// What a bake draws: the prepared draws and the lights (no shadow maps in a bake).
+    fn bake_inputs(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+    ) -> (Vec<DrawItem>, Vec<GpuLight>) {
         let atlas = &self.probes;
         let draws = self
             .scene
             .prepare(&gpu.device, &gpu.queue, world, assets, |p| atlas.slot(p));
-        let lights = self.collect_lights(world, &[]);
-        self.record_bake_step(gpu, world, &draws, &lights, settings, probe, step)
+        (draws, self.collect_lights(world, &[]))
     }
 
     #[allow(clippy::too_many_arguments)]
