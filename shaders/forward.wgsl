@@ -1,18 +1,23 @@
-// Forward pass: direct lighting from the scene's lights, image-based reflections and
-// refractions from locally corrected cubemap probes (hemisphere ambient where no probe
-// reaches), emissive, into the HDR target.
-// Bind groups: 0 frame (camera, lights), 1 draw (transform + material factors, dynamic
-// offset), 2 material textures, 3 environment (probes, shadow maps).
+// Forward pass: direct light from the lights that reach the draw (LC shadows, shadow
+// maps), image-based reflections and refractions from the draw's locally corrected
+// probes (hemisphere ambient where no probe reaches), the planar reflection, emissive,
+// into the HDR target. The same shader draws the planar reflection's mirrored view and
+// the probe bakes; common/variant.wgsl's constants say which parts a pipeline contains.
+// Bind groups: 0 frame (camera, lights), 1 draw (transform, material factors, probes and
+// lights of the draw; dynamic offset), 2 material textures, 3 environment.
 
+//!include common/variant.wgsl
 //!include common/frame.wgsl
 //!include common/draw.wgsl
+//!include common/environment.wgsl
 //!include common/brdf.wgsl
 //!include common/lights.wgsl
 //!include common/local_correction.wgsl
 //!include common/probes.wgsl
 //!include common/shadows.wgsl
 
-const NO_PROBE: u32 = 0xffffffffu;
+// Roughness at which the planar reflection has faded out entirely: past it a sharp
+// mirror image would be wrong and the prefiltered cube is right.
 const PLANAR_MAX_ROUGHNESS: f32 = 0.3;
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
@@ -36,147 +41,210 @@ struct VertexOutput {
 @vertex
 fn vs_main(in: VertexInput) -> VertexOutput {
     let world = draw.model * vec4<f32>(in.position, 1.0);
-    let normal_matrix = mat3x3<f32>(draw.normal_col0.xyz, draw.normal_col1.xyz, draw.normal_col2.xyz);
     var out: VertexOutput;
     out.clip = frame.view_proj * world;
     out.world_position = world.xyz;
-    out.normal = normal_matrix * in.normal;
-    out.uv = world_aligned_uv(in.uv, world.xyz, out.normal, draw.uv_params.x);
+    out.normal = draw.normal_matrix * in.normal;
+    out.uv = world_aligned_uv(in.uv, world.xyz, out.normal, draw.world_uv_tile);
     out.color = in.color;
     out.tangent = vec4<f32>((draw.model * vec4<f32>(in.tangent.xyz, 0.0)).xyz, in.tangent.w);
     return out;
 }
 
-@fragment
-fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    let base = draw.base_color * in.color * textureSample(base_color_texture, base_color_sampler, in.uv);
+// The draw's base colour at the fragment: factor x vertex colour x texture.
+fn base_color(in: VertexOutput) -> vec4<f32> {
+    var base = draw.base_color * in.color;
+    if (BASE_COLOR_TEXTURE) {
+        base *= textureSample(base_color_texture, base_color_sampler, in.uv);
+    }
+    return base;
+}
 
+// What a material without a normal map uses as its tangent-space normal: the value its
+// stand-in, a flat 8-bit texture (128, 128, 255), decodes to. 128 is the nearest 8-bit
+// code to 127.5, so this is 1/255 off (0, 0, 1), a 0.3 degree tilt; it is kept exactly so
+// that a variant without the texture shades as one that samples the stand-in did.
+const FLAT_NORMAL_SAMPLE: vec3<f32> = vec3<f32>(128.0 / 255.0 * 2.0 - 1.0, 128.0 / 255.0 * 2.0 - 1.0, 1.0);
+
+// The shading normal: the interpolated normal, flipped on the back face of a
+// double-sided material, bent by the tangent-space normal map.
+fn surface_normal(in: VertexOutput, leaving: bool) -> vec3<f32> {
     var n = normalize(in.normal);
     var t = in.tangent.xyz - n * dot(n, in.tangent.xyz);
-    if (!front_facing && draw.flags.x != 0u) {
+    if (leaving) {
         n = -n;
     }
-    // Tangent-space normal map (a flat 1x1 texture when the material has none). Sampled
-    // in uniform control flow: implicit-derivative sampling may not sit in a branch.
-    let normal_sample = textureSample(normal_texture, normal_sampler, in.uv).xyz * 2.0 - 1.0;
+    // Sampled before the tangent check: implicit-derivative sampling must stay in uniform
+    // control flow.
+    var normal_sample = FLAT_NORMAL_SAMPLE;
+    if (NORMAL_TEXTURE) {
+        normal_sample = textureSample(normal_texture, normal_sampler, in.uv).xyz * 2.0 - 1.0;
+    }
     let tangent_len = length(t);
     if (tangent_len > 1e-6) {
         t = t / tangent_len;
         let b = cross(n, t) * in.tangent.w;
-        let tn = vec3<f32>(normal_sample.xy * draw.params.y, normal_sample.z);
+        let tn = vec3<f32>(normal_sample.xy * draw.normal_scale, normal_sample.z);
         n = normalize(mat3x3<f32>(t, b, n) * tn);
     }
+    return n;
+}
 
-    let p = in.world_position;
-    let v = normalize(frame.camera_position.xyz - p);
-    let metallic = draw.emissive_metallic.a;
-    let roughness = draw.params.x;
-    let transmission = draw.params.z;
-    let surface = SurfaceParams(base.rgb, metallic, roughness);
-    let pinned = select(-1, i32(draw.flags.y), draw.flags.y != NO_PROBE);
+// What the shading functions below need to know of the fragment.
+struct Surface {
+    position: vec3<f32>,
+    normal: vec3<f32>,
+    // Unit vector towards the viewer.
+    to_view: vec3<f32>,
+    base_color: vec3<f32>,
+    metallic: f32,
+    roughness: f32,
+    // Seen from inside the medium: the back face of a double-sided material.
+    leaving: bool,
+    // Hemisphere ambient along the normal: the diffuse indirect term, and the fallback
+    // for reflections and refractions where no probe reaches.
+    ambient: vec3<f32>,
+    // The draw's probes' weights here (draw_probe_weights); zero when no probe is used.
+    probe_weights: vec4<f32>,
+}
 
-    // Hemisphere ambient: the diffuse indirect term, and the fallback for reflections
-    // where no probe reaches.
-    let ambient = mix(frame.ambient_ground.rgb, frame.ambient_sky.rgb, n.y * 0.5 + 0.5);
-    let n_dot_v = max(dot(n, v), 1e-4);
-    let f0 = mix(vec3<f32>(0.04), base.rgb, metallic);
-    // Roughness-aware Schlick for image-based light (Fdez-Agüera 2019).
-    let f_env = f0 + (max(vec3<f32>(1.0 - roughness), f0) - f0) * pow(1.0 - n_dot_v, 5.0);
+// Radiance from the probes along `d`, with the ambient where their weights fall short.
+fn probe_radiance_or_ambient(s: Surface, d: vec3<f32>) -> vec3<f32> {
+    let sampled = sample_probes(s.position, d, s.roughness, s.probe_weights);
+    return sampled.radiance + (1.0 - sampled.weight) * s.ambient;
+}
 
-    var reflected = ProbeSample(vec3<f32>(0.0), 0.0);
-    if ((frame.flags & REFLECTIONS_LC) != 0u) {
-        reflected = sample_probes(p, reflect(-v, n), roughness, pinned);
+// Indirect specular light: the LC reflection (or the ambient), with the planar
+// reflection over it on a receiver, masked by the mirrored view's alpha and faded out
+// as the surface gets rough.
+fn reflected_light(s: Surface, screen_position: vec2<f32>) -> vec3<f32> {
+    var reflection = s.ambient;
+    if (LC_REFLECTIONS) {
+        reflection = probe_radiance_or_ambient(s, reflect(-s.to_view, s.normal));
     }
-    var reflection = reflected.radiance + (1.0 - reflected.weight) * ambient;
-    // Planar reflection over the LC one (DESIGN.md §2.2), masked by the mirrored view's
-    // alpha; it fades out as the surface gets rough (fully gone at PLANAR_MAX_ROUGHNESS),
-    // where a sharp mirror image would be wrong and the prefiltered cube is right.
-    if (draw.flags.w != 0u && planar_data.enabled > 0.5) {
-        let planar = textureSampleLevel(planar_texture, probe_sampler, in.clip.xy * planar_data.inv_view_size, 0.0);
-        let w = planar.a * clamp(1.0 - roughness / PLANAR_MAX_ROUGHNESS, 0.0, 1.0);
+    if (PLANAR_REFLECTION && PLANAR_RECEIVER) {
+        let planar = textureSampleLevel(planar_texture, probe_sampler, screen_position * planar_data.inv_view_size, 0.0);
+        let w = planar.a * clamp(1.0 - s.roughness / PLANAR_MAX_ROUGHNESS, 0.0, 1.0);
         reflection = mix(reflection, planar.rgb, w);
     }
+    return reflection;
+}
 
-    // Refraction at the surface. Entering (a front face): n1 = air, n2 = ior. Leaving (the
-    // back face of a double-sided material, seen from inside the medium): n1 = ior,
-    // n2 = air. WGSL's refract takes n1/n2 and returns zero on total internal reflection,
-    // where the reflection takes over.
-    var transmitted = ambient * base.rgb;
-    if (transmission > 0.0 && (frame.flags & REFRACTION_LC) != 0u) {
-        let ior = max(draw.params.w, 1.0);
-        let leaving = !front_facing && draw.flags.x != 0u;
-        let eta = select(1.0 / ior, ior, leaving);
-        let dispersion = bitcast<f32>(draw.flags.z);
+// Light refracted through the surface from the probes. Entering (a front face): n1 =
+// air, n2 = ior. Leaving: n1 = ior, n2 = air. WGSL's refract takes n1/n2 and returns
+// zero on total internal reflection, where the reflection takes over. With dispersion,
+// each channel has its own IOR: red bends least, blue most.
+fn refracted_light(s: Surface, reflection: vec3<f32>) -> vec3<f32> {
+    let ior = max(draw.ior, 1.0);
+    if (DISPERSION) {
+        let iors = vec3<f32>(ior - draw.dispersion * 0.5, ior, ior + draw.dispersion * 0.5);
+        let etas = select(vec3<f32>(1.0) / iors, iors, s.leaving);
         var refracted = vec3<f32>(0.0);
-        if (dispersion > 0.0) {
-            // Per-channel IOR: red bends least, blue most.
-            let iors = vec3<f32>(ior - dispersion * 0.5, ior, ior + dispersion * 0.5);
-            let etas = select(vec3<f32>(1.0) / iors, iors, leaving);
-            for (var c = 0; c < 3; c++) {
-                let t = refract(-v, n, etas[c]);
-                let sampled = sample_probes(p, select(reflect(-v, n), t, dot(t, t) > 0.0), roughness, pinned);
-                refracted[c] = (sampled.radiance + (1.0 - sampled.weight) * ambient)[c];
-            }
-        } else {
-            let t = refract(-v, n, eta);
-            if (dot(t, t) > 0.0) {
-                let sampled = sample_probes(p, t, roughness, pinned);
-                refracted = sampled.radiance + (1.0 - sampled.weight) * ambient;
-            } else {
-                refracted = reflection;
-            }
+        for (var c = 0; c < 3; c++) {
+            let t = refract(-s.to_view, s.normal, etas[c]);
+            refracted[c] = probe_radiance_or_ambient(s, select(reflect(-s.to_view, s.normal), t, dot(t, t) > 0.0))[c];
         }
-        transmitted = refracted * base.rgb;
+        return refracted;
     }
+    let t = refract(-s.to_view, s.normal, select(1.0 / ior, ior, s.leaving));
+    if (dot(t, t) > 0.0) {
+        return probe_radiance_or_ambient(s, t);
+    }
+    return reflection;
+}
 
-    let diffuse_albedo = (vec3<f32>(1.0) - f_env) * (1.0 - metallic) * base.rgb;
-    let indirect = diffuse_albedo * ambient * (1.0 - transmission)
-        + (vec3<f32>(1.0) - f_env) * (1.0 - metallic) * transmission * transmitted
-        + f_env * reflection;
-    // Direct light, each light's share seen through the room's boundary (LC shadows).
-    var direct = vec3<f32>(0.0);
-    // For the LC-visibility debug view: visibility weighted by each light's share.
-    var lc_visibility = vec3<f32>(0.0);
-    var lc_weight = 0.0;
-    for (var i = 0u; i < min(frame.light_count, MAX_LIGHTS); i++) {
+// Direct light of the lights that reach the draw, each one's share seen through the
+// room's boundary (LC shadows) and through the shadow map.
+struct DirectLight {
+    radiance: vec3<f32>,
+    // LC visibility weighted by each light's share, for the LC-visibility debug view.
+    lc_visibility: vec3<f32>,
+    lc_weight: f32,
+}
+
+fn direct_light(s: Surface) -> DirectLight {
+    let params = SurfaceParams(s.base_color, s.metallic, s.roughness);
+    var out = DirectLight(vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
+    var remaining = draw.light_mask;
+    while (remaining != 0u) {
+        let i = countTrailingZeros(remaining);
+        remaining &= remaining - 1u;
         let light = frame.lights[i];
-        let ls = sample_light(light, p);
-        let unshadowed = brdf_times_cos(surface, n, v, ls.to_light) * ls.irradiance;
+        let ls = sample_light(light, s.position);
+        let unshadowed = brdf_times_cos(params, s.normal, s.to_view, ls.to_light) * ls.irradiance;
         // Facing away or out of range: no light to shadow, skip the lookups.
         if (all(unshadowed <= vec3<f32>(0.0))) {
             continue;
         }
         var visibility = vec3<f32>(1.0);
-        if ((frame.flags & SHADOWS_LC) != 0u && light.params.w > 0.5) {
-            let is_local = u32(light.position_kind.w) != LIGHT_DIRECTIONAL;
-            visibility = probe_light_visibility(p, ls.to_light, light.params.y, is_local, light.position_kind.xyz);
+        if (LC_SHADOWS && light.lc_shadows != 0u) {
+            visibility = probe_light_visibility(s.position, ls.to_light, light.lc_softness, light.kind != LIGHT_DIRECTIONAL, light.position, s.probe_weights);
         }
-        let share = dot(unshadowed, vec3<f32>(0.2126, 0.7152, 0.0722));
-        lc_visibility += visibility * share;
-        lc_weight += share;
-        // Final direct visibility = LC visibility x shadow-map visibility (DESIGN.md §2.5).
-        if ((frame.flags & SHADOWS_MAP) != 0u && light.params.z >= 0.0) {
-            visibility *= shadow_map_visibility(u32(light.params.z), p, n);
+        if (DEBUG_VIEW == DEBUG_VIEW_LC_VISIBILITY) {
+            let share = dot(unshadowed, vec3<f32>(0.2126, 0.7152, 0.0722));
+            out.lc_visibility += visibility * share;
+            out.lc_weight += share;
         }
-        direct += unshadowed * visibility;
+        // The direct visibility is LC visibility x shadow-map visibility. Where the room's
+        // boundary already blocks the light, the shadow map has nothing to add: skip its
+        // taps.
+        if (SHADOW_MAPS && light.shadow_layer != NO_SHADOW_MAP && any(visibility > vec3<f32>(0.0))) {
+            visibility *= shadow_map_visibility(u32(light.shadow_layer), s.position, s.normal);
+        }
+        out.radiance += unshadowed * visibility;
     }
-    direct *= 1.0 - transmission * (1.0 - metallic);
-    let emitted = draw.emissive_metallic.rgb * textureSample(emissive_texture, emissive_sampler, in.uv).rgb;
-    if (frame.debug_view == 1u) {
-        return vec4<f32>(lc_visibility / max(lc_weight, 1e-6), 1.0);
-    }
-    if (frame.debug_view == 2u) {
-        return vec4<f32>(reflection, 1.0);
-    }
-    return vec4<f32>(direct + indirect + emitted, base.a);
+    return out;
 }
 
-// What the LC shadow bake stores for a boundary surface (DESIGN.md §2.4): its
-// transmittance, RGB tinted by the base colour (stained glass), A scalar. Opaque
-// surfaces store 0; where the bake sees no surface (an opening) the clear colour, 1.
+@fragment
+fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    let base = base_color(in);
+    let leaving = DOUBLE_SIDED && !front_facing;
+    let n = surface_normal(in, leaving);
+    let metallic = draw.metallic;
+    let roughness = draw.roughness;
+    let transmission = draw.transmission;
+    let ambient = mix(frame.ambient_ground, frame.ambient_sky, n.y * 0.5 + 0.5);
+    var probe_weights = vec4<f32>(0.0);
+    if (LC_REFLECTIONS || LC_REFRACTION || LC_SHADOWS) {
+        probe_weights = draw_probe_weights(in.world_position);
+    }
+    let s = Surface(in.world_position, n, normalize(frame.camera_position - in.world_position), base.rgb, metallic, roughness, leaving, ambient, probe_weights);
+
+    let n_dot_v = max(dot(n, s.to_view), 1e-4);
+    let f0 = mix(vec3<f32>(0.04), base.rgb, metallic);
+    // Roughness-aware Schlick for image-based light (Fdez-Agüera 2019).
+    let f_env = f0 + (max(vec3<f32>(1.0 - roughness), f0) - f0) * pow(1.0 - n_dot_v, 5.0);
+
+    let reflection = reflected_light(s, in.clip.xy);
+    var transmitted = ambient * base.rgb;
+    if (LC_REFRACTION && TRANSMISSION) {
+        transmitted = refracted_light(s, reflection) * base.rgb;
+    }
+    let diffuse_albedo = (vec3<f32>(1.0) - f_env) * (1.0 - metallic) * base.rgb;
+    let indirect = diffuse_albedo * ambient * (1.0 - transmission)
+        + (vec3<f32>(1.0) - f_env) * (1.0 - metallic) * transmission * transmitted
+        + f_env * reflection;
+    let direct = direct_light(s);
+    var emitted = draw.emissive;
+    if (EMISSIVE_TEXTURE) {
+        emitted *= textureSample(emissive_texture, emissive_sampler, in.uv).rgb;
+    }
+    if (DEBUG_VIEW == DEBUG_VIEW_LC_VISIBILITY) {
+        return vec4<f32>(direct.lc_visibility / max(direct.lc_weight, 1e-6), 1.0);
+    }
+    if (DEBUG_VIEW == DEBUG_VIEW_REFLECTION) {
+        return vec4<f32>(reflection, 1.0);
+    }
+    return vec4<f32>(direct.radiance * (1.0 - transmission * (1.0 - metallic)) + indirect + emitted, base.a);
+}
+
+// What the LC shadow bake stores for a boundary surface: its transmittance, RGB tinted
+// by the base colour (stained glass), A scalar. Opaque surfaces store 0; where the bake
+// sees no surface (an opening) the clear colour, 1.
 @fragment
 fn fs_transmittance(in: VertexOutput) -> @location(0) vec4<f32> {
-    let base = draw.base_color * in.color * textureSample(base_color_texture, base_color_sampler, in.uv);
-    let t = draw.params.z;
+    let base = base_color(in);
+    let t = draw.transmission;
     return vec4<f32>(base.rgb * t, t);
 }

@@ -818,6 +818,7 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
             )
         })
     };
+    let mut probes = 0;
     let mut first: Option<(String, u32, u32)> = None;
     for desc in &file.entities {
         let Some(p) = &desc.probe else { continue };
@@ -893,6 +894,16 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
             return Err(scene_err(
                 path,
                 format!("entity `{name}`: probe mips {mips} must be in 1..={full_chain} for resolution {res}"),
+            ));
+        }
+        probes += 1;
+        if probes > crate::render::uniforms::MAX_PROBES {
+            return Err(scene_err(
+                path,
+                format!(
+                    "entity `{name}`: probe {probes} of the scene; a scene holds at most {} probes",
+                    crate::render::uniforms::MAX_PROBES
+                ),
             ));
         }
         match &first {

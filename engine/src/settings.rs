@@ -74,11 +74,19 @@ impl Default for ShadowSettings {
 }
 
 impl ShadowSettings {
-    /// The frame's shadow bits (see `render::uniforms::SHADOWS_*`).
-    pub fn flags(&self) -> u32 {
-        let lc = self.mode == ShadowMode::Lc && self.lc;
-        let map = self.mode != ShadowMode::None && self.map;
-        (lc as u32) | ((map as u32) << 1)
+    /// Whether LC shadows are on.
+    pub fn lc_on(&self) -> bool {
+        self.mode == ShadowMode::Lc && self.lc
+    }
+
+    /// Whether shadow maps are on (for the casters the mode gives them).
+    pub fn maps_on(&self) -> bool {
+        self.mode != ShadowMode::None && self.map
+    }
+
+    /// The PCF kernel's radius in taps (its edge is `pcf` = 2r + 1).
+    pub fn pcf_radius(&self) -> u32 {
+        self.pcf.max(1) / 2
     }
 }
 
@@ -153,7 +161,7 @@ pub struct RenderSettings {
 }
 
 /// A single term of the shading in place of the image (editor debug views).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum DebugView {
     #[default]
     None,
@@ -164,7 +172,7 @@ pub enum DebugView {
 }
 
 impl DebugView {
-    /// The value the forward shader compares against (`FrameUniforms::debug_view`).
+    /// The forward shader's `DEBUG_VIEW` constant (`shaders/common/variant.wgsl`).
     pub fn code(self) -> u32 {
         match self {
             DebugView::None => 0,

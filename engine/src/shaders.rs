@@ -18,6 +18,11 @@ pub const FILES: &[(&str, &str)] = &[
     ("common/probes.wgsl", include_str!("../../shaders/common/probes.wgsl")),
     ("common/draw.wgsl", include_str!("../../shaders/common/draw.wgsl")),
     ("common/shadows.wgsl", include_str!("../../shaders/common/shadows.wgsl")),
+    ("common/variant.wgsl", include_str!("../../shaders/common/variant.wgsl")),
+    (
+        "common/environment.wgsl",
+        include_str!("../../shaders/common/environment.wgsl"),
+    ),
     ("forward.wgsl", include_str!("../../shaders/forward.wgsl")),
     ("tonemap.wgsl", include_str!("../../shaders/tonemap.wgsl")),
     ("prefilter.wgsl", include_str!("../../shaders/prefilter.wgsl")),

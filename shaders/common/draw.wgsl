@@ -2,22 +2,37 @@
 // layout. Mirrors `DrawUniforms` and `Vertex` in engine/src/render/uniforms.rs and
 // engine/src/assets/mod.rs.
 
+// At most this many probes shade one draw (`DrawUniforms::probe_slots`).
+const MAX_DRAW_PROBES: u32 = 4u;
+
 struct DrawUniforms {
     model: mat4x4<f32>,
-    // Inverse-transpose of the model's upper 3x3, as three columns (xyz).
-    normal_col0: vec4<f32>,
-    normal_col1: vec4<f32>,
-    normal_col2: vec4<f32>,
+    // Inverse transpose of the model's upper 3x3.
+    normal_matrix: mat3x3<f32>,
     base_color: vec4<f32>,
-    // rgb: emissive (linear); a: metallic.
-    emissive_metallic: vec4<f32>,
-    // x: roughness, y: normal scale, z: transmission, w: ior.
-    params: vec4<f32>,
-    // x: double sided (0/1); y: pinned probe index, NO_PROBE for none; z: dispersion
-    // as bitcast f32 (IOR spread between red and blue); w: 1 on a planar reflector.
-    flags: vec4<u32>,
-    // x: metres per texture repeat of world-aligned UVs (0: the mesh's UVs).
-    uv_params: vec4<f32>,
+    // Linear emissive colour.
+    emissive: vec3<f32>,
+    metallic: f32,
+    roughness: f32,
+    normal_scale: f32,
+    // KHR_materials_transmission.
+    transmission: f32,
+    ior: f32,
+    // IOR spread between red and blue for refraction.
+    dispersion: f32,
+    // Metres per texture repeat of world-aligned UVs (0: the mesh's UVs).
+    world_uv_tile: f32,
+    // The probes whose influence overlaps the draw: slots in the probe atlas, largest
+    // overlap first; the first `probe_count` are valid.
+    probe_count: u32,
+    // The probe a PINNED_PROBE draw reflects and refracts alone.
+    pinned_probe: u32,
+    probe_slots: vec4<u32>,
+    // Bit i set: light i of the frame can reach the draw's bounds.
+    light_mask: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // Texture coordinates of a world-aligned material: the world position projected along
@@ -46,4 +61,3 @@ struct VertexInput {
     @location(3) color: vec4<f32>,
     @location(4) tangent: vec4<f32>,
 }
-

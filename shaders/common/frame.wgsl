@@ -1,40 +1,44 @@
-// Per-frame inputs shared by every pass that draws the scene from the camera
-// (bind group 0). Mirrors `FrameUniforms` in engine/src/render/uniforms.rs.
+// Per-frame inputs shared by every pass that draws the scene from a viewpoint
+// (bind group 0). Mirrors `FrameUniforms` and `GpuLight` in
+// engine/src/render/uniforms.rs.
 
 const MAX_LIGHTS: u32 = 8u;
 const LIGHT_DIRECTIONAL: u32 = 0u;
 const LIGHT_POINT: u32 = 1u;
 const LIGHT_SPOT: u32 = 2u;
-// FrameUniforms::flags bits.
-const SHADOWS_LC: u32 = 1u;
-const SHADOWS_MAP: u32 = 2u;
-const REFLECTIONS_LC: u32 = 4u;
-const REFRACTION_LC: u32 = 8u;
+// `GpuLight::shadow_layer` of a light without a shadow map.
+const NO_SHADOW_MAP: i32 = -1;
 
 struct GpuLight {
-    // xyz: world position (point/spot); w: kind (LIGHT_*), as float.
-    position_kind: vec4<f32>,
-    // xyz: direction the light travels (unit); w: range (point/spot).
-    direction_range: vec4<f32>,
-    // rgb: colour * intensity (linear); w: cos(outer cone half-angle).
-    radiance_cos_outer: vec4<f32>,
-    // x: cos(inner cone half-angle); y: LC shadow softness (mips per metre);
-    // z: shadow-map index (-1: none); w: 1 = LC shadows apply to this light.
-    params: vec4<f32>,
+    // World position (point and spot lights).
+    position: vec3<f32>,
+    // LIGHT_*.
+    kind: u32,
+    // Unit direction the light travels.
+    direction: vec3<f32>,
+    // Distance at which a point or spot light's window reaches zero.
+    range: f32,
+    // Colour times intensity (linear).
+    radiance: vec3<f32>,
+    cos_outer: f32,
+    cos_inner: f32,
+    // LC shadow softness k: transmittance mips per metre.
+    lc_softness: f32,
+    // Layer in the shadow-map array, or NO_SHADOW_MAP.
+    shadow_layer: i32,
+    // 1 when the probes' boundary transmittance shadows this light (LC shadows).
+    lc_shadows: u32,
 }
 
 struct FrameUniforms {
     view_proj: mat4x4<f32>,
-    // xyz: camera world position.
-    camera_position: vec4<f32>,
-    // rgb: hemisphere ambient from above / below (already scaled by intensity).
-    ambient_sky: vec4<f32>,
-    ambient_ground: vec4<f32>,
-    light_count: u32,
-    // SHADOWS_LC | SHADOWS_MAP | REFLECTIONS_LC | REFRACTION_LC bits.
-    flags: u32,
-    // 0: the shaded image; 1: LC visibility only; 2: reflection only (editor views).
-    debug_view: u32,
-    _pad: u32,
+    camera_position: vec3<f32>,
+    _pad0: f32,
+    // Hemisphere ambient from above and below, already scaled by its intensity.
+    ambient_sky: vec3<f32>,
+    _pad1: f32,
+    ambient_ground: vec3<f32>,
+    _pad2: f32,
+    // Each draw says which of these reach it (`DrawUniforms::light_mask`).
     lights: array<GpuLight, MAX_LIGHTS>,
 }

@@ -8,25 +8,20 @@ struct LightSample {
 }
 
 fn sample_light(light: GpuLight, p: vec3<f32>) -> LightSample {
-    let kind = u32(light.position_kind.w);
-    let radiance = light.radiance_cos_outer.rgb;
-    if (kind == LIGHT_DIRECTIONAL) {
-        return LightSample(-light.direction_range.xyz, radiance);
+    if (light.kind == LIGHT_DIRECTIONAL) {
+        return LightSample(-light.direction, light.radiance);
     }
-    let offset = light.position_kind.xyz - p;
+    let offset = light.position - p;
     let dist2 = max(dot(offset, offset), 1e-8);
     let to_light = offset * inverseSqrt(dist2);
     // Inverse square with a smooth window reaching zero at `range` (glTF punctual lights).
-    let range = light.direction_range.w;
-    let ratio = dist2 / (range * range);
+    let ratio = dist2 / (light.range * light.range);
     let window = clamp(1.0 - ratio * ratio, 0.0, 1.0);
     var attenuation = window * window / dist2;
-    if (kind == LIGHT_SPOT) {
-        let cos_angle = dot(-to_light, light.direction_range.xyz);
-        let cos_outer = light.radiance_cos_outer.w;
-        let cos_inner = light.params.x;
-        let t = clamp((cos_angle - cos_outer) / max(cos_inner - cos_outer, 1e-4), 0.0, 1.0);
+    if (light.kind == LIGHT_SPOT) {
+        let cos_angle = dot(-to_light, light.direction);
+        let t = clamp((cos_angle - light.cos_outer) / max(light.cos_inner - light.cos_outer, 1e-4), 0.0, 1.0);
         attenuation *= t * t;
     }
-    return LightSample(to_light, radiance * attenuation);
+    return LightSample(to_light, light.radiance * attenuation);
 }

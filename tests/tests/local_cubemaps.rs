@@ -609,3 +609,71 @@ fn blending_across_overlapping_probes_is_continuous() {
     // The bound can fail: a near-hard switch between the probes breaks it.
     assert!(max_step(&hard) > 0.2 * total, "a 1 cm margin should jump: {:?}", hard);
 }
+
+/// The room with `extra` more probes far outside it, named to sort first, so the room's
+/// own probe takes the last atlas slot.
+fn room_with_far_probes(extra: usize) -> SceneFile {
+    let mut file = room_file();
+    let probes: Vec<String> = (0..extra)
+        .map(|i| {
+            let x = 100.0 + 10.0 * i as f32;
+            format!(
+                "(name: \"a_far_probe_{i:02}\", transform: (translation: ({x}, 1.5, 0.0), scale: (4.0, 3.0, 4.0)), probe: Some((resolution: 128)))"
+            )
+        })
+        .collect();
+    let text = format!("(entities: [{}])", probes.join(",\n"));
+    file.entities
+        .extend(parse_scene(std::path::Path::new("inline.ron"), &text).unwrap().entities);
+    file
+}
+
+/// A scene may hold many probes (here 41; the atlas takes 42) and each draw blends only
+/// those that reach it: with 40 probes far away and the room's own probe in the last
+/// slot, the mirror floor still matches the ray-traced reflection, and the image is the
+/// one without the far probes. (When the shader looped over the first 8 probes of the
+/// scene, the room's probe was dropped and the floor showed black.)
+#[test]
+fn many_probes_each_draw_blends_its_own() {
+    let gpu = require_gpu!();
+    let scene = build(&room_with_far_probes(40));
+    let atlas_slot = {
+        let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+        renderer.configure_probes(&gpu, &scene.world);
+        renderer.probes.slot(entity(&scene, "probe")).unwrap()
+    };
+    assert_eq!(atlas_slot, 40, "the room's probe should take the last slot");
+    let many = compare_reflection(&gpu, &scene, "many-probes-corrected");
+    eprintln!(
+        "41 probes: mirror floor vs ray trace over {} pixels: median {:.1}/255, mean {:.1}/255",
+        many.pixels,
+        many.median * 255.0,
+        many.mean * 255.0
+    );
+    assert!(many.pixels > (SIZE.0 * SIZE.1 / 5) as usize);
+    assert!(
+        many.median < MEDIAN_LIMIT && many.mean < MEAN_LIMIT,
+        "median {} / mean {}",
+        many.median,
+        many.mean
+    );
+    let with_far = scene_tests::render(&gpu, &scene, None, SIZE).unwrap();
+    let alone = scene_tests::render(&gpu, &build(&room_file()), None, SIZE).unwrap();
+    assert!(
+        with_far.pixels().zip(alone.pixels()).all(|(a, b)| a == b),
+        "probes that reach no draw changed the image"
+    );
+}
+
+#[test]
+fn a_scene_with_more_probes_than_the_atlas_holds_is_an_error() {
+    let file = room_with_far_probes(engine::render::uniforms::MAX_PROBES);
+    let err = engine::scene::Scene::from_file(&scene_tests::fixture("tests/scenes/lc_room.ron"), &file)
+        .err()
+        .expect("43 probes should not load")
+        .to_string();
+    assert!(
+        err.contains("lc_room.ron") && err.contains("`a_far_probe_41`") && err.contains("at most 42 probes"),
+        "{err}"
+    );
+}

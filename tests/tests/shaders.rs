@@ -75,3 +75,76 @@ fn a_broken_include_is_an_error_naming_the_shader() {
     let err = compose("no_such_shader.wgsl").unwrap_err().to_string();
     assert!(err.contains("no_such_shader.wgsl"), "{err}");
 }
+
+/// Every variant of the scene shader that a shipped scene can use passes naga's
+/// validation once its constants are substituted, as a pipeline creation does: each
+/// shipped scene's material features, with every combination of frame features, PCF
+/// kernel and debug view, for both fragment entry points.
+#[test]
+fn every_variant_a_shipped_scene_can_use_validates() {
+    use engine::render::variant::{world_material_features, FrameFeatures, FrameVariant, VariantKey};
+    use engine::settings::DebugView;
+    let module = parse_and_validate("forward.wgsl");
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    .unwrap();
+    let scenes = scene_tests::repo_root().join("assets/scenes");
+    let mut keys: Vec<(&str, VariantKey)> = Vec::new();
+    let mut scene_count = 0;
+    for entry in std::fs::read_dir(&scenes).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "ron") {
+            continue;
+        }
+        let scene = engine::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        scene_count += 1;
+        for material in world_material_features(&scene.world) {
+            keys.push(("fs_transmittance", VariantKey::transmittance(material)));
+            for bits in 0..=FrameFeatures::all().bits() {
+                for pcf_radius in 0..=4 {
+                    for debug_view in [DebugView::None, DebugView::LcVisibility, DebugView::Reflection] {
+                        let frame = FrameVariant {
+                            features: FrameFeatures::from_bits_truncate(bits),
+                            pcf_radius,
+                            debug_view,
+                        };
+                        keys.push(("fs_main", VariantKey::new(frame, material)));
+                    }
+                }
+            }
+        }
+    }
+    keys.sort();
+    keys.dedup();
+    assert!(scene_count >= 4, "found {scene_count} scenes under {}", scenes.display());
+    for (entry, key) in &keys {
+        let constants: naga::back::PipelineConstants =
+            key.constants().into_iter().map(|(n, v)| (n.to_string(), v)).collect();
+        for (stage, name) in [(naga::ShaderStage::Vertex, "vs_main"), (naga::ShaderStage::Fragment, *entry)] {
+            naga::back::pipeline_constants::process_overrides(&module, &info, Some((stage, name)), &constants)
+                .unwrap_or_else(|e| panic!("{name} [{}]: {e:?}", key.label()));
+        }
+    }
+    println!("{} variants of forward.wgsl validated", keys.len());
+    assert!(keys.len() > 100, "only {} variants", keys.len());
+}
+
+/// A WGSL constant that the Rust side does not set would silently keep its default;
+/// a Rust constant the shader lacks fails pipeline creation. Both lists must agree.
+#[test]
+fn variant_constants_match_the_shader_overrides() {
+    use engine::render::variant::{FrameVariant, MaterialFeatures, VariantKey};
+    let module = parse_and_validate("forward.wgsl");
+    let mut in_shader: Vec<String> = module.overrides.iter().filter_map(|(_, o)| o.name.clone()).collect();
+    in_shader.sort();
+    let mut in_rust: Vec<String> = VariantKey::new(FrameVariant::default(), MaterialFeatures::empty())
+        .constants()
+        .into_iter()
+        .map(|(n, _)| n.to_string())
+        .collect();
+    in_rust.sort();
+    assert_eq!(in_shader, in_rust);
+}

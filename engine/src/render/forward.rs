@@ -1,19 +1,26 @@
 //! Forward pass: draws mesh entities with metallic-roughness shading — direct light from
-//! the scene's lights, reflections and refractions from locally corrected probes (with
-//! the hemisphere ambient where no probe reaches), emissive — into an HDR colour target
-//! with a depth buffer, cleared to the ambient sky colour.
+//! the lights that reach each draw, reflections and refractions from its locally
+//! corrected probes (with the hemisphere ambient where no probe reaches), the planar
+//! reflection, emissive — into an HDR colour target with a depth buffer, cleared to the
+//! ambient sky colour.
 //!
 //! Inputs: the view binding (group 0), the prepared draw list and its GPU scene (groups 1
-//! and 2), the environment (group 3), and which draws to include. Output: the colour and
-//! depth targets given. The same pass renders the camera view (counter-clockwise front
-//! faces) and probe bakes (cube-face views are mirrored, so clockwise). Shader:
-//! `shaders/forward.wgsl`. BRDF: glTF 2.0 spec, appendix B.
+//! and 2), the environment (group 3), the frame's shader features, and which draws to
+//! include. Output: the colour and depth targets given. Each draw is drawn by the
+//! pipeline of its variant (`variant.rs`): the frame's features with its material's. The
+//! pass owns one pipeline per variant, built on first use and cached, so a feature
+//! switched back on costs no rebuild. The same pass renders the camera view
+//! (counter-clockwise front faces), the planar reflection and the probe bakes (mirrored
+//! views, so clockwise). Shader: `shaders/forward.wgsl`. BRDF: glTF 2.0 spec, appendix B.
 
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
 use super::target::color_attachment;
 use super::target::texture_2d;
+use super::variant::{FrameVariant, VariantKey};
 use crate::error::Result;
 use crate::shaders;
+use std::collections::HashMap;
+use std::time::Instant;
 use wgpu_profiler::GpuProfiler;
 
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
@@ -25,22 +32,41 @@ pub struct ForwardTarget<'a> {
     pub depth: &'a wgpu::TextureView,
 }
 
+/// The fragment entry point a pass shades with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shading {
+    /// `fs_main`: the shaded surface.
+    Lit,
+    /// `fs_transmittance`: the boundary's transmittance (the LC shadow bake).
+    Transmittance,
+}
+
+/// Pipelines built so far (by a pass, or summed over passes) and the time it took.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct VariantStats {
+    pub pipelines: usize,
+    pub build_ms: f64,
+}
+
 pub struct ForwardPass {
-    /// Back faces culled (the glTF default) / drawn (double-sided materials).
-    pipeline_culled: wgpu::RenderPipeline,
-    pipeline_double_sided: wgpu::RenderPipeline,
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    front_face: wgpu::FrontFace,
+    shading: Shading,
+    pipelines: HashMap<VariantKey, wgpu::RenderPipeline>,
+    stats: VariantStats,
     label: &'static str,
 }
 
 impl ForwardPass {
-    /// `front_face`: `Ccw` for camera views, `Cw` for mirrored views (cube faces).
-    /// `fragment`: `fs_main` (shading) or `fs_transmittance` (the LC shadow bake).
+    /// `front_face`: `Ccw` for camera views, `Cw` for mirrored views (cube faces, the
+    /// planar reflection). Builds no pipeline yet: [`ForwardPass::prepare_variants`] does.
     pub fn new(
         device: &wgpu::Device,
         scene: &GpuScene,
         environment: &wgpu::BindGroupLayout,
         front_face: wgpu::FrontFace,
-        fragment: &str,
+        shading: Shading,
         label: &'static str,
     ) -> Result<Self> {
         let module = shaders::create_module(device, "forward.wgsl")?;
@@ -54,20 +80,82 @@ impl ForwardPass {
             ],
             immediate_size: 0,
         });
-        let pipeline = |cull: Option<wgpu::Face>, label: &str| {
+        Ok(ForwardPass {
+            module,
+            layout,
+            front_face,
+            shading,
+            pipelines: HashMap::new(),
+            stats: VariantStats::default(),
+            label,
+        })
+    }
+
+    /// The variant that draws `draw` in a frame of `frame` features.
+    pub fn key(&self, frame: FrameVariant, draw: &DrawItem) -> VariantKey {
+        match self.shading {
+            Shading::Lit => VariantKey::new(frame, draw.material),
+            Shading::Transmittance => VariantKey::transmittance(draw.material),
+        }
+    }
+
+    /// Builds the pipelines of the variants that the draws `select` accepts need in a
+    /// `frame` and that this pass has not built yet; logs how long it took.
+    pub fn prepare_variants(
+        &mut self,
+        device: &wgpu::Device,
+        frame: FrameVariant,
+        draws: &[DrawItem],
+        select: impl Fn(&DrawItem) -> bool,
+    ) -> Result<()> {
+        let start = Instant::now();
+        let mut built = 0;
+        for draw in draws.iter().filter(|d| select(d)) {
+            let key = self.key(frame, draw);
+            if !self.pipelines.contains_key(&key) {
+                let pipeline = self.build(device, &key)?;
+                self.pipelines.insert(key, pipeline);
+                built += 1;
+            }
+        }
+        if built > 0 {
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            self.stats.pipelines += built;
+            self.stats.build_ms += ms;
+            log::info!(
+                "{}: built {built} shader variant(s) in {ms:.1} ms ({} in all)",
+                self.label,
+                self.pipelines.len()
+            );
+        }
+        Ok(())
+    }
+
+    fn build(&self, device: &wgpu::Device, key: &VariantKey) -> Result<wgpu::RenderPipeline> {
+        let constants = key.constants();
+        let label = format!("{} [{}]", self.label, key.label());
+        let compilation_options = wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        };
+        let entry_point = match self.shading {
+            Shading::Lit => "fs_main",
+            Shading::Transmittance => "fs_transmittance",
+        };
+        shaders::validated(device, "forward.wgsl", &label, || {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&layout),
+                label: Some(&label),
+                layout: Some(&self.layout),
                 vertex: wgpu::VertexState {
-                    module: &module,
+                    module: &self.module,
                     entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
+                    compilation_options: compilation_options.clone(),
                     buffers: &[Some(vertex_layout())],
                 },
                 primitive: wgpu::PrimitiveState {
                     topology: wgpu::PrimitiveTopology::TriangleList,
-                    front_face,
-                    cull_mode: cull,
+                    front_face: self.front_face,
+                    cull_mode: (!key.double_sided()).then_some(wgpu::Face::Back),
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -79,9 +167,9 @@ impl ForwardPass {
                 }),
                 multisample: Default::default(),
                 fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(fragment),
-                    compilation_options: Default::default(),
+                    module: &self.module,
+                    entry_point: Some(entry_point),
+                    compilation_options,
                     targets: &[Some(wgpu::ColorTargetState {
                         format: HDR_FORMAT,
                         blend: None,
@@ -91,22 +179,31 @@ impl ForwardPass {
                 multiview_mask: None,
                 cache: None,
             })
-        };
-        let (pipeline_culled, pipeline_double_sided) = shaders::validated(device, "forward.wgsl", "pipeline", || {
-            (
-                pipeline(Some(wgpu::Face::Back), "forward (culled)"),
-                pipeline(None, "forward (double-sided)"),
-            )
-        })?;
-        Ok(ForwardPass {
-            pipeline_culled,
-            pipeline_double_sided,
-            label,
         })
     }
 
+    /// Pipelines this pass has built and how long they took.
+    pub fn stats(&self) -> VariantStats {
+        self.stats
+    }
+
+    /// The distinct variants the draws `select` accepts use in a `frame`.
+    pub fn variants_in_use(
+        &self,
+        frame: FrameVariant,
+        draws: &[DrawItem],
+        select: impl Fn(&DrawItem) -> bool,
+    ) -> Vec<VariantKey> {
+        let mut keys: Vec<VariantKey> = draws.iter().filter(|d| select(d)).map(|d| self.key(frame, d)).collect();
+        keys.sort();
+        keys.dedup();
+        keys
+    }
+
     /// Records the pass over the draws `select` accepts, after clearing the colour target
-    /// to `clear` (RGBA). `profiler` adds GPU timestamps.
+    /// to `clear` (RGBA). Single-sided draws go first, then double-sided ones, each group
+    /// by variant in the draws' order. Their pipelines must have been prepared for
+    /// `frame`. `profiler` adds GPU timestamps.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
@@ -116,6 +213,7 @@ impl ForwardPass {
         view: &ViewBinding,
         scene: &GpuScene,
         environment: &wgpu::BindGroup,
+        frame: FrameVariant,
         draws: &[DrawItem],
         select: impl Fn(&DrawItem) -> bool,
         clear: [f32; 4],
@@ -147,14 +245,25 @@ impl ForwardPass {
             });
             pass.set_bind_group(0, &view.bind_group, &[]);
             pass.set_bind_group(3, environment, &[]);
-            pass.push_debug_group("single-sided");
-            pass.set_pipeline(&self.pipeline_culled);
-            scene.record_draws(&mut pass, draws, |d| !d.double_sided && select(d));
-            pass.pop_debug_group();
-            pass.push_debug_group("double-sided");
-            pass.set_pipeline(&self.pipeline_double_sided);
-            scene.record_draws(&mut pass, draws, |d| d.double_sided && select(d));
-            pass.pop_debug_group();
+            for double_sided in [false, true] {
+                let mut keys: Vec<VariantKey> = Vec::new();
+                for d in draws.iter().filter(|d| select(d)) {
+                    let key = self.key(frame, d);
+                    if key.double_sided() == double_sided && !keys.contains(&key) {
+                        keys.push(key);
+                    }
+                }
+                for key in keys {
+                    let Some(pipeline) = self.pipelines.get(&key) else {
+                        log::error!("{}: variant {} was not prepared", self.label, key.label());
+                        continue;
+                    };
+                    pass.push_debug_group(&key.label());
+                    pass.set_pipeline(pipeline);
+                    scene.record_draws(&mut pass, draws, |d| select(d) && self.key(frame, d) == key);
+                    pass.pop_debug_group();
+                }
+            }
         }
         if let (Some(p), Some(q)) = (profiler, query) {
             p.end_query(encoder, q);

@@ -1,13 +1,16 @@
 //! GPU copies of the scene's assets and the per-draw data every scene-drawing pass uses.
 //!
 //! Meshes and textures are uploaded on first use and kept; material texture bind groups
-//! are cached by their texture pair. Each frame, [`GpuScene::prepare`] writes one
-//! [`DrawUniforms`] per mesh entity into a dynamic-offset buffer and returns the draw
-//! list. The bind group layouts here are shared by every pass that draws scene geometry:
+//! are cached by their texture set. Each frame, [`GpuScene::prepare`] writes one
+//! [`DrawUniforms`] per mesh entity (its material, and the probes and lights that reach
+//! it: `reach.rs`) into a dynamic-offset buffer and returns the draw list, each draw with
+//! its material's shader features. The bind group layouts here are shared by every pass that draws scene geometry:
 //! group 0 frame/view, group 1 draw, group 2 material textures.
 
 use super::bindings;
-use super::uniforms::{DrawUniforms, FrameUniforms};
+use super::reach::{draw_probes, light_mask, ProbeChoice};
+use super::uniforms::{DrawUniforms, FrameUniforms, GpuLight};
+use super::variant::MaterialFeatures;
 use crate::assets::{Assets, Filter, SamplerDesc, TextureData, Vertex, Wrap};
 use crate::components::{
     GlobalTransform, Material, MaterialTextures, MeshHandle, Mobility, PinnedProbe, PlanarReflector, ShadowRole,
@@ -41,7 +44,9 @@ pub struct DrawItem {
     pub mesh: MeshHandle,
     pub textures: MaterialTextures,
     pub uniform_offset: u32,
-    pub double_sided: bool,
+    /// What its material needs of the scene shader (its pipeline variant, with the
+    /// frame's features).
+    pub material: MaterialFeatures,
     pub mobility: Mobility,
     pub shadow_role: ShadowRole,
     /// World bounds (culling against a reflector's plane).
@@ -407,15 +412,16 @@ impl GpuScene {
         self.materials.insert(key, group);
     }
 
-    /// Uploads what the world's mesh entities need and writes their draw uniforms.
-    /// `probe_slot` maps a probe entity to its atlas slot (for `PinnedProbe`).
+    /// Uploads what the world's mesh entities need and writes their draw uniforms, each
+    /// with the probes `probes` gives it and the mask of `lights` that reach it.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         world: &World,
         assets: &Assets,
-        probe_slot: impl Fn(hecs::Entity) -> Option<u32>,
+        probes: ProbeChoice<'_>,
+        lights: &[GpuLight],
     ) -> Vec<DrawItem> {
         let mut draws = Vec::new();
         self.draw_staging.clear();
@@ -439,27 +445,25 @@ impl GpuScene {
                 self.upload_texture(device, queue, assets, t);
             }
             self.material_group(device, key);
+            let bounds = assets.mesh(*mesh).bounds.transformed(&global.0);
+            let mut reach = draw_probes(&bounds, pinned.map(|p| p.0), probes);
+            reach.light_mask = light_mask(&bounds, lights);
             let offset = self.draw_staging.len();
             self.draw_staging
-                .extend_from_slice(bytemuck::bytes_of(&DrawUniforms::new(
-                    &global.0,
-                    material,
-                    pinned.and_then(|p| probe_slot(p.0)),
-                    planar.is_some(),
-                )));
+                .extend_from_slice(bytemuck::bytes_of(&DrawUniforms::new(&global.0, material, &reach)));
             self.draw_staging.resize(offset + stride, 0);
             draws.push(DrawItem {
                 entity,
                 mesh: *mesh,
                 textures: key,
                 uniform_offset: offset as u32,
-                double_sided: material.double_sided,
+                material: MaterialFeatures::of(material, planar.is_some(), reach.pinned_probe.is_some()),
                 mobility: mobility.copied().unwrap_or_default(),
                 shadow_role: role.copied().unwrap_or(match mobility.copied().unwrap_or_default() {
                     Mobility::Static => ShadowRole::Boundary,
                     Mobility::Dynamic => ShadowRole::Interior,
                 }),
-                bounds: assets.mesh(*mesh).bounds.transformed(&global.0),
+                bounds,
                 planar: planar.is_some(),
             });
         }

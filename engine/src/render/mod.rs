@@ -1,6 +1,8 @@
 //! The renderer: owns one struct per pass and runs them in the order [`Renderer::render`]
 //! shows. Passes take their inputs as arguments and return their outputs; nothing is
-//! shared through hidden frame state.
+//! shared through hidden frame state. Each frame first decides its shader features
+//! (`variant.rs`: what it renders at all) and what reaches each draw (`reach.rs`: its
+//! probes and lights); the scene-drawing passes then run only that code.
 //!
 //! Every pass is a labelled render pass with debug groups inside it. Debug groups are
 //! never pushed on the command encoder itself: Mesa's lavapipe (22.3) crashes in
@@ -14,10 +16,12 @@ pub mod planar_reflection;
 pub mod prefilter;
 pub mod probe_bake;
 pub mod probes;
+pub mod reach;
 pub mod shadow_map;
 pub mod target;
 pub mod tonemap;
 pub mod uniforms;
+pub mod variant;
 
 use crate::components::{Camera, GlobalTransform, Light};
 use crate::components::{MeshHandle, PlanarReflector, ReflectionProbe, ShadowRole};
@@ -26,17 +30,19 @@ use crate::gpu::Gpu;
 use crate::settings::RenderSettings;
 use crate::settings::{PlanarMode, ShadowMode};
 use environment::Environment;
-use forward::{ForwardPass, FrameTargets};
+use forward::{ForwardPass, FrameTargets, Shading, VariantStats};
 use glam::{Mat4, Vec3};
 use gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use hecs::{Entity, World};
 use planar_reflection::PlanarReflectionPass;
 use probe_bake::ProbeBakePass;
 use probes::ProbeAtlas;
+use reach::{ProbeChoice, ProbeInfluence};
 use shadow_map::{ShadowMapPass, ShadowView};
 use std::time::Instant;
 use tonemap::TonemapPass;
 use uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
+use variant::{FrameFeatures, FrameVariant, VariantKey};
 use wgpu_profiler::{GpuProfiler, GpuProfilerSettings};
 
 /// Where a frame is seen from.
@@ -76,7 +82,10 @@ pub struct FrameCpuTimes {
     pub passes: Vec<(&'static str, f64)>,
     /// Bytes the shadow passes wrote this frame (depth texels of every map rendered).
     pub shadow_bytes: u64,
+    /// Distinct shader variants (pipelines) the frame's scene-drawing passes used.
+    pub variants_in_use: usize,
 }
+
 
 /// GPU time of each pass in one finished frame, in milliseconds.
 pub type GpuPassTimes = Vec<(String, f64)>;
@@ -151,7 +160,7 @@ impl Renderer {
             &scene,
             &environment.layout,
             wgpu::FrontFace::Ccw,
-            "fs_main",
+            Shading::Lit,
             "forward",
         )?;
         let probe_bake = ProbeBakePass::new(device, &scene, &environment)?;
@@ -197,22 +206,111 @@ impl Renderer {
         }
     }
 
-    /// The scene's lights, with each one's shadow-map layer when `shadows` plans one.
-    fn collect_lights(&mut self, world: &World, shadows: &[Option<ShadowView>]) -> Vec<GpuLight> {
-        let lights: Vec<GpuLight> = world
+    /// The scene's lights, gathered once a frame. Lights beyond [`MAX_LIGHTS`] are
+    /// dropped, with one warning.
+    fn scene_lights(&mut self, world: &World) -> Vec<(Light, GlobalTransform)> {
+        let mut lights: Vec<(Light, GlobalTransform)> = world
             .query::<(&Light, &GlobalTransform)>()
             .iter()
-            .enumerate()
-            .map(|(i, (l, g))| GpuLight::new(l, g, shadows.get(i).copied().flatten().map(|v| v.layer)))
+            .map(|(l, g)| (*l, *g))
             .collect();
-        if lights.len() > MAX_LIGHTS && !self.warned_lights {
-            log::warn!(
-                "{} lights in the scene; only the first {MAX_LIGHTS} are used",
-                lights.len()
-            );
-            self.warned_lights = true;
+        if lights.len() > MAX_LIGHTS {
+            if !self.warned_lights {
+                log::warn!("{} lights in the scene; only the first {MAX_LIGHTS} are used", lights.len());
+                self.warned_lights = true;
+            }
+            lights.truncate(MAX_LIGHTS);
         }
         lights
+    }
+
+    /// The probes this frame shades with (none when `lc.probes` is off), written into
+    /// their atlas slots.
+    fn frame_probes(&self, queue: &wgpu::Queue, world: &World, settings: &RenderSettings) -> Vec<ProbeInfluence> {
+        let mut query = world.query::<(Entity, &ReflectionProbe)>();
+        let probes: Vec<(Entity, &ReflectionProbe)> = if settings.lc.probes {
+            query.iter().collect()
+        } else {
+            Vec::new()
+        };
+        self.probes.write_uniforms(queue, &probes)
+    }
+
+    /// What the frame renders, as shader features: each technique that is switched on
+    /// and has something to work with this frame.
+    fn frame_variant(settings: &RenderSettings, probes: bool, shadow_maps: bool, planar: bool) -> FrameVariant {
+        let mut features = FrameFeatures::empty();
+        features.set(FrameFeatures::LC_REFLECTIONS, probes && settings.reflections.lc);
+        features.set(FrameFeatures::LOCAL_CORRECTION, settings.lc.correction);
+        // Refraction also runs without probes: it then shows the ambient, or the
+        // reflection past the critical angle.
+        features.set(FrameFeatures::LC_REFRACTION, settings.lc.refraction);
+        features.set(FrameFeatures::LC_SHADOWS, probes && settings.shadows.lc_on());
+        features.set(FrameFeatures::SHADOW_MAPS, shadow_maps);
+        features.set(FrameFeatures::PLANAR_REFLECTION, planar);
+        FrameVariant {
+            features,
+            pcf_radius: settings.shadows.pcf_radius(),
+            debug_view: settings.debug_view,
+        }
+    }
+
+    /// The first planar reflector and its plane, if any.
+    fn reflector(world: &World) -> Option<(PlanarReflector, planar_reflection::Plane)> {
+        world
+            .query::<(&PlanarReflector, &GlobalTransform)>()
+            .iter()
+            .next()
+            .map(|(r, g)| {
+                (
+                    *r,
+                    planar_reflection::Plane::from_point_normal(g.translation(), g.0.y_axis.truncate()),
+                )
+            })
+    }
+
+    /// Builds, before the first frame, the pipelines the scene's draws need with the
+    /// current settings (in the camera view and the planar reflection), so the first
+    /// frames do not stall on shader compilation. Later frames build what a changed
+    /// setting or material needs, once.
+    pub fn prepare_variants(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+    ) -> Result<()> {
+        let lights = self.scene_lights(world);
+        let gpu_lights: Vec<GpuLight> = lights.iter().map(|(l, g)| GpuLight::new(l, g, None)).collect();
+        let probes = self.frame_probes(&gpu.queue, world, settings);
+        let draws = self.scene.prepare(
+            &gpu.device,
+            &gpu.queue,
+            world,
+            assets,
+            ProbeChoice::Overlapping(&probes),
+            &gpu_lights,
+        );
+        let reflector = Self::reflector(world).is_some() && settings.reflections.planar != PlanarMode::Off;
+        let frame = Self::frame_variant(settings, !probes.is_empty(), settings.shadows.maps_on(), reflector);
+        self.forward.prepare_variants(&gpu.device, frame, &draws, |_| true)?;
+        if reflector {
+            let mirrored = PlanarReflectionPass::frame_variant(frame);
+            self.planar.forward_mut().prepare_variants(&gpu.device, mirrored, &draws, |d| !d.planar)?;
+        }
+        Ok(())
+    }
+
+    /// Pipelines of the scene shader built so far (camera view, planar reflection, bakes)
+    /// and the time their builds took.
+    pub fn shader_variant_stats(&self) -> VariantStats {
+        let [transmittance, radiance] = self.probe_bake.stats();
+        [self.forward.stats(), self.planar.forward().stats(), transmittance, radiance]
+            .into_iter()
+            .fold(VariantStats::default(), |sum, p| VariantStats {
+                pipelines: sum.pipelines + p.pipelines,
+                build_ms: sum.build_ms + p.build_ms,
+            })
     }
 
     /// Renders one frame of `world` from `camera` into `output` (of `output_format`,
@@ -234,41 +332,43 @@ impl Renderer {
         let mut cpu = FrameCpuTimes::default();
         self.tonemap.prepare_format(device, output_format)?;
 
-        // 1. Scene data: uploads on first use, per-draw uniforms, camera, lights, probes.
+        // 1. Scene data: uploads on first use; per draw its uniforms with the probes and
+        //    lights that reach it; the camera, the lights with their shadow maps.
         let t = Instant::now();
-        let atlas = &self.probes;
-        let draws = self.scene.prepare(device, queue, world, assets, |p| atlas.slot(p));
-        let light_list: Vec<(Light, GlobalTransform)> = world
-            .query::<(&Light, &GlobalTransform)>()
-            .iter()
-            .map(|(l, g)| (*l, *g))
-            .collect();
+        let lights = self.scene_lights(world);
+        let unshadowed: Vec<GpuLight> = lights.iter().map(|(l, g)| GpuLight::new(l, g, None)).collect();
+        let probes = self.frame_probes(queue, world, settings);
+        let draws = self.scene.prepare(
+            device,
+            queue,
+            world,
+            assets,
+            ProbeChoice::Overlapping(&probes),
+            &unshadowed,
+        );
         // Shadow maps only for lights that have something to cast a shadow: interior
         // objects, or everything in `shadowmap` mode.
         let everything = settings.shadows.mode == ShadowMode::Shadowmap;
         let casts = |d: &DrawItem| everything || d.shadow_role == ShadowRole::Interior;
-        let maps_on = settings.shadows.flags() & uniforms::SHADOWS_MAP != 0 && draws.iter().any(casts);
+        let maps_on = settings.shadows.maps_on() && draws.iter().any(casts);
         let shadow_plan = if maps_on {
-            self.shadow_maps
-                .plan(&light_list, &scene_bounds(world, assets), settings)
+            self.shadow_maps.plan(&lights, &scene_bounds(world, assets), settings)
         } else {
             Vec::new()
         };
-        let lights = self.collect_lights(world, &shadow_plan);
+        let lights: Vec<GpuLight> = lights
+            .iter()
+            .enumerate()
+            .map(|(i, (l, g))| GpuLight::new(l, g, shadow_plan.get(i).copied().flatten().map(|v| v.layer)))
+            .collect();
         self.view.write(
             queue,
             &FrameUniforms::new(camera.view_proj(), camera.position, settings, &lights),
         );
-        {
-            // Each probe's slot comes from the atlas, so the query's order does not matter.
-            let mut query = world.query::<(Entity, &ReflectionProbe)>();
-            let probes: Vec<(Entity, &ReflectionProbe)> = if settings.lc.probes {
-                query.iter().collect()
-            } else {
-                Vec::new()
-            };
-            self.probes.write_uniforms(queue, &probes, settings.lc.correction);
-        }
+        let reflector = Self::reflector(world);
+        let planar_on = settings.reflections.planar != PlanarMode::Off && reflector.is_some();
+        let frame = Self::frame_variant(settings, !probes.is_empty(), maps_on, planar_on);
+        self.forward.prepare_variants(device, frame, &draws, |_| true)?;
         if self.targets.as_ref().is_none_or(|t| t.size != size) {
             self.targets = Some(FrameTargets::new(device, size, "frame"));
         }
@@ -298,17 +398,6 @@ impl Renderer {
 
         // 3. Planar reflection: the mirrored view of the first reflector, if any.
         let t = Instant::now();
-        let reflector = world
-            .query::<(&PlanarReflector, &GlobalTransform)>()
-            .iter()
-            .next()
-            .map(|(r, g)| {
-                (
-                    *r,
-                    planar_reflection::Plane::from_point_normal(g.translation(), g.0.y_axis.truncate()),
-                )
-            });
-        let planar_on = settings.reflections.planar != PlanarMode::Off && reflector.is_some();
         if let Some((r, _)) = reflector {
             self.planar.prepare(device, size, r.resolution_scale);
         }
@@ -317,18 +406,20 @@ impl Renderer {
                 .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
         match reflector {
             Some((_, plane)) if planar_on => self.planar.record(
+                device,
                 queue,
                 &mut encoder,
                 &self.profiler,
                 &self.scene,
                 environment_without_planar,
+                frame,
                 &draws,
                 camera,
                 &plane,
                 &lights,
                 settings,
                 size,
-            ),
+            )?,
             _ => self.planar.disable(queue),
         }
         cpu.passes.push(("planar_reflection", elapsed_ms(t)));
@@ -343,10 +434,28 @@ impl Renderer {
             &self.view,
             &self.scene,
             environment,
+            frame,
             &draws,
             |_| true,
             sky.extend(1.0).into(),
         );
+        let mut in_use: Vec<(u8, VariantKey)> = self
+            .forward
+            .variants_in_use(frame, &draws, |_| true)
+            .into_iter()
+            .map(|k| (0, k))
+            .collect();
+        if planar_on {
+            let mirrored = PlanarReflectionPass::frame_variant(frame);
+            in_use.extend(
+                self.planar
+                    .forward()
+                    .variants_in_use(mirrored, &draws, |d| !d.planar)
+                    .into_iter()
+                    .map(|k| (1, k)),
+            );
+        }
+        cpu.variants_in_use = in_use.len();
         cpu.passes.push(("forward", elapsed_ms(t)));
 
         // 5. Tone mapping into the output.
@@ -423,14 +532,15 @@ impl Renderer {
         mut progress: impl FnMut(usize, usize, &str),
     ) -> Result<()> {
         gpu.check_lost()?;
-        // One preparation serves every step: nothing else writes the draws in between.
-        let (draws, lights) = self.bake_inputs(gpu, world, assets);
         for (i, entity) in which.iter().enumerate() {
             let name = world
                 .get::<&ReflectionProbe>(*entity)
                 .map(|p| p.name.clone())
                 .unwrap_or_default();
             progress(i, which.len(), &name);
+            // One preparation serves the probe's steps: nothing else writes the draws in
+            // between.
+            let (draws, lights) = self.bake_inputs(gpu, world, assets, *entity)?;
             for step in 0..probe_bake::BAKE_STEPS {
                 self.record_bake_step(gpu, world, &draws, &lights, settings, *entity, step)?;
             }
@@ -455,22 +565,37 @@ impl Renderer {
         step: u32,
     ) -> Result<()> {
         gpu.check_lost()?;
-        let (draws, lights) = self.bake_inputs(gpu, world, assets);
+        let (draws, lights) = self.bake_inputs(gpu, world, assets, probe)?;
         self.record_bake_step(gpu, world, &draws, &lights, settings, probe, step)
     }
 
-    /// What a bake draws: the prepared draws and the lights (no shadow maps in a bake).
+    /// What the bake of `probe` draws: the draws, each with that probe alone as its probe
+    /// (for its shadows), and the lights (no shadow maps in a bake).
     fn bake_inputs(
         &mut self,
         gpu: &Gpu,
         world: &World,
         assets: &crate::assets::Assets,
-    ) -> (Vec<DrawItem>, Vec<GpuLight>) {
-        let atlas = &self.probes;
+        probe: Entity,
+    ) -> Result<(Vec<DrawItem>, Vec<GpuLight>)> {
+        let slot = self.probe_slot(world, probe)?;
+        let lights: Vec<GpuLight> = self
+            .scene_lights(world)
+            .iter()
+            .map(|(l, g)| GpuLight::new(l, g, None))
+            .collect();
         let draws = self
             .scene
-            .prepare(&gpu.device, &gpu.queue, world, assets, |p| atlas.slot(p));
-        (draws, self.collect_lights(world, &[]))
+            .prepare(&gpu.device, &gpu.queue, world, assets, ProbeChoice::Only(slot), &lights);
+        Ok((draws, lights))
+    }
+
+    /// The atlas slot of the probe on entity `probe`.
+    fn probe_slot(&self, world: &World, probe: Entity) -> Result<u32> {
+        self.probes.slot(probe).ok_or_else(|| {
+            let name = world.get::<&ReflectionProbe>(probe).map(|p| p.name.clone()).unwrap_or_default();
+            EngineError::Device(format!("probe `{name}` is not in the atlas"))
+        })
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -488,10 +613,7 @@ impl Renderer {
             .get::<&ReflectionProbe>(probe)
             .map(|p| (*p).clone())
             .map_err(|_| EngineError::Device("bake of an entity without a probe".into()))?;
-        let slot = self
-            .probes
-            .slot(probe)
-            .ok_or_else(|| EngineError::Device(format!("probe `{}` is not in the atlas", desc.name)))?;
+        let slot = self.probe_slot(world, probe)?;
         self.probe_bake.bake_step(
             &gpu.device,
             &gpu.queue,
@@ -504,7 +626,7 @@ impl Renderer {
             &desc,
             slot,
             step,
-        );
+        )?;
         if step + 1 == probe_bake::BAKE_STEPS {
             self.bakes_done += 1;
         }

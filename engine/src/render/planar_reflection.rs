@@ -9,12 +9,14 @@
 //! View Frustum Depth Projection and Clipping", JGT 2005), so nothing behind the mirror
 //! leaks in; mirroring flips the winding, so front faces are clockwise. Entities wholly on
 //! the far side of the plane are culled. What it draws is `reflections.planar`: dynamic
-//! entities only (default) or everything. Shader: `shaders/forward.wgsl`.
+//! entities only (default) or everything, with the frame's shader features less the
+//! planar reflection itself. Shader: `shaders/forward.wgsl`.
 
-use super::forward::{ForwardPass, ForwardTarget, DEPTH_FORMAT, HDR_FORMAT};
+use super::forward::{ForwardPass, ForwardTarget, Shading, DEPTH_FORMAT, HDR_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::target::texture_2d;
 use super::uniforms::{FrameUniforms, GpuLight, PlanarUniforms};
+use super::variant::{FrameFeatures, FrameVariant};
 use super::CameraView;
 use crate::components::Mobility;
 use crate::error::Result;
@@ -138,7 +140,7 @@ impl PlanarReflectionPass {
                 scene,
                 environment_layout,
                 wgpu::FrontFace::Cw,
-                "fs_main",
+                Shading::Lit,
                 "planar_reflection",
             )?,
             view: ViewBinding::new(device, &scene.layouts, "mirrored view"),
@@ -172,38 +174,41 @@ impl PlanarReflectionPass {
         self.ensure_target(device, size);
     }
 
-    /// Writes "no planar reflection this frame".
+    /// Writes "no planar reflection this frame": a zero-sized view (nothing samples it,
+    /// as no variant of such a frame has the planar reflection).
     pub fn disable(&self, queue: &wgpu::Queue) {
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&PlanarUniforms::zeroed_value()));
     }
 
     /// Records the mirrored view of the draws `settings.reflections.planar` selects, culled
-    /// against `plane`. The caller binds `environment` without the planar target.
+    /// against `plane`, with the `frame` features (less the planar reflection). The caller
+    /// binds `environment` without the planar target.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
+        device: &wgpu::Device,
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
         profiler: &GpuProfiler,
         scene: &GpuScene,
         environment: &wgpu::BindGroup,
+        frame: FrameVariant,
         draws: &[DrawItem],
         camera: &CameraView,
         plane: &Plane,
         lights: &[GpuLight],
         settings: &RenderSettings,
         view_size: (u32, u32),
-    ) {
+    ) -> Result<()> {
         let mirrored = mirrored_view(camera, plane);
-        let frame = FrameUniforms::new(mirrored.view_proj(), mirrored.position, settings, lights);
-        self.view.write(queue, &frame);
+        let uniforms = FrameUniforms::new(mirrored.view_proj(), mirrored.position, settings, lights);
+        self.view.write(queue, &uniforms);
         queue.write_buffer(
             &self.uniforms,
             0,
             bytemuck::bytes_of(&PlanarUniforms {
                 inv_view_size: [1.0 / view_size.0 as f32, 1.0 / view_size.1 as f32],
-                enabled: 1.0,
-                _pad: 0.0,
+                _pad: [0.0; 2],
             }),
         );
         let camera_side = plane.signed_distance(camera.position).signum();
@@ -218,6 +223,8 @@ impl PlanarReflectionPass {
                 .any(|c| plane.signed_distance(*c) * camera_side > 0.0);
             !d.planar && in_front && (!dynamic_only || d.mobility == Mobility::Dynamic)
         };
+        let frame = Self::frame_variant(frame);
+        self.forward.prepare_variants(device, frame, draws, select)?;
         let target = self.target.as_ref().expect("created in new");
         self.forward.record(
             encoder,
@@ -229,10 +236,27 @@ impl PlanarReflectionPass {
             &self.view,
             scene,
             environment,
+            frame,
             draws,
             select,
             [0.0; 4],
         );
+        Ok(())
+    }
+
+    /// The mirrored view's features: the frame's, without the reflection it is drawing.
+    pub fn frame_variant(mut frame: FrameVariant) -> FrameVariant {
+        frame.features.remove(FrameFeatures::PLANAR_REFLECTION);
+        frame
+    }
+
+    /// The pass's pipelines.
+    pub fn forward(&self) -> &ForwardPass {
+        &self.forward
+    }
+
+    pub fn forward_mut(&mut self) -> &mut ForwardPass {
+        &mut self.forward
     }
 }
 

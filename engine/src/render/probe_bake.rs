@@ -6,21 +6,23 @@
 //! direct light. Runs on request only (load without a current bake,
 //! the editor, `game bake`), never per frame.
 //!
-//! Inputs: the prepared draws (only `Static` ones not hidden from this probe are drawn),
-//! the lights, the probe. Output: the probe's atlas slot. Faces follow WebGPU's cube
+//! Inputs: the draws prepared with this probe alone as their probe (only `Static` ones
+//! not hidden from this probe are drawn), the lights, the probe. Output: the probe's atlas slot. Faces follow WebGPU's cube
 //! convention (+X, -X, +Y, -Y, +Z, -Z; see `shaders/common/cube.wgsl`); seen from inside,
 //! a face is a mirror image of an ordinary camera view, so the faces are drawn with
 //! clockwise front faces. Shaders: `shaders/forward.wgsl` (`fs_transmittance`, then
-//! `fs_main` with this probe's transmittance bound and no radiance: the bake shows direct
-//! light, LC-shadowed, and ambient) and `shaders/prefilter.wgsl`.
+//! `fs_main` in its variant with LC shadows and local correction only, shadowed through
+//! this probe's transmittance: the bake shows direct light, LC-shadowed, and ambient)
+//! and `shaders/prefilter.wgsl`.
 
 use super::environment::Environment;
-use super::forward::{ForwardPass, ForwardTarget, DEPTH_FORMAT};
+use super::forward::{ForwardPass, ForwardTarget, Shading, VariantStats, DEPTH_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::prefilter::PrefilterPass;
 use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
 use super::target::texture_2d;
-use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms, SHADOWS_LC};
+use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
+use super::variant::{FrameFeatures, FrameVariant};
 use crate::components::{Mobility, ReflectionProbe, ShadowRole};
 use crate::error::Result;
 use crate::settings::RenderSettings;
@@ -83,7 +85,7 @@ impl ProbeBakePass {
                 scene,
                 &environment.layout,
                 wgpu::FrontFace::Cw,
-                "fs_main",
+                Shading::Lit,
                 "probe bake",
             )?,
             transmittance: ForwardPass::new(
@@ -91,7 +93,7 @@ impl ProbeBakePass {
                 scene,
                 &environment.layout,
                 wgpu::FrontFace::Cw,
-                "fs_transmittance",
+                Shading::Transmittance,
                 "transmittance bake",
             )?,
             faces: (0..6)
@@ -132,13 +134,28 @@ impl ProbeBakePass {
         self.scratch.as_ref().expect("just created")
     }
 
+    /// The radiance bake's shader features: LC shadows through the probe's own
+    /// transmittance, always locally corrected; no reflections (its radiance is what is
+    /// being baked), no shadow maps, never a debug view.
+    pub const RADIANCE_FRAME: FrameVariant = FrameVariant {
+        features: FrameFeatures::LC_SHADOWS.union(FrameFeatures::LOCAL_CORRECTION),
+        pcf_radius: 0,
+        debug_view: crate::settings::DebugView::None,
+    };
+
+    /// Pipelines built by the bake's two passes.
+    pub fn stats(&self) -> [VariantStats; 2] {
+        [self.transmittance.stats(), self.forward.stats()]
+    }
+
     /// One step of the bake of `probe` into atlas slot `slot` (`step` in `0..BAKE_STEPS`),
     /// submitted on its own, so a caller can spread a bake over frames (the editor's
     /// re-bake keeps the UI live). First the boundary's transmittance: steps 0-5 draw its
     /// faces, 6 blurs its chain; then the radiance, whose direct light is shadowed
     /// through that transmittance (exactly right for the boundary's own surfaces, which
     /// the radiance cube mostly shows): 7-12 draw its faces, 13 prefilters them into the
-    /// atlas. Steps must run in order.
+    /// atlas. Steps must run in order. `draws` were prepared with this probe as every
+    /// draw's only probe.
     #[allow(clippy::too_many_arguments)]
     pub fn bake_step(
         &mut self,
@@ -153,28 +170,33 @@ impl ProbeBakePass {
         probe: &ReflectionProbe,
         slot: u32,
         step: u32,
-    ) {
+    ) -> Result<()> {
         let c = probe.bake_position;
         let proj = glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR);
         for (face, view) in self.faces.iter().enumerate() {
-            let mut frame = FrameUniforms::new(proj * face_view(face, c), c, settings, lights);
-            // LC shadows from this probe alone; no shadow maps in a bake; never a debug view.
-            frame.flags = SHADOWS_LC;
-            frame.debug_view = 0;
-            view.write(queue, &frame);
+            view.write(queue, &FrameUniforms::new(proj * face_view(face, c), c, settings, lights));
         }
-        // The probe list the bake sees: this probe only, applying everywhere, so every
-        // baked surface is shadowed through its transmittance.
-        let mut only_this = GpuProbe::new(probe, slot, true, atlas.transmittance_mips());
-        only_this.influence_world_to_local = Mat4::IDENTITY.to_cols_array_2d();
-        only_this.influence_half_margin = [1e6, 1e6, 1e6, 1.0];
-        only_this.params[3] = 1.0; // shadows only: its radiance is what is being baked
+        // The probes the bake sees: this one only, in its slot, applying everywhere, so
+        // every baked surface is shadowed through its transmittance.
+        let only_this = GpuProbe::new(probe, atlas.transmittance_mips()).everywhere();
         queue.write_buffer(
             &self.bake_probe_uniforms,
             0,
-            bytemuck::bytes_of(&ProbeUniforms::new(&[only_this])),
+            bytemuck::bytes_of(&ProbeUniforms::new([(slot, only_this)])),
         );
         let bake_environment = environment.bake_bind_group(device, atlas, &self.bake_probe_uniforms);
+
+        let visible = |d: &DrawItem| d.mobility == Mobility::Static && !probe.hidden.contains(&d.entity);
+        // Transmittance: the boundary seen from C (interior objects are left to the
+        // shadow maps); where no surface is seen, the clear value 1: light passes.
+        let boundary = |d: &DrawItem| visible(d) && d.shadow_role == ShadowRole::Boundary;
+        let transmittance_frame = FrameVariant::default();
+        if step < 6 {
+            self.transmittance
+                .prepare_variants(device, transmittance_frame, draws, boundary)?;
+        } else if (7..13).contains(&step) {
+            self.forward.prepare_variants(device, Self::RADIANCE_FRAME, draws, visible)?;
+        }
 
         let size = probe.resolution;
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -182,21 +204,17 @@ impl ProbeBakePass {
         });
         let scratch = self.scratch(device, size);
         let (cube, depth) = (scratch.cube.clone(), scratch.depth.clone());
-        let visible = |d: &DrawItem| d.mobility == Mobility::Static && !probe.hidden.contains(&d.entity);
         let faces = CubeFaces {
             views: &self.faces,
             depth: &depth,
             scene,
             draws,
         };
-        // Transmittance: the boundary seen from C (interior objects are left to the
-        // shadow maps); where no surface is seen, the clear value 1: light passes.
-        let boundary = |d: &DrawItem| visible(d) && d.shadow_role == ShadowRole::Boundary;
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
         match step {
             0..6 => faces.record(
                 step as usize,
-                &self.transmittance,
+                (&self.transmittance, transmittance_frame),
                 &mut encoder,
                 &atlas.transmittance,
                 slot,
@@ -210,7 +228,7 @@ impl ProbeBakePass {
             // Radiance of the static scene seen from C, then its prefiltered mips.
             7..13 => faces.record(
                 step as usize - 7,
-                &self.forward,
+                (&self.forward, Self::RADIANCE_FRAME),
                 &mut encoder,
                 &cube,
                 0,
@@ -221,9 +239,10 @@ impl ProbeBakePass {
             13 => self
                 .prefilter
                 .record_radiance(device, queue, &mut encoder, &cube, atlas, slot),
-            _ => return,
+            _ => return Ok(()),
         }
         queue.submit([encoder.finish()]);
+        Ok(())
     }
 }
 
@@ -239,12 +258,13 @@ struct CubeFaces<'a> {
 }
 
 impl CubeFaces<'_> {
-    /// Records `pass` into mip 0 of face `face` of cube `slot` of `texture`.
+    /// Records `pass` (in its `frame` variant) into mip 0 of face `face` of cube `slot`
+    /// of `texture`.
     #[allow(clippy::too_many_arguments)]
     fn record(
         &self,
         face: usize,
-        pass: &ForwardPass,
+        (pass, frame): (&ForwardPass, FrameVariant),
         encoder: &mut wgpu::CommandEncoder,
         texture: &wgpu::Texture,
         slot: u32,
@@ -263,6 +283,7 @@ impl CubeFaces<'_> {
             &self.views[face],
             self.scene,
             environment,
+            frame,
             self.draws,
             &select,
             clear,

@@ -8,7 +8,8 @@
 //! the scene loader checks it. The environment bind group that exposes the atlas to
 //! shaders is built in `environment.rs`.
 
-use super::uniforms::{GpuProbe, ProbeUniforms};
+use super::reach::ProbeInfluence;
+use super::uniforms::{GpuProbe, ProbeUniforms, MAX_PROBES};
 use crate::components::ReflectionProbe;
 use hecs::Entity;
 
@@ -84,7 +85,8 @@ impl ProbeAtlas {
     /// Makes room for `probes` (in slot order), reallocating the atlas when the count, face
     /// size or mip count changed. Returns true if it reallocated (old contents are gone).
     pub fn configure(&mut self, device: &wgpu::Device, probes: &[(Entity, &ReflectionProbe)]) -> bool {
-        let slots: Vec<Entity> = probes.iter().map(|(e, _)| *e).collect();
+        // The scene loader refuses more probes than the atlas has slots.
+        let slots: Vec<Entity> = probes.iter().take(MAX_PROBES).map(|(e, _)| *e).collect();
         let (size, mips) = probes.first().map(|(_, p)| (p.resolution, p.mips)).unwrap_or((1, 1));
         let same_shape = self.face_size == size && self.mips == mips && self.slots.len().max(1) == slots.len().max(1);
         self.slots = slots;
@@ -109,17 +111,23 @@ impl ProbeAtlas {
         self.slots.iter().position(|e| *e == probe).map(|i| i as u32)
     }
 
-    /// Writes the probe list for this frame (cheap: lets edits and the
-    /// `lc.correction` toggle apply at once).
-    pub fn write_uniforms(&self, queue: &wgpu::Queue, probes: &[(Entity, &ReflectionProbe)], local_correction: bool) {
-        let gpu: Vec<GpuProbe> = probes
+    /// Writes this frame's probes into their slots (cheap: edits apply at once) and
+    /// returns what the per-draw probe selection needs of each.
+    pub fn write_uniforms(&self, queue: &wgpu::Queue, probes: &[(Entity, &ReflectionProbe)]) -> Vec<ProbeInfluence> {
+        let in_atlas: Vec<(u32, &ReflectionProbe, Entity)> = probes
             .iter()
-            .filter_map(|(e, p)| {
-                self.slot(*e)
-                    .map(|slot| GpuProbe::new(p, slot, local_correction, self.transmittance_mips()))
-            })
+            .filter_map(|(e, p)| self.slot(*e).map(|slot| (slot, *p, *e)))
             .collect();
-        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&ProbeUniforms::new(&gpu)));
+        let uniforms = ProbeUniforms::new(
+            in_atlas
+                .iter()
+                .map(|(slot, p, _)| (*slot, GpuProbe::new(p, self.transmittance_mips()))),
+        );
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        in_atlas
+            .iter()
+            .map(|(slot, p, e)| ProbeInfluence::new(*e, *slot, &p.influence))
+            .collect()
     }
 
     /// A 2D view of one face and mip of slot `slot` of an atlas texture, for writing.

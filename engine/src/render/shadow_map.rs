@@ -228,10 +228,12 @@ impl ShadowMapPass {
             uniforms.light_view_proj[view.layer as usize] = view.view_proj.to_cols_array_2d();
             texel_world = texel_world.max(view.texel_world);
         }
-        let radius = (settings.shadows.pcf.max(1) / 2) as f32;
+        let radius = settings.shadows.pcf_radius() as f32;
         // One and a half texels of normal offset (more with a wider PCF kernel, which
         // reaches further from the shaded point); the raster state carries the slope bias.
-        uniforms.params = [1.0 / size as f32, radius, texel_world * (1.5 + radius), 0.0005];
+        uniforms.texel_size = 1.0 / size as f32;
+        uniforms.normal_offset = texel_world * (1.5 + radius);
+        uniforms.depth_bias = 0.0005;
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         for view in views {
             let binding = &self.views[view.layer as usize];

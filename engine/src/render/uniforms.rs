@@ -1,50 +1,79 @@
-//! `#[repr(C)]` twins of the WGSL uniform structs. Each is built from domain types by a
-//! constructor here; a test compares every size with the WGSL struct's size from naga.
+//! `#[repr(C)]` twins of the WGSL uniform structs, field for field with the same names.
+//! Each is built from domain types by a constructor here; a test compares every size
+//! with the WGSL struct's size from naga. What a pipeline variant contains is not here:
+//! it is in its pipeline-overridable constants (`variant.rs`).
 
+use crate::assets::Aabb;
 use crate::components::{GlobalTransform, Light, LightKind, Material};
 use crate::settings::{RenderSettings, Tonemap};
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4, Vec3};
 
 pub const MAX_LIGHTS: usize = 8;
-/// `DrawUniforms::flags[1]` when the draw is not pinned to a probe.
-pub const NO_PROBE: u32 = u32::MAX;
+/// `GpuLight::shadow_layer` of a light without a shadow map.
+pub const NO_SHADOW_MAP: i32 = -1;
+/// `GpuLight::kind` values.
+pub const LIGHT_DIRECTIONAL: u32 = 0;
+pub const LIGHT_POINT: u32 = 1;
+pub const LIGHT_SPOT: u32 = 2;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuLight {
-    pub position_kind: [f32; 4],
-    pub direction_range: [f32; 4],
-    pub radiance_cos_outer: [f32; 4],
-    pub params: [f32; 4],
+    pub position: [f32; 3],
+    pub kind: u32,
+    pub direction: [f32; 3],
+    pub range: f32,
+    pub radiance: [f32; 3],
+    pub cos_outer: f32,
+    pub cos_inner: f32,
+    pub lc_softness: f32,
+    pub shadow_layer: i32,
+    pub lc_shadows: u32,
 }
 
 impl GpuLight {
     /// `shadow_map`: the light's layer in the shadow-map array, if it has one.
     pub fn new(light: &Light, global: &GlobalTransform, shadow_map: Option<u32>) -> Self {
-        let p = global.translation();
-        let d = global.forward();
         let radiance = Vec3::from(light.color) * light.intensity;
         let (kind, range, cos_outer, cos_inner) = match light.kind {
-            LightKind::Directional => (0.0, 0.0, -1.0, -1.0),
-            LightKind::Point { range } => (1.0, range, -1.0, -1.0),
+            LightKind::Directional => (LIGHT_DIRECTIONAL, 0.0, -1.0, -1.0),
+            LightKind::Point { range } => (LIGHT_POINT, range, -1.0, -1.0),
             LightKind::Spot {
                 range,
                 inner_deg,
                 outer_deg,
-            } => (2.0, range, outer_deg.to_radians().cos(), inner_deg.to_radians().cos()),
+            } => (
+                LIGHT_SPOT,
+                range,
+                outer_deg.to_radians().cos(),
+                inner_deg.to_radians().cos(),
+            ),
         };
         GpuLight {
-            position_kind: [p.x, p.y, p.z, kind],
-            direction_range: [d.x, d.y, d.z, range],
-            radiance_cos_outer: [radiance.x, radiance.y, radiance.z, cos_outer],
-            params: [
-                cos_inner,
-                light.softness,
-                shadow_map.map(|i| i as f32).unwrap_or(-1.0),
-                light.lc_shadows as u32 as f32,
-            ],
+            position: global.translation().into(),
+            kind,
+            direction: global.forward().into(),
+            range,
+            radiance: radiance.into(),
+            cos_outer,
+            cos_inner,
+            lc_softness: light.softness,
+            shadow_layer: shadow_map.map_or(NO_SHADOW_MAP, |layer| layer as i32),
+            lc_shadows: light.lc_shadows as u32,
         }
+    }
+
+    /// Whether the light can reach anything inside `bounds`: a directional light always;
+    /// a point or spot light when its range sphere touches the box (its window is zero
+    /// beyond the range, so skipping it there changes nothing).
+    pub fn reaches(&self, bounds: &Aabb) -> bool {
+        if self.kind == LIGHT_DIRECTIONAL {
+            return true;
+        }
+        let p = Vec3::from(self.position);
+        let nearest = p.clamp(bounds.min, bounds.max);
+        nearest.distance_squared(p) < self.range * self.range
     }
 }
 
@@ -52,44 +81,27 @@ impl GpuLight {
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct FrameUniforms {
     pub view_proj: [[f32; 4]; 4],
-    pub camera_position: [f32; 4],
-    pub ambient_sky: [f32; 4],
-    pub ambient_ground: [f32; 4],
-    pub light_count: u32,
-    /// `SHADOWS_LC | SHADOWS_MAP | REFLECTIONS_LC | REFRACTION_LC` bits.
-    pub flags: u32,
-    /// `DebugView::code`: 0 the image, 1 LC visibility, 2 reflection only.
-    pub debug_view: u32,
-    pub _pad: u32,
+    pub camera_position: [f32; 3],
+    pub _pad0: f32,
+    pub ambient_sky: [f32; 3],
+    pub _pad1: f32,
+    pub ambient_ground: [f32; 3],
+    pub _pad2: f32,
     pub lights: [GpuLight; MAX_LIGHTS],
 }
-
-/// `FrameUniforms::flags`: LC shadows from the probes' transmittance.
-pub const SHADOWS_LC: u32 = 1;
-/// `FrameUniforms::flags`: shadow maps.
-pub const SHADOWS_MAP: u32 = 2;
-/// `FrameUniforms::flags`: reflections from the probes.
-pub const REFLECTIONS_LC: u32 = 4;
-/// `FrameUniforms::flags`: refraction from the probes.
-pub const REFRACTION_LC: u32 = 8;
 
 impl FrameUniforms {
     /// Lights beyond [`MAX_LIGHTS`] are dropped (with a warning from the caller).
     pub fn new(view_proj: Mat4, camera_position: Vec3, settings: &RenderSettings, lights: &[GpuLight]) -> Self {
         let a = &settings.ambient;
-        let sky = Vec3::from(a.sky) * a.intensity;
-        let ground = Vec3::from(a.ground) * a.intensity;
         let mut out = FrameUniforms {
             view_proj: view_proj.to_cols_array_2d(),
-            camera_position: camera_position.extend(1.0).into(),
-            ambient_sky: sky.extend(0.0).into(),
-            ambient_ground: ground.extend(0.0).into(),
-            light_count: lights.len().min(MAX_LIGHTS) as u32,
-            flags: settings.shadows.flags()
-                | if settings.reflections.lc { REFLECTIONS_LC } else { 0 }
-                | if settings.lc.refraction { REFRACTION_LC } else { 0 },
-            debug_view: settings.debug_view.code(),
-            _pad: 0,
+            camera_position: camera_position.into(),
+            _pad0: 0.0,
+            ambient_sky: (Vec3::from(a.sky) * a.intensity).into(),
+            _pad1: 0.0,
+            ambient_ground: (Vec3::from(a.ground) * a.intensity).into(),
+            _pad2: 0.0,
             lights: [GpuLight::default(); MAX_LIGHTS],
         };
         for (dst, src) in out.lights.iter_mut().zip(lights) {
@@ -99,43 +111,65 @@ impl FrameUniforms {
     }
 }
 
+/// At most this many probes shade one draw.
+pub const MAX_DRAW_PROBES: usize = 4;
+
+/// The probes and lights one draw is shaded with, chosen on the CPU from its bounds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DrawReach {
+    /// Atlas slots of the probes whose influence overlaps the draw, largest overlap first.
+    pub probe_slots: [u32; MAX_DRAW_PROBES],
+    pub probe_count: u32,
+    /// The probe a pinned draw reflects and refracts alone.
+    pub pinned_probe: Option<u32>,
+    /// Bit i: frame light i can reach the draw.
+    pub light_mask: u32,
+}
+
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct DrawUniforms {
     pub model: [[f32; 4]; 4],
-    pub normal_cols: [[f32; 4]; 3],
+    /// Inverse transpose of the model's upper 3x3 (WGSL `mat3x3`: columns padded to 16 bytes).
+    pub normal_matrix: [[f32; 4]; 3],
     pub base_color: [f32; 4],
-    pub emissive_metallic: [f32; 4],
-    pub params: [f32; 4],
-    pub flags: [u32; 4],
-    /// x: metres per texture repeat of world-aligned UVs (0: the mesh's UVs); yzw unused.
-    pub uv_params: [f32; 4],
+    pub emissive: [f32; 3],
+    pub metallic: f32,
+    pub roughness: f32,
+    pub normal_scale: f32,
+    pub transmission: f32,
+    pub ior: f32,
+    pub dispersion: f32,
+    pub world_uv_tile: f32,
+    pub probe_count: u32,
+    pub pinned_probe: u32,
+    pub probe_slots: [u32; 4],
+    pub light_mask: u32,
+    pub _pad: [u32; 3],
 }
 
 impl DrawUniforms {
-    /// `pinned_probe`: the probe slot this draw is pinned to, if any.
-    pub fn new(model: &Mat4, material: &Material, pinned_probe: Option<u32>, planar_receiver: bool) -> Self {
+    pub fn new(model: &Mat4, material: &Material, reach: &DrawReach) -> Self {
         let normal = Mat3::from_mat4(*model).inverse().transpose();
         let col = |v: Vec3| [v.x, v.y, v.z, 0.0];
-        let e = material.emissive;
         DrawUniforms {
             model: model.to_cols_array_2d(),
-            normal_cols: [col(normal.x_axis), col(normal.y_axis), col(normal.z_axis)],
+            normal_matrix: [col(normal.x_axis), col(normal.y_axis), col(normal.z_axis)],
             base_color: material.base_color,
-            emissive_metallic: [e[0], e[1], e[2], material.metallic],
-            params: [
-                material.roughness,
-                material.normal_scale,
-                material.transmission,
-                material.ior,
-            ],
-            flags: [
-                material.double_sided as u32,
-                pinned_probe.unwrap_or(NO_PROBE),
-                material.dispersion.to_bits(),
-                planar_receiver as u32,
-            ],
-            uv_params: [material.world_uv_tile, 0.0, 0.0, 0.0],
+            emissive: material.emissive,
+            metallic: material.metallic,
+            roughness: material.roughness,
+            normal_scale: material.normal_scale,
+            transmission: material.transmission,
+            ior: material.ior,
+            dispersion: material.dispersion,
+            world_uv_tile: material.world_uv_tile,
+            probe_count: reach.probe_count,
+            // Read only by pinned variants, which always have one.
+            pinned_probe: reach.pinned_probe.unwrap_or(0),
+            probe_slots: reach.probe_slots,
+            light_mask: reach.light_mask,
+            _pad: [0; 3],
         }
     }
 }
@@ -169,46 +203,60 @@ pub const LAYOUTS: &[(&str, &str, usize)] = &[
     ("FrameUniforms", "forward.wgsl", std::mem::size_of::<FrameUniforms>()),
     ("GpuLight", "forward.wgsl", std::mem::size_of::<GpuLight>()),
     ("DrawUniforms", "forward.wgsl", std::mem::size_of::<DrawUniforms>()),
+    ("GpuProbe", "forward.wgsl", std::mem::size_of::<GpuProbe>()),
+    ("ProbeUniforms", "forward.wgsl", std::mem::size_of::<ProbeUniforms>()),
+    ("ShadowUniforms", "forward.wgsl", std::mem::size_of::<ShadowUniforms>()),
+    ("PlanarUniforms", "forward.wgsl", std::mem::size_of::<PlanarUniforms>()),
     (
         "TonemapUniforms",
         "tonemap.wgsl",
         std::mem::size_of::<TonemapUniforms>(),
     ),
+    (
+        "PrefilterUniforms",
+        "prefilter.wgsl",
+        std::mem::size_of::<PrefilterUniforms>(),
+    ),
 ];
 
-pub const MAX_PROBES: usize = 8;
+/// Probe slots in the atlas: the most cubes whose 6 layers each fit a cube array under
+/// WebGPU's guaranteed 256 array layers. The scene loader refuses more probes.
+pub const MAX_PROBES: usize = 42;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuProbe {
     pub proxy_world_to_box: [[f32; 4]; 4],
     pub influence_world_to_local: [[f32; 4]; 4],
-    pub bake_position_layer: [f32; 4],
-    pub influence_half_margin: [f32; 4],
-    pub params: [f32; 4],
+    pub bake_position: [f32; 3],
+    pub radiance_mips: f32,
+    pub influence_half_extents: [f32; 3],
+    pub blend_margin: f32,
+    pub transmittance_mips: f32,
+    pub _pad: [f32; 3],
 }
 
 impl GpuProbe {
-    pub fn new(
-        probe: &crate::components::ReflectionProbe,
-        layer: u32,
-        local_correction: bool,
-        transmittance_mips: u32,
-    ) -> Self {
-        let c = probe.bake_position;
-        let half = probe.influence.size * 0.5;
+    pub fn new(probe: &crate::components::ReflectionProbe, transmittance_mips: u32) -> Self {
         GpuProbe {
             proxy_world_to_box: probe.proxy.world_to_unit().to_cols_array_2d(),
             influence_world_to_local: probe.influence.world_to_local().to_cols_array_2d(),
-            bake_position_layer: [c.x, c.y, c.z, layer as f32],
-            influence_half_margin: [half.x, half.y, half.z, probe.blend_margin],
-            params: [
-                probe.mips as f32,
-                local_correction as u32 as f32,
-                transmittance_mips as f32,
-                0.0,
-            ],
+            bake_position: probe.bake_position.into(),
+            radiance_mips: probe.mips as f32,
+            influence_half_extents: (probe.influence.size * 0.5).into(),
+            blend_margin: probe.blend_margin,
+            transmittance_mips: transmittance_mips as f32,
+            _pad: [0.0; 3],
         }
+    }
+
+    /// The same probe applying everywhere at full weight (a bake shadows every surface it
+    /// draws through the baked probe's own transmittance).
+    pub fn everywhere(mut self) -> Self {
+        self.influence_world_to_local = Mat4::IDENTITY.to_cols_array_2d();
+        self.influence_half_extents = [1e6; 3];
+        self.blend_margin = 1.0;
+        self
     }
 }
 
@@ -218,20 +266,22 @@ impl Default for GpuProbe {
     }
 }
 
+/// Indexed by atlas slot.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct ProbeUniforms {
-    pub count: u32,
-    pub _pad: [u32; 3],
     pub probes: [GpuProbe; MAX_PROBES],
 }
 
 impl ProbeUniforms {
-    pub fn new(probes: &[GpuProbe]) -> Self {
+    /// `probes`: (atlas slot, probe); slots at or past [`MAX_PROBES`] are ignored (the
+    /// atlas never hands them out).
+    pub fn new(probes: impl IntoIterator<Item = (u32, GpuProbe)>) -> Self {
         let mut out: ProbeUniforms = Zeroable::zeroed();
-        out.count = probes.len().min(MAX_PROBES) as u32;
-        for (dst, src) in out.probes.iter_mut().zip(probes) {
-            *dst = *src;
+        for (slot, probe) in probes {
+            if let Some(dst) = out.probes.get_mut(slot as usize) {
+                *dst = probe;
+            }
         }
         out
     }
@@ -258,8 +308,12 @@ pub const MAX_SHADOW_MAPS: usize = 4;
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct ShadowUniforms {
     pub light_view_proj: [[[f32; 4]; 4]; MAX_SHADOW_MAPS],
-    /// x: 1 / map size; y: PCF radius in taps; z: normal offset (m); w: depth bias.
-    pub params: [f32; 4],
+    /// 1 / the map's edge in texels.
+    pub texel_size: f32,
+    /// Metres the lookup point moves along the normal (about 1.5 texels plus the kernel).
+    pub normal_offset: f32,
+    pub depth_bias: f32,
+    pub _pad: f32,
 }
 
 /// How the forward pass finds the planar reflection (group 3, binding 8).
@@ -268,7 +322,5 @@ pub struct ShadowUniforms {
 pub struct PlanarUniforms {
     /// 1 / (the view's size in pixels): screen uv of a fragment.
     pub inv_view_size: [f32; 2],
-    /// 1 when a planar reflection was rendered this frame.
-    pub enabled: f32,
-    pub _pad: f32,
+    pub _pad: [f32; 2],
 }
