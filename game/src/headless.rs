@@ -37,6 +37,7 @@ pub fn camera_view(scene: &Scene, camera: Option<&str>, aspect: f32) -> Result<C
 pub fn scene_renderer(gpu: &Gpu, scene: &Scene, format: wgpu::TextureFormat) -> Result<Renderer> {
     let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
     sync_bakes(&mut renderer, gpu, scene, &probe_cache::bake_dir(&scene.path), false)?;
+    renderer.prepare_variants(gpu, &scene.world, &scene.assets, &scene.settings)?;
     Ok(renderer)
 }
 
@@ -143,11 +144,13 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     let mut renderer = scene_renderer(&gpu, &scene, target.format)?;
 
     let mut frame_ms = Vec::with_capacity(args.frames as usize);
+    let mut variants_in_use = 0;
     let mut cpu: BTreeMap<&'static str, Vec<f64>> = BTreeMap::new();
     let mut gpu_times: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     for frame in 0..args.warmup + args.frames {
         let (elapsed, times) = bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
         let timed = frame >= args.warmup;
+        variants_in_use = times.variants_in_use;
         if timed {
             frame_ms.push(elapsed);
             for (pass, ms) in times.passes {
@@ -171,6 +174,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             serde_json::json!({ "gpu_ms_median": gpu_median, "cpu_ms_median": median(&mut values) }),
         );
     }
+    let variants = renderer.shader_variant_stats();
     let (min, max) = frame_ms
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
@@ -185,6 +189,11 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         "frames": args.frames,
         "frame_ms": { "median": median(&mut frame_ms), "min": min, "max": max },
         "passes": passes,
+        "shader_variants": {
+            "in_use": variants_in_use,
+            "pipelines_built": variants.pipelines,
+            "build_ms": variants.build_ms,
+        },
         "settings": serde_json::to_value(scene.settings)?,
     });
     let text = serde_json::to_string_pretty(&report)?;
@@ -294,7 +303,10 @@ struct BenchConfig {
     renderer: Renderer,
     frame_ms: Vec<f64>,
     gpu_ms: BTreeMap<String, Vec<f64>>,
+    /// Per pass, the median of `gpu_ms` (filled after the runs).
+    gpu_median: BTreeMap<String, f64>,
     shadow_bytes: Vec<u64>,
+    variants_in_use: usize,
 }
 
 /// `game bench --compare KIND`, configurations interleaved round by round so machine
@@ -307,6 +319,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
         crate::Compare::Shadows => ("bench_shadows.ron", &["lc", "shadowmap", "none"]),
         crate::Compare::Lc => ("gallery.ron", &["corrected", "uncorrected", "no-probes"]),
         crate::Compare::Reflections => ("bench_reflections.ron", &["lc", "lc+planar", "planar-all"]),
+        crate::Compare::Probes => ("bench_probes.ron", &["all probes", "2 probes"]),
     };
     let path = args
         .scene
@@ -319,6 +332,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
     let subdivisions: &[(u32, u32)] = match kind {
         crate::Compare::Shadows | crate::Compare::Reflections => &[(0, 1), (1, 4), (2, 16)],
         crate::Compare::Lc => &[(0, 1), (1, 4)],
+        crate::Compare::Probes => &[(0, 1)],
     };
     for &(level, subdivision) in subdivisions {
         for &mode in modes {
@@ -328,6 +342,8 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
                 "corrected" => scene.settings.set("lc.correction", "true")?,
                 "uncorrected" => scene.settings.set("lc.correction", "false")?,
                 "no-probes" => scene.settings.set("lc.probes", "false")?,
+                "all probes" => {}
+                "2 probes" => merge_probes(&mut scene, 2),
                 _ if kind == crate::Compare::Reflections => scene.settings.set("reflections.mode", mode)?,
                 _ => scene.settings.set("shadows.mode", mode)?,
             }
@@ -343,7 +359,9 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
                 renderer,
                 frame_ms: Vec::new(),
                 gpu_ms: BTreeMap::new(),
+                gpu_median: BTreeMap::new(),
                 shadow_bytes: Vec::new(),
+                variants_in_use: 0,
             });
         }
     }
@@ -357,6 +375,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
                     c.frame_ms.push(ms);
                     c.shadow_bytes.push(cpu.shadow_bytes);
                 }
+                c.variants_in_use = cpu.variants_in_use;
                 while let Some(times) = c.renderer.take_gpu_times(&gpu) {
                     if round > 0 {
                         for (pass, t) in times {
@@ -374,11 +393,18 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
         let frame = median(&mut c.frame_ms).unwrap_or(f64::NAN);
         let bytes = c.shadow_bytes.iter().copied().max().unwrap_or(0);
         medians.insert((c.mode, c.subdivision), frame);
-        let passes: serde_json::Map<String, serde_json::Value> = c
+        c.gpu_median = c
             .gpu_ms
             .iter_mut()
-            .map(|(k, v)| (k.clone(), serde_json::json!(median(v))))
+            .filter_map(|(k, v)| median(v).map(|m| (k.clone(), m)))
             .collect();
+        let passes: serde_json::Map<String, serde_json::Value> = c
+            .gpu_median
+            .iter()
+            .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+            .collect();
+        let probes = c.scene.world.query::<&engine::components::ReflectionProbe>().iter().count();
+        let variants = c.renderer.shader_variant_stats();
         println!(
             "{:<14} {:>8} tris  frame {:>8.2} ms  shadow writes {:>6.1} MB/frame  gpu {:?}",
             c.label,
@@ -390,7 +416,8 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
         rows.push(serde_json::json!({
             "config": c.label, "mode": c.mode, "subdivision": c.subdivision, "static_triangles": c.triangles,
             "frame_ms_median": frame, "frames": c.frame_ms.len(), "shadow_bytes_per_frame": bytes,
-            "gpu_ms_median": passes,
+            "gpu_ms_median": passes, "probes": probes,
+            "shader_variants": { "in_use": c.variants_in_use, "pipelines_built": variants.pipelines, "build_ms": variants.build_ms },
         }));
     }
     let ratio = |a: (&str, u32), b: (&str, u32)| medians[&a] / medians[&b];
@@ -440,6 +467,20 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             );
             put("lc+planar x16 / x1".into(), ratio(("lc+planar", 16), ("lc+planar", 1)));
         }
+        crate::Compare::Probes => {
+            put("all probes / 2 probes".into(), ratio(("all probes", 1), ("2 probes", 1)));
+            let forward = |mode: &str| {
+                configs
+                    .iter()
+                    .find(|c| c.mode == mode)
+                    .and_then(|c| c.gpu_median.get("forward").copied())
+                    .unwrap_or(f64::NAN)
+            };
+            put(
+                "forward: all probes / 2 probes".into(),
+                forward("all probes") / forward("2 probes"),
+            );
+        }
     }
     for (k, v) in &ratios {
         println!("{k:<30} {:.3}", v.as_f64().unwrap_or(f64::NAN));
@@ -457,6 +498,46 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
         println!("wrote {}", out.display());
     }
     Ok(())
+}
+
+/// Replaces the scene's probes (in name order) by `groups` probes, each covering the
+/// space of a run of neighbours: its proxy and influence boxes the bounds of theirs, baked
+/// at the centre of its proxy, with the first one's blend margin and resolution. The
+/// geometry stays as it is: `--compare probes` sets the probe count against the cost.
+fn merge_probes(scene: &mut Scene, groups: usize) {
+    use engine::components::{OrientedBox, ReflectionProbe};
+    use engine::glam::{Quat, Vec3};
+    let probes = engine::render::scene_probes(&scene.world);
+    let per_group = probes.len().div_ceil(groups.max(1)).max(1);
+    let bounds = |b: &OrientedBox| {
+        let half = b.size * 0.5;
+        (b.center - half, b.center + half)
+    };
+    let union = |boxes: &mut dyn Iterator<Item = (Vec3, Vec3)>| {
+        let (lo, hi) = boxes.fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), (a, b)| (lo.min(a), hi.max(b)));
+        OrientedBox {
+            center: (lo + hi) * 0.5,
+            rotation: Quat::IDENTITY,
+            size: hi - lo,
+        }
+    };
+    for (i, group) in probes.chunks(per_group).enumerate() {
+        let first = &group[0].1;
+        let proxy = union(&mut group.iter().map(|(_, p)| bounds(&p.proxy)));
+        let influence = union(&mut group.iter().map(|(_, p)| bounds(&p.influence)));
+        let merged = ReflectionProbe {
+            name: format!("merged_probe_{i}"),
+            bake_position: proxy.center,
+            proxy,
+            influence,
+            hidden: Vec::new(),
+            ..first.clone()
+        };
+        for (entity, _) in group {
+            scene.world.despawn(*entity).expect("probe entity exists");
+        }
+        scene.world.spawn((merged,));
+    }
 }
 
 /// One benchmark frame: animations advance a fixed 1/60 s (runs are repeatable), then the

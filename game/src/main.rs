@@ -171,7 +171,8 @@ pub struct BenchArgs {
     pub camera: Option<String>,
     /// Compare techniques in one run, interleaved, and report ratios of medians:
     /// `shadows` (default scene assets/scenes/bench_shadows.ron), `reflections`
-    /// (assets/scenes/bench_reflections.ron) or `lc` (assets/scenes/gallery.ron).
+    /// (assets/scenes/bench_reflections.ron), `lc` (assets/scenes/gallery.ron) or
+    /// `probes` (assets/scenes/bench_probes.ron).
     #[arg(long, value_enum)]
     pub compare: Option<Compare>,
     /// Rounds of the interleaved comparison (each config renders --frames per round).
@@ -196,6 +197,9 @@ pub enum Compare {
     Lc,
     /// reflections.mode = lc | lc+planar | planar-all, static scene x1 / x4 / x16.
     Reflections,
+    /// The scene's probes as they are (8 in the default scene), and merged into 2 that
+    /// cover the same space: per-draw probe selection makes the count nearly free.
+    Probes,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
