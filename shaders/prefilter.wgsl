@@ -1,56 +1,50 @@
-// Cube-map filtering for local-cubemap probes, one face and mip level per draw:
-// - fs_downsample: a 4x4 tent filter of the level above (the plain blur chain used as
+// Cube-map filtering for local-cubemap probes, compute shaders writing all six faces of
+// one mip level per dispatch (invocation id: texel x, y and face z):
+// - cs_downsample: a 4x4 tent filter of the level above (the plain blur chain used as
 //   the source of importance sampling, and by LC shadows for their transmittance mips);
-// - fs_prefilter: GGX-convolved radiance for one roughness (split-sum prefilter, Karis
+// - cs_prefilter: GGX-convolved radiance for one roughness (split-sum prefilter, Karis
 //   2013) with filtered importance sampling (Křivánek & Colbert 2008) to avoid noise.
 
 //!include common/cube.wgsl
 
 struct PrefilterUniforms {
-    face: u32,
     sample_count: u32,
     roughness: f32,
     // Size of the source's base level (for the filtered-importance-sampling LOD).
     source_size: f32,
-    // Level of the source that fs_downsample reads (the level above the one written).
-    source_level: f32,
-    _pad0: f32,
-    _pad1: f32,
-    _pad2: f32,
+    // Edge in texels of the level written.
+    target_size: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: PrefilterUniforms;
+// cs_downsample: a view of the one level above the level written; cs_prefilter: the
+// whole blur chain.
 @group(0) @binding(1) var source: texture_cube<f32>;
 @group(0) @binding(2) var source_sampler: sampler;
+@group(0) @binding(3) var destination: texture_storage_2d_array<rgba16float, write>;
 
-struct VertexOutput {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) uv: vec2<f32>,
+// The texel centre of `id` in the level written, as a face coordinate in 0..1 (v down).
+fn texel_uv(id: vec3<u32>) -> vec2<f32> {
+    return (vec2<f32>(id.xy) + 0.5) / f32(params.target_size);
 }
 
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) index: u32) -> VertexOutput {
-    let corner = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    var out: VertexOutput;
-    out.clip = vec4<f32>(corner * 2.0 - 1.0, 0.0, 1.0);
-    // Clip y up, texture v down.
-    out.uv = vec2<f32>(corner.x, 1.0 - corner.y);
-    return out;
-}
-
-@fragment
-fn fs_downsample(in: VertexOutput) -> @location(0) vec4<f32> {
+@compute @workgroup_size(8, 8, 1)
+fn cs_downsample(@builtin(global_invocation_id) id: vec3<u32>) {
+    if (id.x >= params.target_size || id.y >= params.target_size) {
+        return;
+    }
     // Four bilinear taps half a texel of this level (one texel of the level above) off
     // the texel centre: a 4x4 tent over the level above. A plain 2x2 box would leave
     // blocks at the coarse levels that soft LC shadows sample. Taps past the face edge
     // fall on the neighbouring face, as directions do.
-    let half_texel = 0.5 / (params.source_size / exp2(params.source_level + 1.0));
+    let half_texel = 0.5 / f32(params.target_size);
+    let uv = texel_uv(id);
     var sum = vec4<f32>(0.0);
     for (var i = 0u; i < 4u; i++) {
         let offset = vec2<f32>(select(-half_texel, half_texel, (i & 1u) != 0u), select(-half_texel, half_texel, (i & 2u) != 0u));
-        sum += textureSampleLevel(source, source_sampler, cube_face_direction(params.face, in.uv + offset), params.source_level);
+        sum += textureSampleLevel(source, source_sampler, cube_face_direction(id.z, uv + offset), 0.0);
     }
-    return sum * 0.25;
+    textureStore(destination, id.xy, id.z, sum * 0.25);
 }
 
 const PI: f32 = 3.14159265358979;
@@ -65,12 +59,19 @@ fn radical_inverse_vdc(bits_in: u32) -> f32 {
     return f32(bits) * 2.3283064365386963e-10;
 }
 
-@fragment
-fn fs_prefilter(in: VertexOutput) -> @location(0) vec4<f32> {
-    let n = cube_face_direction(params.face, in.uv);
+@compute @workgroup_size(8, 8, 1)
+fn cs_prefilter(@builtin(global_invocation_id) id: vec3<u32>) {
+    if (id.x >= params.target_size || id.y >= params.target_size) {
+        return;
+    }
+    textureStore(destination, id.xy, id.z, vec4<f32>(prefiltered(cube_face_direction(id.z, texel_uv(id))), 1.0));
+}
+
+// The GGX-convolved radiance around `n` at `params.roughness`.
+fn prefiltered(n: vec3<f32>) -> vec3<f32> {
     let alpha = max(params.roughness * params.roughness, 1e-4);
     if (params.roughness <= 0.0) {
-        return vec4<f32>(textureSampleLevel(source, source_sampler, n, 0.0).rgb, 1.0);
+        return textureSampleLevel(source, source_sampler, n, 0.0).rgb;
     }
     // Tangent frame around N (= V = R, the split-sum assumption).
     let up = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 0.0, 1.0), abs(n.z) < 0.999);
@@ -101,5 +102,5 @@ fn fs_prefilter(in: VertexOutput) -> @location(0) vec4<f32> {
             weight += n_dot_l;
         }
     }
-    return vec4<f32>(color / max(weight, 1e-6), 1.0);
+    return color / max(weight, 1e-6);
 }

@@ -118,7 +118,9 @@ impl ProbeBakePass {
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
                 format: RADIANCE_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::STORAGE_BINDING,
                 view_formats: &[],
             });
             let depth = texture_2d(
@@ -174,7 +176,10 @@ impl ProbeBakePass {
         let c = probe.bake_position;
         let proj = glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR);
         for (face, view) in self.faces.iter().enumerate() {
-            view.write(queue, &FrameUniforms::new(proj * face_view(face, c), c, settings, lights));
+            view.write(
+                queue,
+                &FrameUniforms::new(proj * face_view(face, c), c, settings, lights),
+            );
         }
         // The probes the bake sees: this one only, in its slot, applying everywhere, so
         // every baked surface is shadowed through its transmittance.
@@ -195,7 +200,8 @@ impl ProbeBakePass {
             self.transmittance
                 .prepare_variants(device, transmittance_frame, draws, boundary)?;
         } else if (7..13).contains(&step) {
-            self.forward.prepare_variants(device, Self::RADIANCE_FRAME, draws, visible)?;
+            self.forward
+                .prepare_variants(device, Self::RADIANCE_FRAME, draws, visible)?;
         }
 
         let size = probe.resolution;

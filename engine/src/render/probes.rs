@@ -42,8 +42,10 @@ pub fn cube_array(device: &wgpu::Device, label: &str, size: u32, mips: u32, prob
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: RADIANCE_FORMAT,
+        // Faces are drawn (render attachment), their mips filtered by compute (storage).
         usage: wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::STORAGE_BINDING
             | wgpu::TextureUsages::COPY_SRC
             | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],

@@ -287,19 +287,16 @@ impl ProbeUniforms {
     }
 }
 
-/// Per-face uniforms of the prefilter pass.
+/// Per-level uniforms of the prefilter pass.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct PrefilterUniforms {
-    /// Cube face (0..6, WebGPU order +X, -X, +Y, -Y, +Z, -Z).
-    pub face: u32,
     pub sample_count: u32,
     pub roughness: f32,
     /// Size of the source cube's base level, for the filtered-importance-sampling LOD.
     pub source_size: f32,
-    /// Source level read by the downsample (the level above the one written).
-    pub source_level: f32,
-    pub _pad: [f32; 3],
+    /// Edge in texels of the level written.
+    pub target_size: u32,
 }
 
 pub const MAX_SHADOW_MAPS: usize = 4;
