@@ -171,8 +171,12 @@ fn direct_light(s: Surface) -> DirectLight {
         remaining &= remaining - 1u;
         let light = frame.lights[i];
         let ls = sample_light(light, s.position);
+        // Past the range window (a big draw only partly in reach): nothing to shade.
+        if (all(ls.irradiance <= vec3<f32>(0.0))) {
+            continue;
+        }
         let unshadowed = brdf_times_cos(params, s.normal, s.to_view, ls.to_light) * ls.irradiance;
-        // Facing away or out of range: no light to shadow, skip the lookups.
+        // Facing away: no light to shadow, skip the lookups.
         if (all(unshadowed <= vec3<f32>(0.0))) {
             continue;
         }

@@ -13,10 +13,9 @@ pub fn local_correct(p: Vec3, d: Vec3, world_to_box: &Mat4, bake_position: Vec3)
     let p_box = world_to_box.transform_point3(p);
     let d_box = world_to_box.transform_vector3(d);
     let zero = d_box.cmpeq(Vec3::ZERO);
+    let exit_face = Vec3::select(d_box.cmpgt(Vec3::ZERO), Vec3::ONE, Vec3::NEG_ONE);
     let safe = Vec3::select(zero, Vec3::ONE, d_box);
-    let t_pos = (Vec3::ONE - p_box) / safe;
-    let t_neg = (Vec3::NEG_ONE - p_box) / safe;
-    let t_exit = Vec3::select(zero, Vec3::splat(LC_FAR), t_pos.max(t_neg));
+    let t_exit = Vec3::select(zero, Vec3::splat(LC_FAR), (exit_face - p_box) / safe);
     let t = t_exit.min_element().max(0.0);
     let hit = p + t * d;
     hit - bake_position

@@ -446,7 +446,11 @@ pub fn sync_probes(
             }
         }
     }
+    if to_bake.is_empty() {
+        return Ok(report);
+    }
     let entities: Vec<Entity> = to_bake.iter().map(|(_, e, _)| *e).collect();
+    let start = std::time::Instant::now();
     renderer.bake_selected(
         gpu,
         &scene.world,
@@ -455,11 +459,18 @@ pub fn sync_probes(
         &entities,
         &mut progress,
     )?;
+    let baked = start.elapsed();
     for (slot, _, why) in to_bake {
         let (_, probe) = &probes[slot];
         save_probe(renderer, gpu, slot as u32, &probe.name, hashes[slot], dir)?;
         report.push((probe.name.clone(), ProbeStatus::Baked(why)));
     }
+    log::info!(
+        "baked {} probe(s) in {:.1} ms on the GPU, then wrote them in {:.1} ms",
+        entities.len(),
+        baked.as_secs_f64() * 1e3,
+        (start.elapsed() - baked).as_secs_f64() * 1e3
+    );
     Ok(report)
 }
 

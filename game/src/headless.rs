@@ -214,6 +214,20 @@ pub fn bake(args: BakeArgs) -> Result<()> {
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
     let report = sync_bakes(&mut renderer, &gpu, &scene, &dir, true)?;
+    if args.rounds > 0 {
+        let mut rounds_ms = Vec::new();
+        for _ in 0..args.rounds {
+            let start = Instant::now();
+            renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+            rounds_ms.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+        println!(
+            "warm bakes of {} probe(s): median {:.1} ms over {} rounds",
+            report.len(),
+            median(&mut rounds_ms).unwrap_or(f64::NAN),
+            args.rounds
+        );
+    }
     if report.is_empty() {
         println!("{}: no probes to bake", path.display());
     }
@@ -403,7 +417,12 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             .iter()
             .map(|(k, v)| (k.clone(), serde_json::json!(v)))
             .collect();
-        let probes = c.scene.world.query::<&engine::components::ReflectionProbe>().iter().count();
+        let probes = c
+            .scene
+            .world
+            .query::<&engine::components::ReflectionProbe>()
+            .iter()
+            .count();
         let variants = c.renderer.shader_variant_stats();
         println!(
             "{:<14} {:>8} tris  frame {:>8.2} ms  shadow writes {:>6.1} MB/frame  gpu {:?}",
@@ -468,7 +487,10 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             put("lc+planar x16 / x1".into(), ratio(("lc+planar", 16), ("lc+planar", 1)));
         }
         crate::Compare::Probes => {
-            put("all probes / 2 probes".into(), ratio(("all probes", 1), ("2 probes", 1)));
+            put(
+                "all probes / 2 probes".into(),
+                ratio(("all probes", 1), ("2 probes", 1)),
+            );
             let forward = |mode: &str| {
                 configs
                     .iter()
@@ -514,7 +536,9 @@ fn merge_probes(scene: &mut Scene, groups: usize) {
         (b.center - half, b.center + half)
     };
     let union = |boxes: &mut dyn Iterator<Item = (Vec3, Vec3)>| {
-        let (lo, hi) = boxes.fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), (a, b)| (lo.min(a), hi.max(b)));
+        let (lo, hi) = boxes.fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), (a, b)| {
+            (lo.min(a), hi.max(b))
+        });
         OrientedBox {
             center: (lo + hi) * 0.5,
             rotation: Quat::IDENTITY,

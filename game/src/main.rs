@@ -76,6 +76,10 @@ pub struct BakeArgs {
     /// play/render/bench look for them).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// After the bake that is written, bake this many more times in the same process
+    /// (the driver's shaders compiled by then) and print the median time of those.
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u32).range(0..=100))]
+    pub rounds: u32,
     #[command(flatten)]
     pub settings: SettingsArgs,
 }

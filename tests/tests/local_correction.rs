@@ -1,5 +1,5 @@
-//! Properties of the local-correction math (DESIGN.md §2.1), on the Rust twin of the WGSL
-//! function, and a GPU run of the WGSL function itself checked equal to the twin.
+//! Properties of the local-correction math (docs/techniques.md), on the Rust twin of the
+//! WGSL function, and a GPU run of the WGSL function itself checked equal to the twin.
 
 use engine::glam::{EulerRot, Mat4, Quat, Vec3};
 use engine::lc::local_correct;

@@ -1,8 +1,8 @@
-//! Local cubemaps against a CPU ray tracer of the same triangles (DESIGN.md §4): in a box
-//! room that is its own proxy, the corrected reflection in a mirror floor must match the
-//! traced reflection, and the uncorrected ("infinite") lookup must not — centred,
-//! off-centre and in a rotated (oriented) room. Plus the cube-face convention and the bake
-//! seeing static entities only.
+//! Local cubemaps against a CPU ray tracer of the same triangles (docs/techniques.md): in
+//! a box room that is its own proxy, the corrected reflection in a mirror floor must match
+//! the traced reflection, and the uncorrected ("infinite") lookup must not — centred,
+//! off-centre and in a rotated (oriented) room. Plus the cube-face convention, the bake
+//! seeing static entities only, blending, and a scene of many probes.
 
 use engine::components::{Material, ReflectionProbe};
 use engine::glam::{Vec3, Vec4};

@@ -119,11 +119,18 @@ fn every_variant_a_shipped_scene_can_use_validates() {
     }
     keys.sort();
     keys.dedup();
-    assert!(scene_count >= 4, "found {scene_count} scenes under {}", scenes.display());
+    assert!(
+        scene_count >= 4,
+        "found {scene_count} scenes under {}",
+        scenes.display()
+    );
     for (entry, key) in &keys {
         let constants: naga::back::PipelineConstants =
             key.constants().into_iter().map(|(n, v)| (n.to_string(), v)).collect();
-        for (stage, name) in [(naga::ShaderStage::Vertex, "vs_main"), (naga::ShaderStage::Fragment, *entry)] {
+        for (stage, name) in [
+            (naga::ShaderStage::Vertex, "vs_main"),
+            (naga::ShaderStage::Fragment, *entry),
+        ] {
             naga::back::pipeline_constants::process_overrides(&module, &info, Some((stage, name)), &constants)
                 .unwrap_or_else(|e| panic!("{name} [{}]: {e:?}", key.label()));
         }

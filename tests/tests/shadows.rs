@@ -1,7 +1,7 @@
 //! LC soft shadows and shadow maps against a CPU ray cast of the same triangles to the
-//! light (DESIGN.md §4): the sunlit patch of a window on the floor, its penumbra growing
-//! with the distance from the opening, a dynamic box's shadow-map shadow, and a moving sun
-//! that needs no bake.
+//! light (docs/techniques.md): the sunlit patch of a window on the floor, its penumbra
+//! growing with the distance from the opening, a dynamic box's shadow-map shadow, and a
+//! moving sun that needs no bake.
 
 use engine::components::{GlobalTransform, Light, Transform};
 use engine::glam::{Vec3, Vec4};

@@ -86,7 +86,6 @@ pub struct FrameCpuTimes {
     pub variants_in_use: usize,
 }
 
-
 /// GPU time of each pass in one finished frame, in milliseconds.
 pub type GpuPassTimes = Vec<(String, f64)>;
 
@@ -216,7 +215,10 @@ impl Renderer {
             .collect();
         if lights.len() > MAX_LIGHTS {
             if !self.warned_lights {
-                log::warn!("{} lights in the scene; only the first {MAX_LIGHTS} are used", lights.len());
+                log::warn!(
+                    "{} lights in the scene; only the first {MAX_LIGHTS} are used",
+                    lights.len()
+                );
                 self.warned_lights = true;
             }
             lights.truncate(MAX_LIGHTS);
@@ -296,7 +298,9 @@ impl Renderer {
         self.forward.prepare_variants(&gpu.device, frame, &draws, |_| true)?;
         if reflector {
             let mirrored = PlanarReflectionPass::frame_variant(frame);
-            self.planar.forward_mut().prepare_variants(&gpu.device, mirrored, &draws, |d| !d.planar)?;
+            self.planar
+                .forward_mut()
+                .prepare_variants(&gpu.device, mirrored, &draws, |d| !d.planar)?;
         }
         Ok(())
     }
@@ -305,12 +309,17 @@ impl Renderer {
     /// and the time their builds took.
     pub fn shader_variant_stats(&self) -> VariantStats {
         let [transmittance, radiance] = self.probe_bake.stats();
-        [self.forward.stats(), self.planar.forward().stats(), transmittance, radiance]
-            .into_iter()
-            .fold(VariantStats::default(), |sum, p| VariantStats {
-                pipelines: sum.pipelines + p.pipelines,
-                build_ms: sum.build_ms + p.build_ms,
-            })
+        [
+            self.forward.stats(),
+            self.planar.forward().stats(),
+            transmittance,
+            radiance,
+        ]
+        .into_iter()
+        .fold(VariantStats::default(), |sum, p| VariantStats {
+            pipelines: sum.pipelines + p.pipelines,
+            build_ms: sum.build_ms + p.build_ms,
+        })
     }
 
     /// Renders one frame of `world` from `camera` into `output` (of `output_format`,
@@ -593,7 +602,10 @@ impl Renderer {
     /// The atlas slot of the probe on entity `probe`.
     fn probe_slot(&self, world: &World, probe: Entity) -> Result<u32> {
         self.probes.slot(probe).ok_or_else(|| {
-            let name = world.get::<&ReflectionProbe>(probe).map(|p| p.name.clone()).unwrap_or_default();
+            let name = world
+                .get::<&ReflectionProbe>(probe)
+                .map(|p| p.name.clone())
+                .unwrap_or_default();
             EngineError::Device(format!("probe `{name}` is not in the atlas"))
         })
     }

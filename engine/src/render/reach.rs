@@ -29,7 +29,8 @@ impl ProbeInfluence {
             min: Vec3::splat(-0.5),
             max: Vec3::splat(0.5),
         };
-        let to_world = glam::Mat4::from_scale_rotation_translation(influence.size, influence.rotation, influence.center);
+        let to_world =
+            glam::Mat4::from_scale_rotation_translation(influence.size, influence.rotation, influence.center);
         ProbeInfluence {
             entity,
             slot,
@@ -73,7 +74,9 @@ pub fn draw_probes(bounds: &Aabb, pinned: Option<Entity>, choice: ProbeChoice<'_
                 *dst = *slot;
             }
             reach.probe_count = found.len().min(MAX_DRAW_PROBES) as u32;
-            reach.pinned_probe = pinned.and_then(|e| probes.iter().find(|p| p.entity == e)).map(|p| p.slot);
+            reach.pinned_probe = pinned
+                .and_then(|e| probes.iter().find(|p| p.entity == e))
+                .map(|p| p.slot);
         }
     }
     reach
@@ -125,7 +128,10 @@ mod tests {
         let reach = draw_probes(&two, None, ProbeChoice::Overlapping(&probes));
         assert_eq!((reach.probe_count, &reach.probe_slots[..2]), (2, &[2, 1][..]));
         let far = aabb([20.0, 0.0, 0.0], [21.0, 1.0, 1.0]);
-        assert_eq!(draw_probes(&far, None, ProbeChoice::Overlapping(&probes)).probe_count, 0);
+        assert_eq!(
+            draw_probes(&far, None, ProbeChoice::Overlapping(&probes)).probe_count,
+            0
+        );
     }
 
     #[test]

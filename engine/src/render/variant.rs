@@ -102,7 +102,11 @@ impl VariantKey {
         if !f.intersects(F::LC_REFLECTIONS | F::LC_REFRACTION | F::LC_SHADOWS) {
             f.remove(F::LOCAL_CORRECTION);
         }
-        let pcf_radius = if f.contains(F::SHADOW_MAPS) { frame.pcf_radius } else { 0 };
+        let pcf_radius = if f.contains(F::SHADOW_MAPS) {
+            frame.pcf_radius
+        } else {
+            0
+        };
         VariantKey {
             frame: FrameVariant {
                 features: f,
