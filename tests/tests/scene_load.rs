@@ -360,3 +360,31 @@ fn generated_level_assets_are_current() {
         String::from_utf8_lossy(&output.stderr)
     );
 }
+
+/// The probe benchmark's premise: eight probes, and no draw overlaps more than two of
+/// their influence boxes, so per-draw selection keeps every fragment to two probes.
+#[test]
+fn the_probe_bench_has_eight_probes_and_no_draw_overlaps_more_than_two() {
+    use engine::render::reach::{draw_probes, ProbeChoice, ProbeInfluence};
+    let scene = Scene::load(&fixture("assets/scenes/bench_probes.ron")).unwrap();
+    let probes: Vec<ProbeInfluence> = engine::render::scene_probes(&scene.world)
+        .iter()
+        .enumerate()
+        .map(|(slot, (entity, probe))| ProbeInfluence::new(*entity, slot as u32, &probe.influence))
+        .collect();
+    assert_eq!(probes.len(), 8);
+    let counts: Vec<u32> = scene
+        .world
+        .query::<(&MeshHandle, &GlobalTransform)>()
+        .iter()
+        .map(|(mesh, global)| {
+            let bounds = scene.assets.mesh(*mesh).bounds.transformed(&global.0);
+            draw_probes(&bounds, None, ProbeChoice::Overlapping(&probes)).probe_count
+        })
+        .collect();
+    assert!(counts.iter().all(|c| (1..=2).contains(c)), "{counts:?}");
+    assert!(
+        counts.iter().filter(|c| **c == 2).count() > counts.len() / 2,
+        "most tiles should blend two probes: {counts:?}"
+    );
+}
