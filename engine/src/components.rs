@@ -221,6 +221,17 @@ pub enum ShadowRole {
     Interior,
 }
 
+impl ShadowRole {
+    /// The role of an entity of `mobility` that says `role` (or nothing): the one place
+    /// the defaults are decided.
+    pub fn of(mobility: Mobility, role: Option<ShadowRole>) -> ShadowRole {
+        match mobility {
+            Mobility::Dynamic => ShadowRole::Interior,
+            Mobility::Static => role.unwrap_or_default(),
+        }
+    }
+}
+
 /// A perspective camera looking along its entity's -Z axis.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {

@@ -142,7 +142,7 @@ pub fn probe_hash(world: &World, assets: &Assets, settings: &RenderSettings, pro
             .bytes(bytemuck::cast_slice(&data.indices));
         h.f32s(&global.0.to_cols_array()).u64(material_hash(assets, material));
         // Boundary entities are in the transmittance bake, interior ones are not.
-        h.u64(matches!(role.copied().unwrap_or_default(), ShadowRole::Boundary) as u64);
+        h.u64((ShadowRole::of(Mobility::Static, role.copied()) == ShadowRole::Boundary) as u64);
         parts.push(h.finish());
     }
     for (light, global) in world.query::<(&Light, &GlobalTransform)>().iter() {

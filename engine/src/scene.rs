@@ -490,16 +490,13 @@ impl Scene {
         propagate_transforms(&mut world);
         // Shadow roles: inherited by a glTF entity's children.
         for desc in &file.entities {
-            let role = match (desc.mobility, desc.shadow_role) {
-                (Mobility::Dynamic, Some(ShadowRole::Boundary)) => {
-                    return Err(scene_err(
-                        path,
-                        format!("entity `{}`: a dynamic entity cannot be a shadow boundary", desc.name),
-                    ));
-                }
-                (Mobility::Dynamic, _) => ShadowRole::Interior,
-                (Mobility::Static, role) => role.unwrap_or_default(),
-            };
+            if desc.mobility == Mobility::Dynamic && desc.shadow_role == Some(ShadowRole::Boundary) {
+                return Err(scene_err(
+                    path,
+                    format!("entity `{}`: a dynamic entity cannot be a shadow boundary", desc.name),
+                ));
+            }
+            let role = ShadowRole::of(desc.mobility, desc.shadow_role);
             for e in with_descendants(&world, by_name[desc.name.as_str()]) {
                 world.insert_one(e, role).expect("entity exists");
             }
@@ -599,11 +596,7 @@ impl Scene {
 
     /// World-space bounds of every mesh entity.
     pub fn bounds(&self) -> Aabb {
-        let mut out = Aabb::EMPTY;
-        for (mesh, global) in self.world.query::<(&MeshHandle, &GlobalTransform)>().iter() {
-            out = out.union(&self.assets.mesh(*mesh).bounds.transformed(&global.0));
-        }
-        out
+        crate::render::scene_bounds(&self.world, &self.assets)
     }
 
     /// Splits every triangle of the static entities' meshes into 4^`levels` (benchmarks
@@ -888,7 +881,7 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
                 format!("entity `{name}`: probe resolution {res} must be a power of two in 8..=1024"),
             ));
         }
-        let full_chain = 32 - res.leading_zeros();
+        let full_chain = crate::render::probes::full_chain(res);
         let mips = p.mips.unwrap_or(full_chain.saturating_sub(2).max(1));
         if mips == 0 || mips > full_chain {
             return Err(scene_err(

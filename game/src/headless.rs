@@ -19,16 +19,22 @@ pub fn load_scene(scene: &Path, overrides: &[String]) -> Result<Scene> {
     Ok(scene)
 }
 
-/// The view from `camera` (or the first camera) at `aspect`.
-pub fn camera_view(scene: &Scene, camera: Option<&str>, aspect: f32) -> Result<CameraView> {
-    let entity = scene.camera(camera).ok_or_else(|| match camera {
+/// The camera entity named `camera` (or the first camera), or an error naming the scene
+/// and the cameras it has.
+pub fn find_camera(scene: &Scene, camera: Option<&str>) -> Result<engine::hecs::Entity> {
+    scene.camera(camera).ok_or_else(|| match camera {
         Some(name) => anyhow!(
             "{}: no camera named `{name}` (cameras: {})",
             scene.path.display(),
             scene.camera_names().join(", ")
         ),
         None => anyhow!("{}: the scene has no camera", scene.path.display()),
-    })?;
+    })
+}
+
+/// The view from `camera` (or the first camera) at `aspect`.
+pub fn camera_view(scene: &Scene, camera: Option<&str>, aspect: f32) -> Result<CameraView> {
+    let entity = find_camera(scene, camera)?;
     CameraView::of_entity(&scene.world, entity, aspect).ok_or_else(|| anyhow!("camera entity has no transform"))
 }
 

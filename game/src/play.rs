@@ -36,14 +36,7 @@ const SCRUB_HOURS_PER_SECOND: f32 = 2.0;
 pub fn run(args: PlayArgs) -> Result<()> {
     let path = scene_path(&args.scene);
     let scene = load_scene(&path, &args.settings.overrides)?;
-    let camera = scene.camera(args.camera.as_deref()).ok_or_else(|| match &args.camera {
-        Some(name) => anyhow!(
-            "{}: no camera named `{name}` (cameras: {})",
-            path.display(),
-            scene.camera_names().join(", ")
-        ),
-        None => anyhow!("{}: the scene has no camera", path.display()),
-    })?;
+    let camera = crate::headless::find_camera(&scene, args.camera.as_deref())?;
     let start = *scene
         .world
         .get::<&Transform>(camera)

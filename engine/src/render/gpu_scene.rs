@@ -113,10 +113,6 @@ fn texture_2d() -> wgpu::BindingType {
     bindings::texture(wgpu::TextureViewDimension::D2, true)
 }
 
-fn mip_count(w: u32, h: u32) -> u32 {
-    32 - w.max(h).leading_zeros()
-}
-
 fn srgb_to_linear(c: u8) -> f32 {
     let c = c as f32 / 255.0;
     if c <= 0.04045 {
@@ -182,7 +178,7 @@ fn mip_chain(tex: &TextureData) -> Vec<u8> {
 
 fn create_texture(device: &wgpu::Device, queue: &wgpu::Queue, tex: &TextureData) -> wgpu::TextureView {
     let mips = if tex.sampler.mipmap.is_some() {
-        mip_count(tex.width, tex.height)
+        super::probes::full_chain(tex.width.max(tex.height))
     } else {
         1
     };
@@ -459,10 +455,7 @@ impl GpuScene {
                 uniform_offset: offset as u32,
                 material: MaterialFeatures::of(material, planar.is_some(), reach.pinned_probe.is_some()),
                 mobility: mobility.copied().unwrap_or_default(),
-                shadow_role: role.copied().unwrap_or(match mobility.copied().unwrap_or_default() {
-                    Mobility::Static => ShadowRole::Boundary,
-                    Mobility::Dynamic => ShadowRole::Interior,
-                }),
+                shadow_role: ShadowRole::of(mobility.copied().unwrap_or_default(), role.copied()),
                 bounds,
                 planar: planar.is_some(),
             });

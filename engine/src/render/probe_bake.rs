@@ -106,7 +106,7 @@ impl ProbeBakePass {
 
     fn scratch(&mut self, device: &wgpu::Device, size: u32) -> &Scratch {
         if self.scratch.as_ref().is_none_or(|s| s.size != size) {
-            let mips = 32 - size.leading_zeros();
+            let mips = super::probes::full_chain(size);
             let cube = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("probe bake cube"),
                 size: wgpu::Extent3d {
