@@ -30,7 +30,8 @@ const PLANAR_MAX_ROUGHNESS: f32 = 0.3;
 @group(2) @binding(5) var emissive_sampler: sampler;
 
 struct VertexOutput {
-    @builtin(position) clip: vec4<f32>,
+    // Invariant: the depth prepass and the shading pass must compute the same depth.
+    @builtin(position) @invariant clip: vec4<f32>,
     @location(0) world_position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
@@ -251,4 +252,10 @@ fn fs_transmittance(in: VertexOutput) -> @location(0) vec4<f32> {
     let base = base_color(in);
     let t = draw.transmission;
     return vec4<f32>(base.rgb * t, t);
+}
+
+// The depth prepass writes depth only (its colour write mask is empty).
+@fragment
+fn fs_depth_only() -> @location(0) vec4<f32> {
+    return vec4<f32>(0.0);
 }

@@ -9,9 +9,13 @@
 //! include. Output: the colour and depth targets given. Each draw is drawn by the
 //! pipeline of its variant (`variant.rs`): the frame's features with its material's. The
 //! pass owns one pipeline per variant, built on first use and cached, so a feature
-//! switched back on costs no rebuild. The same pass renders the camera view
-//! (counter-clockwise front faces), the planar reflection and the probe bakes (mirrored
-//! views, so clockwise). Shader: `shaders/forward.wgsl`. BRDF: glTF 2.0 spec, appendix B.
+//! switched back on costs no rebuild. With a depth prepass (the camera view), the draws
+//! first lay down depth with a depth-only pipeline, and the shading pipelines then test
+//! for equal depth without writing it: each pixel is shaded once, not once per surface
+//! behind it (`@invariant` positions make both passes' depths identical). The same pass
+//! renders the camera view (counter-clockwise front faces), the planar reflection and the
+//! probe bakes (mirrored views, so clockwise). Shader: `shaders/forward.wgsl`. BRDF:
+//! glTF 2.0 spec, appendix B.
 
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
 use super::target::color_attachment;
@@ -54,19 +58,24 @@ pub struct ForwardPass {
     front_face: wgpu::FrontFace,
     shading: Shading,
     pipelines: HashMap<VariantKey, wgpu::RenderPipeline>,
+    /// Depth-only pipelines (culled, double-sided) that lay down the depth first, so the
+    /// shading pipelines shade each pixel once; None: shade with a plain depth test.
+    depth_prepass: Option<[wgpu::RenderPipeline; 2]>,
     stats: VariantStats,
     label: &'static str,
 }
 
 impl ForwardPass {
     /// `front_face`: `Ccw` for camera views, `Cw` for mirrored views (cube faces, the
-    /// planar reflection). Builds no pipeline yet: [`ForwardPass::prepare_variants`] does.
+    /// planar reflection). `depth_prepass`: lay down depth before shading. Builds only the
+    /// depth-only pipelines yet: [`ForwardPass::prepare_variants`] builds the shading ones.
     pub fn new(
         device: &wgpu::Device,
         scene: &GpuScene,
         environment: &wgpu::BindGroupLayout,
         front_face: wgpu::FrontFace,
         shading: Shading,
+        depth_prepass: bool,
         label: &'static str,
     ) -> Result<Self> {
         let module = shaders::create_module(device, "forward.wgsl")?;
@@ -80,12 +89,59 @@ impl ForwardPass {
             ],
             immediate_size: 0,
         });
+        let depth_only = |cull: Option<wgpu::Face>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("depth prepass"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vertex_layout())],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face,
+                    cull_mode: cull,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                // The pass's colour target, masked: the pipeline must match the pass.
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_depth_only"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: HDR_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::empty(),
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let depth_prepass = if depth_prepass {
+            Some(shaders::validated(device, "forward.wgsl", "depth prepass", || {
+                [depth_only(Some(wgpu::Face::Back)), depth_only(None)]
+            })?)
+        } else {
+            None
+        };
         Ok(ForwardPass {
             module,
             layout,
             front_face,
             shading,
             pipelines: HashMap::new(),
+            depth_prepass,
             stats: VariantStats::default(),
             label,
         })
@@ -158,12 +214,23 @@ impl ForwardPass {
                     cull_mode: (!key.double_sided()).then_some(wgpu::Face::Back),
                     ..Default::default()
                 },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
+                // After a depth prepass, shade only the fragments that laid down the depth.
+                depth_stencil: Some(if self.depth_prepass.is_some() {
+                    wgpu::DepthStencilState {
+                        format: DEPTH_FORMAT,
+                        depth_write_enabled: Some(false),
+                        depth_compare: Some(wgpu::CompareFunction::Equal),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    }
+                } else {
+                    wgpu::DepthStencilState {
+                        format: DEPTH_FORMAT,
+                        depth_write_enabled: Some(true),
+                        depth_compare: Some(wgpu::CompareFunction::Less),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    }
                 }),
                 multisample: Default::default(),
                 fragment: Some(wgpu::FragmentState {
@@ -245,6 +312,16 @@ impl ForwardPass {
             });
             pass.set_bind_group(0, &view.bind_group, &[]);
             pass.set_bind_group(3, environment, &[]);
+            if let Some(depth_only) = &self.depth_prepass {
+                pass.push_debug_group("depth prepass");
+                for (pipeline, double_sided) in depth_only.iter().zip([false, true]) {
+                    pass.set_pipeline(pipeline);
+                    scene.record_draws(&mut pass, draws, |d| {
+                        select(d) && self.key(frame, d).double_sided() == double_sided
+                    });
+                }
+                pass.pop_debug_group();
+            }
             for double_sided in [false, true] {
                 let mut keys: Vec<VariantKey> = Vec::new();
                 for d in draws.iter().filter(|d| select(d)) {

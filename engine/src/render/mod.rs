@@ -160,6 +160,7 @@ impl Renderer {
             &environment.layout,
             wgpu::FrontFace::Ccw,
             Shading::Lit,
+            true,
             "forward",
         )?;
         let probe_bake = ProbeBakePass::new(device, &scene, &environment)?;

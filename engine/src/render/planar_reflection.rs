@@ -141,6 +141,7 @@ impl PlanarReflectionPass {
                 environment_layout,
                 wgpu::FrontFace::Cw,
                 Shading::Lit,
+                false,
                 "planar_reflection",
             )?,
             view: ViewBinding::new(device, &scene.layouts, "mirrored view"),

@@ -86,6 +86,7 @@ impl ProbeBakePass {
                 &environment.layout,
                 wgpu::FrontFace::Cw,
                 Shading::Lit,
+                false,
                 "probe bake",
             )?,
             transmittance: ForwardPass::new(
@@ -94,6 +95,7 @@ impl ProbeBakePass {
                 &environment.layout,
                 wgpu::FrontFace::Cw,
                 Shading::Transmittance,
+                false,
                 "transmittance bake",
             )?,
             faces: (0..6)
