@@ -399,10 +399,12 @@ pub fn sync_probes(
     let probes = renderer.configure_probes(gpu, &scene.world);
     let mut report = Vec::new();
     let mut to_bake = Vec::new();
-    let mut hashes = Vec::new();
-    for (slot, (entity, probe)) in probes.iter().enumerate() {
+    for (entity, probe) in &probes {
+        // configure_probes gave every probe a slot (the loader refuses more than fit).
+        let Some(slot) = renderer.probes.slot(*entity) else {
+            continue;
+        };
         let hash = probe_hash(&scene.world, &scene.assets, &scene.settings, probe);
-        hashes.push(hash);
         let shapes = |which| match which {
             ProbeTexture::Radiance => probe.mips,
             ProbeTexture::Transmittance => crate::render::probes::full_chain(probe.resolution),
@@ -431,7 +433,7 @@ pub fn sync_probes(
             }
             if why.is_none() {
                 for (which, cube) in &loaded {
-                    renderer.upload_probe(gpu, slot as u32, *which, cube);
+                    renderer.upload_probe(gpu, slot, *which, cube);
                 }
             }
             why
@@ -442,14 +444,14 @@ pub fn sync_probes(
                 if !force {
                     log::warn!("probe `{}`: {why}; re-baking", probe.name);
                 }
-                to_bake.push((slot, *entity, why));
+                to_bake.push((slot, *entity, probe, hash, why));
             }
         }
     }
     if to_bake.is_empty() {
         return Ok(report);
     }
-    let entities: Vec<Entity> = to_bake.iter().map(|(_, e, _)| *e).collect();
+    let entities: Vec<Entity> = to_bake.iter().map(|(_, e, _, _, _)| *e).collect();
     let start = std::time::Instant::now();
     renderer.bake_selected(
         gpu,
@@ -460,9 +462,8 @@ pub fn sync_probes(
         &mut progress,
     )?;
     let baked = start.elapsed();
-    for (slot, _, why) in to_bake {
-        let (_, probe) = &probes[slot];
-        save_probe(renderer, gpu, slot as u32, &probe.name, hashes[slot], dir)?;
+    for (slot, _, probe, hash, why) in to_bake {
+        save_probe(renderer, gpu, slot, &probe.name, hash, dir)?;
         report.push((probe.name.clone(), ProbeStatus::Baked(why)));
     }
     log::info!(

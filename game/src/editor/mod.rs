@@ -319,8 +319,13 @@ fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: &engine::gp
             return Ok(());
         };
         let probes = engine::render::scene_probes(&editor.scene.world);
-        let Some((slot, (entity, probe))) = probes.iter().enumerate().find(|(_, (_, p))| p.name == name) else {
-            job.probe += 1; // deleted since the bake began
+        // Deleted since the bake began, or not in the atlas: skip it.
+        let Some((entity, probe, slot)) = probes
+            .iter()
+            .find(|(_, p)| p.name == name)
+            .and_then(|(e, p)| renderer.probes.slot(*e).map(|slot| (e, p, slot)))
+        else {
+            job.probe += 1;
             job.step = 0;
             continue;
         };
@@ -333,7 +338,7 @@ fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: &engine::gp
             gpu.wait_idle();
             let hash = engine::probe_cache::probe_hash(&scene.world, &scene.assets, &scene.settings, probe);
             let dir = engine::probe_cache::bake_dir(&scene.path);
-            engine::probe_cache::save_probe(renderer, gpu, slot as u32, &name, hash, &dir)?;
+            engine::probe_cache::save_probe(renderer, gpu, slot, &name, hash, &dir)?;
             editor.mark_baked(&name);
         }
     }
