@@ -5,7 +5,7 @@ use anyhow::{anyhow, Context, Result};
 use engine::gpu::Gpu;
 use engine::probe_cache::{self, ProbeStatus};
 use engine::render::target::OffscreenTarget;
-use engine::render::{CameraView, Renderer};
+use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
 use engine::settings::RenderSettings;
 use std::collections::BTreeMap;
@@ -591,9 +591,11 @@ fn bench_frame(
         &scene.assets,
         &scene.settings,
         &view,
-        &target.view,
-        target.format,
-        size,
+        FrameOutput {
+            view: &target.view,
+            format: target.format,
+            size,
+        },
     )?;
     gpu.wait_idle();
     Ok((start.elapsed().as_secs_f64() * 1e3, cpu))

@@ -18,7 +18,7 @@ use anyhow::{anyhow, Context, Result};
 use engine::camera_path::CameraPath;
 use engine::components::{DayCycle, Transform};
 use engine::hecs::Entity;
-use engine::render::{CameraView, Renderer};
+use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
 use engine::systems::propagate_transforms;
 use std::time::Instant;
@@ -206,9 +206,11 @@ impl App {
             &self.scene.assets,
             &self.scene.settings,
             &view,
-            &target,
-            ws.win.config.format,
-            extent,
+            FrameOutput {
+                view: &target,
+                format: ws.win.config.format,
+                size: extent,
+            },
         )?;
         let gpu_times = ws.renderer.take_gpu_times(gpu);
         ws.hud.record(wall_dt as f64 * 1e3, cpu, gpu_times);

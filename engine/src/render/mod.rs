@@ -42,7 +42,7 @@ use shadow_map::{ShadowMapPass, ShadowView};
 use std::time::Instant;
 use tonemap::TonemapPass;
 use uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
-use variant::{FrameFeatures, FrameVariant, VariantKey};
+use variant::{FrameFeatures, FrameVariant};
 use wgpu_profiler::{GpuProfiler, GpuProfilerSettings};
 
 /// Where a frame is seen from.
@@ -88,6 +88,34 @@ pub struct FrameCpuTimes {
 
 /// GPU time of each pass in one finished frame, in milliseconds.
 pub type GpuPassTimes = Vec<(String, f64)>;
+
+/// Where a frame ends up: a texture view of `format`, `size` pixels.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameOutput<'a> {
+    pub view: &'a wgpu::TextureView,
+    pub format: wgpu::TextureFormat,
+    pub size: (u32, u32),
+}
+
+/// What one frame draws, gathered from the world once by `Renderer::extract`.
+struct FrameInputs {
+    draws: Vec<DrawItem>,
+    /// The scene's lights, each with its shadow-map layer if it has one.
+    lights: Vec<GpuLight>,
+    /// The shadow maps to render this frame (none when they are off or nothing casts).
+    shadow_views: Vec<ShadowView>,
+    /// The planar reflector and its plane, when a planar reflection is drawn.
+    reflector: Option<(PlanarReflector, planar_reflection::Plane)>,
+    /// The frame's shader features.
+    frame: FrameVariant,
+}
+
+/// The draws that cast shadow-map shadows: interior objects, or everything in
+/// `shadowmap` mode (LC shadows take the room's shell otherwise).
+fn shadow_casters(settings: &RenderSettings) -> impl Fn(&DrawItem) -> bool + Copy {
+    let everything = settings.shadows.mode == ShadowMode::Shadowmap;
+    move |d: &DrawItem| everything || d.shadow_role == ShadowRole::Interior
+}
 
 pub struct Renderer {
     pub scene: GpuScene,
@@ -323,28 +351,18 @@ impl Renderer {
         })
     }
 
-    /// Renders one frame of `world` from `camera` into `output` (of `output_format`,
-    /// `size` pixels). This function is the frame order.
-    #[allow(clippy::too_many_arguments)]
-    pub fn render(
+    /// Step 1 of a frame: what it draws, gathered from the world once. Uploads what the
+    /// draws need on first use, writes each draw's uniforms (with the probes and lights
+    /// that reach it) and the probes', plans the shadow maps, and builds the pipelines
+    /// the frame's variants need that are not built yet.
+    fn extract(
         &mut self,
         gpu: &Gpu,
         world: &World,
         assets: &crate::assets::Assets,
         settings: &RenderSettings,
-        camera: &CameraView,
-        output: &wgpu::TextureView,
-        output_format: wgpu::TextureFormat,
-        size: (u32, u32),
-    ) -> Result<FrameCpuTimes> {
-        gpu.check_lost()?;
+    ) -> Result<FrameInputs> {
         let (device, queue) = (&gpu.device, &gpu.queue);
-        let mut cpu = FrameCpuTimes::default();
-        self.tonemap.prepare_format(device, output_format)?;
-
-        // 1. Scene data: uploads on first use; per draw its uniforms with the probes and
-        //    lights that reach it; the camera, the lights with their shadow maps.
-        let t = Instant::now();
         let lights = self.scene_lights(world);
         let unshadowed: Vec<GpuLight> = lights.iter().map(|(l, g)| GpuLight::new(l, g, None)).collect();
         let probes = self.frame_probes(queue, world, settings);
@@ -356,11 +374,8 @@ impl Renderer {
             ProbeChoice::Overlapping(&probes),
             &unshadowed,
         );
-        // Shadow maps only for lights that have something to cast a shadow: interior
-        // objects, or everything in `shadowmap` mode.
-        let everything = settings.shadows.mode == ShadowMode::Shadowmap;
-        let casts = |d: &DrawItem| everything || d.shadow_role == ShadowRole::Interior;
-        let maps_on = settings.shadows.maps_on() && draws.iter().any(casts);
+        // Shadow maps only for lights that have something to cast a shadow.
+        let maps_on = settings.shadows.maps_on() && draws.iter().any(shadow_casters(settings));
         let shadow_plan = if maps_on {
             self.shadow_maps.plan(&lights, &scene_bounds(world, assets), settings)
         } else {
@@ -371,16 +386,44 @@ impl Renderer {
             .enumerate()
             .map(|(i, (l, g))| GpuLight::new(l, g, shadow_plan.get(i).copied().flatten().map(|v| v.layer)))
             .collect();
+        let reflector = Self::reflector(world).filter(|_| settings.reflections.planar != PlanarMode::Off);
+        let frame = Self::frame_variant(settings, !probes.is_empty(), maps_on, reflector.is_some());
+        self.forward.prepare_variants(device, frame, &draws, |_| true)?;
+        Ok(FrameInputs {
+            draws,
+            lights,
+            shadow_views: shadow_plan.into_iter().flatten().collect(),
+            reflector,
+            frame,
+        })
+    }
+
+    /// Renders one frame of `world` from `camera` into `output`. This function is the
+    /// frame order.
+    pub fn render(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        camera: &CameraView,
+        output: FrameOutput<'_>,
+    ) -> Result<FrameCpuTimes> {
+        gpu.check_lost()?;
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let mut cpu = FrameCpuTimes::default();
+        self.tonemap.prepare_format(device, output.format)?;
+
+        // 1. What the frame draws: the draws with their probes and lights, the lights
+        //    with their shadow maps, the reflector, the shader features; the camera.
+        let t = Instant::now();
+        let inputs = self.extract(gpu, world, assets, settings)?;
         self.view.write(
             queue,
-            &FrameUniforms::new(camera.view_proj(), camera.position, settings, &lights),
+            &FrameUniforms::new(camera.view_proj(), camera.position, settings, &inputs.lights),
         );
-        let reflector = Self::reflector(world);
-        let planar_on = settings.reflections.planar != PlanarMode::Off && reflector.is_some();
-        let frame = Self::frame_variant(settings, !probes.is_empty(), maps_on, planar_on);
-        self.forward.prepare_variants(device, frame, &draws, |_| true)?;
-        if self.targets.as_ref().is_none_or(|t| t.size != size) {
-            self.targets = Some(FrameTargets::new(device, size, "frame"));
+        if self.targets.as_ref().is_none_or(|t| t.size != output.size) {
+            self.targets = Some(FrameTargets::new(device, output.size, "frame"));
         }
         let targets = self.targets.as_ref().expect("just created");
         cpu.passes.push(("prepare", elapsed_ms(t)));
@@ -390,17 +433,16 @@ impl Renderer {
         // 2. Shadow maps of the casters the shadow mode asks for: interior objects (LC
         //    shadows take the room's shell), or everything in `shadowmap` mode.
         let t = Instant::now();
-        if maps_on {
-            let views: Vec<ShadowView> = shadow_plan.iter().flatten().copied().collect();
+        if !inputs.shadow_views.is_empty() {
             cpu.shadow_bytes = self.shadow_maps.record(
                 device,
                 queue,
                 &mut encoder,
                 &self.profiler,
                 &self.scene,
-                &draws,
-                casts,
-                &views,
+                &inputs.draws,
+                shadow_casters(settings),
+                &inputs.shadow_views,
                 settings,
             );
         }
@@ -408,29 +450,29 @@ impl Renderer {
 
         // 3. Planar reflection: the mirrored view of the first reflector, if any.
         let t = Instant::now();
-        if let Some((r, _)) = reflector {
-            self.planar.prepare(device, size, r.resolution_scale);
+        if let Some((r, _)) = inputs.reflector {
+            self.planar.prepare(device, output.size, r.resolution_scale);
         }
         let (environment, environment_without_planar) =
             self.environment
                 .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
-        match reflector {
-            Some((_, plane)) if planar_on => self.planar.record(
+        match inputs.reflector {
+            Some((_, plane)) => self.planar.record(
                 device,
                 queue,
                 &mut encoder,
                 &self.profiler,
                 &self.scene,
                 environment_without_planar,
-                frame,
-                &draws,
+                inputs.frame,
+                &inputs.draws,
                 camera,
                 &plane,
-                &lights,
+                &inputs.lights,
                 settings,
-                size,
+                output.size,
             )?,
-            _ => self.planar.disable(queue),
+            None => self.planar.disable(queue),
         }
         cpu.passes.push(("planar_reflection", elapsed_ms(t)));
 
@@ -444,28 +486,12 @@ impl Renderer {
             &self.view,
             &self.scene,
             environment,
-            frame,
-            &draws,
+            inputs.frame,
+            &inputs.draws,
             |_| true,
             sky.extend(1.0).into(),
         );
-        let mut in_use: Vec<(u8, VariantKey)> = self
-            .forward
-            .variants_in_use(frame, &draws, |_| true)
-            .into_iter()
-            .map(|k| (0, k))
-            .collect();
-        if planar_on {
-            let mirrored = PlanarReflectionPass::frame_variant(frame);
-            in_use.extend(
-                self.planar
-                    .forward()
-                    .variants_in_use(mirrored, &draws, |d| !d.planar)
-                    .into_iter()
-                    .map(|k| (1, k)),
-            );
-        }
-        cpu.variants_in_use = in_use.len();
+        cpu.variants_in_use = self.variants_in_use(&inputs);
         cpu.passes.push(("forward", elapsed_ms(t)));
 
         // 5. Tone mapping into the output.
@@ -476,8 +502,8 @@ impl Renderer {
             &mut encoder,
             &self.profiler,
             &targets.hdr,
-            output,
-            output_format,
+            output.view,
+            output.format,
             settings,
         );
         cpu.passes.push(("tonemap", elapsed_ms(t)));
@@ -488,6 +514,25 @@ impl Renderer {
             log::warn!("profiler: {e}");
         }
         Ok(cpu)
+    }
+
+    /// The distinct pipelines the frame's camera view and planar reflection use.
+    fn variants_in_use(&self, inputs: &FrameInputs) -> usize {
+        let camera = self
+            .forward
+            .variants_in_use(inputs.frame, &inputs.draws, |_| true)
+            .len();
+        let mirrored = match inputs.reflector {
+            Some(_) => {
+                let frame = PlanarReflectionPass::frame_variant(inputs.frame);
+                self.planar
+                    .forward()
+                    .variants_in_use(frame, &inputs.draws, |d| !d.planar)
+                    .len()
+            }
+            None => 0,
+        };
+        camera + mirrored
     }
 
     /// Renders one frame into a new offscreen target and reads it back (`game render`,
@@ -502,7 +547,12 @@ impl Renderer {
         size: (u32, u32),
     ) -> Result<image::RgbaImage> {
         let target = target::OffscreenTarget::new(&gpu.device, size);
-        self.render(gpu, world, assets, settings, camera, &target.view, target.format, size)?;
+        let output = FrameOutput {
+            view: &target.view,
+            format: target.format,
+            size,
+        };
+        self.render(gpu, world, assets, settings, camera, output)?;
         target.read_rgba8(&gpu.device, &gpu.queue)
     }
 

@@ -25,7 +25,7 @@ use crate::window::WindowGpu;
 use crate::{scene_path, EditArgs};
 use anyhow::{anyhow, Context, Result};
 use engine::components::Transform;
-use engine::render::{CameraView, Renderer};
+use engine::render::{CameraView, FrameOutput, Renderer};
 use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -216,9 +216,11 @@ impl App {
                     &scene.assets,
                     &settings,
                     &view,
-                    &target.1,
-                    VIEWPORT_FORMAT,
-                    size,
+                    FrameOutput {
+                        view: &target.1,
+                        format: VIEWPORT_FORMAT,
+                        size,
+                    },
                 )?;
                 self.viewport.texture = Some(target.0);
                 self.viewport.view = Some(view);
