@@ -3,8 +3,10 @@
 //! renderer runs one struct per pass in the order `render::Renderer::render` shows.
 
 pub mod assets;
+pub mod bake_hash;
 pub mod camera_path;
 pub mod components;
+pub mod cube_file;
 pub mod error;
 pub mod gpu;
 pub mod lc;

@@ -2,10 +2,12 @@
 //! for texel, the content hash tells a current bake from a stale one, damaged files are
 //! rejected, and `sync_probes` loads what is current and re-bakes what is not.
 
+use engine::bake_hash::probe_hash;
 use engine::components::{Mobility, Name, Transform};
+use engine::cube_file::{decode_ktx2, encode_ktx2, CubeData};
 use engine::glam::Vec3;
 use engine::hecs::Entity;
-use engine::probe_cache::{decode_ktx2, encode_ktx2, probe_file, probe_hash, sync_probes, CubeData, ProbeStatus};
+use engine::probe_cache::{probe_file, sync_probes, ProbeStatus};
 use engine::render::target::OffscreenTarget;
 use engine::render::{scene_probes, ProbeTexture, Renderer};
 use engine::scene::Scene;
@@ -127,7 +129,7 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
         report,
         vec![("probe".to_string(), ProbeStatus::Baked("no bake on disk".into()))]
     );
-    let baked = renderer.download_probe(&gpu, 0, ProbeTexture::Radiance).unwrap();
+    let baked = renderer.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap();
     assert!(probe_file(&dir, "probe").exists());
 
     // A fresh renderer loads the file: same texels, no bake.
@@ -135,7 +137,7 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
     let report = sync_probes(&mut fresh, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
     assert_eq!(report, vec![("probe".to_string(), ProbeStatus::Loaded)]);
     assert_eq!(
-        fresh.download_probe(&gpu, 0, ProbeTexture::Radiance).unwrap(),
+        fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap(),
         baked,
         "loaded texels equal the baked ones"
     );
@@ -152,7 +154,7 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
         matches!(&report[0].1, ProbeStatus::Baked(why) if why.contains("changed")),
         "{report:?}"
     );
-    assert_ne!(fresh.download_probe(&gpu, 0, ProbeTexture::Radiance).unwrap(), baked);
+    assert_ne!(fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap(), baked);
 
     // A truncated file is not trusted.
     let file = probe_file(&dir, "probe");

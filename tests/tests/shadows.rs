@@ -248,8 +248,8 @@ fn a_dynamic_box_casts_a_shadow_map_shadow_and_stays_out_of_the_bake() {
     let plain = setup(&gpu, &build(&window_file()));
     for which in [ProbeTexture::Transmittance, ProbeTexture::Radiance] {
         assert_eq!(
-            renderer.download_probe(&gpu, 0, which).unwrap(),
-            plain.download_probe(&gpu, 0, which).unwrap(),
+            renderer.probes.download(&gpu, 0, which).unwrap(),
+            plain.probes.download(&gpu, 0, which).unwrap(),
             "{which:?} bake changed by a dynamic box"
         );
     }

@@ -37,6 +37,7 @@ use hecs::{Entity, World};
 use planar_reflection::PlanarReflectionPass;
 use probe_bake::ProbeBakePass;
 use probes::ProbeAtlas;
+pub use probes::ProbeTexture;
 use reach::{ProbeChoice, ProbeInfluence};
 use shadow_map::{ShadowMapPass, ShadowView};
 use std::time::Instant;
@@ -133,19 +134,6 @@ pub struct Renderer {
     /// Probe bakes performed by this renderer (tests check that moving lights or
     /// dynamic objects never causes one).
     pub bakes_done: usize,
-}
-
-/// The two cubes each probe bakes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ProbeTexture {
-    /// Prefiltered radiance (reflections, refractions).
-    Radiance,
-    /// Boundary transmittance with plain-blur mips (LC shadows).
-    Transmittance,
-}
-
-impl ProbeTexture {
-    pub const ALL: [ProbeTexture; 2] = [ProbeTexture::Radiance, ProbeTexture::Transmittance];
 }
 
 /// World bounds of every mesh entity (a directional light's shadow frustum covers them).
@@ -699,62 +687,6 @@ impl Renderer {
     /// Forgets the uploaded meshes and textures (the world was rebuilt with new assets).
     pub fn forget_scene_assets(&mut self) {
         self.scene.forget_assets();
-    }
-
-    fn probe_texture(&self, which: ProbeTexture) -> &wgpu::Texture {
-        match which {
-            ProbeTexture::Radiance => &self.probes.radiance,
-            ProbeTexture::Transmittance => &self.probes.transmittance,
-        }
-    }
-
-    /// Copies one of a probe's baked cubes (all mips) to the CPU.
-    pub fn download_probe(&self, gpu: &Gpu, slot: u32, which: ProbeTexture) -> Result<crate::probe_cache::CubeData> {
-        let texture = self.probe_texture(which);
-        let mut levels = Vec::with_capacity(texture.mip_level_count() as usize);
-        for mip in 0..texture.mip_level_count() {
-            let mut level = Vec::new();
-            for face in 0..6 {
-                let (_, _, bytes) = target::read_layer_bytes(&gpu.device, &gpu.queue, texture, slot * 6 + face, mip)?;
-                level.extend_from_slice(&bytes);
-            }
-            levels.push(level);
-        }
-        Ok(crate::probe_cache::CubeData {
-            size: texture.width(),
-            levels,
-        })
-    }
-
-    /// Uploads one of a probe's cubes (as read from a bake file) into its atlas slot.
-    pub fn upload_probe(&self, gpu: &Gpu, slot: u32, which: ProbeTexture, cube: &crate::probe_cache::CubeData) {
-        let texture = self.probe_texture(which);
-        for (mip, level) in cube.levels.iter().enumerate() {
-            let s = cube.level_size(mip);
-            gpu.queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture,
-                    mip_level: mip as u32,
-                    origin: wgpu::Origin3d {
-                        x: 0,
-                        y: 0,
-                        z: slot * 6,
-                    },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                level,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(s * 8),
-                    rows_per_image: Some(s),
-                },
-                wgpu::Extent3d {
-                    width: s,
-                    height: s,
-                    depth_or_array_layers: 6,
-                },
-            );
-        }
     }
 
     /// GPU pass times of the oldest finished frame, if one is ready (profiling on).

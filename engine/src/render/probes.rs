@@ -6,14 +6,31 @@
 //!
 //! All probes of a scene share one face size and mip count (a cube array has one size);
 //! the scene loader checks it. The environment bind group that exposes the atlas to
-//! shaders is built in `environment.rs`.
+//! shaders is built in `environment.rs`. A slot's cubes go to and from the CPU (bake
+//! files) through [`ProbeAtlas::upload`] and [`ProbeAtlas::download`].
 
 use super::reach::ProbeInfluence;
 use super::uniforms::{GpuProbe, ProbeUniforms, MAX_PROBES};
 use crate::components::ReflectionProbe;
+use crate::cube_file::CubeData;
+use crate::error::Result;
+use crate::gpu::Gpu;
 use hecs::Entity;
 
 pub const RADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// The two cubes each probe bakes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProbeTexture {
+    /// Prefiltered radiance (reflections, refractions).
+    Radiance,
+    /// Boundary transmittance with plain-blur mips (LC shadows).
+    Transmittance,
+}
+
+impl ProbeTexture {
+    pub const ALL: [ProbeTexture; 2] = [ProbeTexture::Radiance, ProbeTexture::Transmittance];
+}
 
 pub struct ProbeAtlas {
     pub radiance: wgpu::Texture,
@@ -131,6 +148,64 @@ impl ProbeAtlas {
             .iter()
             .map(|(slot, p, e)| ProbeInfluence::new(*e, *slot, &p.influence))
             .collect()
+    }
+
+    /// One of the atlas's two cube arrays.
+    pub fn texture(&self, which: ProbeTexture) -> &wgpu::Texture {
+        match which {
+            ProbeTexture::Radiance => &self.radiance,
+            ProbeTexture::Transmittance => &self.transmittance,
+        }
+    }
+
+    /// Copies one of a probe's baked cubes (all mips) to the CPU.
+    pub fn download(&self, gpu: &Gpu, slot: u32, which: ProbeTexture) -> Result<CubeData> {
+        let texture = self.texture(which);
+        let mut levels = Vec::with_capacity(texture.mip_level_count() as usize);
+        for mip in 0..texture.mip_level_count() {
+            let mut level = Vec::new();
+            for face in 0..6 {
+                let (_, _, bytes) =
+                    super::target::read_layer_bytes(&gpu.device, &gpu.queue, texture, slot * 6 + face, mip)?;
+                level.extend_from_slice(&bytes);
+            }
+            levels.push(level);
+        }
+        Ok(CubeData {
+            size: texture.width(),
+            levels,
+        })
+    }
+
+    /// Uploads one of a probe's cubes (as read from a bake file) into its atlas slot.
+    pub fn upload(&self, gpu: &Gpu, slot: u32, which: ProbeTexture, cube: &CubeData) {
+        let texture = self.texture(which);
+        for (mip, level) in cube.levels.iter().enumerate() {
+            let s = cube.level_size(mip);
+            gpu.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture,
+                    mip_level: mip as u32,
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: 0,
+                        z: slot * 6,
+                    },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                level,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(s * 8),
+                    rows_per_image: Some(s),
+                },
+                wgpu::Extent3d {
+                    width: s,
+                    height: s,
+                    depth_or_array_layers: 6,
+                },
+            );
+        }
     }
 
     /// A 2D view of one face and mip of slot `slot` of an atlas texture, for writing.

@@ -338,7 +338,7 @@ fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: &engine::gp
             job.probe += 1;
             job.step = 0;
             gpu.wait_idle();
-            let hash = engine::probe_cache::probe_hash(&scene.world, &scene.assets, &scene.settings, probe);
+            let hash = engine::bake_hash::probe_hash(&scene.world, &scene.assets, &scene.settings, probe);
             let dir = engine::probe_cache::bake_dir(&scene.path);
             engine::probe_cache::save_probe(renderer, gpu, slot, &name, hash, &dir)?;
             editor.mark_baked(&name);

@@ -5,9 +5,9 @@
 
 use super::document::Document;
 use anyhow::{Context, Result};
+use engine::bake_hash::probe_hash;
 use engine::components::{Name, Parent};
 use engine::hecs::Entity;
-use engine::probe_cache::probe_hash;
 use engine::render::scene_probes;
 use engine::scene::{EntityDesc, Scene};
 use std::collections::HashMap;

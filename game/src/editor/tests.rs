@@ -226,7 +226,8 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
         .position(|(_, p)| p.name == "hall_probe")
         .unwrap() as u32;
     let bake = |r: &engine::render::Renderer| {
-        r.download_probe(&gpu, slot, engine::render::ProbeTexture::Radiance)
+        r.probes
+            .download(&gpu, slot, engine::render::ProbeTexture::Radiance)
             .unwrap()
             .levels[0]
             .clone()

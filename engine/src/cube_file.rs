@@ -1,0 +1,197 @@
+//! The file format of a baked probe cube: KTX2 (`R16G16B16A16_SFLOAT`, six faces, every
+//! mip), with the hash of what the bake saw in its key/value data. A pure codec: bytes
+//! in, texels and hash out, and back. The writer is ours (the `ktx2` crate reads only);
+//! the reader is the `ktx2` crate plus the checks a bake needs (format, size, faces,
+//! levels, byte lengths, hash).
+
+use crate::error::{EngineError, Result};
+use std::path::Path;
+
+/// KTX2 key under which the content hash is stored (hex).
+pub const HASH_KEY: &str = "lcengine.bakeHash";
+
+const KTX2_IDENTIFIER: [u8; 12] = [0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A];
+const VK_FORMAT_R16G16B16A16_SFLOAT: u32 = 97;
+const BYTES_PER_TEXEL: usize = 8;
+
+/// A cube map's texels: `levels[m]` holds the six faces of mip m (+X, -X, +Y, -Y, +Z, -Z),
+/// each `size >> m` squared RGBA16F texels, rows from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CubeData {
+    pub size: u32,
+    pub levels: Vec<Vec<u8>>,
+}
+
+impl CubeData {
+    pub fn level_size(&self, mip: usize) -> u32 {
+        (self.size >> mip).max(1)
+    }
+    pub fn level_bytes(size: u32, mip: usize) -> usize {
+        let s = (size >> mip).max(1) as usize;
+        6 * s * s * BYTES_PER_TEXEL
+    }
+}
+
+fn ktx_err(path: &Path, message: impl Into<String>) -> EngineError {
+    EngineError::Bake {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// KTX2 bytes of `cube`, with `hash` in the key/value data.
+pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
+    let levels = cube.levels.len() as u32;
+    let header_len = 12 + 9 * 4 + 4 * 4 + 2 * 8;
+    let level_index_len = 24 * levels as usize;
+
+    // Data format descriptor: one basic block, four 16-bit float samples (R, G, B, A).
+    let mut dfd = Vec::new();
+    let samples = 4usize;
+    let block_size = 24 + 16 * samples;
+    dfd.extend_from_slice(&((4 + block_size) as u32).to_le_bytes());
+    dfd.extend_from_slice(&0u32.to_le_bytes()); // vendor 0 (Khronos), descriptor type 0 (basic)
+    dfd.extend_from_slice(&2u16.to_le_bytes()); // version 2
+    dfd.extend_from_slice(&(block_size as u16).to_le_bytes());
+    dfd.extend_from_slice(&[1, 1, 1, 0]); // RGBSDA model, BT.709 primaries, linear transfer, straight alpha
+    dfd.extend_from_slice(&[0, 0, 0, 0]); // texel block 1x1x1x1
+    dfd.extend_from_slice(&[8, 0, 0, 0, 0, 0, 0, 0]); // bytes per plane
+    for (i, channel) in [0u8, 1, 2, 15].iter().enumerate() {
+        dfd.extend_from_slice(&((16 * i) as u16).to_le_bytes()); // bit offset
+        dfd.push(15); // bit length - 1
+        dfd.push(channel | 0x80 | 0x40); // float, signed
+        dfd.extend_from_slice(&[0, 0, 0, 0]); // sample position
+        dfd.extend_from_slice(&0xBF80_0000u32.to_le_bytes()); // lower: -1.0
+        dfd.extend_from_slice(&0x3F80_0000u32.to_le_bytes()); // upper: 1.0
+    }
+
+    // Key/value data: the writer and the content hash.
+    let mut kvd = Vec::new();
+    for (key, value) in [
+        ("KTXwriter", "lc-engine".to_string()),
+        (HASH_KEY, format!("{hash:016x}")),
+    ] {
+        let entry_len = key.len() + 1 + value.len() + 1;
+        kvd.extend_from_slice(&(entry_len as u32).to_le_bytes());
+        kvd.extend_from_slice(key.as_bytes());
+        kvd.push(0);
+        kvd.extend_from_slice(value.as_bytes());
+        kvd.push(0);
+        while kvd.len() % 4 != 0 {
+            kvd.push(0);
+        }
+    }
+
+    let dfd_offset = header_len + level_index_len;
+    let kvd_offset = dfd_offset + dfd.len();
+    let mut data_offset = kvd_offset + kvd.len();
+    // Level data is stored smallest mip first, each level aligned to 8 bytes
+    // (lcm of the texel size and 4).
+    let align = |v: usize| v.div_ceil(8) * 8;
+    let mut level_offsets = vec![0usize; levels as usize];
+    for m in (0..levels as usize).rev() {
+        data_offset = align(data_offset);
+        level_offsets[m] = data_offset;
+        data_offset += cube.levels[m].len();
+    }
+
+    let mut out = Vec::with_capacity(data_offset);
+    out.extend_from_slice(&KTX2_IDENTIFIER);
+    for v in [
+        VK_FORMAT_R16G16B16A16_SFLOAT,
+        2,
+        cube.size,
+        cube.size,
+        0,
+        0,
+        6,
+        levels,
+        0,
+    ] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    for v in [dfd_offset as u32, dfd.len() as u32, kvd_offset as u32, kvd.len() as u32] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out.extend_from_slice(&0u64.to_le_bytes()); // no supercompression global data
+    out.extend_from_slice(&0u64.to_le_bytes());
+    for (level, offset) in cube.levels.iter().zip(&level_offsets) {
+        let len = level.len() as u64;
+        for v in [*offset as u64, len, len] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    out.extend_from_slice(&dfd);
+    out.extend_from_slice(&kvd);
+    for m in (0..levels as usize).rev() {
+        out.resize(level_offsets[m], 0);
+        out.extend_from_slice(&cube.levels[m]);
+    }
+    out
+}
+
+/// Writes `cube` to `path` atomically (temporary file in the same folder, then rename),
+/// so an interrupted write never leaves a truncated bake behind.
+pub fn write_ktx2(path: &Path, cube: &CubeData, hash: u64) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| EngineError::io(dir, e))?;
+    }
+    let tmp = path.with_extension("ktx2.tmp");
+    std::fs::write(&tmp, encode_ktx2(cube, hash)).map_err(|e| EngineError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| EngineError::io(path, e))
+}
+
+/// Reads a probe bake, checking it is a cube of `size` with `mips` RGBA16F levels.
+/// Returns the texels and the stored hash.
+pub fn read_ktx2(path: &Path, size: u32, mips: u32) -> Result<(CubeData, u64)> {
+    let bytes = crate::assets::read_asset_file(path)?;
+    decode_ktx2(path, &bytes, size, mips)
+}
+
+pub fn decode_ktx2(path: &Path, bytes: &[u8], size: u32, mips: u32) -> Result<(CubeData, u64)> {
+    let reader = ktx2::Reader::new(bytes).map_err(|e| ktx_err(path, format!("not a valid KTX2 file: {e:?}")))?;
+    let h = reader.header();
+    if h.format != Some(ktx2::Format::R16G16B16A16_SFLOAT) {
+        return Err(ktx_err(
+            path,
+            format!("format {:?}, expected R16G16B16A16_SFLOAT", h.format),
+        ));
+    }
+    if h.supercompression_scheme.is_some() {
+        return Err(ktx_err(path, "supercompressed data is not supported"));
+    }
+    if (h.pixel_width, h.pixel_height, h.face_count, h.layer_count) != (size, size, 6, 0) {
+        return Err(ktx_err(
+            path,
+            format!(
+                "{}x{}, {} faces, {} layers; expected a {size}x{size} cube",
+                h.pixel_width, h.pixel_height, h.face_count, h.layer_count
+            ),
+        ));
+    }
+    if h.level_count != mips {
+        return Err(ktx_err(path, format!("{} mip levels, expected {mips}", h.level_count)));
+    }
+    let mut levels = Vec::with_capacity(mips as usize);
+    for (m, level) in reader.levels().enumerate() {
+        let expected = CubeData::level_bytes(size, m);
+        if level.data.len() != expected {
+            return Err(ktx_err(
+                path,
+                format!("level {m} holds {} bytes, expected {expected}", level.data.len()),
+            ));
+        }
+        levels.push(level.data.to_vec());
+    }
+    let hash = reader
+        .key_value_data()
+        .find(|(k, _)| *k == HASH_KEY)
+        .and_then(|(_, v)| {
+            std::str::from_utf8(v)
+                .ok()
+                .map(|s| s.trim_end_matches('\0').to_string())
+        })
+        .and_then(|s| u64::from_str_radix(&s, 16).ok())
+        .ok_or_else(|| ktx_err(path, format!("no {HASH_KEY} entry")))?;
+    Ok((CubeData { size, levels }, hash))
+}
