@@ -1,10 +1,18 @@
-//! Systems: plain functions over the world. The frame loops call them in one order
-//! (`game/src/play.rs`: player → `animate` → `propagate_transforms` → gameplay).
+//! Systems: plain functions over the world. [`tick`] is the engine's part of a frame, in
+//! its one order (`animate` → `propagate_transforms`); play runs the player before it and
+//! gameplay after it, the bench runs it alone.
 
 use crate::components::{Bob, DayCycle, GlobalTransform, Parent, PathFollow, Spin, Transform};
 use glam::{Mat4, Vec3};
 use hecs::{Entity, World};
 use std::collections::HashMap;
+
+/// Advances the world by `dt` seconds: animations (spins, paths, bobs, the day cycle),
+/// then the hierarchy's world transforms.
+pub fn tick(world: &mut World, dt: f32) {
+    animate(world, dt);
+    propagate_transforms(world);
+}
 
 /// Resolves every `Transform` (local, relative to its `Parent`) to a world matrix in
 /// `GlobalTransform`. Entities without a `GlobalTransform` get one. A parent chain that

@@ -580,8 +580,7 @@ fn bench_frame(
     camera: Option<&str>,
     target: &OffscreenTarget,
 ) -> Result<(f64, engine::render::FrameCpuTimes)> {
-    engine::systems::animate(&mut scene.world, 1.0 / 60.0);
-    engine::systems::propagate_transforms(&mut scene.world);
+    engine::systems::tick(&mut scene.world, 1.0 / 60.0);
     let size = target.size;
     let view = camera_view(scene, camera, size.0 as f32 / size.1 as f32)?;
     let start = Instant::now();

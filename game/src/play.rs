@@ -20,7 +20,6 @@ use engine::components::{DayCycle, Transform};
 use engine::hecs::Entity;
 use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
-use engine::systems::propagate_transforms;
 use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::{DeviceEvent, ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -158,7 +157,8 @@ impl App {
         self.last_frame = now;
         let dt = if self.path.is_some() { PATH_DT } else { wall_dt };
 
-        // Systems, in frame order: player (or path) → animations → hierarchy → gameplay.
+        // Systems, in frame order: player (or path) → the engine tick (animations,
+        // hierarchy) → gameplay.
         let camera_transform = match &self.path {
             Some(path) => {
                 let t = path.sample(self.frames as f32 * PATH_DT);
@@ -184,8 +184,7 @@ impl App {
         if self.scrub != 0.0 {
             engine::systems::scrub_day(&mut self.scene.world, self.scrub * SCRUB_HOURS_PER_SECOND * dt);
         }
-        engine::systems::animate(&mut self.scene.world, dt);
-        propagate_transforms(&mut self.scene.world);
+        engine::systems::tick(&mut self.scene.world, dt);
         let feet = camera_transform.translation - engine::glam::Vec3::Y * EYE_HEIGHT;
         for name in self
             .hunt
