@@ -57,7 +57,8 @@ pub struct ForwardPass {
     layout: wgpu::PipelineLayout,
     front_face: wgpu::FrontFace,
     shading: Shading,
-    pipelines: HashMap<VariantKey, wgpu::RenderPipeline>,
+    /// Each variant's pipeline with its readable name (the debug group it records under).
+    pipelines: HashMap<VariantKey, (wgpu::RenderPipeline, String)>,
     /// Depth-only pipelines (culled, double-sided) that lay down the depth first, so the
     /// shading pipelines shade each pixel once; None: shade with a plain depth test.
     depth_prepass: Option<[wgpu::RenderPipeline; 2]>,
@@ -89,44 +90,21 @@ impl ForwardPass {
             ],
             immediate_size: 0,
         });
-        let depth_only = |cull: Option<wgpu::Face>| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("depth prepass"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(vertex_layout())],
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
+        let depth_only = |cull| {
+            scene_pipeline(
+                device,
+                &module,
+                &layout,
+                PipelineShape {
+                    label: "depth prepass",
                     front_face,
-                    cull_mode: cull,
-                    ..Default::default()
+                    cull,
+                    depth: LAY_DOWN_DEPTH,
+                    fragment_entry: "fs_depth_only",
+                    constants: &[],
+                    color_writes: wgpu::ColorWrites::empty(),
                 },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                // The pass's colour target, masked: the pipeline must match the pass.
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_depth_only"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: HDR_FORMAT,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::empty(),
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+            )
         };
         let depth_prepass = if depth_prepass {
             Some(shaders::validated(device, "forward.wgsl", "depth prepass", || {
@@ -187,66 +165,31 @@ impl ForwardPass {
         Ok(())
     }
 
-    fn build(&self, device: &wgpu::Device, key: &VariantKey) -> Result<wgpu::RenderPipeline> {
+    fn build(&self, device: &wgpu::Device, key: &VariantKey) -> Result<(wgpu::RenderPipeline, String)> {
         let constants = key.constants();
-        let label = format!("{} [{}]", self.label, key.label());
-        let compilation_options = wgpu::PipelineCompilationOptions {
+        let name = key.label();
+        let label = format!("{} [{name}]", self.label);
+        let shape = PipelineShape {
+            label: &label,
+            front_face: self.front_face,
+            cull: (!key.double_sided()).then_some(wgpu::Face::Back),
+            // After a depth prepass, shade only the fragments that laid down the depth.
+            depth: if self.depth_prepass.is_some() {
+                (false, wgpu::CompareFunction::Equal)
+            } else {
+                LAY_DOWN_DEPTH
+            },
+            fragment_entry: match self.shading {
+                Shading::Lit => "fs_main",
+                Shading::Transmittance => "fs_transmittance",
+            },
             constants: &constants,
-            ..Default::default()
+            color_writes: wgpu::ColorWrites::ALL,
         };
-        let entry_point = match self.shading {
-            Shading::Lit => "fs_main",
-            Shading::Transmittance => "fs_transmittance",
-        };
-        shaders::validated(device, "forward.wgsl", &label, || {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(&label),
-                layout: Some(&self.layout),
-                vertex: wgpu::VertexState {
-                    module: &self.module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: compilation_options.clone(),
-                    buffers: &[Some(vertex_layout())],
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    front_face: self.front_face,
-                    cull_mode: (!key.double_sided()).then_some(wgpu::Face::Back),
-                    ..Default::default()
-                },
-                // After a depth prepass, shade only the fragments that laid down the depth.
-                depth_stencil: Some(if self.depth_prepass.is_some() {
-                    wgpu::DepthStencilState {
-                        format: DEPTH_FORMAT,
-                        depth_write_enabled: Some(false),
-                        depth_compare: Some(wgpu::CompareFunction::Equal),
-                        stencil: Default::default(),
-                        bias: Default::default(),
-                    }
-                } else {
-                    wgpu::DepthStencilState {
-                        format: DEPTH_FORMAT,
-                        depth_write_enabled: Some(true),
-                        depth_compare: Some(wgpu::CompareFunction::Less),
-                        stencil: Default::default(),
-                        bias: Default::default(),
-                    }
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &self.module,
-                    entry_point: Some(entry_point),
-                    compilation_options,
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: HDR_FORMAT,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        })
+        let pipeline = shaders::validated(device, "forward.wgsl", &label, || {
+            scene_pipeline(device, &self.module, &self.layout, shape)
+        })?;
+        Ok((pipeline, name))
     }
 
     /// Pipelines this pass has built and how long they took.
@@ -254,23 +197,10 @@ impl ForwardPass {
         self.stats
     }
 
-    /// The distinct variants the draws `select` accepts use in a `frame`.
-    pub fn variants_in_use(
-        &self,
-        frame: FrameVariant,
-        draws: &[DrawItem],
-        select: impl Fn(&DrawItem) -> bool,
-    ) -> Vec<VariantKey> {
-        let mut keys: Vec<VariantKey> = draws.iter().filter(|d| select(d)).map(|d| self.key(frame, d)).collect();
-        keys.sort();
-        keys.dedup();
-        keys
-    }
-
     /// Records the pass over the draws `select` accepts, after clearing the colour target
     /// to `clear` (RGBA). Single-sided draws go first, then double-sided ones, each group
     /// by variant in the draws' order. Their pipelines must have been prepared for
-    /// `frame`. `profiler` adds GPU timestamps.
+    /// `frame`. `profiler` adds GPU timestamps. Returns how many variants it drew with.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
@@ -284,7 +214,8 @@ impl ForwardPass {
         draws: &[DrawItem],
         select: impl Fn(&DrawItem) -> bool,
         clear: [f32; 4],
-    ) {
+    ) -> usize {
+        let mut variants = 0;
         let query = profiler.map(|p| p.begin_pass_query(self.label, encoder));
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -331,11 +262,12 @@ impl ForwardPass {
                     }
                 }
                 for key in keys {
-                    let Some(pipeline) = self.pipelines.get(&key) else {
+                    let Some((pipeline, name)) = self.pipelines.get(&key) else {
                         log::error!("{}: variant {} was not prepared", self.label, key.label());
                         continue;
                     };
-                    pass.push_debug_group(&key.label());
+                    variants += 1;
+                    pass.push_debug_group(name);
                     pass.set_pipeline(pipeline);
                     scene.record_draws(&mut pass, draws, |d| select(d) && self.key(frame, d) == key);
                     pass.pop_debug_group();
@@ -345,7 +277,76 @@ impl ForwardPass {
         if let (Some(p), Some(q)) = (profiler, query) {
             p.end_query(encoder, q);
         }
+        variants
     }
+}
+
+/// Depth write and test of a pass without a prepass, and of the prepass itself.
+const LAY_DOWN_DEPTH: (bool, wgpu::CompareFunction) = (true, wgpu::CompareFunction::Less);
+
+/// What differs between the pipelines of a forward pass; the vertex stage, topology and
+/// target format are the same for all.
+struct PipelineShape<'a> {
+    label: &'a str,
+    front_face: wgpu::FrontFace,
+    cull: Option<wgpu::Face>,
+    /// Depth write, depth test.
+    depth: (bool, wgpu::CompareFunction),
+    fragment_entry: &'a str,
+    /// Pipeline-overridable constants (both stages).
+    constants: &'a [(&'a str, f64)],
+    color_writes: wgpu::ColorWrites,
+}
+
+/// A pipeline drawing scene meshes from `shaders/forward.wgsl` into the HDR target.
+fn scene_pipeline(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+    shape: PipelineShape<'_>,
+) -> wgpu::RenderPipeline {
+    let compilation_options = wgpu::PipelineCompilationOptions {
+        constants: shape.constants,
+        ..Default::default()
+    };
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(shape.label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some("vs_main"),
+            compilation_options: compilation_options.clone(),
+            buffers: &[Some(vertex_layout())],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: shape.front_face,
+            cull_mode: shape.cull,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(shape.depth.0),
+            depth_compare: Some(shape.depth.1),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        // A depth-only pipeline keeps the pass's colour target, masked: pipeline and pass
+        // must agree on their attachments.
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(shape.fragment_entry),
+            compilation_options,
+            targets: &[Some(wgpu::ColorTargetState {
+                format: HDR_FORMAT,
+                blend: None,
+                write_mask: shape.color_writes,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
 }
 
 /// Colour (HDR) and depth textures of one size, recreated when the size changes.

@@ -299,25 +299,14 @@ impl Renderer {
         assets: &crate::assets::Assets,
         settings: &RenderSettings,
     ) -> Result<()> {
-        let lights = self.scene_lights(world);
-        let gpu_lights: Vec<GpuLight> = lights.iter().map(|(l, g)| GpuLight::new(l, g, None)).collect();
-        let probes = self.frame_probes(&gpu.queue, world, settings);
-        let draws = self.scene.prepare(
-            &gpu.device,
-            &gpu.queue,
-            world,
-            assets,
-            ProbeChoice::Overlapping(&probes),
-            &gpu_lights,
-        );
-        let reflector = Self::reflector(world).is_some() && settings.reflections.planar != PlanarMode::Off;
-        let frame = Self::frame_variant(settings, !probes.is_empty(), settings.shadows.maps_on(), reflector);
-        self.forward.prepare_variants(&gpu.device, frame, &draws, |_| true)?;
-        if reflector {
-            let mirrored = PlanarReflectionPass::frame_variant(frame);
+        // The extract step builds the camera view's; the mirrored view's follow, for every
+        // draw the mirror could show from some camera.
+        let inputs = self.extract(gpu, world, assets, settings)?;
+        if inputs.reflector.is_some() {
+            let mirrored = PlanarReflectionPass::frame_variant(inputs.frame);
             self.planar
                 .forward_mut()
-                .prepare_variants(&gpu.device, mirrored, &draws, |d| !d.planar)?;
+                .prepare_variants(&gpu.device, mirrored, &inputs.draws, |d| !d.planar)?;
         }
         Ok(())
     }
@@ -444,7 +433,7 @@ impl Renderer {
         let (environment, environment_without_planar) =
             self.environment
                 .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
-        match inputs.reflector {
+        let mirrored_variants = match inputs.reflector {
             Some((_, plane)) => self.planar.record(
                 device,
                 queue,
@@ -460,14 +449,17 @@ impl Renderer {
                 settings,
                 output.size,
             )?,
-            None => self.planar.disable(queue),
-        }
+            None => {
+                self.planar.disable(queue);
+                0
+            }
+        };
         cpu.passes.push(("planar_reflection", elapsed_ms(t)));
 
         // 4. Forward shading into HDR, with probes, shadow maps and the planar reflection.
         let t = Instant::now();
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
-        self.forward.record(
+        let camera_variants = self.forward.record(
             &mut encoder,
             Some(&self.profiler),
             targets.target(),
@@ -479,7 +471,7 @@ impl Renderer {
             |_| true,
             sky.extend(1.0).into(),
         );
-        cpu.variants_in_use = self.variants_in_use(&inputs);
+        cpu.variants_in_use = camera_variants + mirrored_variants;
         cpu.passes.push(("forward", elapsed_ms(t)));
 
         // 5. Tone mapping into the output.
@@ -502,25 +494,6 @@ impl Renderer {
             log::warn!("profiler: {e}");
         }
         Ok(cpu)
-    }
-
-    /// The distinct pipelines the frame's camera view and planar reflection use.
-    fn variants_in_use(&self, inputs: &FrameInputs) -> usize {
-        let camera = self
-            .forward
-            .variants_in_use(inputs.frame, &inputs.draws, |_| true)
-            .len();
-        let mirrored = match inputs.reflector {
-            Some(_) => {
-                let frame = PlanarReflectionPass::frame_variant(inputs.frame);
-                self.planar
-                    .forward()
-                    .variants_in_use(frame, &inputs.draws, |d| !d.planar)
-                    .len()
-            }
-            None => 0,
-        };
-        camera + mirrored
     }
 
     /// Renders one frame into a new offscreen target and reads it back (`game render`,

@@ -183,7 +183,8 @@ impl PlanarReflectionPass {
 
     /// Records the mirrored view of the draws `settings.reflections.planar` selects, culled
     /// against `plane`, with the `frame` features (less the planar reflection). The caller
-    /// binds `environment` without the planar target.
+    /// binds `environment` without the planar target. Returns how many variants it drew
+    /// with.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
@@ -200,7 +201,7 @@ impl PlanarReflectionPass {
         lights: &[GpuLight],
         settings: &RenderSettings,
         view_size: (u32, u32),
-    ) -> Result<()> {
+    ) -> Result<usize> {
         let mirrored = mirrored_view(camera, plane);
         let uniforms = FrameUniforms::new(mirrored.view_proj(), mirrored.position, settings, lights);
         self.view.write(queue, &uniforms);
@@ -227,7 +228,7 @@ impl PlanarReflectionPass {
         let frame = Self::frame_variant(frame);
         self.forward.prepare_variants(device, frame, draws, select)?;
         let target = self.target.as_ref().expect("created in new");
-        self.forward.record(
+        Ok(self.forward.record(
             encoder,
             Some(profiler),
             ForwardTarget {
@@ -241,8 +242,7 @@ impl PlanarReflectionPass {
             draws,
             select,
             [0.0; 4],
-        );
-        Ok(())
+        ))
     }
 
     /// The mirrored view's features: the frame's, without the reflection it is drawing.

@@ -65,15 +65,26 @@ pub fn draw_probes(bounds: &Aabb, pinned: Option<Entity>, choice: ProbeChoice<'_
             reach.probe_count = 1;
         }
         ProbeChoice::Overlapping(probes) => {
-            let mut found: Vec<(f32, u32)> = probes
-                .iter()
-                .filter_map(|p| overlap(bounds, &p.bounds).map(|v| (v, p.slot)))
-                .collect();
-            found.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-            for (dst, (_, slot)) in reach.probe_slots.iter_mut().zip(&found) {
+            // The best MAX_DRAW_PROBES so far, in order, kept by insertion: no allocation
+            // per draw per frame.
+            let mut best = [(0.0f32, 0u32); MAX_DRAW_PROBES];
+            let mut count = 0;
+            for p in probes {
+                let Some(volume) = overlap(bounds, &p.bounds) else {
+                    continue;
+                };
+                let ranks_before = |(v, slot): &(f32, u32)| *v > volume || (*v == volume && *slot < p.slot);
+                let at = best[..count].iter().take_while(|b| ranks_before(b)).count();
+                if at < MAX_DRAW_PROBES {
+                    count = (count + 1).min(MAX_DRAW_PROBES);
+                    best.copy_within(at..count - 1, at + 1);
+                    best[at] = (volume, p.slot);
+                }
+            }
+            for (dst, (_, slot)) in reach.probe_slots.iter_mut().zip(&best[..count]) {
                 *dst = *slot;
             }
-            reach.probe_count = found.len().min(MAX_DRAW_PROBES) as u32;
+            reach.probe_count = count as u32;
             reach.pinned_probe = pinned
                 .and_then(|e| probes.iter().find(|p| p.entity == e))
                 .map(|p| p.slot);
