@@ -210,8 +210,10 @@ def gltf(mesh, name, material):
         views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(data), "target": target})
         offset += len(data)
     count = len(mesh.positions)
-    lo = [round(min(p[i] for p in mesh.positions), 6) for i in range(3)]
-    hi = [round(max(p[i] for p in mesh.positions), 6) for i in range(3)]
+    # min and max of the stored float32 values, exactly: glTF validators compare them.
+    stored = [struct.unpack("<3f", pos[k : k + 12]) for k in range(0, len(pos), 12)]
+    lo = [min(p[i] for p in stored) for i in range(3)]
+    hi = [max(p[i] for p in stored) for i in range(3)]
     accessors.append({"bufferView": 0, "componentType": 5126, "count": count, "type": "VEC3", "min": lo, "max": hi})
     accessors.append({"bufferView": 1, "componentType": 5126, "count": count, "type": "VEC3"})
     accessors.append({"bufferView": 2, "componentType": 5126, "count": count, "type": "VEC2"})

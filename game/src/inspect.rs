@@ -1,7 +1,9 @@
-//! `game inspect FILE`: counts of what a scene or glTF file holds.
+//! `game inspect FILE`: counts of what a scene or glTF file holds. For glTF, every
+//! finding of the whole-file check too, then `errors: N, warnings: M`; errors exit 1.
 
 use crate::InspectArgs;
 use anyhow::{bail, Result};
+use engine::assets::gltf_check::Severity;
 use engine::scene::Scene;
 
 pub fn run(args: InspectArgs) -> Result<()> {
@@ -14,22 +16,41 @@ pub fn run(args: InspectArgs) -> Result<()> {
     let lines: Vec<(&str, usize)> = match ext.as_str() {
         "ron" => Scene::load(&args.file)?.summary(),
         "gltf" | "glb" => {
+            let bytes = engine::assets::read_asset_file(&args.file)?;
             let mut assets = engine::assets::Assets::default();
-            let gltf = engine::assets::gltf_import::load_gltf(&args.file, &mut assets)?;
-            let s = &gltf.stats;
-            vec![
-                ("nodes", s.nodes),
-                ("meshes", s.meshes),
-                ("primitives", s.primitives),
-                ("triangles", s.triangles),
-                ("materials", s.materials),
-                ("textures", s.textures),
-                ("images", s.images),
-                ("lights", s.lights),
-                ("cameras", s.cameras),
-                ("skins", s.skins),
-                ("animations", s.animations),
-            ]
+            let import = engine::assets::gltf_import::import_gltf(&args.file, &bytes, &mut assets);
+            if let Some(gltf) = &import.scene {
+                let s = &gltf.stats;
+                for (name, count) in [
+                    ("nodes", s.nodes),
+                    ("meshes", s.meshes),
+                    ("primitives", s.primitives),
+                    ("triangles", s.triangles),
+                    ("materials", s.materials),
+                    ("textures", s.textures),
+                    ("images", s.images),
+                    ("lights", s.lights),
+                    ("cameras", s.cameras),
+                    ("skins", s.skins),
+                    ("animations", s.animations),
+                ] {
+                    println!("{name}: {count}");
+                }
+            }
+            let findings = &import.findings;
+            for finding in &findings.0 {
+                let severity = match finding.severity {
+                    Severity::Error => "error",
+                    Severity::Warning => "warning",
+                };
+                println!("{severity}: {}: {finding}", args.file.display());
+            }
+            let errors = findings.errors().count();
+            println!("errors: {errors}, warnings: {}", findings.warnings().count());
+            if errors > 0 {
+                bail!("{}: {errors} glTF error(s)", args.file.display());
+            }
+            return Ok(());
         }
         _ => bail!(
             "{}: unknown file type (expected .ron, .gltf or .glb)",

@@ -164,6 +164,59 @@ fn inspect_rejects_broken_files_cleanly() {
     }
 }
 
+/// `inspect` on a glTF file prints every finding of the whole-file check, not only the
+/// first, each with its JSON pointer and code, then the totals; errors exit 1.
+#[test]
+fn inspect_lists_every_gltf_finding_with_totals() {
+    let dir = root().join("target/test-scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("three_faults.gltf");
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root().join("tests/data/gltf/invalid/valid_quad.gltf")).unwrap())
+            .unwrap();
+    doc["bufferViews"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({"buffer": 0, "byteLength": 24, "byteStride": 32}));
+    doc["nodes"] =
+        serde_json::json!([{"mesh": 0, "rotation": [0.5, 0.0, 0.0, 0.8]}, {"children": [2]}, {"children": [1]}]);
+    std::fs::write(&file, serde_json::to_vec_pretty(&doc).unwrap()).unwrap();
+    let o = game(&["inspect", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let l = lines(&o);
+    for expected in [
+        "/bufferViews/1/byteStride: byteStride 32 is greater than byteLength 24 [BUFFER_VIEW_TOO_BIG_BYTE_STRIDE]",
+        "/nodes/1: node is part of a node loop [NODE_LOOP]",
+        "/nodes/2: node is part of a node loop [NODE_LOOP]",
+        "/nodes/0/rotation: rotation has length",
+    ] {
+        assert!(
+            l.iter()
+                .any(|x| x.contains(expected) && x.contains("three_faults.gltf")),
+            "missing `{expected}` in {l:?}"
+        );
+    }
+    assert!(
+        l.iter()
+            .any(|x| x.starts_with("warning: ") && x.contains("[ROTATION_NON_UNIT]")),
+        "{l:?}"
+    );
+    assert_eq!(l.last().map(String::as_str), Some("errors: 3, warnings: 1"), "{l:?}");
+    let err = text(&o.stderr);
+    assert!(err.starts_with("error: ") && err.contains("3 glTF error(s)"), "{err}");
+
+    // A file with warnings only loads: exit 0, its counts, then the totals.
+    let o = game(&["inspect", "tests/data/gltf/BoxTextured.gltf"]);
+    assert!(o.status.success());
+    let l = lines(&o);
+    assert!(
+        l.iter()
+            .any(|x| x.starts_with("warning: ") && x.contains("[MESH_PRIMITIVE_ACCESSOR_WITHOUT_BYTESTRIDE]")),
+        "{l:?}"
+    );
+    assert_eq!(l.last().map(String::as_str), Some("errors: 0, warnings: 2"), "{l:?}");
+}
+
 fn read_png(path: &Path) -> image::RgbaImage {
     image::open(path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))

@@ -328,7 +328,7 @@ fn malformed_files_are_errors_not_panics() {
         (
             "accessor past its view",
             doc(&f32_bytes(&QUAD), json!({"bufferViews": good_views, "accessors": [position_accessor(0, 5)], "meshes": mesh})),
-            "accessor 0",
+            "/accessors/0: 5 elements",
         ),
         (
             "view past its buffer",
@@ -336,7 +336,7 @@ fn malformed_files_are_errors_not_panics() {
                 &f32_bytes(&QUAD),
                 json!({"bufferViews": [{"buffer": 0, "byteOffset": 16, "byteLength": 48}], "accessors": [position_accessor(0, 4)], "meshes": mesh}),
             ),
-            "buffer view 0",
+            "/bufferViews/0/byteLength",
         ),
         (
             "stride smaller than the element",
@@ -344,25 +344,25 @@ fn malformed_files_are_errors_not_panics() {
                 &f32_bytes(&QUAD),
                 json!({"bufferViews": [{"buffer": 0, "byteLength": 48, "byteStride": 4}], "accessors": [position_accessor(0, 4)], "meshes": mesh}),
             ),
-            "",
+            "[ACCESSOR_SMALL_BYTESTRIDE]",
         ),
-        ("index out of range", indexed_quad(5121, vec![0, 1, 2, 0, 2, 9]), "index 9"),
+        ("index out of range", indexed_quad(5121, vec![0, 1, 2, 0, 2, 9]), "/meshes/0/primitives/0/indices: primitive mesh0#0: index 9 is out of range (4 vertices) [ACCESSOR_INDEX_OOB]"),
         (
             // gltf-json's own validator indexes this without a check and panics.
             "attribute accessor out of range",
             serde_json::to_vec(&json!({"asset": {"version": "2.0"}, "meshes": [{"primitives": [{"attributes": {"POSITION": 7}}]}]})).unwrap(),
-            "out of range",
+            "/meshes/0/primitives/0/attributes/POSITION: accessor 7 does not exist",
         ),
         (
             "missing external buffer",
             serde_json::to_vec(&json!({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 48, "uri": "nowhere.bin"}]})).unwrap(),
-            "buffers",
+            "/buffers/0/uri",
         ),
         (
             "bad base64",
             serde_json::to_vec(&json!({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 48, "uri": "data:application/octet-stream;base64,@@@@"}]}))
                 .unwrap(),
-            "buffers",
+            "/buffers/0/uri: data URI: bad base64",
         ),
         (
             "unsupported required extension",
@@ -371,7 +371,7 @@ fn malformed_files_are_errors_not_panics() {
                 json!({"extensionsUsed": ["KHR_draco_mesh_compression"], "extensionsRequired": ["KHR_draco_mesh_compression"],
                     "bufferViews": good_views, "accessors": [position_accessor(0, 4)], "meshes": mesh}),
             ),
-            "KHR_draco_mesh_compression",
+            "/extensionsRequired/0: requires extension `KHR_draco_mesh_compression`",
         ),
         (
             "node cycle",
@@ -380,7 +380,7 @@ fn malformed_files_are_errors_not_panics() {
                 json!({"nodes": [{"children": [1]}, {"children": [0], "mesh": 0}], "bufferViews": good_views,
                     "accessors": [position_accessor(0, 4)], "meshes": mesh}),
             ),
-            "",
+            "/nodes/0: node is part of a node loop [NODE_LOOP]",
         ),
         (
             "non-finite position",
@@ -388,7 +388,7 @@ fn malformed_files_are_errors_not_panics() {
                 &f32_bytes(&[0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, 1.0, 1.0, 0.0]),
                 json!({"bufferViews": [{"buffer": 0, "byteLength": 36}], "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]}], "meshes": mesh}),
             ),
-            "non-finite",
+            "/accessors/0: primitive mesh0#0: non-finite vertex position [ACCESSOR_INVALID_FLOAT]",
         ),
     ];
     for (what, bytes, needle) in cases {
@@ -444,4 +444,182 @@ fn degenerate_normals_are_replaced_by_face_normals() {
     assert_eq!(normals[1], [0.0, 0.0, 1.0]);
     assert_eq!(normals[2], [0.0, 0.0, 1.0]);
     assert_eq!(normals[3], [0.0, 0.6, 0.8]);
+}
+
+/// Each file of `tests/data/gltf/invalid/` (see its README) gives its finding: the code,
+/// at the object's JSON pointer, with the severity the engine's code table gives it; a
+/// file with only warnings loads. Checked without the validator, which
+/// `tests/gltf_validator.rs` adds as the oracle.
+#[test]
+fn each_malformed_case_reports_its_code_at_its_pointer() {
+    use engine::assets::gltf_check::Severity::{self, Error, Warning};
+    use engine::assets::gltf_import::import_gltf;
+    let cases: &[(&str, &str, &str, Severity)] = &[
+        (
+            "buffer_data_uri_wrong_mime_type",
+            "BUFFER_DATA_URI_MIME_TYPE_INVALID",
+            "/buffers/1/uri",
+            Error,
+        ),
+        ("buffer_missing_file", "IO_ERROR", "/buffers/1/uri", Error),
+        (
+            "buffer_shorter_than_byte_length",
+            "BUFFER_BYTE_LENGTH_MISMATCH",
+            "/buffers/0",
+            Error,
+        ),
+        ("buffer_uri_bad_host", "INVALID_URI", "/buffers/1/uri", Error),
+        (
+            "buffer_view_past_its_buffer",
+            "BUFFER_VIEW_TOO_LONG",
+            "/bufferViews/1/byteLength",
+            Error,
+        ),
+        (
+            "byte_stride_not_multiple_of_4",
+            "VALUE_MULTIPLE_OF",
+            "/bufferViews/0/byteStride",
+            Error,
+        ),
+        (
+            "byte_stride_out_of_range",
+            "VALUE_NOT_IN_RANGE",
+            "/bufferViews/1/byteStride",
+            Error,
+        ),
+        (
+            "byte_stride_over_byte_length",
+            "BUFFER_VIEW_TOO_BIG_BYTE_STRIDE",
+            "/bufferViews/1/byteStride",
+            Error,
+        ),
+        ("image_file_missing", "IO_ERROR", "/images/0/uri", Warning),
+        ("no_scene", "NO_SCENE", "", Warning),
+        ("node_loop_unreached", "NODE_LOOP", "/nodes/2", Error),
+        ("node_loop_without_scene", "NODE_LOOP", "/nodes/1", Error),
+        (
+            "node_with_two_parents",
+            "NODE_PARENT_OVERRIDE",
+            "/nodes/1/children/0",
+            Error,
+        ),
+        (
+            "required_extension_unsupported",
+            "UNSUPPORTED_EXTENSION_REQUIRED",
+            "/extensionsRequired/0",
+            Error,
+        ),
+        ("rotation_non_unit", "ROTATION_NON_UNIT", "/nodes/0/rotation", Warning),
+        (
+            "scene_lists_a_child_node",
+            "SCENE_NON_ROOT_NODE",
+            "/scenes/1/nodes/0",
+            Error,
+        ),
+        (
+            "scene_unresolved_node",
+            "UNRESOLVED_REFERENCE",
+            "/scenes/1/nodes/0",
+            Error,
+        ),
+        (
+            "texture_unresolved_image_and_sampler",
+            "UNRESOLVED_REFERENCE",
+            "/textures/0/source",
+            Error,
+        ),
+        (
+            "unused_accessor_past_its_view",
+            "ACCESSOR_TOO_LONG",
+            "/accessors/1",
+            Error,
+        ),
+        (
+            "unused_buffer_data_uri_without_comma",
+            "INVALID_URI",
+            "/buffers/1/uri",
+            Error,
+        ),
+        (
+            "unused_buffer_malformed_data_uri",
+            "INVALID_URI",
+            "/buffers/1/uri",
+            Error,
+        ),
+        (
+            "unused_material_unresolved_texture",
+            "UNRESOLVED_REFERENCE",
+            "/materials/0/pbrMetallicRoughness/baseColorTexture/index",
+            Error,
+        ),
+    ];
+    let dir = scene_tests::repo_root().join("tests/data/gltf/invalid");
+    let on_disk = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "gltf"))
+        .count();
+    // Every case but the valid one and the one within tolerance is listed.
+    assert_eq!(
+        on_disk,
+        cases.len() + 2,
+        "a file of {} has no expectation here",
+        dir.display()
+    );
+    for &(file, code, pointer, severity) in cases {
+        let path = dir.join(format!("{file}.gltf"));
+        let mut assets = Assets::default();
+        let import = import_gltf(&path, &std::fs::read(&path).unwrap(), &mut assets);
+        let found = import
+            .findings
+            .0
+            .iter()
+            .find(|f| f.code == code && f.pointer == pointer);
+        let Some(found) = found else {
+            panic!("{file}: no {code} at `{pointer}`; found {:?}", import.findings.0)
+        };
+        assert_eq!(found.severity, severity, "{file}: {found}");
+        assert_eq!(import.scene.is_some(), !import.findings.has_errors(), "{file}");
+        if severity == Warning {
+            assert!(import.scene.is_some(), "{file}: a warning alone must not stop the load");
+        }
+    }
+    for file in ["valid_quad", "rotation_nearly_unit"] {
+        let path = dir.join(format!("{file}.gltf"));
+        let mut assets = Assets::default();
+        let import = import_gltf(&path, &std::fs::read(&path).unwrap(), &mut assets);
+        assert!(import.findings.0.is_empty(), "{file}: {:?}", import.findings.0);
+        assert_eq!(import.scene.expect(file).stats.triangles, 2);
+    }
+}
+
+/// A file without `scene` or `scenes` imports every root node (here a loop-free
+/// forest of two roots), and says so.
+#[test]
+fn a_file_without_scenes_imports_every_root() {
+    let d = doc(
+        &f32_bytes(&QUAD),
+        json!({
+            "bufferViews": [{"buffer": 0, "byteLength": 48}],
+            "accessors": [position_accessor(0, 4)],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "mode": 6}]}],
+            "nodes": [{"mesh": 0, "children": [2]}, {"mesh": 0}, {"mesh": 0}],
+        }),
+    );
+    let mut root = serde_json::from_slice::<Value>(&d).unwrap();
+    root.as_object_mut().unwrap().remove("scenes");
+    root.as_object_mut().unwrap().remove("scene");
+    let mut assets = Assets::default();
+    let import = engine::assets::gltf_import::import_gltf(
+        Path::new("built.gltf"),
+        &serde_json::to_vec(&root).unwrap(),
+        &mut assets,
+    );
+    let scene = import.scene.expect("loads");
+    assert_eq!(scene.nodes.len(), 3, "roots 0 and 1, and 0's child");
+    assert_eq!(scene.nodes.iter().filter(|n| n.parent.is_none()).count(), 2);
+    assert!(
+        import.findings.0.iter().any(|f| f.code == "NO_SCENE"),
+        "{:?}",
+        import.findings.0
+    );
 }

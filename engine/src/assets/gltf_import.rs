@@ -7,6 +7,7 @@
 //! Every accessor is bounds-checked against its buffer view before it is read, so a
 //! malformed file gives an error naming the accessor instead of a panic.
 
+use super::gltf_check::{self, Findings};
 use super::texture::{Filter, Wrap};
 use super::{Assets, MeshData, SamplerDesc, TextureData, Vertex};
 use crate::components::{Light, LightKind, Material, MeshHandle, Mobility, Name, Parent, TextureHandle, Transform};
@@ -81,72 +82,76 @@ pub fn load_gltf(path: &Path, assets: &mut Assets) -> Result<GltfScene> {
 }
 
 /// As [`load_gltf`], from bytes already in memory; `path` names the file in errors and
-/// is the base for relative URIs.
+/// is the base for relative URIs. Warnings are logged; any error fails the load, and
+/// the message lists every error in the file.
 pub fn load_gltf_from_slice(path: &Path, bytes: &[u8], assets: &mut Assets) -> Result<GltfScene> {
-    let base = path.parent().unwrap_or(Path::new("."));
-    // Parse, pre-check what gltf-json's validator would index without checking (it
-    // panics on a POSITION accessor index out of range), then validate.
-    // A GLB header whose total length is under its own 12 bytes underflows a subtraction
-    // in the gltf crate (a panic with overflow checks; found by fuzzing).
-    if let Some(length) = bytes
-        .strip_prefix(b"glTF")
-        .and_then(|rest| rest.get(4..8))
-        .map(|l| u32::from_le_bytes([l[0], l[1], l[2], l[3]]))
-    {
-        if length < 12 {
-            return Err(err(
-                path,
-                format!("GLB header length {length} is shorter than the header"),
-            ));
-        }
+    let GltfImport { scene, findings } = import_gltf(path, bytes, assets);
+    for warning in findings.warnings() {
+        log::warn!("{}: {warning}", path.display());
     }
-    let gltf::Gltf { document, blob } =
-        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| err(path, e.to_string()))?;
-    let json = document.into_json();
-    for (m, mesh) in json.meshes.iter().enumerate() {
-        for (p, prim) in mesh.primitives.iter().enumerate() {
-            for (semantic, accessor) in &prim.attributes {
-                if accessor.value() >= json.accessors.len() {
-                    return Err(err(
-                        path,
-                        format!(
-                            "meshes[{m}].primitives[{p}].attributes[{semantic:?}] = {} is out of range ({} accessors)",
-                            accessor.value(),
-                            json.accessors.len()
-                        ),
-                    ));
-                }
-            }
-        }
+    let errors: Vec<String> = findings.errors().map(ToString::to_string).collect();
+    match (scene, errors.len()) {
+        (Some(scene), 0) => Ok(scene),
+        (_, 1) => Err(err(path, errors[0].clone())),
+        (_, n) => Err(err(path, format!("{n} errors:\n  {}", errors.join("\n  ")))),
     }
-    // gltf's `Image::source` unwraps what the validator leaves unchecked: exactly one of
-    // `uri` and `bufferView`, and a `mimeType` with a view (found by fuzzing).
-    for (i, image) in json.images.iter().enumerate() {
-        let problem = match (&image.uri, &image.buffer_view) {
-            (Some(_), None) => None,
-            (None, Some(view)) if view.value() >= json.buffer_views.len() => Some(format!(
-                "bufferView {} is out of range ({} views)",
-                view.value(),
-                json.buffer_views.len()
-            )),
-            (None, Some(_)) if image.mime_type.is_none() => Some("has a bufferView but no mimeType".to_string()),
-            (None, Some(_)) => None,
-            (Some(_), Some(_)) => Some("has both a uri and a bufferView".to_string()),
-            (None, None) => Some("has neither a uri nor a bufferView".to_string()),
-        };
-        if let Some(problem) = problem {
-            return Err(err(path, format!("images[{i}] {problem}")));
-        }
-    }
-    let document = gltf::Document::from_json(json).map_err(|e| err(path, format!("invalid glTF: {e}")))?;
+}
 
-    for ext in document.extensions_required() {
-        if !SUPPORTED_REQUIRED_EXTENSIONS.contains(&ext) {
-            return Err(err(path, format!("requires unsupported extension `{ext}`")));
-        }
+/// What [`import_gltf`] found: the scene, unless there were errors, and every finding.
+pub struct GltfImport {
+    pub scene: Option<GltfScene>,
+    pub findings: Findings,
+}
+
+/// Checks the whole file ([`super::gltf_check`]) and imports it when no error was found.
+/// Never fails: every problem is a finding.
+pub fn import_gltf(path: &Path, bytes: &[u8], assets: &mut Assets) -> GltfImport {
+    let mut findings = Findings::default();
+    let scene = import_checked(path, bytes, assets, &mut findings);
+    GltfImport {
+        scene: scene.filter(|_| !findings.has_errors()),
+        findings,
     }
-    let buffers = load_buffers(path, base, &document, blob)?;
-    check_accessors(path, &document, &buffers)?;
+}
+
+fn import_checked(path: &Path, bytes: &[u8], assets: &mut Assets, findings: &mut Findings) -> Option<GltfScene> {
+    let base = path.parent().unwrap_or(Path::new("."));
+    gltf_check::check_glb_header(bytes, findings);
+    if findings.has_errors() {
+        return None;
+    }
+    let gltf::Gltf { document, blob } = match gltf::Gltf::from_slice_without_validation(bytes) {
+        Ok(g) => g,
+        Err(e) => {
+            gltf_check::parse_failure(&e.to_string(), findings);
+            return None;
+        }
+    };
+    let json = document.into_json();
+    let references_sound = gltf_check::check_json(&json, findings);
+    let buffers = gltf_check::load_buffers(&json, base, blob, findings);
+    if !references_sound {
+        return None;
+    }
+    if json.scene.is_none() && json.scenes.is_empty() && !json.nodes.is_empty() {
+        findings.add(
+            "NO_SCENE",
+            "",
+            "the file has no `scene` or `scenes`: every root node is imported",
+        );
+    }
+    let document = gltf::Document::from_json_without_validation(json);
+    check_accessors(&document, &buffers, findings);
+    check_attribute_types(&document, findings);
+    check_shared_views_without_stride(&document, findings);
+    check_texture_coordinates(&document, findings);
+    if findings.has_errors() {
+        return None;
+    }
+    let buffers: Vec<gltf::buffer::Data> = buffers
+        .into_iter()
+        .map(|b| gltf::buffer::Data(b.unwrap_or_default()))
+        .collect();
 
     let mut importer = Importer {
         path,
@@ -155,7 +160,7 @@ pub fn load_gltf_from_slice(path: &Path, bytes: &[u8], assets: &mut Assets) -> R
         assets,
         textures: HashMap::new(),
         stats: GltfStats::default(),
-        ignored: Vec::new(),
+        findings,
     };
     importer.stats.meshes = document.meshes().count();
     importer.stats.materials = document.materials().count();
@@ -166,19 +171,29 @@ pub fn load_gltf_from_slice(path: &Path, bytes: &[u8], assets: &mut Assets) -> R
     importer.stats.cameras = document.cameras().count();
     importer.stats.lights = document.lights().map(|l| l.count()).unwrap_or(0);
     if importer.stats.skins > 0 {
-        importer.ignored.push("skins");
+        importer.findings.add(
+            "UNSUPPORTED_FEATURE",
+            "/skins",
+            "skins are not evaluated: the rest pose is drawn",
+        );
     }
     if importer.stats.animations > 0 {
-        importer.ignored.push("animations");
+        importer.findings.add(
+            "UNSUPPORTED_FEATURE",
+            "/animations",
+            "animations are not played: the rest pose is drawn",
+        );
     }
 
     // Meshes first (each glTF mesh may be instanced by several nodes).
-    let mut meshes: Vec<Vec<(MeshHandle, Material)>> = Vec::new();
-    for mesh in document.meshes() {
-        meshes.push(importer.mesh(&mesh)?);
+    let meshes: Vec<Vec<(MeshHandle, Material)>> = document.meshes().map(|mesh| importer.mesh(&mesh)).collect();
+    let stats = importer.stats;
+    if findings.has_errors() {
+        return None;
     }
 
-    // Hierarchy: the default scene, else the first, else every root node.
+    // Hierarchy: the default scene, else the first, else every root node. The node
+    // graph is a forest (checked above), so the walk reaches each node once.
     let roots: Vec<gltf::Node> = match document.default_scene().or_else(|| document.scenes().next()) {
         Some(scene) => scene.nodes().collect(),
         None => {
@@ -192,18 +207,8 @@ pub fn load_gltf_from_slice(path: &Path, bytes: &[u8], assets: &mut Assets) -> R
         }
     };
     let mut nodes = Vec::new();
-    let mut visited = vec![false; document.nodes().count()];
     let mut stack: Vec<(gltf::Node, Option<usize>)> = roots.into_iter().rev().map(|n| (n, None)).collect();
     while let Some((node, parent)) = stack.pop() {
-        if std::mem::replace(&mut visited[node.index()], true) {
-            return Err(err(
-                path,
-                format!(
-                    "node {} is reached twice: the node graph has a cycle or a shared child",
-                    node.index()
-                ),
-            ));
-        }
         let local = match node.transform() {
             gltf::scene::Transform::Matrix { matrix } => Transform::from_matrix(Mat4::from_cols_array_2d(&matrix)),
             gltf::scene::Transform::Decomposed {
@@ -233,20 +238,9 @@ pub fn load_gltf_from_slice(path: &Path, bytes: &[u8], assets: &mut Assets) -> R
             stack.push((child, Some(index)));
         }
     }
-
-    let mut stats = importer.stats;
-    let ignored = importer.ignored;
+    let mut stats = stats;
     stats.nodes = nodes.len();
-    if !ignored.is_empty() {
-        let mut ignored = ignored;
-        ignored.dedup();
-        log::warn!(
-            "{}: {} not supported; loading the rest pose",
-            path.display(),
-            ignored.join(", ")
-        );
-    }
-    Ok(GltfScene {
+    Some(GltfScene {
         path: path.to_path_buf(),
         nodes,
         stats,
@@ -280,49 +274,12 @@ fn punctual_light(l: &gltf::khr_lights_punctual::Light) -> Light {
     }
 }
 
-/// Extensions a file may list as required: the ones whose data this importer reads.
-const SUPPORTED_REQUIRED_EXTENSIONS: &[&str] = &[
-    "KHR_lights_punctual",
-    "KHR_materials_transmission",
-    "KHR_materials_ior",
-    "KHR_materials_emissive_strength",
-];
-
-/// Checks every accessor (and sparse sub-accessor) lies inside its buffer view and every
-/// view inside its buffer, so the readers below cannot go out of bounds.
-fn check_accessors(path: &Path, document: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<()> {
-    let check_view = |view: &gltf::buffer::View, what: &str| -> Result<()> {
-        let data_len = buffers.get(view.buffer().index()).map(|b| b.0.len()).unwrap_or(0);
-        let end = view.offset().checked_add(view.length());
-        if end.is_none_or(|end| end > data_len) {
-            return Err(err(
-                path,
-                format!(
-                    "{what}: buffer view {} (offset {}, length {}) exceeds buffer {} of {} bytes",
-                    view.index(),
-                    view.offset(),
-                    view.length(),
-                    view.buffer().index(),
-                    data_len
-                ),
-            ));
-        }
-        Ok(())
-    };
-    let check_range = |view: &gltf::buffer::View,
-                       offset: usize,
-                       count: usize,
-                       elem: usize,
-                       stride: usize,
-                       what: &str|
-     -> Result<()> {
-        check_view(view, what)?;
-        if stride < elem && count > 1 {
-            return Err(err(
-                path,
-                format!("{what}: byte stride {stride} is smaller than the element size {elem}"),
-            ));
-        }
+/// Every accessor (and sparse sub-accessor) lies inside its buffer view, with a stride
+/// no smaller than its element, so the readers below cannot go out of bounds. Views
+/// whose buffer could not be read are skipped: that buffer already has its finding.
+fn check_accessors(document: &gltf::Document, buffers: &[Option<Vec<u8>>], findings: &mut Findings) {
+    let loaded = |view: &gltf::buffer::View| buffers.get(view.buffer().index()).is_some_and(Option::is_some);
+    let fits = |view: &gltf::buffer::View, offset: usize, count: usize, elem: usize, stride: usize| {
         let needed = if count == 0 {
             Some(0)
         } else {
@@ -331,76 +288,103 @@ fn check_accessors(path: &Path, document: &gltf::Document, buffers: &[gltf::buff
                 .and_then(|n| n.checked_add(elem))
                 .and_then(|n| n.checked_add(offset))
         };
-        if needed.is_none_or(|n| n > view.length()) {
-            return Err(err(
-                path,
-                format!("{what}: {count} elements of {elem} bytes (stride {stride}, offset {offset}) exceed buffer view {} of {} bytes", view.index(), view.length()),
-            ));
-        }
-        Ok(())
+        needed.is_some_and(|n| n <= view.length())
     };
     for acc in document.accessors() {
-        let what = format!("accessor {}", acc.index());
+        let at = format!("/accessors/{}", acc.index());
         let elem = acc.size();
-        if let Some(view) = acc.view() {
+        if let Some(view) = acc.view().filter(loaded) {
             let stride = view.stride().unwrap_or(elem);
-            check_range(&view, acc.offset(), acc.count(), elem, stride, &what)?;
+            if stride < elem && acc.count() > 1 {
+                findings.add(
+                    "ACCESSOR_SMALL_BYTESTRIDE",
+                    &at,
+                    format!(
+                        "buffer view {} has byteStride {stride}, less than the element's {elem} bytes",
+                        view.index()
+                    ),
+                );
+            } else if !fits(&view, acc.offset(), acc.count(), elem, stride) {
+                findings.add(
+                    "ACCESSOR_TOO_LONG",
+                    &at,
+                    format!(
+                        "{} elements of {elem} bytes (stride {stride}, offset {}) do not fit buffer view {} of {} bytes",
+                        acc.count(),
+                        acc.offset(),
+                        view.index(),
+                        view.length()
+                    ),
+                );
+            }
         }
-        if let Some(sparse) = acc.sparse() {
-            let idx = sparse.indices();
-            let idx_size = match idx.index_type() {
-                gltf::accessor::sparse::IndexType::U8 => 1,
-                gltf::accessor::sparse::IndexType::U16 => 2,
-                gltf::accessor::sparse::IndexType::U32 => 4,
+        let Some(sparse) = acc.sparse() else { continue };
+        let (idx, vals) = (sparse.indices(), sparse.values());
+        let idx_size = match idx.index_type() {
+            gltf::accessor::sparse::IndexType::U8 => 1,
+            gltf::accessor::sparse::IndexType::U16 => 2,
+            gltf::accessor::sparse::IndexType::U32 => 4,
+        };
+        if !loaded(&idx.view()) || !loaded(&vals.view()) {
+            continue;
+        }
+        let mut sound = true;
+        for (what, view, offset, elem) in [
+            ("indices", idx.view(), idx.offset(), idx_size),
+            ("values", vals.view(), vals.offset(), elem),
+        ] {
+            if !fits(&view, offset, sparse.count(), elem, elem) {
+                sound = false;
+                findings.add(
+                    "ACCESSOR_TOO_LONG",
+                    format!("{at}/sparse/{what}"),
+                    format!(
+                        "{} sparse {what} do not fit buffer view {} of {} bytes",
+                        sparse.count(),
+                        view.index(),
+                        view.length()
+                    ),
+                );
+            }
+        }
+        let data = buffers[idx.view().buffer().index()].as_deref().unwrap_or_default();
+        let start = idx.view().offset() + idx.offset();
+        let in_buffer = start
+            .checked_add(sparse.count() * idx_size)
+            .is_some_and(|end| end <= data.len());
+        if !sound || !in_buffer {
+            continue;
+        }
+        // Sparse indices must address elements of the accessor.
+        for k in 0..sparse.count() {
+            let at_byte = start + k * idx_size;
+            let i = match idx_size {
+                1 => data[at_byte] as usize,
+                2 => u16::from_le_bytes([data[at_byte], data[at_byte + 1]]) as usize,
+                _ => u32::from_le_bytes([data[at_byte], data[at_byte + 1], data[at_byte + 2], data[at_byte + 3]])
+                    as usize,
             };
-            check_range(
-                &idx.view(),
-                idx.offset(),
-                sparse.count(),
-                idx_size,
-                idx_size,
-                &format!("{what} sparse indices"),
-            )?;
-            let vals = sparse.values();
-            check_range(
-                &vals.view(),
-                vals.offset(),
-                sparse.count(),
-                elem,
-                elem,
-                &format!("{what} sparse values"),
-            )?;
-            // Sparse indices must address elements of the accessor.
-            let data = &buffers[idx.view().buffer().index()].0;
-            let start = idx.view().offset() + idx.offset();
-            for k in 0..sparse.count() {
-                let at = start + k * idx_size;
-                let i = match idx_size {
-                    1 => data[at] as usize,
-                    2 => u16::from_le_bytes([data[at], data[at + 1]]) as usize,
-                    _ => u32::from_le_bytes([data[at], data[at + 1], data[at + 2], data[at + 3]]) as usize,
-                };
-                if i >= acc.count() {
-                    return Err(err(
-                        path,
-                        format!("{what}: sparse index {i} is out of range (count {})", acc.count()),
-                    ));
-                }
+            if i >= acc.count() {
+                findings.add(
+                    "ACCESSOR_SPARSE_INDEX_OOB",
+                    format!("{at}/sparse/indices"),
+                    format!("sparse index {i} at {k} is out of range (count {})", acc.count()),
+                );
+                break;
             }
         }
     }
-    check_attribute_types(path, document)
 }
 
 /// The accessor type and component type of every attribute the importer reads, and of
 /// the indices, as the glTF spec's attribute table allows (the `gltf` crate's readers
 /// assume them: a VEC2 POSITION would be read as VEC3 past its data). Found by fuzzing.
-fn check_attribute_types(path: &Path, document: &gltf::Document) -> Result<()> {
+fn check_attribute_types(document: &gltf::Document, findings: &mut Findings) {
     use gltf::accessor::{DataType as C, Dimensions as D};
     use gltf::Semantic;
     for mesh in document.meshes() {
         for prim in mesh.primitives() {
-            let what = |attr: &str| format!("meshes[{}].primitives[{}].{attr}", mesh.index(), prim.index());
+            let at = format!("/meshes/{}/primitives/{}", mesh.index(), prim.index());
             for (semantic, acc) in prim.attributes() {
                 let (dims, comp, normalized) = (acc.dimensions(), acc.data_type(), acc.normalized());
                 let float_or_unorm = comp == C::F32 || (normalized && matches!(comp, C::U8 | C::U16));
@@ -412,34 +396,96 @@ fn check_attribute_types(path: &Path, document: &gltf::Document) -> Result<()> {
                     _ => true, // joints, weights, extras: not read
                 };
                 if !ok {
-                    return Err(err(
-                        path,
+                    findings.add(
+                        "MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_INVALID_FORMAT",
+                        format!("{at}/attributes/{}", semantic.to_string()),
                         format!(
-                            "{}: accessor {} is {dims:?} of {comp:?}{}, which the glTF spec does not allow for it",
-                            what(&format!("attributes[{semantic:?}]")),
+                            "accessor {} is {dims:?} of {comp:?}{}, which the glTF spec does not allow for it",
                             acc.index(),
                             if normalized { " (normalized)" } else { "" }
                         ),
-                    ));
+                    );
                 }
             }
             if let Some(acc) = prim.indices() {
                 if acc.dimensions() != D::Scalar || !matches!(acc.data_type(), C::U8 | C::U16 | C::U32) {
-                    return Err(err(
-                        path,
+                    findings.add(
+                        "MESH_PRIMITIVE_INDICES_ACCESSOR_INVALID_FORMAT",
+                        format!("{at}/indices"),
                         format!(
-                            "{}: accessor {} is {:?} of {:?}; indices must be unsigned scalars",
-                            what("indices"),
+                            "accessor {} is {:?} of {:?}; indices are unsigned scalars",
                             acc.index(),
                             acc.dimensions(),
                             acc.data_type()
                         ),
-                    ));
+                    );
                 }
             }
         }
     }
-    Ok(())
+}
+
+/// Each texture a primitive's material samples names a TEXCOORD_n the primitive has.
+fn check_texture_coordinates(document: &gltf::Document, findings: &mut Findings) {
+    for mesh in document.meshes() {
+        for prim in mesh.primitives() {
+            let material = prim.material();
+            let pbr = material.pbr_metallic_roughness();
+            let sets = [
+                pbr.base_color_texture().map(|t| ("baseColorTexture", t.tex_coord())),
+                pbr.metallic_roughness_texture()
+                    .map(|t| ("metallicRoughnessTexture", t.tex_coord())),
+                material.normal_texture().map(|t| ("normalTexture", t.tex_coord())),
+                material
+                    .occlusion_texture()
+                    .map(|t| ("occlusionTexture", t.tex_coord())),
+                material.emissive_texture().map(|t| ("emissiveTexture", t.tex_coord())),
+            ];
+            for (binding, set) in sets.into_iter().flatten() {
+                if prim.get(&gltf::Semantic::TexCoords(set)).is_none() {
+                    findings.add(
+                        "MESH_PRIMITIVE_TOO_FEW_TEXCOORDS",
+                        format!("/meshes/{}/primitives/{}/material", mesh.index(), prim.index()),
+                        format!("the material's {binding} needs TEXCOORD_{set}, which the primitive lacks"),
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Vertex attributes of different accessors sharing a view need its byteStride (glTF
+/// 2.0 final); older exporters put it on the accessor. Read tightly packed, which is the
+/// only reading such a file has.
+fn check_shared_views_without_stride(document: &gltf::Document, findings: &mut Findings) {
+    // The validator names every user of such a view but the lowest-numbered accessor.
+    let unstrided = |acc: &gltf::Accessor| acc.view().filter(|v| v.stride().is_none()).map(|v| v.index());
+    let mut first_user: HashMap<usize, usize> = HashMap::new();
+    for mesh in document.meshes() {
+        for prim in mesh.primitives() {
+            for (_, acc) in prim.attributes() {
+                if let Some(view) = unstrided(&acc) {
+                    let first = first_user.entry(view).or_insert(acc.index());
+                    *first = (*first).min(acc.index());
+                }
+            }
+        }
+    }
+    for mesh in document.meshes() {
+        for prim in mesh.primitives() {
+            for (semantic, acc) in prim.attributes() {
+                let Some(view) = unstrided(&acc) else { continue };
+                let first = first_user[&view];
+                if first != acc.index() {
+                    findings.add(
+                        "MESH_PRIMITIVE_ACCESSOR_WITHOUT_BYTESTRIDE",
+                        format!("/meshes/{}/primitives/{}/attributes/{}", mesh.index(), prim.index(), semantic.to_string()),
+                        format!("buffer view {view} is shared by accessors {first} and {} but has no byteStride; read tightly packed", acc.index()),
+                    );
+                }
+            }
+        }
+    }
 }
 
 struct Importer<'a> {
@@ -451,11 +497,13 @@ struct Importer<'a> {
     /// uploaded once per encoding.
     textures: HashMap<(usize, bool), TextureHandle>,
     stats: GltfStats,
-    ignored: Vec<&'static str>,
+    findings: &'a mut Findings,
 }
 
 impl Importer<'_> {
-    fn mesh(&mut self, mesh: &gltf::Mesh) -> Result<Vec<(MeshHandle, Material)>> {
+    /// The mesh's drawable primitives; a primitive with an error is left out and the
+    /// error recorded (the load then fails, after every mesh has been checked).
+    fn mesh(&mut self, mesh: &gltf::Mesh) -> Vec<(MeshHandle, Material)> {
         let mut out = Vec::new();
         for prim in mesh.primitives() {
             let name = format!(
@@ -463,10 +511,15 @@ impl Importer<'_> {
                 mesh.name().unwrap_or(&format!("mesh{}", mesh.index())),
                 prim.index()
             );
-            if prim.morph_targets().len() > 0 && !self.ignored.contains(&"morph targets") {
-                self.ignored.push("morph targets");
+            let at = format!("/meshes/{}/primitives/{}", mesh.index(), prim.index());
+            if prim.morph_targets().len() > 0 {
+                self.findings.add(
+                    "UNSUPPORTED_FEATURE",
+                    format!("{at}/targets"),
+                    "morph targets are not evaluated: the base shape is drawn",
+                );
             }
-            let Some(data) = self.primitive(&prim, &name)? else {
+            let Some(data) = self.primitive(&prim, &name, &at) else {
                 continue;
             };
             self.stats.primitives += 1;
@@ -474,21 +527,30 @@ impl Importer<'_> {
             let material = self.material(prim.material());
             out.push((self.assets.add_mesh(data), material));
         }
-        Ok(out)
+        out
     }
 
-    fn primitive(&mut self, prim: &gltf::Primitive, name: &str) -> Result<Option<MeshData>> {
-        let path = self.path;
+    fn primitive(&mut self, prim: &gltf::Primitive, name: &str, at: &str) -> Option<MeshData> {
         let buffers = self.buffers;
         let reader = prim.reader(|b| buffers.get(b.index()).map(|d| d.0.as_slice()));
         let Some(positions) = reader.read_positions() else {
-            log::warn!("{}: primitive {name} has no POSITION; skipped", path.display());
-            return Ok(None);
+            self.findings.add(
+                "PRIMITIVE_NOT_DRAWN",
+                format!("{at}/attributes"),
+                format!("primitive {name} has no POSITION"),
+            );
+            return None;
         };
         let positions: Vec<[f32; 3]> = positions.collect();
         let n = positions.len();
         if positions.iter().flatten().any(|c| !c.is_finite()) {
-            return Err(err(path, format!("primitive {name}: non-finite vertex position")));
+            let accessor = prim.get(&gltf::Semantic::Positions).map(|a| a.index()).unwrap_or(0);
+            self.findings.add(
+                "ACCESSOR_INVALID_FLOAT",
+                format!("/accessors/{accessor}"),
+                format!("primitive {name}: non-finite vertex position"),
+            );
+            return None;
         }
         let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(|r| r.collect());
         let uvs: Option<Vec<[f32; 2]>> = reader.read_tex_coords(0).map(|r| r.into_f32().collect());
@@ -500,14 +562,13 @@ impl Importer<'_> {
             ("COLOR_0", colors.as_ref().map(Vec::len)),
             ("TANGENT", tangents.as_ref().map(Vec::len)),
         ] {
-            if len.is_some_and(|len| len != n) {
-                return Err(err(
-                    path,
-                    format!(
-                        "primitive {name}: {attr} has {} elements, POSITION has {n}",
-                        len.unwrap()
-                    ),
-                ));
+            if let Some(len) = len.filter(|&len| len != n) {
+                self.findings.add(
+                    "MESH_PRIMITIVE_UNEQUAL_ACCESSOR_COUNT",
+                    format!("{at}/attributes/{attr}"),
+                    format!("primitive {name}: {attr} has {len} elements, POSITION has {n}"),
+                );
+                return None;
             }
         }
         let raw_indices: Vec<u32> = match reader.read_indices() {
@@ -515,10 +576,12 @@ impl Importer<'_> {
             None => (0..n as u32).collect(),
         };
         if let Some(bad) = raw_indices.iter().find(|&&i| i as usize >= n) {
-            return Err(err(
-                path,
+            self.findings.add(
+                "ACCESSOR_INDEX_OOB",
+                format!("{at}/indices"),
                 format!("primitive {name}: index {bad} is out of range ({n} vertices)"),
-            ));
+            );
+            return None;
         }
         let indices = match prim.mode() {
             Mode::Triangles => raw_indices[..raw_indices.len() / 3 * 3].to_vec(),
@@ -536,16 +599,18 @@ impl Importer<'_> {
                 .flat_map(|i| [raw_indices[0], raw_indices[i - 1], raw_indices[i]])
                 .collect(),
             other => {
-                log::warn!(
-                    "{}: primitive {name} uses mode {other:?}; only triangles are drawn, skipped",
-                    path.display()
+                self.findings.add(
+                    "PRIMITIVE_NOT_DRAWN",
+                    format!("{at}/mode"),
+                    format!("primitive {name} uses mode {other:?}; only triangles are drawn"),
                 );
-                return Ok(None);
+                return None;
             }
         };
 
         // Zero-length or non-finite normals would shade as NaN: replace each with the
         // area-weighted normal of the triangles around the vertex, and say so once.
+        let findings = &mut *self.findings;
         let normals = normals.map(|mut normals| {
             let bad: Vec<bool> = normals
                 .iter()
@@ -556,9 +621,10 @@ impl Importer<'_> {
                 .collect();
             let count = bad.iter().filter(|b| **b).count();
             if count > 0 {
-                log::warn!(
-                    "{}: primitive {name}: {count} of {n} normals are zero or not finite; using the faces' normals there",
-                    path.display()
+                findings.add(
+                    "NORMALS_REPLACED",
+                    format!("{at}/attributes/NORMAL"),
+                    format!("primitive {name}: {count} of {n} normals are zero or not finite; using the faces' normals there"),
                 );
                 let mut sums = vec![Vec3::ZERO; n];
                 for tri in indices.chunks_exact(3) {
@@ -599,7 +665,7 @@ impl Importer<'_> {
             let indices = (0..vertices.len() as u32).collect();
             (vertices, indices)
         };
-        Ok(Some(MeshData::new(name.to_string(), vertices, indices, has_tangents)))
+        Some(MeshData::new(name.to_string(), vertices, indices, has_tangents))
     }
 
     fn material(&mut self, m: gltf::Material) -> Material {
@@ -638,88 +704,56 @@ impl Importer<'_> {
         let sampler = sampler_desc(&texture.sampler());
         let image = texture.source();
         let what = format!("{} image {}", self.path.display(), image.index());
-        let data = match self.image_bytes(&image) {
-            Ok(bytes) => TextureData::decode(&what, &bytes, srgb, sampler),
-            Err(e) => Err(e),
-        };
-        let data = data.unwrap_or_else(|e| {
-            log::warn!("{e}; using the fallback texture");
-            TextureData::fallback(what)
-        });
+        let data = self
+            .image_bytes(&image)
+            .and_then(|bytes| {
+                TextureData::decode(&what, &bytes, srgb, sampler).map_err(|e| {
+                    let at = format!("/images/{}", image.index());
+                    (
+                        "IMAGE_DATA_INVALID",
+                        at,
+                        format!("{e}; drawn with the fallback texture"),
+                    )
+                })
+            })
+            .unwrap_or_else(|(code, at, message)| {
+                self.findings.add(code, at, message);
+                TextureData::fallback(what)
+            });
         let h = self.assets.add_texture(data);
         self.textures.insert((texture.index(), srgb), h);
         h
     }
 
-    fn image_bytes(&self, image: &gltf::Image) -> Result<Vec<u8>> {
-        let what = format!("image {}", image.index());
+    /// The image's encoded bytes, or the finding that says why there are none.
+    fn image_bytes(&self, image: &gltf::Image) -> std::result::Result<Vec<u8>, (&'static str, String, String)> {
+        let at = format!("/images/{}", image.index());
         match image.source() {
             gltf::image::Source::View { view, .. } => {
                 let data = &self.buffers[view.buffer().index()].0;
                 let range = view.offset()..view.offset().saturating_add(view.length());
                 data.get(range).map(<[u8]>::to_vec).ok_or_else(|| {
-                    err(
-                        self.path,
-                        format!("{what}: buffer view {} is out of range", view.index()),
+                    let message = format!("buffer view {} is out of range", view.index());
+                    (
+                        "BUFFER_VIEW_TOO_LONG",
+                        format!("/bufferViews/{}", view.index()),
+                        message,
                     )
                 })
             }
-            gltf::image::Source::Uri { uri, .. } => uri_bytes(self.path, self.base, uri, &what),
-        }
-    }
-}
-
-/// The bytes a glTF URI names: a base64 data URI, or a file relative to the glTF file
-/// (read through `read_asset_file`, so a device or a huge file is refused).
-fn uri_bytes(path: &Path, base: &Path, uri: &str, what: &str) -> Result<Vec<u8>> {
-    if let Some(rest) = uri.strip_prefix("data:") {
-        let (header, payload) = rest
-            .split_once(',')
-            .ok_or_else(|| err(path, format!("{what}: malformed data URI")))?;
-        if !header.ends_with(";base64") {
-            return Err(err(path, format!("{what}: data URI is not base64")));
-        }
-        use base64::Engine as _;
-        base64::engine::general_purpose::STANDARD
-            .decode(payload)
-            .map_err(|e| err(path, format!("{what}: bad base64: {e}")))
-    } else {
-        super::read_asset_file(&base.join(percent_decode(uri))).map_err(|e| err(path, format!("{what}: {e}")))
-    }
-}
-
-/// Every buffer of the document: the GLB binary chunk or a URI, at least `byteLength`
-/// long (padded to a multiple of four, as accessors may read whole words).
-fn load_buffers(
-    path: &Path,
-    base: &Path,
-    document: &gltf::Document,
-    mut blob: Option<Vec<u8>>,
-) -> Result<Vec<gltf::buffer::Data>> {
-    document
-        .buffers()
-        .map(|buffer| {
-            let what = format!("buffers[{}]", buffer.index());
-            let mut data = match buffer.source() {
-                gltf::buffer::Source::Bin => blob
-                    .take()
-                    .ok_or_else(|| err(path, format!("{what}: names the GLB binary chunk, which is missing")))?,
-                gltf::buffer::Source::Uri(uri) => uri_bytes(path, base, uri, &what)?,
-            };
-            if data.len() < buffer.length() {
-                return Err(err(
-                    path,
-                    format!(
-                        "{what}: {} bytes, shorter than its byteLength {}",
-                        data.len(),
-                        buffer.length()
-                    ),
-                ));
+            gltf::image::Source::Uri { uri, .. } => {
+                let at = format!("{at}/uri");
+                if let Some(payload) = uri.strip_prefix("data:") {
+                    // The syntax was checked with the whole file.
+                    return gltf_check::data_uri(payload)
+                        .map(|(_, bytes)| bytes)
+                        .map_err(|e| ("INVALID_URI", at, e));
+                }
+                super::read_asset_file(&self.base.join(gltf_check::percent_decode(uri)))
+                    .map_err(|e| ("IO_ERROR", at, format!("{e}; drawn with the fallback texture")))
             }
-            data.resize(data.len().next_multiple_of(4), 0);
-            Ok(gltf::buffer::Data(data))
-        })
-        .collect()
+        }
+    }
 }
 
 fn sampler_desc(s: &gltf::texture::Sampler) -> SamplerDesc {
@@ -748,28 +782,6 @@ fn sampler_desc(s: &gltf::texture::Sampler) -> SamplerDesc {
         min,
         mipmap,
     }
-}
-
-/// Decodes `%XX` escapes in a relative URI (glTF URIs are RFC 3986 encoded).
-fn percent_decode(uri: &str) -> String {
-    let bytes = uri.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' && i + 2 < bytes.len() {
-            if let Some(v) = std::str::from_utf8(&bytes[i + 1..i + 3])
-                .ok()
-                .and_then(|h| u8::from_str_radix(h, 16).ok())
-            {
-                out.push(v);
-                i += 3;
-                continue;
-            }
-        }
-        out.push(bytes[i]);
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
 }
 
 /// Spawns the imported hierarchy under `root`: one entity per node (Name, Transform,

@@ -1,6 +1,7 @@
 //! CPU-side asset storage: meshes (one primitive each) and decoded textures. Entities
 //! refer to them by handle; the renderer uploads them to the GPU on first use.
 
+pub mod gltf_check;
 pub mod gltf_import;
 pub mod primitives;
 pub mod texture;
