@@ -172,6 +172,15 @@ pub enum DebugView {
 }
 
 impl DebugView {
+    /// Each view's names (`--set debug.view=NAME`, `game edit --view NAME`); `shaded` is
+    /// the editor's word for the plain image.
+    pub const NAMES: &[(&str, DebugView)] = &[
+        ("none", DebugView::None),
+        ("shaded", DebugView::None),
+        ("lc-visibility", DebugView::LcVisibility),
+        ("reflection", DebugView::Reflection),
+    ];
+
     /// The forward shader's `DEBUG_VIEW` constant (`shaders/common/variant.wgsl`).
     pub fn code(self) -> u32 {
         match self {
@@ -179,6 +188,22 @@ impl DebugView {
             DebugView::LcVisibility => 1,
             DebugView::Reflection => 2,
         }
+    }
+}
+
+impl std::str::FromStr for DebugView {
+    type Err = String;
+
+    fn from_str(name: &str) -> std::result::Result<Self, String> {
+        let name = name.trim().to_ascii_lowercase();
+        Self::NAMES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| *v)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::NAMES.iter().map(|(n, _)| *n).collect();
+                format!("`{name}` is not one of {}", names.join(", "))
+            })
     }
 }
 
@@ -216,7 +241,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("reflections.lc", "on | off"),
     ("reflections.mode", "lc | lc+planar | planar-all"),
     ("profiling", "true | false"),
-    ("debug.view", "none | lc-visibility | reflection"),
+    ("debug.view", "none | shaded | lc-visibility | reflection"),
 ];
 
 fn bad(key: &str, message: String) -> EngineError {
@@ -337,19 +362,7 @@ impl RenderSettings {
                 }
             }
             "profiling" => self.profiling = parse_bool(key, value)?,
-            "debug.view" => {
-                self.debug_view = match value.trim().to_ascii_lowercase().as_str() {
-                    "none" => DebugView::None,
-                    "lc-visibility" => DebugView::LcVisibility,
-                    "reflection" => DebugView::Reflection,
-                    _ => {
-                        return Err(bad(
-                            key,
-                            format!("`{value}` is not one of none, lc-visibility, reflection"),
-                        ))
-                    }
-                }
-            }
+            "debug.view" => self.debug_view = value.parse().map_err(|e| bad(key, e))?,
             _ => {
                 let known: Vec<&str> = KEYS.iter().map(|(k, _)| *k).collect();
                 return Err(bad(key, format!("unknown setting; known: {}", known.join(", "))));

@@ -10,6 +10,7 @@ mod headless;
 mod hud;
 mod inspect;
 mod play;
+mod session;
 mod window;
 
 use anyhow::Result;
@@ -52,8 +53,8 @@ pub struct EditArgs {
     #[arg(long, value_name = "NAME")]
     pub select: Option<String>,
     /// Viewport shading at start (the Debug views panel switches it).
-    #[arg(long, value_enum, default_value_t = ViewArg::Shaded)]
-    pub view: ViewArg,
+    #[arg(long, default_value = "shaded", value_parser = clap::value_parser!(engine::settings::DebugView))]
+    pub view: engine::settings::DebugView,
     /// Debug image at start: `shadow-map`, or a probe's name for its cube faces.
     #[arg(long, value_name = "IMAGE")]
     pub image: Option<String>,
@@ -184,13 +185,6 @@ pub struct BenchArgs {
     pub rounds: u32,
     #[command(flatten)]
     pub settings: SettingsArgs,
-}
-
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ViewArg {
-    Shaded,
-    LcVisibility,
-    Reflection,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

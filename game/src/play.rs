@@ -10,8 +10,8 @@
 use crate::collision::{Colliders, MovingColliders};
 use crate::controller::{CameraController, Mode, EYE_HEIGHT};
 use crate::gameplay::CrystalHunt;
-use crate::headless::load_scene;
 use crate::hud::{GameStatus, Hud};
+use crate::session::load_scene;
 use crate::window::WindowGpu;
 use crate::{scene_path, PlayArgs};
 use anyhow::{anyhow, Context, Result};
@@ -35,7 +35,7 @@ const SCRUB_HOURS_PER_SECOND: f32 = 2.0;
 pub fn run(args: PlayArgs) -> Result<()> {
     let path = scene_path(&args.scene);
     let scene = load_scene(&path, &args.settings.overrides)?;
-    let camera = crate::headless::find_camera(&scene, args.camera.as_deref())?;
+    let camera = crate::session::find_camera(&scene, args.camera.as_deref())?;
     let start = *scene
         .world
         .get::<&Transform>(camera)
@@ -136,7 +136,7 @@ impl App {
     fn create_window(&mut self, event_loop: &ActiveEventLoop) -> Result<WindowState> {
         let title = format!("game — {}", self.scene.path.display());
         let win = WindowGpu::create(event_loop, &title, self.args.size)?;
-        let renderer = crate::headless::scene_renderer(&win.gpu, &self.scene, win.config.format)?;
+        let renderer = crate::session::scene_renderer(&win.gpu, &self.scene, win.config.format)?;
         let mut hud = Hud::new(&win.window, &win.gpu.device, win.ui_format());
         hud.visible = self.args.hud;
         Ok(WindowState {

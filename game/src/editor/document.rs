@@ -1,7 +1,7 @@
 //! The edited scene file: the parsed RON (`SceneFile`) is the document, every edit a
 //! change to it with an undo snapshot, and saving writes it back atomically.
 //!
-//! Undo groups edits by a key (the entity and field being changed) until the group is
+//! Undo groups edits by an [`EditGroup`] (the entity and field being changed) until it is
 //! sealed — when the pointer is released and no field has focus — so dragging a value
 //! is one undo step, not one per frame. Saving goes through a temporary file in the same
 //! folder (flushed and synced), keeps the previous file as `<name>.ron.bak`, then renames
@@ -14,6 +14,38 @@ use engine::scene::{parse_scene, SceneFile};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// The part of an entity an edit changes (one inspector section, or the viewport's
+/// translate handle for `Transform`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Field {
+    Transform,
+    Mobility,
+    Material,
+    Light,
+    Probe,
+    Planar,
+}
+
+/// What an edit changes: consecutive edits of the same group, until the group is
+/// sealed, are one undo step.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum EditGroup {
+    Entity { name: String, field: Field },
+    Add,
+    Delete,
+    Duplicate,
+    Settings,
+}
+
+impl EditGroup {
+    pub fn entity(name: &str, field: Field) -> EditGroup {
+        EditGroup::Entity {
+            name: name.to_string(),
+            field,
+        }
+    }
+}
+
 pub struct Document {
     pub path: PathBuf,
     pub file: SceneFile,
@@ -21,8 +53,8 @@ pub struct Document {
     saved: SceneFile,
     undo: Vec<SceneFile>,
     redo: Vec<SceneFile>,
-    /// The key of the edit group still open (a drag in progress), if any.
-    open_group: Option<String>,
+    /// The edit group still open (a drag in progress), if any.
+    open_group: Option<EditGroup>,
     /// Bumped by every change (edit, undo, redo): the world is rebuilt when it moves.
     pub revision: u64,
 }
@@ -51,16 +83,16 @@ impl Document {
     }
 
     /// Applies `change` to the document. A change that leaves it equal is no edit. Edits
-    /// with the same `group` key, until [`Document::seal`], share one undo step.
-    pub fn edit(&mut self, group: &str, change: impl FnOnce(&mut SceneFile)) -> bool {
+    /// of the same `group`, until [`Document::seal`], share one undo step.
+    pub fn edit(&mut self, group: EditGroup, change: impl FnOnce(&mut SceneFile)) -> bool {
         let before = self.file.clone();
         change(&mut self.file);
         if self.file == before {
             return false;
         }
-        if self.open_group.as_deref() != Some(group) {
+        if self.open_group.as_ref() != Some(&group) {
             self.undo.push(before);
-            self.open_group = Some(group.to_string());
+            self.open_group = Some(group);
         }
         self.redo.clear();
         self.revision += 1;
@@ -195,12 +227,20 @@ mod tests {
         let x = |doc: &Document| doc.file.entities[0].transform.translation[0];
         // A drag: three edits in one group, one undo step.
         for v in [1.0, 2.0, 3.0] {
-            assert!(doc.edit("box.translation", |f| f.entities[0].transform.translation[0] = v));
+            assert!(doc.edit(EditGroup::entity("box", Field::Transform), |f| f.entities[0]
+                .transform
+                .translation[0] = v));
         }
         doc.seal();
-        assert!(doc.edit("box.translation", |f| f.entities[0].transform.translation[0] = 4.0));
+        assert!(doc.edit(EditGroup::entity("box", Field::Transform), |f| f.entities[0]
+            .transform
+            .translation[0] =
+            4.0));
         assert!(
-            !doc.edit("box.translation", |f| f.entities[0].transform.translation[0] = 4.0),
+            !doc.edit(EditGroup::entity("box", Field::Transform), |f| f.entities[0]
+                .transform
+                .translation[0] =
+                4.0),
             "no change, no edit"
         );
         assert!(doc.dirty());
@@ -214,7 +254,7 @@ mod tests {
         assert_eq!(x(&doc), 4.0);
         // A new edit after an undo drops the redo branch.
         doc.undo();
-        doc.edit("lamp.intensity", |f| {
+        doc.edit(EditGroup::entity("lamp", Field::Light), |f| {
             f.entities[1].light.as_mut().unwrap().intensity = 9.0
         });
         assert!(!doc.can_redo());
@@ -224,7 +264,7 @@ mod tests {
     fn save_round_trips_and_keeps_a_backup() {
         let path = temp_scene("save");
         let mut doc = Document::open(&path).unwrap();
-        doc.edit("lamp.intensity", |f| {
+        doc.edit(EditGroup::entity("lamp", Field::Light), |f| {
             f.entities[1].light.as_mut().unwrap().intensity = 7.5
         });
         doc.save().unwrap();
@@ -241,7 +281,7 @@ mod tests {
     fn a_save_that_fails_halfway_leaves_the_original_intact() {
         let path = temp_scene("fail");
         let mut doc = Document::open(&path).unwrap();
-        doc.edit("lamp.intensity", |f| {
+        doc.edit(EditGroup::entity("lamp", Field::Light), |f| {
             f.entities[1].light.as_mut().unwrap().intensity = 7.5
         });
         let err = doc

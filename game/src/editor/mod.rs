@@ -15,9 +15,11 @@ mod state;
 #[cfg(test)]
 mod tests;
 mod ui;
+mod viewport;
 
 pub use state::{DebugImage, Editor};
-pub use ui::{editor_ui, Viewport};
+pub use ui::editor_ui;
+pub use viewport::Viewport;
 
 use crate::controller::CameraController;
 use crate::egui_layer::EguiLayer;
@@ -48,11 +50,7 @@ pub fn run(args: EditArgs) -> Result<()> {
         }
         editor.selected = Some(name.clone());
     }
-    editor.debug_view = match args.view {
-        crate::ViewArg::Shaded => engine::settings::DebugView::None,
-        crate::ViewArg::LcVisibility => engine::settings::DebugView::LcVisibility,
-        crate::ViewArg::Reflection => engine::settings::DebugView::Reflection,
-    };
+    editor.debug_view = args.view;
     editor.debug_image = match args.image.as_deref() {
         None => DebugImage::None,
         Some("shadow-map") => DebugImage::ShadowMap,
@@ -136,7 +134,7 @@ impl App {
         let scene = &self.editor.scene;
         let mut renderer = Renderer::new(&win.gpu, VIEWPORT_FORMAT, &scene.settings)?;
         // Load the bakes from disk (or bake them) like `play`; from here on they match.
-        crate::headless::sync_bakes(
+        crate::session::sync_bakes(
             &mut renderer,
             &win.gpu,
             scene,

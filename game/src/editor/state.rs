@@ -3,7 +3,7 @@
 //! UI makes of the GPU side (re-bake, debug images). The egui panels (`ui.rs`) edit
 //! this; kittest drives those panels against it without a window or a GPU.
 
-use super::document::Document;
+use super::document::{Document, EditGroup, Field};
 use anyhow::{Context, Result};
 use engine::bake_hash::probe_hash;
 use engine::components::{Name, Parent};
@@ -214,17 +214,17 @@ impl Editor {
             .next()
     }
 
-    /// Edits the selected entity's description; `group` names the field (undo grouping).
-    pub fn edit_entity(&mut self, index: usize, group: &str, desc: EntityDesc) -> bool {
-        let key = format!("{}.{group}", self.doc.file.entities[index].name);
-        self.doc.edit(&key, |f| f.entities[index] = desc)
+    /// Edits the selected entity's description; `field` is what changes (undo grouping).
+    pub fn edit_entity(&mut self, index: usize, field: Field, desc: EntityDesc) -> bool {
+        let group = EditGroup::entity(&self.doc.file.entities[index].name, field);
+        self.doc.edit(group, |f| f.entities[index] = desc)
     }
 
     pub fn delete_selected(&mut self) {
         if let Some(i) = self.selected_index() {
             let name = self.doc.file.entities[i].name.clone();
             self.doc.seal();
-            self.doc.edit("delete", |f| {
+            self.doc.edit(EditGroup::Delete, |f| {
                 f.entities.remove(i);
             });
             self.doc.seal();
@@ -240,7 +240,7 @@ impl Editor {
             copy.transform.translation[0] += 1.0;
             let name = copy.name.clone();
             self.doc.seal();
-            self.doc.edit("duplicate", |f| f.entities.insert(i + 1, copy));
+            self.doc.edit(EditGroup::Duplicate, |f| f.entities.insert(i + 1, copy));
             self.doc.seal();
             self.status = format!("duplicated as {name}");
             self.selected = Some(name);
@@ -277,7 +277,7 @@ impl Editor {
             ..EntityDesc::new(&name)
         };
         self.doc.seal();
-        self.doc.edit("add", |f| f.entities.push(desc));
+        self.doc.edit(EditGroup::Add, |f| f.entities.push(desc));
         self.doc.seal();
         self.status = format!("added {name} from {}", file.display());
         self.selected = Some(name);
@@ -326,13 +326,13 @@ mod tests {
         let sled = ed.index_of("sled_ring").unwrap();
         let mut desc = ed.doc.file.entities[sled].clone();
         desc.transform.translation[2] += 1.0;
-        assert!(ed.edit_entity(sled, "transform", desc));
+        assert!(ed.edit_entity(sled, Field::Transform, desc));
         ed.sync();
         assert!(ed.stale.is_empty(), "a dynamic edit needs no bake: {:?}", ed.stale);
         let wall = ed.index_of("wall_north").unwrap();
         let mut desc = ed.doc.file.entities[wall].clone();
         desc.transform.translation[2] += 0.5;
-        ed.edit_entity(wall, "transform", desc);
+        ed.edit_entity(wall, Field::Transform, desc);
         ed.sync();
         assert_eq!(ed.stale, ["alcove_probe", "hall_probe", "ice_probe"]);
         ed.request_rebake();
@@ -346,7 +346,7 @@ mod tests {
         let i = ed.index_of("pedestal").unwrap();
         let mut desc = ed.doc.file.entities[i].clone();
         desc.transform.scale = [0.0, 1.0, 1.0];
-        ed.edit_entity(i, "transform", desc);
+        ed.edit_entity(i, Field::Transform, desc);
         ed.sync();
         assert!(
             ed.build_error.as_deref().unwrap().contains("zero component"),

@@ -1,7 +1,7 @@
 //! The editor driven through its UI (egui_kittest, by accessible names, no window) and
 //! its bake path on the GPU.
 
-use super::document::Document;
+use super::document::{Document, Field};
 use super::state::Editor;
 use super::{editor_ui, Viewport};
 use egui::accesskit::Role;
@@ -180,7 +180,7 @@ fn save_then_load_gives_an_equal_world() {
     let i = ed.index_of("pillar_2").unwrap();
     let mut desc = ed.doc.file.entities[i].clone();
     desc.transform.translation = [4.5, 0.0, -2.5];
-    ed.edit_entity(i, "transform", desc);
+    ed.edit_entity(i, Field::Transform, desc);
     ed.sync();
     ed.doc.save().unwrap();
     assert!(!ed.doc.dirty());
@@ -237,7 +237,7 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
         let i = ed.index_of(name).unwrap();
         let mut desc = ed.doc.file.entities[i].clone();
         desc.transform.translation[2] += dz;
-        ed.edit_entity(i, "transform", desc);
+        ed.edit_entity(i, Field::Transform, desc);
         ed.doc.seal();
         ed.sync();
         super::follow_rebuild(renderer, &gpu, ed);
