@@ -8,7 +8,7 @@ use engine::probe_cache;
 use engine::render::target::OffscreenTarget;
 use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
-use engine::settings::RenderSettings;
+use engine::settings::{Named, ReflectionPreset, RenderSettings, ShadowMode};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
@@ -260,17 +260,84 @@ struct BenchConfig {
     variants_in_use: usize,
 }
 
+/// One configuration of a `--compare` run; it applies itself to the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum BenchMode {
+    Shadows(ShadowMode),
+    /// Probes with local correction on or off.
+    Corrected(bool),
+    /// No probe lookup at all: no LC reflections, refraction or LC shadows.
+    NoProbes,
+    Reflections(ReflectionPreset),
+    /// The scene's probes as authored.
+    AuthoredProbes,
+    /// The scene's probes merged into two covering the same space.
+    TwoProbes,
+}
+
+impl BenchMode {
+    /// The name in the printed table and the JSON report.
+    fn name(self) -> &'static str {
+        match self {
+            BenchMode::Shadows(mode) => mode.name(),
+            BenchMode::Corrected(true) => "corrected",
+            BenchMode::Corrected(false) => "uncorrected",
+            BenchMode::NoProbes => "no-probes",
+            BenchMode::Reflections(preset) => preset.name(),
+            BenchMode::AuthoredProbes => "all probes",
+            BenchMode::TwoProbes => "2 probes",
+        }
+    }
+
+    fn apply(self, scene: &mut Scene) {
+        let s = &mut scene.settings;
+        match self {
+            BenchMode::Shadows(mode) => s.shadows.mode = mode,
+            BenchMode::Corrected(on) => s.lc.correction = on,
+            BenchMode::NoProbes => {
+                s.reflections.lc = false;
+                s.lc.refraction = false;
+                s.shadows.mode = ShadowMode::with_parts(false, s.shadows.maps_on());
+            }
+            BenchMode::Reflections(preset) => preset.apply(&mut s.reflections),
+            BenchMode::AuthoredProbes => {}
+            BenchMode::TwoProbes => merge_probes(scene, 2),
+        }
+    }
+}
+
 /// `game bench --compare KIND`, configurations interleaved round by round so machine
 /// noise hits them alike; animations (the sun's `spin`) advance every frame.
 /// - `shadows`: LC shadows against a shadow map of the whole static shell re-rendered
 ///   every frame, and against no shadows, with the shell at 1x, 4x and 16x its triangles.
 /// - `lc`: probes with local correction, without it (infinite lookups), and no probes.
 pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
-    let (default_scene, modes): (&str, &[&'static str]) = match kind {
-        crate::Compare::Shadows => ("bench_shadows.ron", &["lc", "shadowmap", "none"]),
-        crate::Compare::Lc => ("gallery.ron", &["corrected", "uncorrected", "no-probes"]),
-        crate::Compare::Reflections => ("bench_reflections.ron", &["lc", "lc+planar", "planar-all"]),
-        crate::Compare::Probes => ("bench_probes.ron", &["all probes", "2 probes"]),
+    let (default_scene, modes): (&str, &[BenchMode]) = match kind {
+        crate::Compare::Shadows => (
+            "bench_shadows.ron",
+            &[
+                BenchMode::Shadows(ShadowMode::Lc),
+                BenchMode::Shadows(ShadowMode::Shadowmap),
+                BenchMode::Shadows(ShadowMode::None),
+            ],
+        ),
+        crate::Compare::Lc => (
+            "gallery.ron",
+            &[
+                BenchMode::Corrected(true),
+                BenchMode::Corrected(false),
+                BenchMode::NoProbes,
+            ],
+        ),
+        crate::Compare::Reflections => (
+            "bench_reflections.ron",
+            &[
+                BenchMode::Reflections(ReflectionPreset::Lc),
+                BenchMode::Reflections(ReflectionPreset::LcPlanar),
+                BenchMode::Reflections(ReflectionPreset::PlanarAll),
+            ],
+        ),
+        crate::Compare::Probes => ("bench_probes.ron", &[BenchMode::AuthoredProbes, BenchMode::TwoProbes]),
     };
     let path = args
         .scene
@@ -289,21 +356,13 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
         for &mode in modes {
             let mut scene = load_scene(&path, &args.settings.overrides)?;
             scene.settings.profiling = true;
-            match mode {
-                "corrected" => scene.settings.set("lc.correction", "true")?,
-                "uncorrected" => scene.settings.set("lc.correction", "false")?,
-                "no-probes" => scene.settings.set("lc.probes", "false")?,
-                "all probes" => {}
-                "2 probes" => merge_probes(&mut scene, 2),
-                _ if kind == crate::Compare::Reflections => scene.settings.set("reflections.mode", mode)?,
-                _ => scene.settings.set("shadows.mode", mode)?,
-            }
+            mode.apply(&mut scene);
             let triangles = scene.subdivide_static_meshes(level);
             let mut renderer = Renderer::new(&gpu, target.format, &scene.settings)?;
             renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
             configs.push(BenchConfig {
-                label: format!("{mode} x{subdivision}"),
-                mode,
+                label: format!("{} x{subdivision}", mode.name()),
+                mode: mode.name(),
                 subdivision,
                 triangles,
                 scene,

@@ -9,12 +9,13 @@ use crate::egui_layer::EguiLayer;
 use crate::gameplay::CrystalHunt;
 use engine::components::DayCycle;
 use engine::render::{FrameCpuTimes, GpuPassTimes};
+use engine::settings::RenderSettings;
 use std::collections::VecDeque;
 use winit::window::Window;
 
 /// What the HUD shows besides the timings: the game's state and the render settings.
 pub struct GameStatus<'a> {
-    pub settings: &'a engine::settings::RenderSettings,
+    pub settings: &'a RenderSettings,
     pub hunt: &'a CrystalHunt,
     /// The sun's clock, if the scene has one.
     pub day: Option<DayCycle>,
@@ -145,18 +146,16 @@ impl Hud {
                             ui.end_row();
                         }
                     });
-                    let on = |b: bool| if b { "on" } else { "off" };
-                    ui.label(format!(
-                        "1 LC reflections {} · 2 LC correction {} · 3 LC shadows {} · 4 shadow maps {} · 5 planar {:?} · 6 refraction {}",
-                        on(settings.reflections.lc),
-                        on(settings.lc.correction),
-                        on(settings.shadows.lc),
-                        on(settings.shadows.map),
-                        settings.reflections.planar,
-                        on(settings.lc.refraction)
-                    ));
+                    // Number keys switch these rows (engine::settings::SETTINGS).
+                    let rows: Vec<String> = RenderSettings::hud_settings()
+                        .enumerate()
+                        .map(|(i, s)| format!("{} {} {}", i + 1, s.label, s.value(settings)))
+                        .collect();
+                    ui.label(rows.join(" · "));
                     ui.label(match status.mode {
-                        Mode::Walk => "WASD walk · Shift run · Space jump · mouse look (click grabs, Esc lets go) · F fly",
+                        Mode::Walk => {
+                            "WASD walk · Shift run · Space jump · mouse look (click grabs, Esc lets go) · F fly"
+                        }
                         Mode::Fly => "WASD/QE fly · Shift faster · RMB look · LMB orbit · wheel dolly · F walk",
                     });
                     ui.label("T pause the sun · [ ] time of day · F1 HUD · F2 GPU timing · Esc quit");

@@ -89,7 +89,7 @@ pub struct BakeArgs {
 #[derive(Args, Clone, Debug, Default)]
 pub struct SettingsArgs {
     /// Override a render setting from the scene, e.g. `--set exposure=1.5` (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    #[arg(long = "set", value_name = "KEY=VALUE", long_help = set_help())]
     pub overrides: Vec<String>,
 }
 
@@ -198,6 +198,14 @@ pub enum Compare {
     /// The scene's probes as they are (8 in the default scene), and merged into 2 that
     /// cover the same space: per-draw probe selection makes the count nearly free.
     Probes,
+}
+
+/// `--help` for `--set`: every key from the settings table.
+fn set_help() -> String {
+    format!(
+        "Override a render setting from the scene (repeatable). Keys:\n{}",
+        engine::settings::help()
+    )
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {

@@ -363,15 +363,9 @@ impl ApplicationHandler for App {
                             ws.hud.visible = !ws.hud.visible;
                         }
                     }
-                    KeyCode::Digit1
-                    | KeyCode::Digit2
-                    | KeyCode::Digit3
-                    | KeyCode::Digit4
-                    | KeyCode::Digit5
-                    | KeyCode::Digit6
-                        if pressed && !event.repeat =>
-                    {
-                        toggle_technique(&mut self.scene.settings, code);
+                    code if pressed && !event.repeat && digit(code).is_some() => {
+                        // The HUD's rows, numbered from 1 (engine::settings::SETTINGS).
+                        self.scene.settings.toggle_hud_setting(digit(code).unwrap_or(0));
                     }
                     KeyCode::F2 if pressed && !event.repeat => {
                         if let Some(ws) = self.window.as_mut() {
@@ -425,22 +419,11 @@ impl ApplicationHandler for App {
     }
 }
 
-/// Number keys switch the techniques, to see what each contributes.
-fn toggle_technique(s: &mut engine::settings::RenderSettings, key: KeyCode) {
-    use engine::settings::PlanarMode;
-    match key {
-        KeyCode::Digit1 => s.reflections.lc = !s.reflections.lc,
-        KeyCode::Digit2 => s.lc.correction = !s.lc.correction,
-        KeyCode::Digit3 => s.shadows.lc = !s.shadows.lc,
-        KeyCode::Digit4 => s.shadows.map = !s.shadows.map,
-        KeyCode::Digit5 => {
-            s.reflections.planar = match s.reflections.planar {
-                PlanarMode::Off => PlanarMode::Dynamic,
-                PlanarMode::Dynamic => PlanarMode::All,
-                PlanarMode::All => PlanarMode::Off,
-            }
-        }
-        KeyCode::Digit6 => s.lc.refraction = !s.lc.refraction,
-        _ => {}
-    }
+/// The number keys 1 to 9, as numbers.
+fn digit(code: KeyCode) -> Option<usize> {
+    use KeyCode::*;
+    [Digit1, Digit2, Digit3, Digit4, Digit5, Digit6, Digit7, Digit8, Digit9]
+        .iter()
+        .position(|&d| d == code)
+        .map(|i| i + 1)
 }

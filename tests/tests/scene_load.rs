@@ -265,7 +265,7 @@ fn settings_overrides() {
     .unwrap();
     assert_eq!(s.shadows.mode, engine::settings::ShadowMode::Shadowmap);
     assert_eq!(
-        (s.shadows.pcf, s.shadows.map_size, s.shadows.lc, s.lc.correction),
+        (s.shadows.pcf, s.shadows.map_size, s.shadows.lc_on(), s.lc.correction),
         (5, 2048, false, false)
     );
     for bad in ["shadows.pcf=4", "shadows.map_size=1000", "shadows.mode=raytraced"] {

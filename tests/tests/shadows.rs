@@ -229,7 +229,8 @@ fn a_dynamic_box_casts_a_shadow_map_shadow_and_stays_out_of_the_bake() {
     };
     // Without shadow maps the box's shadow is missing: the check fails.
     let mut no_maps = build(&file);
-    no_maps.settings.shadows.map = false;
+    let lc = no_maps.settings.shadows.lc_on();
+    no_maps.settings.shadows.mode = engine::settings::ShadowMode::with_parts(lc, false);
     let image_no_maps = draw(&gpu, &no_maps, &mut renderer);
     let (agree_no_maps, _) = agreement(&image_no_maps, &reference);
     eprintln!(

@@ -243,11 +243,11 @@ impl Renderer {
         lights
     }
 
-    /// The probes this frame shades with (none when `lc.probes` is off), written into
+    /// The probes this frame shades with (none when no technique looks them up), written into
     /// their atlas slots.
     fn frame_probes(&self, queue: &wgpu::Queue, world: &World, settings: &RenderSettings) -> Vec<ProbeInfluence> {
         let mut query = world.query::<(Entity, &ReflectionProbe)>();
-        let probes: Vec<(Entity, &ReflectionProbe)> = if settings.lc.probes {
+        let probes: Vec<(Entity, &ReflectionProbe)> = if settings.uses_probes() {
             query.iter().collect()
         } else {
             Vec::new()

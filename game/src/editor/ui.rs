@@ -14,7 +14,7 @@ use super::state::{DebugImage, Editor};
 use super::viewport::{viewport_ui, Viewport};
 use engine::components::{LightKind, Mobility, ShadowRole};
 use engine::scene::{EntityDesc, MaterialDesc};
-use engine::settings::{DebugView, PlanarMode, ShadowMode};
+use engine::settings::{DebugView, Kind, RenderSettings, Setting, SETTINGS};
 
 /// The whole editor UI for one frame.
 pub fn editor_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
@@ -473,46 +473,73 @@ fn probe_section(ui: &mut egui::Ui, desc: &mut EntityDesc) {
         });
 }
 
+/// The settings the table marks for the editor (`engine::settings::SETTINGS`), each as
+/// the widget its type asks for, named by its label.
 fn render_settings(ui: &mut egui::Ui, ed: &mut Editor) {
     let original = ed.doc.file.settings;
     let mut s = original;
     egui::CollapsingHeader::new("Render settings")
         .default_open(true)
         .show(ui, |ui| {
-            ui.checkbox(&mut s.lc.probes, "local cubemaps");
-            ui.checkbox(&mut s.lc.correction, "LC correction");
-            ui.checkbox(&mut s.reflections.lc, "LC reflections");
-            ui.checkbox(&mut s.lc.refraction, "LC refraction");
-            ui.checkbox(&mut s.shadows.lc, "LC shadows");
-            ui.checkbox(&mut s.shadows.map, "shadow maps");
-            ui.horizontal(|ui| {
-                ui.label("shadows");
-                ui.radio_value(&mut s.shadows.mode, ShadowMode::Lc, "LC + maps");
-                ui.radio_value(&mut s.shadows.mode, ShadowMode::Shadowmap, "maps only");
-                ui.radio_value(&mut s.shadows.mode, ShadowMode::None, "none");
-            });
-            ui.horizontal(|ui| {
-                ui.label("map size");
-                for size in [512, 1024, 2048, 4096] {
-                    ui.radio_value(&mut s.shadows.map_size, size, size.to_string());
-                }
-            });
-            ui.horizontal(|ui| {
-                ui.label("PCF");
-                for taps in [1, 3, 5] {
-                    ui.radio_value(&mut s.shadows.pcf, taps, format!("{taps}x{taps}"));
-                }
-            });
-            ui.horizontal(|ui| {
-                ui.label("planar");
-                ui.radio_value(&mut s.reflections.planar, PlanarMode::Off, "off");
-                ui.radio_value(&mut s.reflections.planar, PlanarMode::Dynamic, "dynamic");
-                ui.radio_value(&mut s.reflections.planar, PlanarMode::All, "all");
-            });
-            number(ui, "exposure", &mut s.exposure, 0.01, 0.01..=16.0);
+            for setting in SETTINGS.iter().filter(|x| x.shown.editor) {
+                setting_row(ui, setting, &mut s);
+            }
         });
     if s != original {
         ed.doc.edit(EditGroup::Settings, |f| f.settings = s);
+    }
+}
+
+// Choices wrap, so a long one does not widen the inspector (and shrink the viewport).
+fn setting_row(ui: &mut egui::Ui, setting: &Setting, s: &mut RenderSettings) {
+    match &setting.kind {
+        Kind::Bool { get, set } => {
+            let mut on = get(s);
+            if ui.checkbox(&mut on, setting.label).changed() {
+                set(s, on);
+            }
+        }
+        Kind::Choice { names, get, set } => {
+            ui.horizontal_wrapped(|ui| {
+                ui.label(setting.label);
+                let current = get(s);
+                for name in names() {
+                    if ui.radio(current == Some(name), name).clicked() {
+                        set(s, name).expect("a listed name parses");
+                    }
+                }
+            });
+        }
+        Kind::Whole { offered, get, set, .. } => {
+            ui.horizontal_wrapped(|ui| {
+                ui.label(setting.label);
+                let current = get(s);
+                for &v in *offered {
+                    if ui.radio(current == v, v.to_string()).clicked() {
+                        set(s, v);
+                    }
+                }
+            });
+        }
+        Kind::Number {
+            range,
+            above_min,
+            get,
+            set,
+        } => {
+            let mut v = get(s);
+            number(ui, setting.label, &mut v, 0.01, range.clone());
+            // The drag stays in range; where the lower end itself is not allowed
+            // (exposure 0), the last value stays.
+            if v != get(s) && (!above_min || v > *range.start()) {
+                set(s, v);
+            }
+        }
+        Kind::Rgb { get, set } => {
+            let mut v = get(s);
+            vec3(ui, setting.label, &mut v, 0.01);
+            set(s, v);
+        }
     }
 }
 
