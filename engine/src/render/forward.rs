@@ -17,6 +17,7 @@
 //! probe bakes (mirrored views, so clockwise). Shader: `shaders/forward.wgsl`. BRDF:
 //! glTF 2.0 spec, appendix B.
 
+use super::context::PassContext;
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
 use super::target::color_attachment;
 use super::target::texture_2d;
@@ -25,15 +26,24 @@ use crate::error::Result;
 use crate::shaders;
 use std::collections::HashMap;
 use std::time::Instant;
-use wgpu_profiler::GpuProfiler;
 
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// Where the pass draws.
+/// Where the pass draws, and the colour it clears to.
 pub struct ForwardTarget<'a> {
     pub color: &'a wgpu::TextureView,
     pub depth: &'a wgpu::TextureView,
+    pub clear: [f32; 4],
+}
+
+/// What the pass shades with: the view (group 0), the environment (group 3) and the
+/// frame's shader features.
+#[derive(Clone, Copy)]
+pub struct ForwardView<'a> {
+    pub view: &'a ViewBinding,
+    pub environment: &'a wgpu::BindGroup,
+    pub frame: FrameVariant,
 }
 
 /// The fragment entry point a pass shades with.
@@ -197,26 +207,21 @@ impl ForwardPass {
         self.stats
     }
 
-    /// Records the pass over the draws `select` accepts, after clearing the colour target
-    /// to `clear` (RGBA). Single-sided draws go first, then double-sided ones, each group
-    /// by variant in the draws' order. Their pipelines must have been prepared for
-    /// `frame`. `profiler` adds GPU timestamps. Returns how many variants it drew with.
-    #[allow(clippy::too_many_arguments)]
+    /// Records the pass over the context's draws that `select` accepts, after clearing the
+    /// target to its clear colour. Single-sided draws go first, then double-sided ones,
+    /// each group by variant in the draws' order. Their pipelines must have been prepared
+    /// for `shading.frame`. Returns how many variants it drew with.
     pub fn record(
         &self,
+        ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
-        profiler: Option<&GpuProfiler>,
         target: ForwardTarget<'_>,
-        view: &ViewBinding,
-        scene: &GpuScene,
-        environment: &wgpu::BindGroup,
-        frame: FrameVariant,
-        draws: &[DrawItem],
+        shading: ForwardView<'_>,
         select: impl Fn(&DrawItem) -> bool,
-        clear: [f32; 4],
     ) -> usize {
+        let (scene, draws, frame, clear) = (ctx.scene, ctx.draws, shading.frame, target.clear);
         let mut variants = 0;
-        let query = profiler.map(|p| p.begin_pass_query(self.label, encoder));
+        let query = ctx.begin_query(self.label, encoder);
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some(self.label),
@@ -241,8 +246,8 @@ impl ForwardPass {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_bind_group(0, &view.bind_group, &[]);
-            pass.set_bind_group(3, environment, &[]);
+            pass.set_bind_group(0, &shading.view.bind_group, &[]);
+            pass.set_bind_group(3, shading.environment, &[]);
             if let Some(depth_only) = &self.depth_prepass {
                 pass.push_debug_group("depth prepass");
                 for (pipeline, double_sided) in depth_only.iter().zip([false, true]) {
@@ -274,9 +279,7 @@ impl ForwardPass {
                 }
             }
         }
-        if let (Some(p), Some(q)) = (profiler, query) {
-            p.end_query(encoder, q);
-        }
+        ctx.end_query(encoder, query);
         variants
     }
 }
@@ -369,10 +372,12 @@ impl FrameTargets {
         }
     }
 
-    pub fn target(&self) -> ForwardTarget<'_> {
+    /// The HDR target, cleared to `clear`.
+    pub fn target(&self, clear: [f32; 4]) -> ForwardTarget<'_> {
         ForwardTarget {
             color: &self.hdr,
             depth: &self.depth,
+            clear,
         }
     }
 }

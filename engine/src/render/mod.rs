@@ -9,6 +9,7 @@
 //! `vkCmdBeginDebugUtilsLabelEXT` recorded outside a render pass.
 
 pub mod bindings;
+pub mod context;
 pub mod environment;
 pub mod forward;
 pub mod gpu_scene;
@@ -29,8 +30,9 @@ use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::settings::RenderSettings;
 use crate::settings::{PlanarMode, ShadowMode};
+use context::PassContext;
 use environment::Environment;
-use forward::{ForwardPass, FrameTargets, Shading, VariantStats};
+use forward::{ForwardPass, ForwardView, FrameTargets, Shading, VariantStats};
 use glam::{Mat4, Vec3};
 use gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use hecs::{Entity, World};
@@ -96,6 +98,14 @@ pub struct FrameOutput<'a> {
     pub view: &'a wgpu::TextureView,
     pub format: wgpu::TextureFormat,
     pub size: (u32, u32),
+}
+
+/// What the bake of one probe draws: the draws, each with that probe alone as its probe,
+/// the lights (without shadow maps) and the settings.
+struct BakeInputs {
+    draws: Vec<DrawItem>,
+    lights: Vec<GpuLight>,
+    settings: RenderSettings,
 }
 
 /// What one frame draws, gathered from the world once by `Renderer::extract`.
@@ -406,22 +416,23 @@ impl Renderer {
         cpu.passes.push(("prepare", elapsed_ms(t)));
 
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        let ctx = PassContext {
+            device,
+            queue,
+            profiler: Some(&self.profiler),
+            scene: &self.scene,
+            draws: &inputs.draws,
+            lights: &inputs.lights,
+            settings,
+        };
 
         // 2. Shadow maps of the casters the shadow mode asks for: interior objects (LC
         //    shadows take the room's shell), or everything in `shadowmap` mode.
         let t = Instant::now();
         if !inputs.shadow_views.is_empty() {
-            cpu.shadow_bytes = self.shadow_maps.record(
-                device,
-                queue,
-                &mut encoder,
-                &self.profiler,
-                &self.scene,
-                &inputs.draws,
-                shadow_casters(settings),
-                &inputs.shadow_views,
-                settings,
-            );
+            cpu.shadow_bytes =
+                self.shadow_maps
+                    .record(&ctx, &mut encoder, shadow_casters(settings), &inputs.shadow_views);
         }
         cpu.passes.push(("shadow_map", elapsed_ms(t)));
 
@@ -435,19 +446,12 @@ impl Renderer {
                 .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
         let mirrored_variants = match inputs.reflector {
             Some((_, plane)) => self.planar.record(
-                device,
-                queue,
+                &ctx,
                 &mut encoder,
-                &self.profiler,
-                &self.scene,
                 environment_without_planar,
                 inputs.frame,
-                &inputs.draws,
                 camera,
                 &plane,
-                &inputs.lights,
-                settings,
-                output.size,
             )?,
             None => {
                 self.planar.disable(queue);
@@ -460,32 +464,23 @@ impl Renderer {
         let t = Instant::now();
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
         let camera_variants = self.forward.record(
+            &ctx,
             &mut encoder,
-            Some(&self.profiler),
-            targets.target(),
-            &self.view,
-            &self.scene,
-            environment,
-            inputs.frame,
-            &inputs.draws,
+            targets.target(sky.extend(1.0).into()),
+            ForwardView {
+                view: &self.view,
+                environment,
+                frame: inputs.frame,
+            },
             |_| true,
-            sky.extend(1.0).into(),
         );
         cpu.variants_in_use = camera_variants + mirrored_variants;
         cpu.passes.push(("forward", elapsed_ms(t)));
 
         // 5. Tone mapping into the output.
         let t = Instant::now();
-        self.tonemap.record(
-            device,
-            queue,
-            &mut encoder,
-            &self.profiler,
-            &targets.hdr,
-            output.view,
-            output.format,
-            settings,
-        );
+        self.tonemap
+            .record(&ctx, &mut encoder, &targets.hdr, output.view, output.format);
         cpu.passes.push(("tonemap", elapsed_ms(t)));
 
         self.profiler.resolve_queries(&mut encoder);
@@ -561,9 +556,9 @@ impl Renderer {
             progress(i, which.len(), &name);
             // One preparation serves the probe's steps: nothing else writes the draws in
             // between.
-            let (draws, lights) = self.bake_inputs(gpu, world, assets, *entity)?;
+            let inputs = self.bake_inputs(gpu, world, assets, settings, *entity)?;
             for step in 0..probe_bake::BAKE_STEPS {
-                self.record_bake_step(gpu, world, &draws, &lights, settings, *entity, step)?;
+                self.record_bake_step(gpu, world, &inputs, *entity, step)?;
             }
             // One probe at a time: the face views are reused by the next bake.
             gpu.wait_idle();
@@ -586,8 +581,8 @@ impl Renderer {
         step: u32,
     ) -> Result<()> {
         gpu.check_lost()?;
-        let (draws, lights) = self.bake_inputs(gpu, world, assets, probe)?;
-        self.record_bake_step(gpu, world, &draws, &lights, settings, probe, step)
+        let inputs = self.bake_inputs(gpu, world, assets, settings, probe)?;
+        self.record_bake_step(gpu, world, &inputs, probe, step)
     }
 
     /// What the bake of `probe` draws: the draws, each with that probe alone as its probe
@@ -597,8 +592,9 @@ impl Renderer {
         gpu: &Gpu,
         world: &World,
         assets: &crate::assets::Assets,
+        settings: &RenderSettings,
         probe: Entity,
-    ) -> Result<(Vec<DrawItem>, Vec<GpuLight>)> {
+    ) -> Result<BakeInputs> {
         let slot = self.probe_slot(world, probe)?;
         let lights: Vec<GpuLight> = self
             .scene_lights(world)
@@ -608,7 +604,11 @@ impl Renderer {
         let draws = self
             .scene
             .prepare(&gpu.device, &gpu.queue, world, assets, ProbeChoice::Only(slot), &lights);
-        Ok((draws, lights))
+        Ok(BakeInputs {
+            draws,
+            lights,
+            settings: *settings,
+        })
     }
 
     /// The atlas slot of the probe on entity `probe`.
@@ -622,14 +622,11 @@ impl Renderer {
         })
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn record_bake_step(
         &mut self,
         gpu: &Gpu,
         world: &World,
-        draws: &[DrawItem],
-        lights: &[GpuLight],
-        settings: &RenderSettings,
+        inputs: &BakeInputs,
         probe: Entity,
         step: u32,
     ) -> Result<()> {
@@ -638,19 +635,17 @@ impl Renderer {
             .map(|p| (*p).clone())
             .map_err(|_| EngineError::Device("bake of an entity without a probe".into()))?;
         let slot = self.probe_slot(world, probe)?;
-        self.probe_bake.bake_step(
-            &gpu.device,
-            &gpu.queue,
-            &self.scene,
-            &self.probes,
-            &self.environment,
-            draws,
-            lights,
-            settings,
-            &desc,
-            slot,
-            step,
-        )?;
+        let ctx = PassContext {
+            device: &gpu.device,
+            queue: &gpu.queue,
+            profiler: None,
+            scene: &self.scene,
+            draws: &inputs.draws,
+            lights: &inputs.lights,
+            settings: &inputs.settings,
+        };
+        self.probe_bake
+            .bake_step(&ctx, &self.probes, &self.environment, &desc, slot, step)?;
         if step + 1 == probe_bake::BAKE_STEPS {
             self.bakes_done += 1;
         }

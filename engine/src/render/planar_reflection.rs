@@ -12,17 +12,17 @@
 //! entities only (default) or everything, with the frame's shader features less the
 //! planar reflection itself. Shader: `shaders/forward.wgsl`.
 
-use super::forward::{ForwardPass, ForwardTarget, Shading, DEPTH_FORMAT, HDR_FORMAT};
+use super::context::PassContext;
+use super::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, DEPTH_FORMAT, HDR_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::target::texture_2d;
-use super::uniforms::{FrameUniforms, GpuLight, PlanarUniforms};
+use super::uniforms::{FrameUniforms, PlanarUniforms};
 use super::variant::{FrameFeatures, FrameVariant};
 use super::CameraView;
 use crate::components::Mobility;
 use crate::error::Result;
-use crate::settings::{PlanarMode, RenderSettings};
+use crate::settings::PlanarMode;
 use glam::{Mat4, Vec3, Vec4};
-use wgpu_profiler::GpuProfiler;
 
 /// A reflector's plane in world space: points `p` with `normal·p = offset`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -98,6 +98,9 @@ pub struct PlanarReflectionPass {
     forward: ForwardPass,
     view: ViewBinding,
     target: Option<Target>,
+    /// The camera view's size, from the last `prepare` (the shader maps fragments of the
+    /// camera view into the reflection with it).
+    view_size: (u32, u32),
     pub uniforms: wgpu::Buffer,
     /// Bumped when the target is reallocated (bind groups must be rebuilt).
     pub generation: u64,
@@ -146,6 +149,7 @@ impl PlanarReflectionPass {
             )?,
             view: ViewBinding::new(device, &scene.layouts, "mirrored view"),
             target: None,
+            view_size: (1, 1),
             uniforms,
             generation: 0,
         };
@@ -168,6 +172,7 @@ impl PlanarReflectionPass {
     /// Sizes the target for a `view_size` view at `scale`; call before the environment
     /// bind group is taken for the frame.
     pub fn prepare(&mut self, device: &wgpu::Device, view_size: (u32, u32), scale: f32) {
+        self.view_size = view_size;
         let size = (
             ((view_size.0 as f32 * scale).round() as u32).max(1),
             ((view_size.1 as f32 * scale).round() as u32).max(1),
@@ -185,25 +190,19 @@ impl PlanarReflectionPass {
     /// against `plane`, with the `frame` features (less the planar reflection). The caller
     /// binds `environment` without the planar target. Returns how many variants it drew
     /// with.
-    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
+        ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
-        profiler: &GpuProfiler,
-        scene: &GpuScene,
         environment: &wgpu::BindGroup,
         frame: FrameVariant,
-        draws: &[DrawItem],
         camera: &CameraView,
         plane: &Plane,
-        lights: &[GpuLight],
-        settings: &RenderSettings,
-        view_size: (u32, u32),
     ) -> Result<usize> {
+        let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
+        let view_size = self.view_size;
         let mirrored = mirrored_view(camera, plane);
-        let uniforms = FrameUniforms::new(mirrored.view_proj(), mirrored.position, settings, lights);
+        let uniforms = FrameUniforms::new(mirrored.view_proj(), mirrored.position, settings, ctx.lights);
         self.view.write(queue, &uniforms);
         queue.write_buffer(
             &self.uniforms,
@@ -226,22 +225,22 @@ impl PlanarReflectionPass {
             !d.planar && in_front && (!dynamic_only || d.mobility == Mobility::Dynamic)
         };
         let frame = Self::frame_variant(frame);
-        self.forward.prepare_variants(device, frame, draws, select)?;
+        self.forward.prepare_variants(device, frame, ctx.draws, select)?;
         let target = self.target.as_ref().expect("created in new");
         Ok(self.forward.record(
+            ctx,
             encoder,
-            Some(profiler),
             ForwardTarget {
                 color: &target.color_view,
                 depth: &target.depth,
+                clear: [0.0; 4],
             },
-            &self.view,
-            scene,
-            environment,
-            frame,
-            draws,
+            ForwardView {
+                view: &self.view,
+                environment,
+                frame,
+            },
             select,
-            [0.0; 4],
         ))
     }
 

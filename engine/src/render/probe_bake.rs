@@ -15,17 +15,17 @@
 //! this probe's transmittance: the bake shows direct light, LC-shadowed, and ambient)
 //! and `shaders/prefilter.wgsl`.
 
+use super::context::PassContext;
 use super::environment::Environment;
-use super::forward::{ForwardPass, ForwardTarget, Shading, VariantStats, DEPTH_FORMAT};
+use super::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantStats, DEPTH_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::prefilter::PrefilterPass;
 use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
 use super::target::texture_2d;
-use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
+use super::uniforms::{FrameUniforms, GpuProbe, ProbeUniforms};
 use super::variant::{FrameFeatures, FrameVariant};
 use crate::components::{Mobility, ReflectionProbe, ShadowRole};
 use crate::error::Result;
-use crate::settings::RenderSettings;
 use glam::{Mat4, Vec3, Vec4};
 
 /// (right, up, forward) of each face's camera: the direction through face texel (s, t)
@@ -160,27 +160,22 @@ impl ProbeBakePass {
     /// the radiance cube mostly shows): 7-12 draw its faces, 13 prefilters them into the
     /// atlas. Steps must run in order. `draws` were prepared with this probe as every
     /// draw's only probe.
-    #[allow(clippy::too_many_arguments)]
     pub fn bake_step(
         &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        scene: &GpuScene,
+        ctx: &PassContext,
         atlas: &ProbeAtlas,
         environment: &Environment,
-        draws: &[DrawItem],
-        lights: &[GpuLight],
-        settings: &RenderSettings,
         probe: &ReflectionProbe,
         slot: u32,
         step: u32,
     ) -> Result<()> {
+        let (device, queue, draws, settings) = (ctx.device, ctx.queue, ctx.draws, ctx.settings);
         let c = probe.bake_position;
         let proj = glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR);
         for (face, view) in self.faces.iter().enumerate() {
             view.write(
                 queue,
-                &FrameUniforms::new(proj * face_view(face, c), c, settings, lights),
+                &FrameUniforms::new(proj * face_view(face, c), c, settings, ctx.lights),
             );
         }
         // The probes the bake sees: this one only, in its slot, applying everywhere, so
@@ -213,36 +208,39 @@ impl ProbeBakePass {
         let scratch = self.scratch(device, size);
         let (cube, depth) = (scratch.cube.clone(), scratch.depth.clone());
         let faces = CubeFaces {
+            ctx,
             views: &self.faces,
             depth: &depth,
-            scene,
-            draws,
         };
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
         match step {
             0..6 => faces.record(
-                step as usize,
-                (&self.transmittance, transmittance_frame),
                 &mut encoder,
-                &atlas.transmittance,
-                slot,
-                environment.empty(),
+                step as usize,
+                &self.transmittance,
+                (transmittance_frame, environment.empty()),
+                FaceTarget {
+                    texture: &atlas.transmittance,
+                    slot,
+                    clear: [1.0; 4],
+                },
                 boundary,
-                [1.0; 4],
             ),
             6 => self
                 .prefilter
                 .record_blur(device, queue, &mut encoder, &atlas.transmittance, slot),
             // Radiance of the static scene seen from C, then its prefiltered mips.
             7..13 => faces.record(
-                step as usize - 7,
-                (&self.forward, Self::RADIANCE_FRAME),
                 &mut encoder,
-                &cube,
-                0,
-                &bake_environment,
+                step as usize - 7,
+                &self.forward,
+                (Self::RADIANCE_FRAME, &bake_environment),
+                FaceTarget {
+                    texture: &cube,
+                    slot: 0,
+                    clear: sky.extend(1.0).into(),
+                },
                 visible,
-                sky.extend(1.0).into(),
             ),
             13 => self
                 .prefilter
@@ -257,44 +255,48 @@ impl ProbeBakePass {
 /// Steps of a bake (see [`ProbeBakePass::bake_step`]).
 pub const BAKE_STEPS: u32 = 14;
 
-/// What every face draw of a bake shares: the six face views, the depth buffer, the draws.
+/// What every face draw of a bake shares: the pass context, the six face views, the
+/// depth buffer.
 struct CubeFaces<'a> {
+    ctx: &'a PassContext<'a>,
     views: &'a [ViewBinding],
     depth: &'a wgpu::TextureView,
-    scene: &'a GpuScene,
-    draws: &'a [DrawItem],
+}
+
+/// Mip 0 of cube `slot` of `texture`, cleared to `clear`.
+struct FaceTarget<'a> {
+    texture: &'a wgpu::Texture,
+    slot: u32,
+    clear: [f32; 4],
 }
 
 impl CubeFaces<'_> {
-    /// Records `pass` (in its `frame` variant) into mip 0 of face `face` of cube `slot`
-    /// of `texture`.
-    #[allow(clippy::too_many_arguments)]
+    /// Records `pass` (in its frame variant, with its environment) into face `face` of
+    /// `target`.
     fn record(
         &self,
-        face: usize,
-        (pass, frame): (&ForwardPass, FrameVariant),
         encoder: &mut wgpu::CommandEncoder,
-        texture: &wgpu::Texture,
-        slot: u32,
-        environment: &wgpu::BindGroup,
+        face: usize,
+        pass: &ForwardPass,
+        (frame, environment): (FrameVariant, &wgpu::BindGroup),
+        target: FaceTarget<'_>,
         select: impl Fn(&DrawItem) -> bool,
-        clear: [f32; 4],
     ) {
-        let color = ProbeAtlas::face_view(texture, slot, face as u32, 0);
+        let color = ProbeAtlas::face_view(target.texture, target.slot, face as u32, 0);
         pass.record(
+            self.ctx,
             encoder,
-            None,
             ForwardTarget {
                 color: &color,
                 depth: self.depth,
+                clear: target.clear,
             },
-            &self.views[face],
-            self.scene,
-            environment,
-            frame,
-            self.draws,
+            ForwardView {
+                view: &self.views[face],
+                environment,
+                frame,
+            },
             &select,
-            clear,
         );
     }
 }

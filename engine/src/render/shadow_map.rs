@@ -8,6 +8,7 @@
 //! forward pass samples it with (PCF, normal offset, slope-scaled raster bias). Shader:
 //! `shaders/shadow_map.wgsl`; lookups in `shaders/common/shadows.wgsl`.
 
+use super::context::PassContext;
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
 use super::uniforms::{FrameUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
 use crate::assets::Aabb;
@@ -16,7 +17,6 @@ use crate::error::Result;
 use crate::settings::RenderSettings;
 use crate::shaders;
 use glam::{Mat4, Vec3};
-use wgpu_profiler::GpuProfiler;
 
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -203,19 +203,14 @@ impl ShadowMapPass {
 
     /// Records the depth of the draws `casts` accepts for each planned light. Reallocates
     /// the array when `shadows.map_size` changed. Returns the bytes of depth written.
-    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
+        ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
-        profiler: &GpuProfiler,
-        scene: &GpuScene,
-        draws: &[DrawItem],
         casts: impl Fn(&DrawItem) -> bool,
         views: &[ShadowView],
-        settings: &RenderSettings,
     ) -> u64 {
+        let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
         let size = settings.shadows.map_size;
         if size != self.size {
             self.texture = depth_array(device, size);
@@ -246,7 +241,7 @@ impl ShadowMapPass {
                 array_layer_count: Some(1),
                 ..Default::default()
             });
-            let query = profiler.begin_pass_query("shadow_map", encoder);
+            let query = ctx.begin_query("shadow_map", encoder);
             {
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("shadow map"),
@@ -259,15 +254,15 @@ impl ShadowMapPass {
                         }),
                         stencil_ops: None,
                     }),
-                    timestamp_writes: query.render_pass_timestamp_writes(),
+                    timestamp_writes: query.as_ref().and_then(|q| q.render_pass_timestamp_writes()),
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &binding.bind_group, &[]);
-                scene.record_draws_geometry(&mut pass, draws, &casts);
+                ctx.scene.record_draws_geometry(&mut pass, ctx.draws, &casts);
             }
-            profiler.end_query(encoder, query);
+            ctx.end_query(encoder, query);
         }
         views.len() as u64 * size as u64 * size as u64 * SHADOW_FORMAT.block_copy_size(None).unwrap_or(4) as u64
     }

@@ -7,13 +7,12 @@
 //! Mapping Curve".
 
 use super::bindings;
+use super::context::PassContext;
 use super::target::color_attachment;
 use super::uniforms::TonemapUniforms;
 use crate::error::Result;
-use crate::settings::RenderSettings;
 use crate::shaders;
 use std::collections::HashMap;
-use wgpu_profiler::GpuProfiler;
 
 pub struct TonemapPass {
     module: wgpu::ShaderModule,
@@ -93,18 +92,15 @@ impl TonemapPass {
     }
 
     /// Records the pass from `hdr` into `output` (of `format`, prepared beforehand).
-    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
+        ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
-        profiler: &GpuProfiler,
         hdr: &wgpu::TextureView,
         output: &wgpu::TextureView,
         format: wgpu::TextureFormat,
-        settings: &RenderSettings,
     ) {
+        let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
         queue.write_buffer(
             &self.uniforms,
             0,
@@ -131,13 +127,13 @@ impl TonemapPass {
             .pipelines
             .get(&format)
             .expect("TonemapPass::prepare_format must be called for the output format");
-        let query = profiler.begin_pass_query("tonemap", encoder);
+        let query = ctx.begin_query("tonemap", encoder);
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("tonemap"),
                 color_attachments: &[Some(color_attachment(output, wgpu::LoadOp::Clear(wgpu::Color::BLACK)))],
                 depth_stencil_attachment: None,
-                timestamp_writes: query.render_pass_timestamp_writes(),
+                timestamp_writes: query.as_ref().and_then(|q| q.render_pass_timestamp_writes()),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
@@ -145,6 +141,6 @@ impl TonemapPass {
             pass.set_bind_group(0, &self.bind_group.as_ref().expect("set above").1, &[]);
             pass.draw(0..3, 0..1);
         }
-        profiler.end_query(encoder, query);
+        ctx.end_query(encoder, query);
     }
 }
