@@ -357,7 +357,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             let mut scene = load_scene(&path, &args.settings.overrides)?;
             scene.settings.profiling = true;
             mode.apply(&mut scene);
-            let triangles = scene.subdivide_static_meshes(level);
+            let triangles = subdivide_static_meshes(&mut scene, level);
             let mut renderer = Renderer::new(&gpu, target.format, &scene.settings)?;
             renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
             configs.push(BenchConfig {
@@ -588,4 +588,32 @@ fn bench_frame(
     )?;
     gpu.wait_idle();
     Ok((start.elapsed().as_secs_f64() * 1e3, cpu))
+}
+
+/// Splits every triangle of the static entities' meshes into 4^`levels` (benchmarks
+/// of cost against triangle count). Returns the static triangle count after.
+fn subdivide_static_meshes(scene: &mut Scene, levels: u32) -> usize {
+    use engine::components::{MeshHandle, Mobility};
+    let mut handles: Vec<MeshHandle> = scene
+        .world
+        .query::<(&MeshHandle, &Mobility)>()
+        .iter()
+        .filter(|(_, m)| **m == Mobility::Static)
+        .map(|(h, _)| *h)
+        .collect();
+    handles.sort();
+    handles.dedup();
+    for h in &handles {
+        for _ in 0..levels {
+            let finer = scene.assets.mesh(*h).subdivided();
+            scene.assets.meshes[h.0 as usize] = finer;
+        }
+    }
+    scene
+        .world
+        .query::<(&MeshHandle, &Mobility)>()
+        .iter()
+        .filter(|(_, m)| **m == Mobility::Static)
+        .map(|(h, _)| scene.assets.mesh(*h).triangle_count())
+        .sum()
 }

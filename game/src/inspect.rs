@@ -4,6 +4,7 @@
 use crate::InspectArgs;
 use anyhow::{bail, Result};
 use engine::assets::gltf_check::Severity;
+use engine::components::{Camera, Light, Material, MeshHandle, Mobility, PlanarReflector, ReflectionProbe};
 use engine::scene::Scene;
 
 pub fn run(args: InspectArgs) -> Result<()> {
@@ -14,7 +15,7 @@ pub fn run(args: InspectArgs) -> Result<()> {
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
     let lines: Vec<(&str, usize)> = match ext.as_str() {
-        "ron" => Scene::load(&args.file)?.summary(),
+        "ron" => scene_summary(&Scene::load(&args.file)?),
         "gltf" | "glb" => {
             let bytes = engine::assets::read_asset_file(&args.file)?;
             let mut assets = engine::assets::Assets::default();
@@ -61,4 +62,48 @@ pub fn run(args: InspectArgs) -> Result<()> {
         println!("{name}: {count}");
     }
     Ok(())
+}
+
+/// What a scene holds, in print order.
+fn scene_summary(scene: &Scene) -> Vec<(&'static str, usize)> {
+    let w = &scene.world;
+    let mesh_entities: Vec<MeshHandle> = w.query::<&MeshHandle>().iter().copied().collect();
+    let triangles: usize = mesh_entities
+        .iter()
+        .map(|m| scene.assets.mesh(*m).triangle_count())
+        .sum();
+    let mut materials: Vec<Material> = Vec::new();
+    for m in w.query::<&Material>().iter() {
+        if !materials.contains(m) {
+            materials.push(m.clone());
+        }
+    }
+    let gltf_meshes: usize = scene.gltf_stats.iter().map(|(_, s)| s.meshes).sum();
+    let primitive_sources = {
+        let mut distinct: Vec<MeshHandle> = mesh_entities.clone();
+        distinct.sort();
+        distinct.dedup();
+        distinct.len()
+            - scene
+                .gltf_stats
+                .iter()
+                .map(|(_, s)| s.primitives)
+                .sum::<usize>()
+                .min(distinct.len())
+    };
+    let mobility = |m: Mobility| w.query::<&Mobility>().iter().filter(|x| **x == m).count();
+    vec![
+        ("entities", w.len() as usize),
+        ("meshes", gltf_meshes + primitive_sources),
+        ("primitives", mesh_entities.len()),
+        ("triangles", triangles),
+        ("materials", materials.len()),
+        ("textures", scene.assets.textures.len()),
+        ("lights", w.query::<&Light>().iter().count()),
+        ("cameras", w.query::<&Camera>().iter().count()),
+        ("static", mobility(Mobility::Static)),
+        ("dynamic", mobility(Mobility::Dynamic)),
+        ("probes", w.query::<&ReflectionProbe>().iter().count()),
+        ("planar_reflectors", w.query::<&PlanarReflector>().iter().count()),
+    ]
 }

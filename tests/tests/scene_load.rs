@@ -8,8 +8,36 @@ use engine::settings::{RenderSettings, Tonemap};
 use scene_tests::fixture;
 use std::path::{Path, PathBuf};
 
+/// What the scene holds, counted from its world and assets (`game inspect` prints the
+/// same; its test is in `game/tests/cli.rs`).
 fn summary(scene: &Scene) -> std::collections::HashMap<&'static str, usize> {
-    scene.summary().into_iter().collect()
+    let w = &scene.world;
+    let mesh_entities: Vec<MeshHandle> = w.query::<&MeshHandle>().iter().copied().collect();
+    [
+        ("lights", w.query::<&Light>().iter().count()),
+        ("cameras", w.query::<&Camera>().iter().count()),
+        (
+            "dynamic",
+            w.query::<&Mobility>()
+                .iter()
+                .filter(|m| **m == Mobility::Dynamic)
+                .count(),
+        ),
+        ("textures", scene.assets.textures.len()),
+        ("meshes", scene.assets.meshes.len()),
+        ("primitives", mesh_entities.len()),
+        (
+            "triangles",
+            mesh_entities
+                .iter()
+                .map(|m| scene.assets.mesh(*m).triangle_count())
+                .sum(),
+        ),
+        ("probes", w.query::<&ReflectionProbe>().iter().count()),
+        ("planar_reflectors", w.query::<&PlanarReflector>().iter().count()),
+    ]
+    .into_iter()
+    .collect()
 }
 
 #[test]

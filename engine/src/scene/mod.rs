@@ -1,0 +1,181 @@
+//! Scenes: the RON file format (`format.rs`), building it into a `hecs::World` plus
+//! assets with every check on the way (`build.rs`), and what a loaded scene offers:
+//! its cameras, its bounds, a glTF file as a scene of its own.
+//!
+//! A scene file is a list of entities; each may carry a mesh (a glTF file, by path
+//! relative to the scene file, or a built-in primitive), a material override, a light
+//! and a camera. Unknown fields are errors (so a typo is never silently dropped), and
+//! syntax errors report the file, line and column. See `assets/scenes/default.ron`.
+
+mod build;
+mod format;
+
+pub use build::primitive_material;
+pub use format::*;
+
+use crate::assets::gltf_import::{load_gltf_from_slice, spawn_gltf, GltfStats};
+use crate::assets::{Aabb, Assets};
+use crate::camera_path::CameraPath;
+use crate::components::*;
+use crate::error::{EngineError, Result};
+use crate::settings::RenderSettings;
+use crate::systems::propagate_transforms;
+use glam::Vec3;
+use hecs::{Entity, World};
+use std::path::{Path, PathBuf};
+
+/// A loaded scene: the world, its assets, and the render settings from the file.
+pub struct Scene {
+    pub path: PathBuf,
+    pub world: World,
+    pub assets: Assets,
+    pub settings: RenderSettings,
+    /// Per glTF file referenced: what it contained (for `inspect`).
+    pub gltf_stats: Vec<(PathBuf, GltfStats)>,
+    pub camera_paths: Vec<CameraPath>,
+}
+
+/// The default demo scene shipped with the engine.
+pub fn default_scene_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenes/default.ron")
+}
+
+pub(crate) fn scene_err(path: &Path, message: impl Into<String>) -> EngineError {
+    EngineError::Scene {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+impl Scene {
+    pub fn load(path: &Path) -> Result<Scene> {
+        Scene::from_bytes(path, &crate::assets::read_asset_file(path)?)
+    }
+
+    /// Parses and builds a scene from the bytes of a scene file; `path` names it in
+    /// errors and is the base of its relative paths. (The scene fuzz target's entry.)
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
+            EngineError::io(
+                path,
+                std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text: {e}")),
+            )
+        })?;
+        let file = parse_scene(path, text)?;
+        Scene::from_file(path, &file)
+    }
+
+    /// A scene holding one glTF file, framed by an automatic camera ("auto") and lit by a
+    /// default directional light from above-front-left: for `game render --gltf`.
+    pub fn from_gltf(path: &Path) -> Result<Scene> {
+        Scene::from_gltf_bytes(path, &crate::assets::read_asset_file(path)?)
+    }
+
+    /// [`Scene::from_gltf`] from the bytes of a glTF or GLB file (the glTF fuzz target's
+    /// entry: parsing, buffers, accessors, import, the node hierarchy and its bounds).
+    pub fn from_gltf_bytes(path: &Path, bytes: &[u8]) -> Result<Scene> {
+        let mut world = World::new();
+        let mut assets = Assets::default();
+        let gltf = load_gltf_from_slice(path, bytes, &mut assets)?;
+        let root = world.spawn((Name("model".into()), Transform::IDENTITY, Mobility::Static));
+        spawn_gltf(&mut world, &gltf, root, Mobility::Static);
+        let bounds = gltf.bounds(&assets);
+        world.spawn((
+            Name("sun".into()),
+            Transform::looking_at(Vec3::new(-1.0, 2.0, 1.5), Vec3::ZERO, Vec3::Y),
+            Light {
+                kind: LightKind::Directional,
+                color: [1.0, 0.97, 0.92],
+                intensity: 3.0,
+                softness: 1.0,
+                lc_shadows: true,
+            },
+        ));
+        let camera = Camera {
+            name: "auto".into(),
+            fov_y_deg: 45.0,
+            near: 0.01,
+            far: 100.0,
+        };
+        let transform = framing_transform(&bounds, &camera, 1.0);
+        let far = (transform.translation - bounds.center()).length() * 4.0 + 1.0;
+        world.spawn((
+            Name("auto".into()),
+            transform,
+            Camera {
+                near: far * 1e-4,
+                far,
+                ..camera
+            },
+        ));
+        propagate_transforms(&mut world);
+        Ok(Scene {
+            path: path.to_path_buf(),
+            world,
+            assets,
+            settings: RenderSettings::default(),
+            gltf_stats: vec![(path.to_path_buf(), gltf.stats)],
+            camera_paths: Vec::new(),
+        })
+    }
+
+    /// Finds a camera by name, or the first camera when `name` is None.
+    pub fn camera(&self, name: Option<&str>) -> Option<Entity> {
+        let mut q = self.world.query::<(Entity, &Camera)>();
+        let mut it = q.iter();
+        match name {
+            Some(n) => it.find(|(_, c)| c.name == n).map(|(e, _)| e),
+            None => it.next().map(|(e, _)| e),
+        }
+    }
+
+    pub fn camera_names(&self) -> Vec<String> {
+        self.world.query::<&Camera>().iter().map(|c| c.name.clone()).collect()
+    }
+
+    /// World-space bounds of every mesh entity.
+    pub fn bounds(&self) -> Aabb {
+        crate::render::scene_bounds(&self.world, &self.assets)
+    }
+}
+
+/// A camera transform that frames `bounds` (its bounding sphere fills the vertical field
+/// of view), looking from the front-right and slightly above.
+pub fn framing_transform(bounds: &Aabb, camera: &Camera, aspect: f32) -> Transform {
+    let (center, radius) = if bounds.is_empty() {
+        (Vec3::ZERO, 1.0)
+    } else {
+        (bounds.center(), ((bounds.max - bounds.min).length() * 0.5).max(1e-3))
+    };
+    let half_fov =
+        (camera.fov_y_deg.to_radians() * 0.5).min((camera.fov_y_deg.to_radians() * 0.5 * aspect).atan().max(1e-3));
+    let distance = radius / half_fov.sin() * 1.05;
+    let dir = Vec3::new(0.6, 0.45, 1.0).normalize();
+    Transform::looking_at(center + dir * distance, center, Vec3::Y)
+}
+
+/// `root` and every entity below it in the hierarchy.
+pub fn with_descendants(world: &World, root: Entity) -> Vec<Entity> {
+    let links: Vec<(Entity, Entity)> = world
+        .query::<(Entity, &Parent)>()
+        .iter()
+        .map(|(e, p)| (e, p.0))
+        .collect();
+    let mut out = vec![root];
+    let mut i = 0;
+    while i < out.len() {
+        let parent = out[i];
+        for (child, p) in &links {
+            if *p == parent && !out.contains(child) {
+                out.push(*child);
+            }
+        }
+        i += 1;
+    }
+    out
+}
+
+/// Most entities and triangles a scene may hold: beyond these a load is refused with a
+/// clear error rather than failing later in an allocation.
+pub const MAX_ENTITIES: usize = 200_000;
+pub const MAX_TRIANGLES: usize = 20_000_000;
