@@ -5,7 +5,8 @@
 //! unreadable; nothing is ever used stale.
 
 use crate::bake_hash::probe_hash;
-use crate::cube_file::{read_ktx2, write_ktx2};
+use crate::components::ReflectionProbe;
+use crate::cube_file::{read_ktx2, write_ktx2, CubeData};
 use crate::error::Result;
 use crate::render::{ProbeTexture, Renderer};
 use hecs::Entity;
@@ -71,38 +72,18 @@ pub fn sync_probes(
             continue;
         };
         let hash = probe_hash(&scene.world, &scene.assets, &scene.settings, probe);
-        let shapes = |which| match which {
-            ProbeTexture::Radiance => probe.mips,
-            ProbeTexture::Transmittance => crate::render::probes::full_chain(probe.resolution),
-        };
         let reason = if force {
             Some("forced".to_string())
         } else {
-            let mut loaded = Vec::new();
-            let mut why = None;
-            for (which, file) in probe_files(dir, &probe.name) {
-                if !file.exists() {
-                    why = Some("no bake on disk".to_string());
-                    break;
-                }
-                match read_ktx2(&file, probe.resolution, shapes(which)) {
-                    Ok((cube, stored)) if stored == hash => loaded.push((which, cube)),
-                    Ok(_) => {
-                        why = Some("the scene changed since the bake (hash differs)".to_string());
-                        break;
+            match read_current_bake(dir, probe, hash) {
+                Ok(cubes) => {
+                    for (which, cube) in &cubes {
+                        renderer.probes.upload(gpu, slot, *which, cube);
                     }
-                    Err(e) => {
-                        why = Some(format!("unreadable bake: {e}"));
-                        break;
-                    }
+                    None
                 }
+                Err(why) => Some(why),
             }
-            if why.is_none() {
-                for (which, cube) in &loaded {
-                    renderer.probes.upload(gpu, slot, *which, cube);
-                }
-            }
-            why
         };
         match reason {
             None => report.push((probe.name.clone(), ProbeStatus::Loaded)),
@@ -139,6 +120,43 @@ pub fn sync_probes(
         (start.elapsed() - baked).as_secs_f64() * 1e3
     );
     Ok(report)
+}
+
+/// Both cubes of `probe`'s bake in `dir` when they were baked from `hash`, or why not
+/// (missing, baked from another scene state, unreadable).
+fn read_current_bake(
+    dir: &Path,
+    probe: &ReflectionProbe,
+    hash: u64,
+) -> std::result::Result<Vec<(ProbeTexture, CubeData)>, String> {
+    let shapes = |which| match which {
+        ProbeTexture::Radiance => probe.mips,
+        ProbeTexture::Transmittance => crate::render::probes::full_chain(probe.resolution),
+    };
+    let mut cubes = Vec::new();
+    for (which, file) in probe_files(dir, &probe.name) {
+        if !file.exists() {
+            return Err("no bake on disk".to_string());
+        }
+        match read_ktx2(&file, probe.resolution, shapes(which)) {
+            Ok((cube, stored)) if stored == hash => cubes.push((which, cube)),
+            Ok(_) => return Err("the scene changed since the bake (hash differs)".to_string()),
+            Err(e) => return Err(format!("unreadable bake: {e}")),
+        }
+    }
+    Ok(cubes)
+}
+
+/// Whether each probe of `scene` has a current bake in `dir`, by name: `None` when it
+/// does, else why not. Reads the files; needs no GPU (`game check`'s BakesCurrent).
+pub fn bake_status(scene: &crate::scene::Scene, dir: &Path) -> Vec<(String, Option<String>)> {
+    crate::render::scene_probes(&scene.world)
+        .iter()
+        .map(|(_, probe)| {
+            let hash = probe_hash(&scene.world, &scene.assets, &scene.settings, probe);
+            (probe.name.clone(), read_current_bake(dir, probe, hash).err())
+        })
+        .collect()
 }
 
 /// Writes the bake in atlas slot `slot` (both cubes) to `dir` with the scene hash it was

@@ -1,6 +1,7 @@
 //! `game`: plays the demo level (the default), edits scenes, renders them headless,
 //! inspects scene and glTF files, bakes probes and benchmarks the renderer.
 
+mod check;
 mod collision;
 mod controller;
 mod editor;
@@ -9,6 +10,7 @@ mod gameplay;
 mod headless;
 mod hud;
 mod inspect;
+mod log_capture;
 mod play;
 mod session;
 mod window;
@@ -43,6 +45,10 @@ enum Command {
     Bake(BakeArgs),
     /// Open a scene in the editor: outliner, inspector, gizmos, live re-bake, undo, save.
     Edit(EditArgs),
+    /// Run the scene checks of `<scene>.checks.ron` files: views against approved images,
+    /// bakes, probe coverage, loading, setting changes, frame budgets. Exit 1 when a check
+    /// fails, 2 on a bad checks file.
+    Check(check::CheckArgs),
 }
 
 #[derive(Args, Debug)]
@@ -241,15 +247,28 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Bench(args)) => headless::bench(args),
         Some(Command::Bake(args)) => headless::bake(args),
         Some(Command::Edit(args)) => editor::run(args),
+        Some(Command::Check(_)) => unreachable!("handled in main"),
     }
 }
 
 fn main() -> ExitCode {
-    env_logger::Builder::from_env(
-        env_logger::Env::default().default_filter_or("warn,naga=error,wgpu_hal=error,wgpu_core=error"),
-    )
-    .init();
+    log_capture::init();
     let cli = Cli::parse();
+    if let Some(Command::Check(args)) = &cli.command {
+        return match check::run(args) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::FAILURE,
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                // A bad checks file (or path) is 2; anything else went wrong running them.
+                if e.downcast_ref::<check::format::BadChecksFile>().is_some() {
+                    ExitCode::from(2)
+                } else {
+                    ExitCode::FAILURE
+                }
+            }
+        };
+    }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -96,7 +96,9 @@ fn every_variant_a_shipped_scene_can_use_validates() {
     let mut scene_count = 0;
     for entry in std::fs::read_dir(&scenes).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "ron") {
+        // Scenes only: `*.checks.ron` are their checks (`game check`).
+        let is_checks = path.to_str().is_some_and(|p| p.ends_with(".checks.ron"));
+        if path.extension().is_none_or(|e| e != "ron") || is_checks {
             continue;
         }
         let scene = engine::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));

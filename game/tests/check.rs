@@ -1,0 +1,208 @@
+//! `game check` end to end on a small room written here: approving views, a static wall
+//! moved by a metre failing BakesCurrent and the view that shows it, a dynamic object's
+//! move failing no bake check, a broken checks file (exit 2 naming file:line:column),
+//! the JUnit structure CI servers read, and an HTML report whose images exist.
+
+mod common;
+use common::*;
+use std::path::{Path, PathBuf};
+
+/// The room: a mirror floor, an emissive static wall facing the camera (in the probe's
+/// bake and in the view), a dynamic crate in view, one probe, one camera.
+fn room(wall_z: f32, crate_x: f32) -> String {
+    format!(
+        r#"(
+    settings: (ambient: (intensity: 0.4)),
+    entities: [
+        (name: "floor", transform: (scale: (6.0, 1.0, 8.0)), mesh: Some(Primitive(Plane)),
+         material: Some((base_color: Some((0.9, 0.9, 0.9, 1.0)), metallic: Some(1.0), roughness: Some(0.05)))),
+        (name: "wall", transform: (translation: (0.0, 1.5, {wall_z}), rotation_deg: (90.0, 0.0, 0.0), scale: (6.0, 1.0, 3.0)),
+         mesh: Some(Primitive(Plane)),
+         material: Some((base_color: Some((0.0, 0.0, 0.0, 1.0)), emissive: Some((0.9, 0.4, 0.1))))),
+        (name: "crate", mobility: Dynamic, transform: (translation: ({crate_x}, 0.5, -1.0)), mesh: Some(Primitive(Cube)),
+         material: Some((base_color: Some((0.2, 0.5, 0.9, 1.0))))),
+        (name: "sun", transform: (translation: (0.0, 4.0, 2.0), look_at: Some((0.0, 0.0, 0.0))),
+         light: Some((kind: Directional, intensity: 2.0))),
+        (name: "probe", transform: (translation: (0.0, 1.5, 0.0), scale: (6.0, 3.0, 8.0)), probe: Some((resolution: 32))),
+        (name: "camera", transform: (translation: (0.0, 1.6, 3.5), look_at: Some((0.0, 1.0, -3.0))),
+         camera: Some((fov_y_deg: 60.0))),
+    ],
+)
+"#
+    )
+}
+
+const CHECKS: &str = r#"// The room's checks.
+(
+    checks: [
+        (name: "front", check: View(camera: Scene("camera"), size: (96, 64))),
+        (name: "bakes", check: BakesCurrent),
+        (name: "clean", check: LoadsClean(allowed: [])),
+        (name: "covered", check: ProbeCoverage(points: [(0.0, 1.0, 0.0), (2.5, 2.5, -3.5)])),
+        (name: "uncovered", check: ProbeCoverage(points: [(0.0, 1.0, 0.0), (9.0, 1.0, 0.0)])),
+        (name: "correction", check: Changes(view: (camera: Scene("camera"), size: (96, 64)), set: ["lc.correction=false"], at_least: Some(0.001))),
+        (name: "budget_any", check: FrameBudget(ms: 1000000.0, size: (64, 48), adapter: "", frames: 2)),
+        (name: "budget_none", check: FrameBudget(ms: 0.0, size: (64, 48), adapter: "", frames: 2)),
+        (name: "budget_elsewhere", check: FrameBudget(ms: 1.0, size: (64, 48), adapter: "no-such-adapter")),
+    ],
+)
+"#;
+
+struct Room {
+    dir: PathBuf,
+}
+
+impl Room {
+    fn new(test: &str) -> Room {
+        let dir = root().join("target/check-tests").join(test);
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let room = Room { dir };
+        room.write(-4.0, 1.0);
+        std::fs::write(room.dir.join("room.checks.ron"), CHECKS).unwrap();
+        room
+    }
+
+    fn write(&self, wall_z: f32, crate_x: f32) {
+        std::fs::write(self.dir.join("room.ron"), room(wall_z, crate_x)).unwrap();
+    }
+
+    fn check(&self, extra: &[&str]) -> (Option<i32>, Vec<String>, String) {
+        let mut args = vec!["check", self.dir.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let o = game(&args);
+        let lines = text(&o.stdout).lines().map(str::to_owned).collect();
+        (o.status.code(), lines, text(&o.stderr))
+    }
+}
+
+/// The line of check `name`, and whether it starts with `word` (pass, FAIL, skip).
+fn line<'a>(lines: &'a [String], name: &str) -> &'a str {
+    lines
+        .iter()
+        .find(|l| l.contains(&format!(" {name} (")))
+        .unwrap_or_else(|| panic!("no line for {name} in {lines:#?}"))
+}
+
+fn assert_word(lines: &[String], name: &str, word: &str) {
+    let l = line(lines, name);
+    assert!(l.starts_with(&format!("{word} ")), "{name}: expected {word}: {l}");
+}
+
+#[test]
+fn checks_approve_then_catch_a_moved_wall_but_not_a_moved_crate() {
+    if !have_gpu() {
+        return;
+    }
+    let room = Room::new("moved_wall");
+    // First run: no approved image yet; the message says how to approve.
+    let (code, lines, err) = room.check(&["--filter", "front"]);
+    assert_eq!(code, Some(1), "{lines:#?} {err}");
+    let front = line(&lines, "front");
+    assert!(
+        front.starts_with("FAIL") && front.contains("--approve front"),
+        "{front}"
+    );
+
+    // Bake and approve: everything but the two impossible checks passes.
+    let (code, lines, err) = room.check(&["--bake", "--approve-all"]);
+    assert_eq!(code, Some(1), "{lines:#?} {err}");
+    assert!(room.dir.join("room.checks/front.png").exists());
+    for name in ["front", "bakes", "clean", "covered", "correction", "budget_any"] {
+        assert_word(&lines, name, "pass");
+    }
+    assert_word(&lines, "uncovered", "FAIL");
+    assert!(
+        line(&lines, "uncovered").contains("(9.00, 1.00, 0.00)"),
+        "names the point"
+    );
+    assert_word(&lines, "budget_none", "FAIL");
+    assert_word(&lines, "budget_elsewhere", "skip");
+
+    // The approved view matches itself on the next run (without --bake: bakes on disk).
+    let (_, lines, _) = room.check(&[]);
+    assert_word(&lines, "front", "pass");
+    assert_word(&lines, "bakes", "pass");
+
+    // A static wall moved by a metre: the bake is stale and the view moved.
+    room.write(-3.0, 1.0);
+    let report = room.dir.join("report");
+    let junit = room.dir.join("junit.xml");
+    let (code, lines, err) = room.check(&["--report", report.to_str().unwrap(), "--junit", junit.to_str().unwrap()]);
+    assert_eq!(code, Some(1), "{err}");
+    assert_word(&lines, "bakes", "FAIL");
+    assert!(line(&lines, "bakes").contains("`probe`"), "names the probe");
+    assert_word(&lines, "front", "FAIL");
+    assert_word(&lines, "covered", "pass");
+
+    // JUnit: one suite for the file, a testcase per check, <failure> for each failure.
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(xml.starts_with("<?xml"), "{xml}");
+    assert_eq!(xml.matches("<testsuites ").count(), 1);
+    assert_eq!(xml.matches("<testsuite ").count(), 1);
+    assert_eq!(xml.matches("<testcase ").count(), 9);
+    assert_eq!(xml.matches("</testcase>").count(), 9);
+    let failures = lines.iter().filter(|l| l.starts_with("FAIL")).count();
+    assert_eq!(xml.matches("<failure ").count(), failures);
+    assert!(xml.contains(&format!("failures=\"{failures}\"")), "{xml}");
+    assert_eq!(xml.matches("<skipped ").count(), 1);
+    assert!(xml.contains("name=\"bakes\"") && xml.contains("type=\"BakesCurrent\""));
+
+    // HTML: every image it links exists, the View check's three among them.
+    let html = std::fs::read_to_string(report.join("index.html")).unwrap();
+    let sources: Vec<&str> = html
+        .split("src=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().unwrap())
+        .collect();
+    assert!(sources.len() >= 6, "front's and correction's three images: {sources:?}");
+    for src in &sources {
+        assert!(report.join(src).is_file(), "{src} is linked but missing");
+    }
+    assert!(
+        sources.iter().any(|s| s.ends_with("front-difference.png")),
+        "{sources:?}"
+    );
+    check_png(&report.join(sources.iter().find(|s| s.ends_with("front-actual.png")).unwrap()));
+
+    // The wall back in place, the dynamic crate moved instead: no bake check fails.
+    room.write(-4.0, -1.5);
+    let (_, lines, _) = room.check(&[]);
+    assert_word(&lines, "bakes", "pass");
+    assert_word(&lines, "front", "FAIL");
+}
+
+/// A linked image is a real picture of the room: not blank.
+fn check_png(path: &Path) {
+    let img = image::open(path).unwrap().to_rgba8();
+    let first = *img.get_pixel(0, 0);
+    let differing = img.pixels().filter(|p| **p != first).count();
+    assert!(differing > img.pixels().count() / 4, "{} looks blank", path.display());
+}
+
+#[test]
+fn a_broken_checks_file_is_a_clean_error_with_exit_2() {
+    let room = Room::new("broken");
+    std::fs::write(
+        room.dir.join("room.checks.ron"),
+        "(\n    checks: [\n        (name: \"front\", check: View(camera: Scenery(\"camera\"))),\n    ],\n)\n",
+    )
+    .unwrap();
+    let (code, lines, err) = room.check(&[]);
+    assert_eq!(code, Some(2), "{lines:#?} {err}");
+    assert!(
+        err.starts_with("error: ") && err.contains("room.checks.ron:3:"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+
+    std::fs::write(
+        room.dir.join("room.checks.ron"),
+        "(checks: [(name: \"a\", check: BakesCurrent), (name: \"a\", check: BakesCurrent)])",
+    )
+    .unwrap();
+    let (code, _, err) = room.check(&[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("`a` is used twice"), "{err}");
+}

@@ -1,0 +1,60 @@
+//! What the `game` binary's tests share: the repository root, running the binary, and
+//! whether a GPU adapter is there (under CI a missing one fails).
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+pub fn out(name: &str) -> PathBuf {
+    let dir = root().join("target/test-images");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+pub fn game(args: &[&str]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_game"));
+    cmd.args(args).current_dir(root());
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        let dir = std::env::temp_dir().join("game-cli-xdg");
+        std::fs::create_dir_all(&dir).unwrap();
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).unwrap();
+        }
+        cmd.env("XDG_RUNTIME_DIR", dir);
+    }
+    cmd.output().expect("running game")
+}
+
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+pub fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
+}
+
+/// True if the GPU commands can run here; under CI a missing adapter is a failure.
+pub fn have_gpu() -> bool {
+    let o = game(&[
+        "render",
+        "--out",
+        out("probe.png").to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "64",
+    ]);
+    if o.status.success() {
+        return true;
+    }
+    let err = text(&o.stderr);
+    assert!(!in_ci(), "CI=true but `game render` failed: {err}");
+    eprintln!("\n!!!!!!!! SKIPPING GPU CLI TEST: {err} !!!!!!!!\n");
+    false
+}
