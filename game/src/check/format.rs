@@ -147,7 +147,12 @@ impl std::error::Error for BadChecksFile {}
 pub fn load(path: &Path) -> Result<ChecksFile, BadChecksFile> {
     let bytes = engine::assets::read_asset_file(path).map_err(|e| BadChecksFile(e.to_string()))?;
     let text = String::from_utf8(bytes).map_err(|_| BadChecksFile(format!("{}: not UTF-8 text", path.display())))?;
-    let file: ChecksFile = ron::Options::default().from_str(&text).map_err(|e| {
+    parse(path, &text)
+}
+
+/// Parses the text of a checks file; `path` names it in errors.
+pub fn parse(path: &Path, text: &str) -> Result<ChecksFile, BadChecksFile> {
+    let file: ChecksFile = ron::Options::default().from_str(text).map_err(|e| {
         BadChecksFile(format!(
             "{}:{}:{}: {}",
             path.display(),

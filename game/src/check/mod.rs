@@ -137,6 +137,66 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
     Ok(failed == 0)
 }
 
+/// The checks file of a scene: `default.ron` → `default.checks.ron`.
+pub fn checks_path(scene: &Path) -> PathBuf {
+    let stem = scene.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
+    scene.with_file_name(format!("{stem}.checks.ron"))
+}
+
+/// Runs every check of a scene's checks file, approving the views named in `approve`:
+/// the editor's Checks panel. Images go to `target/check/`.
+pub fn run_scene(scene: &Path, approve: &[String]) -> Result<Vec<CheckResult>> {
+    let file = checks_path(scene);
+    let checks = format::load(&file)?;
+    let args = CheckArgs {
+        approve: approve.to_vec(),
+        ..CheckArgs::default()
+    };
+    Ok(run_file(&args, &file, &checks.checks, Path::new("target/check")))
+}
+
+/// Adds a View check looking from `eye` at `target` to the scene's checks file (made when
+/// missing), keeping the file's text as it is; returns the new check's name.
+pub fn add_view_check(scene: &Path, eye: engine::glam::Vec3, target: engine::glam::Vec3) -> Result<String> {
+    let file = checks_path(scene);
+    let text = if file.exists() {
+        std::fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?
+    } else {
+        "(\n    checks: [\n    ],\n)\n".to_string()
+    };
+    let existing = if file.exists() {
+        format::load(&file)?.checks
+    } else {
+        Vec::new()
+    };
+    let name = (1..)
+        .map(|i| format!("view_{i}"))
+        .find(|n| existing.iter().all(|c| c.name != *n))
+        .expect("some name is free");
+    let entry = format!(
+        "        (name: \"{name}\", check: View(camera: LookAt(({:.3}, {:.3}, {:.3}), ({:.3}, {:.3}, {:.3})), size: (320, 180))),\n",
+        eye.x, eye.y, eye.z, target.x, target.y, target.z
+    );
+    // The list's closing bracket is the last `]` of the file.
+    let at = text
+        .rfind(']')
+        .ok_or_else(|| BadChecksFile(format!("{}: no `checks: [...]` list to add to", file.display())))?;
+    let line_start = text[..at].rfind('\n').map(|i| i + 1).unwrap_or(at);
+    let mut out = text.clone();
+    out.insert_str(line_start, &entry);
+    // Only a file that still parses, with the new check in it, is written.
+    let parsed = format::parse(&file, &out)?;
+    if !parsed.checks.iter().any(|c| c.name == name) {
+        return Err(BadChecksFile(format!(
+            "{}: could not add a check to its layout; add it by hand",
+            file.display()
+        ))
+        .into());
+    }
+    std::fs::write(&file, &out).with_context(|| format!("writing {}", file.display()))?;
+    Ok(name)
+}
+
 /// The checks files the paths name: a checks file itself, the one beside a scene, or
 /// every checks file under a folder (sorted).
 fn checks_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
@@ -566,20 +626,18 @@ impl FileRun<'_> {
     }
 
     fn save(&self, name: &str, what: &str, image: &image::RgbaImage) -> Result<PathBuf> {
-        std::fs::create_dir_all(&self.out_dir).with_context(|| format!("creating {}", self.out_dir.display()))?;
-        let path = self.out_dir.join(format!("{name}-{what}.png"));
-        image
-            .save(&path)
-            .with_context(|| format!("writing {}", path.display()))?;
-        Ok(path)
+        self.write_png(name, what, |path| image.save(path))
     }
 
     fn save_rgb(&self, name: &str, what: &str, image: &image::RgbImage) -> Result<PathBuf> {
+        self.write_png(name, what, |path| image.save(path))
+    }
+
+    /// `<out>/<name>-<what>.png`, written by `save`.
+    fn write_png(&self, name: &str, what: &str, save: impl FnOnce(&Path) -> image::ImageResult<()>) -> Result<PathBuf> {
         std::fs::create_dir_all(&self.out_dir).with_context(|| format!("creating {}", self.out_dir.display()))?;
         let path = self.out_dir.join(format!("{name}-{what}.png"));
-        image
-            .save(&path)
-            .with_context(|| format!("writing {}", path.display()))?;
+        save(&path).with_context(|| format!("writing {}", path.display()))?;
         Ok(path)
     }
 

@@ -69,6 +69,8 @@ pub struct Editor {
     pub quit: bool,
     /// Path typed into "Add glTF".
     pub gltf_to_add: String,
+    /// The last run of the scene's checks (the Checks panel).
+    pub checks: Vec<crate::check::CheckResult>,
 }
 
 impl Editor {
@@ -96,6 +98,7 @@ impl Editor {
             confirm_quit: false,
             quit: false,
             gltf_to_add: String::new(),
+            checks: Vec::new(),
         };
         editor.update_stale();
         editor

@@ -354,3 +354,67 @@ fn viewport_click_picks_and_the_handle_drags_along_its_axis() {
         .translation;
     assert_eq!(back, [5.0, 0.0, -3.0], "one undo undoes the whole drag");
 }
+
+/// The Checks panel runs the scene's checks, approves a view (its image is written and
+/// it passes), and adds a View check from the viewport's camera to the checks file.
+#[test]
+fn checks_panel_runs_approves_and_adds_a_view_check() {
+    let Some(_gpu) = scene_tests::gpu() else { return };
+    let path = scratch_level("checks_panel");
+    let checks = path.with_file_name("level.checks.ron");
+    std::fs::write(
+        &checks,
+        "(\n    checks: [\n        (name: \"main\", check: View(camera: Scene(\"main\"), size: (64, 36))),\n        (name: \"clean\", check: LoadsClean(allowed: [])),\n    ],\n)\n",
+    )
+    .unwrap();
+    let editor = Editor::open(&path).unwrap();
+    let camera = engine::render::CameraView::of_entity(
+        &editor.scene.world,
+        editor.scene.camera(Some("overview")).unwrap(),
+        16.0 / 9.0,
+    )
+    .unwrap();
+    let mut h = Harness::builder().with_size(egui::vec2(1500.0, 1400.0)).build_ui_state(
+        move |ui, ed: &mut Editor| {
+            let mut viewport = Viewport {
+                view: Some(camera),
+                ..Viewport::default()
+            };
+            editor_ui(ui, ed, &mut viewport)
+        },
+        editor,
+    );
+    h.get_by_label("Checks").click();
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Run checks").click();
+    h.run();
+    let outcome = |ed: &Editor, name: &str| ed.checks.iter().find(|r| r.name == name).map(|r| r.outcome);
+    assert_eq!(
+        outcome(h.state(), "main"),
+        Some(crate::check::Outcome::Fail),
+        "no approved image yet"
+    );
+    assert_eq!(outcome(h.state(), "clean"), Some(crate::check::Outcome::Pass));
+
+    h.get_by_role_and_label(Role::Button, "Approve main").click();
+    h.run();
+    assert!(path.with_file_name("level.checks/main.png").is_file());
+    assert_eq!(
+        outcome(h.state(), "main"),
+        Some(crate::check::Outcome::Pass),
+        "{:?}",
+        h.state().checks
+    );
+
+    h.get_by_role_and_label(Role::Button, "Add view check").click();
+    h.run();
+    let text = std::fs::read_to_string(&checks).unwrap();
+    assert!(
+        text.contains("(name: \"view_1\", check: View(camera: LookAt(("),
+        "{text}"
+    );
+    let parsed = crate::check::format::load(&checks).unwrap();
+    assert_eq!(parsed.checks.len(), 3);
+    // The eye is the viewport camera's (the level's overview camera).
+    assert!(text.contains("LookAt((-7.600, 4.600, 5.600)"), "{text}");
+}

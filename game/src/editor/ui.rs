@@ -35,6 +35,8 @@ pub fn editor_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
                 render_settings(ui, ed);
                 ui.separator();
                 debug_views(ui, ed, viewport);
+                ui.separator();
+                checks_panel(ui, ed, viewport);
             });
         });
     egui::CentralPanel::no_frame().show(ui, |ui| viewport_ui(ui, ed, viewport));
@@ -541,6 +543,77 @@ fn setting_row(ui: &mut egui::Ui, setting: &Setting, s: &mut RenderSettings) {
             set(s, v);
         }
     }
+}
+
+/// The scene's checks (`game check`, on the saved file): run them and see which views
+/// moved, approve a view, add a View check from the viewport's camera.
+fn checks_panel(ui: &mut egui::Ui, ed: &mut Editor, viewport: &Viewport) {
+    egui::CollapsingHeader::new("Checks")
+        .default_open(false)
+        .show(ui, |ui| {
+            let file = crate::check::checks_path(&ed.doc.path);
+            let name = file.file_name().and_then(|n| n.to_str()).unwrap_or("").to_string();
+            ui.label(if ed.doc.dirty() {
+                format!("{name}: checks run on the saved file; save first to check these edits")
+            } else {
+                name
+            });
+            let mut approve: Option<String> = None;
+            ui.horizontal(|ui| {
+                if ui.button("Run checks").clicked() {
+                    approve = Some(String::new());
+                }
+                let add = ui.add_enabled(viewport.view.is_some(), egui::Button::new("Add view check"));
+                if add.clicked() {
+                    if let Some(view) = &viewport.view {
+                        let inverse = view.view.inverse();
+                        let eye = inverse.transform_point3(engine::glam::Vec3::ZERO);
+                        let forward = inverse.transform_vector3(engine::glam::Vec3::NEG_Z);
+                        ed.status = match crate::check::add_view_check(&ed.doc.path, eye, eye + forward * 5.0) {
+                            Ok(added) => format!("added View check `{added}` to {}", file.display()),
+                            Err(e) => format!("{e:#}"),
+                        };
+                    }
+                }
+            });
+            for r in &ed.checks {
+                ui.horizontal_wrapped(|ui| {
+                    let (word, color) = match r.outcome {
+                        crate::check::Outcome::Pass => ("pass", egui::Color32::from_rgb(90, 200, 110)),
+                        crate::check::Outcome::Fail => ("FAIL", egui::Color32::from_rgb(240, 90, 90)),
+                        crate::check::Outcome::Skip => ("skip", egui::Color32::GRAY),
+                    };
+                    ui.colored_label(color, word);
+                    ui.label(format!("{} ({}): {}", r.name, r.kind, r.figure));
+                    if r.kind == "View" && ui.button(format!("Approve {}", r.name)).clicked() {
+                        approve = Some(r.name.clone());
+                    }
+                });
+            }
+            // Run (and approve) after the list is drawn: the results replace it.
+            if let Some(name) = approve {
+                let names: Vec<String> = if name.is_empty() {
+                    Vec::new()
+                } else {
+                    vec![name.clone()]
+                };
+                match crate::check::run_scene(&ed.doc.path, &names) {
+                    Ok(results) => {
+                        let failed = results
+                            .iter()
+                            .filter(|r| r.outcome == crate::check::Outcome::Fail)
+                            .count();
+                        ed.status = if name.is_empty() {
+                            format!("checks: {} run, {failed} failed", results.len())
+                        } else {
+                            format!("approved `{name}`; checks: {failed} failed")
+                        };
+                        ed.checks = results;
+                    }
+                    Err(e) => ed.status = format!("{e:#}"),
+                }
+            }
+        });
 }
 
 fn debug_views(ui: &mut egui::Ui, ed: &mut Editor, viewport: &Viewport) {
