@@ -200,7 +200,10 @@ pub fn add_view_check(scene: &Path, eye: engine::glam::Vec3, target: engine::gla
 /// The checks files the paths name: a checks file itself, the one beside a scene, or
 /// every checks file under a folder (sorted).
 fn checks_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
-    let defaults = [PathBuf::from("assets/scenes")];
+    // The shipped scenes' folder, wherever the command runs from.
+    let shipped = engine::scene::default_scene_path();
+    let folder = shipped.parent().unwrap_or(Path::new("assets/scenes"));
+    let defaults = [std::fs::canonicalize(folder).unwrap_or_else(|_| folder.to_path_buf())];
     let paths = if paths.is_empty() { &defaults[..] } else { paths };
     let mut out = Vec::new();
     for p in paths {
