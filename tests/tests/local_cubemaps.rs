@@ -628,7 +628,7 @@ fn room_with_far_probes(extra: usize) -> SceneFile {
     file
 }
 
-/// A scene may hold many probes (here 41; the atlas takes 42) and each draw blends only
+/// A scene may hold many probes (here 41, the most: the atlas takes 42 with its spare) and each draw blends only
 /// those that reach it: with 40 probes far away and the room's own probe in the last
 /// slot, the mirror floor still matches the ray-traced reflection, and the image is the
 /// one without the far probes. (When the shader looped over the first 8 probes of the
@@ -665,15 +665,17 @@ fn many_probes_each_draw_blends_its_own() {
     );
 }
 
+/// The atlas holds 42 cubes and keeps one spare for staged re-bakes: a scene of 42
+/// probes is refused, naming the 42nd.
 #[test]
 fn a_scene_with_more_probes_than_the_atlas_holds_is_an_error() {
-    let file = room_with_far_probes(engine::render::uniforms::MAX_PROBES);
+    let file = room_with_far_probes(engine::render::uniforms::MAX_SCENE_PROBES);
     let err = engine::scene::Scene::from_file(&scene_tests::fixture("tests/scenes/lc_room.ron"), &file)
         .err()
-        .expect("43 probes should not load")
+        .expect("42 probes should not load")
         .to_string();
     assert!(
-        err.contains("lc_room.ron") && err.contains("`a_far_probe_41`") && err.contains("at most 42 probes"),
+        err.contains("lc_room.ron") && err.contains("`a_far_probe_40`") && err.contains("at most 41 probes"),
         "{err}"
     );
 }

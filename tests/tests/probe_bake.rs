@@ -166,3 +166,72 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
         "{report:?}"
     );
 }
+
+/// A re-bake spread over frames draws into the atlas's spare slot: until its last step
+/// the probe stays bound to its old bake, unchanged texel for texel (no frame can sample
+/// a half-updated cube or faces of two states); the last step swaps the slots in one go,
+/// and the new bake equals a full bake of the new state made from scratch.
+#[test]
+fn a_staged_rebake_keeps_the_old_bake_bound_until_it_swaps_in_the_new() {
+    let gpu = require_gpu!();
+    // The room with a window: moving the sill changes the transmittance (the window's
+    // light), which the first steps draw, as well as the radiance, which the last writes.
+    let mut scene = Scene::load(&fixture("tests/scenes/window_room.ron")).unwrap();
+    let probe = entity(&scene, "probe");
+    let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    renderer
+        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    let both = |r: &Renderer, slot: u32| ProbeTexture::ALL.map(|which| r.probes.download(&gpu, slot, which).unwrap());
+    let old_slot = renderer.probes.slot(probe).unwrap();
+    assert_eq!(
+        renderer.probes.spare_slot(),
+        Some(old_slot + 1),
+        "one spare slot after the probes"
+    );
+    let old = both(&renderer, old_slot);
+
+    // A static wall moves: the re-bake runs step by step, as the editor and play run it.
+    let sill = entity(&scene, "wall_pos_x_below");
+    scene.world.get::<&mut Transform>(sill).unwrap().translation.y += 0.4;
+    engine::systems::propagate_transforms(&mut scene.world);
+    let steps = engine::render::probe_bake::BAKE_STEPS;
+    let mut new_slot = None;
+    for step in 0..steps {
+        new_slot = renderer
+            .rebake_step(&gpu, &scene.world, &scene.assets, &scene.settings, probe, step)
+            .unwrap();
+        gpu.wait_idle();
+        if step + 1 < steps {
+            assert_eq!(new_slot, None);
+            assert_eq!(
+                renderer.probes.slot(probe),
+                Some(old_slot),
+                "still bound to the old bake"
+            );
+            assert!(both(&renderer, old_slot) == old, "step {step} touched the bound bake");
+        }
+    }
+    let new_slot = new_slot.expect("the last step swaps");
+    assert_ne!(new_slot, old_slot);
+    assert_eq!(renderer.probes.slot(probe), Some(new_slot));
+    assert_eq!(
+        renderer.probes.spare_slot(),
+        Some(old_slot),
+        "the old slot is the spare now"
+    );
+    let rebaked = both(&renderer, new_slot);
+    for (which, (new, before)) in ProbeTexture::ALL.iter().zip(rebaked.iter().zip(&old)) {
+        assert!(new != before, "{which:?}: the moved sill is in the new bake");
+    }
+
+    // A full bake of the new state in a fresh renderer: the same texels.
+    let mut fresh = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    fresh
+        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    let full = both(&fresh, fresh.probes.slot(probe).unwrap());
+    for (which, (a, b)) in ProbeTexture::ALL.iter().zip(rebaked.iter().zip(&full)) {
+        assert!(a == b, "{which:?}: the staged re-bake differs from a full bake");
+    }
+}

@@ -556,9 +556,10 @@ impl Renderer {
             progress(i, which.len(), &name);
             // One preparation serves the probe's steps: nothing else writes the draws in
             // between.
-            let inputs = self.bake_inputs(gpu, world, assets, settings, *entity)?;
+            let slot = self.probe_slot(world, *entity)?;
+            let inputs = self.bake_inputs(gpu, world, assets, settings, slot)?;
             for step in 0..probe_bake::BAKE_STEPS {
-                self.record_bake_step(gpu, world, &inputs, *entity, step)?;
+                self.record_bake_step(gpu, world, &inputs, *entity, slot, step)?;
             }
             // One probe at a time: the face views are reused by the next bake.
             gpu.wait_idle();
@@ -567,11 +568,14 @@ impl Renderer {
         Ok(())
     }
 
-    /// Records and submits step `step` (of `probe_bake::BAKE_STEPS`) of the bake of the
-    /// probe on entity `probe` (already configured), without waiting: the editor spreads
-    /// a bake over frames this way. The draws are prepared anew, as the frames between
-    /// steps rewrite them. The last step counts the bake in `bakes_done`.
-    pub fn bake_step(
+    /// Records and submits step `step` (of `probe_bake::BAKE_STEPS`) of a re-bake of the
+    /// probe on entity `probe`, without waiting: the editor and play spread a re-bake over
+    /// frames this way. The steps draw into the atlas's spare slot while frames go on
+    /// sampling the probe's current bake; the last step swaps the two in one step and
+    /// returns the probe's new slot, so no frame sees a half-updated cube or faces of two
+    /// states. The draws are prepared anew each step, as the frames between steps rewrite
+    /// them. The last step counts the bake in `bakes_done`.
+    pub fn rebake_step(
         &mut self,
         gpu: &Gpu,
         world: &World,
@@ -579,23 +583,32 @@ impl Renderer {
         settings: &RenderSettings,
         probe: Entity,
         step: u32,
-    ) -> Result<()> {
+    ) -> Result<Option<u32>> {
         gpu.check_lost()?;
-        let inputs = self.bake_inputs(gpu, world, assets, settings, probe)?;
-        self.record_bake_step(gpu, world, &inputs, probe, step)
+        self.probe_slot(world, probe)?;
+        let spare = self
+            .probes
+            .spare_slot()
+            .ok_or_else(|| EngineError::Device("the probe atlas has no spare slot".into()))?;
+        let inputs = self.bake_inputs(gpu, world, assets, settings, spare)?;
+        self.record_bake_step(gpu, world, &inputs, probe, spare, step)?;
+        if step + 1 == probe_bake::BAKE_STEPS {
+            self.probes.swap_in(probe, spare);
+            return Ok(Some(spare));
+        }
+        Ok(None)
     }
 
-    /// What the bake of `probe` draws: the draws, each with that probe alone as its probe
-    /// (for its shadows), and the lights (no shadow maps in a bake).
+    /// What a bake into atlas slot `slot` draws: the draws, each with that slot's probe
+    /// alone as its probe (for its shadows), and the lights (no shadow maps in a bake).
     fn bake_inputs(
         &mut self,
         gpu: &Gpu,
         world: &World,
         assets: &crate::assets::Assets,
         settings: &RenderSettings,
-        probe: Entity,
+        slot: u32,
     ) -> Result<BakeInputs> {
-        let slot = self.probe_slot(world, probe)?;
         let lights: Vec<GpuLight> = self
             .scene_lights(world)
             .iter()
@@ -622,19 +635,20 @@ impl Renderer {
         })
     }
 
+    /// Step `step` of the bake of `probe` into atlas slot `slot`.
     fn record_bake_step(
         &mut self,
         gpu: &Gpu,
         world: &World,
         inputs: &BakeInputs,
         probe: Entity,
+        slot: u32,
         step: u32,
     ) -> Result<()> {
         let desc = world
             .get::<&ReflectionProbe>(probe)
             .map(|p| (*p).clone())
             .map_err(|_| EngineError::Device("bake of an entity without a probe".into()))?;
-        let slot = self.probe_slot(world, probe)?;
         let ctx = PassContext {
             device: &gpu.device,
             queue: &gpu.queue,

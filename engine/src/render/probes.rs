@@ -10,7 +10,7 @@
 //! files) through [`ProbeAtlas::upload`] and [`ProbeAtlas::download`].
 
 use super::reach::ProbeInfluence;
-use super::uniforms::{GpuProbe, ProbeUniforms, MAX_PROBES};
+use super::uniforms::{GpuProbe, ProbeUniforms, MAX_SCENE_PROBES};
 use crate::components::ReflectionProbe;
 use crate::cube_file::CubeData;
 use crate::error::Result;
@@ -41,8 +41,10 @@ pub struct ProbeAtlas {
     pub sampler: wgpu::Sampler,
     /// Bumped whenever the textures are reallocated (bind groups must be rebuilt).
     pub generation: u64,
-    /// Probe entity of each atlas slot (slot i = layers 6i..6i+6).
-    pub slots: Vec<Entity>,
+    /// Probe entity of each atlas slot (slot i = layers 6i..6i+6); one slot is spare
+    /// (`None`): a re-bake draws into it while the probe's old bake stays bound, then
+    /// the two swap ([`ProbeAtlas::swap_in`]).
+    pub slots: Vec<Option<Entity>>,
     pub face_size: u32,
     pub mips: u32,
 }
@@ -105,8 +107,11 @@ impl ProbeAtlas {
     /// Makes room for `probes` (in slot order), reallocating the atlas when the count, face
     /// size or mip count changed. Returns true if it reallocated (old contents are gone).
     pub fn configure(&mut self, device: &wgpu::Device, probes: &[(Entity, &ReflectionProbe)]) -> bool {
-        // The scene loader refuses more probes than the atlas has slots.
-        let slots: Vec<Entity> = probes.iter().take(MAX_PROBES).map(|(e, _)| *e).collect();
+        // The scene loader refuses more probes than the atlas has slots besides the spare.
+        let mut slots: Vec<Option<Entity>> = probes.iter().take(MAX_SCENE_PROBES).map(|(e, _)| Some(*e)).collect();
+        if !slots.is_empty() {
+            slots.push(None);
+        }
         let (size, mips) = probes.first().map(|(_, p)| (p.resolution, p.mips)).unwrap_or((1, 1));
         let same_shape = self.face_size == size && self.mips == mips && self.slots.len().max(1) == slots.len().max(1);
         self.slots = slots;
@@ -128,7 +133,22 @@ impl ProbeAtlas {
     }
 
     pub fn slot(&self, probe: Entity) -> Option<u32> {
-        self.slots.iter().position(|e| *e == probe).map(|i| i as u32)
+        self.slots.iter().position(|e| *e == Some(probe)).map(|i| i as u32)
+    }
+
+    /// The slot no probe is bound to: where a re-bake draws.
+    pub fn spare_slot(&self) -> Option<u32> {
+        self.slots.iter().position(Option::is_none).map(|i| i as u32)
+    }
+
+    /// Binds `probe` to `slot` (the spare, holding its finished re-bake) in one step; its
+    /// old slot becomes the spare. Every draw picks the new slot up with the next frame's
+    /// probe uniforms, so no frame samples a half-finished cube.
+    pub fn swap_in(&mut self, probe: Entity, slot: u32) {
+        if let Some(old) = self.slot(probe) {
+            self.slots[old as usize] = None;
+        }
+        self.slots[slot as usize] = Some(probe);
     }
 
     /// Writes this frame's probes into their slots (cheap: edits apply at once) and

@@ -357,12 +357,12 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
             ));
         }
         probes += 1;
-        if probes > crate::render::uniforms::MAX_PROBES {
+        if probes > crate::render::uniforms::MAX_SCENE_PROBES {
             return Err(scene_err(
                 path,
                 format!(
                     "entity `{name}`: probe {probes} of the scene; a scene holds at most {} probes",
-                    crate::render::uniforms::MAX_PROBES
+                    crate::render::uniforms::MAX_SCENE_PROBES
                 ),
             ));
         }

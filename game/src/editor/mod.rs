@@ -308,7 +308,6 @@ fn follow_rebuild(renderer: &mut Renderer, gpu: &engine::gpu::Gpu, editor: &mut 
 /// Advances the editor's bake job by a few steps; a finished probe is recorded as
 /// current and written to the scene's bake folder (so `play` loads it).
 fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: &engine::gpu::Gpu) -> Result<()> {
-    let steps = engine::render::probe_bake::BAKE_STEPS;
     for _ in 0..BAKE_STEPS_PER_FRAME {
         let Some(job) = editor.bake_job.as_mut() else {
             return Ok(());
@@ -320,19 +319,20 @@ fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: &engine::gp
         };
         let probes = engine::render::scene_probes(&editor.scene.world);
         // Deleted since the bake began, or not in the atlas: skip it.
-        let Some((entity, probe, slot)) = probes
+        let Some((entity, probe)) = probes
             .iter()
             .find(|(_, p)| p.name == name)
-            .and_then(|(e, p)| renderer.probes.slot(*e).map(|slot| (e, p, slot)))
+            .filter(|(e, _)| renderer.probes.slot(*e).is_some())
         else {
             job.probe += 1;
             job.step = 0;
             continue;
         };
         let scene = &editor.scene;
-        renderer.bake_step(gpu, &scene.world, &scene.assets, &scene.settings, *entity, job.step)?;
+        // Staged: the viewport keeps the old bake until the new one is complete.
+        let finished = renderer.rebake_step(gpu, &scene.world, &scene.assets, &scene.settings, *entity, job.step)?;
         job.step += 1;
-        if job.step == steps {
+        if let Some(slot) = finished {
             job.probe += 1;
             job.step = 0;
             gpu.wait_idle();

@@ -221,13 +221,19 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
     for (_, p) in engine::render::scene_probes(&ed.scene.world) {
         ed.mark_baked(&p.name);
     }
-    let slot = engine::render::scene_probes(&ed.scene.world)
+    let hall = engine::render::scene_probes(&ed.scene.world)
         .iter()
-        .position(|(_, p)| p.name == "hall_probe")
-        .unwrap() as u32;
+        .find(|(_, p)| p.name == "hall_probe")
+        .unwrap()
+        .0;
+    // The probe's bound slot: a re-bake moves it into the atlas's spare slot.
     let bake = |r: &engine::render::Renderer| {
         r.probes
-            .download(&gpu, slot, engine::render::ProbeTexture::Radiance)
+            .download(
+                &gpu,
+                r.probes.slot(hall).unwrap(),
+                engine::render::ProbeTexture::Radiance,
+            )
             .unwrap()
             .levels[0]
             .clone()
