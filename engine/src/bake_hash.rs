@@ -4,7 +4,8 @@
 
 use crate::assets::Assets;
 use crate::components::{
-    GlobalTransform, Light, LightKind, Material, MeshHandle, Mobility, ReflectionProbe, ShadowRole, TextureHandle,
+    GlobalTransform, Hidden, Light, LightKind, Material, MeshHandle, Mobility, ReflectionProbe, ShadowRole,
+    TextureHandle,
 };
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
@@ -98,6 +99,7 @@ pub fn probe_hash(world: &World, assets: &Assets, settings: &RenderSettings, pro
             Option<&Mobility>,
             Option<&ShadowRole>,
         )>()
+        .without::<&Hidden>()
         .iter()
     {
         if mobility.copied().unwrap_or_default() != Mobility::Static || probe.hidden.contains(&entity) {

@@ -441,6 +441,33 @@ impl DayCycle {
     }
 }
 
+/// Hidden: neither drawn nor baked (with its descendants), e.g. a switchable in a state
+/// that removes it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Hidden;
+
+/// A static entity with named states (transform, hidden); `current` indexes `states`.
+/// Switching changes the static scene, so the probes it affects are re-baked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Switchable {
+    pub states: Vec<SwitchState>,
+    pub current: usize,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SwitchState {
+    pub name: String,
+    pub transform: Transform,
+    pub hidden: bool,
+}
+
+impl Switchable {
+    /// The index of the state called `name`.
+    pub fn state(&self, name: &str) -> Option<usize> {
+        self.states.iter().position(|s| s.name == name)
+    }
+}
+
 /// Something the player can pick up (the level's crystals): collected when the player
 /// comes within `radius` metres of its centre.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -2,7 +2,7 @@
 //! its one order (`animate` → `propagate_transforms`); play runs the player before it and
 //! gameplay after it, the bench runs it alone.
 
-use crate::components::{Bob, DayCycle, GlobalTransform, Parent, PathFollow, Spin, Transform};
+use crate::components::{Bob, DayCycle, GlobalTransform, Hidden, Parent, PathFollow, Spin, Switchable, Transform};
 use glam::{Mat4, Vec3};
 use hecs::{Entity, World};
 use std::collections::HashMap;
@@ -12,6 +12,38 @@ use std::collections::HashMap;
 pub fn tick(world: &mut World, dt: f32) {
     animate(world, dt);
     propagate_transforms(world);
+}
+
+/// Puts switchable `entity` in its state `state`: that state's transform, and `Hidden` on
+/// it and its descendants when the state hides it. Returns whether anything changed (not
+/// when it already was in that state). The caller propagates transforms (`tick` does)
+/// and re-bakes the probes whose hash moved.
+pub fn set_switch(world: &mut World, entity: Entity, state: usize) -> bool {
+    let Ok(switchable) = world.get::<&Switchable>(entity).map(|s| (*s).clone()) else {
+        return false;
+    };
+    let Some(target) = switchable.states.get(state) else {
+        return false;
+    };
+    let hidden_now = world.get::<&Hidden>(entity).is_ok();
+    let changed = switchable.current != state
+        || world
+            .get::<&Transform>(entity)
+            .map(|t| *t != target.transform)
+            .unwrap_or(true)
+        || hidden_now != target.hidden;
+    if let Ok(mut s) = world.get::<&mut Switchable>(entity) {
+        s.current = state;
+    }
+    let _ = world.insert_one(entity, target.transform);
+    for e in crate::scene::with_descendants(world, entity) {
+        if target.hidden {
+            let _ = world.insert_one(e, Hidden);
+        } else {
+            let _ = world.remove_one::<Hidden>(e);
+        }
+    }
+    changed
 }
 
 /// Resolves every `Transform` (local, relative to its `Parent`) to a world matrix in

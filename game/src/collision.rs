@@ -32,7 +32,8 @@ impl Default for Body {
 }
 
 /// The mesh entities of `mobility` the player collides with: all but collectibles (and
-/// their children), which the player walks into to pick up.
+/// their children), which the player walks into to pick up, and hidden ones (a
+/// switchable in a state that removes it).
 fn collider_parts(world: &World, mobility: Mobility) -> Vec<(Entity, MeshHandle)> {
     let collectible: Vec<Entity> = world
         .query::<Entity>()
@@ -42,6 +43,7 @@ fn collider_parts(world: &World, mobility: Mobility) -> Vec<(Entity, MeshHandle)
         .collect();
     world
         .query::<(Entity, &MeshHandle, &Mobility)>()
+        .without::<&engine::components::Hidden>()
         .iter()
         .filter(|(e, _, m)| **m == mobility && !collectible.contains(e))
         .map(|(e, mesh, _)| (e, *mesh))

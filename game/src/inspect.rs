@@ -4,7 +4,7 @@
 use crate::InspectArgs;
 use anyhow::{bail, Result};
 use engine::assets::gltf_check::Severity;
-use engine::components::{Camera, Light, Material, MeshHandle, Mobility, PlanarReflector, ReflectionProbe};
+use engine::components::{Camera, Light, Material, MeshHandle, Mobility, PlanarReflector, ReflectionProbe, Switchable};
 use engine::scene::Scene;
 
 pub fn run(args: InspectArgs) -> Result<()> {
@@ -105,5 +105,6 @@ fn scene_summary(scene: &Scene) -> Vec<(&'static str, usize)> {
         ("dynamic", mobility(Mobility::Dynamic)),
         ("probes", w.query::<&ReflectionProbe>().iter().count()),
         ("planar_reflectors", w.query::<&PlanarReflector>().iter().count()),
+        ("switchable", w.query::<&Switchable>().iter().count()),
     ]
 }

@@ -76,6 +76,17 @@ fn inspect_counts_gltf_and_scenes() {
     ] {
         assert!(l.iter().any(|x| x == expected), "missing `{expected}` in {l:?}");
     }
+    let dir = root().join("target/test-scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let switch = dir.join("switch.ron");
+    std::fs::write(
+        &switch,
+        r#"(entities: [(name: "door", mesh: Some(Primitive(Cube)), switch: Some((states: [(name: "shut"), (name: "open", hidden: true)], initial: "shut")))])"#,
+    )
+    .unwrap();
+    let o = game(&["inspect", switch.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(lines(&o).iter().any(|x| x == "switchable: 1"), "{:?}", lines(&o));
     // Every line is `name: count`.
     assert!(
         l.iter()

@@ -416,3 +416,86 @@ fn the_probe_bench_has_eight_probes_and_no_draw_overlaps_more_than_two() {
         "most tiles should blend two probes: {counts:?}"
     );
 }
+
+/// A switchable static entity: named states with transforms and a hidden one, starting in
+/// `initial`. Its state is part of what the bakes see (the probe hash), a hidden state
+/// leaves it out of the draws' world, and switching back restores the hash exactly.
+#[test]
+fn switchables_start_in_their_initial_state_and_their_state_moves_the_bake_hash() {
+    use engine::bake_hash::probe_hash;
+    let text = r#"(entities: [
+        (name: "room_probe", transform: (translation: (0.0, 1.5, 0.0), scale: (6.0, 3.0, 6.0)), probe: Some((resolution: 32))),
+        (name: "floor", transform: (scale: (6.0, 1.0, 6.0)), mesh: Some(Primitive(Plane))),
+        (name: "shutter", transform: (translation: (0.0, 1.5, -3.0), scale: (2.0, 2.0, 0.1)), mesh: Some(Primitive(Cube)),
+         switch: Some((states: [(name: "closed"), (name: "half", transform: Some((translation: (0.0, 2.5, -3.0), scale: (2.0, 2.0, 0.1)))), (name: "open", hidden: true)], initial: "open"))),
+    ])"#;
+    let file = parse_scene(Path::new("switch.ron"), text).unwrap();
+    let mut scene = Scene::from_file(Path::new("switch.ron"), &file).unwrap();
+    let shutter = scene_tests::entity_named(&scene, "shutter");
+    let sw: Switchable = (*scene.world.get::<&Switchable>(shutter).unwrap()).clone();
+    assert_eq!(
+        sw.states.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(),
+        ["closed", "half", "open"]
+    );
+    assert_eq!(sw.current, 2, "starts open");
+    assert!(
+        scene.world.get::<&Hidden>(shutter).is_ok(),
+        "the open state hides the shutter"
+    );
+    let probe = engine::render::scene_probes(&scene.world)[0].1.clone();
+    let hash = |scene: &Scene| probe_hash(&scene.world, &scene.assets, &scene.settings, &probe);
+    let open = hash(&scene);
+
+    let switch = |scene: &mut Scene, state: &str| {
+        let index = (*scene.world.get::<&Switchable>(shutter).unwrap())
+            .state(state)
+            .unwrap();
+        let changed = engine::systems::set_switch(&mut scene.world, shutter, index);
+        engine::systems::propagate_transforms(&mut scene.world);
+        changed
+    };
+    assert!(switch(&mut scene, "closed"));
+    assert!(scene.world.get::<&Hidden>(shutter).is_err());
+    let closed = hash(&scene);
+    assert_ne!(open, closed, "closing the shutter changes what the probe bakes");
+    assert!(!switch(&mut scene, "closed"), "already closed: no change");
+    assert!(switch(&mut scene, "half"));
+    let half = hash(&scene);
+    assert!(half != closed && half != open);
+    let g = scene.world.get::<&GlobalTransform>(shutter).unwrap().translation();
+    assert!((g.y - 2.5).abs() < 1e-5, "{g:?}");
+    assert!(switch(&mut scene, "open"));
+    assert_eq!(
+        hash(&scene),
+        open,
+        "back to open: the same hash, so the old bake is current again"
+    );
+}
+
+#[test]
+fn switch_errors_name_the_entity() {
+    for (text, needle) in [
+        (
+            r#"(entities: [(name: "door", mobility: Dynamic, switch: Some((states: [(name: "a"), (name: "b")], initial: "a")))])"#,
+            "static entity",
+        ),
+        (
+            r#"(entities: [(name: "door", switch: Some((states: [(name: "a")], initial: "a")))])"#,
+            "two or more states",
+        ),
+        (
+            r#"(entities: [(name: "door", switch: Some((states: [(name: "a"), (name: "a")], initial: "a")))])"#,
+            "named twice",
+        ),
+        (
+            r#"(entities: [(name: "door", switch: Some((states: [(name: "a"), (name: "b")], initial: "c")))])"#,
+            "initial `c`",
+        ),
+    ] {
+        let msg = load_err("door.ron", text);
+        assert!(
+            msg.contains("door.ron") && msg.contains("`door`") && msg.contains(needle),
+            "{msg}"
+        );
+    }
+}

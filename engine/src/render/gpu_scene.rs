@@ -13,8 +13,8 @@ use super::uniforms::{DrawUniforms, FrameUniforms, GpuLight};
 use super::variant::MaterialFeatures;
 use crate::assets::{Assets, Filter, SamplerDesc, TextureData, Vertex, Wrap};
 use crate::components::{
-    GlobalTransform, Material, MaterialTextures, MeshHandle, Mobility, PinnedProbe, PlanarReflector, ShadowRole,
-    TextureHandle,
+    GlobalTransform, Hidden, Material, MaterialTextures, MeshHandle, Mobility, PinnedProbe, PlanarReflector,
+    ShadowRole, TextureHandle,
 };
 use hecs::World;
 use std::collections::HashMap;
@@ -433,6 +433,8 @@ impl GpuScene {
                 Option<&ShadowRole>,
                 Option<&PlanarReflector>,
             )>()
+            // A hidden entity (a switchable in a state that removes it) is not drawn.
+            .without::<&Hidden>()
             .iter()
         {
             self.upload_mesh(device, assets, *mesh);

@@ -149,7 +149,11 @@ pub struct Renderer {
 /// World bounds of every mesh entity (a directional light's shadow frustum covers them).
 pub fn scene_bounds(world: &World, assets: &crate::assets::Assets) -> crate::assets::Aabb {
     let mut out = crate::assets::Aabb::EMPTY;
-    for (mesh, global) in world.query::<(&MeshHandle, &GlobalTransform)>().iter() {
+    for (mesh, global) in world
+        .query::<(&MeshHandle, &GlobalTransform)>()
+        .without::<&crate::components::Hidden>()
+        .iter()
+    {
         out = out.union(&assets.mesh(*mesh).bounds.transformed(&global.0));
     }
     out

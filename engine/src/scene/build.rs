@@ -129,6 +129,11 @@ impl Scene {
                     .expect("entity just spawned");
             }
             add_motion(path, desc, &mut world, e)?;
+            if let Some(switch) = &desc.switch {
+                let switchable = switch.build(&at, desc)?;
+                let initial = switchable.states[switchable.current].transform;
+                world.insert(e, (switchable, initial)).expect("entity just spawned");
+            }
             if let Some(c) = &desc.camera {
                 world.insert_one(e, c.build(&at)?).expect("entity just spawned");
             }
@@ -147,6 +152,16 @@ impl Scene {
                 world.insert_one(e, role).expect("entity exists");
             }
         }
+        // Switchables start in their initial state (hidden ones with their descendants).
+        let switchables: Vec<(Entity, usize)> = world
+            .query::<(Entity, &Switchable)>()
+            .iter()
+            .map(|(e, s)| (e, s.current))
+            .collect();
+        for (e, state) in switchables {
+            crate::systems::set_switch(&mut world, e, state);
+        }
+        propagate_transforms(&mut world);
         add_probes(path, file, &mut world, &by_name)?;
         warn_lights_inside_probes(path, &world);
         check_limits(path, &world, &assets)?;
@@ -540,6 +555,46 @@ impl CameraDesc {
             near: c.near,
             far: c.far,
         })
+    }
+}
+
+impl SwitchDesc {
+    /// The component: a static entity with two or more uniquely named states, starting in
+    /// `initial`; a state without a transform keeps the entity's own.
+    fn build(&self, at: &At, desc: &EntityDesc) -> Result<Switchable> {
+        if desc.mobility != Mobility::Static {
+            return Err(at.err(
+                "a switch belongs on a static entity (it is baked in its current state; dynamic objects never re-bake)"
+                    .to_string(),
+            ));
+        }
+        if self.states.len() < 2 {
+            return Err(at.err(format!("a switch needs two or more states, got {}", self.states.len())));
+        }
+        let mut states = Vec::with_capacity(self.states.len());
+        for s in &self.states {
+            if states.iter().any(|x: &SwitchState| x.name == s.name) {
+                return Err(at.err(format!("switch state `{}` is named twice", s.name)));
+            }
+            let transform = match &s.transform {
+                Some(t) => t.build(at)?,
+                None => desc.transform.build(at)?,
+            };
+            states.push(SwitchState {
+                name: s.name.clone(),
+                transform,
+                hidden: s.hidden,
+            });
+        }
+        let current = states.iter().position(|s| s.name == self.initial).ok_or_else(|| {
+            let names: Vec<&str> = states.iter().map(|s| s.name.as_str()).collect();
+            at.err(format!(
+                "switch initial `{}` is not one of its states ({})",
+                self.initial,
+                names.join(", ")
+            ))
+        })?;
+        Ok(Switchable { states, current })
     }
 }
 

@@ -74,6 +74,30 @@ pub struct EntityDesc {
     /// The player collects this entity by coming within `radius` metres.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub collectible: Option<Collectible>,
+    /// Named states (a door open or shut): static for the bakes in its current state;
+    /// switching re-bakes the probes it affects.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub switch: Option<SwitchDesc>,
+}
+
+/// A switchable's states and the one it starts in.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwitchDesc {
+    pub states: Vec<SwitchStateDesc>,
+    pub initial: String,
+}
+
+/// One state: the entity's transform in it (its own when omitted), and whether it is
+/// hidden (a shutter rolled away).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwitchStateDesc {
+    pub name: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transform: Option<TransformDesc>,
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub hidden: bool,
 }
 
 impl EntityDesc {
@@ -97,6 +121,7 @@ impl EntityDesc {
             bob: None,
             day_cycle: None,
             collectible: None,
+            switch: None,
         }
     }
 }
