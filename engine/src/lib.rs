@@ -13,6 +13,7 @@ pub mod flip;
 pub mod gpu;
 pub mod lc;
 pub mod probe_cache;
+pub mod rebake;
 pub mod render;
 pub mod scene;
 pub mod settings;

@@ -185,10 +185,28 @@ pub struct RenderSettings {
     pub reflections: ReflectionSettings,
     /// GPU timestamp queries per pass (costs a little; off unless asked).
     pub profiling: bool,
+    /// Re-bakes during play.
+    pub bake: BakeSettings,
     /// What the forward pass outputs: the shaded image, or one term of it (editor views).
     /// A view setting, not part of a scene file.
     #[serde(skip)]
     pub debug_view: DebugView,
+}
+
+/// Background re-bakes (`engine::rebake`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BakeSettings {
+    /// Milliseconds of bake work a frame may spend (at least one bake step runs while a
+    /// re-bake is due, so a slow GPU still makes progress).
+    pub budget_ms: f32,
+}
+
+impl Default for BakeSettings {
+    fn default() -> Self {
+        // A quarter of a 60 Hz frame.
+        BakeSettings { budget_ms: 4.0 }
+    }
 }
 
 /// A single term of the shading in place of the image (editor debug views).
@@ -223,6 +241,7 @@ impl Default for RenderSettings {
             shadows: ShadowSettings::default(),
             reflections: ReflectionSettings::default(),
             profiling: false,
+            bake: BakeSettings::default(),
             debug_view: DebugView::None,
         }
     }
@@ -595,6 +614,19 @@ pub static SETTINGS: &[Setting] = &[
         help: "GPU timestamp queries per pass",
         label: "profiling",
         kind: flag!(|s| s.profiling),
+        shown: NOWHERE,
+    },
+    Setting {
+        key: "bake.budget_ms",
+        values: "number in 0..=1000",
+        help: "milliseconds of background re-bake work per frame (at least one step runs)",
+        label: "bake budget",
+        kind: Kind::Number {
+            range: 0.0..=1000.0,
+            above_min: false,
+            get: |s| s.bake.budget_ms,
+            set: |s, v| s.bake.budget_ms = v,
+        },
         shown: NOWHERE,
     },
     Setting {

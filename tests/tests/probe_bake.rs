@@ -235,3 +235,121 @@ fn a_staged_rebake_keeps_the_old_bake_bound_until_it_swaps_in_the_new() {
         assert!(a == b, "{which:?}: the staged re-bake differs from a full bake");
     }
 }
+
+/// Background re-bakes: a switch re-bakes the probe it affects over frames (one bake
+/// step a frame with a zero budget) and the result equals a full bake of the new state; a
+/// switch made while it runs restarts it for the latest state; a switch back to the
+/// baked state stops it; a dynamic object's move starts none.
+#[test]
+fn switching_a_static_rebakes_its_probe_in_the_background() {
+    use engine::components::{SwitchState, Switchable};
+    use engine::rebake::Rebaker;
+    let gpu = require_gpu!();
+    let mut scene = Scene::load(&fixture("tests/scenes/window_room.ron")).unwrap();
+    let probe = entity(&scene, "probe");
+    let sill = entity(&scene, "wall_pos_x_below");
+    let low = *scene.world.get::<&Transform>(sill).unwrap();
+    let raised = |dy: f32| {
+        let mut t = low;
+        t.translation.y += dy;
+        t
+    };
+    let states = ["low", "raised", "high"]
+        .iter()
+        .zip([raised(0.0), raised(0.4), raised(0.8)])
+        .map(|(name, transform)| SwitchState {
+            name: name.to_string(),
+            transform,
+            hidden: false,
+        })
+        .collect();
+    scene.world.insert_one(sill, Switchable { states, current: 0 }).unwrap();
+    let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    renderer
+        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    let mut rebaker = Rebaker::new(&scene.world, &scene.assets, &scene.settings);
+    let switch = |scene: &mut Scene, state: usize| {
+        engine::systems::set_switch(&mut scene.world, sill, state);
+        engine::systems::propagate_transforms(&mut scene.world);
+    };
+    let frames = |scene: &Scene, renderer: &mut Renderer, rebaker: &mut Rebaker, n: usize| {
+        for _ in 0..n {
+            rebaker
+                .run(renderer, &gpu, &scene.world, &scene.assets, &scene.settings, 0.0)
+                .unwrap();
+        }
+    };
+    let radiance = |r: &Renderer| {
+        r.probes
+            .download(&gpu, r.probes.slot(probe).unwrap(), ProbeTexture::Radiance)
+            .unwrap()
+    };
+    let full_bake = |scene: &Scene| {
+        let mut fresh = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+        fresh
+            .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+            .unwrap();
+        radiance(&fresh)
+    };
+    let steps = engine::render::probe_bake::BAKE_STEPS as usize;
+
+    // A dynamic object's move starts nothing.
+    let mesh = *scene
+        .world
+        .get::<&engine::components::MeshHandle>(entity(&scene, "floor"))
+        .unwrap();
+    let ball = scene.world.spawn((
+        Name("ball".into()),
+        Transform::from_translation(Vec3::new(0.0, 1.0, 0.0)),
+        Mobility::Dynamic,
+        mesh,
+        engine::components::Material::default(),
+    ));
+    engine::systems::propagate_transforms(&mut scene.world);
+    scene.world.get::<&mut Transform>(ball).unwrap().translation.x += 1.0;
+    engine::systems::propagate_transforms(&mut scene.world);
+    assert!(
+        !rebaker.busy(&scene.world, &scene.assets, &scene.settings),
+        "a dynamic move re-bakes nothing"
+    );
+    let bakes = renderer.bakes_done;
+    frames(&scene, &mut renderer, &mut rebaker, 3);
+    assert_eq!(renderer.bakes_done, bakes);
+
+    // Raise the sill: one step a frame, swapped in after the last.
+    let before = radiance(&renderer);
+    switch(&mut scene, 1);
+    frames(&scene, &mut renderer, &mut rebaker, steps - 1);
+    assert_eq!(rebaker.rebakes_done, 0);
+    assert!(
+        radiance(&renderer) == before,
+        "the old bake stays bound while the re-bake runs"
+    );
+    frames(&scene, &mut renderer, &mut rebaker, 1);
+    assert_eq!(rebaker.rebakes_done, 1);
+    assert!(!rebaker.busy(&scene.world, &scene.assets, &scene.settings));
+    assert!(
+        radiance(&renderer) == full_bake(&scene),
+        "the re-bake equals a full bake of the new state"
+    );
+
+    // Switched again half-way: the re-bake restarts for the latest state.
+    switch(&mut scene, 2);
+    frames(&scene, &mut renderer, &mut rebaker, steps / 2);
+    switch(&mut scene, 0);
+    frames(&scene, &mut renderer, &mut rebaker, 2 * steps);
+    assert_eq!((rebaker.rebakes_done, rebaker.restarts), (2, 1));
+    assert!(
+        radiance(&renderer) == full_bake(&scene),
+        "the bake is of the latest state"
+    );
+
+    // Switched away and back before the re-bake ends: it stops, the bound bake is current.
+    switch(&mut scene, 1);
+    frames(&scene, &mut renderer, &mut rebaker, 3);
+    switch(&mut scene, 0);
+    frames(&scene, &mut renderer, &mut rebaker, steps);
+    assert_eq!(rebaker.rebakes_done, 2, "nothing to re-bake after switching back");
+    assert!(!rebaker.busy(&scene.world, &scene.assets, &scene.settings));
+}
