@@ -13,6 +13,18 @@ use serde::{Deserialize, Serialize};
 pub struct CameraPath {
     pub name: String,
     pub keys: Vec<CameraKey>,
+    /// Switches made at given times, so a scripted run is reproducible.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<PathEvent>,
+}
+
+/// At `time` seconds into the path, put switchable `switch` in state `state`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathEvent {
+    pub time: f32,
+    pub switch: String,
+    pub state: String,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -97,6 +109,7 @@ mod tests {
         CameraPath {
             name: "p".into(),
             keys: vec![key(0.0, 0.0), key(1.0, 2.0), key(3.0, 3.0)],
+            events: Vec::new(),
         }
     }
 

@@ -24,6 +24,11 @@ pub struct GameStatus<'a> {
     pub scripted: bool,
     /// The cursor is grabbed for mouse look.
     pub grabbed: bool,
+    /// What a key does here (a switchable within reach: "E: open shutter_w").
+    pub hint: Option<String>,
+    /// Background re-bakes finished, and the longest frame while one ran.
+    pub rebakes_done: u32,
+    pub rebake_frame_ms_max: f64,
 }
 
 /// "10:30".
@@ -102,6 +107,8 @@ impl Hud {
             "crystals": { "collected": status.hunt.collected.len(), "total": status.hunt.total },
             "won": status.hunt.won(),
             "hour": status.day.map(|d| d.hour),
+            "rebakes_done": status.rebakes_done,
+            "rebake_frame_ms_max": status.rebake_frame_ms_max,
             "mode": if status.scripted { "scripted".to_string() } else { format!("{:?}", status.mode).to_lowercase() },
         })
         .to_string()
@@ -203,6 +210,14 @@ fn game_overlay(ctx: &egui::Context, status: &GameStatus) {
                         .size(13.0)
                         .color(egui::Color32::from_gray(200)),
                 );
+                if let Some(hint) = &status.hint {
+                    ui.label(
+                        egui::RichText::new(hint)
+                            .size(15.0)
+                            .strong()
+                            .color(egui::Color32::from_rgb(255, 240, 160)),
+                    );
+                }
             });
         });
     if let Some(message) = status.hunt.win_message() {

@@ -16,8 +16,9 @@ use crate::window::WindowGpu;
 use crate::{scene_path, PlayArgs};
 use anyhow::{anyhow, Context, Result};
 use engine::camera_path::CameraPath;
-use engine::components::{DayCycle, Transform};
+use engine::components::{DayCycle, GlobalTransform, Name, Switchable, Transform};
 use engine::hecs::Entity;
+use engine::rebake::Rebaker;
 use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
 use std::time::Instant;
@@ -29,6 +30,8 @@ use winit::window::{CursorGrabMode, WindowId};
 
 /// The clock of scripted runs (`--path`): every frame advances the world by this much.
 const PATH_DT: f32 = 1.0 / 30.0;
+/// How near the player must be to a switchable for E to switch it (metres).
+const SWITCH_REACH: f32 = 3.0;
 /// In-game hours per second while [ or ] is held.
 const SCRUB_HOURS_PER_SECOND: f32 = 2.0;
 
@@ -78,7 +81,11 @@ pub fn run(args: PlayArgs) -> Result<()> {
         controller.set_mode(Mode::Walk);
     }
     let hunt = CrystalHunt::new(&scene.world);
+    let events = path_to_follow.as_ref().map(|p| p.events.clone()).unwrap_or_default();
     let mut app = App {
+        rebaker: None,
+        events,
+        rebake_frame_ms_max: 0.0,
         controller,
         start,
         colliders,
@@ -107,6 +114,12 @@ struct WindowState {
 }
 
 struct App {
+    /// Background re-bakes after a switch (made with the renderer).
+    rebaker: Option<Rebaker>,
+    /// The scripted path's switch events not yet made.
+    events: Vec<engine::camera_path::PathEvent>,
+    /// The longest frame while a re-bake ran.
+    rebake_frame_ms_max: f64,
     args: PlayArgs,
     scene: Scene,
     camera: Entity,
@@ -137,6 +150,12 @@ impl App {
         let title = format!("game — {}", self.scene.path.display());
         let win = WindowGpu::create(event_loop, &title, self.args.size)?;
         let renderer = crate::session::scene_renderer(&win.gpu, &self.scene, win.config.format)?;
+        // The bakes are current now: re-bake what later switches change.
+        self.rebaker = Some(Rebaker::new(
+            &self.scene.world,
+            &self.scene.assets,
+            &self.scene.settings,
+        ));
         let mut hud = Hud::new(&win.window, &win.gpu.device, win.ui_format());
         hud.visible = self.args.hud;
         Ok(WindowState {
@@ -184,6 +203,23 @@ impl App {
         if self.scrub != 0.0 {
             engine::systems::scrub_day(&mut self.scene.world, self.scrub * SCRUB_HOURS_PER_SECOND * dt);
         }
+        // Scripted switches whose time has come.
+        let now_s = self.frames as f32 * PATH_DT;
+        let due: Vec<_> = self.events.iter().filter(|e| e.time <= now_s).cloned().collect();
+        self.events.retain(|e| e.time > now_s);
+        for event in due {
+            if let Some(entity) = entity_named(&self.scene, &event.switch) {
+                let state = self
+                    .scene
+                    .world
+                    .get::<&Switchable>(entity)
+                    .ok()
+                    .and_then(|s| s.state(&event.state));
+                if let Some(state) = state {
+                    switch(&mut self.scene, &mut self.colliders, entity, state);
+                }
+            }
+        }
         engine::systems::tick(&mut self.scene.world, dt);
         let feet = camera_transform.translation - engine::glam::Vec3::Y * EYE_HEIGHT;
         for name in self
@@ -199,6 +235,16 @@ impl App {
         let view =
             CameraView::of_entity(&self.scene.world, self.camera, aspect).ok_or_else(|| anyhow!("camera lost"))?;
         let gpu = &ws.win.gpu;
+        // Re-bakes a switch made due, within the frame's bake budget.
+        let mut rebaking = false;
+        if let Some(rebaker) = self.rebaker.as_mut() {
+            let (world, assets, settings) = (&self.scene.world, &self.scene.assets, &self.scene.settings);
+            rebaking = rebaker.busy(world, assets, settings);
+            rebaker.run(&mut ws.renderer, gpu, world, assets, settings, settings.bake.budget_ms)?;
+        }
+        if rebaking {
+            self.rebake_frame_ms_max = self.rebake_frame_ms_max.max(wall_dt as f64 * 1e3);
+        }
         let cpu = ws.renderer.render(
             gpu,
             &self.scene.world,
@@ -220,6 +266,10 @@ impl App {
             mode: self.controller.mode,
             scripted: self.path.is_some(),
             grabbed: self.grabbed,
+            hint: switch_in_reach(&self.scene, self.controller.position)
+                .map(|(_, name, next)| format!("E: {next} {name}")),
+            rebakes_done: self.rebaker.as_ref().map_or(0, |r| r.rebakes_done),
+            rebake_frame_ms_max: self.rebake_frame_ms_max,
         };
         let mut encoder = gpu
             .device
@@ -345,6 +395,26 @@ impl ApplicationHandler for App {
                             self.set_grab(false);
                         }
                     }
+                    // E switches when walking within reach; flying, it is the controller's "up".
+                    KeyCode::KeyE
+                        if pressed
+                            && !event.repeat
+                            && self.path.is_none()
+                            && self.controller.mode == Mode::Walk
+                            && switch_in_reach(&self.scene, self.controller.position).is_some() =>
+                    {
+                        if let Some((entity, _, next)) = switch_in_reach(&self.scene, self.controller.position) {
+                            let state = self
+                                .scene
+                                .world
+                                .get::<&Switchable>(entity)
+                                .ok()
+                                .and_then(|s| s.state(&next));
+                            if let Some(state) = state {
+                                switch(&mut self.scene, &mut self.colliders, entity, state);
+                            }
+                        }
+                    }
                     KeyCode::KeyT if pressed && !event.repeat => {
                         for day in self.scene.world.query_mut::<&mut DayCycle>() {
                             day.paused = !day.paused;
@@ -426,4 +496,33 @@ fn digit(code: KeyCode) -> Option<usize> {
         .iter()
         .position(|&d| d == code)
         .map(|i| i + 1)
+}
+
+fn entity_named(scene: &Scene, name: &str) -> Option<Entity> {
+    scene
+        .world
+        .query::<(Entity, &Name)>()
+        .iter()
+        .find(|(_, n)| n.0 == name)
+        .map(|(e, _)| e)
+}
+
+/// Puts switchable `entity` in `state`; the static colliders follow, and the probes it
+/// affects re-bake over the next frames (the `Rebaker` sees their hash move).
+fn switch(scene: &mut Scene, colliders: &mut Colliders, entity: Entity, state: usize) {
+    if engine::systems::set_switch(&mut scene.world, entity, state) {
+        engine::systems::propagate_transforms(&mut scene.world);
+        *colliders = Colliders::of_static(&scene.world, &scene.assets);
+    }
+}
+
+/// The switchable within reach of `eye`, with its name and the name of the state E puts
+/// it in (the next one).
+fn switch_in_reach(scene: &Scene, eye: engine::glam::Vec3) -> Option<(Entity, String, String)> {
+    let mut q = scene.world.query::<(Entity, &Switchable, &Name, &GlobalTransform)>();
+    q.iter()
+        .map(|(e, s, n, g)| (e, s, n, g.translation().distance(eye)))
+        .filter(|(_, _, _, d)| *d <= SWITCH_REACH)
+        .min_by(|a, b| a.3.total_cmp(&b.3))
+        .map(|(e, s, n, _)| (e, n.0.clone(), s.states[(s.current + 1) % s.states.len()].name.clone()))
 }

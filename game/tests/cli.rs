@@ -178,6 +178,65 @@ fn inspect_lists_every_gltf_finding_with_totals() {
     assert_eq!(l.last().map(String::as_str), Some("errors: 0, warnings: 2"), "{l:?}");
 }
 
+/// A scripted path's switch event closes a shutter during `play`: the probe it affects is
+/// re-baked in the background (`rebakes_done` 1 in the HUD's report, with the longest
+/// frame meanwhile), and the run goes on to its end.
+#[test]
+fn play_path_events_switch_a_shutter_and_rebake_in_the_background() {
+    if !have_display() {
+        return;
+    }
+    let dir = root().join("target/test-scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("shutter_room.ron");
+    let _ = std::fs::remove_dir_all(dir.join("shutter_room.bake"));
+    std::fs::write(
+        &scene,
+        r#"(
+    entities: [
+        (name: "floor", transform: (scale: (6.0, 1.0, 6.0)), mesh: Some(Primitive(Plane))),
+        (name: "shutter", transform: (translation: (0.0, 1.5, -2.9), scale: (2.0, 2.0, 0.1)), mesh: Some(Primitive(Cube)),
+         switch: Some((states: [(name: "open", hidden: true), (name: "closed")], initial: "open"))),
+        (name: "sun", transform: (translation: (0.0, 4.0, 2.0), look_at: Some((0.0, 0.0, 0.0))), light: Some((kind: Directional, intensity: 2.0))),
+        (name: "probe", transform: (translation: (0.0, 1.5, 0.0), scale: (6.0, 3.0, 6.0)), probe: Some((resolution: 32))),
+        (name: "camera", transform: (translation: (0.0, 1.6, 2.5), look_at: Some((0.0, 1.0, -3.0))), camera: Some(())),
+    ],
+    camera_paths: [(
+        name: "look",
+        keys: [(time: 0.0, position: (0.0, 1.6, 2.5), look_at: (0.0, 1.0, -3.0)), (time: 2.0, position: (0.5, 1.6, 2.0), look_at: (0.0, 1.0, -3.0))],
+        events: [(time: 0.3, switch: "shutter", state: "closed")],
+    )],
+)"#,
+    )
+    .unwrap();
+    let o = game(&[
+        "play",
+        scene.to_str().unwrap(),
+        "--path",
+        "look",
+        "--frames",
+        "45",
+        "--size",
+        "160x90",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let hud = hud_report(&o);
+    assert_eq!(hud["frames"], 45, "{hud}");
+    assert_eq!(hud["rebakes_done"], 1, "the closed shutter's probe re-baked: {hud}");
+    assert!(hud["rebake_frame_ms_max"].as_f64().unwrap() > 0.0, "{hud}");
+
+    // A bad event is a load error naming the path.
+    let bad = dir.join("shutter_bad.ron");
+    let text_bad = std::fs::read_to_string(&scene)
+        .unwrap()
+        .replace("state: \"closed\"", "state: \"ajar\"");
+    std::fs::write(&bad, text_bad).unwrap();
+    let o = game(&["inspect", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = text(&o.stderr);
+    assert!(err.contains("`look`") && err.contains("`ajar`"), "{err}");
+}
+
 fn read_png(path: &Path) -> image::RgbaImage {
     image::open(path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))

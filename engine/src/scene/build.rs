@@ -173,6 +173,29 @@ impl Scene {
             if !names.insert(p.name.as_str()) {
                 return Err(scene_err(path, format!("camera path name `{}` is used twice", p.name)));
             }
+            for ev in &p.events {
+                let states = by_name
+                    .get(ev.switch.as_str())
+                    .and_then(|e| world.get::<&Switchable>(*e).ok().map(|s| (*s).clone()));
+                let Some(states) = states else {
+                    return Err(scene_err(
+                        path,
+                        format!(
+                            "camera path `{}`: event switch `{}` is not a switchable entity",
+                            p.name, ev.switch
+                        ),
+                    ));
+                };
+                if states.state(&ev.state).is_none() || !ev.time.is_finite() || ev.time < 0.0 {
+                    return Err(scene_err(
+                        path,
+                        format!(
+                            "camera path `{}`: event at {} s puts `{}` in state `{}`, which it does not have (or the time is not >= 0)",
+                            p.name, ev.time, ev.switch, ev.state
+                        ),
+                    ));
+                }
+            }
         }
         // Place animated entities where their animation starts (the sun at its hour).
         crate::systems::animate(&mut world, 0.0);
