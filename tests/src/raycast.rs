@@ -73,12 +73,14 @@ fn ray_triangle(ray: &Ray, p: &[Vec3; 3]) -> Option<(f32, f32, f32)> {
 }
 
 impl RayCaster {
-    /// Collects every mesh entity's triangles in world space.
+    /// Collects every drawn mesh entity's triangles in world space (not hidden ones, such
+    /// as a switchable in a state that removes it).
     pub fn new(scene: &Scene) -> Self {
         let mut meshes = Vec::new();
         for (entity, mesh, material, global) in scene
             .world
             .query::<(Entity, &MeshHandle, &Material, &GlobalTransform)>()
+            .without::<&engine::components::Hidden>()
             .iter()
         {
             let data = scene.assets.mesh(*mesh);

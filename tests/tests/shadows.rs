@@ -343,3 +343,81 @@ fn stained_glass_tints_the_lc_shadow() {
         );
     }
 }
+
+/// A shutter over half the window closes during play: while the background re-bake runs,
+/// every frame's floor shows the old LC shadow exactly (the old bake stays bound); once
+/// it swaps in, the sunlit patch agrees with a CPU ray cast of the new geometry, shutter
+/// included, and the old patch does not.
+#[test]
+fn a_closed_shutter_rebakes_and_the_patch_matches_the_new_ray_cast() {
+    use engine::components::Switchable;
+    use engine::rebake::Rebaker;
+    let gpu = require_gpu!();
+    let mut file = window_file();
+    let shutter = r#"(entities: [(
+        name: "shutter",
+        transform: (translation: (2.99, 1.6, 0.5), rotation_deg: (0.0, 0.0, 90.0), scale: (1.2, 1.0, 1.0)),
+        mesh: Some(Primitive(Plane)),
+        material: Some((base_color: Some((0.5, 0.4, 0.3, 1.0)), roughness: Some(1.0))),
+        switch: Some((states: [(name: "open", hidden: true), (name: "closed")], initial: "open")),
+    )])"#;
+    file.entities.extend(
+        parse_scene(std::path::Path::new("shutter.ron"), shutter)
+            .unwrap()
+            .entities,
+    );
+    let mut scene = build(&file);
+    let mut renderer = setup(&gpu, &scene);
+    let open_image = draw(&gpu, &scene, &mut renderer);
+    let dir = sun_direction(&scene);
+    let open_reference = cpu_lit(&scene, dir);
+
+    let e = entity(&scene, "shutter");
+    let closed = (*scene.world.get::<&Switchable>(e).unwrap()).state("closed").unwrap();
+    let mut rebaker = Rebaker::new(&scene.world, &scene.assets, &scene.settings);
+    engine::systems::set_switch(&mut scene.world, e, closed);
+    engine::systems::propagate_transforms(&mut scene.world);
+    let closed_reference = cpu_lit(&scene, dir);
+    // Floor pixels in both states (the shutter hides none from this camera, or a few).
+    let floor: Vec<usize> = (0..open_reference.len())
+        .filter(|&i| open_reference[i].is_some() && closed_reference[i].is_some())
+        .collect();
+    let mut frames = 0;
+    while rebaker.rebakes_done == 0 {
+        rebaker
+            .run(&mut renderer, &gpu, &scene.world, &scene.assets, &scene.settings, 0.0)
+            .unwrap();
+        frames += 1;
+        assert!(frames < 100, "the re-bake never ends");
+        if rebaker.rebakes_done == 0 {
+            let image = draw(&gpu, &scene, &mut renderer);
+            let same = floor
+                .iter()
+                .all(|&i| image.as_raw()[i * 4..i * 4 + 4] == open_image.as_raw()[i * 4..i * 4 + 4]);
+            assert!(same, "frame {frames} during the re-bake shows a mixed LC shadow");
+        }
+    }
+    let closed_image = draw(&gpu, &scene, &mut renderer);
+    closed_image
+        .save(out_dir().join("window_patch_shutter_closed.png"))
+        .unwrap();
+    let (agree, n) = agreement(&closed_image, &closed_reference);
+    let (old_agree, _) = agreement(&open_image, &closed_reference);
+    let lit = |r: &[Option<bool>]| r.iter().filter(|x| **x == Some(true)).count();
+    eprintln!(
+        "shutter closed after {frames} frames of re-bake: {:.2}% of {n} floor pixels agree with the new ray cast (the old patch: {:.2}%); lit pixels {} -> {}",
+        agree * 100.0,
+        old_agree * 100.0,
+        lit(&open_reference),
+        lit(&closed_reference)
+    );
+    assert!(
+        lit(&closed_reference) < lit(&open_reference) * 3 / 4,
+        "the shutter shades a good part of the patch"
+    );
+    assert!(agree >= 0.99, "agreement {agree}");
+    assert!(
+        old_agree < 0.97,
+        "the old patch must disagree with the new geometry: {old_agree}"
+    );
+}
