@@ -89,31 +89,7 @@ fn material_hash(assets: &Assets, m: &Material) -> u64 {
 
 /// Hash of everything `probe`'s bake depends on. Entity order does not matter.
 pub fn probe_hash(world: &World, assets: &Assets, settings: &RenderSettings, probe: &ReflectionProbe) -> u64 {
-    let mut parts: Vec<u64> = Vec::new();
-    for (entity, mesh, material, global, mobility, role) in world
-        .query::<(
-            Entity,
-            &MeshHandle,
-            &Material,
-            &GlobalTransform,
-            Option<&Mobility>,
-            Option<&ShadowRole>,
-        )>()
-        .without::<&Hidden>()
-        .iter()
-    {
-        if mobility.copied().unwrap_or_default() != Mobility::Static || probe.hidden.contains(&entity) {
-            continue;
-        }
-        let data = assets.mesh(*mesh);
-        let mut h = Fnv::default();
-        h.bytes(bytemuck::cast_slice(&data.vertices))
-            .bytes(bytemuck::cast_slice(&data.indices));
-        h.f32s(&global.0.to_cols_array()).u64(material_hash(assets, material));
-        // Boundary entities are in the transmittance bake, interior ones are not.
-        h.u64((ShadowRole::of(Mobility::Static, role.copied()) == ShadowRole::Boundary) as u64);
-        parts.push(h.finish());
-    }
+    let mut parts = static_parts(world, assets, probe);
     for (light, global) in world.query::<(&Light, &GlobalTransform)>().iter() {
         let mut h = Fnv::default();
         match light.kind {
@@ -147,5 +123,50 @@ pub fn probe_hash(world: &World, assets: &Assets, settings: &RenderSettings, pro
         .f32s(&probe.proxy.rotation.to_array())
         .f32s(&probe.proxy.size.to_array());
     h.u64(probe.resolution as u64).u64(probe.mips as u64);
+    h.finish()
+}
+
+/// One hash per static, drawn entity the bake of `probe` sees: mesh, world transform,
+/// material and shadow role.
+fn static_parts(world: &World, assets: &Assets, probe: &ReflectionProbe) -> Vec<u64> {
+    let mut parts: Vec<u64> = Vec::new();
+    for (entity, mesh, material, global, mobility, role) in world
+        .query::<(
+            Entity,
+            &MeshHandle,
+            &Material,
+            &GlobalTransform,
+            Option<&Mobility>,
+            Option<&ShadowRole>,
+        )>()
+        .without::<&Hidden>()
+        .iter()
+    {
+        if mobility.copied().unwrap_or_default() != Mobility::Static || probe.hidden.contains(&entity) {
+            continue;
+        }
+        let data = assets.mesh(*mesh);
+        let mut h = Fnv::default();
+        h.bytes(bytemuck::cast_slice(&data.vertices))
+            .bytes(bytemuck::cast_slice(&data.indices));
+        h.f32s(&global.0.to_cols_array()).u64(material_hash(assets, material));
+        // Boundary entities are in the transmittance bake, interior ones are not.
+        h.u64((ShadowRole::of(Mobility::Static, role.copied()) == ShadowRole::Boundary) as u64);
+        parts.push(h.finish());
+    }
+    parts
+}
+
+/// Hash of the static geometry `probe`'s bake sees, without the lights: what a switch
+/// changes and a moving sun does not (LC shadows follow the sun without a bake, so play
+/// re-bakes on geometry only).
+pub fn geometry_hash(world: &World, assets: &Assets, probe: &ReflectionProbe) -> u64 {
+    let mut parts = static_parts(world, assets, probe);
+    parts.sort_unstable();
+    let mut h = Fnv::default();
+    for p in parts {
+        h.u64(p);
+    }
+    h.f32s(&probe.bake_position.to_array());
     h.finish()
 }

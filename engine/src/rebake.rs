@@ -1,12 +1,13 @@
 //! Background re-bakes: when the static scene changes during play (a switchable changes
-//! state), the probes whose bake hash moved are re-baked over the following frames
+//! state), the probes whose static geometry hash moved (`bake_hash::geometry_hash`: not
+//! the lights, as a moving sun needs no bake) are re-baked over the following frames
 //! within a time budget per frame, one at a time, through the renderer's staged
 //! `rebake_step` (the old bake stays bound until the new one swaps in). Input: the world
 //! each frame; output: bake steps recorded into the renderer, and the count of finished
 //! re-bakes. Dynamic objects are not in the hash, so they never start one.
 
 use crate::assets::Assets;
-use crate::bake_hash::probe_hash;
+use crate::bake_hash::geometry_hash;
 use crate::error::Result;
 use crate::gpu::Gpu;
 use crate::render::probe_bake::BAKE_STEPS;
@@ -26,7 +27,7 @@ struct Job {
 
 #[derive(Debug, Default)]
 pub struct Rebaker {
-    /// Per probe, the hash of the scene its bound bake was made from.
+    /// Per probe, the geometry hash of the scene its bound bake was made from.
     bound: HashMap<Entity, u64>,
     job: Option<Job>,
     /// Re-bakes finished (swapped in) so far.
@@ -37,10 +38,10 @@ pub struct Rebaker {
 
 impl Rebaker {
     /// Starts from bakes that are current for `world` as it is.
-    pub fn new(world: &World, assets: &Assets, settings: &RenderSettings) -> Rebaker {
+    pub fn new(world: &World, assets: &Assets) -> Rebaker {
         let bound = scene_probes(world)
             .iter()
-            .map(|(e, p)| (*e, probe_hash(world, assets, settings, p)))
+            .map(|(e, p)| (*e, geometry_hash(world, assets, p)))
             .collect();
         Rebaker {
             bound,
@@ -49,14 +50,14 @@ impl Rebaker {
     }
 
     /// Whether a re-bake is running or waiting.
-    pub fn busy(&self, world: &World, assets: &Assets, settings: &RenderSettings) -> bool {
-        self.job.is_some() || self.next_stale(world, assets, settings).is_some()
+    pub fn busy(&self, world: &World, assets: &Assets) -> bool {
+        self.job.is_some() || self.next_stale(world, assets).is_some()
     }
 
     /// The first probe (in slot order) whose bound bake no longer matches the scene.
-    fn next_stale(&self, world: &World, assets: &Assets, settings: &RenderSettings) -> Option<(Entity, u64)> {
+    fn next_stale(&self, world: &World, assets: &Assets) -> Option<(Entity, u64)> {
         scene_probes(world).iter().find_map(|(e, p)| {
-            let now = probe_hash(world, assets, settings, p);
+            let now = geometry_hash(world, assets, p);
             (self.bound.get(e) != Some(&now)).then_some((*e, now))
         })
     }
@@ -77,7 +78,7 @@ impl Rebaker {
         loop {
             if let Some(job) = self.job {
                 let probe = scene_probes(world).into_iter().find(|(e, _)| *e == job.probe);
-                let now = probe.map(|(_, p)| probe_hash(world, assets, settings, &p));
+                let now = probe.map(|(_, p)| geometry_hash(world, assets, &p));
                 match now {
                     None => self.job = None,
                     Some(h) if self.bound.get(&job.probe) == Some(&h) => self.job = None,
@@ -93,9 +94,9 @@ impl Rebaker {
                 }
             }
             if self.job.is_none() {
-                self.job =
-                    self.next_stale(world, assets, settings)
-                        .map(|(probe, target)| Job { probe, target, step: 0 });
+                self.job = self
+                    .next_stale(world, assets)
+                    .map(|(probe, target)| Job { probe, target, step: 0 });
             }
             let Some(job) = self.job.as_mut() else {
                 return Ok(());

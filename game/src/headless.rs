@@ -65,6 +65,9 @@ fn median(values: &mut [f64]) -> Option<f64> {
 }
 
 pub fn bench(args: BenchArgs) -> Result<()> {
+    if args.rebake {
+        return bench_rebake(&args);
+    }
     if let Some(kind) = args.compare {
         return bench_compare(&args, kind);
     }
@@ -616,4 +619,77 @@ fn subdivide_static_meshes(scene: &mut Scene, levels: u32) -> usize {
         .filter(|(_, m)| **m == Mobility::Static)
         .map(|(h, _)| scene.assets.mesh(*h).triangle_count())
         .sum()
+}
+
+/// `game bench --rebake`: per round, `--frames` frames without a re-bake, then
+/// the frames a background re-bake of every probe takes (`engine::rebake`, within
+/// `bake.budget_ms` a frame, its work timed with the frame's). Prints and writes the
+/// median and the largest frame of each.
+fn bench_rebake(args: &BenchArgs) -> Result<()> {
+    let path = scene_path(&args.scene);
+    let mut scene = load_scene(&path, &args.settings.overrides)?;
+    let size = (args.width, args.height);
+    let gpu = Gpu::headless()?;
+    let target = OffscreenTarget::new(&gpu.device, size);
+    let mut renderer = scene_renderer(&gpu, &scene, target.format)?;
+    let budget = scene.settings.bake.budget_ms;
+    for _ in 0..args.warmup.max(1) {
+        bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
+    }
+    let (mut plain, mut during) = (Vec::new(), Vec::new());
+    let mut rebake_frames = Vec::new();
+    for _ in 0..args.rounds {
+        for _ in 0..args.frames {
+            plain.push(bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?.0);
+        }
+        // A rebaker that knows no bake as current re-bakes every probe, one at a time.
+        let mut rebaker = engine::rebake::Rebaker::default();
+        let mut frames = 0;
+        while rebaker.busy(&scene.world, &scene.assets) {
+            let start = Instant::now();
+            rebaker.run(
+                &mut renderer,
+                &gpu,
+                &scene.world,
+                &scene.assets,
+                &scene.settings,
+                budget,
+            )?;
+            let (_, _) = bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
+            during.push(start.elapsed().as_secs_f64() * 1e3);
+            frames += 1;
+            anyhow::ensure!(frames < 10_000, "the re-bake does not end");
+        }
+        rebake_frames.push(frames);
+    }
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let (plain_max, during_max) = (max(&plain), max(&during));
+    let (plain_median, during_median) = (
+        median(&mut plain).unwrap_or(f64::NAN),
+        median(&mut during).unwrap_or(f64::NAN),
+    );
+    let probes = engine::render::scene_probes(&scene.world).len();
+    println!("{probes} probes re-baked over {rebake_frames:?} frames (budget {budget} ms a frame)");
+    println!(
+        "no re-bake:     frame median {plain_median:.2} ms, largest {plain_max:.2} ms ({} frames)",
+        plain.len()
+    );
+    println!(
+        "during re-bake: frame median {during_median:.2} ms, largest {during_max:.2} ms ({} frames)",
+        during.len()
+    );
+    let report = serde_json::json!({
+        "scene": path.display().to_string(),
+        "adapter": gpu.info.name,
+        "width": size.0, "height": size.1,
+        "budget_ms": budget, "probes": probes, "rebake_frames": rebake_frames,
+        "no_rebake": {"frame_ms_median": plain_median, "frame_ms_max": plain_max, "frames": plain.len()},
+        "during_rebake": {"frame_ms_median": during_median, "frame_ms_max": during_max, "frames": during.len()},
+    });
+    if let Some(out) = &args.json {
+        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
+            .with_context(|| format!("writing {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
 }

@@ -186,6 +186,10 @@ pub struct BenchArgs {
     /// `probes` (assets/scenes/bench_probes.ron).
     #[arg(long, value_enum)]
     pub compare: Option<Compare>,
+    /// Frame times while every probe re-bakes in the background (within `bake.budget_ms`
+    /// a frame) against frames without a re-bake, round by round.
+    #[arg(long, conflicts_with = "compare")]
+    pub rebake: bool,
     /// Rounds of the interleaved comparison (each config renders --frames per round).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub rounds: u32,

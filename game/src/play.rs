@@ -151,11 +151,7 @@ impl App {
         let win = WindowGpu::create(event_loop, &title, self.args.size)?;
         let renderer = crate::session::scene_renderer(&win.gpu, &self.scene, win.config.format)?;
         // The bakes are current now: re-bake what later switches change.
-        self.rebaker = Some(Rebaker::new(
-            &self.scene.world,
-            &self.scene.assets,
-            &self.scene.settings,
-        ));
+        self.rebaker = Some(Rebaker::new(&self.scene.world, &self.scene.assets));
         let mut hud = Hud::new(&win.window, &win.gpu.device, win.ui_format());
         hud.visible = self.args.hud;
         Ok(WindowState {
@@ -239,7 +235,7 @@ impl App {
         let mut rebaking = false;
         if let Some(rebaker) = self.rebaker.as_mut() {
             let (world, assets, settings) = (&self.scene.world, &self.scene.assets, &self.scene.settings);
-            rebaking = rebaker.busy(world, assets, settings);
+            rebaking = rebaker.busy(world, assets);
             rebaker.run(&mut ws.renderer, gpu, world, assets, settings, settings.bake.budget_ms)?;
         }
         if rebaking {

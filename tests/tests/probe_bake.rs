@@ -268,7 +268,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     renderer
         .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
         .unwrap();
-    let mut rebaker = Rebaker::new(&scene.world, &scene.assets, &scene.settings);
+    let mut rebaker = Rebaker::new(&scene.world, &scene.assets);
     let switch = |scene: &mut Scene, state: usize| {
         engine::systems::set_switch(&mut scene.world, sill, state);
         engine::systems::propagate_transforms(&mut scene.world);
@@ -310,7 +310,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     scene.world.get::<&mut Transform>(ball).unwrap().translation.x += 1.0;
     engine::systems::propagate_transforms(&mut scene.world);
     assert!(
-        !rebaker.busy(&scene.world, &scene.assets, &scene.settings),
+        !rebaker.busy(&scene.world, &scene.assets),
         "a dynamic move re-bakes nothing"
     );
     let bakes = renderer.bakes_done;
@@ -328,7 +328,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     );
     frames(&scene, &mut renderer, &mut rebaker, 1);
     assert_eq!(rebaker.rebakes_done, 1);
-    assert!(!rebaker.busy(&scene.world, &scene.assets, &scene.settings));
+    assert!(!rebaker.busy(&scene.world, &scene.assets));
     assert!(
         radiance(&renderer) == full_bake(&scene),
         "the re-bake equals a full bake of the new state"
@@ -351,5 +351,5 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     switch(&mut scene, 0);
     frames(&scene, &mut renderer, &mut rebaker, steps);
     assert_eq!(rebaker.rebakes_done, 2, "nothing to re-bake after switching back");
-    assert!(!rebaker.busy(&scene.world, &scene.assets, &scene.settings));
+    assert!(!rebaker.busy(&scene.world, &scene.assets));
 }

@@ -374,7 +374,7 @@ fn a_closed_shutter_rebakes_and_the_patch_matches_the_new_ray_cast() {
 
     let e = entity(&scene, "shutter");
     let closed = (*scene.world.get::<&Switchable>(e).unwrap()).state("closed").unwrap();
-    let mut rebaker = Rebaker::new(&scene.world, &scene.assets, &scene.settings);
+    let mut rebaker = Rebaker::new(&scene.world, &scene.assets);
     engine::systems::set_switch(&mut scene.world, e, closed);
     engine::systems::propagate_transforms(&mut scene.world);
     let closed_reference = cpu_lit(&scene, dir);
