@@ -413,6 +413,7 @@ fn play_follows_a_scripted_path_collects_crystals_and_matches_the_golden() {
     assert_eq!(hud["crystals"]["total"], 6, "{hud}");
     assert_eq!(hud["won"], false);
     assert_eq!(hud["mode"], "scripted");
+    assert_eq!(hud["rebakes_done"], 0, "the sun moves, nothing re-bakes: {hud}");
     // The sun's clock: 10:30 + 4 s at 20 s per hour.
     let hour = hud["hour"].as_f64().unwrap();
     assert!((hour - 10.7).abs() < 0.01, "{hour}");

@@ -313,6 +313,14 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
         !rebaker.busy(&scene.world, &scene.assets),
         "a dynamic move re-bakes nothing"
     );
+    // Nor does a moving sun: LC shadows follow it without a bake.
+    let sun = entity(&scene, "sun");
+    scene.world.get::<&mut Transform>(sun).unwrap().translation.z += 0.7;
+    engine::systems::propagate_transforms(&mut scene.world);
+    assert!(
+        !rebaker.busy(&scene.world, &scene.assets),
+        "a moving sun re-bakes nothing"
+    );
     let bakes = renderer.bakes_done;
     frames(&scene, &mut renderer, &mut rebaker, 3);
     assert_eq!(renderer.bakes_done, bakes);
