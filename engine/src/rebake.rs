@@ -30,6 +30,10 @@ pub struct Rebaker {
     /// Per probe, the geometry hash of the scene its bound bake was made from.
     bound: HashMap<Entity, u64>,
     job: Option<Job>,
+    /// The static scene may have changed since the probes were last compared with their
+    /// bakes: hashing every static mesh is too costly to do every frame, so it is done
+    /// only after [`Rebaker::changed`] (and after a re-bake, for the next stale probe).
+    unchecked: bool,
     /// Re-bakes finished (swapped in) so far.
     pub rebakes_done: u32,
     /// Re-bakes restarted because the scene changed again while they ran.
@@ -49,9 +53,14 @@ impl Rebaker {
         }
     }
 
+    /// The static scene changed (a switch): compare the probes with their bakes again.
+    pub fn changed(&mut self) {
+        self.unchecked = true;
+    }
+
     /// Whether a re-bake is running or waiting.
     pub fn busy(&self, world: &World, assets: &Assets) -> bool {
-        self.job.is_some() || self.next_stale(world, assets).is_some()
+        self.job.is_some() || (self.unchecked && self.next_stale(world, assets).is_some())
     }
 
     /// The first probe (in slot order) whose bound bake no longer matches the scene.
@@ -76,7 +85,10 @@ impl Rebaker {
     ) -> Result<()> {
         let start = Instant::now();
         loop {
-            if let Some(job) = self.job {
+            if !self.unchecked && self.job.is_none() {
+                return Ok(());
+            }
+            if let Some(job) = self.job.filter(|_| self.unchecked) {
                 let probe = scene_probes(world).into_iter().find(|(e, _)| *e == job.probe);
                 let now = probe.map(|(_, p)| geometry_hash(world, assets, &p));
                 match now {
@@ -98,6 +110,7 @@ impl Rebaker {
                     .next_stale(world, assets)
                     .map(|(probe, target)| Job { probe, target, step: 0 });
             }
+            self.unchecked = false;
             let Some(job) = self.job.as_mut() else {
                 return Ok(());
             };
@@ -107,6 +120,8 @@ impl Rebaker {
                 self.bound.insert(job.probe, job.target);
                 self.job = None;
                 self.rebakes_done += 1;
+                // Another probe may be stale too.
+                self.unchecked = true;
             }
             if start.elapsed().as_secs_f32() * 1e3 >= budget_ms {
                 return Ok(());

@@ -644,6 +644,7 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
         }
         // A rebaker that knows no bake as current re-bakes every probe, one at a time.
         let mut rebaker = engine::rebake::Rebaker::default();
+        rebaker.changed();
         let mut frames = 0;
         while rebaker.busy(&scene.world, &scene.assets) {
             let start = Instant::now();

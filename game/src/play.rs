@@ -212,7 +212,7 @@ impl App {
                     .ok()
                     .and_then(|s| s.state(&event.state));
                 if let Some(state) = state {
-                    switch(&mut self.scene, &mut self.colliders, entity, state);
+                    switch(&mut self.scene, &mut self.colliders, &mut self.rebaker, entity, state);
                 }
             }
         }
@@ -407,7 +407,7 @@ impl ApplicationHandler for App {
                                 .ok()
                                 .and_then(|s| s.state(&next));
                             if let Some(state) = state {
-                                switch(&mut self.scene, &mut self.colliders, entity, state);
+                                switch(&mut self.scene, &mut self.colliders, &mut self.rebaker, entity, state);
                             }
                         }
                     }
@@ -504,11 +504,14 @@ fn entity_named(scene: &Scene, name: &str) -> Option<Entity> {
 }
 
 /// Puts switchable `entity` in `state`; the static colliders follow, and the probes it
-/// affects re-bake over the next frames (the `Rebaker` sees their hash move).
-fn switch(scene: &mut Scene, colliders: &mut Colliders, entity: Entity, state: usize) {
+/// affects re-bake over the next frames (the `Rebaker` is told to compare them again).
+fn switch(scene: &mut Scene, colliders: &mut Colliders, rebaker: &mut Option<Rebaker>, entity: Entity, state: usize) {
     if engine::systems::set_switch(&mut scene.world, entity, state) {
         engine::systems::propagate_transforms(&mut scene.world);
         *colliders = Colliders::of_static(&scene.world, &scene.assets);
+        if let Some(rebaker) = rebaker {
+            rebaker.changed();
+        }
     }
 }
 

@@ -71,6 +71,21 @@ fn entity(scene: &Scene, name: &str) -> Entity {
     scene_tests::entity_named(scene, name)
 }
 
+/// A dynamic entity with the floor's mesh at `at`.
+fn spawn_dynamic_ball(scene: &mut Scene, at: Vec3) -> Entity {
+    let mesh = *scene
+        .world
+        .get::<&engine::components::MeshHandle>(entity(scene, "floor"))
+        .unwrap();
+    scene.world.spawn((
+        Name("ball".into()),
+        Transform::from_translation(at),
+        Mobility::Dynamic,
+        mesh,
+        engine::components::Material::default(),
+    ))
+}
+
 #[test]
 fn the_hash_follows_static_content_only() {
     let mut scene = Scene::load(&fixture("tests/scenes/lc_room.ron")).unwrap();
@@ -83,17 +98,7 @@ fn the_hash_follows_static_content_only() {
     );
 
     // A dynamic entity, moved anywhere, leaves the hash alone.
-    let mesh = *scene
-        .world
-        .get::<&engine::components::MeshHandle>(entity(&scene, "floor"))
-        .unwrap();
-    let ball = scene.world.spawn((
-        Name("ball".into()),
-        Transform::from_translation(Vec3::new(0.5, 1.0, 0.5)),
-        Mobility::Dynamic,
-        mesh,
-        engine::components::Material::default(),
-    ));
+    let ball = spawn_dynamic_ball(&mut scene, Vec3::new(0.5, 1.0, 0.5));
     engine::systems::propagate_transforms(&mut scene.world);
     assert_eq!(base, probe_hash(&scene.world, &scene.assets, &scene.settings, &probe));
     scene.world.get::<&mut Transform>(ball).unwrap().translation.x += 1.0;
@@ -269,9 +274,10 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
         .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
         .unwrap();
     let mut rebaker = Rebaker::new(&scene.world, &scene.assets);
-    let switch = |scene: &mut Scene, state: usize| {
+    let switch = |scene: &mut Scene, rebaker: &mut Rebaker, state: usize| {
         engine::systems::set_switch(&mut scene.world, sill, state);
         engine::systems::propagate_transforms(&mut scene.world);
+        rebaker.changed();
     };
     let frames = |scene: &Scene, renderer: &mut Renderer, rebaker: &mut Rebaker, n: usize| {
         for _ in 0..n {
@@ -295,20 +301,11 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     let steps = engine::render::probe_bake::BAKE_STEPS as usize;
 
     // A dynamic object's move starts nothing.
-    let mesh = *scene
-        .world
-        .get::<&engine::components::MeshHandle>(entity(&scene, "floor"))
-        .unwrap();
-    let ball = scene.world.spawn((
-        Name("ball".into()),
-        Transform::from_translation(Vec3::new(0.0, 1.0, 0.0)),
-        Mobility::Dynamic,
-        mesh,
-        engine::components::Material::default(),
-    ));
+    let ball = spawn_dynamic_ball(&mut scene, Vec3::new(0.0, 1.0, 0.0));
     engine::systems::propagate_transforms(&mut scene.world);
     scene.world.get::<&mut Transform>(ball).unwrap().translation.x += 1.0;
     engine::systems::propagate_transforms(&mut scene.world);
+    rebaker.changed();
     assert!(
         !rebaker.busy(&scene.world, &scene.assets),
         "a dynamic move re-bakes nothing"
@@ -317,6 +314,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     let sun = entity(&scene, "sun");
     scene.world.get::<&mut Transform>(sun).unwrap().translation.z += 0.7;
     engine::systems::propagate_transforms(&mut scene.world);
+    rebaker.changed();
     assert!(
         !rebaker.busy(&scene.world, &scene.assets),
         "a moving sun re-bakes nothing"
@@ -327,7 +325,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
 
     // Raise the sill: one step a frame, swapped in after the last.
     let before = radiance(&renderer);
-    switch(&mut scene, 1);
+    switch(&mut scene, &mut rebaker, 1);
     frames(&scene, &mut renderer, &mut rebaker, steps - 1);
     assert_eq!(rebaker.rebakes_done, 0);
     assert!(
@@ -343,9 +341,9 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     );
 
     // Switched again half-way: the re-bake restarts for the latest state.
-    switch(&mut scene, 2);
+    switch(&mut scene, &mut rebaker, 2);
     frames(&scene, &mut renderer, &mut rebaker, steps / 2);
-    switch(&mut scene, 0);
+    switch(&mut scene, &mut rebaker, 0);
     frames(&scene, &mut renderer, &mut rebaker, 2 * steps);
     assert_eq!((rebaker.rebakes_done, rebaker.restarts), (2, 1));
     assert!(
@@ -354,9 +352,9 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     );
 
     // Switched away and back before the re-bake ends: it stops, the bound bake is current.
-    switch(&mut scene, 1);
+    switch(&mut scene, &mut rebaker, 1);
     frames(&scene, &mut renderer, &mut rebaker, 3);
-    switch(&mut scene, 0);
+    switch(&mut scene, &mut rebaker, 0);
     frames(&scene, &mut renderer, &mut rebaker, steps);
     assert_eq!(rebaker.rebakes_done, 2, "nothing to re-bake after switching back");
     assert!(!rebaker.busy(&scene.world, &scene.assets));

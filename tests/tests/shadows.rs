@@ -377,6 +377,7 @@ fn a_closed_shutter_rebakes_and_the_patch_matches_the_new_ray_cast() {
     let mut rebaker = Rebaker::new(&scene.world, &scene.assets);
     engine::systems::set_switch(&mut scene.world, e, closed);
     engine::systems::propagate_transforms(&mut scene.world);
+    rebaker.changed();
     let closed_reference = cpu_lit(&scene, dir);
     // Floor pixels in both states (the shutter hides none from this camera, or a few).
     let floor: Vec<usize> = (0..open_reference.len())
