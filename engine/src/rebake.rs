@@ -115,6 +115,8 @@ impl Rebaker {
                 return Ok(());
             };
             let finished = renderer.rebake_step(gpu, world, assets, settings, job.probe, job.step)?;
+            // The budget is of GPU work too: recording a step costs the CPU little.
+            gpu.wait_idle();
             job.step += 1;
             if finished.is_some() || job.step >= BAKE_STEPS {
                 self.bound.insert(job.probe, job.target);
