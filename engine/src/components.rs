@@ -273,6 +273,19 @@ impl OrientedBox {
         let q = self.world_to_unit().transform_point3(p);
         q.abs().max_element() <= 1.0
     }
+
+    /// World-axis bounds of the box (conservative for a rotated one).
+    pub fn bounds(&self) -> crate::assets::Aabb {
+        let unit = crate::assets::Aabb {
+            min: Vec3::splat(-0.5),
+            max: Vec3::splat(0.5),
+        };
+        unit.transformed(&Mat4::from_scale_rotation_translation(
+            self.size,
+            self.rotation,
+            self.center,
+        ))
+    }
 }
 
 /// A local-cubemap probe: a cubemap baked from `bake_position` (C) of the static scene,

@@ -1,13 +1,16 @@
 //! Background re-bakes: when the static scene changes during play (a switchable changes
-//! state), the probes whose static geometry hash moved (`bake_hash::geometry_hash`: not
-//! the lights, as a moving sun needs no bake) are re-baked over the following frames
-//! within a time budget per frame, one at a time, through the renderer's staged
-//! `rebake_step` (the old bake stays bound until the new one swaps in). Input: the world
-//! each frame; output: bake steps recorded into the renderer, and the count of finished
-//! re-bakes. Dynamic objects are not in the hash, so they never start one.
+//! state), the probes it affects are re-baked over the following frames within a time
+//! budget per frame, one at a time, through the renderer's staged `rebake_step` (the old
+//! bake stays bound until the new one swaps in). A probe is affected when the changed
+//! entity's world bounds, before or after, meet its proxy or influence box grown by
+//! [`REACH_MARGIN`], and its static geometry hash (`bake_hash::geometry_hash`: not the
+//! lights, as a moving sun needs no bake) moved. Input: the world and its switches;
+//! output: bake steps recorded into the renderer, and the count of finished re-bakes.
+//! Dynamic objects are not in the hash, so they never start one.
 
-use crate::assets::Assets;
+use crate::assets::{Aabb, Assets};
 use crate::bake_hash::geometry_hash;
+use crate::components::{GlobalTransform, MeshHandle, ReflectionProbe};
 use crate::error::Result;
 use crate::gpu::Gpu;
 use crate::render::probe_bake::BAKE_STEPS;
@@ -15,7 +18,12 @@ use crate::render::{scene_probes, Renderer};
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
 use std::collections::HashMap;
-use std::time::Instant;
+use web_time::Instant;
+
+/// How far outside a probe's proxy and influence boxes a change still re-bakes it
+/// (metres): the proxy marks the inside of the room's walls, and a door or shutter sits
+/// in the wall's thickness, or folds back against its outside.
+pub const REACH_MARGIN: f32 = 1.0;
 
 /// The re-bake in progress: which probe, towards which scene state, at which step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -25,15 +33,28 @@ struct Job {
     step: u32,
 }
 
+/// Where the static scene changed since the probes were last compared with their bakes.
+#[derive(Clone, Debug, Default)]
+enum Changed {
+    #[default]
+    Nothing,
+    /// These world regions (a switch's bounds before and after).
+    Regions(Vec<Aabb>),
+    /// Anywhere: every probe is compared.
+    Anywhere,
+}
+
 #[derive(Debug, Default)]
 pub struct Rebaker {
-    /// Per probe, the geometry hash of the scene its bound bake was made from.
+    /// Per probe, the geometry hash of the scene its bound bake was made from (or that
+    /// it was judged current for: a change out of its reach).
     bound: HashMap<Entity, u64>,
     job: Option<Job>,
-    /// The static scene may have changed since the probes were last compared with their
-    /// bakes: hashing every static mesh is too costly to do every frame, so it is done
-    /// only after [`Rebaker::changed`] (and after a re-bake, for the next stale probe).
-    unchecked: bool,
+    /// Probes waiting for a re-bake after the running one, with their target hashes.
+    queue: Vec<(Entity, u64)>,
+    /// Hashing every static mesh is too costly to do every frame, so probes are
+    /// compared with their bakes only after a change.
+    changed: Changed,
     /// Re-bakes finished (swapped in) so far.
     pub rebakes_done: u32,
     /// Re-bakes restarted because the scene changed again while they ran.
@@ -53,27 +74,97 @@ impl Rebaker {
         }
     }
 
-    /// The static scene changed (a switch): compare the probes with their bakes again.
+    /// The static scene may have changed anywhere: compare every probe with its bake.
     pub fn changed(&mut self) {
-        self.unchecked = true;
+        self.changed = Changed::Anywhere;
     }
 
-    /// Whether a re-bake is running or waiting.
-    pub fn busy(&self, world: &World, assets: &Assets) -> bool {
-        self.job.is_some() || (self.unchecked && self.next_stale(world, assets).is_some())
+    /// The static scene changed within `region` (world bounds): compare the probes that
+    /// reach it with their bakes.
+    pub fn changed_within(&mut self, region: Aabb) {
+        match &mut self.changed {
+            Changed::Anywhere => {}
+            Changed::Regions(regions) => regions.push(region),
+            Changed::Nothing => self.changed = Changed::Regions(vec![region]),
+        }
     }
 
-    /// The first probe (in slot order) whose bound bake no longer matches the scene.
-    fn next_stale(&self, world: &World, assets: &Assets) -> Option<(Entity, u64)> {
-        scene_probes(world).iter().find_map(|(e, p)| {
-            let now = geometry_hash(world, assets, p);
-            (self.bound.get(e) != Some(&now)).then_some((*e, now))
-        })
+    /// Puts the switchable `entity` in `state` (`systems::set_switch`, then the
+    /// hierarchy) and marks where it was and where it is now as changed. Returns whether
+    /// anything changed.
+    pub fn switch(&mut self, world: &mut World, assets: &Assets, entity: Entity, state: usize) -> bool {
+        let before = entity_bounds(world, assets, entity);
+        if !crate::systems::set_switch(world, entity, state) {
+            return false;
+        }
+        crate::systems::propagate_transforms(world);
+        self.changed_within(before);
+        self.changed_within(entity_bounds(world, assets, entity));
+        true
+    }
+
+    /// Whether a re-bake is running or due.
+    pub fn busy(&mut self, world: &World, assets: &Assets) -> bool {
+        self.compare(world, assets);
+        self.job.is_some() || !self.queue.is_empty()
+    }
+
+    /// After a change: queues the probes in reach whose bake no longer matches the
+    /// scene, restarts a running re-bake whose target moved, and drops one whose probe
+    /// is current again. A probe out of the change's reach keeps its bake, now judged
+    /// current.
+    fn compare(&mut self, world: &World, assets: &Assets) {
+        let changed = std::mem::take(&mut self.changed);
+        if matches!(changed, Changed::Nothing) {
+            return;
+        }
+        for (entity, probe) in scene_probes(world) {
+            let in_reach = match &changed {
+                Changed::Anywhere => true,
+                Changed::Regions(regions) => regions.iter().any(|r| reaches(&probe, r)),
+                Changed::Nothing => false,
+            };
+            let running = self.job.filter(|j| j.probe == entity);
+            let queued = self.queue.iter().position(|(e, _)| *e == entity);
+            if !in_reach && running.is_none() && queued.is_none() {
+                continue;
+            }
+            let now = geometry_hash(world, assets, &probe);
+            if self.bound.get(&entity) == Some(&now) {
+                // Switched back to what is baked: nothing to do.
+                if running.is_some() {
+                    self.job = None;
+                }
+                if let Some(i) = queued {
+                    self.queue.remove(i);
+                }
+            } else if !in_reach {
+                // Out of reach of this change: a running or queued re-bake goes on.
+            } else if let Some(job) = running {
+                if job.target != now {
+                    self.restarts += 1;
+                    self.job = Some(Job {
+                        target: now,
+                        step: 0,
+                        ..job
+                    });
+                }
+            } else if let Some(i) = queued {
+                self.queue[i].1 = now;
+            } else {
+                self.queue.push((entity, now));
+            }
+        }
+        // Probes no longer in the scene.
+        let probes: Vec<Entity> = scene_probes(world).into_iter().map(|(e, _)| e).collect();
+        self.queue.retain(|(e, _)| probes.contains(e));
+        if self.job.is_some_and(|j| !probes.contains(&j.probe)) {
+            self.job = None;
+        }
     }
 
     /// Runs bake steps until `budget_ms` is spent this frame (at least one step while a
-    /// re-bake is due). A running re-bake whose target state changed meanwhile restarts
-    /// for the latest state; one whose probe is current again stops.
+    /// re-bake is due).
     pub fn run(
         &mut self,
         renderer: &mut Renderer,
@@ -84,33 +175,12 @@ impl Rebaker {
         budget_ms: f32,
     ) -> Result<()> {
         let start = Instant::now();
+        self.compare(world, assets);
         loop {
-            if !self.unchecked && self.job.is_none() {
-                return Ok(());
+            if self.job.is_none() && !self.queue.is_empty() {
+                let (probe, target) = self.queue.remove(0);
+                self.job = Some(Job { probe, target, step: 0 });
             }
-            if let Some(job) = self.job.filter(|_| self.unchecked) {
-                let probe = scene_probes(world).into_iter().find(|(e, _)| *e == job.probe);
-                let now = probe.map(|(_, p)| geometry_hash(world, assets, &p));
-                match now {
-                    None => self.job = None,
-                    Some(h) if self.bound.get(&job.probe) == Some(&h) => self.job = None,
-                    Some(h) if h != job.target => {
-                        self.restarts += 1;
-                        self.job = Some(Job {
-                            target: h,
-                            step: 0,
-                            ..job
-                        });
-                    }
-                    Some(_) => {}
-                }
-            }
-            if self.job.is_none() {
-                self.job = self
-                    .next_stale(world, assets)
-                    .map(|(probe, target)| Job { probe, target, step: 0 });
-            }
-            self.unchecked = false;
             let Some(job) = self.job.as_mut() else {
                 return Ok(());
             };
@@ -122,12 +192,28 @@ impl Rebaker {
                 self.bound.insert(job.probe, job.target);
                 self.job = None;
                 self.rebakes_done += 1;
-                // Another probe may be stale too.
-                self.unchecked = true;
             }
             if start.elapsed().as_secs_f32() * 1e3 >= budget_ms {
                 return Ok(());
             }
         }
     }
+}
+
+/// Whether a change within `region` can alter `probe`'s bake (see [`REACH_MARGIN`]).
+pub fn reaches(probe: &ReflectionProbe, region: &Aabb) -> bool {
+    [&probe.proxy, &probe.influence]
+        .iter()
+        .any(|b| b.bounds().grown(REACH_MARGIN).intersects(region))
+}
+
+/// World bounds of `root`'s meshes and its descendants', hidden ones included.
+pub fn entity_bounds(world: &World, assets: &Assets, root: Entity) -> Aabb {
+    let mut out = Aabb::EMPTY;
+    for e in crate::scene::with_descendants(world, root) {
+        if let (Ok(mesh), Ok(global)) = (world.get::<&MeshHandle>(e), world.get::<&GlobalTransform>(e)) {
+            out = out.union(&assets.mesh(*mesh).bounds.transformed(&global.0));
+        }
+    }
+    out
 }

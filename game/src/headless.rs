@@ -31,13 +31,19 @@ pub fn render(args: RenderArgs) -> Result<()> {
         None => Scene::load(&scene_path(&args.scene))?,
     };
     scene.settings.apply_overrides(&args.settings.overrides)?;
+    let switched = crate::session::apply_switches(&mut scene, &args.switches)?;
     if let Some(probe) = &args.debug_probe {
-        return debug_probe(&scene, probe, &args.out);
+        return debug_probe(&scene, probe, &args.out, switched);
     }
     let size = (args.width, args.height);
     let view = camera_view(&scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
     let gpu = Gpu::headless()?;
-    let image = render_image(&gpu, &scene, &scene.settings, &view, size)?;
+    let image = if switched {
+        let mut renderer = crate::session::switched_renderer(&gpu, &scene, OffscreenTarget::FORMAT)?;
+        renderer.render_image(&gpu, &scene.world, &scene.assets, &scene.settings, &view, size)?
+    } else {
+        render_image(&gpu, &scene, &scene.settings, &view, size)?
+    };
     image
         .save(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
@@ -197,9 +203,13 @@ fn display_rgb(texel: [f32; 4], exposure: f32) -> [u8; 3] {
 
 /// Writes a probe's six faces (mip 0) as a horizontal cross: +Y on top, then -X, +Z, +X,
 /// -Z, and -Y below +Z, each face as seen from inside the probe.
-fn debug_probe(scene: &Scene, name: &str, out: &Path) -> Result<()> {
+fn debug_probe(scene: &Scene, name: &str, out: &Path, switched: bool) -> Result<()> {
     let gpu = Gpu::headless()?;
-    let mut renderer = scene_renderer(&gpu, scene, OffscreenTarget::FORMAT)?;
+    let mut renderer = if switched {
+        crate::session::switched_renderer(&gpu, scene, OffscreenTarget::FORMAT)?
+    } else {
+        scene_renderer(&gpu, scene, OffscreenTarget::FORMAT)?
+    };
     let probes = renderer.configure_probes(&gpu, &scene.world);
     let slot = probes.iter().position(|(_, p)| p.name == name).ok_or_else(|| {
         let names: Vec<&str> = probes.iter().map(|(_, p)| p.name.as_str()).collect();
@@ -637,14 +647,37 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
         bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
     }
     let (mut plain, mut during) = (Vec::new(), Vec::new());
-    let mut rebake_frames = Vec::new();
-    for _ in 0..args.rounds {
+    let (mut rebake_frames, mut rebaked) = (Vec::new(), Vec::new());
+    let toggle = match &args.switch {
+        Some(arg) => {
+            let (name, state) = arg
+                .split_once('=')
+                .ok_or_else(|| anyhow!("--switch `{arg}`: expected NAME=STATE"))?;
+            let (entity, switchable) = crate::session::switchable_named(&scene, name)?;
+            let to = crate::session::state_named(&scene, name, &switchable, state)?;
+            Some((entity, to, switchable.current))
+        }
+        None => None,
+    };
+    let mut rebaker = engine::rebake::Rebaker::new(&scene.world, &scene.assets);
+    for round in 0..args.rounds {
         for _ in 0..args.frames {
             plain.push(bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?.0);
         }
-        // A rebaker that knows no bake as current re-bakes every probe, one at a time.
-        let mut rebaker = engine::rebake::Rebaker::default();
-        rebaker.changed();
+        match &toggle {
+            // The switch goes to its state and back, round by round; the rebaker knows
+            // the bound bakes, so it re-bakes only the probes the switch changes.
+            Some((entity, state, initial)) => {
+                let to = if round % 2 == 0 { *state } else { *initial };
+                rebaker.switch(&mut scene.world, &scene.assets, *entity, to);
+            }
+            // A rebaker that knows no bake as current re-bakes every probe, one at a time.
+            None => {
+                rebaker = engine::rebake::Rebaker::default();
+                rebaker.changed();
+            }
+        }
+        let done_before = rebaker.rebakes_done;
         let mut frames = 0;
         while rebaker.busy(&scene.world, &scene.assets) {
             let start = Instant::now();
@@ -662,6 +695,7 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
             anyhow::ensure!(frames < 10_000, "the re-bake does not end");
         }
         rebake_frames.push(frames);
+        rebaked.push(rebaker.rebakes_done - done_before);
     }
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     let (plain_max, during_max) = (max(&plain), max(&during));
@@ -670,7 +704,13 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
         median(&mut during).unwrap_or(f64::NAN),
     );
     let probes = engine::render::scene_probes(&scene.world).len();
-    println!("{probes} probes re-baked over {rebake_frames:?} frames (budget {budget} ms a frame)");
+    let what = match &args.switch {
+        Some(s) => format!("--switch {s} and back"),
+        None => "every probe".to_string(),
+    };
+    println!(
+        "{what}: {rebaked:?} of {probes} probes re-baked over {rebake_frames:?} frames a round (budget {budget} ms a frame)"
+    );
     println!(
         "no re-bake:     frame median {plain_median:.2} ms, largest {plain_max:.2} ms ({} frames)",
         plain.len()
@@ -683,7 +723,7 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
         "scene": path.display().to_string(),
         "adapter": gpu.info.name,
         "width": size.0, "height": size.1,
-        "budget_ms": budget, "probes": probes, "rebake_frames": rebake_frames,
+        "budget_ms": budget, "probes": probes, "switch": args.switch, "rebaked": rebaked, "rebake_frames": rebake_frames,
         "no_rebake": {"frame_ms_median": plain_median, "frame_ms_max": plain_max, "frames": plain.len()},
         "during_rebake": {"frame_ms_median": during_median, "frame_ms_max": during_max, "frames": during.len()},
     });

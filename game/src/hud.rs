@@ -161,7 +161,7 @@ impl Hud {
                     ui.label(rows.join(" · "));
                     ui.label(match status.mode {
                         Mode::Walk => {
-                            "WASD walk · Shift run · Space jump · mouse look (click grabs, Esc lets go) · F fly"
+                            "WASD walk · Shift run · Space jump · mouse look (click grabs, Esc lets go) · E door or shutter (near) · F fly"
                         }
                         Mode::Fly => "WASD/QE fly · Shift faster · RMB look · LMB orbit · wheel dolly · F walk",
                     });

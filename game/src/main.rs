@@ -150,6 +150,10 @@ pub struct RenderArgs {
     /// Instead of a frame, write the six faces of this probe's bake (mip 0) as a cross.
     #[arg(long, value_name = "PROBE", conflicts_with = "gltf")]
     pub debug_probe: Option<String>,
+    /// Put a switchable (door, shutter) in a named state first, e.g.
+    /// `--switch shutter_w=closed` (repeatable); the probes are then baked in memory.
+    #[arg(long = "switch", value_name = "NAME=STATE", conflicts_with = "gltf")]
+    pub switches: Vec<String>,
     #[command(flatten)]
     pub settings: SettingsArgs,
 }
@@ -190,6 +194,11 @@ pub struct BenchArgs {
     /// a frame) against frames without a re-bake, round by round.
     #[arg(long, conflicts_with = "compare")]
     pub rebake: bool,
+    /// With --rebake: each round switches this switchable to STATE (odd rounds) or back
+    /// to its initial state (even rounds), re-baking the probes it changes, instead of
+    /// re-baking every probe; e.g. `--switch alcove_door=open`.
+    #[arg(long = "switch", value_name = "NAME=STATE", requires = "rebake")]
+    pub switch: Option<String>,
     /// Rounds of the interleaved comparison (each config renders --frames per round).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub rounds: u32,

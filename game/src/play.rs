@@ -506,12 +506,16 @@ fn entity_named(scene: &Scene, name: &str) -> Option<Entity> {
 /// Puts switchable `entity` in `state`; the static colliders follow, and the probes it
 /// affects re-bake over the next frames (the `Rebaker` is told to compare them again).
 fn switch(scene: &mut Scene, colliders: &mut Colliders, rebaker: &mut Option<Rebaker>, entity: Entity, state: usize) {
-    if engine::systems::set_switch(&mut scene.world, entity, state) {
-        engine::systems::propagate_transforms(&mut scene.world);
-        *colliders = Colliders::of_static(&scene.world, &scene.assets);
-        if let Some(rebaker) = rebaker {
-            rebaker.changed();
+    let changed = match rebaker {
+        Some(rebaker) => rebaker.switch(&mut scene.world, &scene.assets, entity, state),
+        None => {
+            let changed = engine::systems::set_switch(&mut scene.world, entity, state);
+            engine::systems::propagate_transforms(&mut scene.world);
+            changed
         }
+    };
+    if changed {
+        *colliders = Colliders::of_static(&scene.world, &scene.assets);
     }
 }
 

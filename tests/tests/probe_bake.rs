@@ -275,9 +275,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
         .unwrap();
     let mut rebaker = Rebaker::new(&scene.world, &scene.assets);
     let switch = |scene: &mut Scene, rebaker: &mut Rebaker, state: usize| {
-        engine::systems::set_switch(&mut scene.world, sill, state);
-        engine::systems::propagate_transforms(&mut scene.world);
-        rebaker.changed();
+        rebaker.switch(&mut scene.world, &scene.assets, sill, state);
     };
     let frames = |scene: &Scene, renderer: &mut Renderer, rebaker: &mut Rebaker, n: usize| {
         for _ in 0..n {
@@ -358,4 +356,98 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     frames(&scene, &mut renderer, &mut rebaker, steps);
     assert_eq!(rebaker.rebakes_done, 2, "nothing to re-bake after switching back");
     assert!(!rebaker.busy(&scene.world, &scene.assets));
+}
+
+/// Frost Hall's shutters and door. Closing the east shutter re-bakes the hall's and the
+/// ice sculpture's probes but not the alcove's, which it is out of reach of; and a full
+/// bake of the alcove's probe with the shutter closed equals the bake it keeps, texel for
+/// texel (the window is not in sight of its bake point), so skipping it loses nothing.
+/// Opening the door re-bakes all three. A CPU ray from the hall to crystal_6 meets the
+/// door while it is shut, and reaches the crystal once it is open.
+#[test]
+fn frost_hall_shutters_and_door_rebake_the_probes_they_reach() {
+    use engine::components::Switchable;
+    use engine::rebake::Rebaker;
+    use scene_tests::raycast::{Ray, RayCaster};
+    let gpu = require_gpu!();
+    let mut scene = Scene::load(&fixture("assets/scenes/default.ron")).unwrap();
+    let state_of = |scene: &Scene, name: &str| {
+        let s = scene.world.get::<&Switchable>(entity(scene, name)).unwrap();
+        s.states[s.current].name.clone()
+    };
+    assert_eq!(state_of(&scene, "shutter_w"), "open");
+    assert_eq!(state_of(&scene, "shutter_e"), "open");
+    assert_eq!(state_of(&scene, "alcove_door"), "closed");
+
+    let crystal = entity(&scene, "crystal_6");
+    let door = entity(&scene, "alcove_door");
+    let to_crystal = |scene: &Scene| {
+        let target = scene
+            .world
+            .get::<&engine::components::GlobalTransform>(crystal)
+            .unwrap()
+            .translation();
+        let origin = Vec3::new(5.0, target.y, target.z);
+        let hit = RayCaster::new(scene).cast(&Ray {
+            origin,
+            dir: (target - origin).normalize(),
+        });
+        hit.map(|h| h.entity)
+    };
+    assert_eq!(to_crystal(&scene), Some(door), "shut, the door hides crystal_6");
+
+    let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    renderer
+        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    let alcove = entity(&scene, "alcove_probe");
+    let both = |r: &Renderer, probe: Entity| {
+        ProbeTexture::ALL.map(|which| r.probes.download(&gpu, r.probes.slot(probe).unwrap(), which).unwrap())
+    };
+    let alcove_before = both(&renderer, alcove);
+    let mut rebaker = Rebaker::new(&scene.world, &scene.assets);
+    let run_to_end = |scene: &Scene, renderer: &mut Renderer, rebaker: &mut Rebaker| {
+        let (bakes, done) = (renderer.bakes_done, rebaker.rebakes_done);
+        let mut frames = 0;
+        while rebaker.busy(&scene.world, &scene.assets) {
+            rebaker
+                .run(renderer, &gpu, &scene.world, &scene.assets, &scene.settings, 0.0)
+                .unwrap();
+            frames += 1;
+            assert!(frames < 200, "the re-bake never ends");
+        }
+        (renderer.bakes_done - bakes, rebaker.rebakes_done - done)
+    };
+
+    let shutter = entity(&scene, "shutter_e");
+    let closed = scene
+        .world
+        .get::<&Switchable>(shutter)
+        .unwrap()
+        .state("closed")
+        .unwrap();
+    assert!(rebaker.switch(&mut scene.world, &scene.assets, shutter, closed));
+    let (_, rebaked) = run_to_end(&scene, &mut renderer, &mut rebaker);
+    assert_eq!(rebaked, 2, "the hall's and the ice's probes, not the alcove's");
+    assert!(both(&renderer, alcove) == alcove_before, "the alcove's bake is kept");
+    let mut fresh = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    fresh
+        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    assert!(
+        both(&fresh, alcove) == alcove_before,
+        "a full bake of the alcove's probe with the shutter closed is the bake it kept"
+    );
+    let hall = entity(&scene, "hall_probe");
+    assert!(
+        both(&fresh, hall) == both(&renderer, hall),
+        "the hall's re-bake equals a full bake"
+    );
+
+    let open = scene.world.get::<&Switchable>(door).unwrap().state("open").unwrap();
+    assert!(rebaker.switch(&mut scene.world, &scene.assets, door, open));
+    let (_, rebaked) = run_to_end(&scene, &mut renderer, &mut rebaker);
+    assert_eq!(rebaked, 3, "the open door is in sight of every probe");
+    assert!(both(&renderer, alcove) != alcove_before, "the alcove sees the hall now");
+    assert_ne!(to_crystal(&scene), Some(door), "open, the door is out of the way");
 }

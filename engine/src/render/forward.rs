@@ -25,7 +25,7 @@ use super::variant::{FrameVariant, VariantKey};
 use crate::error::Result;
 use crate::shaders;
 use std::collections::HashMap;
-use std::time::Instant;
+use web_time::Instant;
 
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;

@@ -42,10 +42,10 @@ use probes::ProbeAtlas;
 pub use probes::ProbeTexture;
 use reach::{ProbeChoice, ProbeInfluence};
 use shadow_map::{ShadowMapPass, ShadowView};
-use std::time::Instant;
 use tonemap::TonemapPass;
 use uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
 use variant::{FrameFeatures, FrameVariant};
+use web_time::Instant;
 use wgpu_profiler::{GpuProfiler, GpuProfilerSettings};
 
 /// Where a frame is seen from.

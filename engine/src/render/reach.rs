@@ -25,16 +25,10 @@ pub struct ProbeInfluence {
 
 impl ProbeInfluence {
     pub fn new(entity: Entity, slot: u32, influence: &OrientedBox) -> Self {
-        let unit = Aabb {
-            min: Vec3::splat(-0.5),
-            max: Vec3::splat(0.5),
-        };
-        let to_world =
-            glam::Mat4::from_scale_rotation_translation(influence.size, influence.rotation, influence.center);
         ProbeInfluence {
             entity,
             slot,
-            bounds: unit.transformed(&to_world),
+            bounds: influence.bounds(),
         }
     }
 }

@@ -691,10 +691,16 @@ impl FileRun<'_> {
             near: 0.05,
             far: 200.0,
         });
+        // A path view's switch events up to its time are made (then its probes are baked
+        // for the switched scene, as a re-bake during play would end).
+        let mut switched = false;
         let camera = match &view.camera {
             CameraSpec::Scene(name) => crate::session::camera_view(&scene, Some(name), aspect)?,
             CameraSpec::Path(name, time) => {
                 let path = scene_path_named(&scene, name)?.clone();
+                for event in path.events.iter().filter(|e| e.time <= *time) {
+                    switched |= crate::session::switch_named(&mut scene, &event.switch, &event.state)?;
+                }
                 // The world moves as in `game play --path`, on its 30 Hz clock.
                 let steps = (time * 30.0).round() as u32;
                 for _ in 0..steps {
@@ -708,6 +714,12 @@ impl FileRun<'_> {
                 CameraView::new(&lens, &GlobalTransform(t.matrix()), aspect)
             }
         };
+        if switched {
+            let gpu = &self.renders(&scene)?.gpu;
+            let mut renderer = crate::session::switched_renderer(gpu, &scene, OffscreenTarget::FORMAT)?;
+            renderer.prepare_variants(gpu, &scene.world, &scene.assets, &settings)?;
+            return Ok(renderer.render_image(gpu, &scene.world, &scene.assets, &settings, &camera, view.size)?);
+        }
         let renders = self.renders(&scene)?;
         // Each view loads the scene anew: its meshes are uploaded again.
         renders.renderer.forget_scene_assets();
