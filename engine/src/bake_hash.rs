@@ -9,7 +9,6 @@ use crate::components::{
 };
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
-use std::hash::Hash;
 
 /// Bumped whenever the bake's output for the same inputs changes (shading, prefilter).
 pub const BAKE_FORMAT_VERSION: u64 = 1;
@@ -24,7 +23,8 @@ impl Default for Fnv {
     }
 }
 
-/// Lets `#[derive(Hash)]` types feed the same stable hash.
+/// Lets `Hash` types feed the same stable hash (mind `usize` and enum discriminants,
+/// whose width is the platform's).
 impl std::hash::Hasher for Fnv {
     fn write(&mut self, bytes: &[u8]) {
         self.bytes(bytes);
@@ -64,7 +64,18 @@ fn texture_hash(assets: &Assets, t: Option<TextureHandle>) -> u64 {
             .u64(tex.height as u64)
             .bytes(&tex.rgba8)
             .u64(tex.srgb as u64);
-        tex.sampler.hash(&mut h);
+        // Field by field: a derived `Hash` writes enum discriminants as `isize`, whose
+        // width differs between native and wasm32, and the browser loads native bakes.
+        let sampler = &tex.sampler;
+        for v in [
+            sampler.wrap_u as u64,
+            sampler.wrap_v as u64,
+            sampler.mag as u64,
+            sampler.min as u64,
+        ] {
+            h.u64(v);
+        }
+        h.u64(sampler.mipmap.map_or(0, |f| 1 + f as u64));
     }
     h.finish()
 }

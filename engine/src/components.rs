@@ -399,7 +399,7 @@ pub struct Bob {
 
 impl Bob {
     pub fn offset(&self) -> f32 {
-        self.height * (std::f32::consts::TAU * self.phase_s / self.period_s).sin()
+        self.height * libm::sinf(std::f32::consts::TAU * self.phase_s / self.period_s)
     }
 }
 
@@ -439,12 +439,13 @@ impl DayCycle {
     pub fn to_sun(&self) -> Vec3 {
         let az = self.noon_azimuth_deg.to_radians();
         let el = self.noon_elevation_deg.to_radians();
-        let noon = Vec3::new(az.sin(), 0.0, az.cos());
+        // libm, as everywhere the bake hash looks (the sun's direction is in it).
+        let noon = Vec3::new(libm::sinf(az), 0.0, libm::cosf(az));
         // East is to the left of someone facing the noon sun (north of the tropics).
         let east = Vec3::Y.cross(noon);
         let theta = std::f32::consts::PI * (self.hour - self.sunrise) / (self.sunset - self.sunrise);
-        let arc_top = noon * el.cos() + Vec3::Y * el.sin();
-        (east * theta.cos() + arc_top * theta.sin()).normalize()
+        let arc_top = noon * libm::cosf(el) + Vec3::Y * libm::sinf(el);
+        (east * libm::cosf(theta) + arc_top * libm::sinf(theta)).normalize()
     }
 
     /// Moves the clock by `hours`, looping over daylight.

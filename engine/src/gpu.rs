@@ -23,39 +23,56 @@ impl Gpu {
     /// An instance on the primary backends (Vulkan/Metal/DX12; `WGPU_BACKEND` overrides).
     /// GL is left out by default: wgpu's GL backend lacks the cube-map features the
     /// local-cubemap passes need.
+    /// On the web the instance is the browser's WebGPU.
     pub fn new_instance() -> wgpu::Instance {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-        desc.backends = wgpu::Backends::PRIMARY;
+        desc.backends = if cfg!(target_arch = "wasm32") {
+            wgpu::Backends::BROWSER_WEBGPU
+        } else {
+            wgpu::Backends::PRIMARY
+        };
         wgpu::Instance::new(desc.with_env())
     }
 
     /// A device with no surface, for offscreen rendering.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn headless() -> Result<Gpu> {
         Self::new(Self::new_instance(), None)
     }
 
     /// A device on `instance`, able to present to `surface` when one is given.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn new(instance: wgpu::Instance, surface: Option<&wgpu::Surface<'_>>) -> Result<Gpu> {
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            force_fallback_adapter: false,
-            compatible_surface: surface,
-            apply_limit_buckets: false,
-        }))
-        .map_err(|e| EngineError::NoAdapter(e.to_string()))?;
+        pollster::block_on(Self::new_async(instance, surface))
+    }
+
+    /// [`Gpu::new`] for callers that cannot block (the web, where the browser answers
+    /// adapter and device requests on its own event loop).
+    pub async fn new_async(instance: wgpu::Instance, surface: Option<&wgpu::Surface<'_>>) -> Result<Gpu> {
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: surface,
+                apply_limit_buckets: false,
+            })
+            .await
+            .map_err(|e| EngineError::NoAdapter(e.to_string()))?;
         let info = adapter.get_info();
         let available = adapter.features();
         let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS;
         let required_features = available & wanted;
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("engine device"),
-            required_features,
-            required_limits: wgpu::Limits::default().using_resolution(adapter.limits()),
-            experimental_features: wgpu::ExperimentalFeatures::disabled(),
-            memory_hints: wgpu::MemoryHints::Performance,
-            trace: wgpu::Trace::Off,
-        }))
-        .map_err(|e| EngineError::Device(e.to_string()))?;
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("engine device"),
+                required_features,
+                required_limits: wgpu::Limits::default().using_resolution(adapter.limits()),
+                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                memory_hints: wgpu::MemoryHints::Performance,
+                trace: wgpu::Trace::Off,
+            })
+            .await
+            .map_err(|e| EngineError::Device(e.to_string()))?;
         // A validation error outside an error scope is a bug; log it loudly instead of
         // letting wgpu's default handler abort the process. A per-frame error would flood
         // the log, so only the first few are printed.

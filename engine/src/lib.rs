@@ -8,6 +8,7 @@ pub mod camera_path;
 pub mod components;
 pub mod cube_file;
 pub mod error;
+pub mod files;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod flip;
 pub mod gpu;

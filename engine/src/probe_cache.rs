@@ -52,20 +52,30 @@ pub fn probe_files(dir: &Path, name: &str) -> [(ProbeTexture, PathBuf); 2] {
     ]
 }
 
-/// Makes the renderer's probes current for `scene`: loads each probe's bakes from `dir`
-/// when their hash matches, bakes the others (all of them with `force`) and writes their
-/// files. Reports what happened to each probe, by name.
-pub fn sync_probes(
+/// A probe whose bake on disk is missing or stale, and why.
+#[derive(Clone, Debug)]
+pub struct StaleProbe {
+    pub entity: Entity,
+    pub slot: u32,
+    pub name: String,
+    /// The hash its new bake is made from.
+    pub hash: u64,
+    pub why: String,
+}
+
+/// Sizes the renderer's probe atlas for `scene` and loads each probe's bakes from `dir`
+/// when their hash matches (none with `force`). Returns the probes loaded and the ones
+/// still to bake.
+pub fn load_current(
     renderer: &mut Renderer,
     gpu: &crate::gpu::Gpu,
     scene: &crate::scene::Scene,
     dir: &Path,
     force: bool,
-    mut progress: impl FnMut(usize, usize, &str),
-) -> Result<Vec<(String, ProbeStatus)>> {
+) -> (Vec<(String, ProbeStatus)>, Vec<StaleProbe>) {
     let probes = renderer.configure_probes(gpu, &scene.world);
-    let mut report = Vec::new();
-    let mut to_bake = Vec::new();
+    let mut loaded = Vec::new();
+    let mut stale = Vec::new();
     for (entity, probe) in &probes {
         // configure_probes gave every probe a slot (the loader refuses more than fit).
         let Some(slot) = renderer.probes.slot(*entity) else {
@@ -86,20 +96,42 @@ pub fn sync_probes(
             }
         };
         match reason {
-            None => report.push((probe.name.clone(), ProbeStatus::Loaded)),
+            None => loaded.push((probe.name.clone(), ProbeStatus::Loaded)),
             Some(why) => {
                 if !force {
                     log::warn!("probe `{}`: {why}; re-baking", probe.name);
                 }
-                to_bake.push((slot, *entity, probe, hash, why));
+                stale.push(StaleProbe {
+                    entity: *entity,
+                    slot,
+                    name: probe.name.clone(),
+                    hash,
+                    why,
+                });
             }
         }
     }
+    (loaded, stale)
+}
+
+/// Makes the renderer's probes current for `scene`: loads each probe's bakes from `dir`
+/// when their hash matches, bakes the others (all of them with `force`) and writes their
+/// files (natively; see `files::BAKES_PERSIST`). Reports what happened to each probe, by
+/// name.
+pub fn sync_probes(
+    renderer: &mut Renderer,
+    gpu: &crate::gpu::Gpu,
+    scene: &crate::scene::Scene,
+    dir: &Path,
+    force: bool,
+    mut progress: impl FnMut(usize, usize, &str),
+) -> Result<Vec<(String, ProbeStatus)>> {
+    let (mut report, to_bake) = load_current(renderer, gpu, scene, dir, force);
     if to_bake.is_empty() {
         return Ok(report);
     }
-    let entities: Vec<Entity> = to_bake.iter().map(|(_, e, _, _, _)| *e).collect();
-    let start = std::time::Instant::now();
+    let entities: Vec<Entity> = to_bake.iter().map(|p| p.entity).collect();
+    let start = web_time::Instant::now();
     renderer.bake_selected(
         gpu,
         &scene.world,
@@ -109,9 +141,11 @@ pub fn sync_probes(
         &mut progress,
     )?;
     let baked = start.elapsed();
-    for (slot, _, probe, hash, why) in to_bake {
-        save_probe(renderer, gpu, slot, &probe.name, hash, dir)?;
-        report.push((probe.name.clone(), ProbeStatus::Baked(why)));
+    for probe in to_bake {
+        if crate::files::BAKES_PERSIST {
+            save_probe(renderer, gpu, probe.slot, &probe.name, probe.hash, dir)?;
+        }
+        report.push((probe.name, ProbeStatus::Baked(probe.why)));
     }
     log::info!(
         "baked {} probe(s) in {:.1} ms on the GPU, then wrote them in {:.1} ms",
@@ -135,7 +169,7 @@ fn read_current_bake(
     };
     let mut cubes = Vec::new();
     for (which, file) in probe_files(dir, &probe.name) {
-        if !file.exists() {
+        if !crate::files::exists(&file) {
             return Err("no bake on disk".to_string());
         }
         match read_ktx2(&file, probe.resolution, shapes(which)) {

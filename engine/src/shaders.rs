@@ -71,6 +71,12 @@ fn compose_into(name: &str, out: &mut String, included: &mut Vec<String>) -> Res
 /// validation error scope, turning a failure into an error that names the shader and
 /// `what` was being built, instead of wgpu's default panic handler.
 pub fn validated<T>(device: &wgpu::Device, name: &str, what: &str, create: impl FnOnce() -> T) -> Result<T> {
+    // The browser answers an error scope on its own event loop, which a blocking wait
+    // would never reach: there a failure goes to the device's uncaptured-error handler
+    // (logged to the console) instead.
+    if cfg!(target_arch = "wasm32") {
+        return Ok(create());
+    }
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let created = create();
     match pollster::block_on(scope.pop()) {

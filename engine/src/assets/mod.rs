@@ -256,17 +256,13 @@ pub const MAX_FILE_BYTES: u64 = 1 << 31;
 /// Reads a whole asset file, refusing anything but a regular file of at most
 /// `MAX_FILE_BYTES`, with an error naming the file.
 pub fn read_asset_file(path: &Path) -> Result<Vec<u8>> {
-    let meta = std::fs::metadata(path).map_err(|e| EngineError::io(path, e))?;
     let refuse =
         |message: String| EngineError::io(path, std::io::Error::new(std::io::ErrorKind::InvalidInput, message));
-    if !meta.is_file() {
-        return Err(refuse("not a regular file".into()));
-    }
-    if meta.len() > MAX_FILE_BYTES {
+    let len = crate::files::regular_file_len(path).map_err(|e| EngineError::io(path, e))?;
+    if len > MAX_FILE_BYTES {
         return Err(refuse(format!(
-            "{} bytes, over the limit of {MAX_FILE_BYTES} bytes for an asset file",
-            meta.len()
+            "{len} bytes, over the limit of {MAX_FILE_BYTES} bytes for an asset file"
         )));
     }
-    std::fs::read(path).map_err(|e| EngineError::io(path, e))
+    crate::files::read(path).map_err(|e| EngineError::io(path, e))
 }

@@ -67,7 +67,9 @@ pub fn uv_sphere(segments: u32, rings: u32) -> MeshData {
         for s in 0..=segments {
             let u = s as f32 / segments as f32;
             let phi = u * 2.0 * PI;
-            let n = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
+            // libm: bit-identical vertices on every platform (the bake hash covers them).
+            let (st, ct, sp, cp) = (libm::sinf(theta), libm::cosf(theta), libm::sinf(phi), libm::cosf(phi));
+            let n = Vec3::new(st * cp, ct, -st * sp);
             vertices.push(vertex(n * 0.5, n, [u, v]));
         }
     }

@@ -17,6 +17,18 @@ pub fn texture_2d(
     format: wgpu::TextureFormat,
     usage: wgpu::TextureUsages,
 ) -> wgpu::Texture {
+    texture_2d_viewed_as(device, label, size, format, usage, &[])
+}
+
+/// [`texture_2d`] that may also be viewed in `view_formats` (its format without sRGB).
+pub fn texture_2d_viewed_as(
+    device: &wgpu::Device,
+    label: &str,
+    size: (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+    view_formats: &[wgpu::TextureFormat],
+) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
@@ -29,20 +41,25 @@ pub fn texture_2d(
         dimension: wgpu::TextureDimension::D2,
         format,
         usage,
-        view_formats: &[],
+        view_formats,
     })
 }
 
 impl OffscreenTarget {
     pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
+    /// The same texels without sRGB encoding, for a UI drawn over the frame (egui blends
+    /// in gamma space): [`OffscreenTarget::ui_view`].
+    pub const UI_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
     pub fn new(device: &wgpu::Device, size: (u32, u32)) -> Self {
-        let texture = texture_2d(
+        let texture = texture_2d_viewed_as(
             device,
             "offscreen colour",
             size,
             Self::FORMAT,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            &[Self::UI_FORMAT],
         );
         let view = texture.create_view(&Default::default());
         OffscreenTarget {
@@ -51,6 +68,14 @@ impl OffscreenTarget {
             format: Self::FORMAT,
             size,
         }
+    }
+
+    /// A view of the target in [`OffscreenTarget::UI_FORMAT`].
+    pub fn ui_view(&self) -> wgpu::TextureView {
+        self.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(Self::UI_FORMAT),
+            ..Default::default()
+        })
     }
 
     pub fn read_rgba8(&self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<image::RgbaImage> {
@@ -64,27 +89,22 @@ pub fn read_texture_rgba8(
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
 ) -> Result<image::RgbaImage> {
-    let (w, h) = (texture.width(), texture.height());
     let format = texture.format();
-    let bgra = matches!(
+    if !matches!(
         format,
-        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
-    );
-    if !bgra
-        && !matches!(
-            format,
-            wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb
-        )
-    {
+        wgpu::TextureFormat::Rgba8Unorm
+            | wgpu::TextureFormat::Rgba8UnormSrgb
+            | wgpu::TextureFormat::Bgra8Unorm
+            | wgpu::TextureFormat::Bgra8UnormSrgb
+    ) {
         return Err(EngineError::Readback(format!("unsupported format {format:?}")));
     }
-    let mut pixels = read_subresource(device, queue, texture, 0, 0, 4)?;
-    if bgra {
-        for px in pixels.chunks_exact_mut(4) {
-            px.swap(0, 2);
-        }
-    }
-    image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| EngineError::Readback("size mismatch".into()))
+    let read = PendingRead::start(device, queue, texture, 0, 0, 4);
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| EngineError::Readback(e.to_string()))?;
+    read.try_finish_rgba8()
+        .unwrap_or_else(|| Err(EngineError::Readback("the map did not finish".into())))
 }
 
 /// Reads one layer and mip of an `Rgba16Float` texture (e.g. a probe face) as linear RGBA,
@@ -173,61 +193,127 @@ fn read_subresource(
     mip: u32,
     bytes_per_texel: u32,
 ) -> Result<Vec<u8>> {
-    let w = (texture.width() >> mip).max(1);
-    let h = (texture.height() >> mip).max(1);
-    let unpadded = w * bytes_per_texel;
-    let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("readback"),
-        size: padded as u64 * h as u64,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("readback"),
-    });
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: mip,
-            origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(h),
-            },
-        },
-        wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-    );
-    queue.submit([encoder.finish()]);
-    let slice = buffer.slice(..);
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
+    let read = PendingRead::start(device, queue, texture, layer, mip, bytes_per_texel);
     device
         .poll(wgpu::PollType::wait_indefinitely())
         .map_err(|e| EngineError::Readback(e.to_string()))?;
-    rx.recv()
-        .map_err(|e| EngineError::Readback(e.to_string()))?
-        .map_err(|e| EngineError::Readback(e.to_string()))?;
-    let mut bytes = Vec::with_capacity((unpadded * h) as usize);
-    {
-        let data = slice
-            .get_mapped_range()
-            .map_err(|e| EngineError::Readback(e.to_string()))?;
-        for row in data.chunks(padded as usize).take(h as usize) {
-            bytes.extend_from_slice(&row[..unpadded as usize]);
+    read.try_finish()
+        .unwrap_or_else(|| Err(EngineError::Readback("the map did not finish".into())))
+}
+
+/// A copy of a texture's subresource on its way to the CPU. Natively the caller waits
+/// for it (`read_subresource`); in the browser the map finishes on the browser's event
+/// loop, so the caller asks again on a later frame ([`PendingRead::try_finish`]).
+pub struct PendingRead {
+    buffer: wgpu::Buffer,
+    /// The map's outcome, once the callback ran.
+    mapped: std::sync::Arc<std::sync::Mutex<Option<std::result::Result<(), wgpu::BufferAsyncError>>>>,
+    unpadded: u32,
+    padded: u32,
+    size: (u32, u32),
+    format: wgpu::TextureFormat,
+}
+
+impl PendingRead {
+    /// Copies layer `layer`, mip `mip` of `texture` into a buffer and starts mapping it.
+    pub fn start(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        texture: &wgpu::Texture,
+        layer: u32,
+        mip: u32,
+        bytes_per_texel: u32,
+    ) -> PendingRead {
+        let w = (texture.width() >> mip).max(1);
+        let h = (texture.height() >> mip).max(1);
+        let unpadded = w * bytes_per_texel;
+        let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: padded as u64 * h as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: mip,
+                origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(h),
+                },
+            },
+            wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+        );
+        queue.submit([encoder.finish()]);
+        let mapped = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let done = mapped.clone();
+        buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            if let Ok(mut slot) = done.lock() {
+                *slot = Some(r);
+            }
+        });
+        PendingRead {
+            buffer,
+            mapped,
+            unpadded,
+            padded,
+            size: (w, h),
+            format: texture.format(),
         }
     }
-    buffer.unmap();
-    Ok(bytes)
+
+    /// The texels, top row first, once the map has finished; None before.
+    pub fn try_finish(&self) -> Option<Result<Vec<u8>>> {
+        let outcome = self.mapped.lock().ok()?.take()?;
+        Some(
+            outcome
+                .map_err(|e| EngineError::Readback(e.to_string()))
+                .and_then(|()| {
+                    let mut bytes = Vec::with_capacity((self.unpadded * self.size.1) as usize);
+                    {
+                        let data = self
+                            .buffer
+                            .slice(..)
+                            .get_mapped_range()
+                            .map_err(|e| EngineError::Readback(e.to_string()))?;
+                        for row in data.chunks(self.padded as usize).take(self.size.1 as usize) {
+                            bytes.extend_from_slice(&row[..self.unpadded as usize]);
+                        }
+                    }
+                    self.buffer.unmap();
+                    Ok(bytes)
+                }),
+        )
+    }
+
+    /// [`PendingRead::try_finish`] for an RGBA8/BGRA8 colour texture, as an RGBA image.
+    pub fn try_finish_rgba8(&self) -> Option<Result<image::RgbaImage>> {
+        let bgra = matches!(
+            self.format,
+            wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+        );
+        let (w, h) = self.size;
+        Some(self.try_finish()?.and_then(|mut pixels| {
+            if bgra {
+                for px in pixels.chunks_exact_mut(4) {
+                    px.swap(0, 2);
+                }
+            }
+            image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| EngineError::Readback("size mismatch".into()))
+        }))
+    }
 }

@@ -129,6 +129,24 @@ impl Scene {
         }
     }
 
+    /// The camera path called `name`, or an error naming the scene and the paths it has.
+    pub fn camera_path(&self, name: &str) -> crate::error::Result<&crate::camera_path::CameraPath> {
+        self.camera_paths.iter().find(|p| p.name == name).ok_or_else(|| {
+            let names: Vec<&str> = self.camera_paths.iter().map(|p| p.name.as_str()).collect();
+            crate::error::EngineError::Scene {
+                path: self.path.clone(),
+                message: format!(
+                    "no camera path named `{name}` (paths: {})",
+                    if names.is_empty() {
+                        "none".to_string()
+                    } else {
+                        names.join(", ")
+                    }
+                ),
+            }
+        })
+    }
+
     pub fn camera_names(&self) -> Vec<String> {
         self.world.query::<&Camera>().iter().map(|c| c.name.clone()).collect()
     }
