@@ -1,13 +1,14 @@
 //! egui on a window, shared by the play HUD and the editor: input from winit, one UI
-//! pass per frame, and painting the result over the frame (through a non-sRGB view, as
-//! egui blends in gamma space). Also lends egui GPU textures (the editor's viewport).
+//! pass per frame, and painting the result over the frame (`egui_paint.rs`). Also lends
+//! egui GPU textures (the editor's viewport).
 
+use crate::egui_paint::EguiPainter;
 use winit::window::Window;
 
 pub struct EguiLayer {
     pub context: egui::Context,
     state: egui_winit::State,
-    renderer: egui_wgpu::Renderer,
+    painter: EguiPainter,
 }
 
 impl EguiLayer {
@@ -24,7 +25,7 @@ impl EguiLayer {
         EguiLayer {
             context,
             state,
-            renderer: egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::default()),
+            painter: EguiPainter::new(device, format),
         }
     }
 
@@ -50,16 +51,7 @@ impl EguiLayer {
         view: &wgpu::TextureView,
         replace: Option<egui::TextureId>,
     ) -> egui::TextureId {
-        match replace {
-            Some(id) => {
-                self.renderer
-                    .update_egui_texture_from_wgpu_texture(device, view, wgpu::FilterMode::Linear, id);
-                id
-            }
-            None => self
-                .renderer
-                .register_native_texture(device, view, wgpu::FilterMode::Linear),
-        }
+        self.painter.register_texture(device, view, replace)
     }
 
     /// Paints `output` over `target`: over the frame already there, or over `clear`.
@@ -70,45 +62,9 @@ impl EguiLayer {
         target: &wgpu::TextureView,
         size: (u32, u32),
         clear: Option<wgpu::Color>,
-        mut output: egui::FullOutput,
+        output: egui::FullOutput,
     ) {
-        let (device, queue) = (&gpu.device, &gpu.queue);
-        let mut textures = std::mem::take(&mut output.textures_delta);
-        let pixels_per_point = output.pixels_per_point;
-        let jobs = self
-            .context
-            .tessellate(std::mem::take(&mut output.shapes), pixels_per_point);
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [size.0, size.1],
-            pixels_per_point,
-        };
-        for (id, deltas) in &textures.set {
-            for delta in deltas {
-                self.renderer.update_texture(device, queue, *id, delta);
-            }
-        }
-        let extra = self.renderer.update_buffers(device, queue, encoder, &jobs, &screen);
-        if !extra.is_empty() {
-            queue.submit(extra);
-        }
-        {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("egui"),
-                color_attachments: &[Some(engine::render::target::color_attachment(
-                    target,
-                    clear.map_or(wgpu::LoadOp::Load, wgpu::LoadOp::Clear),
-                ))],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            self.renderer.render(&mut pass.forget_lifetime(), &jobs, &screen);
-        }
-        for id in &textures.free {
-            self.renderer.free_texture(id);
-        }
-        // Applied above; epaint asserts that nothing is dropped unapplied.
-        textures.clear();
+        self.painter
+            .paint(&self.context, gpu, encoder, target, size, clear, output);
     }
 }

@@ -1,7 +1,7 @@
 //! Headless commands: `render` (one frame to PNG) and `bench` (timed frames to JSON).
 
 use crate::session::{camera_view, load_scene, scene_renderer, sync_bakes};
-use crate::{scene_path, BakeArgs, BenchArgs, RenderArgs};
+use crate::{scene_path, BakeArgs, BenchArgs, CompareArgs, RenderArgs};
 use anyhow::{anyhow, Context, Result};
 use engine::gpu::Gpu;
 use engine::probe_cache;
@@ -731,6 +731,37 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
         std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
             .with_context(|| format!("writing {}", out.display()))?;
         println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+/// `game compare`: FLIP between two images (e.g. the web build's frame and the native
+/// one, in `tests/web/run`).
+pub fn compare(args: CompareArgs) -> Result<()> {
+    let read = |path: &Path| -> Result<image::RgbaImage> {
+        Ok(image::open(path)
+            .with_context(|| format!("reading {}", path.display()))?
+            .to_rgba8())
+    };
+    let (reference, test) = (read(&args.reference)?, read(&args.test)?);
+    anyhow::ensure!(
+        reference.dimensions() == test.dimensions(),
+        "{} is {}x{} but {} is {}x{}",
+        args.reference.display(),
+        reference.width(),
+        reference.height(),
+        args.test.display(),
+        test.width(),
+        test.height()
+    );
+    let (stats, map) = engine::flip::flip(&reference, &test, 0.99);
+    println!("FLIP mean {:.4}, p99 {:.4}", stats.mean, stats.percentile_value);
+    if let Some(out) = &args.out {
+        map.save(out).with_context(|| format!("writing {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    if let Some(max) = args.max_mean {
+        anyhow::ensure!(stats.mean <= max, "FLIP mean {:.4} is above {max}", stats.mean);
     }
     Ok(())
 }

@@ -1,17 +1,17 @@
-//! The play-mode HUD (egui), drawn over the tone-mapped frame on the window surface:
+//! The play-mode HUD (egui), drawn over the tone-mapped frame, natively and in the
+//! browser (the caller runs the egui pass with its platform's input and paints it with
+//! `egui_paint.rs`):
 //! - always: the game's status (crystals found, time of day, walk/fly) and, once every
 //!   crystal is found, the win message;
 //! - F1 (or `--hud`): the engine panel, frame time and per-pass CPU/GPU times, and the
 //!   technique switches.
 
 use crate::controller::Mode;
-use crate::egui_layer::EguiLayer;
 use crate::gameplay::CrystalHunt;
 use engine::components::DayCycle;
 use engine::render::{FrameCpuTimes, GpuPassTimes};
 use engine::settings::RenderSettings;
 use std::collections::VecDeque;
-use winit::window::Window;
 
 /// What the HUD shows besides the timings: the game's state and the render settings.
 pub struct GameStatus<'a> {
@@ -37,31 +37,16 @@ fn clock(hour: f32) -> String {
     format!("{:02}:{:02}", minutes / 60, minutes % 60)
 }
 
+#[derive(Default)]
 pub struct Hud {
+    /// The engine panel is shown (the game's corner always is).
     pub visible: bool,
-    egui: EguiLayer,
     frame_ms: VecDeque<f64>,
     cpu: FrameCpuTimes,
     gpu: Option<GpuPassTimes>,
 }
 
 impl Hud {
-    pub fn new(window: &Window, device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
-        Hud {
-            visible: false,
-            egui: EguiLayer::new(window, device, format),
-            frame_ms: VecDeque::new(),
-            cpu: FrameCpuTimes::default(),
-            gpu: None,
-        }
-    }
-
-    /// Gives egui the event; true if egui used it (so the camera should not).
-    pub fn on_event(&mut self, window: &Window, event: &winit::event::WindowEvent) -> bool {
-        let consumed = self.egui.on_event(window, event);
-        self.visible && consumed
-    }
-
     pub fn record(&mut self, frame_ms: f64, cpu: FrameCpuTimes, gpu: Option<GpuPassTimes>) {
         self.frame_ms.push_back(frame_ms);
         if self.frame_ms.len() > 120 {
@@ -114,25 +99,17 @@ impl Hud {
         .to_string()
     }
 
-    /// Draws the HUD into `target` (already holding the frame).
-    pub fn draw(
-        &mut self,
-        window: &Window,
-        gpu: &engine::gpu::Gpu,
-        encoder: &mut wgpu::CommandEncoder,
-        target: &wgpu::TextureView,
-        size: (u32, u32),
-        status: &GameStatus,
-    ) {
+    /// Builds the HUD in an egui pass: the game's corner, and the engine panel when
+    /// visible.
+    pub fn ui(&self, ctx: &egui::Context, status: &GameStatus) {
         let settings = status.settings;
         let mean = self.mean_frame_ms();
-        let (cpu, gpu_times, visible) = (&self.cpu, &self.gpu, self.visible);
-        let output = self.egui.run(window, |ctx| {
-            game_overlay(ctx, status);
-            if !visible {
-                return;
-            }
-            egui::Window::new("Engine")
+        let (cpu, gpu_times) = (&self.cpu, &self.gpu);
+        game_overlay(ctx, status);
+        if !self.visible {
+            return;
+        }
+        egui::Window::new("Engine")
                 .default_pos([12.0, 12.0])
                 .resizable(false)
                 .show(ctx, |ui| {
@@ -167,8 +144,6 @@ impl Hud {
                     });
                     ui.label("T pause the sun · [ ] time of day · F1 HUD · F2 GPU timing · Esc quit");
                 });
-        });
-        self.egui.paint(gpu, encoder, target, size, None, output);
     }
 }
 

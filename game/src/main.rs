@@ -2,18 +2,17 @@
 //! inspects scene and glTF files, bakes probes and benchmarks the renderer.
 
 mod check;
-mod collision;
-mod controller;
 mod editor;
 mod egui_layer;
-mod gameplay;
 mod headless;
-mod hud;
 mod inspect;
 mod log_capture;
 mod play;
 mod session;
 mod window;
+
+// The parts shared with the web build live in the library (src/lib.rs).
+pub use game::{collision, controller, egui_paint, gameplay, hud, player};
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
@@ -45,10 +44,27 @@ enum Command {
     Bake(BakeArgs),
     /// Open a scene in the editor: outliner, inspector, gizmos, live re-bake, undo, save.
     Edit(EditArgs),
+    /// Compare two images with FLIP (NVIDIA's perceptual difference): print the mean and
+    /// the 99th percentile, write the error map with --out, exit 1 above --max-mean.
+    Compare(CompareArgs),
     /// Run the scene checks of `<scene>.checks.ron` files: views against approved images,
     /// bakes, probe coverage, loading, setting changes, frame budgets. Exit 1 when a check
     /// fails, 2 on a bad checks file.
     Check(check::CheckArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// The reference image (PNG).
+    pub reference: PathBuf,
+    /// The image compared with it, of the same size.
+    pub test: PathBuf,
+    /// Fail (exit 1) when the FLIP mean is above this.
+    #[arg(long)]
+    pub max_mean: Option<f32>,
+    /// Write the FLIP error map (magma colours) here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -260,6 +276,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Bench(args)) => headless::bench(args),
         Some(Command::Bake(args)) => headless::bake(args),
         Some(Command::Edit(args)) => editor::run(args),
+        Some(Command::Compare(args)) => headless::compare(args),
         Some(Command::Check(_)) => unreachable!("handled in main"),
     }
 }

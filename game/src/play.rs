@@ -7,16 +7,17 @@
 //! Per frame, in order: input → player (or path) → animations → hierarchy → gameplay →
 //! render → HUD.
 
-use crate::collision::{Colliders, MovingColliders};
-use crate::controller::{CameraController, Mode, EYE_HEIGHT};
+use crate::controller::{Mode, EYE_HEIGHT};
+use crate::egui_layer::EguiLayer;
 use crate::gameplay::CrystalHunt;
 use crate::hud::{GameStatus, Hud};
+use crate::player::Player;
 use crate::session::load_scene;
 use crate::window::WindowGpu;
 use crate::{scene_path, PlayArgs};
 use anyhow::{anyhow, Context, Result};
 use engine::camera_path::CameraPath;
-use engine::components::{DayCycle, GlobalTransform, Name, Switchable, Transform};
+use engine::components::{DayCycle, Transform};
 use engine::hecs::Entity;
 use engine::rebake::Rebaker;
 use engine::render::{CameraView, FrameOutput, Renderer};
@@ -30,8 +31,6 @@ use winit::window::{CursorGrabMode, WindowId};
 
 /// The clock of scripted runs (`--path`): every frame advances the world by this much.
 const PATH_DT: f32 = 1.0 / 30.0;
-/// How near the player must be to a switchable for E to switch it (metres).
-const SWITCH_REACH: f32 = 3.0;
 /// In-game hours per second while [ or ] is held.
 const SCRUB_HOURS_PER_SECOND: f32 = 2.0;
 
@@ -44,25 +43,7 @@ pub fn run(args: PlayArgs) -> Result<()> {
         .get::<&Transform>(camera)
         .map_err(|_| anyhow!("camera has no transform"))?;
     let path_to_follow = match &args.path {
-        Some(name) => Some(
-            scene
-                .camera_paths
-                .iter()
-                .find(|p| &p.name == name)
-                .cloned()
-                .ok_or_else(|| {
-                    let names: Vec<&str> = scene.camera_paths.iter().map(|p| p.name.as_str()).collect();
-                    anyhow!(
-                        "{}: no camera path named `{name}` (paths: {})",
-                        path.display(),
-                        if names.is_empty() {
-                            "none".to_string()
-                        } else {
-                            names.join(", ")
-                        }
-                    )
-                })?,
-        ),
+        Some(name) => Some(scene.camera_path(name)?.clone()),
         None => None,
     };
     let bounds = scene.bounds();
@@ -71,14 +52,16 @@ pub fn run(args: PlayArgs) -> Result<()> {
     } else {
         (bounds.center() - start.translation).length()
     };
-    let colliders = Colliders::of_static(&scene.world, &scene.assets);
-    let moving = MovingColliders::of_dynamic(&scene.world);
-    let mut controller = CameraController::from_transform(&start, orbit);
+    let mut player = Player::new(&scene.world, &scene.assets, start, orbit);
     // Walk where there is ground under the start (else, e.g. a lone model, fly).
-    let has_ground =
-        crate::collision::ground_height(colliders.boxes.iter(), &controller.body, controller.feet()).is_some();
+    let has_ground = crate::collision::ground_height(
+        player.colliders.boxes.iter(),
+        &player.controller.body,
+        player.controller.feet(),
+    )
+    .is_some();
     if has_ground && !args.fly {
-        controller.set_mode(Mode::Walk);
+        player.controller.set_mode(Mode::Walk);
     }
     let hunt = CrystalHunt::new(&scene.world);
     let events = path_to_follow.as_ref().map(|p| p.events.clone()).unwrap_or_default();
@@ -86,10 +69,7 @@ pub fn run(args: PlayArgs) -> Result<()> {
         rebaker: None,
         events,
         rebake_frame_ms_max: 0.0,
-        controller,
-        start,
-        colliders,
-        moving,
+        player,
         hunt,
         path: path_to_follow,
         scrub: 0.0,
@@ -110,6 +90,8 @@ struct WindowState {
     win: WindowGpu,
     renderer: Renderer,
     hud: Hud,
+    /// egui on the window, for the HUD.
+    egui: EguiLayer,
     profiling: bool,
 }
 
@@ -123,11 +105,7 @@ struct App {
     args: PlayArgs,
     scene: Scene,
     camera: Entity,
-    controller: CameraController,
-    /// Where the player starts (and respawns after falling out of the level).
-    start: Transform,
-    colliders: Colliders,
-    moving: MovingColliders,
+    player: Player,
     hunt: CrystalHunt,
     path: Option<CameraPath>,
     /// -1, 0 or +1 while [ or ] is held.
@@ -152,10 +130,11 @@ impl App {
         let renderer = crate::session::scene_renderer(&win.gpu, &self.scene, win.config.format)?;
         // The bakes are current now: re-bake what later switches change.
         self.rebaker = Some(Rebaker::new(&self.scene.world, &self.scene.assets));
-        let mut hud = Hud::new(&win.window, &win.gpu.device, win.ui_format());
+        let mut hud = Hud::default();
         hud.visible = self.args.hud;
         Ok(WindowState {
             profiling: self.scene.settings.profiling,
+            egui: EguiLayer::new(&win.window, &win.gpu.device, win.ui_format()),
             win,
             renderer,
             hud,
@@ -174,25 +153,10 @@ impl App {
 
         // Systems, in frame order: player (or path) → the engine tick (animations,
         // hierarchy) → gameplay.
-        let camera_transform = match &self.path {
-            Some(path) => {
-                let t = path.sample(self.frames as f32 * PATH_DT);
-                self.controller.position = t.translation;
-                t
-            }
-            None => {
-                self.moving.update(&self.scene.world, &self.scene.assets);
-                let obstacles = self.colliders.boxes.iter().chain(&self.moving.boxes);
-                self.controller.update(dt, obstacles);
-                if self.controller.position.y < -20.0 {
-                    log::warn!("fell out of the level; back to the start");
-                    let mode = self.controller.mode;
-                    self.controller = CameraController::from_transform(&self.start, self.controller.orbit_distance);
-                    self.controller.set_mode(mode);
-                }
-                self.controller.transform()
-            }
-        };
+        let time = self.frames as f32 * PATH_DT;
+        let camera_transform = self
+            .player
+            .step(&self.scene.world, &self.scene.assets, self.path.as_ref(), time, dt);
         if let Ok(mut t) = self.scene.world.get::<&mut Transform>(self.camera) {
             *t = camera_transform;
         }
@@ -204,23 +168,16 @@ impl App {
         let due: Vec<_> = self.events.iter().filter(|e| e.time <= now_s).cloned().collect();
         self.events.retain(|e| e.time > now_s);
         for event in due {
-            if let Some(entity) = entity_named(&self.scene, &event.switch) {
-                let state = self
-                    .scene
-                    .world
-                    .get::<&Switchable>(entity)
-                    .ok()
-                    .and_then(|s| s.state(&event.state));
-                if let Some(state) = state {
-                    switch(&mut self.scene, &mut self.colliders, &mut self.rebaker, entity, state);
-                }
+            if let Some((entity, state)) = crate::player::switch_named(&self.scene.world, &event.switch, &event.state) {
+                let (world, assets) = (&mut self.scene.world, &self.scene.assets);
+                self.player.switch(world, assets, self.rebaker.as_mut(), entity, state);
             }
         }
         engine::systems::tick(&mut self.scene.world, dt);
         let feet = camera_transform.translation - engine::glam::Vec3::Y * EYE_HEIGHT;
         for name in self
             .hunt
-            .update(&mut self.scene.world, feet, self.controller.body.height, dt)
+            .update(&mut self.scene.world, feet, self.player.controller.body.height, dt)
         {
             println!("collected {name} ({})", self.hunt.progress());
         }
@@ -259,11 +216,13 @@ impl App {
             settings: &self.scene.settings,
             hunt: &self.hunt,
             day: self.scene.world.query::<&DayCycle>().iter().next().copied(),
-            mode: self.controller.mode,
+            mode: self.player.controller.mode,
             scripted: self.path.is_some(),
             grabbed: self.grabbed,
-            hint: switch_in_reach(&self.scene, self.controller.position)
-                .map(|(_, name, next)| format!("E: {next} {name}")),
+            hint: self
+                .player
+                .switch_in_reach(&self.scene.world)
+                .map(|r| format!("E: {} {}", r.next_name, r.name)),
             rebakes_done: self.rebaker.as_ref().map_or(0, |r| r.rebakes_done),
             rebake_frame_ms_max: self.rebake_frame_ms_max,
         };
@@ -271,8 +230,8 @@ impl App {
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hud") });
         let hud_target = ws.win.ui_view(&frame);
-        ws.hud
-            .draw(&ws.win.window, gpu, &mut encoder, &hud_target, extent, &status);
+        let output = ws.egui.run(&ws.win.window, |ctx| ws.hud.ui(ctx, &status));
+        ws.egui.paint(gpu, &mut encoder, &hud_target, extent, None, output);
         gpu.queue.submit([encoder.finish()]);
 
         self.frames += 1;
@@ -308,7 +267,7 @@ impl App {
         }
         window.set_cursor_visible(!grab);
         self.grabbed = grab;
-        self.controller.mouse_look = grab;
+        self.player.controller.mouse_look = grab;
     }
 }
 
@@ -355,7 +314,8 @@ impl ApplicationHandler for App {
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let consumed = match self.window.as_mut() {
-            Some(ws) => ws.hud.on_event(&ws.win.window, &event),
+            // egui's answer counts only while the engine panel is up (the corner takes no input).
+            Some(ws) => ws.egui.on_event(&ws.win.window, &event) && ws.hud.visible,
             None => return,
         };
         match event {
@@ -368,7 +328,7 @@ impl ApplicationHandler for App {
                 }
             }
             WindowEvent::Focused(false) => {
-                self.controller.release_all();
+                self.player.controller.release_all();
                 self.scrub = 0.0;
                 self.set_grab(false);
             }
@@ -382,11 +342,11 @@ impl ApplicationHandler for App {
                     KeyCode::Escape if pressed && self.grabbed => self.set_grab(false),
                     KeyCode::Escape if pressed => event_loop.exit(),
                     KeyCode::KeyF if pressed && !event.repeat => {
-                        let mode = match self.controller.mode {
+                        let mode = match self.player.controller.mode {
                             Mode::Walk => Mode::Fly,
                             Mode::Fly => Mode::Walk,
                         };
-                        self.controller.set_mode(mode);
+                        self.player.controller.set_mode(mode);
                         if mode == Mode::Fly {
                             self.set_grab(false);
                         }
@@ -396,19 +356,13 @@ impl ApplicationHandler for App {
                         if pressed
                             && !event.repeat
                             && self.path.is_none()
-                            && self.controller.mode == Mode::Walk
-                            && switch_in_reach(&self.scene, self.controller.position).is_some() =>
+                            && self.player.controller.mode == Mode::Walk
+                            && self.player.switch_in_reach(&self.scene.world).is_some() =>
                     {
-                        if let Some((entity, _, next)) = switch_in_reach(&self.scene, self.controller.position) {
-                            let state = self
-                                .scene
-                                .world
-                                .get::<&Switchable>(entity)
-                                .ok()
-                                .and_then(|s| s.state(&next));
-                            if let Some(state) = state {
-                                switch(&mut self.scene, &mut self.colliders, &mut self.rebaker, entity, state);
-                            }
+                        if let Some(r) = self.player.switch_in_reach(&self.scene.world) {
+                            let (world, assets) = (&mut self.scene.world, &self.scene.assets);
+                            self.player
+                                .switch(world, assets, self.rebaker.as_mut(), r.entity, r.next);
                         }
                     }
                     KeyCode::KeyT if pressed && !event.repeat => {
@@ -439,19 +393,19 @@ impl ApplicationHandler for App {
                             ws.renderer.set_profiling(&ws.win.gpu, ws.profiling);
                         }
                     }
-                    _ if !consumed => self.controller.key(code, pressed),
+                    _ if !consumed => self.player.controller.key(code, pressed),
                     _ => {}
                 }
             }
             WindowEvent::MouseInput { state, button, .. } if !consumed => {
                 let pressed = state == ElementState::Pressed;
-                if pressed && self.controller.mode == Mode::Walk && !self.grabbed && self.path.is_none() {
+                if pressed && self.player.controller.mode == Mode::Walk && !self.grabbed && self.path.is_none() {
                     self.set_grab(true);
                     return;
                 }
                 match button {
-                    MouseButton::Left => self.controller.mouse_button(true, pressed),
-                    MouseButton::Right => self.controller.mouse_button(false, pressed),
+                    MouseButton::Left => self.player.controller.mouse_button(true, pressed),
+                    MouseButton::Right => self.player.controller.mouse_button(false, pressed),
                     _ => {}
                 }
             }
@@ -460,7 +414,7 @@ impl ApplicationHandler for App {
                     MouseScrollDelta::LineDelta(_, y) => y,
                     MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
                 };
-                self.controller.scroll(lines);
+                self.player.controller.scroll(lines);
             }
             WindowEvent::RedrawRequested => {
                 if let Err(e) = self.redraw(event_loop) {
@@ -473,7 +427,8 @@ impl ApplicationHandler for App {
 
     fn device_event(&mut self, _event_loop: &ActiveEventLoop, _id: winit::event::DeviceId, event: DeviceEvent) {
         if let DeviceEvent::MouseMotion { delta } = event {
-            self.controller
+            self.player
+                .controller
                 .mouse_motion(engine::glam::Vec2::new(delta.0 as f32, delta.1 as f32));
         }
     }
@@ -492,40 +447,4 @@ fn digit(code: KeyCode) -> Option<usize> {
         .iter()
         .position(|&d| d == code)
         .map(|i| i + 1)
-}
-
-fn entity_named(scene: &Scene, name: &str) -> Option<Entity> {
-    scene
-        .world
-        .query::<(Entity, &Name)>()
-        .iter()
-        .find(|(_, n)| n.0 == name)
-        .map(|(e, _)| e)
-}
-
-/// Puts switchable `entity` in `state`; the static colliders follow, and the probes it
-/// affects re-bake over the next frames (the `Rebaker` is told to compare them again).
-fn switch(scene: &mut Scene, colliders: &mut Colliders, rebaker: &mut Option<Rebaker>, entity: Entity, state: usize) {
-    let changed = match rebaker {
-        Some(rebaker) => rebaker.switch(&mut scene.world, &scene.assets, entity, state),
-        None => {
-            let changed = engine::systems::set_switch(&mut scene.world, entity, state);
-            engine::systems::propagate_transforms(&mut scene.world);
-            changed
-        }
-    };
-    if changed {
-        *colliders = Colliders::of_static(&scene.world, &scene.assets);
-    }
-}
-
-/// The switchable within reach of `eye`, with its name and the name of the state E puts
-/// it in (the next one).
-fn switch_in_reach(scene: &Scene, eye: engine::glam::Vec3) -> Option<(Entity, String, String)> {
-    let mut q = scene.world.query::<(Entity, &Switchable, &Name, &GlobalTransform)>();
-    q.iter()
-        .map(|(e, s, n, g)| (e, s, n, g.translation().distance(eye)))
-        .filter(|(_, _, _, d)| *d <= SWITCH_REACH)
-        .min_by(|a, b| a.3.total_cmp(&b.3))
-        .map(|(e, s, n, _)| (e, n.0.clone(), s.states[(s.current + 1) % s.states.len()].name.clone()))
 }

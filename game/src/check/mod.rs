@@ -405,7 +405,7 @@ impl FileRun<'_> {
             Kind::ProbeCoverage { points, path, samples } => {
                 let mut probe_points: Vec<[f32; 3]> = points.clone();
                 if let Some(name) = path {
-                    let path = scene_path_named(scene, name)?;
+                    let path = scene.camera_path(name)?;
                     let n = (*samples).max(2);
                     for i in 0..n {
                         let t = path.duration() * i as f32 / (n - 1) as f32;
@@ -697,7 +697,7 @@ impl FileRun<'_> {
         let camera = match &view.camera {
             CameraSpec::Scene(name) => crate::session::camera_view(&scene, Some(name), aspect)?,
             CameraSpec::Path(name, time) => {
-                let path = scene_path_named(&scene, name)?.clone();
+                let path = scene.camera_path(name)?.clone();
                 for event in path.events.iter().filter(|e| e.time <= *time) {
                     switched |= crate::session::switch_named(&mut scene, &event.switch, &event.state)?;
                 }
@@ -767,17 +767,6 @@ impl FileRun<'_> {
         times.sort_by(f64::total_cmp);
         Ok(times[times.len() / 2])
     }
-}
-
-fn scene_path_named<'a>(scene: &'a Scene, name: &str) -> Result<&'a engine::camera_path::CameraPath> {
-    scene.camera_paths.iter().find(|p| p.name == name).ok_or_else(|| {
-        let names: Vec<&str> = scene.camera_paths.iter().map(|p| p.name.as_str()).collect();
-        anyhow!(
-            "{}: no camera path named `{name}` (paths: {})",
-            scene.path.display(),
-            names.join(", ")
-        )
-    })
 }
 
 #[cfg(test)]
