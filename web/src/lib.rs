@@ -1,0 +1,532 @@
+//! Frost Hall in the browser: play mode on the browser's WebGPU, from the same engine
+//! crate and the same shaders as native. The page (`web/static/index.html`) checks for
+//! WebGPU and loads this module; [`start`] fetches the files the bundle's
+//! `manifest.json` lists (progress on the page), loads the scene from them
+//! (`engine::files`), creates the GPU on the canvas, loads the served bakes when their
+//! hash matches or else bakes in the browser probe by probe (saying so), then runs the
+//! frame loop on `requestAnimationFrame`.
+//!
+//! Input: URL parameters (`scene`, `path`, `frames`, `set`, repeatable), keyboard, mouse
+//! (pointer lock) and touch (`input.rs`). Output: frames on the canvas; with `frames=N`,
+//! after N frames `window.lcReport` (frame times, adapter, errors, crystals, per-pass
+//! CPU times) and `window.lcFramePng`, the last frame read back from the GPU as a PNG
+//! data URL. Natively this crate is empty.
+#![cfg(target_arch = "wasm32")]
+
+mod input;
+mod page;
+
+use anyhow::{anyhow, Context, Result};
+use engine::camera_path::{CameraPath, PathEvent};
+use engine::components::Transform;
+use engine::gpu::Gpu;
+use engine::hecs::Entity;
+use engine::rebake::Rebaker;
+use engine::render::target::{OffscreenTarget, PendingRead};
+use engine::render::{CameraView, FrameOutput, Renderer};
+use engine::scene::Scene;
+use game::controller::{Mode, EYE_HEIGHT};
+use game::egui_paint::EguiPainter;
+use game::gameplay::CrystalHunt;
+use game::hud::{GameStatus, Hud};
+use game::player::Player;
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+use wasm_bindgen::prelude::*;
+use web_time::Instant;
+
+/// The clock of scripted runs (`path=`): every frame advances the world by this much,
+/// as `game play --path` does natively.
+const PATH_DT: f32 = 1.0 / 30.0;
+
+#[wasm_bindgen(start)]
+pub fn start() {
+    page::install_logger();
+    std::panic::set_hook(Box::new(|info| page::fail(&format!("the engine panicked: {info}"))));
+    wasm_bindgen_futures::spawn_local(async {
+        if let Err(e) = run().await {
+            page::fail(&format!("{e:#}"));
+        }
+    });
+}
+
+/// What the URL asks for.
+struct Params {
+    scene: String,
+    path: Option<String>,
+    frames: Option<u64>,
+    set: Vec<String>,
+    /// `hud=1`: the engine panel open at start (F1 toggles it).
+    hud: bool,
+}
+
+impl Params {
+    fn from_url() -> Result<Params> {
+        let search = page::window()?.location().search().map_err(page::js_error)?;
+        let q = web_sys::UrlSearchParams::new_with_str(&search).map_err(page::js_error)?;
+        let frames = match q.get("frames") {
+            Some(n) => Some(
+                n.parse::<u64>()
+                    .ok()
+                    .filter(|n| *n > 0)
+                    .ok_or_else(|| anyhow!("frames={n}: expected a whole number above 0"))?,
+            ),
+            None => None,
+        };
+        let set = q.get_all("set").iter().filter_map(|v| v.as_string()).collect();
+        Ok(Params {
+            scene: q.get("scene").unwrap_or_else(|| "default".into()),
+            path: q.get("path"),
+            frames,
+            set,
+            hud: q.get("hud").is_some_and(|v| v == "1"),
+        })
+    }
+}
+
+async fn run() -> Result<()> {
+    let params = Params::from_url()?;
+    page::status("Loading assets…", Some(0.0));
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&page::fetch_bytes("manifest.json").await?).context("manifest.json is not JSON")?;
+    let files = manifest["files"]
+        .as_array()
+        .ok_or_else(|| anyhow!("manifest.json lists no files"))?;
+    let total: f64 = files.iter().filter_map(|f| f["bytes"].as_f64()).sum();
+    let mut loaded = 0.0;
+    for file in files {
+        let path = file["path"]
+            .as_str()
+            .ok_or_else(|| anyhow!("manifest.json: a file without a path"))?;
+        let bytes = page::fetch_bytes(path).await?;
+        loaded += bytes.len() as f64;
+        engine::files::provide(Path::new(path), bytes);
+        page::status(
+            &format!("Loading assets: {:.1} of {:.1} MB", loaded / 1e6, total / 1e6),
+            Some(loaded / total.max(1.0)),
+        );
+    }
+
+    let scene_path = PathBuf::from(format!("assets/scenes/{}.ron", params.scene));
+    let mut scene = Scene::load(&scene_path)?;
+    scene.settings.apply_overrides(&params.set)?;
+    let camera = scene
+        .camera(None)
+        .ok_or_else(|| anyhow!("{}: the scene has no camera", scene_path.display()))?;
+    let path = match &params.path {
+        Some(name) => Some(scene.camera_path(name)?.clone()),
+        None => None,
+    };
+
+    let canvas = page::canvas()?;
+    let size = page::fit_canvas(&canvas);
+    let instance = Gpu::new_instance();
+    let surface = instance
+        .create_surface(wgpu::SurfaceTarget::Canvas(canvas.clone()))
+        .context("creating the canvas's WebGPU context")?;
+    let gpu = Gpu::new_async(instance, Some(&surface))
+        .await
+        .map_err(|e| anyhow!("{e} — {}", page::WEBGPU_HELP))?;
+    let caps = surface.get_capabilities(&gpu.adapter);
+    let format = caps
+        .formats
+        .iter()
+        .copied()
+        .find(|f| !f.is_srgb())
+        .ok_or_else(|| anyhow!("the canvas offers no format"))?;
+    // The canvas is configured with a linear format and drawn through its sRGB view, as
+    // WebGPU canvases take no sRGB storage format.
+    let view_format = format.add_srgb_suffix();
+    let config = wgpu::SurfaceConfiguration {
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        format,
+        color_space: wgpu::SurfaceColorSpace::Auto,
+        width: size.0,
+        height: size.1,
+        present_mode: wgpu::PresentMode::AutoVsync,
+        desired_maximum_frame_latency: 2,
+        alpha_mode: caps.alpha_modes[0],
+        view_formats: vec![view_format],
+    };
+    surface.configure(&gpu.device, &config);
+
+    let mut renderer = Renderer::new(&gpu, view_format, &scene.settings)?;
+    let bake_dir = engine::probe_cache::bake_dir(&scene_path);
+    let (_, stale) = engine::probe_cache::load_current(&mut renderer, &gpu, &scene, &bake_dir, false);
+    // The served bakes are for another scene state (or missing): bake here, one probe
+    // at a time, letting the page draw its progress in between.
+    for (i, probe) in stale.iter().enumerate() {
+        page::status(
+            &format!(
+                "Baking probe {} of {} in the browser ({}: {})…",
+                i + 1,
+                stale.len(),
+                probe.name,
+                probe.why
+            ),
+            Some(i as f64 / stale.len() as f64),
+        );
+        page::next_frame().await;
+        renderer.bake_selected(
+            &gpu,
+            &scene.world,
+            &scene.assets,
+            &scene.settings,
+            &[probe.entity],
+            |_, _, _| {},
+        )?;
+    }
+    renderer.prepare_variants(&gpu, &scene.world, &scene.assets, &scene.settings)?;
+    gpu.check_lost().context("after the bake")?;
+    page::status("", None);
+
+    let start = *scene
+        .world
+        .get::<&Transform>(camera)
+        .map_err(|_| anyhow!("camera has no transform"))?;
+    let mut player = Player::new(&scene.world, &scene.assets, start, 5.0);
+    player.controller.set_mode(Mode::Walk);
+    let hunt = CrystalHunt::new(&scene.world);
+    let rebaker = Rebaker::new(&scene.world, &scene.assets);
+    let events = path.as_ref().map(|p| p.events.clone()).unwrap_or_default();
+    let mut hud = Hud::default();
+    hud.visible = params.hud;
+    let app = Rc::new(RefCell::new(App {
+        painter: EguiPainter::new(&gpu.device, config.format),
+        readback_painter: params
+            .frames
+            .map(|_| EguiPainter::new(&gpu.device, OffscreenTarget::UI_FORMAT)),
+        egui: egui::Context::default(),
+        hud,
+        rebake_frame_ms_max: 0.0,
+        input: input::Input::install(&canvas)?,
+        baked_in_browser: stale.len(),
+        canvas,
+        surface,
+        config: config.clone(),
+        renderer,
+        scene,
+        camera,
+        player,
+        hunt,
+        rebaker,
+        path,
+        events,
+        frames: 0,
+        target_frames: params.frames,
+        frame_ms: Vec::new(),
+        last: Instant::now(),
+        readback: None,
+        finished: false,
+        last_cpu: Vec::new(),
+        gpu,
+    }));
+    app.borrow().gpu.check_lost().context("before the first frame")?;
+    frame_loop(app);
+    Ok(())
+}
+
+struct App {
+    gpu: Gpu,
+    canvas: web_sys::HtmlCanvasElement,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    renderer: Renderer,
+    scene: Scene,
+    camera: Entity,
+    player: Player,
+    hunt: CrystalHunt,
+    rebaker: Rebaker,
+    path: Option<CameraPath>,
+    /// The scripted path's switch events not yet made.
+    events: Vec<PathEvent>,
+    input: input::Input,
+    /// Probes baked in the browser at start-up (0 when the served bakes were current).
+    baked_in_browser: usize,
+    frames: u64,
+    target_frames: Option<u64>,
+    frame_ms: Vec<f64>,
+    last: Instant,
+    /// The last frame on its way back from the GPU (scripted runs).
+    readback: Option<(PendingRead, OffscreenTarget)>,
+    finished: bool,
+    /// The last frame's CPU time per pass (ms).
+    last_cpu: Vec<(&'static str, f64)>,
+    /// The HUD, as native: egui, painted over the canvas.
+    hud: Hud,
+    egui: egui::Context,
+    painter: EguiPainter,
+    /// Paints the HUD into the scripted run's read-back target too (kept in step with
+    /// egui's textures every frame).
+    readback_painter: Option<EguiPainter>,
+    /// The longest frame while a re-bake ran.
+    rebake_frame_ms_max: f64,
+}
+
+/// The animation-frame callback, which requests itself again.
+type FrameCallback = Rc<RefCell<Option<Closure<dyn FnMut()>>>>;
+
+/// Runs `App::frame` on every animation frame until the scripted run has reported.
+fn frame_loop(app: Rc<RefCell<App>>) {
+    let callback: FrameCallback = Rc::new(RefCell::new(None));
+    let again = callback.clone();
+    *callback.borrow_mut() = Some(Closure::new(move || {
+        let result = app.borrow_mut().frame();
+        match result {
+            Ok(true) => {
+                if let Some(cb) = again.borrow().as_ref() {
+                    page::request_frame(cb);
+                }
+            }
+            Ok(false) => {}
+            Err(e) => page::fail(&format!("{e:#}")),
+        }
+    }));
+    if let Some(cb) = callback.borrow().as_ref() {
+        page::request_frame(cb);
+    };
+}
+
+impl App {
+    /// One animation frame. Returns whether to go on.
+    fn frame(&mut self) -> Result<bool> {
+        if let Some((read, _)) = &self.readback {
+            // Waiting for the last frame's pixels; then the report.
+            if let Some(image) = read.try_finish_rgba8() {
+                let image = image?;
+                page::publish_frame_png(&image)?;
+                page::publish_report(&self.report())?;
+                self.readback = None;
+                self.finished = true;
+                return Ok(false);
+            }
+            return Ok(true);
+        }
+        self.gpu
+            .check_lost()
+            .with_context(|| format!("frame {}", self.frames))?;
+        let now = Instant::now();
+        let wall_dt = (now - self.last).as_secs_f32();
+        self.last = now;
+        let scripted = self.path.is_some();
+        let dt = if scripted { PATH_DT } else { wall_dt.min(0.1) };
+        let size = page::fit_canvas(&self.canvas);
+        if size != (self.config.width, self.config.height) {
+            self.config.width = size.0;
+            self.config.height = size.1;
+            self.surface.configure(&self.gpu.device, &self.config);
+        }
+
+        // Input → player (or path) → switches → the engine tick → gameplay.
+        self.input.apply(&mut self.player.controller);
+        if self.input.take_hud_toggle() {
+            self.hud.visible = !self.hud.visible;
+        }
+        let time = self.frames as f32 * PATH_DT;
+        let camera_transform = self
+            .player
+            .step(&self.scene.world, &self.scene.assets, self.path.as_ref(), time, dt);
+        if let Ok(mut t) = self.scene.world.get::<&mut Transform>(self.camera) {
+            *t = camera_transform;
+        }
+        let now_s = self.frames as f32 * PATH_DT;
+        let due: Vec<PathEvent> = self.events.iter().filter(|e| e.time <= now_s).cloned().collect();
+        self.events.retain(|e| e.time > now_s);
+        for event in due {
+            if let Some((entity, state)) = game::player::switch_named(&self.scene.world, &event.switch, &event.state) {
+                let (world, assets) = (&mut self.scene.world, &self.scene.assets);
+                self.player
+                    .switch(world, assets, Some(&mut self.rebaker), entity, state);
+            }
+        }
+        if self.input.take_switch_request() && !scripted {
+            if let Some(r) = self.player.switch_in_reach(&self.scene.world) {
+                let (world, assets) = (&mut self.scene.world, &self.scene.assets);
+                self.player
+                    .switch(world, assets, Some(&mut self.rebaker), r.entity, r.next);
+            }
+        }
+        engine::systems::tick(&mut self.scene.world, dt);
+        let feet = camera_transform.translation - glam::Vec3::Y * EYE_HEIGHT;
+        for name in self
+            .hunt
+            .update(&mut self.scene.world, feet, self.player.controller.body.height, dt)
+        {
+            log::info!("collected {name} ({})", self.hunt.progress());
+        }
+        page::publish_player(
+            self.player.controller.position,
+            self.player.controller.yaw,
+            self.player.controller.pitch,
+        );
+
+        let (world, assets, settings) = (&self.scene.world, &self.scene.assets, &self.scene.settings);
+        if self.rebaker.busy(world, assets) {
+            self.rebake_frame_ms_max = self.rebake_frame_ms_max.max(wall_dt as f64 * 1e3);
+        }
+        self.rebaker.run(
+            &mut self.renderer,
+            &self.gpu,
+            world,
+            assets,
+            settings,
+            settings.bake.budget_ms,
+        )?;
+        let aspect = size.0 as f32 / size.1 as f32;
+        let view = CameraView::of_entity(world, self.camera, aspect).ok_or_else(|| anyhow!("camera lost"))?;
+        let frame = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface.configure(&self.gpu.device, &self.config);
+                return Ok(true);
+            }
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return Ok(true),
+            other => return Err(anyhow!("canvas surface: {other:?}")),
+        };
+        let target = frame.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(self.config.view_formats[0]),
+            ..Default::default()
+        });
+        let cpu = self.render_into(&view, &target, self.config.view_formats[0], size)?;
+        self.last_cpu = cpu.passes.clone();
+        self.hud.record(wall_dt as f64 * 1e3, cpu, None);
+        let last = self.target_frames.is_some_and(|n| self.frames + 1 >= n);
+        // The HUD: one egui pass, painted over the canvas (and, on a scripted run's last
+        // frame, over the read-back target).
+        let output = self.run_hud(size);
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hud") });
+        let readback = if last {
+            // The canvas's own texture cannot be read back after presenting: the same
+            // view goes once more into an offscreen target, which can.
+            let offscreen = OffscreenTarget::new(&self.gpu.device, size);
+            self.render_into(&view, &offscreen.view, offscreen.format, size)?;
+            Some(offscreen)
+        } else {
+            None
+        };
+        if let Some(painter) = self.readback_painter.as_mut() {
+            match &readback {
+                Some(offscreen) => painter.paint(
+                    &self.egui,
+                    &self.gpu,
+                    &mut encoder,
+                    &offscreen.ui_view(),
+                    size,
+                    None,
+                    output.clone(),
+                ),
+                None => painter.update_textures(&self.gpu, output.textures_delta.clone()),
+            }
+        }
+        let ui_view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(self.config.format),
+            ..Default::default()
+        });
+        self.painter
+            .paint(&self.egui, &self.gpu, &mut encoder, &ui_view, size, None, output);
+        self.gpu.queue.submit([encoder.finish()]);
+        self.gpu.queue.present(frame);
+        self.frames += 1;
+        if self.frames > 1 {
+            // The first frame compiles the pipelines; it is not a frame time.
+            self.frame_ms.push(wall_dt as f64 * 1e3);
+        }
+        if let Some(offscreen) = readback {
+            let read = PendingRead::start(&self.gpu.device, &self.gpu.queue, &offscreen.texture, 0, 0, 4);
+            self.readback = Some((read, offscreen));
+        }
+        Ok(true)
+    }
+
+    /// The engine's frame of `view` into `target`.
+    fn render_into(
+        &mut self,
+        view: &CameraView,
+        target: &wgpu::TextureView,
+        format: wgpu::TextureFormat,
+        size: (u32, u32),
+    ) -> Result<engine::render::FrameCpuTimes> {
+        let (world, assets, settings) = (&self.scene.world, &self.scene.assets, &self.scene.settings);
+        let output = FrameOutput {
+            view: target,
+            format,
+            size,
+        };
+        Ok(self.renderer.render(&self.gpu, world, assets, settings, view, output)?)
+    }
+
+    /// One egui pass of the HUD over a canvas of `size` pixels.
+    fn run_hud(&mut self, size: (u32, u32)) -> egui::FullOutput {
+        let pixels_per_point = page::device_pixel_ratio() as f32;
+        let mut input = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(size.0 as f32, size.1 as f32) / pixels_per_point,
+            )),
+            ..Default::default()
+        };
+        input
+            .viewports
+            .entry(egui::ViewportId::ROOT)
+            .or_default()
+            .native_pixels_per_point = Some(pixels_per_point);
+        let hint = match self.path {
+            None => self
+                .player
+                .switch_in_reach(&self.scene.world)
+                .map(|r| format!("E: {} {}", r.next_name, r.name)),
+            Some(_) => None,
+        };
+        let day = self
+            .scene
+            .world
+            .query::<&engine::components::DayCycle>()
+            .iter()
+            .next()
+            .copied();
+        let status = GameStatus {
+            settings: &self.scene.settings,
+            hunt: &self.hunt,
+            day,
+            mode: self.player.controller.mode,
+            scripted: self.path.is_some(),
+            grabbed: self.input.looking(),
+            hint,
+            rebakes_done: self.rebaker.rebakes_done,
+            rebake_frame_ms_max: self.rebake_frame_ms_max,
+        };
+        let hud = &self.hud;
+        self.egui.run_pass(input, |ctx| hud.ui(ctx, &status))
+    }
+
+    /// `window.lcReport`, as native `play --frames` reports its `hud:` line.
+    fn report(&self) -> serde_json::Value {
+        let mut times = self.frame_ms.clone();
+        times.sort_by(f64::total_cmp);
+        let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
+        let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
+        let passes: serde_json::Map<String, serde_json::Value> = self
+            .last_cpu
+            .iter()
+            .map(|(name, ms)| (name.to_string(), serde_json::json!(ms)))
+            .collect();
+        serde_json::json!({
+            "frames": self.frames,
+            "frame_ms_median": median,
+            "frame_ms_mean": mean,
+            "adapter": page::adapter_name(&self.gpu.info),
+            "backend": format!("{:?}", self.gpu.info.backend),
+            "errors": page::errors(),
+            "crystals": {"collected": self.hunt.collected.len(), "total": self.hunt.total},
+            "passes": passes,
+            "baked_in_browser": self.baked_in_browser,
+            "rebakes_done": self.rebaker.rebakes_done,
+            "rebake_frame_ms_max": self.rebake_frame_ms_max,
+            "size": [self.config.width, self.config.height],
+        })
+    }
+}
