@@ -12,6 +12,9 @@ Checks, each failing the run (exit 1) with what it saw:
 3. A scene state the served bakes do not match (`set=ambient.intensity=0.5`, which is in
    the bake hash): the page says it bakes in the browser, with a progress bar, and runs.
 4. Without --enable-unsafe-webgpu the page says in words that WebGPU is needed.
+5. A start-up error (`scene=nosuch`) shows on the page, naming the file.
+6. The canvas's drawing buffer follows the device pixel ratio and a resize to portrait
+   (an orientation change).
 
 Chromium runs headed on the X display (tests/web/run starts Xvfb): in headless mode this
 chromium (156) loses the WebGPU device at the first present to a canvas, even for a
@@ -158,6 +161,47 @@ def bake_in_browser(p):
     check(not errors, f"no console errors while baking ({errors})")
 
 
+def startup_error(p):
+    browser = launch(p)
+    page = browser.new_page(viewport={"width": 640, "height": 360})
+    page.goto(f"{BASE}/?scene=nosuch&frames=5")
+    page.wait_for_function("window.lcReport !== undefined", timeout=120_000)
+    report = page.evaluate("window.lcReport")
+    text = page.evaluate("document.getElementById('lc-error').innerText")
+    visible = page.evaluate("getComputedStyle(document.getElementById('lc-error')).display") != "none"
+    browser.close()
+    check(visible and "assets/scenes/nosuch.ron" in text and report.get("frames") == 0 and report.get("errors"),
+          f"a start-up error shows on the page and in lcReport ({text!r})")
+
+
+def pixel_ratio_and_resize(p):
+    browser = launch(p)
+    context = browser.new_context(viewport={"width": 400, "height": 300}, device_scale_factor=2)
+    page = context.new_page()
+    messages = console_of(page)
+    page.goto(f"{BASE}/")
+    page.wait_for_function("window.lcPlayer !== undefined", timeout=600_000)
+    size = lambda: page.evaluate("[document.getElementById('lc-canvas').width, document.getElementById('lc-canvas').height]")
+    page.wait_for_timeout(500)
+    landscape = size()
+    page.set_viewport_size({"width": 300, "height": 400})
+    # The next frames pick it up (a SwiftShader frame at this size takes a second or so).
+    try:
+        page.wait_for_function(
+            "document.getElementById('lc-canvas').width == 600 && document.getElementById('lc-canvas').height == 800",
+            timeout=30_000)
+    except Exception:
+        pass
+    page.wait_for_timeout(1500)
+    portrait = size()
+    errors = [m for m in messages if m[0] in ("error", "pageerror")]
+    page.screenshot(path=f"{OUT}/web-portrait.png")
+    browser.close()
+    check(landscape == [800, 600], f"the canvas is the window at devicePixelRatio 2 ({landscape}, expected [800, 600])")
+    check(portrait == [600, 800], f"it follows a turn to portrait ({portrait}, expected [600, 800])")
+    check(not errors, f"no console errors after the resize ({errors})")
+
+
 def without_webgpu(p):
     browser = launch(p, webgpu=False)
     page = browser.new_page(viewport={"width": 640, "height": 360})
@@ -175,6 +219,8 @@ with sync_playwright() as p:
     scripted_run(p)
     touch_controls(p)
     bake_in_browser(p)
+    startup_error(p)
+    pixel_ratio_and_resize(p)
     without_webgpu(p)
 
 if failures:
