@@ -58,6 +58,11 @@ impl Hud {
         }
     }
 
+    /// The last frame's CPU time per pass (ms).
+    pub fn cpu_passes(&self) -> &[(&'static str, f64)] {
+        &self.cpu.passes
+    }
+
     /// Mean frame time over the last frames.
     pub fn mean_frame_ms(&self) -> f64 {
         self.frame_ms.iter().sum::<f64>() / self.frame_ms.len().max(1) as f64

@@ -164,15 +164,9 @@ impl App {
             engine::systems::scrub_day(&mut self.scene.world, self.scrub * SCRUB_HOURS_PER_SECOND * dt);
         }
         // Scripted switches whose time has come.
-        let now_s = self.frames as f32 * PATH_DT;
-        let due: Vec<_> = self.events.iter().filter(|e| e.time <= now_s).cloned().collect();
-        self.events.retain(|e| e.time > now_s);
-        for event in due {
-            if let Some((entity, state)) = crate::player::switch_named(&self.scene.world, &event.switch, &event.state) {
-                let (world, assets) = (&mut self.scene.world, &self.scene.assets);
-                self.player.switch(world, assets, self.rebaker.as_mut(), entity, state);
-            }
-        }
+        let (world, assets) = (&mut self.scene.world, &self.scene.assets);
+        self.player
+            .make_due_switches(world, assets, self.rebaker.as_mut(), &mut self.events, time);
         engine::systems::tick(&mut self.scene.world, dt);
         let feet = camera_transform.translation - engine::glam::Vec3::Y * EYE_HEIGHT;
         for name in self
@@ -359,11 +353,8 @@ impl ApplicationHandler for App {
                             && self.player.controller.mode == Mode::Walk
                             && self.player.switch_in_reach(&self.scene.world).is_some() =>
                     {
-                        if let Some(r) = self.player.switch_in_reach(&self.scene.world) {
-                            let (world, assets) = (&mut self.scene.world, &self.scene.assets);
-                            self.player
-                                .switch(world, assets, self.rebaker.as_mut(), r.entity, r.next);
-                        }
+                        let (world, assets) = (&mut self.scene.world, &self.scene.assets);
+                        self.player.switch_nearest(world, assets, self.rebaker.as_mut());
                     }
                     KeyCode::KeyT if pressed && !event.repeat => {
                         for day in self.scene.world.query_mut::<&mut DayCycle>() {

@@ -7,7 +7,7 @@
 use crate::collision::{Colliders, MovingColliders};
 use crate::controller::CameraController;
 use engine::assets::Assets;
-use engine::camera_path::CameraPath;
+use engine::camera_path::{CameraPath, PathEvent};
 use engine::components::{GlobalTransform, Name, Switchable, Transform};
 use engine::hecs::{Entity, World};
 use engine::rebake::Rebaker;
@@ -102,6 +102,36 @@ impl Player {
         };
         if changed {
             self.colliders = Colliders::of_static(world, assets);
+        }
+    }
+}
+
+impl Player {
+    /// Makes the scripted path's switch events whose time has come (`time`, seconds
+    /// into the path) and drops them from `events`.
+    pub fn make_due_switches(
+        &mut self,
+        world: &mut World,
+        assets: &Assets,
+        mut rebaker: Option<&mut Rebaker>,
+        events: &mut Vec<PathEvent>,
+        time: f32,
+    ) {
+        events.retain(|event| {
+            if event.time > time {
+                return true;
+            }
+            if let Some((entity, state)) = switch_named(world, &event.switch, &event.state) {
+                self.switch(world, assets, rebaker.as_deref_mut(), entity, state);
+            }
+            false
+        });
+    }
+
+    /// E: switches the switchable within reach, if any, to its next state.
+    pub fn switch_nearest(&mut self, world: &mut World, assets: &Assets, rebaker: Option<&mut Rebaker>) {
+        if let Some(r) = self.switch_in_reach(world) {
+            self.switch(world, assets, rebaker, r.entity, r.next);
         }
     }
 }

@@ -218,8 +218,6 @@ async fn run() -> Result<()> {
         frame_ms: Vec::new(),
         last: Instant::now(),
         readback: None,
-        finished: false,
-        last_cpu: Vec::new(),
         gpu,
     }));
     app.borrow().gpu.check_lost().context("before the first frame")?;
@@ -250,9 +248,6 @@ struct App {
     last: Instant,
     /// The last frame on its way back from the GPU (scripted runs).
     readback: Option<(PendingRead, OffscreenTarget)>,
-    finished: bool,
-    /// The last frame's CPU time per pass (ms).
-    last_cpu: Vec<(&'static str, f64)>,
     /// The HUD, as native: egui, painted over the canvas.
     hud: Hud,
     egui: egui::Context,
@@ -298,7 +293,6 @@ impl App {
                 page::publish_frame_png(&image)?;
                 page::publish_report(&self.report())?;
                 self.readback = None;
-                self.finished = true;
                 return Ok(false);
             }
             return Ok(true);
@@ -330,22 +324,11 @@ impl App {
         if let Ok(mut t) = self.scene.world.get::<&mut Transform>(self.camera) {
             *t = camera_transform;
         }
-        let now_s = self.frames as f32 * PATH_DT;
-        let due: Vec<PathEvent> = self.events.iter().filter(|e| e.time <= now_s).cloned().collect();
-        self.events.retain(|e| e.time > now_s);
-        for event in due {
-            if let Some((entity, state)) = game::player::switch_named(&self.scene.world, &event.switch, &event.state) {
-                let (world, assets) = (&mut self.scene.world, &self.scene.assets);
-                self.player
-                    .switch(world, assets, Some(&mut self.rebaker), entity, state);
-            }
-        }
+        let (world, assets) = (&mut self.scene.world, &self.scene.assets);
+        self.player
+            .make_due_switches(world, assets, Some(&mut self.rebaker), &mut self.events, time);
         if self.input.take_switch_request() && !scripted {
-            if let Some(r) = self.player.switch_in_reach(&self.scene.world) {
-                let (world, assets) = (&mut self.scene.world, &self.scene.assets);
-                self.player
-                    .switch(world, assets, Some(&mut self.rebaker), r.entity, r.next);
-            }
+            self.player.switch_nearest(world, assets, Some(&mut self.rebaker));
         }
         engine::systems::tick(&mut self.scene.world, dt);
         let feet = camera_transform.translation - glam::Vec3::Y * EYE_HEIGHT;
@@ -389,7 +372,6 @@ impl App {
             ..Default::default()
         });
         let cpu = self.render_into(&view, &target, self.config.view_formats[0], size)?;
-        self.last_cpu = cpu.passes.clone();
         self.hud.record(wall_dt as f64 * 1e3, cpu, None);
         let last = self.target_frames.is_some_and(|n| self.frames + 1 >= n);
         // The HUD: one egui pass, painted over the canvas (and, on a scripted run's last
@@ -510,7 +492,8 @@ impl App {
         let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
         let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
         let passes: serde_json::Map<String, serde_json::Value> = self
-            .last_cpu
+            .hud
+            .cpu_passes()
             .iter()
             .map(|(name, ms)| (name.to_string(), serde_json::json!(ms)))
             .collect();
