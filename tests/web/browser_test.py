@@ -104,7 +104,15 @@ def touch_controls(p):
     page.goto(f"{BASE}/")
     page.wait_for_function("window.lcPlayer !== undefined", timeout=600_000)
     cdp = context.new_cdp_session(page)
+    # Wait until the player has settled from the camera's height onto the floor (it may
+    # slide a little doing so) before measuring what the touches do.
     before = page.evaluate("window.lcPlayer")
+    for _ in range(40):
+        page.wait_for_timeout(400)
+        now = page.evaluate("window.lcPlayer")
+        if now["position"] == before["position"]:
+            break
+        before = now
     # A drag on the right half looks (to the right).
     touch(cdp, "touchStart", [(450, 180)])
     for step in range(1, 9):
