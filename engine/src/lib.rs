@@ -3,7 +3,7 @@
 //! renderer runs one struct per pass in the order `render::Renderer::render` shows.
 
 pub mod assets;
-pub mod bake_hash;
+pub mod bake_key;
 pub mod camera_path;
 pub mod components;
 pub mod cube_file;

@@ -1,10 +1,12 @@
-//! Baked probes on disk, load or re-bake: two cube files per probe (`cube_file.rs`),
-//! `<probe>.ktx2` (radiance) and `<probe>.transmittance.ktx2` (LC shadows), next to the
-//! scene in `<scene>.bake/`, keyed by the bake hash (`bake_hash.rs`). A run loads a bake
-//! whose hash matches and re-bakes (saying why) one that is missing, stale or
+//! Baked probes on disk, load or re-bake: three cube files per probe (`cube_file.rs`),
+//! `<probe>.ktx2` (radiance), `<probe>.transmittance.ktx2` (LC shadows) and
+//! `<probe>.seen.ktx2` (what the bake point saw: the depths the bake key is judged
+//! against), next to the scene in `<scene>.bake/`, each holding the bake's key
+//! (`bake_key.rs`). A run loads a bake whose key, judged against its own seen depths,
+//! matches the scene's, and re-bakes (saying why) one that is missing, stale or
 //! unreadable; nothing is ever used stale.
 
-use crate::bake_hash::probe_hash;
+use crate::bake_key::{BakeJudge, SeenDistances};
 use crate::components::ReflectionProbe;
 use crate::cube_file::{read_ktx2, write_ktx2, CubeData};
 use crate::error::Result;
@@ -52,19 +54,22 @@ pub fn probe_files(dir: &Path, name: &str) -> [(ProbeTexture, PathBuf); 2] {
     ]
 }
 
+/// The file of what probe `name`'s bake point saw, in `dir`.
+pub fn seen_file(dir: &Path, name: &str) -> PathBuf {
+    probe_file(dir, name).with_extension("seen.ktx2")
+}
+
 /// A probe whose bake on disk is missing or stale, and why.
 #[derive(Clone, Debug)]
 pub struct StaleProbe {
     pub entity: Entity,
     pub slot: u32,
     pub name: String,
-    /// The hash its new bake is made from.
-    pub hash: u64,
     pub why: String,
 }
 
 /// Sizes the renderer's probe atlas for `scene` and loads each probe's bakes from `dir`
-/// when their hash matches (none with `force`). Returns the probes loaded and the ones
+/// when they are current (none with `force`). Returns the probes loaded and the ones
 /// still to bake.
 pub fn load_current(
     renderer: &mut Renderer,
@@ -74,6 +79,7 @@ pub fn load_current(
     force: bool,
 ) -> (Vec<(String, ProbeStatus)>, Vec<StaleProbe>) {
     let probes = renderer.configure_probes(gpu, &scene.world);
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
     let mut loaded = Vec::new();
     let mut stale = Vec::new();
     for (entity, probe) in &probes {
@@ -81,15 +87,15 @@ pub fn load_current(
         let Some(slot) = renderer.probes.slot(*entity) else {
             continue;
         };
-        let hash = probe_hash(&scene.world, &scene.assets, &scene.settings, probe);
         let reason = if force {
             Some("forced".to_string())
         } else {
-            match read_current_bake(dir, probe, hash) {
-                Ok(cubes) => {
+            match read_current_bake(dir, probe, &judge) {
+                Ok((cubes, seen)) => {
                     for (which, cube) in &cubes {
                         renderer.probes.upload(gpu, slot, *which, cube);
                     }
+                    renderer.set_seen(*entity, seen);
                     None
                 }
                 Err(why) => Some(why),
@@ -105,7 +111,6 @@ pub fn load_current(
                     entity: *entity,
                     slot,
                     name: probe.name.clone(),
-                    hash,
                     why,
                 });
             }
@@ -141,9 +146,13 @@ pub fn sync_probes(
         &mut progress,
     )?;
     let baked = start.elapsed();
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
     for probe in to_bake {
         if crate::files::BAKES_PERSIST {
-            save_probe(renderer, gpu, probe.slot, &probe.name, probe.hash, dir)?;
+            let desc = scene.world.get::<&ReflectionProbe>(probe.entity).map(|p| (*p).clone());
+            if let Ok(desc) = desc {
+                save_probe(renderer, gpu, &judge, (probe.entity, &desc), dir)?;
+            }
         }
         report.push((probe.name, ProbeStatus::Baked(probe.why)));
     }
@@ -156,56 +165,71 @@ pub fn sync_probes(
     Ok(report)
 }
 
-/// Both cubes of `probe`'s bake in `dir` when they were baked from `hash`, or why not
-/// (missing, baked from another scene state, unreadable).
+/// Both cubes of `probe`'s bake in `dir` and what its bake point saw, when the bake is
+/// current for the scene `judge` judges, or why not (missing, stale, unreadable).
 fn read_current_bake(
     dir: &Path,
     probe: &ReflectionProbe,
-    hash: u64,
-) -> std::result::Result<Vec<(ProbeTexture, CubeData)>, String> {
+    judge: &BakeJudge,
+) -> std::result::Result<(Vec<(ProbeTexture, CubeData)>, SeenDistances), String> {
     let shapes = |which| match which {
         ProbeTexture::Radiance => probe.mips,
         ProbeTexture::Transmittance => crate::render::probes::full_chain(probe.resolution),
     };
+    let seen_path = seen_file(dir, &probe.name);
+    let files = probe_files(dir, &probe.name);
+    if std::iter::once(&seen_path)
+        .chain(files.iter().map(|(_, f)| f))
+        .any(|f| !crate::files::exists(f))
+    {
+        return Err("no bake on disk".to_string());
+    }
+    let (seen, baked_key) = read_ktx2(&seen_path, probe.resolution, 1).map_err(|e| format!("unreadable bake: {e}"))?;
+    let seen = SeenDistances::from_cube(&seen);
+    if judge.key(probe, &seen).full != baked_key {
+        return Err("the scene changed since the bake (its key differs)".to_string());
+    }
     let mut cubes = Vec::new();
-    for (which, file) in probe_files(dir, &probe.name) {
-        if !crate::files::exists(&file) {
-            return Err("no bake on disk".to_string());
-        }
+    for (which, file) in files {
         match read_ktx2(&file, probe.resolution, shapes(which)) {
-            Ok((cube, stored)) if stored == hash => cubes.push((which, cube)),
-            Ok(_) => return Err("the scene changed since the bake (hash differs)".to_string()),
+            Ok((cube, stored)) if stored == baked_key => cubes.push((which, cube)),
+            Ok(_) => return Err("its files are of different bakes (keys differ)".to_string()),
             Err(e) => return Err(format!("unreadable bake: {e}")),
         }
     }
-    Ok(cubes)
+    Ok((cubes, seen))
 }
 
 /// Whether each probe of `scene` has a current bake in `dir`, by name: `None` when it
 /// does, else why not. Reads the files; needs no GPU (`game check`'s BakesCurrent).
 pub fn bake_status(scene: &crate::scene::Scene, dir: &Path) -> Vec<(String, Option<String>)> {
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
     crate::render::scene_probes(&scene.world)
         .iter()
-        .map(|(_, probe)| {
-            let hash = probe_hash(&scene.world, &scene.assets, &scene.settings, probe);
-            (probe.name.clone(), read_current_bake(dir, probe, hash).err())
-        })
+        .map(|(_, probe)| (probe.name.clone(), read_current_bake(dir, probe, &judge).err()))
         .collect()
 }
 
-/// Writes the bake in atlas slot `slot` (both cubes) to `dir` with the scene hash it was
-/// baked from, so the next load finds it current.
+/// Writes the bound bake of probe entity `entity` (both cubes and what it saw) to `dir`
+/// with its key for the scene `judge` judges, so the next load finds it current.
 pub fn save_probe(
     renderer: &Renderer,
     gpu: &crate::gpu::Gpu,
-    slot: u32,
-    name: &str,
-    hash: u64,
+    judge: &BakeJudge,
+    probe: (Entity, &ReflectionProbe),
     dir: &Path,
 ) -> Result<()> {
-    for (which, file) in probe_files(dir, name) {
+    let (entity, desc) = probe;
+    let (Some(slot), Some(seen)) = (renderer.probes.slot(entity), renderer.seen(entity)) else {
+        return Err(crate::error::EngineError::Device(format!(
+            "probe `{}` has no finished bake to save",
+            desc.name
+        )));
+    };
+    let key = judge.key(desc, seen).full;
+    for (which, file) in probe_files(dir, &desc.name) {
         let cube = renderer.probes.download(gpu, slot, which)?;
-        write_ktx2(&file, &cube, hash)?;
+        write_ktx2(&file, &cube, key)?;
     }
-    Ok(())
+    write_ktx2(&seen_file(dir, &desc.name), &seen.to_cube(), key)
 }

@@ -1,16 +1,19 @@
 //! Background re-bakes: when the static scene changes during play (a switchable changes
-//! state), the probes it affects are re-baked over the following frames within a time
-//! budget per frame, one at a time, through the renderer's staged `rebake_step` (the old
-//! bake stays bound until the new one swaps in). A probe is affected when the changed
-//! entity's world bounds, before or after, meet its proxy or influence box grown by
-//! [`REACH_MARGIN`], and its static geometry hash (`bake_hash::geometry_hash`: not the
-//! lights, as a moving sun needs no bake) moved. Input: the world and its switches;
-//! output: bake steps recorded into the renderer, and the count of finished re-bakes.
-//! Dynamic objects are not in the hash, so they never start one.
+//! state), the probes whose bakes it changes are re-baked over the following frames
+//! within a time budget per frame, one at a time, through the renderer's staged
+//! `rebake_step` (the old bake stays bound until the new one swaps in).
+//!
+//! Which probes: those whose geometry key (`bake_key.rs`: everything the bake reads but
+//! the lights, as a moving sun needs no bake) moved, judged against what each bound
+//! bake's point saw. So a switch re-bakes exactly the probes that see the switched
+//! entity, in its old state or its new one, through any opening, however far outside
+//! their boxes; a switch no bake point sees re-bakes nothing. Input: the world, the
+//! renderer's bound bakes and what they saw; output: bake steps recorded into the
+//! renderer, and the count of finished re-bakes. Dynamic objects are not in the key, so
+//! they never start one.
 
-use crate::assets::{Aabb, Assets};
-use crate::bake_hash::geometry_hash;
-use crate::components::{GlobalTransform, MeshHandle, ReflectionProbe};
+use crate::assets::Assets;
+use crate::bake_key::BakeJudge;
 use crate::error::Result;
 use crate::gpu::Gpu;
 use crate::render::probe_bake::BAKE_STEPS;
@@ -20,11 +23,6 @@ use hecs::{Entity, World};
 use std::collections::HashMap;
 use web_time::Instant;
 
-/// How far outside a probe's proxy and influence boxes a change still re-bakes it
-/// (metres): the proxy marks the inside of the room's walls, and a door or shutter sits
-/// in the wall's thickness, or folds back against its outside.
-pub const REACH_MARGIN: f32 = 1.0;
-
 /// The re-bake in progress: which probe, towards which scene state, at which step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Job {
@@ -33,28 +31,20 @@ struct Job {
     step: u32,
 }
 
-/// Where the static scene changed since the probes were last compared with their bakes.
-#[derive(Clone, Debug, Default)]
-enum Changed {
-    #[default]
-    Nothing,
-    /// These world regions (a switch's bounds before and after).
-    Regions(Vec<Aabb>),
-    /// Anywhere: every probe is compared.
-    Anywhere,
-}
-
 #[derive(Debug, Default)]
 pub struct Rebaker {
-    /// Per probe, the geometry hash of the scene its bound bake was made from (or that
-    /// it was judged current for: a change out of its reach).
+    /// Per probe, the geometry key of its bound bake (or of the scene it was last judged
+    /// current for), judged against what that bake saw.
     bound: HashMap<Entity, u64>,
     job: Option<Job>,
-    /// Probes waiting for a re-bake after the running one, with their target hashes.
+    /// Probes waiting for a re-bake after the running one, with their target keys.
     queue: Vec<(Entity, u64)>,
-    /// Hashing every static mesh is too costly to do every frame, so probes are
-    /// compared with their bakes only after a change.
-    changed: Changed,
+    /// Finished re-bakes whose bake point's depths have not arrived yet: their key is
+    /// recorded when they do.
+    finishing: Vec<Entity>,
+    /// Judging every probe costs a pass over the static draws, so probes are compared
+    /// with their bakes only after a change.
+    changed: bool,
     /// Re-bakes finished (swapped in) so far.
     pub rebakes_done: u32,
     /// Re-bakes restarted because the scene changed again while they ran.
@@ -62,11 +52,12 @@ pub struct Rebaker {
 }
 
 impl Rebaker {
-    /// Starts from bakes that are current for `world` as it is.
-    pub fn new(world: &World, assets: &Assets) -> Rebaker {
+    /// Starts from the renderer's bound bakes, current for `world` as it is.
+    pub fn new(renderer: &Renderer, world: &World, assets: &Assets, settings: &RenderSettings) -> Rebaker {
+        let judge = BakeJudge::geometry_only(world, assets, settings);
         let bound = scene_probes(world)
             .iter()
-            .map(|(e, p)| (*e, geometry_hash(world, assets, p)))
+            .filter_map(|(e, p)| renderer.seen(*e).map(|seen| (*e, judge.key(p, seen).geometry)))
             .collect();
         Rebaker {
             bound,
@@ -74,62 +65,46 @@ impl Rebaker {
         }
     }
 
-    /// The static scene may have changed anywhere: compare every probe with its bake.
+    /// The static scene may have changed: compare every probe with its bake.
     pub fn changed(&mut self) {
-        self.changed = Changed::Anywhere;
-    }
-
-    /// The static scene changed within `region` (world bounds): compare the probes that
-    /// reach it with their bakes.
-    pub fn changed_within(&mut self, region: Aabb) {
-        match &mut self.changed {
-            Changed::Anywhere => {}
-            Changed::Regions(regions) => regions.push(region),
-            Changed::Nothing => self.changed = Changed::Regions(vec![region]),
-        }
+        self.changed = true;
     }
 
     /// Puts the switchable `entity` in `state` (`systems::set_switch`, then the
-    /// hierarchy) and marks where it was and where it is now as changed. Returns whether
-    /// anything changed.
-    pub fn switch(&mut self, world: &mut World, assets: &Assets, entity: Entity, state: usize) -> bool {
-        let before = entity_bounds(world, assets, entity);
+    /// hierarchy) and marks the scene changed. Returns whether anything changed.
+    pub fn switch(&mut self, world: &mut World, entity: Entity, state: usize) -> bool {
         if !crate::systems::set_switch(world, entity, state) {
             return false;
         }
         crate::systems::propagate_transforms(world);
-        self.changed_within(before);
-        self.changed_within(entity_bounds(world, assets, entity));
+        self.changed();
         true
     }
 
     /// Whether a re-bake is running or due.
-    pub fn busy(&mut self, world: &World, assets: &Assets) -> bool {
-        self.compare(world, assets);
-        self.job.is_some() || !self.queue.is_empty()
+    pub fn busy(&mut self, renderer: &Renderer, world: &World, assets: &Assets, settings: &RenderSettings) -> bool {
+        self.compare(renderer, world, assets, settings);
+        self.job.is_some() || !self.queue.is_empty() || !self.finishing.is_empty()
     }
 
-    /// After a change: queues the probes in reach whose bake no longer matches the
-    /// scene, restarts a running re-bake whose target moved, and drops one whose probe
-    /// is current again. A probe out of the change's reach keeps its bake, now judged
-    /// current.
-    fn compare(&mut self, world: &World, assets: &Assets) {
-        let changed = std::mem::take(&mut self.changed);
-        if matches!(changed, Changed::Nothing) {
+    /// After a change: queues the probes whose bake no longer matches the scene,
+    /// restarts a running re-bake whose target moved, and drops one whose probe is
+    /// current again.
+    fn compare(&mut self, renderer: &Renderer, world: &World, assets: &Assets, settings: &RenderSettings) {
+        if !std::mem::take(&mut self.changed) {
             return;
         }
-        for (entity, probe) in scene_probes(world) {
-            let in_reach = match &changed {
-                Changed::Anywhere => true,
-                Changed::Regions(regions) => regions.iter().any(|r| reaches(&probe, r)),
-                Changed::Nothing => false,
+        let judge = BakeJudge::geometry_only(world, assets, settings);
+        let probes = scene_probes(world);
+        for (entity, probe) in &probes {
+            let entity = *entity;
+            // A bake without known depths is judged when they arrive.
+            let Some(seen) = renderer.seen(entity) else {
+                continue;
             };
+            let now = judge.key(probe, seen).geometry;
             let running = self.job.filter(|j| j.probe == entity);
             let queued = self.queue.iter().position(|(e, _)| *e == entity);
-            if !in_reach && running.is_none() && queued.is_none() {
-                continue;
-            }
-            let now = geometry_hash(world, assets, &probe);
             if self.bound.get(&entity) == Some(&now) {
                 // Switched back to what is baked: nothing to do.
                 if running.is_some() {
@@ -138,8 +113,6 @@ impl Rebaker {
                 if let Some(i) = queued {
                     self.queue.remove(i);
                 }
-            } else if !in_reach {
-                // Out of reach of this change: a running or queued re-bake goes on.
             } else if let Some(job) = running {
                 if job.target != now {
                     self.restarts += 1;
@@ -156,11 +129,34 @@ impl Rebaker {
             }
         }
         // Probes no longer in the scene.
-        let probes: Vec<Entity> = scene_probes(world).into_iter().map(|(e, _)| e).collect();
-        self.queue.retain(|(e, _)| probes.contains(e));
-        if self.job.is_some_and(|j| !probes.contains(&j.probe)) {
+        let present = |e: &Entity| probes.iter().any(|(p, _)| p == e);
+        self.queue.retain(|(e, _)| present(e));
+        if self.job.is_some_and(|j| !present(&j.probe)) {
             self.job = None;
         }
+    }
+
+    /// Records the keys of finished re-bakes whose depths have arrived.
+    fn finish(
+        &mut self,
+        renderer: &mut Renderer,
+        world: &World,
+        assets: &Assets,
+        settings: &RenderSettings,
+    ) -> Result<()> {
+        if self.finishing.is_empty() || !renderer.poll_seen()? {
+            return Ok(());
+        }
+        let judge = BakeJudge::geometry_only(world, assets, settings);
+        for (entity, probe) in scene_probes(world) {
+            if let (true, Some(seen)) = (self.finishing.contains(&entity), renderer.seen(entity)) {
+                self.bound.insert(entity, judge.key(&probe, seen).geometry);
+            }
+        }
+        self.finishing.clear();
+        // The new bakes saw the scene anew: judge every probe against them.
+        self.changed();
+        Ok(())
     }
 
     /// Runs bake steps until `budget_ms` is spent this frame (at least one step while a
@@ -175,7 +171,8 @@ impl Rebaker {
         budget_ms: f32,
     ) -> Result<()> {
         let start = Instant::now();
-        self.compare(world, assets);
+        self.finish(renderer, world, assets, settings)?;
+        self.compare(renderer, world, assets, settings);
         loop {
             if self.job.is_none() && !self.queue.is_empty() {
                 let (probe, target) = self.queue.remove(0);
@@ -190,30 +187,14 @@ impl Rebaker {
             job.step += 1;
             if finished.is_some() || job.step >= BAKE_STEPS {
                 self.bound.insert(job.probe, job.target);
+                self.finishing.push(job.probe);
                 self.job = None;
                 self.rebakes_done += 1;
+                self.finish(renderer, world, assets, settings)?;
             }
             if start.elapsed().as_secs_f32() * 1e3 >= budget_ms {
                 return Ok(());
             }
         }
     }
-}
-
-/// Whether a change within `region` can alter `probe`'s bake (see [`REACH_MARGIN`]).
-pub fn reaches(probe: &ReflectionProbe, region: &Aabb) -> bool {
-    [&probe.proxy, &probe.influence]
-        .iter()
-        .any(|b| b.bounds().grown(REACH_MARGIN).intersects(region))
-}
-
-/// World bounds of `root`'s meshes and its descendants', hidden ones included.
-pub fn entity_bounds(world: &World, assets: &Assets, root: Entity) -> Aabb {
-    let mut out = Aabb::EMPTY;
-    for e in crate::scene::with_descendants(world, root) {
-        if let (Ok(mesh), Ok(global)) = (world.get::<&MeshHandle>(e), world.get::<&GlobalTransform>(e)) {
-            out = out.union(&assets.mesh(*mesh).bounds.transformed(&global.0));
-        }
-    }
-    out
 }

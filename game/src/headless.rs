@@ -71,6 +71,13 @@ fn median(values: &mut [f64]) -> Option<f64> {
 }
 
 pub fn bench(args: BenchArgs) -> Result<()> {
+    anyhow::ensure!(
+        args.switch.is_none() || args.rebake || args.judge,
+        "--switch goes with --rebake or --judge"
+    );
+    if args.judge {
+        return bench_judge(&args);
+    }
     if args.rebake {
         return bench_rebake(&args);
     }
@@ -631,6 +638,18 @@ fn subdivide_static_meshes(scene: &mut Scene, levels: u32) -> usize {
         .sum()
 }
 
+/// The benchmarks' `--switch NAME=STATE`: the switchable, the state to switch it to, and
+/// the state it starts in (switched back every other round).
+fn bench_toggle(scene: &Scene, arg: Option<&str>) -> Result<Option<(engine::hecs::Entity, usize, usize)>> {
+    let Some(arg) = arg else { return Ok(None) };
+    let (name, state) = arg
+        .split_once('=')
+        .ok_or_else(|| anyhow!("--switch `{arg}`: expected NAME=STATE"))?;
+    let (entity, switchable) = crate::session::switchable_named(scene, name)?;
+    let to = crate::session::state_named(scene, name, &switchable, state)?;
+    Ok(Some((entity, to, switchable.current)))
+}
+
 /// `game bench --rebake`: per round, `--frames` frames without a re-bake, then
 /// the frames a background re-bake of every probe takes (`engine::rebake`, within
 /// `bake.budget_ms` a frame, its work timed with the frame's). Prints and writes the
@@ -648,18 +667,8 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
     }
     let (mut plain, mut during) = (Vec::new(), Vec::new());
     let (mut rebake_frames, mut rebaked) = (Vec::new(), Vec::new());
-    let toggle = match &args.switch {
-        Some(arg) => {
-            let (name, state) = arg
-                .split_once('=')
-                .ok_or_else(|| anyhow!("--switch `{arg}`: expected NAME=STATE"))?;
-            let (entity, switchable) = crate::session::switchable_named(&scene, name)?;
-            let to = crate::session::state_named(&scene, name, &switchable, state)?;
-            Some((entity, to, switchable.current))
-        }
-        None => None,
-    };
-    let mut rebaker = engine::rebake::Rebaker::new(&scene.world, &scene.assets);
+    let toggle = bench_toggle(&scene, args.switch.as_deref())?;
+    let mut rebaker = engine::rebake::Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
     for round in 0..args.rounds {
         for _ in 0..args.frames {
             plain.push(bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?.0);
@@ -669,7 +678,7 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
             // the bound bakes, so it re-bakes only the probes the switch changes.
             Some((entity, state, initial)) => {
                 let to = if round % 2 == 0 { *state } else { *initial };
-                rebaker.switch(&mut scene.world, &scene.assets, *entity, to);
+                rebaker.switch(&mut scene.world, *entity, to);
             }
             // A rebaker that knows no bake as current re-bakes every probe, one at a time.
             None => {
@@ -679,7 +688,7 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
         }
         let done_before = rebaker.rebakes_done;
         let mut frames = 0;
-        while rebaker.busy(&scene.world, &scene.assets) {
+        while rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings) {
             let start = Instant::now();
             rebaker.run(
                 &mut renderer,
@@ -726,6 +735,104 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
         "budget_ms": budget, "probes": probes, "switch": args.switch, "rebaked": rebaked, "rebake_frames": rebake_frames,
         "no_rebake": {"frame_ms_median": plain_median, "frame_ms_max": plain_max, "frames": plain.len()},
         "during_rebake": {"frame_ms_median": during_median, "frame_ms_max": during_max, "frames": during.len()},
+    });
+    if let Some(out) = &args.json {
+        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
+            .with_context(|| format!("writing {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+/// `game bench --judge`: how long the one judgement of bakes (`engine::bake_key`) takes
+/// for the scene's probes, against the bakes' own seen depths (baked or loaded first):
+/// at load (`BakeJudge::new`, every probe's full key) and per switch (the geometry key
+/// of every probe, as play's re-baker judges after a switch; with `--switch`, the time
+/// from the switch to the probes it re-bakes being known). Medians of `--rounds` rounds
+/// of `--frames` judgements each.
+fn bench_judge(args: &BenchArgs) -> Result<()> {
+    use engine::bake_key::BakeJudge;
+    let path = scene_path(&args.scene);
+    let mut scene = load_scene(&path, &args.settings.overrides)?;
+    let gpu = Gpu::headless()?;
+    let renderer = scene_renderer(&gpu, &scene, OffscreenTarget::FORMAT)?;
+    let probes = engine::render::scene_probes(&scene.world);
+    let seen: Vec<_> = probes
+        .iter()
+        .map(|(e, p)| {
+            renderer
+                .seen(*e)
+                .cloned()
+                .ok_or_else(|| anyhow!("probe `{}` has no finished bake", p.name))
+        })
+        .collect::<Result<_>>()?;
+    let toggle = bench_toggle(&scene, args.switch.as_deref())?;
+    let bound: Vec<u64> = {
+        let judge = BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings);
+        probes
+            .iter()
+            .zip(&seen)
+            .map(|((_, p), s)| judge.key(p, s).geometry)
+            .collect()
+    };
+    let (mut load_ms, mut switch_ms, mut stale) = (Vec::new(), Vec::new(), 0);
+    for round in 0..args.rounds {
+        for i in 0..args.frames {
+            let start = Instant::now();
+            let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
+            let keys: Vec<u64> = probes
+                .iter()
+                .zip(&seen)
+                .map(|((_, p), s)| judge.key(p, s).full)
+                .collect();
+            load_ms.push(start.elapsed().as_secs_f64() * 1e3);
+            std::hint::black_box(keys);
+
+            if let Some((entity, to, back)) = toggle {
+                let state = if (round * args.frames + i) % 2 == 0 { to } else { back };
+                engine::systems::set_switch(&mut scene.world, entity, state);
+            }
+            let start = Instant::now();
+            engine::systems::propagate_transforms(&mut scene.world);
+            let judge = BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings);
+            let now: Vec<u64> = probes
+                .iter()
+                .zip(&seen)
+                .map(|((_, p), s)| judge.key(p, s).geometry)
+                .collect();
+            switch_ms.push(start.elapsed().as_secs_f64() * 1e3);
+            stale = stale.max(now.iter().zip(&bound).filter(|(a, b)| a != b).count());
+        }
+    }
+    let (load, switch) = (
+        median(&mut load_ms).unwrap_or(f64::NAN),
+        median(&mut switch_ms).unwrap_or(f64::NAN),
+    );
+    let statics = scene
+        .world
+        .query::<(&engine::components::MeshHandle, Option<&engine::components::Mobility>)>()
+        .iter()
+        .filter(|(_, m)| m.copied().unwrap_or_default() == engine::components::Mobility::Static)
+        .count();
+    println!(
+        "{}: {} probes, {statics} static draws: judging every bake at load {load:.2} ms, after a switch {switch:.2} ms (medians of {} judgements){}",
+        path.display(),
+        probes.len(),
+        load_ms.len(),
+        match &args.switch {
+            Some(s) => format!("; --switch {s} makes {stale} of {} probes stale", probes.len()),
+            None => String::new(),
+        }
+    );
+    let report = serde_json::json!({
+        "scene": path.display().to_string(),
+        "probes": probes.len(),
+        "static_draws": statics,
+        "judge_at_load_ms_median": load,
+        "judge_after_switch_ms_median": switch,
+        "judgements": load_ms.len(),
+        "switch": args.switch,
+        "stale_after_switch": stale,
     });
     if let Some(out) = &args.json {
         std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")

@@ -213,8 +213,13 @@ pub struct BenchArgs {
     /// With --rebake: each round switches this switchable to STATE (odd rounds) or back
     /// to its initial state (even rounds), re-baking the probes it changes, instead of
     /// re-baking every probe; e.g. `--switch alcove_door=open`.
-    #[arg(long = "switch", value_name = "NAME=STATE", requires = "rebake")]
+    #[arg(long = "switch", value_name = "NAME=STATE")]
     pub switch: Option<String>,
+    /// Time the bake judgement (`engine::bake_key`) instead of frames: judging every
+    /// probe's bake at load (the full key) and after a switch (the geometry key, what
+    /// play's re-baker computes), medians over --rounds; with --switch, of that switch.
+    #[arg(long, conflicts_with_all = ["compare", "rebake"])]
+    pub judge: bool,
     /// Rounds of the interleaved comparison (each config renders --frames per round).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub rounds: u32,

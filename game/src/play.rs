@@ -129,7 +129,8 @@ impl App {
         let win = WindowGpu::create(event_loop, &title, self.args.size)?;
         let renderer = crate::session::scene_renderer(&win.gpu, &self.scene, win.config.format)?;
         // The bakes are current now: re-bake what later switches change.
-        self.rebaker = Some(Rebaker::new(&self.scene.world, &self.scene.assets));
+        let scene = &self.scene;
+        self.rebaker = Some(Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings));
         let mut hud = Hud::default();
         hud.visible = self.args.hud;
         Ok(WindowState {
@@ -186,7 +187,7 @@ impl App {
         let mut rebaking = false;
         if let Some(rebaker) = self.rebaker.as_mut() {
             let (world, assets, settings) = (&self.scene.world, &self.scene.assets, &self.scene.settings);
-            rebaking = rebaker.busy(world, assets);
+            rebaking = rebaker.busy(&ws.renderer, world, assets, settings);
             rebaker.run(&mut ws.renderer, gpu, world, assets, settings, settings.bake.budget_ms)?;
         }
         if rebaking {

@@ -93,7 +93,7 @@ impl Player {
         state: usize,
     ) {
         let changed = match rebaker {
-            Some(rebaker) => rebaker.switch(world, assets, entity, state),
+            Some(rebaker) => rebaker.switch(world, entity, state),
             None => {
                 let changed = engine::systems::set_switch(world, entity, state);
                 engine::systems::propagate_transforms(world);

@@ -206,3 +206,83 @@ fn a_broken_checks_file_is_a_clean_error_with_exit_2() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("`a` is used twice"), "{err}");
 }
+
+/// A copy of Frost Hall (scene, models, textures) in its own folder, with its sun's
+/// softness set to `softness`, and a checks file holding BakesCurrent alone.
+fn frost_hall_copy(dir: &Path, softness: &str) -> PathBuf {
+    for sub in ["models", "textures"] {
+        let to = dir.join(sub);
+        std::fs::create_dir_all(&to).unwrap();
+        for entry in std::fs::read_dir(root().join("assets").join(sub)).unwrap() {
+            let entry = entry.unwrap();
+            std::fs::copy(entry.path(), to.join(entry.file_name())).unwrap();
+        }
+    }
+    let scenes = dir.join("scenes");
+    std::fs::create_dir_all(&scenes).unwrap();
+    let text = std::fs::read_to_string(root().join("assets/scenes/default.ron")).unwrap();
+    assert_eq!(
+        text.matches("softness: 0.6").count(),
+        1,
+        "Frost Hall's sun has softness 0.6"
+    );
+    let scene = scenes.join("hall.ron");
+    std::fs::write(&scene, text.replace("softness: 0.6", &format!("softness: {softness}"))).unwrap();
+    std::fs::write(
+        scenes.join("hall.checks.ron"),
+        "(checks: [(name: \"bakes\", check: BakesCurrent)])",
+    )
+    .unwrap();
+    scene
+}
+
+/// Only the sun's softness changes (0.6 to 3.0): the bake lights the walls through LC
+/// visibility, which reads it, so all three bakes are stale. BakesCurrent fails naming
+/// each, and `game play` re-bakes all three at load.
+#[test]
+fn the_suns_softness_makes_bakes_current_fail_and_play_rebake() {
+    if !have_gpu() {
+        return;
+    }
+    let dir = root().join("target/check-tests/softness");
+    let _ = std::fs::remove_dir_all(&dir);
+    let scene = frost_hall_copy(&dir, "0.6");
+    let o = game(&["bake", scene.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = game(&["check", scene.to_str().unwrap()]);
+    let out = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out} {}", text(&o.stderr));
+    assert!(out.contains("3/3 current"), "{out}");
+
+    frost_hall_copy(&dir, "3.0");
+    let o = game(&["check", scene.to_str().unwrap()]);
+    let out = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{out} {}", text(&o.stderr));
+    let bakes = out
+        .lines()
+        .find(|l| l.contains(" bakes ("))
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(bakes.starts_with("FAIL") && bakes.contains("0/3 current"), "{bakes}");
+    for probe in ["`hall_probe`", "`alcove_probe`", "`ice_probe`"] {
+        assert!(bakes.contains(probe), "names {probe}: {bakes}");
+    }
+
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        assert!(!in_ci(), "CI=true but no DISPLAY: run the tests under xvfb-run");
+        return;
+    }
+    let o = game(&["play", scene.to_str().unwrap(), "--frames", "2", "--size", "160x90"]);
+    let err = text(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("baked 3 probe(s)"),
+        "play re-bakes the three at load: {err}"
+    );
+    let o = game(&["check", scene.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "current after play's bake: {}",
+        text(&o.stdout)
+    );
+}

@@ -1,8 +1,8 @@
 //! Probe bakes on disk: the KTX2 container round-trips through the `ktx2` crate texel
-//! for texel, the content hash tells a current bake from a stale one, damaged files are
+//! for texel, the bake key tells a current bake from a stale one, damaged files are
 //! rejected, and `sync_probes` loads what is current and re-bakes what is not.
 
-use engine::bake_hash::probe_hash;
+use engine::bake_key::{BakeJudge, SeenDistances};
 use engine::components::{Mobility, Name, Transform};
 use engine::cube_file::{decode_ktx2, encode_ktx2, CubeData};
 use engine::glam::Vec3;
@@ -86,40 +86,45 @@ fn spawn_dynamic_ball(scene: &mut Scene, at: Vec3) -> Entity {
     ))
 }
 
+/// The key judged against a bake that saw everything (every static draw counts).
 #[test]
-fn the_hash_follows_static_content_only() {
+fn the_key_follows_static_content_only() {
     let mut scene = Scene::load(&fixture("tests/scenes/lc_room.ron")).unwrap();
     let probe = scene_probes(&scene.world)[0].1.clone();
-    let base = probe_hash(&scene.world, &scene.assets, &scene.settings, &probe);
-    assert_eq!(
-        base,
-        probe_hash(&scene.world, &scene.assets, &scene.settings, &probe),
-        "deterministic"
-    );
+    let seen = SeenDistances::unobstructed(probe.resolution);
+    let key = |scene: &Scene, probe: &engine::components::ReflectionProbe| {
+        BakeJudge::new(&scene.world, &scene.assets, &scene.settings).key(probe, &seen)
+    };
+    let base = key(&scene, &probe);
+    assert_eq!(base, key(&scene, &probe), "deterministic");
 
-    // A dynamic entity, moved anywhere, leaves the hash alone.
+    // A dynamic entity, moved anywhere, leaves the key alone.
     let ball = spawn_dynamic_ball(&mut scene, Vec3::new(0.5, 1.0, 0.5));
     engine::systems::propagate_transforms(&mut scene.world);
-    assert_eq!(base, probe_hash(&scene.world, &scene.assets, &scene.settings, &probe));
+    assert_eq!(base, key(&scene, &probe));
     scene.world.get::<&mut Transform>(ball).unwrap().translation.x += 1.0;
     engine::systems::propagate_transforms(&mut scene.world);
-    assert_eq!(base, probe_hash(&scene.world, &scene.assets, &scene.settings, &probe));
+    assert_eq!(base, key(&scene, &probe));
+    // So does the exposure, which the bake never reads.
+    scene.settings.exposure *= 2.0;
+    assert_eq!(base, key(&scene, &probe));
 
     // Moving a static wall, or changing a probe setting, makes the bake stale.
     let wall = entity(&scene, "wall_neg_x");
     scene.world.get::<&mut Transform>(wall).unwrap().translation.x -= 0.1;
     engine::systems::propagate_transforms(&mut scene.world);
-    let moved = probe_hash(&scene.world, &scene.assets, &scene.settings, &probe);
-    assert_ne!(base, moved);
+    let moved = key(&scene, &probe);
+    assert_ne!(base.full, moved.full);
+    assert_ne!(base.geometry, moved.geometry);
     let mut other = probe.clone();
     other.bake_position.x += 0.1;
-    assert_ne!(moved, probe_hash(&scene.world, &scene.assets, &scene.settings, &other));
+    assert_ne!(moved, key(&scene, &other));
     // So does making a boundary wall an interior object (it leaves the transmittance bake).
     scene
         .world
         .insert_one(wall, engine::components::ShadowRole::Interior)
         .unwrap();
-    assert_ne!(moved, probe_hash(&scene.world, &scene.assets, &scene.settings, &probe));
+    assert_ne!(moved, key(&scene, &probe));
 }
 
 #[test]
@@ -273,9 +278,9 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     renderer
         .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
         .unwrap();
-    let mut rebaker = Rebaker::new(&scene.world, &scene.assets);
+    let mut rebaker = Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
     let switch = |scene: &mut Scene, rebaker: &mut Rebaker, state: usize| {
-        rebaker.switch(&mut scene.world, &scene.assets, sill, state);
+        rebaker.switch(&mut scene.world, sill, state);
     };
     let frames = |scene: &Scene, renderer: &mut Renderer, rebaker: &mut Rebaker, n: usize| {
         for _ in 0..n {
@@ -305,7 +310,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     engine::systems::propagate_transforms(&mut scene.world);
     rebaker.changed();
     assert!(
-        !rebaker.busy(&scene.world, &scene.assets),
+        !rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings),
         "a dynamic move re-bakes nothing"
     );
     // Nor does a moving sun: LC shadows follow it without a bake.
@@ -314,7 +319,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     engine::systems::propagate_transforms(&mut scene.world);
     rebaker.changed();
     assert!(
-        !rebaker.busy(&scene.world, &scene.assets),
+        !rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings),
         "a moving sun re-bakes nothing"
     );
     let bakes = renderer.bakes_done;
@@ -332,7 +337,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     );
     frames(&scene, &mut renderer, &mut rebaker, 1);
     assert_eq!(rebaker.rebakes_done, 1);
-    assert!(!rebaker.busy(&scene.world, &scene.assets));
+    assert!(!rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings));
     assert!(
         radiance(&renderer) == full_bake(&scene),
         "the re-bake equals a full bake of the new state"
@@ -355,7 +360,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     switch(&mut scene, &mut rebaker, 0);
     frames(&scene, &mut renderer, &mut rebaker, steps);
     assert_eq!(rebaker.rebakes_done, 2, "nothing to re-bake after switching back");
-    assert!(!rebaker.busy(&scene.world, &scene.assets));
+    assert!(!rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings));
 }
 
 /// Frost Hall's shutters and door. Closing the east shutter re-bakes the hall's and the
@@ -405,11 +410,11 @@ fn frost_hall_shutters_and_door_rebake_the_probes_they_reach() {
         ProbeTexture::ALL.map(|which| r.probes.download(&gpu, r.probes.slot(probe).unwrap(), which).unwrap())
     };
     let alcove_before = both(&renderer, alcove);
-    let mut rebaker = Rebaker::new(&scene.world, &scene.assets);
+    let mut rebaker = Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
     let run_to_end = |scene: &Scene, renderer: &mut Renderer, rebaker: &mut Rebaker| {
         let (bakes, done) = (renderer.bakes_done, rebaker.rebakes_done);
         let mut frames = 0;
-        while rebaker.busy(&scene.world, &scene.assets) {
+        while rebaker.busy(renderer, &scene.world, &scene.assets, &scene.settings) {
             rebaker
                 .run(renderer, &gpu, &scene.world, &scene.assets, &scene.settings, 0.0)
                 .unwrap();
@@ -426,7 +431,7 @@ fn frost_hall_shutters_and_door_rebake_the_probes_they_reach() {
         .unwrap()
         .state("closed")
         .unwrap();
-    assert!(rebaker.switch(&mut scene.world, &scene.assets, shutter, closed));
+    assert!(rebaker.switch(&mut scene.world, shutter, closed));
     let (_, rebaked) = run_to_end(&scene, &mut renderer, &mut rebaker);
     assert_eq!(rebaked, 2, "the hall's and the ice's probes, not the alcove's");
     assert!(both(&renderer, alcove) == alcove_before, "the alcove's bake is kept");
@@ -445,7 +450,7 @@ fn frost_hall_shutters_and_door_rebake_the_probes_they_reach() {
     );
 
     let open = scene.world.get::<&Switchable>(door).unwrap().state("open").unwrap();
-    assert!(rebaker.switch(&mut scene.world, &scene.assets, door, open));
+    assert!(rebaker.switch(&mut scene.world, door, open));
     let (_, rebaked) = run_to_end(&scene, &mut renderer, &mut rebaker);
     assert_eq!(rebaked, 3, "the open door is in sight of every probe");
     assert!(both(&renderer, alcove) != alcove_before, "the alcove sees the hall now");

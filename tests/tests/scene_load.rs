@@ -418,11 +418,11 @@ fn the_probe_bench_has_eight_probes_and_no_draw_overlaps_more_than_two() {
 }
 
 /// A switchable static entity: named states with transforms and a hidden one, starting in
-/// `initial`. Its state is part of what the bakes see (the probe hash), a hidden state
-/// leaves it out of the draws' world, and switching back restores the hash exactly.
+/// `initial`. Its state is part of what the bakes see (the bake key), a hidden state
+/// leaves it out of the draws' world, and switching back restores the key exactly.
 #[test]
 fn switchables_start_in_their_initial_state_and_their_state_moves_the_bake_hash() {
-    use engine::bake_hash::probe_hash;
+    use engine::bake_key::{BakeJudge, SeenDistances};
     let text = r#"(entities: [
         (name: "room_probe", transform: (translation: (0.0, 1.5, 0.0), scale: (6.0, 3.0, 6.0)), probe: Some((resolution: 32))),
         (name: "floor", transform: (scale: (6.0, 1.0, 6.0)), mesh: Some(Primitive(Plane))),
@@ -443,7 +443,9 @@ fn switchables_start_in_their_initial_state_and_their_state_moves_the_bake_hash(
         "the open state hides the shutter"
     );
     let probe = engine::render::scene_probes(&scene.world)[0].1.clone();
-    let hash = |scene: &Scene| probe_hash(&scene.world, &scene.assets, &scene.settings, &probe);
+    // Judged against a bake that saw everything around it.
+    let seen = SeenDistances::unobstructed(probe.resolution);
+    let hash = |scene: &Scene| BakeJudge::new(&scene.world, &scene.assets, &scene.settings).key(&probe, &seen);
     let open = hash(&scene);
 
     let switch = |scene: &mut Scene, state: &str| {

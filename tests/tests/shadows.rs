@@ -77,13 +77,23 @@ fn cpu_lit(scene: &Scene, light_dir: Vec3) -> Vec<Option<bool>> {
 /// Agreement between the GPU's lit/unlit floor pixels (brighter than half the lit level)
 /// and `reference`, over pixels at least two pixels away from any reference edge.
 fn agreement(image: &image::RgbaImage, reference: &[Option<bool>]) -> (f32, usize) {
+    agreement_at(image, reference, lit_level(image, reference))
+}
+
+/// The brightest floor pixel of `image` where `reference` says the sun reaches.
+fn lit_level(image: &image::RgbaImage, reference: &[Option<bool>]) -> f32 {
     let (w, h) = (SIZE.0 as i32, SIZE.1 as i32);
-    let lum = |x: i32, y: i32| image.get_pixel(x as u32, y as u32)[0] as f32;
-    let lit_level = (0..h)
+    (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
         .filter(|(x, y)| reference[(y * w + x) as usize] == Some(true))
-        .map(|(x, y)| lum(x, y))
-        .fold(0.0, f32::max);
+        .map(|(x, y)| image.get_pixel(x as u32, y as u32)[0] as f32)
+        .fold(0.0, f32::max)
+}
+
+/// [`agreement`] with the lit level given (a reference with no lit pixel has none).
+fn agreement_at(image: &image::RgbaImage, reference: &[Option<bool>], lit_level: f32) -> (f32, usize) {
+    let (w, h) = (SIZE.0 as i32, SIZE.1 as i32);
+    let lum = |x: i32, y: i32| image.get_pixel(x as u32, y as u32)[0] as f32;
     let (mut agree, mut n) = (0, 0);
     for y in 2..h - 2 {
         for x in 2..w - 2 {
@@ -374,7 +384,7 @@ fn a_closed_shutter_rebakes_and_the_patch_matches_the_new_ray_cast() {
 
     let e = entity(&scene, "shutter");
     let closed = (*scene.world.get::<&Switchable>(e).unwrap()).state("closed").unwrap();
-    let mut rebaker = Rebaker::new(&scene.world, &scene.assets);
+    let mut rebaker = Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
     engine::systems::set_switch(&mut scene.world, e, closed);
     engine::systems::propagate_transforms(&mut scene.world);
     rebaker.changed();
@@ -420,5 +430,124 @@ fn a_closed_shutter_rebakes_and_the_patch_matches_the_new_ray_cast() {
     assert!(
         old_agree < 0.97,
         "the old patch must disagree with the new geometry: {old_agree}"
+    );
+}
+
+/// Switches `name` to `state` through play's background re-baker and runs it to the end.
+/// Returns the number of probes it re-baked.
+fn switch_in_play(gpu: &engine::gpu::Gpu, scene: &mut Scene, renderer: &mut Renderer, name: &str, state: &str) -> u32 {
+    use engine::components::Switchable;
+    use engine::rebake::Rebaker;
+    let e = entity(scene, name);
+    let to = (*scene.world.get::<&Switchable>(e).unwrap()).state(state).unwrap();
+    let mut rebaker = Rebaker::new(renderer, &scene.world, &scene.assets, &scene.settings);
+    assert!(rebaker.switch(&mut scene.world, e, to));
+    let mut frames = 0;
+    while rebaker.busy(renderer, &scene.world, &scene.assets, &scene.settings) {
+        rebaker
+            .run(renderer, gpu, &scene.world, &scene.assets, &scene.settings, 0.0)
+            .unwrap();
+        frames += 1;
+        assert!(frames < 200, "the re-bake never ends");
+    }
+    rebaker.rebakes_done
+}
+
+/// Both cubes of every probe, bound to `renderer`'s atlas, in probe order.
+fn atlas_bytes(gpu: &engine::gpu::Gpu, scene: &Scene, renderer: &Renderer) -> Vec<Vec<u8>> {
+    engine::render::scene_probes(&scene.world)
+        .iter()
+        .map(|(e, _)| {
+            let slot = renderer.probes.slot(*e).unwrap();
+            ProbeTexture::ALL
+                .iter()
+                .flat_map(|w| renderer.probes.download(gpu, slot, *w).unwrap().levels.concat())
+                .collect()
+        })
+        .collect()
+}
+
+/// A switchable far outside every box of the probe, seen only through an opening, closes
+/// during play: the background re-bake picks the probe up (the bake point sees the
+/// entity's new state), its bake then equals a full bake of the new state texel for
+/// texel, and the floor's LC shadow agrees with a ray cast of the new geometry.
+fn far_switch_rebakes_and_matches(fixture: &str, switch: &str, image_name: &str) {
+    let gpu = require_gpu!();
+    let file = scene_tests::scene_file(fixture);
+    let mut scene = scene_tests::build_scene(fixture, &file);
+    let mut renderer = setup(&gpu, &scene);
+    let open_image = draw(&gpu, &scene, &mut renderer);
+    let dir = sun_direction(&scene);
+    let open_reference = cpu_lit(&scene, dir);
+
+    open_image
+        .save(out_dir().join(format!("{image_name}_open.png")))
+        .unwrap();
+    let (open_agree, _) = agreement(&open_image, &open_reference);
+    // The patch's level in the open image judges lit and unlit in both.
+    let level = lit_level(&open_image, &open_reference);
+
+    let rebaked = switch_in_play(&gpu, &mut scene, &mut renderer, switch, "closed");
+    let closed_image = draw(&gpu, &scene, &mut renderer);
+    closed_image
+        .save(out_dir().join(format!("{image_name}_closed.png")))
+        .unwrap();
+    let full = setup(&gpu, &scene);
+    let identical = atlas_bytes(&gpu, &scene, &renderer) == atlas_bytes(&gpu, &scene, &full);
+    let closed_reference = cpu_lit(&scene, dir);
+    let (agree, n) = agreement_at(&closed_image, &closed_reference, level);
+    let (old_agree, _) = agreement_at(&open_image, &closed_reference, level);
+    let lit = |r: &[Option<bool>]| r.iter().filter(|x| **x == Some(true)).count();
+    eprintln!(
+        "{fixture}: open, {:.2}% of floor pixels agree with the ray cast (patch level {level}); `{switch}` closed: {rebaked} probe(s) re-baked, bake identical to a full bake: {identical}; {:.2}% of {n} floor pixels agree with the new ray cast (the stale patch: {:.2}%); lit pixels {} -> {}",
+        open_agree * 100.0,
+        agree * 100.0,
+        old_agree * 100.0,
+        lit(&open_reference),
+        lit(&closed_reference)
+    );
+    assert_eq!(rebaked, 1, "the probe sees `{switch}` through the opening");
+    assert!(identical, "the re-bake must equal a full bake of the new state");
+    assert!(lit(&open_reference) > 2000, "open, the sun lights a patch");
+    assert!(
+        open_agree >= 0.99 && level > 100.0,
+        "open, the image shows it: {open_agree}, level {level}"
+    );
+    assert!(
+        lit(&closed_reference) < lit(&open_reference) / 10,
+        "closed, it puts the patch out"
+    );
+    assert!(agree >= 0.99, "agreement {agree}");
+    assert!(
+        old_agree < 0.95,
+        "the stale patch must disagree with the new geometry: {old_agree}"
+    );
+}
+
+#[test]
+fn a_cover_high_above_a_skylight_rebakes_the_probe_that_sees_it() {
+    far_switch_rebakes_and_matches("tests/scenes/skylight_room.ron", "cover", "skylight_cover");
+}
+
+#[test]
+fn a_panel_across_the_courtyard_rebakes_the_probe_that_sees_it() {
+    far_switch_rebakes_and_matches("tests/scenes/courtyard_room.ron", "panel", "courtyard_panel");
+}
+
+/// A shutter half a metre behind a wall, inside the old 1 m reach of the probe's boxes,
+/// that no bake point sees: switching it re-bakes nothing, and a full bake of the
+/// switched scene is the bound bake, texel for texel.
+#[test]
+fn a_switch_no_bake_point_sees_rebakes_nothing() {
+    let gpu = require_gpu!();
+    let fixture = "tests/scenes/courtyard_room.ron";
+    let mut scene = scene_tests::build_scene(fixture, &scene_tests::scene_file(fixture));
+    let mut renderer = setup(&gpu, &scene);
+    let rebaked = switch_in_play(&gpu, &mut scene, &mut renderer, "hidden_shutter", "closed");
+    let full = setup(&gpu, &scene);
+    assert_eq!(rebaked, 0, "nothing sees the shutter");
+    assert!(
+        atlas_bytes(&gpu, &scene, &renderer) == atlas_bytes(&gpu, &scene, &full),
+        "and baking again would change nothing"
     );
 }

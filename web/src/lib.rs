@@ -176,6 +176,10 @@ async fn run() -> Result<()> {
             &[probe.entity],
             |_, _, _| {},
         )?;
+        // What the bake point saw comes back from the GPU on the browser's event loop.
+        while !renderer.poll_seen()? {
+            page::next_frame().await;
+        }
     }
     renderer.prepare_variants(&gpu, &scene.world, &scene.assets, &scene.settings)?;
     gpu.check_lost().context("after the bake")?;
@@ -188,7 +192,7 @@ async fn run() -> Result<()> {
     let mut player = Player::new(&scene.world, &scene.assets, start, 5.0);
     player.controller.set_mode(Mode::Walk);
     let hunt = CrystalHunt::new(&scene.world);
-    let rebaker = Rebaker::new(&scene.world, &scene.assets);
+    let rebaker = Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
     let events = path.as_ref().map(|p| p.events.clone()).unwrap_or_default();
     let mut hud = Hud::default();
     hud.visible = params.hud;
@@ -345,7 +349,7 @@ impl App {
         );
 
         let (world, assets, settings) = (&self.scene.world, &self.scene.assets, &self.scene.settings);
-        if self.rebaker.busy(world, assets) {
+        if self.rebaker.busy(&self.renderer, world, assets, settings) {
             self.rebake_frame_ms_max = self.rebake_frame_ms_max.max(wall_dt as f64 * 1e3);
         }
         self.rebaker.run(

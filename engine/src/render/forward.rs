@@ -35,6 +35,9 @@ pub struct ForwardTarget<'a> {
     pub color: &'a wgpu::TextureView,
     pub depth: &'a wgpu::TextureView,
     pub clear: [f32; 4],
+    /// Whether the depth is kept after the pass (a bake reads it back: what its point
+    /// saw); views discard it, which spares a tiled GPU writing it out.
+    pub keep_depth: bool,
 }
 
 /// What the pass shades with: the view (group 0), the environment (group 3) and the
@@ -238,7 +241,11 @@ impl ForwardPass {
                     view: target.depth,
                     depth_ops: Some(wgpu::Operations {
                         load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
+                        store: if target.keep_depth {
+                            wgpu::StoreOp::Store
+                        } else {
+                            wgpu::StoreOp::Discard
+                        },
                     }),
                     stencil_ops: None,
                 }),
@@ -375,6 +382,7 @@ impl FrameTargets {
     /// The HDR target, cleared to `clear`.
     pub fn target(&self, clear: [f32; 4]) -> ForwardTarget<'_> {
         ForwardTarget {
+            keep_depth: false,
             color: &self.hdr,
             depth: &self.depth,
             clear,

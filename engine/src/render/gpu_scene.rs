@@ -43,6 +43,9 @@ pub struct DrawItem {
     pub entity: hecs::Entity,
     pub mesh: MeshHandle,
     pub textures: MaterialTextures,
+    /// What the draw's shaders read of it (group 1).
+    pub uniforms: DrawUniforms,
+    /// Its uniforms' offset in the draw buffer, once uploaded.
     pub uniform_offset: u32,
     /// What its material needs of the scene shader (its pipeline variant, with the
     /// frame's features).
@@ -254,6 +257,47 @@ fn wgpu_sampler(device: &wgpu::Device, s: &SamplerDesc) -> wgpu::Sampler {
     })
 }
 
+/// The draws of the world's mesh entities (hidden ones excepted), each with its
+/// uniforms: its material, the probes `probes` gives it and the mask of `lights` that
+/// reach it. CPU only: [`GpuScene::upload`] sends them to the GPU, and the bake key
+/// (`bake_key.rs`) hashes the same uniforms.
+pub fn draw_list(world: &World, assets: &Assets, probes: ProbeChoice<'_>, lights: &[GpuLight]) -> Vec<DrawItem> {
+    let mut draws = Vec::new();
+    for (entity, mesh, material, global, mobility, pinned, role, planar) in world
+        .query::<(
+            hecs::Entity,
+            &MeshHandle,
+            &Material,
+            &GlobalTransform,
+            Option<&Mobility>,
+            Option<&PinnedProbe>,
+            Option<&ShadowRole>,
+            Option<&PlanarReflector>,
+        )>()
+        // A hidden entity (a switchable in a state that removes it) is not drawn.
+        .without::<&Hidden>()
+        .iter()
+    {
+        let bounds = assets.mesh(*mesh).bounds.transformed(&global.0);
+        let mut reach = draw_probes(&bounds, pinned.map(|p| p.0), probes);
+        reach.light_mask = light_mask(&bounds, lights);
+        let mobility = mobility.copied().unwrap_or_default();
+        draws.push(DrawItem {
+            entity,
+            mesh: *mesh,
+            textures: material.textures(),
+            uniforms: DrawUniforms::new(&global.0, material, &reach),
+            uniform_offset: 0,
+            material: MaterialFeatures::of(material, planar.is_some(), reach.pinned_probe.is_some()),
+            mobility,
+            shadow_role: ShadowRole::of(mobility, role.copied()),
+            bounds,
+            planar: planar.is_some(),
+        });
+    }
+    draws
+}
+
 impl GpuScene {
     /// Drops the uploaded meshes, textures and material bind groups: for a world rebuilt
     /// with new `Assets`, whose handles number other meshes and textures.
@@ -419,48 +463,27 @@ impl GpuScene {
         probes: ProbeChoice<'_>,
         lights: &[GpuLight],
     ) -> Vec<DrawItem> {
-        let mut draws = Vec::new();
+        let mut draws = draw_list(world, assets, probes, lights);
+        self.upload(device, queue, assets, &mut draws);
+        draws
+    }
+
+    /// Uploads the meshes, textures and material groups `draws` need (on first use) and
+    /// writes their uniforms into the draw buffer, setting each draw's offset there.
+    pub fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, assets: &Assets, draws: &mut [DrawItem]) {
         self.draw_staging.clear();
         let stride = self.draw_stride as usize;
-        for (entity, mesh, material, global, mobility, pinned, role, planar) in world
-            .query::<(
-                hecs::Entity,
-                &MeshHandle,
-                &Material,
-                &GlobalTransform,
-                Option<&Mobility>,
-                Option<&PinnedProbe>,
-                Option<&ShadowRole>,
-                Option<&PlanarReflector>,
-            )>()
-            // A hidden entity (a switchable in a state that removes it) is not drawn.
-            .without::<&Hidden>()
-            .iter()
-        {
-            self.upload_mesh(device, assets, *mesh);
-            let key = material.textures();
+        for draw in draws.iter_mut() {
+            self.upload_mesh(device, assets, draw.mesh);
+            let key = draw.textures;
             for t in [key.base_color, key.normal, key.emissive].into_iter().flatten() {
                 self.upload_texture(device, queue, assets, t);
             }
             self.material_group(device, key);
-            let bounds = assets.mesh(*mesh).bounds.transformed(&global.0);
-            let mut reach = draw_probes(&bounds, pinned.map(|p| p.0), probes);
-            reach.light_mask = light_mask(&bounds, lights);
             let offset = self.draw_staging.len();
-            self.draw_staging
-                .extend_from_slice(bytemuck::bytes_of(&DrawUniforms::new(&global.0, material, &reach)));
+            self.draw_staging.extend_from_slice(bytemuck::bytes_of(&draw.uniforms));
             self.draw_staging.resize(offset + stride, 0);
-            draws.push(DrawItem {
-                entity,
-                mesh: *mesh,
-                textures: key,
-                uniform_offset: offset as u32,
-                material: MaterialFeatures::of(material, planar.is_some(), reach.pinned_probe.is_some()),
-                mobility: mobility.copied().unwrap_or_default(),
-                shadow_role: ShadowRole::of(mobility.copied().unwrap_or_default(), role.copied()),
-                bounds,
-                planar: planar.is_some(),
-            });
+            draw.uniform_offset = offset as u32;
         }
         if draws.len() > self.draw_capacity {
             let capacity = draws.len().next_power_of_two();
@@ -472,7 +495,6 @@ impl GpuScene {
         if !self.draw_staging.is_empty() {
             queue.write_buffer(&self.draw_buffer, 0, &self.draw_staging);
         }
-        draws
     }
 
     pub fn mesh(&self, handle: MeshHandle) -> &GpuMesh {

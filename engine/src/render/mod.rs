@@ -24,6 +24,7 @@ pub mod tonemap;
 pub mod uniforms;
 pub mod variant;
 
+use crate::bake_key::SeenDistances;
 use crate::components::{Camera, GlobalTransform, Light};
 use crate::components::{MeshHandle, PlanarReflector, ReflectionProbe, ShadowRole};
 use crate::error::{EngineError, Result};
@@ -37,11 +38,12 @@ use glam::{Mat4, Vec3};
 use gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use hecs::{Entity, World};
 use planar_reflection::PlanarReflectionPass;
-use probe_bake::ProbeBakePass;
+use probe_bake::{BakeInputs, PendingDepths, ProbeBakePass};
 use probes::ProbeAtlas;
 pub use probes::ProbeTexture;
 use reach::{ProbeChoice, ProbeInfluence};
 use shadow_map::{ShadowMapPass, ShadowView};
+use std::collections::HashMap;
 use tonemap::TonemapPass;
 use uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
 use variant::{FrameFeatures, FrameVariant};
@@ -100,14 +102,6 @@ pub struct FrameOutput<'a> {
     pub size: (u32, u32),
 }
 
-/// What the bake of one probe draws: the draws, each with that probe alone as its probe,
-/// the lights (without shadow maps) and the settings.
-struct BakeInputs {
-    draws: Vec<DrawItem>,
-    lights: Vec<GpuLight>,
-    settings: RenderSettings,
-}
-
 /// What one frame draws, gathered from the world once by `Renderer::extract`.
 struct FrameInputs {
     draws: Vec<DrawItem>,
@@ -144,6 +138,11 @@ pub struct Renderer {
     /// Probe bakes performed by this renderer (tests check that moving lights or
     /// dynamic objects never causes one).
     pub bakes_done: usize,
+    /// What each bound probe bake's point saw (from its bake, or its bake file): what
+    /// the bake key judges it against (`bake_key.rs`).
+    seen: HashMap<Entity, SeenDistances>,
+    /// Finished bakes whose depths are still on their way back from the GPU.
+    pending_seen: Vec<(Entity, PendingDepths)>,
 }
 
 /// World bounds of every mesh entity (a directional light's shadow frustum covers them).
@@ -222,6 +221,8 @@ impl Renderer {
             profiler,
             warned_lights: false,
             bakes_done: 0,
+            seen: HashMap::new(),
+            pending_seen: Vec::new(),
         })
     }
 
@@ -561,15 +562,50 @@ impl Renderer {
             // One preparation serves the probe's steps: nothing else writes the draws in
             // between.
             let slot = self.probe_slot(world, *entity)?;
-            let inputs = self.bake_inputs(gpu, world, assets, settings, slot)?;
+            let inputs = self.bake_inputs(gpu, world, assets, slot);
             for step in 0..probe_bake::BAKE_STEPS {
-                self.record_bake_step(gpu, world, &inputs, *entity, slot, step)?;
+                self.record_bake_step(gpu, world, &inputs, settings, *entity, slot, step)?;
             }
             // One probe at a time: the face views are reused by the next bake.
             gpu.wait_idle();
         }
+        self.poll_seen()?;
         progress(which.len(), which.len(), "");
         Ok(())
+    }
+
+    /// What the bound bake of `probe` saw, once known (after its bake's depths arrived,
+    /// or from its bake file).
+    pub fn seen(&self, probe: Entity) -> Option<&SeenDistances> {
+        self.seen.get(&probe)
+    }
+
+    /// Records what the bake of `probe` loaded from a file saw.
+    pub fn set_seen(&mut self, probe: Entity, seen: SeenDistances) {
+        self.pending_seen.retain(|(e, _)| *e != probe);
+        self.seen.insert(probe, seen);
+    }
+
+    /// Takes in the depths of finished bakes that have arrived. Returns whether none is
+    /// still on its way (natively, after a wait for the GPU, never; in the browser, ask
+    /// again on a later frame).
+    pub fn poll_seen(&mut self) -> Result<bool> {
+        let mut still = Vec::new();
+        for (probe, mut pending) in std::mem::take(&mut self.pending_seen) {
+            match pending.try_finish() {
+                Some(seen) => {
+                    self.seen.insert(probe, seen?);
+                }
+                None => still.push((probe, pending)),
+            }
+        }
+        self.pending_seen = still;
+        Ok(self.pending_seen.is_empty())
+    }
+
+    /// Whether the depths of `probe`'s latest bake are still on their way.
+    pub fn seen_pending(&self, probe: Entity) -> bool {
+        self.pending_seen.iter().any(|(e, _)| *e == probe)
     }
 
     /// Records and submits step `step` (of `probe_bake::BAKE_STEPS`) of a re-bake of the
@@ -594,8 +630,8 @@ impl Renderer {
             .probes
             .spare_slot()
             .ok_or_else(|| EngineError::Device("the probe atlas has no spare slot".into()))?;
-        let inputs = self.bake_inputs(gpu, world, assets, settings, spare)?;
-        self.record_bake_step(gpu, world, &inputs, probe, spare, step)?;
+        let inputs = self.bake_inputs(gpu, world, assets, spare);
+        self.record_bake_step(gpu, world, &inputs, settings, probe, spare, step)?;
         if step + 1 == probe_bake::BAKE_STEPS {
             self.probes.swap_in(probe, spare);
             return Ok(Some(spare));
@@ -603,29 +639,16 @@ impl Renderer {
         Ok(None)
     }
 
-    /// What a bake into atlas slot `slot` draws: the draws, each with that slot's probe
-    /// alone as its probe (for its shadows), and the lights (no shadow maps in a bake).
-    fn bake_inputs(
-        &mut self,
-        gpu: &Gpu,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
-        slot: u32,
-    ) -> Result<BakeInputs> {
-        let lights: Vec<GpuLight> = self
-            .scene_lights(world)
-            .iter()
-            .map(|(l, g)| GpuLight::new(l, g, None))
-            .collect();
-        let draws = self
-            .scene
-            .prepare(&gpu.device, &gpu.queue, world, assets, ProbeChoice::Only(slot), &lights);
-        Ok(BakeInputs {
-            draws,
-            lights,
-            settings: *settings,
-        })
+    /// What a bake into atlas slot `slot` draws (`BakeInputs::gather`, which the bake
+    /// key hashes too), uploaded.
+    fn bake_inputs(&mut self, gpu: &Gpu, world: &World, assets: &crate::assets::Assets, slot: u32) -> BakeInputs {
+        if world.query::<&Light>().iter().count() > MAX_LIGHTS && !self.warned_lights {
+            log::warn!("more than {MAX_LIGHTS} lights in the scene; only the first {MAX_LIGHTS} are used");
+            self.warned_lights = true;
+        }
+        let mut inputs = BakeInputs::gather(world, assets, slot, true);
+        self.scene.upload(&gpu.device, &gpu.queue, assets, &mut inputs.draws);
+        inputs
     }
 
     /// The atlas slot of the probe on entity `probe`.
@@ -640,11 +663,13 @@ impl Renderer {
     }
 
     /// Step `step` of the bake of `probe` into atlas slot `slot`.
+    #[allow(clippy::too_many_arguments)]
     fn record_bake_step(
         &mut self,
         gpu: &Gpu,
         world: &World,
         inputs: &BakeInputs,
+        settings: &RenderSettings,
         probe: Entity,
         slot: u32,
         step: u32,
@@ -660,12 +685,16 @@ impl Renderer {
             scene: &self.scene,
             draws: &inputs.draws,
             lights: &inputs.lights,
-            settings: &inputs.settings,
+            settings,
         };
         self.probe_bake
             .bake_step(&ctx, &self.probes, &self.environment, &desc, slot, step)?;
         if step + 1 == probe_bake::BAKE_STEPS {
             self.bakes_done += 1;
+            if let Some(depths) = self.probe_bake.read_depths(&gpu.device, &gpu.queue) {
+                self.pending_seen.retain(|(e, _)| *e != probe);
+                self.pending_seen.push((probe, depths));
+            }
         }
         Ok(())
     }

@@ -234,6 +234,7 @@ impl PlanarReflectionPass {
                 color: &target.color_view,
                 depth: &target.depth,
                 clear: [0.0; 4],
+                keep_depth: false,
             },
             ForwardView {
                 view: &self.view,

@@ -23,6 +23,40 @@ pub const PREFILTER_SAMPLES: u32 = 64;
 /// Texels per workgroup edge (`@workgroup_size(8, 8, 1)` in the shader).
 const WORKGROUP: u32 = 8;
 
+/// The parameters of blur level `level` of a cube of edge `size` (from level - 1).
+fn blur_level(size: u32, level: u32) -> PrefilterUniforms {
+    PrefilterUniforms {
+        sample_count: 1,
+        roughness: 0.0,
+        source_size: size as f32,
+        target_size: (size >> level).max(1),
+    }
+}
+
+/// The parameters of prefiltered radiance level `mip` of `mips`, of edge `face_size`
+/// >> mip, from a baked cube of edge `source_size`: roughness rises linearly to 1.
+fn radiance_level(source_size: u32, face_size: u32, mips: u32, mip: u32) -> PrefilterUniforms {
+    let roughness = if mips > 1 { mip as f32 / (mips - 1) as f32 } else { 0.0 };
+    PrefilterUniforms {
+        sample_count: PREFILTER_SAMPLES,
+        roughness,
+        source_size: source_size as f32,
+        target_size: (face_size >> mip).max(1),
+    }
+}
+
+/// Every parameter block one probe bake of edge `size` with `mips` radiance levels
+/// writes, in dispatch order (the transmittance's blur, the baked cube's blur, the
+/// radiance levels): the bake key hashes them (`bake_key.rs`).
+pub fn bake_parameters(size: u32, mips: u32) -> Vec<PrefilterUniforms> {
+    let chain = super::probes::full_chain(size);
+    let blur = (1..chain).map(|level| blur_level(size, level));
+    blur.clone()
+        .chain(blur)
+        .chain((0..mips).map(|mip| radiance_level(size, size, mips, mip)))
+        .collect()
+}
+
 pub struct PrefilterPass {
     layout: wgpu::BindGroupLayout,
     downsample: wgpu::ComputePipeline,
@@ -214,12 +248,7 @@ impl PrefilterPass {
         let size = texture.width();
         (1..texture.mip_level_count())
             .map(|level| {
-                params.push(PrefilterUniforms {
-                    sample_count: 1,
-                    roughness: 0.0,
-                    source_size: size as f32,
-                    target_size: (size >> level).max(1),
-                });
+                params.push(blur_level(size, level));
                 LevelJob {
                     source: Self::cube_level(texture, base_layer, level - 1, 1),
                     target: Self::faces_level(texture, base_layer, level),
@@ -246,17 +275,7 @@ impl PrefilterPass {
         let blur = Self::blur_chain(baked, 0, &mut params);
         let prefilter: Vec<LevelJob> = (0..atlas.mips)
             .map(|mip| {
-                let roughness = if atlas.mips > 1 {
-                    mip as f32 / (atlas.mips - 1) as f32
-                } else {
-                    0.0
-                };
-                params.push(PrefilterUniforms {
-                    sample_count: PREFILTER_SAMPLES,
-                    roughness,
-                    source_size: size as f32,
-                    target_size: (atlas.face_size >> mip).max(1),
-                });
+                params.push(radiance_level(size, atlas.face_size, atlas.mips, mip));
                 LevelJob {
                     source: Self::cube_level(baked, 0, 0, baked.mip_level_count()),
                     target: Self::faces_level(&atlas.radiance, slot * 6, mip),

@@ -21,8 +21,8 @@ use super::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantSt
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::prefilter::PrefilterPass;
 use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
-use super::target::texture_2d;
-use super::uniforms::{FrameUniforms, GpuProbe, ProbeUniforms};
+use super::target::PendingRead;
+use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
 use super::variant::{FrameFeatures, FrameVariant};
 use crate::components::{Mobility, ReflectionProbe, ShadowRole};
 use crate::error::Result;
@@ -53,14 +53,19 @@ pub fn face_view(face: usize, c: Vec3) -> Mat4 {
 }
 
 /// Near and far planes of the face cameras.
-const FACE_NEAR: f32 = 0.02;
-const FACE_FAR: f32 = 500.0;
+pub const FACE_NEAR: f32 = 0.02;
+pub const FACE_FAR: f32 = 500.0;
 
 struct Scratch {
     size: u32,
     cube: wgpu::Texture,
-    depth: wgpu::TextureView,
+    /// One depth layer per face drawn: transmittance faces 0-5, radiance faces 6-11. Kept
+    /// to the end of the bake, when they are read back as what the bake point saw.
+    depths: wgpu::Texture,
 }
+
+/// Depth layers of a bake: six transmittance faces, then six radiance faces.
+pub const DEPTH_LAYERS: u32 = 12;
 
 pub struct ProbeBakePass {
     forward: ForwardPass,
@@ -125,15 +130,21 @@ impl ProbeBakePass {
                     | wgpu::TextureUsages::STORAGE_BINDING,
                 view_formats: &[],
             });
-            let depth = texture_2d(
-                device,
-                "probe bake depth",
-                (size, size),
-                DEPTH_FORMAT,
-                wgpu::TextureUsages::RENDER_ATTACHMENT,
-            )
-            .create_view(&Default::default());
-            self.scratch = Some(Scratch { size, cube, depth });
+            let depths = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("probe bake depths"),
+                size: wgpu::Extent3d {
+                    width: size,
+                    height: size,
+                    depth_or_array_layers: DEPTH_LAYERS,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: DEPTH_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            self.scratch = Some(Scratch { size, cube, depths });
         }
         self.scratch.as_ref().expect("just created")
     }
@@ -143,6 +154,13 @@ impl ProbeBakePass {
     /// being baked), no shadow maps, never a debug view.
     pub const RADIANCE_FRAME: FrameVariant = FrameVariant {
         features: FrameFeatures::LC_SHADOWS.union(FrameFeatures::LOCAL_CORRECTION),
+        pcf_radius: 0,
+        debug_view: crate::settings::DebugView::None,
+    };
+
+    /// The transmittance bake's shader features: none (it writes the boundary's tint).
+    pub const TRANSMITTANCE_FRAME: FrameVariant = FrameVariant {
+        features: FrameFeatures::empty(),
         pcf_radius: 0,
         debug_view: crate::settings::DebugView::None,
     };
@@ -170,29 +188,19 @@ impl ProbeBakePass {
         step: u32,
     ) -> Result<()> {
         let (device, queue, draws, settings) = (ctx.device, ctx.queue, ctx.draws, ctx.settings);
-        let c = probe.bake_position;
-        let proj = glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR);
-        for (face, view) in self.faces.iter().enumerate() {
-            view.write(
-                queue,
-                &FrameUniforms::new(proj * face_view(face, c), c, settings, ctx.lights),
-            );
+        for (view, uniforms) in self.faces.iter().zip(face_uniforms(probe, settings, ctx.lights)) {
+            view.write(queue, &uniforms);
         }
-        // The probes the bake sees: this one only, in its slot, applying everywhere, so
-        // every baked surface is shadowed through its transmittance.
-        let only_this = GpuProbe::new(probe, atlas.transmittance_mips()).everywhere();
         queue.write_buffer(
             &self.bake_probe_uniforms,
             0,
-            bytemuck::bytes_of(&ProbeUniforms::new([(slot, only_this)])),
+            bytemuck::bytes_of(&bake_probe_uniforms(probe, slot, atlas.transmittance_mips())),
         );
         let bake_environment = environment.bake_bind_group(device, atlas, &self.bake_probe_uniforms);
 
-        let visible = |d: &DrawItem| d.mobility == Mobility::Static && !probe.hidden.contains(&d.entity);
-        // Transmittance: the boundary seen from C (interior objects are left to the
-        // shadow maps); where no surface is seen, the clear value 1: light passes.
-        let boundary = |d: &DrawItem| visible(d) && d.shadow_role == ShadowRole::Boundary;
-        let transmittance_frame = FrameVariant::default();
+        let visible = |d: &DrawItem| bakes(probe, d);
+        let boundary = |d: &DrawItem| bakes_boundary(probe, d);
+        let transmittance_frame = Self::TRANSMITTANCE_FRAME;
         if step < 6 {
             self.transmittance
                 .prepare_variants(device, transmittance_frame, draws, boundary)?;
@@ -206,13 +214,12 @@ impl ProbeBakePass {
             label: Some("probe bake"),
         });
         let scratch = self.scratch(device, size);
-        let (cube, depth) = (scratch.cube.clone(), scratch.depth.clone());
+        let (cube, depths) = (scratch.cube.clone(), scratch.depths.clone());
         let faces = CubeFaces {
             ctx,
             views: &self.faces,
-            depth: &depth,
+            depths: &depths,
         };
-        let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
         match step {
             0..6 => faces.record(
                 &mut encoder,
@@ -222,7 +229,8 @@ impl ProbeBakePass {
                 FaceTarget {
                     texture: &atlas.transmittance,
                     slot,
-                    clear: [1.0; 4],
+                    clear: TRANSMITTANCE_CLEAR,
+                    depth_layer: step,
                 },
                 boundary,
             ),
@@ -238,7 +246,8 @@ impl ProbeBakePass {
                 FaceTarget {
                     texture: &cube,
                     slot: 0,
-                    clear: sky.extend(1.0).into(),
+                    clear: radiance_clear(settings),
+                    depth_layer: step - 1,
                 },
                 visible,
             ),
@@ -250,24 +259,153 @@ impl ProbeBakePass {
         queue.submit([encoder.finish()]);
         Ok(())
     }
+
+    /// Starts reading back the depth layers of the bake that just finished (after its
+    /// last step): what its bake point saw, for the bake key (`bake_key.rs`).
+    pub fn read_depths(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<PendingDepths> {
+        let scratch = self.scratch.as_ref()?;
+        Some(PendingDepths {
+            size: scratch.size,
+            reads: (0..DEPTH_LAYERS)
+                .map(|layer| Some(PendingRead::start(device, queue, &scratch.depths, layer, 0, 4)))
+                .collect(),
+            layers: vec![Vec::new(); DEPTH_LAYERS as usize],
+        })
+    }
+}
+
+/// The depth layers of a finished bake on their way to the CPU (the browser maps them
+/// on its event loop, so a caller may have to ask on a later frame).
+pub struct PendingDepths {
+    size: u32,
+    reads: Vec<Option<PendingRead>>,
+    layers: Vec<Vec<f32>>,
+}
+
+impl PendingDepths {
+    /// The bake point's distances once every layer has arrived; None before.
+    pub fn try_finish(&mut self) -> Option<Result<crate::bake_key::SeenDistances>> {
+        for (read, layer) in self.reads.iter_mut().zip(&mut self.layers) {
+            let Some(pending) = read else { continue };
+            match pending.try_finish()? {
+                Ok(bytes) => {
+                    *layer = bytemuck::pod_collect_to_vec(&bytes);
+                    *read = None;
+                }
+                Err(e) => return Some(Err(e)),
+            }
+        }
+        let layers = std::mem::take(&mut self.layers);
+        Some(Ok(crate::bake_key::SeenDistances::from_depths(
+            self.size, FACE_NEAR, FACE_FAR, &layers,
+        )))
+    }
+
+    /// Natively: waits for the layers.
+    pub fn wait(mut self, gpu: &crate::gpu::Gpu) -> Result<crate::bake_key::SeenDistances> {
+        gpu.wait_idle();
+        self.try_finish().unwrap_or_else(|| {
+            Err(crate::error::EngineError::Readback(
+                "the depth map did not finish".into(),
+            ))
+        })
+    }
 }
 
 /// Steps of a bake (see [`ProbeBakePass::bake_step`]).
 pub const BAKE_STEPS: u32 = 14;
+
+/// The transmittance cube's clear value: where no boundary surface is seen, light passes.
+pub const TRANSMITTANCE_CLEAR: [f32; 4] = [1.0; 4];
+
+/// The radiance cube's clear value: the ambient sky, where the bake point sees out.
+pub fn radiance_clear(settings: &crate::settings::RenderSettings) -> [f32; 4] {
+    (Vec3::from(settings.ambient.sky) * settings.ambient.intensity)
+        .extend(1.0)
+        .into()
+}
+
+/// The projection of the face cameras.
+pub fn face_projection() -> Mat4 {
+    glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR)
+}
+
+/// The uniforms of the six face views of `probe`'s bake, lit by `lights` and the
+/// settings' ambient.
+pub fn face_uniforms(
+    probe: &ReflectionProbe,
+    settings: &crate::settings::RenderSettings,
+    lights: &[GpuLight],
+) -> [FrameUniforms; 6] {
+    let c = probe.bake_position;
+    std::array::from_fn(|face| FrameUniforms::new(face_projection() * face_view(face, c), c, settings, lights))
+}
+
+/// The probe uniforms of a bake: `probe` alone, in `slot`, applying everywhere, so every
+/// baked surface is shadowed through its own transmittance.
+pub fn bake_probe_uniforms(probe: &ReflectionProbe, slot: u32, transmittance_mips: u32) -> ProbeUniforms {
+    ProbeUniforms::new([(slot, GpuProbe::new(probe, transmittance_mips).everywhere())])
+}
+
+/// Whether `probe`'s radiance bake draws `d`: static and not hidden from the probe.
+pub fn bakes(probe: &ReflectionProbe, d: &DrawItem) -> bool {
+    d.mobility == Mobility::Static && !probe.hidden.contains(&d.entity)
+}
+
+/// Whether `probe`'s transmittance bake draws `d`: the room's boundary seen from C
+/// (interior objects are left to the shadow maps).
+pub fn bakes_boundary(probe: &ReflectionProbe, d: &DrawItem) -> bool {
+    bakes(probe, d) && d.shadow_role == ShadowRole::Boundary
+}
+
+/// What the bake of one probe draws: the draws, each with the bake's slot alone as its
+/// probe, and the lights (no shadow maps in a bake). Built on the CPU: the bake uploads
+/// it, and the bake key hashes it.
+pub struct BakeInputs {
+    pub draws: Vec<DrawItem>,
+    pub lights: Vec<GpuLight>,
+}
+
+impl BakeInputs {
+    /// The bake inputs of `world` for a bake into atlas slot `slot`; with `lit` false,
+    /// without its lights (the key of the geometry alone).
+    pub fn gather(world: &hecs::World, assets: &crate::assets::Assets, slot: u32, lit: bool) -> Self {
+        let lights: Vec<GpuLight> = if lit {
+            world
+                .query::<(&crate::components::Light, &crate::components::GlobalTransform)>()
+                .iter()
+                .take(super::uniforms::MAX_LIGHTS)
+                .map(|(l, g)| GpuLight::new(l, g, None))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut draws = super::gpu_scene::draw_list(world, assets, super::reach::ProbeChoice::Only(slot), &lights);
+        // Both bake passes read the same draw uniforms; the transmittance pass reads a
+        // subset of what the radiance pass reads.
+        for d in &mut draws {
+            let key = super::variant::VariantKey::new(ProbeBakePass::RADIANCE_FRAME, d.material);
+            d.uniforms = d.uniforms.as_read_by(&key);
+        }
+        BakeInputs { draws, lights }
+    }
+}
 
 /// What every face draw of a bake shares: the pass context, the six face views, the
 /// depth buffer.
 struct CubeFaces<'a> {
     ctx: &'a PassContext<'a>,
     views: &'a [ViewBinding],
-    depth: &'a wgpu::TextureView,
+    depths: &'a wgpu::Texture,
 }
 
-/// Mip 0 of cube `slot` of `texture`, cleared to `clear`.
+/// Mip 0 of cube `slot` of `texture`, cleared to `clear`, with its depth in layer
+/// `depth_layer` of the bake's depths.
 struct FaceTarget<'a> {
     texture: &'a wgpu::Texture,
     slot: u32,
     clear: [f32; 4],
+    depth_layer: u32,
 }
 
 impl CubeFaces<'_> {
@@ -283,13 +421,21 @@ impl CubeFaces<'_> {
         select: impl Fn(&DrawItem) -> bool,
     ) {
         let color = ProbeAtlas::face_view(target.texture, target.slot, face as u32, 0);
+        let depth = self.depths.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("probe bake face depth"),
+            dimension: Some(wgpu::TextureViewDimension::D2),
+            base_array_layer: target.depth_layer,
+            array_layer_count: Some(1),
+            ..Default::default()
+        });
         pass.record(
             self.ctx,
             encoder,
             ForwardTarget {
                 color: &color,
-                depth: self.depth,
+                depth: &depth,
                 clear: target.clear,
+                keep_depth: true,
             },
             ForwardView {
                 view: &self.views[face],

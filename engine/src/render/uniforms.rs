@@ -50,10 +50,23 @@ impl GpuLight {
                 inner_deg.to_radians().cos(),
             ),
         };
+        // What a kind's shading does not read is zero, so the bytes (and the bake key,
+        // which hashes them) change only with what lights the scene: a directional
+        // light has no position, a point light no direction.
+        let position = if kind == LIGHT_DIRECTIONAL {
+            Vec3::ZERO
+        } else {
+            global.translation()
+        };
+        let direction = if kind == LIGHT_POINT {
+            Vec3::ZERO
+        } else {
+            global.forward()
+        };
         GpuLight {
-            position: global.translation().into(),
+            position: position.into(),
             kind,
-            direction: global.forward().into(),
+            direction: direction.into(),
             range,
             radiance: radiance.into(),
             cos_outer,
@@ -149,6 +162,37 @@ pub struct DrawUniforms {
 }
 
 impl DrawUniforms {
+    /// These uniforms as the pipeline of variant `key` reads them: what the variant
+    /// compiles out is zero. The bake uploads its draws this way and its key hashes them
+    /// (`bake_key.rs`), so editing a value the bake's shader never reads (the IOR of a
+    /// surface the bake draws without refraction) leaves the bake current. A field not
+    /// named here is kept: as far as the key knows, it is read.
+    pub fn as_read_by(mut self, key: &super::variant::VariantKey) -> Self {
+        use super::variant::{FrameFeatures as F, MaterialFeatures as M};
+        let (frame, material) = (key.frame.features, key.material);
+        // The IOR and dispersion bend refraction only (VariantKey clears TRANSMISSION
+        // and DISPERSION without LC_REFRACTION).
+        let refracts = frame.contains(F::LC_REFRACTION) && material.contains(M::TRANSMISSION);
+        if !refracts {
+            self.ior = 0.0;
+        }
+        if !(refracts && material.contains(M::DISPERSION)) {
+            self.dispersion = 0.0;
+        }
+        // Scales the normal map's tangent-space xy: nothing without a normal map.
+        if !material.contains(M::NORMAL_TEXTURE) {
+            self.normal_scale = 0.0;
+        }
+        // Places texture coordinates: nothing without a texture.
+        if !material.intersects(M::BASE_COLOR_TEXTURE | M::NORMAL_TEXTURE | M::EMISSIVE_TEXTURE) {
+            self.world_uv_tile = 0.0;
+        }
+        if !material.contains(M::PINNED_PROBE) {
+            self.pinned_probe = 0;
+        }
+        self
+    }
+
     pub fn new(model: &Mat4, material: &Material, reach: &DrawReach) -> Self {
         let normal = Mat3::from_mat4(*model).inverse().transpose();
         let col = |v: Vec3| [v.x, v.y, v.z, 0.0];

@@ -141,8 +141,10 @@ impl App {
             &engine::probe_cache::bake_dir(&scene.path),
             false,
         )?;
-        for (_, probe) in engine::render::scene_probes(&scene.world) {
-            self.editor.mark_baked(&probe.name);
+        for (entity, probe) in engine::render::scene_probes(&scene.world) {
+            if let Some(seen) = renderer.seen(entity) {
+                self.editor.mark_baked(&probe.name, seen.clone());
+            }
         }
         let egui = EguiLayer::new(&win.window, &win.gpu.device, win.ui_format());
         Ok(EditorWindow {
@@ -332,14 +334,17 @@ fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: &engine::gp
         // Staged: the viewport keeps the old bake until the new one is complete.
         let finished = renderer.rebake_step(gpu, &scene.world, &scene.assets, &scene.settings, *entity, job.step)?;
         job.step += 1;
-        if let Some(slot) = finished {
+        if finished.is_some() {
             job.probe += 1;
             job.step = 0;
             gpu.wait_idle();
-            let hash = engine::bake_hash::probe_hash(&scene.world, &scene.assets, &scene.settings, probe);
+            renderer.poll_seen()?;
+            let judge = engine::bake_key::BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
             let dir = engine::probe_cache::bake_dir(&scene.path);
-            engine::probe_cache::save_probe(renderer, gpu, slot, &name, hash, &dir)?;
-            editor.mark_baked(&name);
+            engine::probe_cache::save_probe(renderer, gpu, &judge, (*entity, probe), &dir)?;
+            if let Some(seen) = renderer.seen(*entity) {
+                editor.mark_baked(&name, seen.clone());
+            }
         }
     }
     Ok(())

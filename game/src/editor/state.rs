@@ -5,7 +5,7 @@
 
 use super::document::{Document, EditGroup, Field};
 use anyhow::{Context, Result};
-use engine::bake_hash::probe_hash;
+use engine::bake_key::{BakeJudge, SeenDistances};
 use engine::components::{Name, Parent};
 use engine::hecs::Entity;
 use engine::render::scene_probes;
@@ -56,8 +56,9 @@ pub struct Editor {
     /// The viewport's shading view (not part of the scene file).
     pub debug_view: engine::settings::DebugView,
     pub debug_image: DebugImage,
-    /// Per probe name: the hash of the scene its bake in the atlas was made from.
-    pub baked: HashMap<String, u64>,
+    /// Per probe name: the key of the scene its bake in the atlas was made from, and
+    /// what that bake's point saw (what the key is judged against).
+    pub baked: HashMap<String, (u64, SeenDistances)>,
     /// Probes whose bake no longer matches the scene.
     pub stale: Vec<String>,
     pub bake_job: Option<BakeJob>,
@@ -139,27 +140,30 @@ impl Editor {
         }
     }
 
-    /// Recomputes which probes' bakes are out of date (their hash covers the static
-    /// scene, lights, ambient and the probe itself, and ignores dynamic entities).
+    /// Recomputes which probes' bakes are out of date: the bake key (`engine::bake_key`)
+    /// of the scene now, judged against what each bake saw, differs from its bake's.
     pub fn update_stale(&mut self) {
         let scene = &self.scene;
+        let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
         self.stale = scene_probes(&scene.world)
             .into_iter()
-            .filter(|(_, p)| {
-                self.baked.get(&p.name) != Some(&probe_hash(&scene.world, &scene.assets, &scene.settings, p))
+            .filter(|(_, p)| match self.baked.get(&p.name) {
+                Some((key, seen)) => judge.key(p, seen).full != *key,
+                None => true,
             })
             .map(|(_, p)| p.name)
             .collect();
     }
 
-    /// Records that `probe`'s bake now matches the current scene.
-    pub fn mark_baked(&mut self, probe: &str) {
+    /// Records that `probe`'s bake, whose point saw `seen`, now matches the scene.
+    pub fn mark_baked(&mut self, probe: &str, seen: SeenDistances) {
         if let Some((_, p)) = scene_probes(&self.scene.world)
             .into_iter()
             .find(|(_, p)| p.name == probe)
         {
-            let hash = probe_hash(&self.scene.world, &self.scene.assets, &self.scene.settings, &p);
-            self.baked.insert(p.name, hash);
+            let judge = BakeJudge::new(&self.scene.world, &self.scene.assets, &self.scene.settings);
+            let key = judge.key(&p, &seen).full;
+            self.baked.insert(p.name, (key, seen));
         }
         self.update_stale();
     }
@@ -322,8 +326,9 @@ mod tests {
     #[test]
     fn moving_a_static_wall_makes_bakes_stale_and_a_dynamic_object_does_not() {
         let mut ed = level();
+        // Bakes that saw everything: every static draw is in their keys.
         for name in ["hall_probe", "alcove_probe", "ice_probe"] {
-            ed.mark_baked(name);
+            ed.mark_baked(name, SeenDistances::unobstructed(32));
         }
         assert!(ed.stale.is_empty(), "{:?}", ed.stale);
         let sled = ed.index_of("sled_ring").unwrap();

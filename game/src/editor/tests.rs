@@ -218,8 +218,8 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
             |_, _, _| {},
         )
         .unwrap();
-    for (_, p) in engine::render::scene_probes(&ed.scene.world) {
-        ed.mark_baked(&p.name);
+    for (e, p) in engine::render::scene_probes(&ed.scene.world) {
+        ed.mark_baked(&p.name, renderer.seen(e).expect("baked").clone());
     }
     let hall = engine::render::scene_probes(&ed.scene.world)
         .iter()
@@ -255,7 +255,10 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
     assert_eq!(renderer.bakes_done, bakes, "no bake for a dynamic edit");
 
     edit(&mut ed, &mut renderer, "wall_north", 0.6);
-    assert!(ed.stale.contains(&"hall_probe".to_string()), "{:?}", ed.stale);
+    // The hall's and the ice sculpture's bake points see the hall's north wall; the
+    // alcove's, behind the shut door, does not: its bake stays current.
+    assert_eq!(ed.stale, ["hall_probe", "ice_probe"]);
+    let stale = ed.stale.len();
     ed.request_rebake();
     let mut frames = 0;
     let mut frame_ms = Vec::new();
@@ -268,17 +271,17 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
     }
     frame_ms.sort_by(f64::total_cmp);
     eprintln!(
-        "re-bake of 3 probes over {frames} frames: bake work per frame median {:.1} ms, max {:.1} ms",
+        "re-bake of {stale} probes over {frames} frames: bake work per frame median {:.1} ms, max {:.1} ms",
         frame_ms[frame_ms.len() / 2],
         frame_ms[frame_ms.len() - 1]
     );
     let steps = engine::render::probe_bake::BAKE_STEPS as usize;
     assert!(
-        frames >= 3 * steps / super::BAKE_STEPS_PER_FRAME as usize,
+        frames >= stale * steps / super::BAKE_STEPS_PER_FRAME as usize,
         "spread over {frames} frames"
     );
     assert!(ed.stale.is_empty(), "{:?}", ed.stale);
-    assert_eq!(renderer.bakes_done, bakes + 3);
+    assert_eq!(renderer.bakes_done, bakes + stale);
     assert_ne!(bake(&renderer), before, "the moved wall is in the new bake");
     // The bakes went where `play` looks for them.
     let dir = engine::probe_cache::bake_dir(&path);

@@ -1,0 +1,739 @@
+//! The bake key against the bake itself. For many random edits of a scene — every kind
+//! of field of lights, materials, probes, switch states, transforms and settings,
+//! including ones that must not matter (exposure, tone mapping, dynamic entities,
+//! cameras) — each probe is baked before and after on the GPU, and the judgement of its
+//! old bake must say "stale" exactly when the new bake's bytes differ. Run on Frost Hall
+//! and on generated rooms; the hand-picked field hash the engine used before fails the
+//! same test (it judges a changed bake current).
+
+use engine::bake_key::{BakeJudge, Fnv, SeenDistances};
+use engine::components::{
+    Camera, GlobalTransform, Hidden, Light, LightKind, Material, MeshHandle, Mobility, ReflectionProbe, ShadowRole,
+    Switchable, Transform,
+};
+use engine::glam::{Quat, Vec3};
+use engine::hecs::Entity;
+use engine::render::target::OffscreenTarget;
+use engine::render::{scene_probes, ProbeTexture, Renderer};
+use engine::scene::{parse_scene, Scene, SceneFile};
+use engine::settings::{Kind, SETTINGS};
+use scene_tests::require_gpu;
+
+/// A small deterministic generator (xorshift64*): the edits are the same every run.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+    fn unit(&mut self) -> f32 {
+        (self.next() >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+    /// A factor away from 1 (0.5–0.8 or 1.25–2): an edit large enough to show.
+    fn factor(&mut self) -> f32 {
+        if self.below(2) == 0 {
+            self.range(0.5, 0.8)
+        } else {
+            self.range(1.25, 2.0)
+        }
+    }
+    fn offset(&mut self, size: f32) -> Vec3 {
+        Vec3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0)).normalize_or_zero() * size
+    }
+}
+
+/// Each probe's bake: its cubes' bytes and what its bake point saw.
+struct Baked {
+    bytes: Vec<Vec<u8>>,
+    seen: Vec<SeenDistances>,
+}
+
+fn bake(gpu: &engine::gpu::Gpu, scene: &Scene) -> Baked {
+    let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    let probes = renderer.configure_probes(gpu, &scene.world);
+    renderer
+        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    let mut out = Baked {
+        bytes: Vec::new(),
+        seen: Vec::new(),
+    };
+    for (entity, _) in &probes {
+        let slot = renderer.probes.slot(*entity).unwrap();
+        let mut bytes = Vec::new();
+        for which in ProbeTexture::ALL {
+            for level in renderer.probes.download(gpu, slot, which).unwrap().levels {
+                bytes.extend_from_slice(&level);
+            }
+        }
+        out.bytes.push(bytes);
+        out.seen.push(renderer.seen(*entity).unwrap().clone());
+    }
+    out
+}
+
+/// A way of judging bakes: the key of each probe of `scene` judged against `seen`.
+type Judgement = fn(&Scene, &[SeenDistances]) -> Vec<u64>;
+
+fn engine_judgement(scene: &Scene, seen: &[SeenDistances]) -> Vec<u64> {
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
+    scene_probes(&scene.world)
+        .iter()
+        .zip(seen)
+        .map(|((_, p), s)| judge.key(p, s).full)
+        .collect()
+}
+
+/// What the edit did, for the report.
+struct Edit {
+    what: String,
+}
+
+fn mesh_entities(scene: &Scene) -> Vec<(Entity, Mobility)> {
+    let mut out: Vec<(Entity, Mobility)> = scene
+        .world
+        .query::<(Entity, &MeshHandle, Option<&Mobility>)>()
+        .iter()
+        .map(|(e, _, m)| (e, m.copied().unwrap_or_default()))
+        .collect();
+    out.sort_by_key(|(e, _)| e.to_bits());
+    out
+}
+
+fn name_of(scene: &Scene, e: Entity) -> String {
+    scene
+        .world
+        .get::<&engine::components::Name>(e)
+        .map(|n| n.0.clone())
+        .unwrap_or_else(|_| format!("{e:?}"))
+}
+
+fn sorted<Q: engine::hecs::Query>(scene: &Scene) -> Vec<Entity> {
+    let mut v: Vec<Entity> = scene.world.query::<(Entity, Q)>().iter().map(|(e, _)| e).collect();
+    v.sort_by_key(|e| e.to_bits());
+    v
+}
+
+/// One random edit of `scene`, of the kind `kind` picks.
+fn edit(scene: &mut Scene, rng: &mut Rng, kind: usize) -> Edit {
+    let what = match kind {
+        // A light's field.
+        0 => {
+            let lights = sorted::<&Light>(scene);
+            let e = lights[rng.below(lights.len())];
+            let name = name_of(scene, e);
+            let world = &mut scene.world;
+            let mut light = world.get::<&mut Light>(e).unwrap();
+            let field = rng.below(7);
+            match field {
+                0 => {
+                    let c = rng.below(3);
+                    light.color[c] = (light.color[c] * rng.factor()).max(0.05);
+                    format!("light {name}: color[{c}]")
+                }
+                1 => {
+                    light.intensity *= rng.factor();
+                    format!("light {name}: intensity")
+                }
+                2 => {
+                    light.softness = light.softness * rng.factor() + rng.range(0.3, 2.0);
+                    format!("light {name}: softness")
+                }
+                3 => {
+                    light.lc_shadows = !light.lc_shadows;
+                    format!("light {name}: lc_shadows")
+                }
+                4 => {
+                    match &mut light.kind {
+                        LightKind::Directional => light.kind = LightKind::Point { range: 12.0 },
+                        LightKind::Point { range } => *range *= rng.factor(),
+                        LightKind::Spot { outer_deg, .. } => *outer_deg = (*outer_deg * rng.factor()).min(80.0),
+                    }
+                    format!("light {name}: kind parameters")
+                }
+                5 => {
+                    drop(light);
+                    let axis = rng.offset(1.0);
+                    let angle = rng.range(0.1, 0.4);
+                    let mut t = world.get::<&mut Transform>(e).unwrap();
+                    t.rotation = Quat::from_axis_angle(axis, angle) * t.rotation;
+                    format!("light {name}: rotation")
+                }
+                _ => {
+                    drop(light);
+                    let by = {
+                        let size = rng.range(0.3, 1.5);
+                        rng.offset(size)
+                    };
+                    world.get::<&mut Transform>(e).unwrap().translation += by;
+                    format!("light {name}: translation")
+                }
+            }
+        }
+        // A material field of a mesh entity (static or dynamic).
+        1 => {
+            let meshes = mesh_entities(scene);
+            let (e, mobility) = meshes[rng.below(meshes.len())];
+            let name = name_of(scene, e);
+            let mut m = scene.world.get::<&mut Material>(e).unwrap();
+            let field = rng.below(10);
+            let label = match field {
+                0 => {
+                    let c = rng.below(3);
+                    m.base_color[c] = (m.base_color[c] * rng.factor()).clamp(0.02, 1.0);
+                    if m.base_color[c] < 0.03 {
+                        m.base_color[c] = 0.5;
+                    }
+                    format!("base_color[{c}]")
+                }
+                1 => {
+                    m.metallic = 1.0 - m.metallic.clamp(0.0, 1.0) * 0.5;
+                    "metallic".into()
+                }
+                2 => {
+                    m.roughness = (1.0 - m.roughness).clamp(0.05, 0.95);
+                    "roughness".into()
+                }
+                3 => {
+                    let c = rng.below(3);
+                    m.emissive[c] += rng.range(0.5, 2.0);
+                    format!("emissive[{c}]")
+                }
+                4 => {
+                    m.normal_scale *= rng.factor();
+                    "normal_scale".into()
+                }
+                5 => {
+                    m.transmission = if m.transmission > 0.5 { 0.0 } else { 0.8 };
+                    "transmission".into()
+                }
+                6 => {
+                    m.ior *= rng.factor();
+                    "ior".into()
+                }
+                7 => {
+                    m.dispersion += rng.range(0.05, 0.2);
+                    "dispersion".into()
+                }
+                8 => {
+                    m.world_uv_tile = if m.world_uv_tile > 0.0 { 0.0 } else { 1.5 };
+                    "world_uv_tile".into()
+                }
+                _ => {
+                    m.double_sided = !m.double_sided;
+                    "double_sided".into()
+                }
+            };
+            format!("material of {name} ({mobility:?}): {label}")
+        }
+        // A transform of a mesh entity (static or dynamic).
+        2 => {
+            let meshes = mesh_entities(scene);
+            let (e, mobility) = meshes[rng.below(meshes.len())];
+            let name = name_of(scene, e);
+            let mut t = scene.world.get::<&mut Transform>(e).unwrap();
+            let label = match rng.below(3) {
+                0 => {
+                    t.translation += {
+                        let size = rng.range(0.2, 1.0);
+                        rng.offset(size)
+                    };
+                    "translation"
+                }
+                1 => {
+                    t.rotation = Quat::from_axis_angle(rng.offset(1.0), rng.range(0.2, 0.6)) * t.rotation;
+                    "rotation"
+                }
+                _ => {
+                    t.scale *= rng.factor();
+                    "scale"
+                }
+            };
+            format!("transform of {name} ({mobility:?}): {label}")
+        }
+        // A switchable to another state.
+        3 => {
+            let switches = sorted::<&Switchable>(scene);
+            if switches.is_empty() {
+                return edit(scene, rng, 2);
+            }
+            let e = switches[rng.below(switches.len())];
+            let name = name_of(scene, e);
+            let s = (*scene.world.get::<&Switchable>(e).unwrap()).clone();
+            let next = (s.current + 1 + rng.below(s.states.len() - 1)) % s.states.len();
+            engine::systems::set_switch(&mut scene.world, e, next);
+            format!("switch {name} to {}", s.states[next].name)
+        }
+        // A probe's field.
+        4 => {
+            let probes = sorted::<&ReflectionProbe>(scene);
+            let e = probes[rng.below(probes.len())];
+            let mut p = scene.world.get::<&mut ReflectionProbe>(e).unwrap();
+            let name = p.name.clone();
+            let label = match rng.below(5) {
+                0 => {
+                    p.bake_position += {
+                        let size = rng.range(0.1, 0.4);
+                        rng.offset(size)
+                    };
+                    "bake_position"
+                }
+                1 => {
+                    p.proxy.center += {
+                        let size = rng.range(0.1, 0.4);
+                        rng.offset(size)
+                    };
+                    "proxy.center"
+                }
+                2 => {
+                    p.proxy.size *= rng.range(1.05, 1.2);
+                    "proxy.size"
+                }
+                3 => {
+                    p.influence.size *= rng.factor();
+                    "influence.size"
+                }
+                _ => {
+                    p.blend_margin *= rng.factor();
+                    "blend_margin"
+                }
+            };
+            format!("probe {name}: {label}")
+        }
+        // A setting, to another valid value.
+        5 => {
+            let s = &SETTINGS[rng.below(SETTINGS.len())];
+            let settings = &mut scene.settings;
+            match &s.kind {
+                Kind::Bool { get, set } => set(settings, !get(settings)),
+                Kind::Choice { names, get, set } => {
+                    let names = names();
+                    let now = get(settings);
+                    let others: Vec<&str> = names.iter().copied().filter(|n| Some(*n) != now).collect();
+                    set(settings, others[rng.below(others.len())]).unwrap();
+                }
+                _ => {
+                    let value = s.value(settings);
+                    let parts: Vec<String> = value
+                        .split(',')
+                        .map(|v| match v.trim().parse::<f32>() {
+                            Ok(x) if x > 0.0 => format!("{}", (x * rng.factor()).min(60.0)),
+                            Ok(_) => "0.5".to_string(),
+                            Err(_) => v.to_string(),
+                        })
+                        .collect();
+                    let _ = s.apply(settings, &parts.join(","));
+                }
+            }
+            format!("setting {}", s.key)
+        }
+        // A camera.
+        _ => {
+            let cameras = sorted::<&Camera>(scene);
+            let e = cameras[rng.below(cameras.len())];
+            let name = name_of(scene, e);
+            let world = &mut scene.world;
+            if rng.below(2) == 0 {
+                world.get::<&mut Camera>(e).unwrap().fov_y_deg *= rng.range(0.7, 0.9);
+            } else {
+                world.get::<&mut Transform>(e).unwrap().translation += rng.offset(0.5);
+            }
+            format!("camera {name}")
+        }
+    };
+    engine::systems::propagate_transforms(&mut scene.world);
+    Edit { what }
+}
+
+/// What one run of the property found.
+#[derive(Default)]
+struct Findings {
+    /// (edit, probe): the bake changed but was judged current. Never allowed.
+    stale_judged_current: Vec<String>,
+    /// (edit, probe): judged stale, yet baking again changed nothing.
+    needless: Vec<String>,
+    judged: usize,
+    changed: usize,
+    stale: usize,
+}
+
+impl Findings {
+    /// The judgement's contract: a changed bake is never judged current, and a bake
+    /// judged stale nearly always changes. Input keys cannot be exact the other way: an
+    /// input can change a computation whose result is the same for this scene (the LC
+    /// shadows of a point light that no boundary hides from any surface its probe sees
+    /// are all 1, on or off), so a few needless re-bakes are allowed (at most one stale judgement in six), and
+    /// listed.
+    fn assert_holds(&self, what: &str) {
+        assert!(
+            self.stale_judged_current.is_empty(),
+            "{what}: changed bakes judged current: {:#?}",
+            self.stale_judged_current
+        );
+        assert!(
+            self.needless.len() * 6 <= self.stale,
+            "{what}: {} of {} stale judgements needless: {:#?}",
+            self.needless.len(),
+            self.stale,
+            self.needless
+        );
+    }
+}
+
+/// Applies `edits` random edits to fresh copies of the scene `load` makes, bakes before
+/// and after, and compares the judgement with the bytes.
+fn run_property(
+    gpu: &engine::gpu::Gpu,
+    load: &dyn Fn() -> Scene,
+    judgement: Judgement,
+    seed: u64,
+    edits: usize,
+) -> Findings {
+    let base = load();
+    let before = bake(gpu, &base);
+    let keys_before = judgement(&base, &before.seen);
+    let names: Vec<String> = scene_probes(&base.world).into_iter().map(|(_, p)| p.name).collect();
+    let mut rng = Rng(seed);
+    let mut out = Findings::default();
+    for i in 0..edits {
+        let mut scene = load();
+        let kind = i % 7;
+        let edit = edit(&mut scene, &mut rng, kind);
+        let after = bake(gpu, &scene);
+        let keys_after = judgement(&scene, &before.seen);
+        for (p, name) in names.iter().enumerate() {
+            let stale = keys_before[p] != keys_after[p];
+            let changed = before.bytes[p] != after.bytes[p];
+            out.judged += 1;
+            out.changed += changed as usize;
+            out.stale += stale as usize;
+            let line = format!("edit {i} ({}), probe {name}", edit.what);
+            if changed && !stale {
+                out.stale_judged_current.push(line);
+            } else if stale && !changed {
+                out.needless.push(line);
+            }
+        }
+    }
+    out
+}
+
+/// Frost Hall with small probes (the bake's cost, not its logic, scales with them).
+fn frost_hall() -> Scene {
+    let path = "assets/scenes/default.ron";
+    let mut file = scene_tests::scene_file(path);
+    for e in &mut file.entities {
+        if let Some(p) = e.probe.as_mut() {
+            p.resolution = 32;
+            p.mips = None;
+        }
+    }
+    scene_tests::build_scene(path, &file)
+}
+
+/// A generated room: walls with openings, boxes inside and out, a switchable shutter,
+/// a sun and a point light, one or two probes. `seed` picks the layout.
+fn generated_file(seed: u64) -> SceneFile {
+    let mut rng = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    let mut entities = Vec::new();
+    let wall = |name: &str, t: (f32, f32, f32), rot: (f32, f32, f32), s: (f32, f32, f32), c: f32| {
+        format!(
+            "(name: \"{name}\", transform: (translation: ({}, {}, {}), rotation_deg: ({}, {}, {}), scale: ({}, {}, {})), mesh: Some(Primitive(Plane)), material: Some((base_color: Some(({c}, {c}, {c}, 1.0)), roughness: Some(0.9))))",
+            t.0, t.1, t.2, rot.0, rot.1, rot.2, s.0, s.1, s.2
+        )
+    };
+    entities.push(wall("floor", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (8.0, 1.0, 8.0), 0.6));
+    entities.push(wall(
+        "ceiling",
+        (0.0, 3.0, 0.0),
+        (180.0, 0.0, 0.0),
+        (8.0, 1.0, 8.0),
+        0.8,
+    ));
+    entities.push(wall(
+        "wall_neg_z",
+        (0.0, 1.5, -4.0),
+        (90.0, 0.0, 0.0),
+        (8.0, 1.0, 3.0),
+        0.7,
+    ));
+    entities.push(wall(
+        "wall_pos_z",
+        (0.0, 1.5, 4.0),
+        (-90.0, 0.0, 0.0),
+        (8.0, 1.0, 3.0),
+        0.7,
+    ));
+    entities.push(wall(
+        "wall_neg_x",
+        (-4.0, 1.5, 0.0),
+        (0.0, 0.0, -90.0),
+        (3.0, 1.0, 8.0),
+        0.7,
+    ));
+    // The +X wall with a window whose position the seed picks.
+    let z0 = rng.range(-2.5, 1.0);
+    let z1 = z0 + rng.range(1.0, 2.0);
+    entities.push(wall(
+        "wall_pos_x_below",
+        (4.0, 0.5, 0.0),
+        (0.0, 0.0, 90.0),
+        (1.0, 1.0, 8.0),
+        0.7,
+    ));
+    entities.push(wall(
+        "wall_pos_x_above",
+        (4.0, 2.6, 0.0),
+        (0.0, 0.0, 90.0),
+        (0.8, 1.0, 8.0),
+        0.7,
+    ));
+    entities.push(wall(
+        "wall_pos_x_a",
+        (4.0, 1.6, (z0 - 4.0) * 0.5),
+        (0.0, 0.0, 90.0),
+        (1.2, 1.0, z0 + 4.0),
+        0.7,
+    ));
+    entities.push(wall(
+        "wall_pos_x_b",
+        (4.0, 1.6, (z1 + 4.0) * 0.5),
+        (0.0, 0.0, 90.0),
+        (1.2, 1.0, 4.0 - z1),
+        0.7,
+    ));
+    // Boxes inside (static and dynamic) and one outside, beyond the window.
+    for i in 0..3 + rng.below(3) {
+        let (x, z) = (rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
+        let s = rng.range(0.3, 0.8);
+        let mobility = if i % 3 == 2 { "Dynamic" } else { "Static" };
+        let role = if i % 2 == 0 { "Interior" } else { "Boundary" };
+        entities.push(format!(
+            "(name: \"box_{i}\", mobility: {mobility}, shadow_role: Some({role}), transform: (translation: ({x}, {}, {z}), scale: ({s}, {s}, {s})), mesh: Some(Primitive(Cube)), material: Some((base_color: Some(({}, {}, {}, 1.0)), metallic: Some({}), roughness: Some({}))))",
+            s * 0.5,
+            rng.range(0.2, 0.9),
+            rng.range(0.2, 0.9),
+            rng.range(0.2, 0.9),
+            rng.range(0.0, 1.0),
+            rng.range(0.1, 0.9)
+        ));
+    }
+    entities.push(format!(
+        "(name: \"outside\", transform: (translation: ({}, 1.5, {}), scale: (1.0, 3.0, 1.0)), mesh: Some(Primitive(Cube)), material: Some((base_color: Some((0.9, 0.5, 0.2, 1.0)))))",
+        rng.range(7.0, 10.0),
+        (z0 + z1) * 0.5 + rng.range(-1.0, 1.0)
+    ));
+    entities.push(format!(
+        "(name: \"shutter\", transform: (translation: (4.05, 1.6, {})), mesh: Some(Primitive(Cube)), material: Some((base_color: Some((0.5, 0.4, 0.3, 1.0)))), switch: Some((states: [(name: \"open\", transform: Some((translation: (4.05, 1.6, {}), scale: (0.05, 1.2, {})))), (name: \"closed\", transform: Some((translation: (4.05, 1.6, {}), scale: (0.05, 1.2, {}))))], initial: \"open\")))",
+        (z0 + z1) * 0.5,
+        z1 + 0.6,
+        z1 - z0,
+        (z0 + z1) * 0.5,
+        z1 - z0
+    ));
+    entities.push(format!(
+        "(name: \"sun\", transform: (translation: (6.0, 4.0, {}), look_at: Some((0.0, 0.0, 0.0))), light: Some((kind: Directional, color: (1.0, 0.95, 0.9), intensity: 3.0, softness: {})))",
+        rng.range(-2.0, 2.0),
+        rng.range(0.0, 1.0)
+    ));
+    entities.push(format!(
+        "(name: \"lamp\", transform: (translation: ({}, 2.5, {})), light: Some((kind: Point(range: 5.0), color: (1.0, 0.8, 0.6), intensity: 4.0)))",
+        rng.range(-3.0, 0.0),
+        rng.range(-3.0, 3.0)
+    ));
+    let probes = 1 + rng.below(2);
+    for i in 0..probes {
+        let x = if probes == 1 { 0.0 } else { -2.0 + 4.0 * i as f32 };
+        let w = 8.0 / probes as f32;
+        entities.push(format!(
+            "(name: \"probe_{i}\", transform: (translation: ({x}, 1.5, 0.0), scale: ({w}, 3.0, 8.0)), probe: Some((resolution: 32, bake_point: Some(({x}, 1.4, 0.3)))))"
+        ));
+    }
+    entities.push(
+        "(name: \"camera\", transform: (translation: (0.0, 1.6, 3.0), look_at: Some((0.0, 1.0, 0.0))), camera: Some((fov_y_deg: 60.0, near: 0.05, far: 50.0)))".to_string(),
+    );
+    let text = format!(
+        "(settings: (ambient: (sky: (0.3, 0.35, 0.4), ground: (0.1, 0.1, 0.1), intensity: 0.5)), entities: [{}])",
+        entities.join(",\n")
+    );
+    parse_scene(std::path::Path::new("generated.ron"), &text).unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+fn generated(seed: u64) -> Scene {
+    Scene::from_file(
+        &scene_tests::fixture("tests/scenes/generated.ron"),
+        &generated_file(seed),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn report(what: &str, f: &Findings) {
+    eprintln!(
+        "{what}: {} judgements, {} bakes changed, {} judged stale; {} changed bakes judged current, {} needless re-bakes",
+        f.judged,
+        f.changed,
+        f.stale,
+        f.stale_judged_current.len(),
+        f.needless.len()
+    );
+    for line in f.stale_judged_current.iter().take(12) {
+        eprintln!("  changed but judged current: {line}");
+    }
+    for line in f.needless.iter().take(12) {
+        eprintln!("  judged stale, unchanged: {line}");
+    }
+}
+
+const EDITS: usize = 42;
+
+#[test]
+fn frost_hall_bakes_are_stale_exactly_when_baking_again_changes_them() {
+    let gpu = require_gpu!();
+    let f = run_property(&gpu, &frost_hall, engine_judgement, 0x5eed_0001, EDITS);
+    report("Frost Hall", &f);
+    assert!(f.changed > EDITS / 3, "the edits should change bakes: {}", f.changed);
+    f.assert_holds("Frost Hall");
+}
+
+#[test]
+fn generated_rooms_bakes_are_stale_exactly_when_baking_again_changes_them() {
+    let gpu = require_gpu!();
+    let mut all = Findings::default();
+    for seed in 1..=4u64 {
+        let load = move || generated(seed);
+        let f = run_property(&gpu, &load, engine_judgement, 0xabcd_0000 + seed, 21);
+        report(&format!("generated room {seed}"), &f);
+        all.stale_judged_current.extend(f.stale_judged_current);
+        all.needless.extend(f.needless);
+        all.judged += f.judged;
+        all.changed += f.changed;
+        all.stale += f.stale;
+    }
+    report("generated rooms, all", &all);
+    assert!(
+        all.changed > all.judged / 4,
+        "the edits should change bakes: {} of {}",
+        all.changed,
+        all.judged
+    );
+    all.assert_holds("generated rooms");
+}
+
+/// The hash this engine used before (`bake_hash.rs` until this test): a hand-picked list
+/// of fields. Kept here as the wrong implementation the property must catch.
+fn hand_picked_judgement(scene: &Scene, _seen: &[SeenDistances]) -> Vec<u64> {
+    let (world, assets, settings) = (&scene.world, &scene.assets, &scene.settings);
+    scene_probes(world)
+        .iter()
+        .map(|(_, probe)| {
+            let mut parts = Vec::new();
+            for (entity, mesh, material, global, mobility, role) in world
+                .query::<(
+                    Entity,
+                    &MeshHandle,
+                    &Material,
+                    &GlobalTransform,
+                    Option<&Mobility>,
+                    Option<&ShadowRole>,
+                )>()
+                .without::<&Hidden>()
+                .iter()
+            {
+                if mobility.copied().unwrap_or_default() != Mobility::Static || probe.hidden.contains(&entity) {
+                    continue;
+                }
+                let data = assets.mesh(*mesh);
+                let mut h = Fnv::default();
+                h.bytes(bytemuck::cast_slice(&data.vertices))
+                    .bytes(bytemuck::cast_slice(&data.indices));
+                h.f32s(&global.0.to_cols_array());
+                h.f32s(&material.base_color).f32s(&[
+                    material.metallic,
+                    material.roughness,
+                    material.normal_scale,
+                    material.transmission,
+                    material.ior,
+                    material.dispersion,
+                    material.world_uv_tile,
+                ]);
+                h.f32s(&material.emissive).u64(material.double_sided as u64);
+                h.u64((ShadowRole::of(Mobility::Static, role.copied()) == ShadowRole::Boundary) as u64);
+                parts.push(h.finish());
+            }
+            for (light, global) in world.query::<(&Light, &GlobalTransform)>().iter() {
+                let mut h = Fnv::default();
+                match light.kind {
+                    LightKind::Directional => h.u64(0),
+                    LightKind::Point { range } => h.u64(1).f32s(&[range]),
+                    LightKind::Spot {
+                        range,
+                        inner_deg,
+                        outer_deg,
+                    } => h.u64(2).f32s(&[range, inner_deg, outer_deg]),
+                };
+                h.f32s(&light.color).f32s(&[light.intensity]);
+                h.f32s(&global.0.to_cols_array());
+                parts.push(h.finish());
+            }
+            parts.sort_unstable();
+            let mut h = Fnv::default();
+            for p in parts {
+                h.u64(p);
+            }
+            let a = &settings.ambient;
+            h.f32s(&a.sky).f32s(&a.ground).f32s(&[a.intensity]);
+            h.f32s(&probe.bake_position.to_array());
+            h.f32s(&probe.proxy.center.to_array())
+                .f32s(&probe.proxy.rotation.to_array())
+                .f32s(&probe.proxy.size.to_array());
+            h.u64(probe.resolution as u64).u64(probe.mips as u64);
+            h.finish()
+        })
+        .collect()
+}
+
+#[test]
+fn the_hand_picked_hash_fails_the_property() {
+    let gpu = require_gpu!();
+    let f = run_property(&gpu, &frost_hall, hand_picked_judgement, 0x5eed_0001, EDITS);
+    report("Frost Hall, hand-picked hash", &f);
+    assert!(
+        f.stale_judged_current
+            .iter()
+            .any(|l| l.contains("softness") || l.contains("lc_shadows")),
+        "the old hash misses the light's softness and lc_shadows, which the bake reads"
+    );
+    assert!(!f.needless.is_empty(), "and re-bakes for edits the bake cannot see");
+}
+
+/// The example: only the sun's softness changes (0.6 → 3.0). All three of Frost
+/// Hall's bakes change, and all three are judged stale.
+#[test]
+fn the_suns_softness_makes_every_frost_hall_bake_stale() {
+    let gpu = require_gpu!();
+    let base = frost_hall();
+    let before = bake(&gpu, &base);
+    let soft = frost_hall();
+    let sun = scene_tests::entity_named(&soft, "sun");
+    soft.world.get::<&mut Light>(sun).unwrap().softness = 3.0;
+    let after = bake(&gpu, &soft);
+    let (old, new) = (
+        engine_judgement(&base, &before.seen),
+        engine_judgement(&soft, &before.seen),
+    );
+    for p in 0..old.len() {
+        assert_ne!(before.bytes[p], after.bytes[p], "probe {p}'s bake reads the softness");
+        assert_ne!(old[p], new[p], "probe {p} must be judged stale");
+    }
+    let legacy = (hand_picked_judgement(&base, &[]), hand_picked_judgement(&soft, &[]));
+    assert_eq!(legacy.0, legacy.1, "the old hash judged them current");
+}
