@@ -108,33 +108,61 @@ fn f16_at_or_above(x: f32) -> f32 {
 /// f16-representable, rounded up, so the file holds them exactly.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SeenDistances {
-    pub size: u32,
-    pub radiance: Vec<f32>,
-    pub boundary: Vec<f32>,
+    size: u32,
+    radiance: Vec<f32>,
+    boundary: Vec<f32>,
+    /// The farthest depth of each [`TILE`]-texel square of each face, of each pass: a
+    /// box nearer than none of a tile's surfaces is hidden in all of it.
+    radiance_tiles: Vec<f32>,
+    boundary_tiles: Vec<f32>,
+}
+
+/// Edge in texels of the tiles whose farthest depth [`SeenDistances`] keeps.
+const TILE: usize = 8;
+
+/// The farthest depth of each tile of each face of `depths` (faces of `size`²).
+fn tile_maxima(size: usize, depths: &[f32]) -> Vec<f32> {
+    let tiles = size.div_ceil(TILE);
+    let mut out = vec![0.0f32; 6 * tiles * tiles];
+    for (i, d) in depths.iter().enumerate() {
+        let (face, y, x) = (i / (size * size), (i / size) % size, i % size);
+        let t = &mut out[face * tiles * tiles + (y / TILE) * tiles + x / TILE];
+        *t = t.max(*d);
+    }
+    out
 }
 
 impl SeenDistances {
+    /// From each face texel's view depth in the radiance and transmittance passes.
+    pub fn new(size: u32, radiance: Vec<f32>, boundary: Vec<f32>) -> Self {
+        let n = size as usize;
+        SeenDistances {
+            radiance_tiles: tile_maxima(n, &radiance),
+            boundary_tiles: tile_maxima(n, &boundary),
+            size,
+            radiance,
+            boundary,
+        }
+    }
+
+    /// Face edge in texels.
+    pub fn size(&self) -> u32 {
+        self.size
+    }
+
     /// From the bake's depth layers (`ProbeBakePass`: transmittance faces 0-5, radiance
     /// faces 6-11), depths in [0, 1] of a perspective with planes `near` and `far`.
     pub fn from_depths(size: u32, near: f32, far: f32, layers: &[Vec<f32>]) -> Self {
         let view_depth = |d: f32| f16_at_or_above((far * near / (far - d.clamp(0.0, 1.0) * (far - near))).min(far));
         let flatten = |faces: &[Vec<f32>]| -> Vec<f32> { faces.iter().flatten().map(|d| view_depth(*d)).collect() };
-        SeenDistances {
-            size,
-            boundary: flatten(&layers[..6]),
-            radiance: flatten(&layers[6..12]),
-        }
+        SeenDistances::new(size, flatten(&layers[6..12]), flatten(&layers[..6]))
     }
 
     /// A bake point that saw nothing at all in any direction: every draw may be seen.
     /// (What a key is judged against before a bake's depths are known: conservative.)
     pub fn unobstructed(size: u32) -> Self {
         let n = 6 * (size * size) as usize;
-        SeenDistances {
-            size,
-            radiance: vec![FACE_FAR; n],
-            boundary: vec![FACE_FAR; n],
-        }
+        SeenDistances::new(size, vec![FACE_FAR; n], vec![FACE_FAR; n])
     }
 
     /// As a bake file stores it: one level, R the radiance pass's depth, G the boundary's.
@@ -160,11 +188,11 @@ impl SeenDistances {
             .map(Vec::as_slice)
             .unwrap_or_default()
             .chunks_exact(8);
-        SeenDistances {
-            size: cube.size,
-            radiance: texels.clone().map(|t| texel(t, 0)).collect(),
-            boundary: texels.map(|t| texel(t, 1)).collect(),
-        }
+        SeenDistances::new(
+            cube.size,
+            texels.clone().map(|t| texel(t, 0)).collect(),
+            texels.map(|t| texel(t, 1)).collect(),
+        )
     }
 
     /// Whether something inside the box `local` (a mesh's bounds, placed in the world by
@@ -186,7 +214,12 @@ impl SeenDistances {
         if (local.min.cmple(c_local) & c_local.cmple(local.max)).all() {
             return true;
         }
-        let depths = if boundary { &self.boundary } else { &self.radiance };
+        let (depths, tile_depths) = if boundary {
+            (&self.boundary, &self.boundary_tiles)
+        } else {
+            (&self.radiance, &self.radiance_tiles)
+        };
+        let tiles = (self.size as usize).div_ceil(TILE);
         let n = self.size as usize;
         if depths.len() != 6 * n * n {
             return true;
@@ -239,24 +272,36 @@ impl SeenDistances {
                 continue;
             };
             let face_depths = &depths[face * n * n..(face + 1) * n * n];
-            for j in j0..=j1 {
+            let face_tiles = &tile_depths[face * tiles * tiles..(face + 1) * tiles * tiles];
+            // No point of the box is nearer than its nearest corner (depth is linear).
+            let nearest = view.iter().map(|v| v.z).fold(f32::INFINITY, f32::min).max(near);
+            // A millimetre and a thousandth: depth-buffer precision at the far end.
+            let in_front = |depth: f32, enter: f32| enter <= depth * 1.001 + 1e-3;
+            let hit = |i: usize, j: usize| {
+                let s = (2 * i + 1) as f32 / n as f32 - 1.0;
                 let t = (2 * j + 1) as f32 / n as f32 - 1.0;
-                for i in i0..=i1 {
-                    let s = (2 * i + 1) as f32 / n as f32 - 1.0;
-                    // Along d the parameter is the view depth (d's forward part is 1).
-                    // An affine map keeps the ray's parameter: test in the mesh's space.
-                    let d = inverse.transform_vector3(*forward + s * *right - t * *up);
-                    let inv = d.recip();
-                    let a = (local.min - c_local) * inv;
-                    let b = (local.max - c_local) * inv;
-                    let enter = a.min(b).max_element().max(near);
-                    let exit = a.max(b).min_element().min(far);
-                    if enter > exit {
+                // An affine map keeps the ray's parameter (the view depth, d's forward
+                // part being 1): test in the mesh's space.
+                let d = inverse.transform_vector3(*forward + s * *right - t * *up);
+                let inv = d.recip();
+                let a = (local.min - c_local) * inv;
+                let b = (local.max - c_local) * inv;
+                let enter = a.min(b).max_element().max(near);
+                let exit = a.max(b).min_element().min(far);
+                enter <= exit && in_front(face_depths[j * n + i], enter)
+            };
+            // Only tiles holding a surface beyond the box's nearest point can show it.
+            for tj in j0 / TILE..=j1 / TILE {
+                for ti in i0 / TILE..=i1 / TILE {
+                    if !in_front(face_tiles[tj * tiles + ti], nearest) {
                         continue;
                     }
-                    // A millimetre and a thousandth: depth-buffer precision at the far end.
-                    if enter <= face_depths[j * n + i] * 1.001 + 1e-3 {
-                        return true;
+                    for j in (tj * TILE).max(j0)..=(tj * TILE + TILE - 1).min(j1) {
+                        for i in (ti * TILE).max(i0)..=(ti * TILE + TILE - 1).min(i1) {
+                            if hit(i, j) {
+                                return true;
+                            }
+                        }
                     }
                 }
             }
@@ -345,11 +390,25 @@ impl Scope {
         }
     }
 
-    fn key(&self, shaders: u64, settings: &RenderSettings, probe: &ReflectionProbe, seen: &SeenDistances) -> u64 {
+    /// Per draw: whether `probe`'s bake draws it where its bake point may see it.
+    fn seen_draws(&self, probe: &ReflectionProbe, seen: &SeenDistances) -> Vec<bool> {
+        self.inputs
+            .draws
+            .iter()
+            .zip(&self.shapes)
+            .map(|(d, (local, model))| {
+                bakes(probe, d) && seen.may_see(probe.bake_position, local, model, bakes_boundary(probe, d))
+            })
+            .collect()
+    }
+
+    /// The key of `probe`'s bake, with `seen_draws` (of [`Scope::seen_draws`]: the lit and
+    /// unlit scopes hold the same draws in the same order) the draws it may see.
+    fn key(&self, shaders: u64, settings: &RenderSettings, probe: &ReflectionProbe, seen_draws: &[bool]) -> u64 {
         let mut draws = Vec::new();
         let mut lights_read = 0u32;
-        for ((d, hash), (local, model)) in self.inputs.draws.iter().zip(&self.draw_hashes).zip(&self.shapes) {
-            if bakes(probe, d) && seen.may_see(probe.bake_position, local, model, bakes_boundary(probe, d)) {
+        for ((d, hash), seen) in self.inputs.draws.iter().zip(&self.draw_hashes).zip(seen_draws) {
+            if *seen {
                 draws.push(*hash);
                 lights_read |= d.uniforms.light_mask;
             }
@@ -423,12 +482,13 @@ impl<'a> BakeJudge<'a> {
     /// The key of `probe`'s bake for this world, judged against what its bake saw
     /// (`full` is 0 for a judge made with [`BakeJudge::geometry_only`]).
     pub fn key(&self, probe: &ReflectionProbe, seen: &SeenDistances) -> BakeKey {
+        let seen_draws = self.unlit.seen_draws(probe, seen);
         BakeKey {
             full: self
                 .lit
                 .as_ref()
-                .map_or(0, |s| s.key(self.shaders, self.settings, probe, seen)),
-            geometry: self.unlit.key(self.shaders, self.settings, probe, seen),
+                .map_or(0, |s| s.key(self.shaders, self.settings, probe, &seen_draws)),
+            geometry: self.unlit.key(self.shaders, self.settings, probe, &seen_draws),
         }
     }
 }

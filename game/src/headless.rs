@@ -31,15 +31,15 @@ pub fn render(args: RenderArgs) -> Result<()> {
         None => Scene::load(&scene_path(&args.scene))?,
     };
     scene.settings.apply_overrides(&args.settings.overrides)?;
-    let switched = crate::session::apply_switches(&mut scene, &args.switches)?;
+    let switches = crate::session::switches_named(&scene, &args.switches)?;
     if let Some(probe) = &args.debug_probe {
-        return debug_probe(&scene, probe, &args.out, switched);
+        return debug_probe(&mut scene, probe, &args.out, &switches);
     }
     let size = (args.width, args.height);
     let view = camera_view(&scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
     let gpu = Gpu::headless()?;
-    let image = if switched {
-        let mut renderer = crate::session::switched_renderer(&gpu, &scene, OffscreenTarget::FORMAT)?;
+    let image = if !switches.is_empty() {
+        let mut renderer = crate::session::switched_renderer(&gpu, &mut scene, &switches, OffscreenTarget::FORMAT)?;
         renderer.render_image(&gpu, &scene.world, &scene.assets, &scene.settings, &view, size)?
     } else {
         render_image(&gpu, &scene, &scene.settings, &view, size)?
@@ -210,10 +210,10 @@ fn display_rgb(texel: [f32; 4], exposure: f32) -> [u8; 3] {
 
 /// Writes a probe's six faces (mip 0) as a horizontal cross: +Y on top, then -X, +Z, +X,
 /// -Z, and -Y below +Z, each face as seen from inside the probe.
-fn debug_probe(scene: &Scene, name: &str, out: &Path, switched: bool) -> Result<()> {
+fn debug_probe(scene: &mut Scene, name: &str, out: &Path, switches: &[(engine::hecs::Entity, usize)]) -> Result<()> {
     let gpu = Gpu::headless()?;
-    let mut renderer = if switched {
-        crate::session::switched_renderer(&gpu, scene, OffscreenTarget::FORMAT)?
+    let mut renderer = if !switches.is_empty() {
+        crate::session::switched_renderer(&gpu, scene, switches, OffscreenTarget::FORMAT)?
     } else {
         scene_renderer(&gpu, scene, OffscreenTarget::FORMAT)?
     };

@@ -4,6 +4,8 @@
 
 use anyhow::{anyhow, Result};
 use engine::components::{Name, Switchable};
+use engine::hecs::Entity;
+use engine::rebake::Rebaker;
 use engine::gpu::Gpu;
 use engine::probe_cache::{self, ProbeStatus};
 use engine::render::{CameraView, Renderer};
@@ -37,26 +39,53 @@ pub fn camera_view(scene: &Scene, camera: Option<&str>, aspect: f32) -> Result<C
     CameraView::of_entity(&scene.world, entity, aspect).ok_or_else(|| anyhow!("camera entity has no transform"))
 }
 
-/// Puts switchables in the named states (`NAME=STATE`, as `render --switch` takes them)
-/// and resolves the hierarchy; errors name the scene, the switch and the states it has.
-/// Returns whether any entity changed.
-pub fn apply_switches(scene: &mut Scene, switches: &[String]) -> Result<bool> {
-    let mut changed = false;
-    for arg in switches {
-        let (name, state) = arg
-            .split_once('=')
-            .ok_or_else(|| anyhow!("--switch `{arg}`: expected NAME=STATE"))?;
-        changed |= switch_named(scene, name, state)?;
-    }
-    engine::systems::propagate_transforms(&mut scene.world);
-    Ok(changed)
+/// The switches `NAME=STATE` names (as `render --switch` takes them), as (entity, state
+/// index), not made yet; errors name the scene, the switch and the states it has.
+pub fn switches_named(scene: &Scene, switches: &[String]) -> Result<Vec<(Entity, usize)>> {
+    switches
+        .iter()
+        .map(|arg| {
+            let (name, state) = arg
+                .split_once('=')
+                .ok_or_else(|| anyhow!("--switch `{arg}`: expected NAME=STATE"))?;
+            switch_target(scene, name, state)
+        })
+        .collect()
 }
 
-/// Puts the switchable `name` in its state `state` (without resolving the hierarchy).
-pub fn switch_named(scene: &mut Scene, name: &str, state: &str) -> Result<bool> {
+/// The switchable `name` and the index of its state `state`.
+pub fn switch_target(scene: &Scene, name: &str, state: &str) -> Result<(Entity, usize)> {
     let (entity, switchable) = switchable_named(scene, name)?;
-    let index = state_named(scene, name, &switchable, state)?;
-    Ok(engine::systems::set_switch(&mut scene.world, entity, index))
+    Ok((entity, state_named(scene, name, &switchable, state)?))
+}
+
+/// Makes `switches` on `scene` as play makes them: through play's background re-baker
+/// (`engine::rebake`), run to its end, which re-bakes into `renderer` (holding the bakes
+/// of the scene before the switches) exactly the probes whose bakes the switches change,
+/// by the one judgement of bakes. So a switched render shows what play shows once its
+/// re-bake is done.
+pub fn switch_as_play(renderer: &mut Renderer, gpu: &Gpu, scene: &mut Scene, switches: &[(Entity, usize)]) -> Result<()> {
+    let mut rebaker = Rebaker::new(renderer, &scene.world, &scene.assets, &scene.settings);
+    for (entity, state) in switches {
+        rebaker.switch(&mut scene.world, *entity, *state);
+    }
+    let mut runs = 0;
+    while rebaker.busy(renderer, &scene.world, &scene.assets, &scene.settings) {
+        rebaker.run(renderer, gpu, &scene.world, &scene.assets, &scene.settings, f32::INFINITY)?;
+        runs += 1;
+        anyhow::ensure!(runs < 10_000, "{}: the re-bake after the switches does not end", scene.path.display());
+    }
+    Ok(())
+}
+
+/// A renderer for `scene` with its current bakes loaded and the others baked in memory:
+/// nothing is written (`game check` without `--bake`).
+pub fn renderer_without_writing(gpu: &Gpu, scene: &Scene, format: wgpu::TextureFormat) -> Result<Renderer> {
+    let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
+    let (_, stale) = probe_cache::load_current(&mut renderer, gpu, scene, &probe_cache::bake_dir(&scene.path), false);
+    let entities: Vec<Entity> = stale.iter().map(|p| p.entity).collect();
+    renderer.bake_selected(gpu, &scene.world, &scene.assets, &scene.settings, &entities, |_, _, _| {})?;
+    Ok(renderer)
 }
 
 /// The switchable entity called `name`, or an error naming the scene.
@@ -82,11 +111,18 @@ pub fn state_named(scene: &Scene, name: &str, switchable: &Switchable, state: &s
     })
 }
 
-/// A renderer for a scene whose switchables may be out of their initial states: the bake
-/// files hold the scene as loaded, so its probes are baked in memory (nothing written).
-pub fn switched_renderer(gpu: &Gpu, scene: &Scene, format: wgpu::TextureFormat) -> Result<Renderer> {
+/// A renderer for `scene` after `switches`: the scene's bakes as loaded (from their
+/// files, or baked and written), then the switches made as play makes them
+/// ([`switch_as_play`]). Makes the switches on `scene`.
+pub fn switched_renderer(
+    gpu: &Gpu,
+    scene: &mut Scene,
+    switches: &[(Entity, usize)],
+    format: wgpu::TextureFormat,
+) -> Result<Renderer> {
     let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
-    renderer.bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+    sync_bakes(&mut renderer, gpu, scene, &probe_cache::bake_dir(&scene.path), false)?;
+    switch_as_play(&mut renderer, gpu, scene, switches)?;
     renderer.prepare_variants(gpu, &scene.world, &scene.assets, &scene.settings)?;
     Ok(renderer)
 }

@@ -691,15 +691,27 @@ impl FileRun<'_> {
             near: 0.05,
             far: 200.0,
         });
-        // A path view's switch events up to its time are made (then its probes are baked
-        // for the switched scene, as a re-bake during play would end).
-        let mut switched = false;
+        // A path view's switch events up to its time are made, in time order, as play
+        // makes them: its re-baker then re-bakes the probes they change.
+        let mut switches = Vec::new();
+        let mut before_switches = None;
         let camera = match &view.camera {
             CameraSpec::Scene(name) => crate::session::camera_view(&scene, Some(name), aspect)?,
             CameraSpec::Path(name, time) => {
                 let path = scene.camera_path(name)?.clone();
-                for event in path.events.iter().filter(|e| e.time <= *time) {
-                    switched |= crate::session::switch_named(&mut scene, &event.switch, &event.state)?;
+                let mut due: Vec<_> = path.events.iter().filter(|e| e.time <= *time).collect();
+                due.sort_by(|a, b| a.time.total_cmp(&b.time));
+                for event in due {
+                    switches.push(crate::session::switch_target(&scene, &event.switch, &event.state)?);
+                }
+                if !switches.is_empty() {
+                    // The bakes of the scene as loaded, nothing written (as `renders`).
+                    let gpu = &self.renders(&scene)?.gpu;
+                    before_switches = Some(crate::session::renderer_without_writing(
+                        gpu,
+                        &scene,
+                        OffscreenTarget::FORMAT,
+                    )?);
                 }
                 // The world moves as in `game play --path`, on its 30 Hz clock.
                 let steps = (time * 30.0).round() as u32;
@@ -714,9 +726,10 @@ impl FileRun<'_> {
                 CameraView::new(&lens, &GlobalTransform(t.matrix()), aspect)
             }
         };
-        if switched {
+        if let Some(mut renderer) = before_switches {
+            // Play's re-bake of what the switches change, at the path's time.
             let gpu = &self.renders(&scene)?.gpu;
-            let mut renderer = crate::session::switched_renderer(gpu, &scene, OffscreenTarget::FORMAT)?;
+            crate::session::switch_as_play(&mut renderer, gpu, &mut scene, &switches)?;
             renderer.prepare_variants(gpu, &scene.world, &scene.assets, &settings)?;
             return Ok(renderer.render_image(gpu, &scene.world, &scene.assets, &settings, &camera, view.size)?);
         }
