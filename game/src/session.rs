@@ -4,10 +4,10 @@
 
 use anyhow::{anyhow, Result};
 use engine::components::{Name, Switchable};
-use engine::hecs::Entity;
-use engine::rebake::Rebaker;
 use engine::gpu::Gpu;
+use engine::hecs::Entity;
 use engine::probe_cache::{self, ProbeStatus};
+use engine::rebake::Rebaker;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
 use std::path::Path;
@@ -64,16 +64,32 @@ pub fn switch_target(scene: &Scene, name: &str, state: &str) -> Result<(Entity, 
 /// of the scene before the switches) exactly the probes whose bakes the switches change,
 /// by the one judgement of bakes. So a switched render shows what play shows once its
 /// re-bake is done.
-pub fn switch_as_play(renderer: &mut Renderer, gpu: &Gpu, scene: &mut Scene, switches: &[(Entity, usize)]) -> Result<()> {
+pub fn switch_as_play(
+    renderer: &mut Renderer,
+    gpu: &Gpu,
+    scene: &mut Scene,
+    switches: &[(Entity, usize)],
+) -> Result<()> {
     let mut rebaker = Rebaker::new(renderer, &scene.world, &scene.assets, &scene.settings);
     for (entity, state) in switches {
         rebaker.switch(&mut scene.world, *entity, *state);
     }
     let mut runs = 0;
     while rebaker.busy(renderer, &scene.world, &scene.assets, &scene.settings) {
-        rebaker.run(renderer, gpu, &scene.world, &scene.assets, &scene.settings, f32::INFINITY)?;
+        rebaker.run(
+            renderer,
+            gpu,
+            &scene.world,
+            &scene.assets,
+            &scene.settings,
+            f32::INFINITY,
+        )?;
         runs += 1;
-        anyhow::ensure!(runs < 10_000, "{}: the re-bake after the switches does not end", scene.path.display());
+        anyhow::ensure!(
+            runs < 10_000,
+            "{}: the re-bake after the switches does not end",
+            scene.path.display()
+        );
     }
     Ok(())
 }
@@ -84,7 +100,14 @@ pub fn renderer_without_writing(gpu: &Gpu, scene: &Scene, format: wgpu::TextureF
     let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
     let (_, stale) = probe_cache::load_current(&mut renderer, gpu, scene, &probe_cache::bake_dir(&scene.path), false);
     let entities: Vec<Entity> = stale.iter().map(|p| p.entity).collect();
-    renderer.bake_selected(gpu, &scene.world, &scene.assets, &scene.settings, &entities, |_, _, _| {})?;
+    renderer.bake_selected(
+        gpu,
+        &scene.world,
+        &scene.assets,
+        &scene.settings,
+        &entities,
+        |_, _, _| {},
+    )?;
     Ok(renderer)
 }
 

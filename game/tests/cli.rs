@@ -237,6 +237,49 @@ fn play_path_events_switch_a_shutter_and_rebake_in_the_background() {
     assert!(err.contains("`look`") && err.contains("`ajar`"), "{err}");
 }
 
+/// The same through `game play --path`: a cover five metres above a skylight, far
+/// outside every box of the room's probe, closes at 0.3 s; play's re-baker re-bakes the
+/// probe (its bake point sees the cover through the skylight), and the floor's sunlit
+/// patch is gone from the last frame.
+#[test]
+fn play_path_closes_a_cover_far_above_a_skylight_and_rebakes_the_probe_that_sees_it() {
+    if !have_display() {
+        return;
+    }
+    let scene = root().join("tests/scenes/skylight_room.ron");
+    let _ = std::fs::remove_dir_all(root().join("tests/scenes/skylight_room.bake"));
+    let run = |frames: &str| {
+        let shot = out(&format!("skylight_play_{frames}.png"));
+        let o = game(&[
+            "play",
+            scene.to_str().unwrap(),
+            "--path",
+            "look",
+            "--frames",
+            frames,
+            "--size",
+            "160x160",
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        (hud_report(&o), read_png(&shot))
+    };
+    // Before the event: the patch lights the floor below the camera.
+    let (hud, open) = run("5");
+    assert_eq!(hud["rebakes_done"], 0, "{hud}");
+    let (hud, closed) = run("30");
+    assert_eq!(hud["rebakes_done"], 1, "the probe that sees the cover re-baked: {hud}");
+    // Below the game's corner text (top left).
+    let bright = |img: &image::RgbaImage| {
+        img.enumerate_pixels()
+            .filter(|(_, y, p)| *y >= 64 && p[0] > 100)
+            .count()
+    };
+    assert!(bright(&open) > 500, "open, a sunlit patch: {} px", bright(&open));
+    assert_eq!(bright(&closed), 0, "closed, none");
+}
+
 fn read_png(path: &Path) -> image::RgbaImage {
     image::open(path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
