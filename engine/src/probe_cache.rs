@@ -135,16 +135,8 @@ pub fn sync_probes(
     if to_bake.is_empty() {
         return Ok(report);
     }
-    let entities: Vec<Entity> = to_bake.iter().map(|p| p.entity).collect();
     let start = web_time::Instant::now();
-    renderer.bake_selected(
-        gpu,
-        &scene.world,
-        &scene.assets,
-        &scene.settings,
-        &entities,
-        &mut progress,
-    )?;
+    bake_stale(renderer, gpu, scene, &to_bake, &mut progress)?;
     let baked = start.elapsed();
     let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
     for probe in to_bake {
@@ -158,11 +150,26 @@ pub fn sync_probes(
     }
     log::info!(
         "baked {} probe(s) in {:.1} ms on the GPU, then wrote them in {:.1} ms",
-        entities.len(),
+        report
+            .iter()
+            .filter(|(_, s)| matches!(s, ProbeStatus::Baked(_)))
+            .count(),
         baked.as_secs_f64() * 1e3,
         (start.elapsed() - baked).as_secs_f64() * 1e3
     );
     Ok(report)
+}
+
+/// Bakes the probes [`load_current`] found stale (in memory: nothing is written).
+pub fn bake_stale(
+    renderer: &mut Renderer,
+    gpu: &crate::gpu::Gpu,
+    scene: &crate::scene::Scene,
+    stale: &[StaleProbe],
+    progress: impl FnMut(usize, usize, &str),
+) -> Result<()> {
+    let entities: Vec<Entity> = stale.iter().map(|p| p.entity).collect();
+    renderer.bake_selected(gpu, &scene.world, &scene.assets, &scene.settings, &entities, progress)
 }
 
 /// Both cubes of `probe`'s bake in `dir` and what its bake point saw, when the bake is

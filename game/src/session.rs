@@ -99,15 +99,7 @@ pub fn switch_as_play(
 pub fn renderer_without_writing(gpu: &Gpu, scene: &Scene, format: wgpu::TextureFormat) -> Result<Renderer> {
     let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
     let (_, stale) = probe_cache::load_current(&mut renderer, gpu, scene, &probe_cache::bake_dir(&scene.path), false);
-    let entities: Vec<Entity> = stale.iter().map(|p| p.entity).collect();
-    renderer.bake_selected(
-        gpu,
-        &scene.world,
-        &scene.assets,
-        &scene.settings,
-        &entities,
-        |_, _, _| {},
-    )?;
+    probe_cache::bake_stale(&mut renderer, gpu, scene, &stale, |_, _, _| {})?;
     Ok(renderer)
 }
 
