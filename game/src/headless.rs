@@ -789,7 +789,11 @@ fn bench_judge(args: &BenchArgs) -> Result<()> {
             std::hint::black_box(keys);
 
             if let Some((entity, to, back)) = toggle {
-                let state = if (round * args.frames + i).is_multiple_of(2) { to } else { back };
+                let state = if (round * args.frames + i).is_multiple_of(2) {
+                    to
+                } else {
+                    back
+                };
                 engine::systems::set_switch(&mut scene.world, entity, state);
             }
             let start = Instant::now();

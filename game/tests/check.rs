@@ -42,7 +42,7 @@ const CHECKS: &str = r#"// The room's checks.
         (name: "uncovered", check: ProbeCoverage(points: [(0.0, 1.0, 0.0), (9.0, 1.0, 0.0)])),
         (name: "correction", check: Changes(view: (camera: Scene("camera"), size: (96, 64)), set: ["lc.correction=false"], at_least: Some(0.001))),
         (name: "budget_any", check: FrameBudget(ms: 1000000.0, size: (64, 48), adapter: "", frames: 2)),
-        (name: "budget_none", check: FrameBudget(ms: 0.0, size: (64, 48), adapter: "", frames: 2)),
+        (name: "budget_none", check: FrameBudget(ms: 0.001, size: (64, 48), adapter: "", frames: 2)),
         (name: "budget_elsewhere", check: FrameBudget(ms: 1.0, size: (64, 48), adapter: "no-such-adapter")),
     ],
 )
@@ -205,6 +205,124 @@ fn a_broken_checks_file_is_a_clean_error_with_exit_2() {
     let (code, _, err) = room.check(&[]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("`a` is used twice"), "{err}");
+}
+
+/// Checks that could check nothing, values out of range and references that leave the
+/// scene's folder are bad checks files: exit 2, naming the file, the line and column of
+/// the check, the check and what is wrong, before anything runs.
+#[test]
+fn checks_that_check_nothing_or_reach_outside_are_bad_files() {
+    let room = Room::new("bad_values");
+    let cases: &[(&str, &str)] = &[
+        ("View(camera: Scene(\"camera\"), size: (0, 0))", "1 to 8192"),
+        ("View(camera: Scene(\"camera\"), size: (100000, 100000))", "1 to 8192"),
+        ("View(camera: Path(\"tour\", -1.0))", "path time"),
+        (
+            "View(camera: LookAt((1.0, 1.0, 1.0), (1.0, 1.0, 1.0)))",
+            "is the target",
+        ),
+        ("View(camera: Scene(\"camera\"), mean: -0.5)", "mean"),
+        (
+            "View(camera: Scene(\"camera\"), reference: Some(\"../../outside/x.png\"))",
+            "leaves the checks file's folder",
+        ),
+        (
+            "View(camera: Scene(\"camera\"), reference: Some(\"/tmp/x.png\"))",
+            "not absolute",
+        ),
+        ("View(camera: Scene(\"camera\"), reference: Some(\"x.txt\"))", ".png"),
+        (
+            "Changes(view: (camera: Scene(\"camera\")), set: [\"lc.correction=false\"])",
+            "neither `at_least` nor `at_most`",
+        ),
+        (
+            "Changes(view: (camera: Scene(\"camera\")), set: [], at_least: Some(0.1))",
+            "`set` is empty",
+        ),
+        ("ProbeCoverage()", "nothing to check"),
+        ("ProbeCoverage(path: Some(\"tour\"), samples: 1000000000)", "samples"),
+        ("FrameBudget(ms: 0.0, size: (64, 48), adapter: \"\")", "above 0"),
+        ("FrameBudget(ms: -5.0, size: (64, 48), adapter: \"\")", "above 0"),
+        ("FrameBudget(ms: 10.0, size: (0, 0), adapter: \"\")", "1 to 8192"),
+    ];
+    for (check, what) in cases {
+        std::fs::write(
+            room.dir.join("room.checks.ron"),
+            format!("(\n    checks: [\n        (name: \"bakes\", check: BakesCurrent),\n        (name: \"bad\", check: {check}),\n    ],\n)\n"),
+        )
+        .unwrap();
+        let (code, lines, err) = room.check(&[]);
+        assert_eq!(code, Some(2), "{check}: {lines:#?} {err}");
+        assert!(
+            err.contains("room.checks.ron:4:16: check `bad`") && err.contains(what),
+            "{check}: {err}"
+        );
+        assert!(lines.iter().all(|l| !l.starts_with("pass")), "nothing ran: {lines:#?}");
+    }
+    // A file without checks, a filter that matches none, an approval of no view.
+    std::fs::write(room.dir.join("room.checks.ron"), "(checks: [])").unwrap();
+    let (code, _, err) = room.check(&[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("has no checks"), "{err}");
+    std::fs::write(room.dir.join("room.checks.ron"), CHECKS).unwrap();
+    let (code, _, err) = room.check(&["--filter", "nosuch*"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("`nosuch*` matches no check"), "{err}");
+    let (code, _, err) = room.check(&["--approve", "nosuch"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("`nosuch`") && err.contains("views: front"), "{err}");
+}
+
+/// `--approve` writes approved images inside the scene's folder only, and never over a
+/// file that is not a PNG.
+#[test]
+fn approve_writes_only_pngs_inside_the_scene_folder() {
+    if !have_gpu() {
+        return;
+    }
+    let room = Room::new("approve_confined");
+    let outside = room.dir.parent().unwrap().join("approve_confined_outside");
+    let _ = std::fs::remove_dir_all(&outside);
+    // A reference that is there but is not a PNG: reported, left as it was.
+    std::fs::write(
+        room.dir.join("room.checks.ron"),
+        "(checks: [(name: \"front\", check: View(camera: Scene(\"camera\"), size: (32, 24), reference: Some(\"front.png\")))])",
+    )
+    .unwrap();
+    std::fs::write(room.dir.join("front.png"), "not an image").unwrap();
+    let (code, lines, err) = room.check(&["--approve", "front"]);
+    assert_eq!(code, Some(1), "{lines:#?} {err}");
+    assert!(line(&lines, "front").contains("not a PNG"), "{lines:#?}");
+    assert_eq!(std::fs::read(room.dir.join("front.png")).unwrap(), b"not an image");
+    // A folder linked out of the scene's folder: nothing written through it.
+    #[cfg(unix)]
+    {
+        std::fs::create_dir_all(&outside).unwrap();
+        std::os::unix::fs::symlink(&outside, room.dir.join("linked")).unwrap();
+        std::fs::write(
+            room.dir.join("room.checks.ron"),
+            "(checks: [(name: \"front\", check: View(camera: Scene(\"camera\"), size: (32, 24), reference: Some(\"linked/sub/front.png\")))])",
+        )
+        .unwrap();
+        let (code, lines, err) = room.check(&["--approve", "front"]);
+        assert_eq!(code, Some(1), "{lines:#?} {err}");
+        assert!(line(&lines, "front").contains("leads out of"), "{lines:#?}");
+        assert_eq!(std::fs::read_dir(&outside).unwrap().count(), 0, "nothing outside");
+    }
+    // An ordinary approval writes the PNG, and the next run compares against it.
+    std::fs::remove_file(room.dir.join("front.png")).unwrap();
+    std::fs::write(
+        room.dir.join("room.checks.ron"),
+        "(checks: [(name: \"front\", check: View(camera: Scene(\"camera\"), size: (32, 24), reference: Some(\"front.png\")))])",
+    )
+    .unwrap();
+    let (code, _, err) = room.check(&["--approve", "front"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(std::fs::read(room.dir.join("front.png"))
+        .unwrap()
+        .starts_with(b"\x89PNG"));
+    let (code, lines, _) = room.check(&[]);
+    assert_eq!(code, Some(0), "{lines:#?}");
 }
 
 /// A copy of Frost Hall (scene, models, textures) in its own folder, with its sun's

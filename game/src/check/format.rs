@@ -177,8 +177,164 @@ pub fn parse(path: &Path, text: &str) -> Result<ChecksFile, BadChecksFile> {
                 c.name
             )));
         }
+        if let Err(what) = validate(&c.check) {
+            let (line, column) = position_of(text, &c.name);
+            return Err(BadChecksFile(format!(
+                "{}:{line}:{column}: check `{}`: {what}",
+                path.display(),
+                c.name
+            )));
+        }
     }
     Ok(file)
+}
+
+/// Largest view edge, as `game render` allows.
+pub const MAX_VIEW_EDGE: u32 = 8192;
+/// Most samples along a camera path a ProbeCoverage check takes.
+pub const MAX_SAMPLES: u32 = 100_000;
+/// Most frames a FrameBudget check renders.
+pub const MAX_FRAMES: u32 = 10_000;
+
+/// Line and column (1-based) of the check named `name` in `text`: where its name is.
+fn position_of(text: &str, name: &str) -> (usize, usize) {
+    let at = text.find(&format!("\"{name}\"")).unwrap_or(0);
+    let line = text[..at].matches('\n').count() + 1;
+    let column = at - text[..at].rfind('\n').map_or(0, |n| n + 1) + 1;
+    (line, column)
+}
+
+fn check_size(what: &str, (w, h): (u32, u32)) -> Result<(), String> {
+    if !(1..=MAX_VIEW_EDGE).contains(&w) || !(1..=MAX_VIEW_EDGE).contains(&h) {
+        return Err(format!(
+            "{what} ({w}, {h}) must be 1 to {MAX_VIEW_EDGE} pixels each way"
+        ));
+    }
+    Ok(())
+}
+
+fn check_camera(camera: &CameraSpec) -> Result<(), String> {
+    match camera {
+        CameraSpec::Scene(_) => Ok(()),
+        CameraSpec::Path(_, time) if !time.is_finite() || *time < 0.0 => Err(format!(
+            "the path time {time} must be a finite number of seconds, 0 or more"
+        )),
+        CameraSpec::Path(..) => Ok(()),
+        CameraSpec::LookAt(eye, target) => {
+            if eye.iter().chain(target).any(|v| !v.is_finite()) {
+                Err("the eye and the target must be finite".into())
+            } else if eye == target {
+                Err(format!("the eye {eye:?} is the target: no direction to look in"))
+            } else {
+                Ok(())
+            }
+        }
+    }
+}
+
+fn check_reference(reference: &Path) -> Result<(), String> {
+    use std::path::Component;
+    if reference.extension().and_then(|e| e.to_str()) != Some("png") {
+        return Err(format!("reference {} must be a .png file", reference.display()));
+    }
+    // Relative to the checks file, and never out of its folder: `--approve` writes it.
+    let mut depth = 0i32;
+    for part in reference.components() {
+        match part {
+            Component::Normal(_) => depth += 1,
+            Component::CurDir => {}
+            Component::ParentDir => depth -= 1,
+            Component::RootDir | Component::Prefix(_) => {
+                return Err(format!(
+                    "reference {} must be relative to the checks file's folder, not absolute",
+                    reference.display()
+                ))
+            }
+        }
+        if depth < 0 {
+            return Err(format!(
+                "reference {} leaves the checks file's folder",
+                reference.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A check that could check nothing, or holds a value out of range: why.
+fn validate(check: &Kind) -> Result<(), String> {
+    let limit = |what: &str, v: f32| {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(format!("{what} {v} must be a finite number, 0 or more"))
+        }
+    };
+    match check {
+        Kind::View {
+            camera,
+            size,
+            reference,
+            mean,
+            p99,
+            ..
+        } => {
+            check_camera(camera)?;
+            check_size("size", *size)?;
+            limit("mean", *mean)?;
+            limit("p99", *p99)?;
+            reference.as_deref().map_or(Ok(()), check_reference)
+        }
+        Kind::BakesCurrent | Kind::LoadsClean { .. } => Ok(()),
+        Kind::ProbeCoverage { points, path, samples } => {
+            if points.is_empty() && path.is_none() {
+                return Err("no points and no path: nothing to check".into());
+            }
+            if points.iter().flatten().any(|v| !v.is_finite()) {
+                return Err("points must be finite".into());
+            }
+            if path.is_some() && !(1..=MAX_SAMPLES).contains(samples) {
+                return Err(format!("samples {samples} must be 1 to {MAX_SAMPLES}"));
+            }
+            Ok(())
+        }
+        Kind::Changes {
+            view,
+            set,
+            at_least,
+            at_most,
+        } => {
+            check_camera(&view.camera)?;
+            check_size("view size", view.size)?;
+            if set.is_empty() {
+                return Err("no settings to change (`set` is empty): nothing to compare".into());
+            }
+            if at_least.is_none() && at_most.is_none() {
+                return Err("neither `at_least` nor `at_most`: nothing to compare".into());
+            }
+            for (what, v) in [("at_least", at_least), ("at_most", at_most)] {
+                if let Some(v) = v {
+                    limit(what, *v)?;
+                }
+            }
+            if let (Some(lo), Some(hi)) = (at_least, at_most) {
+                if lo > hi {
+                    return Err(format!("at_least {lo} is above at_most {hi}: no figure passes"));
+                }
+            }
+            Ok(())
+        }
+        Kind::FrameBudget { ms, size, frames, .. } => {
+            check_size("size", *size)?;
+            if !ms.is_finite() || *ms <= 0.0 {
+                return Err(format!("the budget {ms} ms must be a finite number above 0"));
+            }
+            if !(1..=MAX_FRAMES).contains(frames) {
+                return Err(format!("frames {frames} must be 1 to {MAX_FRAMES}"));
+            }
+            Ok(())
+        }
+    }
 }
 
 /// The scene a checks file belongs to: `default.checks.ron` → `default.ron`.

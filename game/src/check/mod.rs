@@ -89,17 +89,47 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
         parsed.push((file.clone(), format::load(file)?));
     }
     let out_dir = args.report.clone().unwrap_or_else(|| PathBuf::from("target/check"));
+    // Nothing passes without having compared something: a file without checks, a
+    // filter that selects none, or an approval of a view that is not there is a mistake.
+    if let Some((file, _)) = parsed.iter().find(|(_, c)| c.checks.is_empty()) {
+        return Err(BadChecksFile(format!("{}: the file has no checks", file.display())).into());
+    }
+    let selected: Vec<(PathBuf, Vec<Check>)> = parsed
+        .into_iter()
+        .map(|(file, checks)| {
+            let picked = checks
+                .checks
+                .into_iter()
+                .filter(|c| args.filter.as_deref().is_none_or(|p| glob_match(p, &c.name)))
+                .collect();
+            (file, picked)
+        })
+        .collect();
+    let views: Vec<&str> = selected
+        .iter()
+        .flat_map(|(_, checks)| checks.iter())
+        .filter(|c| matches!(c.check, Kind::View { .. }))
+        .map(|c| c.name.as_str())
+        .collect();
+    if selected.iter().all(|(_, checks)| checks.is_empty()) {
+        return Err(BadChecksFile(format!(
+            "--filter `{}` matches no check",
+            args.filter.as_deref().unwrap_or("")
+        ))
+        .into());
+    }
+    if let Some(unknown) = args.approve.iter().find(|n| !views.contains(&n.as_str())) {
+        return Err(BadChecksFile(format!(
+            "--approve `{unknown}`: no View check of that name runs (views: {})",
+            views.join(", ")
+        ))
+        .into());
+    }
     let mut results = Vec::new();
-    for (file, checks) in parsed {
-        let selected: Vec<Check> = checks
-            .checks
-            .into_iter()
-            .filter(|c| args.filter.as_deref().is_none_or(|p| glob_match(p, &c.name)))
-            .collect();
-        if selected.is_empty() {
-            continue;
+    for (file, checks) in selected {
+        if !checks.is_empty() {
+            results.extend(run_file(args, &file, &checks, &out_dir));
         }
-        results.extend(run_file(args, &file, &selected, &out_dir));
     }
     for r in &results {
         let word = match r.outcome {
@@ -195,6 +225,32 @@ pub fn add_view_check(scene: &Path, eye: engine::glam::Vec3, target: engine::gla
     }
     std::fs::write(&file, &out).with_context(|| format!("writing {}", file.display()))?;
     Ok(name)
+}
+
+/// Refuses a path that would leave `folder` (the checks file's): the nearest existing
+/// ancestor of `path`, links resolved, must lie inside it. The checks file's parse has
+/// refused absolute references and `..` that leave; this catches a link that does.
+fn confined(path: &Path, folder: &Path) -> Result<()> {
+    let root = folder
+        .canonicalize()
+        .with_context(|| format!("resolving {}", folder.display()))?;
+    let mut existing = path;
+    while !existing.exists() {
+        existing = existing.parent().unwrap_or(Path::new("."));
+    }
+    let resolved = existing
+        .canonicalize()
+        .with_context(|| format!("resolving {}", existing.display()))?;
+    if !resolved.starts_with(&root) {
+        return Err(BadChecksFile(format!(
+            "{} leads out of {} (to {}): nothing written",
+            path.display(),
+            root.display(),
+            resolved.display()
+        ))
+        .into());
+    }
+    Ok(())
 }
 
 /// The checks files the paths name: a checks file itself, the one beside a scene, or
@@ -545,12 +601,30 @@ impl FileRun<'_> {
     ) -> Result<CheckResult> {
         let approve = self.args.approve_all || self.args.approve.contains(&check.name);
         let actual_path = self.save(&check.name, "actual", actual)?;
+        let existing = std::fs::read(reference).ok();
+        let is_png = |bytes: &[u8]| bytes.starts_with(b"\x89PNG\r\n\x1a\n");
+        if let Some(bytes) = existing.as_deref().filter(|b| !is_png(b)) {
+            return Ok(self.result(
+                check,
+                Outcome::Fail,
+                "not a PNG",
+                format!(
+                    "{} is there but is not a PNG ({} bytes); it is neither compared nor overwritten",
+                    reference.display(),
+                    bytes.len()
+                ),
+                None,
+                0.0,
+            ));
+        }
         if approve {
+            let folder = self.file.parent().unwrap_or(Path::new("."));
+            confined(reference, folder)?;
             if let Some(dir) = reference.parent() {
                 std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
             }
             actual
-                .save(reference)
+                .save_with_format(reference, image::ImageFormat::Png)
                 .with_context(|| format!("writing {}", reference.display()))?;
             return Ok(self.result(
                 check,
