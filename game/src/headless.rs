@@ -850,8 +850,9 @@ fn bench_judge(args: &BenchArgs) -> Result<()> {
 /// one, in `tests/web/run`).
 pub fn compare(args: CompareArgs) -> Result<()> {
     let read = |path: &Path| -> Result<image::RgbaImage> {
+        // The image error's text already holds its cause: chained, it would say it twice.
         Ok(image::open(path)
-            .with_context(|| format!("reading {}", path.display()))?
+            .map_err(|e| anyhow!("reading {}: {e}", path.display()))?
             .to_rgba8())
     };
     let (reference, test) = (read(&args.reference)?, read(&args.test)?);

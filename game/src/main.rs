@@ -167,8 +167,9 @@ pub struct RenderArgs {
     #[arg(long, value_name = "PROBE", conflicts_with = "gltf")]
     pub debug_probe: Option<String>,
     /// Put a switchable (door, shutter) in a named state first, e.g.
-    /// `--switch shutter_w=closed` (repeatable); the probes are then baked in memory.
-    #[arg(long = "switch", value_name = "NAME=STATE", conflicts_with = "gltf")]
+    /// `--switch shutter_w=closed` (repeatable), as play does: the probes it changes
+    /// are re-baked (in memory; the bake files keep the scene as loaded).
+    #[arg(long = "switch", value_name = "NAME=STATE", conflicts_with = "gltf", value_parser = parse_switch)]
     pub switches: Vec<String>,
     #[command(flatten)]
     pub settings: SettingsArgs,
@@ -213,7 +214,7 @@ pub struct BenchArgs {
     /// With --rebake: each round switches this switchable to STATE (odd rounds) or back
     /// to its initial state (even rounds), re-baking the probes it changes, instead of
     /// re-baking every probe; e.g. `--switch alcove_door=open`.
-    #[arg(long = "switch", value_name = "NAME=STATE")]
+    #[arg(long = "switch", value_name = "NAME=STATE", value_parser = parse_switch)]
     pub switch: Option<String>,
     /// Time the bake judgement (`engine::bake_key`) instead of frames: judging every
     /// probe's bake at load (the full key) and after a switch (the geometry key, what
@@ -246,6 +247,14 @@ fn set_help() -> String {
         "Override a render setting from the scene (repeatable). Keys:\n{}",
         engine::settings::help()
     )
+}
+
+/// `--switch NAME=STATE`: a malformed one is a bad command-line value (exit 2).
+fn parse_switch(arg: &str) -> Result<String, String> {
+    match arg.split_once('=') {
+        Some((name, state)) if !name.is_empty() && !state.is_empty() => Ok(arg.to_string()),
+        _ => Err(format!("expected NAME=STATE (e.g. alcove_door=open), got `{arg}`")),
+    }
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {

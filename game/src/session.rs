@@ -111,7 +111,24 @@ pub fn switchable_named(scene: &Scene, name: &str) -> Result<(engine::hecs::Enti
         .iter()
         .find(|(_, n, _)| n.0 == name)
         .map(|(e, _, s)| (e, s.clone()))
-        .ok_or_else(|| anyhow!("{}: no switchable entity named `{name}`", scene.path.display()))
+        .ok_or_else(|| {
+            let mut names: Vec<String> = scene
+                .world
+                .query::<(&Name, &Switchable)>()
+                .iter()
+                .map(|(n, _)| n.0.clone())
+                .collect();
+            names.sort();
+            anyhow!(
+                "{}: no switchable entity named `{name}` (switchables: {})",
+                scene.path.display(),
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            )
+        })
 }
 
 /// The index of `switchable`'s state `state`, or an error naming the states it has.

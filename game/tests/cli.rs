@@ -32,12 +32,48 @@ fn bad_flags_exit_2_with_claps_error() {
         &["render", "--out", "x.png", "--width", "0"],
         &["bench", "--frames", "zero"],
         &["play", "--size", "12"],
+        &["render", "--switch", "alcove_door"],
+        &["bench", "--judge", "--switch", "=open"],
         &["frobnicate"],
     ] {
         let o = game(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o.stderr));
         assert!(text(&o.stderr).contains("error"), "{args:?}");
     }
+}
+
+/// A file that is not a PNG, given to `compare`: its error once, exit 1.
+#[test]
+fn compare_says_once_that_a_file_is_not_a_png() {
+    let bad = out("not_a_png.png");
+    std::fs::write(&bad, "this is not a png file at all, just text\n").unwrap();
+    let o = game(&[
+        "compare",
+        root().join("docs/default.png").to_str().unwrap(),
+        bad.to_str().unwrap(),
+    ]);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(err.matches("Invalid PNG signature").count(), 1, "{err}");
+    assert!(err.contains("not_a_png.png"), "{err}");
+}
+
+/// An unknown switchable is named, with the ones the scene has.
+#[test]
+fn an_unknown_switch_lists_the_switchables() {
+    let o = game(&[
+        "render",
+        "--switch",
+        "nosuch=open",
+        "--out",
+        out("nosuch.png").to_str().unwrap(),
+    ]);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("`nosuch`") && err.contains("switchables: alcove_door, shutter_e, shutter_w"),
+        "{err}"
+    );
 }
 
 fn lines(o: &Output) -> Vec<String> {

@@ -474,6 +474,36 @@ fn switchables_start_in_their_initial_state_and_their_state_moves_the_bake_hash(
     );
 }
 
+/// Path events: one meaning everywhere, so the loader takes them in time order and
+/// within the path only; the errors name the path and the event.
+#[test]
+fn path_events_out_of_order_or_past_the_end_are_errors() {
+    let scene = |events: &str| {
+        format!(
+            r#"(entities: [(name: "door", switch: Some((states: [(name: "shut"), (name: "open")], initial: "shut")))],
+              camera_paths: [(name: "walk", keys: [(time: 0.0, position: (0.0, 1.6, 0.0), look_at: (0.0, 1.6, -1.0)), (time: 4.0, position: (1.0, 1.6, 0.0), look_at: (1.0, 1.6, -1.0))], events: [{events}])])"#
+        )
+    };
+    let ok = scene(
+        r#"(time: 1.0, switch: "door", state: "open"), (time: 1.0, switch: "door", state: "shut"), (time: 4.0, switch: "door", state: "open")"#,
+    );
+    let file = parse_scene(Path::new("events.ron"), &ok).unwrap();
+    Scene::from_file(Path::new("events.ron"), &file).unwrap_or_else(|e| panic!("{e}"));
+    let msg = load_err(
+        "events.ron",
+        &scene(r#"(time: 3.0, switch: "door", state: "open"), (time: 1.0, switch: "door", state: "shut")"#),
+    );
+    assert!(
+        msg.contains("events.ron") && msg.contains("`walk`") && msg.contains("at 1 s") && msg.contains("time order"),
+        "{msg}"
+    );
+    let msg = load_err("events.ron", &scene(r#"(time: 12.0, switch: "door", state: "open")"#));
+    assert!(
+        msg.contains("`walk`") && msg.contains("12 s") && msg.contains("past the path's end at 4 s"),
+        "{msg}"
+    );
+}
+
 #[test]
 fn switch_errors_name_the_entity() {
     for (text, needle) in [

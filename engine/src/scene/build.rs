@@ -173,7 +173,30 @@ impl Scene {
             if !names.insert(p.name.as_str()) {
                 return Err(scene_err(path, format!("camera path name `{}` is used twice", p.name)));
             }
+            // One meaning for events everywhere (play, check, the web build): in time
+            // order, within the path (an event past its end would never fire).
+            let end = p.keys.last().map_or(0.0, |k| k.time);
+            for pair in p.events.windows(2) {
+                if pair[1].time < pair[0].time {
+                    return Err(scene_err(
+                        path,
+                        format!(
+                            "camera path `{}`: the event at {} s (`{}` to `{}`) comes after the one at {} s; list events in time order",
+                            p.name, pair[1].time, pair[1].switch, pair[1].state, pair[0].time
+                        ),
+                    ));
+                }
+            }
             for ev in &p.events {
+                if ev.time > end {
+                    return Err(scene_err(
+                        path,
+                        format!(
+                            "camera path `{}`: the event at {} s (`{}` to `{}`) is past the path's end at {end} s, so it would never fire",
+                            p.name, ev.time, ev.switch, ev.state
+                        ),
+                    ));
+                }
                 let states = by_name
                     .get(ev.switch.as_str())
                     .and_then(|e| world.get::<&Switchable>(*e).ok().map(|s| (*s).clone()));

@@ -765,17 +765,16 @@ impl FileRun<'_> {
             near: 0.05,
             far: 200.0,
         });
-        // A path view's switch events up to its time are made, in time order, as play
-        // makes them: its re-baker then re-bakes the probes they change.
+        // A path view's switch events up to its time are made as play makes them: its
+        // re-baker then re-bakes the probes they change.
         let mut switches = Vec::new();
         let mut before_switches = None;
         let camera = match &view.camera {
             CameraSpec::Scene(name) => crate::session::camera_view(&scene, Some(name), aspect)?,
             CameraSpec::Path(name, time) => {
                 let path = scene.camera_path(name)?.clone();
-                let mut due: Vec<_> = path.events.iter().filter(|e| e.time <= *time).collect();
-                due.sort_by(|a, b| a.time.total_cmp(&b.time));
-                for event in due {
+                // The loader keeps events in time order, as play makes them.
+                for event in path.events.iter().filter(|e| e.time <= *time) {
                     switches.push(crate::session::switch_target(&scene, &event.switch, &event.state)?);
                 }
                 if !switches.is_empty() {
