@@ -225,15 +225,13 @@ impl SeenDistances {
             return true;
         }
         let (near, far) = (FACE_NEAR, FACE_FAR);
-        let corners: Vec<Vec3> = (0..8)
-            .map(|i| {
-                model.transform_point3(Vec3::new(
-                    if i & 1 == 0 { local.min.x } else { local.max.x },
-                    if i & 2 == 0 { local.min.y } else { local.max.y },
-                    if i & 4 == 0 { local.min.z } else { local.max.z },
-                )) - c
-            })
-            .collect();
+        let corners: [Vec3; 8] = std::array::from_fn(|i| {
+            model.transform_point3(Vec3::new(
+                if i & 1 == 0 { local.min.x } else { local.max.x },
+                if i & 2 == 0 { local.min.y } else { local.max.y },
+                if i & 4 == 0 { local.min.z } else { local.max.z },
+            )) - c
+        });
         // Texel centres of a face: s (and t) = (2i + 1) / n - 1.
         let texel_range = |lo: f32, hi: f32| -> Option<(usize, usize)> {
             let first = (((lo + 1.0) * n as f32 - 1.0) * 0.5).ceil().max(0.0);
@@ -241,10 +239,7 @@ impl SeenDistances {
             (first <= last).then_some((first as usize, last as usize))
         };
         for (face, (right, up, forward)) in FACE_BASES.iter().enumerate() {
-            let view: Vec<Vec3> = corners
-                .iter()
-                .map(|v| Vec3::new(v.dot(*right), v.dot(*up), v.dot(*forward)))
-                .collect();
+            let view: [Vec3; 8] = corners.map(|v| Vec3::new(v.dot(*right), v.dot(*up), v.dot(*forward)));
             if view.iter().all(|v| v.z <= near) {
                 continue;
             }

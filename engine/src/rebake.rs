@@ -153,9 +153,9 @@ impl Rebaker {
                 self.bound.insert(entity, judge.key(&probe, seen).geometry);
             }
         }
+        // Only the finished probes' own keys depend on their new depths, and they are
+        // recorded above against the world as it is: nothing else to judge.
         self.finishing.clear();
-        // The new bakes saw the scene anew: judge every probe against them.
-        self.changed();
         Ok(())
     }
 

@@ -767,26 +767,20 @@ fn bench_judge(args: &BenchArgs) -> Result<()> {
         })
         .collect::<Result<_>>()?;
     let toggle = bench_toggle(&scene, args.switch.as_deref())?;
-    let bound: Vec<u64> = {
-        let judge = BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings);
-        probes
-            .iter()
-            .zip(&seen)
-            .map(|((_, p), s)| judge.key(p, s).geometry)
-            .collect()
+    // Every probe's key, judged against its own bake's depths.
+    let keys = |judge: &BakeJudge| -> Vec<engine::bake_key::BakeKey> {
+        probes.iter().zip(&seen).map(|((_, p), s)| judge.key(p, s)).collect()
     };
+    let bound: Vec<u64> = keys(&BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings))
+        .iter()
+        .map(|k| k.geometry)
+        .collect();
     let (mut load_ms, mut switch_ms, mut stale) = (Vec::new(), Vec::new(), 0);
     for round in 0..args.rounds {
         for i in 0..args.frames {
             let start = Instant::now();
-            let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
-            let keys: Vec<u64> = probes
-                .iter()
-                .zip(&seen)
-                .map(|((_, p), s)| judge.key(p, s).full)
-                .collect();
+            std::hint::black_box(keys(&BakeJudge::new(&scene.world, &scene.assets, &scene.settings)));
             load_ms.push(start.elapsed().as_secs_f64() * 1e3);
-            std::hint::black_box(keys);
 
             if let Some((entity, to, back)) = toggle {
                 let state = if (round * args.frames + i).is_multiple_of(2) {
@@ -798,14 +792,9 @@ fn bench_judge(args: &BenchArgs) -> Result<()> {
             }
             let start = Instant::now();
             engine::systems::propagate_transforms(&mut scene.world);
-            let judge = BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings);
-            let now: Vec<u64> = probes
-                .iter()
-                .zip(&seen)
-                .map(|((_, p), s)| judge.key(p, s).geometry)
-                .collect();
+            let now = keys(&BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings));
             switch_ms.push(start.elapsed().as_secs_f64() * 1e3);
-            stale = stale.max(now.iter().zip(&bound).filter(|(a, b)| a != b).count());
+            stale = stale.max(now.iter().zip(&bound).filter(|(k, b)| k.geometry != **b).count());
         }
     }
     let (load, switch) = (

@@ -421,13 +421,7 @@ impl CubeFaces<'_> {
         select: impl Fn(&DrawItem) -> bool,
     ) {
         let color = ProbeAtlas::face_view(target.texture, target.slot, face as u32, 0);
-        let depth = self.depths.create_view(&wgpu::TextureViewDescriptor {
-            label: Some("probe bake face depth"),
-            dimension: Some(wgpu::TextureViewDimension::D2),
-            base_array_layer: target.depth_layer,
-            array_layer_count: Some(1),
-            ..Default::default()
-        });
+        let depth = super::target::layer_view(self.depths, target.depth_layer, "probe bake face depth");
         pass.record(
             self.ctx,
             encoder,

@@ -234,13 +234,7 @@ impl ShadowMapPass {
             let binding = &self.views[view.layer as usize];
             let frame = FrameUniforms::new(view.view_proj, Vec3::ZERO, settings, &[]);
             binding.write(queue, &frame);
-            let layer = self.texture.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("shadow map layer"),
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: view.layer,
-                array_layer_count: Some(1),
-                ..Default::default()
-            });
+            let layer = super::target::layer_view(&self.texture, view.layer, "shadow map layer");
             let query = ctx.begin_query("shadow_map", encoder);
             {
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

@@ -143,6 +143,17 @@ pub fn color_attachment(
     }
 }
 
+/// A 2D view of layer `layer` of an array texture (a pass draws into one layer).
+pub fn layer_view(texture: &wgpu::Texture, layer: u32, label: &str) -> wgpu::TextureView {
+    texture.create_view(&wgpu::TextureViewDescriptor {
+        label: Some(label),
+        dimension: Some(wgpu::TextureViewDimension::D2),
+        base_array_layer: layer,
+        array_layer_count: Some(1),
+        ..Default::default()
+    })
+}
+
 /// Reads one layer of a `Depth32Float` texture (a shadow map) as depths.
 pub fn read_depth_layer(
     device: &wgpu::Device,
