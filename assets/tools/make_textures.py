@@ -10,6 +10,9 @@ import struct
 import zlib
 
 OUT = os.path.join(os.path.dirname(__file__), "..", "textures")
+# Textures only the tests use live in the tests' project (a scene names files inside
+# its own project).
+TEST_OUT = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "textures")
 
 
 def png_bytes(width, height, pixel):
@@ -78,4 +81,5 @@ if __name__ == "__main__":
     write_png(os.path.join(OUT, "floor_tiles.png"), 256, 256, tiles)
     write_png(os.path.join(OUT, "plaster.png"), 128, 128, plaster)
     write_png(os.path.join(OUT, "checker.png"), 256, 256, checker)
-    write_png(os.path.join(OUT, "checker_mono.png"), 128, 128, checker_mono)
+    os.makedirs(TEST_OUT, exist_ok=True)
+    write_png(os.path.join(TEST_OUT, "checker_mono.png"), 128, 128, checker_mono)

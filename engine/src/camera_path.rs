@@ -43,9 +43,20 @@ impl CameraPath {
             return Some(format!("camera path `{}` needs at least two keys", self.name));
         }
         for (i, k) in self.keys.iter().enumerate() {
-            let values = [k.time].into_iter().chain(k.position).chain(k.look_at);
-            if values.into_iter().any(|v| !v.is_finite()) {
-                return Some(format!("camera path `{}`: key {i} has a non-finite value", self.name));
+            use crate::scene::ranges::{POSITION, TIME_S};
+            if !TIME_S.contains(k.time) {
+                return Some(format!(
+                    "camera path `{}`: key {i} time {} is outside {TIME_S}",
+                    self.name, k.time
+                ));
+            }
+            for (what, point) in [("position", k.position), ("look_at", k.look_at)] {
+                if let Some(v) = POSITION.first_outside(&point) {
+                    return Some(format!(
+                        "camera path `{}`: key {i} {what} {point:?} has {v}, outside {POSITION}",
+                        self.name
+                    ));
+                }
             }
             if Vec3::from(k.position).distance(Vec3::from(k.look_at)) < 1e-4 {
                 return Some(format!(

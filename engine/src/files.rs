@@ -24,6 +24,53 @@ pub fn normalize(path: &Path) -> PathBuf {
     out
 }
 
+/// The project a file belongs to: the folder above the folder that holds it, so a scene
+/// in `assets/scenes/` names its models in `assets/models/` and a model its textures in
+/// `assets/textures/`. Every path a scene or a model names must stay inside it. Natively
+/// the result is absolute (a file in the current folder has its project one above).
+pub fn project_root(file: &Path) -> PathBuf {
+    let folder = absolute(file.parent().unwrap_or(Path::new("")));
+    folder.parent().map(Path::to_path_buf).unwrap_or(folder)
+}
+
+/// `path` made absolute against the current folder and normalised; on the web, where
+/// the store holds relative paths, only normalised.
+fn absolute(path: &Path) -> PathBuf {
+    #[cfg(not(target_arch = "wasm32"))]
+    if let Ok(p) = std::path::absolute(if path.as_os_str().is_empty() { Path::new(".") } else { path }) {
+        return normalize(&p);
+    }
+    normalize(path)
+}
+
+/// `relative` (a path that a file in `folder` names) joined to `folder`, if it stays
+/// inside that file's project: not absolute, and no `..` that climbs out of it. The rule
+/// is lexical: a link inside the project is followed (a shared texture folder may be
+/// linked in; that is the owner's choice, and these paths are only read). The error says
+/// which rule failed and names the project.
+pub fn inside_project(folder: &Path, relative: &Path) -> Result<PathBuf, String> {
+    let root = project_root(&folder.join("file"));
+    if relative.is_absolute() || relative.has_root() {
+        return Err(format!(
+            "`{}` is absolute; name it relative to the file, inside the project {}",
+            relative.display(),
+            root.display()
+        ));
+    }
+    let joined = folder.join(relative);
+    let resolved = absolute(&joined);
+    // Lexically: `resolved` keeps `root` as its prefix with no `..` past it.
+    let below = resolved.strip_prefix(&root).ok();
+    if below.map_or(true, |b| b.components().any(|c| c == Component::ParentDir)) {
+        return Err(format!(
+            "`{}` leaves the project {} (the folder above the file's own)",
+            relative.display(),
+            root.display()
+        ));
+    }
+    Ok(joined)
+}
+
 #[cfg(target_arch = "wasm32")]
 mod store {
     use std::collections::HashMap;
@@ -116,5 +163,25 @@ mod tests {
             PathBuf::from("assets/models/crate.gltf")
         );
         assert_eq!(normalize(Path::new("../x")), PathBuf::from("../x"));
+    }
+
+    #[test]
+    fn a_named_path_stays_inside_the_project() {
+        let scene = Path::new("/game/assets/scenes");
+        assert_eq!(project_root(&scene.join("hall.ron")), PathBuf::from("/game/assets"));
+        assert_eq!(
+            inside_project(scene, Path::new("../models/crate.gltf")),
+            Ok(PathBuf::from("/game/assets/scenes/../models/crate.gltf"))
+        );
+        assert!(inside_project(scene, Path::new("textures/./a.png")).is_ok());
+        for bad in ["../../x.png", "../models/../../x.png", "/etc/passwd", "../../other/x.png"] {
+            let err = inside_project(scene, Path::new(bad)).unwrap_err();
+            assert!(err.contains(bad) && err.contains("/game/assets"), "{bad}: {err}");
+        }
+        // Relative scene paths are taken from the current folder.
+        assert!(inside_project(Path::new("scenes"), Path::new("../m.gltf")).is_ok());
+        assert!(inside_project(Path::new("scenes"), Path::new("../../m.gltf")).is_err());
+        assert!(inside_project(Path::new(""), Path::new("../m.gltf")).is_ok());
+        assert!(inside_project(Path::new(""), Path::new("../../m.gltf")).is_err());
     }
 }

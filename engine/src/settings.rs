@@ -707,6 +707,9 @@ fn parse_bool(value: &str) -> std::result::Result<bool, String> {
     }
 }
 
+/// The largest component of a colour setting (linear radiance of the ambient sky).
+pub const MAX_RGB: f32 = 1000.0;
+
 fn parse_rgb(value: &str) -> std::result::Result<[f32; 3], String> {
     let parts: Vec<&str> = value.split(',').collect();
     if parts.len() != 3 {
@@ -715,9 +718,6 @@ fn parse_rgb(value: &str) -> std::result::Result<[f32; 3], String> {
     let mut out = [0.0; 3];
     for (o, p) in out.iter_mut().zip(parts) {
         *o = parse_f32(p)?;
-        if *o < 0.0 {
-            return Err(format!("`{value}` has a negative component"));
-        }
     }
     Ok(out)
 }
@@ -728,39 +728,65 @@ impl Setting {
         SETTINGS.iter().find(|s| s.key == key)
     }
 
-    /// Parses `value` and writes it into `settings`.
+    /// Parses `value` and writes it into `settings` if the setting allows it (else
+    /// `settings` is left as it was).
     pub fn apply(&self, settings: &mut RenderSettings, value: &str) -> std::result::Result<(), String> {
+        let mut next = *settings;
         match &self.kind {
-            Kind::Bool { set, .. } => set(settings, parse_bool(value)?),
-            Kind::Choice { set, .. } => set(settings, value)?,
+            Kind::Bool { set, .. } => set(&mut next, parse_bool(value)?),
+            Kind::Choice { set, .. } => set(&mut next, value)?,
+            Kind::Number { set, .. } => set(&mut next, parse_f32(value)?),
+            Kind::Whole { set, .. } => set(
+                &mut next,
+                value
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("`{value}` is not a whole number"))?,
+            ),
+            Kind::Rgb { set, .. } => set(&mut next, parse_rgb(value)?),
+        }
+        self.check(&next)?;
+        *settings = next;
+        Ok(())
+    }
+
+    /// Whether the value `settings` holds is one this setting allows: `apply` checks a
+    /// `--set` through it, and a scene's `settings:` block (read by serde) too.
+    pub fn check(&self, settings: &RenderSettings) -> std::result::Result<(), String> {
+        match &self.kind {
+            Kind::Bool { .. } | Kind::Choice { .. } => Ok(()),
             Kind::Number {
-                range, above_min, set, ..
+                range, above_min, get, ..
             } => {
-                let v = parse_f32(value)?;
+                let v = get(settings);
                 let low_ok = if *above_min {
                     v > *range.start()
                 } else {
                     v >= *range.start()
                 };
-                if !low_ok || v > *range.end() {
-                    let low = if *above_min { ">" } else { ">=" };
-                    return Err(format!("{v} must be {low} {} and <= {}", range.start(), range.end()));
+                if low_ok && v <= *range.end() {
+                    return Ok(());
                 }
-                set(settings, v)
+                let low = if *above_min { ">" } else { ">=" };
+                Err(format!("{v} must be {low} {} and <= {}", range.start(), range.end()))
             }
-            Kind::Whole { valid, set, .. } => {
-                let v: u32 = value
-                    .trim()
-                    .parse()
-                    .map_err(|_| format!("`{value}` is not a whole number"))?;
-                if !valid(v) {
-                    return Err(format!("{v} is not {}", self.values()));
+            Kind::Whole { valid, get, .. } => {
+                let v = get(settings);
+                if valid(v) {
+                    Ok(())
+                } else {
+                    Err(format!("{v} is not {}", self.values()))
                 }
-                set(settings, v)
             }
-            Kind::Rgb { set, .. } => set(settings, parse_rgb(value)?),
+            Kind::Rgb { get, .. } => {
+                let rgb = get(settings);
+                if rgb.iter().all(|c| (0.0..=MAX_RGB).contains(c)) {
+                    Ok(())
+                } else {
+                    Err(format!("{rgb:?} must have each component in [0, {MAX_RGB}]"))
+                }
+            }
         }
-        Ok(())
     }
 
     /// What the setting takes, for help texts.

@@ -355,7 +355,7 @@ mod tests {
     #[test]
     fn collision_keeps_the_player_inside_the_level() {
         use crate::collision::Colliders;
-        let scene = engine::scene::Scene::load(&engine::scene::default_scene_path()).unwrap();
+        let scene = engine::scene::Scene::load(&engine::scene::default_scene_path().unwrap()).unwrap();
         let colliders = Colliders::of_static(&scene.world, &scene.assets);
         let camera = scene.camera(Some("main")).unwrap();
         let start = *scene.world.get::<&Transform>(camera).unwrap();

@@ -28,7 +28,7 @@ pub fn render_image(
 pub fn render(args: RenderArgs) -> Result<()> {
     let mut scene = match &args.gltf {
         Some(gltf) => Scene::from_gltf(gltf)?,
-        None => Scene::load(&scene_path(&args.scene))?,
+        None => Scene::load(&scene_path(&args.scene)?)?,
     };
     scene.settings.apply_overrides(&args.settings.overrides)?;
     let switches = crate::session::switches_named(&scene, &args.switches)?;
@@ -84,7 +84,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     if let Some(kind) = args.compare {
         return bench_compare(&args, kind);
     }
-    let path = scene_path(&args.scene);
+    let path = scene_path(&args.scene)?;
     let mut scene = Scene::load(&path)?;
     // The bench asks for GPU timing; `--set profiling=false` still turns it off.
     scene.settings.profiling = true;
@@ -161,7 +161,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
 }
 
 pub fn bake(args: BakeArgs) -> Result<()> {
-    let path = scene_path(&args.scene);
+    let path = scene_path(&args.scene)?;
     let scene = load_scene(&path, &args.settings.overrides)?;
     let dir = args.out.clone().unwrap_or_else(|| probe_cache::bake_dir(&path));
     let gpu = Gpu::headless()?;
@@ -359,10 +359,10 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
         ),
         crate::Compare::Probes => ("bench_probes.ron", &[BenchMode::AuthoredProbes, BenchMode::TwoProbes]),
     };
-    let path = args
-        .scene
-        .clone()
-        .unwrap_or_else(|| engine::scene::default_scene_path().with_file_name(default_scene));
+    let path = match &args.scene {
+        Some(path) => path.clone(),
+        None => engine::scene::default_scene_path()?.with_file_name(default_scene),
+    };
     let size = (args.width, args.height);
     let gpu = Gpu::headless()?;
     let target = OffscreenTarget::new(&gpu.device, size);
@@ -655,7 +655,7 @@ fn bench_toggle(scene: &Scene, arg: Option<&str>) -> Result<Option<(engine::hecs
 /// `bake.budget_ms` a frame, its work timed with the frame's). Prints and writes the
 /// median and the largest frame of each.
 fn bench_rebake(args: &BenchArgs) -> Result<()> {
-    let path = scene_path(&args.scene);
+    let path = scene_path(&args.scene)?;
     let mut scene = load_scene(&path, &args.settings.overrides)?;
     let size = (args.width, args.height);
     let gpu = Gpu::headless()?;
@@ -752,7 +752,7 @@ fn bench_rebake(args: &BenchArgs) -> Result<()> {
 /// of `--frames` judgements each.
 fn bench_judge(args: &BenchArgs) -> Result<()> {
     use engine::bake_key::BakeJudge;
-    let path = scene_path(&args.scene);
+    let path = scene_path(&args.scene)?;
     let mut scene = load_scene(&path, &args.settings.overrides)?;
     let gpu = Gpu::headless()?;
     let renderer = scene_renderer(&gpu, &scene, OffscreenTarget::FORMAT)?;

@@ -24,7 +24,7 @@ pub struct GameStatus<'a> {
     pub scripted: bool,
     /// The cursor is grabbed for mouse look.
     pub grabbed: bool,
-    /// What a key does here (a switchable within reach: "E: open shutter_w").
+    /// What a key does here (a switchable within reach: "E: switch shutter_w to open").
     pub hint: Option<String>,
     /// Background re-bakes finished, and the longest frame while one ran.
     pub rebakes_done: u32,
@@ -70,8 +70,8 @@ impl Hud {
 
     /// What the HUD shows, as one JSON object (printed when `--frames` ends a run, so
     /// tests can check the numbers): frames drawn, frame time mean and median over the
-    /// last 120 frames, the last frame's CPU pass times, the last GPU pass times (when
-    /// profiling is on), the crystals and the clock.
+    /// last 120 frames, the last frame's CPU pass times, the last GPU pass times (`null`
+    /// unless profiling is on, which `profiling` says), the crystals and the clock.
     pub fn report(&self, frames: u64, status: &GameStatus) -> String {
         let mut sorted: Vec<f64> = self.frame_ms.iter().copied().collect();
         sorted.sort_by(f64::total_cmp);
@@ -82,18 +82,20 @@ impl Hud {
             .iter()
             .map(|(n, ms)| (n.to_string(), (*ms).into()))
             .collect();
-        let gpu: serde_json::Map<String, serde_json::Value> = self
+        // GPU times exist only with profiling on (timestamp queries cost a little):
+        // `null` then, with `profiling` saying why, rather than an empty object.
+        let gpu: Option<serde_json::Map<String, serde_json::Value>> = self
             .gpu
-            .iter()
-            .flatten()
-            .map(|(n, ms)| (n.clone(), (*ms).into()))
-            .collect();
+            .as_ref()
+            .filter(|times| !times.is_empty())
+            .map(|times| times.iter().map(|(n, ms)| (n.clone(), (*ms).into())).collect());
         serde_json::json!({
             "frames": frames,
             "frame_ms_mean": self.mean_frame_ms(),
             "frame_ms_median": median,
             "cpu_ms": cpu,
             "gpu_ms": gpu,
+            "profiling": status.settings.profiling,
             "crystals": { "collected": status.hunt.collected.len(), "total": status.hunt.total },
             "won": status.hunt.won(),
             "hour": status.day.map(|d| d.hour),

@@ -266,9 +266,12 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     }
 }
 
-/// The scene to use: the argument, or the shipped default.
-pub fn scene_path(arg: &Option<PathBuf>) -> PathBuf {
-    arg.clone().unwrap_or_else(engine::scene::default_scene_path)
+/// The scene to use: the argument, or the shipped level found from the current folder.
+pub fn scene_path(arg: &Option<PathBuf>) -> Result<PathBuf> {
+    match arg {
+        Some(path) => Ok(path.clone()),
+        None => Ok(engine::scene::default_scene_path()?),
+    }
 }
 
 fn run(cli: Cli) -> Result<()> {

@@ -35,7 +35,7 @@ const PATH_DT: f32 = 1.0 / 30.0;
 const SCRUB_HOURS_PER_SECOND: f32 = 2.0;
 
 pub fn run(args: PlayArgs) -> Result<()> {
-    let path = scene_path(&args.scene);
+    let path = scene_path(&args.scene)?;
     let scene = load_scene(&path, &args.settings.overrides)?;
     let camera = crate::session::find_camera(&scene, args.camera.as_deref())?;
     let start = *scene
@@ -217,7 +217,7 @@ impl App {
             hint: self
                 .player
                 .switch_in_reach(&self.scene.world)
-                .map(|r| format!("E: {} {}", r.next_name, r.name)),
+                .map(|r| r.hint()),
             rebakes_done: self.rebaker.as_ref().map_or(0, |r| r.rebakes_done),
             rebake_frame_ms_max: self.rebake_frame_ms_max,
         };

@@ -33,6 +33,13 @@ pub struct Reachable {
     pub next_name: String,
 }
 
+impl Reachable {
+    /// The HUD's line for it: what E does, not the state it is in.
+    pub fn hint(&self) -> String {
+        format!("E: switch {} to {}", self.name, self.next_name)
+    }
+}
+
 impl Player {
     pub fn new(world: &World, assets: &Assets, start: Transform, orbit_distance: f32) -> Player {
         Player {

@@ -48,6 +48,15 @@ const CHECKS: &str = r#"// The room's checks.
 )
 "#;
 
+/// The room with a two-second camera path, `tour` (for Path views and ProbeCoverage).
+fn room_with_tour() -> String {
+    room(-4.0, 1.0).replacen(
+        "    ],\n)",
+        "    ],\n    camera_paths: [(name: \"tour\", keys: [(time: 0.0, position: (0.0, 1.6, 3.0), look_at: (0.0, 1.0, -3.0)), (time: 2.0, position: (1.0, 1.6, 2.0), look_at: (0.0, 1.0, -3.0))])],\n)",
+        1,
+    )
+}
+
 struct Room {
     dir: PathBuf,
 }
@@ -104,11 +113,13 @@ fn checks_approve_then_catch_a_moved_wall_but_not_a_moved_crate() {
         "{front}"
     );
 
-    // Bake and approve: everything but the two impossible checks passes.
+    // Bake and approve: the view is approved (compared with nothing, so no pass), and
+    // everything but the two impossible checks passes.
     let (code, lines, err) = room.check(&["--bake", "--approve-all"]);
     assert_eq!(code, Some(1), "{lines:#?} {err}");
     assert!(room.dir.join("room.checks/front.png").exists());
-    for name in ["front", "bakes", "clean", "covered", "correction", "budget_any"] {
+    assert_word(&lines, "front", "approved");
+    for name in ["bakes", "clean", "covered", "correction", "budget_any"] {
         assert_word(&lines, name, "pass");
     }
     assert_word(&lines, "uncovered", "FAIL");
@@ -213,7 +224,20 @@ fn a_broken_checks_file_is_a_clean_error_with_exit_2() {
 #[test]
 fn checks_that_check_nothing_or_reach_outside_are_bad_files() {
     let room = Room::new("bad_values");
+    std::fs::write(room.dir.join("room.ron"), room_with_tour()).unwrap();
     let cases: &[(&str, &str)] = &[
+        (
+            "View(camera: Path(\"tour\", 3.0))",
+            "the time 3 s is past the end of camera path `tour` at 2 s",
+        ),
+        (
+            "Changes(view: (camera: Path(\"walk\", 1.0)), set: [\"lc.correction=false\"], at_least: Some(0.1))",
+            "the scene has no camera path `walk` (it has: tour)",
+        ),
+        (
+            "ProbeCoverage(path: Some(\"walk\"))",
+            "the scene has no camera path `walk` (it has: tour)",
+        ),
         ("View(camera: Scene(\"camera\"), size: (0, 0))", "1 to 8192"),
         ("View(camera: Scene(\"camera\"), size: (100000, 100000))", "1 to 8192"),
         ("View(camera: Path(\"tour\", -1.0))", "path time"),
@@ -402,5 +426,191 @@ fn the_suns_softness_makes_bakes_current_fail_and_play_rebake() {
         Some(0),
         "current after play's bake: {}",
         text(&o.stdout)
+    );
+}
+
+/// Every file under `dir` with its bytes, skipping `skip` (the scene's own folder).
+fn snapshot(dir: &Path, skip: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path == skip {
+                continue;
+            }
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                out.insert(path.clone(), std::fs::read(&path).unwrap_or_default());
+            }
+        }
+    }
+    out
+}
+
+mod random_checks {
+    use proptest::prelude::*;
+
+    fn pick<T: Clone + std::fmt::Debug + 'static>(values: &[T]) -> impl Strategy<Value = T> {
+        proptest::sample::select(values.to_vec())
+    }
+
+    /// Numbers a checks file might hold: mostly usable ones (so that files run), at the
+    /// edges, and out of range.
+    fn number() -> impl Strategy<Value = &'static str> {
+        prop_oneof![
+            8 => pick(&["0.001", "0.05", "0.5", "2.0", "1000000.0"]),
+            1 => pick(&["0.0", "-5.0"]),
+            1 => pick(&["NaN", "inf", "-inf", "1e30"]),
+        ]
+    }
+
+    fn size() -> impl Strategy<Value = &'static str> {
+        prop_oneof![
+            8 => pick(&["(1, 1)", "(16, 12)", "(24, 16)"]),
+            1 => pick(&["(0, 0)", "(9000, 10)", "(100000, 100000)"]),
+        ]
+    }
+
+    fn camera() -> impl Strategy<Value = String> {
+        prop_oneof![
+            Just("Scene(\"camera\")".to_string()),
+            Just("Scene(\"nobody\")".to_string()),
+            number().prop_map(|t| format!("Path(\"tour\", {t})")),
+            (number(), number()).prop_map(|(a, b)| format!("LookAt(({a}, 1.0, 2.0), (0.0, {b}, -3.0))")),
+            Just("LookAt((1.0, 1.0, 1.0), (1.0, 1.0, 1.0))".to_string()),
+        ]
+    }
+
+    fn reference() -> impl Strategy<Value = &'static str> {
+        prop_oneof![
+            4 => pick(&["None", "Some(\"ok.png\")", "Some(\"sub/ok.png\")"]),
+            1 => reference_out(),
+        ]
+    }
+
+    fn reference_out() -> impl Strategy<Value = &'static str> {
+        pick(&[
+            "Some(\"../escape.png\")",
+            "Some(\"../../escape/x.png\")",
+            "Some(\"/tmp/lc-engine-check-escape.png\")",
+            "Some(\"x.txt\")",
+            "Some(\"sub/../../escape.png\")",
+        ])
+    }
+
+    /// One check of a random kind with random values (the grammar is always valid).
+    fn check() -> impl Strategy<Value = String> {
+        let bound = || prop_oneof![Just("None".to_string()), number().prop_map(|n| format!("Some({n})"))];
+        let whole = || prop_oneof![6 => pick(&["1", "2", "3"]), 1 => pick(&["0", "1000000000"])];
+        prop_oneof![
+            (camera(), size(), reference(), number(), number()).prop_map(|(c, s, r, m, p)| format!(
+                "View(camera: {c}, size: {s}, reference: {r}, mean: {m}, p99: {p})"
+            )),
+            Just("BakesCurrent".to_string()),
+            pick(&["[]", "[\"inside\"]"]).prop_map(|a| format!("LoadsClean(allowed: {a})")),
+            (
+                pick(&["[]", "[(0.0, 1.0, 0.0)]", "[(9.0, 1.0, 0.0)]", "[(NaN, 1.0, 0.0)]"]),
+                pick(&["None", "Some(\"tour\")", "Some(\"nosuch\")"]),
+                whole()
+            )
+                .prop_map(|(pts, path, n)| format!("ProbeCoverage(points: {pts}, path: {path}, samples: {n})")),
+            (camera(), size(), pick(&["[]", "[\"lc.correction=false\"]", "[\"exposure=-1\"]"]), bound(), bound())
+                .prop_map(|(c, s, set, lo, hi)| format!(
+                    "Changes(view: (camera: {c}, size: {s}), set: {set}, at_least: {lo}, at_most: {hi})"
+                )),
+            (number(), size(), pick(&["\"\"", "\"no-such-adapter\""]), whole()).prop_map(|(ms, s, a, f)| format!(
+                "FrameBudget(ms: {ms}, size: {s}, adapter: {a}, frames: {f})"
+            )),
+        ]
+    }
+
+    pub fn checks_file() -> impl Strategy<Value = String> {
+        proptest::collection::vec(check(), 1..=2).prop_map(|checks| {
+            let body: Vec<String> = checks
+                .iter()
+                .enumerate()
+                .map(|(i, c)| format!("        (name: \"c{i}\", check: {c}),\n"))
+                .collect();
+            format!("(\n    checks: [\n{}    ],\n)\n", body.concat())
+        })
+    }
+}
+
+/// Random checks files (valid grammar, random values: NaN, infinities, zero and huge
+/// sizes, references that climb out or are absolute, checks with nothing to compare),
+/// each run with `--approve-all` and then again: never a panic, exit 0, 1 or 2 only,
+/// every pass line carries a measured figure, and nothing outside the scene's folder
+/// changes. Cases are few because each accepted file renders on the GPU.
+#[test]
+fn random_checks_files_never_panic_pass_vacuously_or_write_outside() {
+    use proptest::prelude::{prop_assert, prop_assert_eq};
+    use proptest::test_runner::{Config, TestRunner};
+    if !have_gpu() {
+        return;
+    }
+    // Its own parent folder, which no other test writes in, holding a sibling folder.
+    let parent = root().join("target/check-random");
+    let _ = std::fs::remove_dir_all(&parent);
+    std::fs::create_dir_all(parent.join("escape")).unwrap();
+    std::fs::write(parent.join("escape/x.png"), "a file outside the scene's folder").unwrap();
+    let room_dir = Room {
+        dir: parent.join("room"),
+    };
+    std::fs::create_dir_all(&room_dir.dir).unwrap();
+    let room = room_dir;
+    std::fs::write(room.dir.join("room.ron"), room_with_tour()).unwrap();
+    let escape = Path::new("/tmp/lc-engine-check-escape.png");
+    let _ = std::fs::remove_file(escape);
+    let before = snapshot(&parent, &room.dir);
+    // What the runs did, so that the property is shown to have run checks at all.
+    let (runs, passes, fails) = (
+        std::cell::Cell::new([0u32; 3]),
+        std::cell::Cell::new(0u32),
+        std::cell::Cell::new(0u32),
+    );
+    let mut runner = TestRunner::new(Config {
+        cases: 32,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&random_checks::checks_file(), |file| {
+            std::fs::write(room.dir.join("room.checks.ron"), &file).unwrap();
+            for extra in [&["--approve-all"][..], &[]] {
+                let (code, lines, err) = room.check(extra);
+                let all = format!("{file}\n{lines:#?}\n{err}");
+                prop_assert!(!err.contains("panicked"), "{all}");
+                prop_assert!(matches!(code, Some(0..=2)), "exit {code:?}: {all}");
+                let mut counted = runs.get();
+                counted[code.unwrap() as usize] += 1;
+                runs.set(counted);
+                passes.set(passes.get() + lines.iter().filter(|l| l.starts_with("pass ")).count() as u32);
+                fails.set(fails.get() + lines.iter().filter(|l| l.starts_with("FAIL ")).count() as u32);
+                if code == Some(2) {
+                    prop_assert!(err.contains("room.checks.ron:"), "a bad file names itself: {all}");
+                    prop_assert!(lines.iter().all(|l| !l.starts_with("pass")), "{all}");
+                }
+                for l in lines.iter().filter(|l| l.starts_with("pass ")) {
+                    // `pass FILE NAME (KIND): FIGURE`: something was measured.
+                    let figure = l.split_once("): ").map_or("", |(_, f)| f);
+                    prop_assert!(figure.chars().any(|c| c.is_ascii_digit()), "no figure: {l}\n{all}");
+                }
+                prop_assert_eq!(&snapshot(&parent, &room.dir), &before, "written outside: {}", all);
+                prop_assert!(!escape.exists(), "wrote {}: {}", escape.display(), all);
+            }
+            Ok(())
+        })
+        .unwrap();
+    let [clean, failed, bad] = runs.get();
+    eprintln!(
+        "runs: {clean} exit 0, {failed} exit 1, {bad} exit 2; {} checks passed, {} failed",
+        passes.get(),
+        fails.get()
+    );
+    assert!(
+        clean > 0 && failed > 0 && bad > 0 && passes.get() > 0,
+        "the random files should reach every outcome"
     );
 }

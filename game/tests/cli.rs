@@ -76,6 +76,28 @@ fn an_unknown_switch_lists_the_switchables() {
     );
 }
 
+/// Outside a checkout, commands without a scene say to name one: they never fall back
+/// on the folder the binary was built from.
+#[test]
+fn without_a_scene_outside_a_checkout_commands_say_to_name_one() {
+    let outside = std::env::temp_dir().join("lc-engine-outside-checkout");
+    std::fs::create_dir_all(&outside).unwrap();
+    for args in [&["check"][..], &["render", "--out", "frame.png"][..]] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_game"))
+            .args(args)
+            .current_dir(&outside)
+            .output()
+            .unwrap();
+        let err = text(&o.stderr);
+        assert!(!o.status.success(), "{args:?}: {}", text(&o.stdout));
+        assert!(
+            err.contains("no assets/scenes/default.ron here or in a folder above") && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(!outside.join("frame.png").exists(), "nothing rendered");
+}
+
 fn lines(o: &Output) -> Vec<String> {
     text(&o.stdout).lines().map(str::to_owned).collect()
 }
@@ -260,6 +282,8 @@ fn play_path_events_switch_a_shutter_and_rebake_in_the_background() {
     assert_eq!(hud["frames"], 45, "{hud}");
     assert_eq!(hud["rebakes_done"], 1, "the closed shutter's probe re-baked: {hud}");
     assert!(hud["rebake_frame_ms_max"].as_f64().unwrap() > 0.0, "{hud}");
+    // Without profiling there are no GPU times, and the report says why.
+    assert!(hud["gpu_ms"].is_null() && hud["profiling"] == false, "{hud}");
 
     // A bad event is a load error naming the path.
     let bad = dir.join("shutter_bad.ron");

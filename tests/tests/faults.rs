@@ -55,8 +55,12 @@ fn paths_that_are_no_regular_file_are_refused_before_reading() {
     let Err(err) = engine::assets::gltf_import::load_gltf(&gltf, &mut assets) else {
         panic!("a /dev/zero buffer was accepted");
     };
+    // Refused before any read: the URI leaves the glTF's project.
     let err = err.to_string();
-    assert!(err.contains("/dev/zero") && err.contains("not a regular file"), "{err}");
+    assert!(
+        err.contains("`/dev/zero` is absolute") && err.contains("not read"),
+        "{err}"
+    );
 }
 
 /// A shader that does not compile, created through the engine's error scope, comes back

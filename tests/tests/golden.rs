@@ -10,7 +10,7 @@ use scene_tests::{fixture, render, require_gpu};
 #[test]
 fn level_overview_camera() {
     let gpu = require_gpu!();
-    let scene = Scene::load(&engine::scene::default_scene_path()).unwrap();
+    let scene = Scene::load(&engine::scene::default_scene_path().unwrap()).unwrap();
     let image = render(&gpu, &scene, Some("overview"), (320, 180)).unwrap();
     check("level_overview", &image, Thresholds::default()).unwrap();
 }

@@ -58,7 +58,7 @@ fn gallery_scene_loads() {
 /// day cycle and a scripted path.
 #[test]
 fn demo_level_has_every_ingredient() {
-    let scene = Scene::load(&engine::scene::default_scene_path()).unwrap();
+    let scene = Scene::load(&engine::scene::default_scene_path().unwrap()).unwrap();
     let s = summary(&scene);
     assert_eq!(s["probes"], 3);
     assert_eq!(s["planar_reflectors"], 1);
@@ -187,12 +187,18 @@ fn meaning_errors_name_the_entity() {
         "nan.ron",
         "(entities: [(name: \"n\", transform: (translation: (NaN, 0.0, 0.0)))])",
     );
-    assert!(msg.contains("`n`") && msg.contains("not finite"), "{msg}");
+    assert!(
+        msg.contains("entity `n`: translation [NaN, 0.0, 0.0] has NaN, outside [-100000, 100000]"),
+        "{msg}"
+    );
     let msg = load_err(
         "scale.ron",
         "(entities: [(name: \"z\", transform: (scale: (1.0, 0.0, 1.0)))])",
     );
-    assert!(msg.contains("`z`") && msg.contains("zero"), "{msg}");
+    assert!(
+        msg.contains("entity `z`: scale [1.0, 0.0, 1.0] has 0.0, outside [0.0001, 10000]"),
+        "{msg}"
+    );
     let msg = load_err("spot.ron", "(entities: [(name: \"s\", light: Some((kind: Spot(range: 5.0, inner_deg: 40.0, outer_deg: 30.0), intensity: 1.0)))])");
     assert!(msg.contains("`s`") && msg.contains("inner_deg"), "{msg}");
     let msg = load_err(
@@ -322,7 +328,7 @@ fn animation_gameplay_and_path_errors_name_the_entity() {
         (
             "bad_bob.ron",
             r#"(entities: [(name: "gem", mobility: Dynamic, bob: Some((height: 0.1, period_s: 0.0)))])"#,
-            "entity `gem`: bob period_s 0 must be > 0",
+            "entity `gem`: bob period_s 0.0 is outside (0, 1000000]",
         ),
         (
             "day_without_sun.ron",
@@ -337,12 +343,12 @@ fn animation_gameplay_and_path_errors_name_the_entity() {
         (
             "bad_collectible.ron",
             r#"(entities: [(name: "gem", collectible: Some((radius: -1.0)))])"#,
-            "entity `gem`: collectible radius -1 must be > 0",
+            "entity `gem`: collectible radius -1.0 is outside (0, 200000]",
         ),
         (
             "bad_world_uv.ron",
             r#"(entities: [(name: "wall", mesh: Some(Primitive(Cube)), material: Some((world_uv: Some(0.0))))])"#,
-            "entity `wall`: material world_uv 0 must be a positive number of metres",
+            "entity `wall`: material world_uv 0.0 is outside (0, 10000]",
         ),
         (
             "one_key_path.ron",
@@ -494,12 +500,15 @@ fn path_events_out_of_order_or_past_the_end_are_errors() {
         &scene(r#"(time: 3.0, switch: "door", state: "open"), (time: 1.0, switch: "door", state: "shut")"#),
     );
     assert!(
-        msg.contains("events.ron") && msg.contains("`walk`") && msg.contains("at 1 s") && msg.contains("time order"),
+        msg.contains("events.ron")
+            && msg.contains("camera path `walk`, event 1 (`door` to `shut`): time 1 comes before the previous event's 3 s")
+            && msg.contains("time order"),
         "{msg}"
     );
     let msg = load_err("events.ron", &scene(r#"(time: 12.0, switch: "door", state: "open")"#));
     assert!(
-        msg.contains("`walk`") && msg.contains("12 s") && msg.contains("past the path's end at 4 s"),
+        msg.contains("camera path `walk`, event 0 (`door` to `open`): time 12 is outside [0, 4]")
+            && msg.contains("never fire"),
         "{msg}"
     );
 }
@@ -530,4 +539,132 @@ fn switch_errors_name_the_entity() {
             "{msg}"
         );
     }
+}
+
+/// Every number a scene takes is range-checked (`engine::scene::ranges`), and each
+/// error names the file, the entity (and state or event) and the field with its range.
+#[test]
+fn scene_values_out_of_range_are_errors_naming_entity_state_and_field() {
+    let door = |states: &str| {
+        format!(
+            r#"(entities: [(name: "door", mesh: Some(Primitive(Cube)), switch: Some((states: [{states}], initial: "shut")))])"#
+        )
+    };
+    let cases = [
+        (
+            door(r#"(name: "shut"), (name: "open", transform: Some((translation: (1e30, 0.0, 0.0))))"#),
+            "entity `door`, switch state `open`: translation [1e30, 0.0, 0.0] has 1e30, outside [-100000, 100000]",
+        ),
+        (
+            door(r#"(name: "shut"), (name: "open", transform: Some((scale: (1.0, 1e30, 1.0))))"#),
+            "entity `door`, switch state `open`: scale [1.0, 1e30, 1.0] has 1e30, outside [0.0001, 10000]",
+        ),
+        (
+            door(r#"(name: "shut"), (name: "open", transform: Some((rotation_deg: (0.0, NaN, 0.0))))"#),
+            "entity `door`, switch state `open`: rotation_deg [0.0, NaN, 0.0] has NaN, outside [-360, 360]",
+        ),
+        (
+            door(r#"(name: "shut"), (name: "")"#),
+            "entity `door`: switch state 1 has an empty name",
+        ),
+        (
+            door(r#"(name: "shut", hidden: true), (name: "open", hidden: true)"#),
+            "entity `door`: every switch state is hidden",
+        ),
+        (
+            r#"(entities: [(name: "wall", mesh: Some(Primitive(Cube)), material: Some((base_color: Some((-1e30, 0.5, 0.5, 1.0)))))])"#.to_string(),
+            "entity `wall`: material base_color [-1e30, 0.5, 0.5, 1.0] has -1e30, outside [0, 1]",
+        ),
+        (
+            r#"(entities: [(name: "glow", mesh: Some(Primitive(Cube)), material: Some((emissive: Some((1e20, 0.0, 0.0)))))])"#.to_string(),
+            "entity `glow`: material emissive [1e20, 0.0, 0.0] has 1e20, outside [0, 1000]",
+        ),
+        (
+            r#"(entities: [(name: "lamp", light: Some((kind: Point(range: 5.0), intensity: 1e30)))])"#.to_string(),
+            "entity `lamp`: light intensity 1e30 is outside [0, 100000]",
+        ),
+        (
+            r#"(entities: [(name: "lamp", light: Some((kind: Point(range: 5.0), color: (2.0, 1.0, 1.0), intensity: 1.0)))])"#.to_string(),
+            "entity `lamp`: light color [2.0, 1.0, 1.0] has 2.0, outside [0, 1]",
+        ),
+        (
+            r#"(entities: [(name: "room", probe: Some((influence: Some((center: (0.0, 0.0, 0.0), size: (4.0, 1e30, 4.0))))))])"#.to_string(),
+            "entity `room`: influence size [4.0, 1e30, 4.0] has 1e30, outside (0, 200000]",
+        ),
+        (
+            r#"(entities: [(name: "eye", transform: (look_at: Some((0.0, 0.0, 0.0))))])"#.to_string(),
+            "entity `eye`: look_at [0.0, 0.0, 0.0] is the entity's own position",
+        ),
+        (
+            r#"(entities: [(name: "cam", camera: Some((near: 1.0, far: 1e30)))])"#.to_string(),
+            "entity `cam`: camera far 1e30 is outside (0, 1000000]",
+        ),
+        (
+            r#"(entities: [(name: "", mesh: Some(Primitive(Cube)))])"#.to_string(),
+            "an entity's name is empty",
+        ),
+        (
+            r#"(camera_paths: [(name: "tour", keys: [(time: -1.0, position: (0.0, 1.0, 0.0), look_at: (0.0, 1.0, -1.0)), (time: 1.0, position: (1.0, 1.0, 0.0), look_at: (0.0, 1.0, -1.0))])])"#.to_string(),
+            "camera path `tour`: key 0 time -1 is outside [0, 1000000]",
+        ),
+        (
+            r#"(settings: (exposure: -5.0))"#.to_string(),
+            "settings: `exposure` -5 must be >",
+        ),
+        (
+            r#"(settings: (ambient: (sky: (NaN, 0.0, 0.0))))"#.to_string(),
+            "settings: `ambient.sky` [NaN, 0.0, 0.0] must have each component in [0, 1000]",
+        ),
+    ];
+    for (text, expected) in cases {
+        let msg = load_err("values.ron", &text);
+        assert!(msg.contains("values.ron") && msg.contains(expected), "{text}\n{msg}");
+    }
+}
+
+/// A mesh or texture a scene names lies inside its project (the folder above the
+/// scene's own); `..` out of it and absolute paths are errors naming the entity.
+#[test]
+fn paths_a_scene_names_stay_inside_its_project() {
+    let dir = scene_tests::repo_root().join("target/test-scenes/project/scenes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cube = scene_tests::repo_root().join("tests/data/gltf/BoxTextured.gltf");
+    for (name, mesh, expected) in [
+        ("absolute.ron", cube.display().to_string(), "is absolute"),
+        ("climbs.ron", "../../x.gltf".to_string(), "leaves the project"),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(
+            &path,
+            format!(r#"(entities: [(name: "box", mesh: Some(Gltf("{mesh}")))])"#),
+        )
+        .unwrap();
+        let msg = Scene::load(&path).err().expect("refused").to_string();
+        assert!(
+            msg.contains(name) && msg.contains("entity `box`: mesh Gltf") && msg.contains(expected),
+            "{msg}"
+        );
+    }
+    let path = dir.join("texture.ron");
+    std::fs::write(
+        &path,
+        r#"(entities: [(name: "wall", mesh: Some(Primitive(Cube)), material: Some((base_color_texture: Some("../../../x.png"))))])"#,
+    )
+    .unwrap();
+    let msg = Scene::load(&path).err().expect("refused").to_string();
+    assert!(
+        msg.contains("entity `wall`: material base_color_texture") && msg.contains("leaves the project"),
+        "{msg}"
+    );
+}
+
+/// The README's table of scene values is the one the loader checks.
+#[test]
+fn the_readme_lists_the_ranges_the_loader_checks() {
+    let readme = std::fs::read_to_string(fixture("README.md")).unwrap();
+    let table = engine::scene::ranges::markdown_table();
+    assert!(
+        readme.contains(&table),
+        "README.md should hold this table (from engine/src/scene/ranges.rs):\n{table}"
+    );
 }

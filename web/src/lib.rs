@@ -464,7 +464,7 @@ impl App {
             None => self
                 .player
                 .switch_in_reach(&self.scene.world)
-                .map(|r| format!("E: {} {}", r.next_name, r.name)),
+                .map(|r| r.hint()),
             Some(_) => None,
         };
         let day = self

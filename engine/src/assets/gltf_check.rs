@@ -543,7 +543,14 @@ fn buffer_uri(uri: &str, base: &Path, at: &str, findings: &mut Findings) -> Opti
             format!("`{uri}` is not relative to the file; glTF assets should be"),
         );
     }
-    match read_asset_file(&base.join(percent_decode(uri))) {
+    let file = match crate::files::inside_project(base, Path::new(&percent_decode(uri))) {
+        Ok(file) => file,
+        Err(e) => {
+            findings.add("IO_ERROR", at, format!("{e}: not read"));
+            return None;
+        }
+    };
+    match read_asset_file(&file) {
         Ok(bytes) => Some(bytes),
         Err(e) => {
             findings.add("IO_ERROR", at, e.to_string());

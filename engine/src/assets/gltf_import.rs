@@ -749,7 +749,10 @@ impl Importer<'_> {
                         .map(|(_, bytes)| bytes)
                         .map_err(|e| ("INVALID_URI", at, e));
                 }
-                super::read_asset_file(&self.base.join(gltf_check::percent_decode(uri)))
+                let decoded = gltf_check::percent_decode(uri);
+                crate::files::inside_project(self.base, Path::new(&decoded))
+                    .map_err(|e| e.to_string())
+                    .and_then(|file| super::read_asset_file(&file).map_err(|e| e.to_string()))
                     .map_err(|e| ("IO_ERROR", at, format!("{e}; drawn with the fallback texture")))
             }
         }

@@ -6,6 +6,7 @@
 //! entity and what is wrong.
 
 use super::format::*;
+use super::ranges::{self, Range};
 use super::{scene_err, with_descendants, Scene, MAX_ENTITIES, MAX_TRIANGLES};
 use crate::assets::gltf_import::{load_gltf, spawn_gltf};
 use crate::assets::primitives::Primitive;
@@ -28,20 +29,9 @@ pub fn primitive_material() -> Material {
     }
 }
 
-fn check_finite(path: &Path, entity: &str, what: &str, values: &[f32]) -> Result<()> {
-    if values.iter().any(|v| !v.is_finite()) {
-        return Err(scene_err(
-            path,
-            format!("entity `{entity}`: {what} {values:?} is not finite"),
-        ));
-    }
-    Ok(())
-}
-
 impl Scene {
     /// Builds the world from a parsed scene file; `path` is the base for relative paths.
     pub fn from_file(path: &Path, file: &SceneFile) -> Result<Scene> {
-        let base = path.parent().unwrap_or(Path::new("."));
         let mut world = World::new();
         let mut assets = Assets::default();
         let mut gltf_stats = Vec::new();
@@ -52,7 +42,10 @@ impl Scene {
 
         for desc in &file.entities {
             let name = desc.name.as_str();
-            let at = At { path, entity: name };
+            let at = At::new(path, name);
+            if name.is_empty() {
+                return Err(scene_err(path, "an entity's name is empty".to_string()));
+            }
             let transform = desc.transform.build(&at)?;
             if by_name.contains_key(name) {
                 return Err(scene_err(path, format!("entity name `{name}` is used twice")));
@@ -73,7 +66,7 @@ impl Scene {
             let mut override_material = |base_material: &Material, assets: &mut Assets| -> Result<Material> {
                 let mut m = base_material.clone();
                 if let Some(o) = &desc.material {
-                    o.apply(&at, base, &mut m, assets, &mut texture_files)?;
+                    o.apply(&at, &mut m, assets, &mut texture_files)?;
                 }
                 Ok(m)
             };
@@ -85,7 +78,8 @@ impl Scene {
                     world.insert(e, (mesh, material)).expect("entity just spawned");
                 }
                 Some(MeshSource::Gltf(rel)) => {
-                    let file = base.join(rel);
+                    let file = crate::files::inside_project(path.parent().unwrap_or(Path::new("")), Path::new(rel))
+                        .map_err(|e| at.err(format!("mesh Gltf: {e}")))?;
                     // Each file is loaded once; further entities instance the same meshes.
                     let gltf = match gltf_files.get(&file) {
                         Some(g) => g,
@@ -162,6 +156,11 @@ impl Scene {
             crate::systems::set_switch(&mut world, e, state);
         }
         propagate_transforms(&mut world);
+        for setting in crate::settings::SETTINGS {
+            setting
+                .check(&file.settings)
+                .map_err(|e| scene_err(path, format!("settings: `{}` {e}", setting.key)))?;
+        }
         add_probes(path, file, &mut world, &by_name)?;
         warn_lights_inside_probes(path, &world);
         check_limits(path, &world, &assets)?;
@@ -175,25 +174,28 @@ impl Scene {
             }
             // One meaning for events everywhere (play, check, the web build): in time
             // order, within the path (an event past its end would never fire).
-            let end = p.keys.last().map_or(0.0, |k| k.time);
-            for pair in p.events.windows(2) {
-                if pair[1].time < pair[0].time {
+            let end = p.duration();
+            for (i, ev) in p.events.iter().enumerate() {
+                let what = format!(
+                    "camera path `{}`, event {i} (`{}` to `{}`)",
+                    p.name, ev.switch, ev.state
+                );
+                if !ranges::TIME_S.contains(ev.time) || ev.time > end {
                     return Err(scene_err(
                         path,
                         format!(
-                            "camera path `{}`: the event at {} s (`{}` to `{}`) comes after the one at {} s; list events in time order",
-                            p.name, pair[1].time, pair[1].switch, pair[1].state, pair[0].time
+                            "{what}: time {} is outside [0, {end}], the path's time (an event past its end would never fire)",
+                            ev.time
                         ),
                     ));
                 }
-            }
-            for ev in &p.events {
-                if ev.time > end {
+                if i > 0 && ev.time < p.events[i - 1].time {
                     return Err(scene_err(
                         path,
                         format!(
-                            "camera path `{}`: the event at {} s (`{}` to `{}`) is past the path's end at {end} s, so it would never fire",
-                            p.name, ev.time, ev.switch, ev.state
+                            "{what}: time {} comes before the previous event's {} s; list events in time order",
+                            ev.time,
+                            p.events[i - 1].time
                         ),
                     ));
                 }
@@ -203,18 +205,18 @@ impl Scene {
                 let Some(states) = states else {
                     return Err(scene_err(
                         path,
-                        format!(
-                            "camera path `{}`: event switch `{}` is not a switchable entity",
-                            p.name, ev.switch
-                        ),
+                        format!("{what}: `{}` is not a switchable entity", ev.switch),
                     ));
                 };
-                if states.state(&ev.state).is_none() || !ev.time.is_finite() || ev.time < 0.0 {
+                if states.state(&ev.state).is_none() {
+                    let names: Vec<&str> = states.states.iter().map(|s| s.name.as_str()).collect();
                     return Err(scene_err(
                         path,
                         format!(
-                            "camera path `{}`: event at {} s puts `{}` in state `{}`, which it does not have (or the time is not >= 0)",
-                            p.name, ev.time, ev.switch, ev.state
+                            "{what}: `{}` has no state `{}` (it has {})",
+                            ev.switch,
+                            ev.state,
+                            names.join(", ")
                         ),
                     ));
                 }
@@ -237,92 +239,59 @@ impl Scene {
 /// Checks and attaches the animation and gameplay components of one entity.
 fn add_motion(path: &Path, desc: &EntityDesc, world: &mut World, e: Entity) -> Result<()> {
     let name = desc.name.as_str();
+    let at = At::new(path, name);
     let dynamic_only = |what: &str| -> Result<()> {
         if desc.mobility == Mobility::Static {
-            return Err(scene_err(
-                path,
-                format!("entity `{name}`: `{what}` moves the entity, so it must be `mobility: Dynamic`"),
-            ));
+            return Err(at.err(format!("`{what}` moves the entity, so it must be `mobility: Dynamic`")));
         }
         Ok(())
     };
     if let Some(p) = &desc.path {
         dynamic_only("path")?;
         for point in &p.points {
-            check_finite(path, name, "path point", point)?;
+            at.in_range("path point", point, ranges::POSITION)?;
         }
-        if p.points.len() < 2 || !(p.speed.is_finite() && p.speed >= 0.0) || p.length() <= 0.0 {
-            return Err(scene_err(
-                path,
-                format!(
-                    "entity `{name}`: a path needs two or more distinct points and a speed >= 0 (got {} points, speed {})",
-                    p.points.len(),
-                    p.speed
-                ),
-            ));
+        at.in_range("path speed", &[p.speed], ranges::SPEED)?;
+        if p.points.len() < 2 || p.length() <= 0.0 {
+            return Err(at.err(format!(
+                "a path needs two or more distinct points (got {})",
+                p.points.len()
+            )));
         }
         world.insert_one(e, p.clone()).expect("entity just spawned");
     }
     if let Some(b) = desc.bob {
         dynamic_only("bob")?;
-        check_finite(path, name, "bob", &[b.height, b.period_s, b.phase_s])?;
-        if b.period_s <= 0.0 {
-            return Err(scene_err(
-                path,
-                format!("entity `{name}`: bob period_s {} must be > 0", b.period_s),
-            ));
-        }
+        at.in_range("bob height", &[b.height], ranges::BOB_HEIGHT)?;
+        at.in_range("bob period_s", &[b.period_s], ranges::PERIOD_S)?;
+        at.in_range("bob phase_s", &[b.phase_s], ranges::TIME_S)?;
         world.insert_one(e, b).expect("entity just spawned");
     }
     if let Some(d) = desc.day_cycle {
-        check_finite(
-            path,
-            name,
-            "day_cycle",
-            &[
-                d.hour,
-                d.seconds_per_hour,
-                d.noon_azimuth_deg,
-                d.noon_elevation_deg,
-                d.sunrise,
-                d.sunset,
-            ],
+        at.in_range("day_cycle hour", &[d.hour], ranges::HOUR)?;
+        at.in_range("day_cycle seconds_per_hour", &[d.seconds_per_hour], ranges::SECONDS_PER_HOUR)?;
+        at.in_range("day_cycle noon_azimuth_deg", &[d.noon_azimuth_deg], ranges::ANGLE_DEG)?;
+        at.in_range(
+            "day_cycle noon_elevation_deg",
+            &[d.noon_elevation_deg],
+            ranges::NOON_ELEVATION_DEG,
         )?;
+        at.in_range("day_cycle sunrise and sunset", &[d.sunrise, d.sunset], ranges::HOUR)?;
         if !matches!(desc.light.map(|l| l.kind), Some(LightKind::Directional)) {
-            return Err(scene_err(
-                path,
-                format!("entity `{name}`: day_cycle needs a Directional light on the entity"),
-            ));
+            return Err(at.err("day_cycle needs a Directional light on the entity".to_string()));
         }
-        if !(0.0 <= d.sunrise && d.sunrise < d.sunset && d.sunset <= 24.0) || d.seconds_per_hour < 0.0 {
-            return Err(scene_err(
-                path,
-                format!(
-                    "entity `{name}`: day_cycle needs 0 <= sunrise < sunset <= 24 and seconds_per_hour >= 0 (got {}..{}, {})",
-                    d.sunrise, d.sunset, d.seconds_per_hour
-                ),
-            ));
-        }
-        if !(0.0..=90.0).contains(&d.noon_elevation_deg) {
-            return Err(scene_err(
-                path,
-                format!(
-                    "entity `{name}`: noon_elevation_deg {} is outside [0, 90]",
-                    d.noon_elevation_deg
-                ),
-            ));
+        if d.sunrise >= d.sunset {
+            return Err(at.err(format!(
+                "day_cycle needs 0 <= sunrise < sunset <= 24 (got {}..{})",
+                d.sunrise, d.sunset
+            )));
         }
         let mut d = d;
         d.advance(0.0); // bring the start hour into daylight
         world.insert_one(e, d).expect("entity just spawned");
     }
     if let Some(c) = desc.collectible {
-        if !(c.radius.is_finite() && c.radius > 0.0) {
-            return Err(scene_err(
-                path,
-                format!("entity `{name}`: collectible radius {} must be > 0", c.radius),
-            ));
-        }
+        at.in_range("collectible radius", &[c.radius], ranges::SIZE)?;
         world.insert_one(e, c).expect("entity just spawned");
     }
     Ok(())
@@ -344,6 +313,7 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
     for desc in &file.entities {
         let Some(p) = &desc.probe else { continue };
         let name = desc.name.as_str();
+        let at = At::new(path, name);
         let entity = by_name[name];
         let global = world.get::<&GlobalTransform>(entity).map(|g| g.0).unwrap_or_default();
         let (scale, rotation, center) = global.to_scale_rotation_translation();
@@ -358,17 +328,12 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
             rotation,
             size: scale,
         };
+        at.in_range("blend_margin", &[p.blend_margin], ranges::MARGIN)?;
         let influence = match &p.influence {
             Some(b) => {
-                check_finite(path, name, "influence center", &b.center)?;
-                check_finite(path, name, "influence size", &b.size)?;
-                check_finite(path, name, "influence rotation_deg", &b.rotation_deg)?;
-                if b.size.iter().any(|v| *v <= 0.0) {
-                    return Err(scene_err(
-                        path,
-                        format!("entity `{name}`: influence size {:?} must be positive", b.size),
-                    ));
-                }
+                at.in_range("influence center", &b.center, ranges::POSITION)?;
+                at.in_range("influence size", &b.size, ranges::SIZE)?;
+                at.in_range("influence rotation_deg", &b.rotation_deg, ranges::ANGLE_DEG)?;
                 let [px, py, pz] = b.rotation_deg.map(f32::to_radians);
                 OrientedBox {
                     center: b.center.into(),
@@ -385,7 +350,7 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
         };
         let bake_position = match p.bake_point {
             Some(c) => {
-                check_finite(path, name, "bake_point", &c)?;
+                at.in_range("bake_point", &c, ranges::POSITION)?;
                 Vec3::from(c)
             }
             None => center,
@@ -394,12 +359,6 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
             return Err(scene_err(
                 path,
                 format!("entity `{name}`: bake_point {bake_position:?} is outside the probe's proxy box (centre {center:?}, size {scale:?})"),
-            ));
-        }
-        if !(p.blend_margin.is_finite() && p.blend_margin >= 0.0) {
-            return Err(scene_err(
-                path,
-                format!("entity `{name}`: blend_margin {} must be >= 0", p.blend_margin),
             ));
         }
         let res = p.resolution;
@@ -512,62 +471,79 @@ fn check_limits(path: &Path, world: &World, assets: &Assets) -> Result<()> {
     Ok(())
 }
 
-/// Where a description sits, for its errors: the scene file and the entity.
+/// Where a description sits, for its errors: the scene file, the entity and, for a
+/// switch state's own transform, the state.
 struct At<'a> {
     path: &'a Path,
     entity: &'a str,
+    state: Option<&'a str>,
 }
 
-impl At<'_> {
-    fn err(&self, message: String) -> crate::error::EngineError {
-        scene_err(self.path, format!("entity `{}`: {message}", self.entity))
+impl<'a> At<'a> {
+    fn new(path: &'a Path, entity: &'a str) -> At<'a> {
+        At {
+            path,
+            entity,
+            state: None,
+        }
     }
 
-    fn finite(&self, what: &str, values: &[f32]) -> Result<()> {
-        check_finite(self.path, self.entity, what, values)
+    /// The same entity, inside one of its switch states.
+    fn in_state(&self, state: &'a str) -> At<'a> {
+        At {
+            state: Some(state),
+            ..*self
+        }
+    }
+
+    fn err(&self, message: String) -> crate::error::EngineError {
+        let state = self.state.map(|s| format!(", switch state `{s}`")).unwrap_or_default();
+        scene_err(self.path, format!("entity `{}`{state}: {message}", self.entity))
+    }
+
+    /// Every one of `values` within `range` (NaN is within none).
+    fn in_range(&self, what: &str, values: &[f32], range: Range) -> Result<()> {
+        match range.first_outside(values) {
+            None => Ok(()),
+            Some(v) if values.len() == 1 => Err(self.err(format!("{what} {v:?} is outside {range}"))),
+            Some(v) => Err(self.err(format!("{what} {values:?} has {v:?}, outside {range}"))),
+        }
     }
 }
 
 impl TransformDesc {
-    /// The transform: finite, with no zero scale (it could not be inverted).
+    /// The transform: a position, angles and a positive scale within their ranges, and a
+    /// `look_at` point away from the position (else it has no direction).
     fn build(&self, at: &At) -> Result<Transform> {
-        at.finite("translation", &self.translation)?;
-        at.finite("rotation_deg", &self.rotation_deg)?;
-        at.finite("scale", &self.scale)?;
-        if self.scale.contains(&0.0) {
-            return Err(at.err(format!("scale {:?} has a zero component", self.scale)));
+        at.in_range("translation", &self.translation, ranges::POSITION)?;
+        at.in_range("rotation_deg", &self.rotation_deg, ranges::ANGLE_DEG)?;
+        at.in_range("scale", &self.scale, ranges::SCALE)?;
+        if let Some(target) = self.look_at {
+            at.in_range("look_at", &target, ranges::POSITION)?;
+            if Vec3::from(target).distance(Vec3::from(self.translation)) < 1e-4 {
+                return Err(at.err(format!("look_at {target:?} is the entity's own position")));
+            }
         }
         Ok(self.to_transform())
     }
 }
 
 impl LightDesc {
-    /// The light: a non-negative colour and intensity, a positive range, a spot cone
+    /// The light: colour, intensity, softness and range within their ranges, a spot cone
     /// that opens within 90 degrees.
     fn build(&self, at: &At) -> Result<Light> {
-        at.finite("light color", &self.color)?;
-        at.finite("light intensity", &[self.intensity])?;
-        if !(self.softness.is_finite() && self.softness >= 0.0) {
-            return Err(at.err(format!("light softness {} must be >= 0", self.softness)));
-        }
-        if self.intensity < 0.0 || self.color.iter().any(|c| *c < 0.0) {
-            return Err(at.err("light color and intensity must be >= 0".to_string()));
-        }
+        at.in_range("light color", &self.color, ranges::UNIT)?;
+        at.in_range("light intensity", &[self.intensity], ranges::INTENSITY)?;
+        at.in_range("light softness", &[self.softness], ranges::SOFTNESS)?;
         match self.kind {
             LightKind::Directional => {}
-            LightKind::Point { range } => {
-                if !(range > 0.0 && range.is_finite()) {
-                    return Err(at.err(format!("point light range {range} must be > 0")));
-                }
-            }
+            LightKind::Point { range } => at.in_range("point light range", &[range], ranges::SIZE)?,
             LightKind::Spot {
                 range,
                 inner_deg,
                 outer_deg,
             } => {
-                if !(range > 0.0 && range.is_finite()) {
-                    return Err(at.err(format!("spot light range {range} must be > 0")));
-                }
+                at.in_range("spot light range", &[range], ranges::SIZE)?;
                 if !(0.0 <= inner_deg && inner_deg < outer_deg && outer_deg < 90.0) {
                     return Err(at.err(format!(
                         "spot cone needs 0 <= inner_deg < outer_deg < 90, got {inner_deg}, {outer_deg}"
@@ -590,10 +566,11 @@ impl CameraDesc {
     /// ordered near and far planes.
     fn build(&self, at: &At) -> Result<Camera> {
         let c = self;
-        if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0 && c.near > 0.0 && c.far > c.near) {
-            return Err(at.err(format!(
-                "camera needs 0 < fov_y_deg < 180 and 0 < near < far, got {c:?}"
-            )));
+        at.in_range("camera fov_y_deg", &[c.fov_y_deg], ranges::FOV_Y_DEG)?;
+        at.in_range("camera near", &[c.near], ranges::NEAR)?;
+        at.in_range("camera far", &[c.far], ranges::FAR)?;
+        if c.far <= c.near {
+            return Err(at.err(format!("camera far {} must be beyond near {}", c.far, c.near)));
         }
         Ok(Camera {
             name: at.entity.to_string(),
@@ -619,11 +596,14 @@ impl SwitchDesc {
         }
         let mut states = Vec::with_capacity(self.states.len());
         for s in &self.states {
+            if s.name.trim().is_empty() {
+                return Err(at.err(format!("switch state {} has an empty name", states.len())));
+            }
             if states.iter().any(|x: &SwitchState| x.name == s.name) {
                 return Err(at.err(format!("switch state `{}` is named twice", s.name)));
             }
             let transform = match &s.transform {
-                Some(t) => t.build(at)?,
+                Some(t) => t.build(&at.in_state(&s.name))?,
                 None => desc.transform.build(at)?,
             };
             states.push(SwitchState {
@@ -631,6 +611,11 @@ impl SwitchDesc {
                 transform,
                 hidden: s.hidden,
             });
+        }
+        if states.iter().all(|s| s.hidden) {
+            return Err(at.err(
+                "every switch state is hidden; at least one must show the entity".to_string(),
+            ));
         }
         let current = states.iter().position(|s| s.name == self.initial).ok_or_else(|| {
             let names: Vec<&str> = states.iter().map(|s| s.name.as_str()).collect();
@@ -646,19 +631,14 @@ impl SwitchDesc {
 
 /// A planar reflector renders at up to twice the view's resolution.
 fn checked_reflector(r: PlanarReflector, at: &At) -> Result<PlanarReflector> {
-    if !(r.resolution_scale > 0.0 && r.resolution_scale <= 2.0) {
-        return Err(at.err(format!(
-            "planar resolution_scale {} must be in (0, 2]",
-            r.resolution_scale
-        )));
-    }
+    at.in_range("planar resolution_scale", &[r.resolution_scale], ranges::PLANAR_SCALE)?;
     Ok(r)
 }
 
 /// A spin turns about a finite, non-zero axis at a finite rate.
 fn checked_spin(spin: Spin, at: &At) -> Result<Spin> {
-    at.finite("spin axis", &spin.axis)?;
-    at.finite("spin rate", &[spin.deg_per_second])?;
+    at.in_range("spin axis", &spin.axis, ranges::POSITION)?;
+    at.in_range("spin deg_per_second", &[spin.deg_per_second], ranges::SPIN_RATE)?;
     if Vec3::from(spin.axis).length_squared() < 1e-12 {
         return Err(at.err("spin axis is zero".to_string()));
     }
@@ -666,73 +646,60 @@ fn checked_spin(spin: Spin, at: &At) -> Result<Spin> {
 }
 
 impl MaterialDesc {
-    /// Writes the overrides into `m`: factors in [0, 1], an IOR of at least 1, a bounded
-    /// dispersion, positive world UV tiles; textures load once per file.
+    /// Writes the overrides into `m`, each within its range (`ranges`); textures load once
+    /// per file.
     fn apply(
         &self,
         at: &At,
-        base: &Path,
         m: &mut Material,
         assets: &mut Assets,
         texture_files: &mut HashMap<PathBuf, TextureHandle>,
     ) -> Result<()> {
         let o = self;
-        let unit = |what: &str, v: f32| -> Result<f32> {
-            if (0.0..=1.0).contains(&v) {
-                Ok(v)
-            } else {
-                Err(at.err(format!("material {what} {v} is outside [0, 1]")))
-            }
+        let check = |what: &str, v: f32, range: Range| -> Result<f32> {
+            at.in_range(&format!("material {what}"), &[v], range).map(|_| v)
         };
         if let Some(c) = o.base_color {
-            at.finite("material base_color", &c)?;
+            at.in_range("material base_color", &c, ranges::UNIT)?;
             m.base_color = c;
         }
         if let Some(v) = o.metallic {
-            m.metallic = unit("metallic", v)?;
+            m.metallic = check("metallic", v, ranges::UNIT)?;
         }
         if let Some(v) = o.roughness {
-            m.roughness = unit("roughness", v)?;
+            m.roughness = check("roughness", v, ranges::UNIT)?;
         }
         if let Some(v) = o.transmission {
-            m.transmission = unit("transmission", v)?;
+            m.transmission = check("transmission", v, ranges::UNIT)?;
         }
         if let Some(e) = o.emissive {
-            at.finite("material emissive", &e)?;
+            at.in_range("material emissive", &e, ranges::EMISSIVE)?;
             m.emissive = e;
         }
         if let Some(tile) = o.world_uv {
-            if !(tile > 0.0 && tile.is_finite()) {
-                return Err(at.err(format!("material world_uv {tile} must be a positive number of metres")));
-            }
-            m.world_uv_tile = tile;
+            m.world_uv_tile = check("world_uv", tile, ranges::WORLD_UV_TILE)?;
         }
         if let Some(ior) = o.ior {
-            if !(ior >= 1.0 && ior.is_finite()) {
-                return Err(at.err(format!("material ior {ior} must be >= 1")));
-            }
-            m.ior = ior;
+            m.ior = check("ior", ior, ranges::IOR)?;
         }
         if let Some(d) = o.dispersion {
-            if !(0.0..=0.5).contains(&d) {
-                return Err(at.err(format!("material dispersion {d} is outside [0, 0.5]")));
-            }
-            m.dispersion = d;
+            m.dispersion = check("dispersion", d, ranges::DISPERSION)?;
         }
         if let Some(d) = o.double_sided {
             m.double_sided = d;
         }
-        let mut texture = |rel: &String| {
-            let file = base.join(rel);
-            *texture_files.entry(file.clone()).or_insert_with(|| {
+        let mut texture = |what: &str, rel: &String| -> Result<TextureHandle> {
+            let file = crate::files::inside_project(at.path.parent().unwrap_or(Path::new("")), Path::new(rel))
+                .map_err(|e| at.err(format!("material {what}: {e}")))?;
+            Ok(*texture_files.entry(file.clone()).or_insert_with(|| {
                 assets.add_texture(TextureData::load_or_fallback(&file, true, SamplerDesc::GLTF_DEFAULT))
-            })
+            }))
         };
         if let Some(rel) = &o.base_color_texture {
-            m.base_color_texture = Some(texture(rel));
+            m.base_color_texture = Some(texture("base_color_texture", rel)?);
         }
         if let Some(rel) = &o.emissive_texture {
-            m.emissive_texture = Some(texture(rel));
+            m.emissive_texture = Some(texture("emissive_texture", rel)?);
         }
         Ok(())
     }

@@ -9,6 +9,7 @@
 
 mod build;
 mod format;
+pub mod ranges;
 
 pub use build::primitive_material;
 pub use format::*;
@@ -35,9 +36,24 @@ pub struct Scene {
     pub camera_paths: Vec<CameraPath>,
 }
 
-/// The default demo scene shipped with the engine.
-pub fn default_scene_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenes/default.ron")
+/// Where the shipped level lies in a checkout or an install of the game.
+pub const DEFAULT_SCENE: &str = "assets/scenes/default.ron";
+
+/// The shipped level: [`DEFAULT_SCENE`] in the current folder or the nearest folder above
+/// it (so commands work from anywhere inside a checkout, tests from their crate's folder).
+/// Outside one there is none, and the error says to name a scene: never the folder the
+/// binary was built from.
+pub fn default_scene_path() -> Result<PathBuf> {
+    let here = std::env::current_dir().map_err(|e| EngineError::io(Path::new("."), e))?;
+    here.ancestors()
+        .map(|folder| folder.join(DEFAULT_SCENE))
+        .find(|candidate| candidate.is_file())
+        .ok_or_else(|| {
+            scene_err(
+                &here,
+                format!("no scene named, and no {DEFAULT_SCENE} here or in a folder above: name a scene file"),
+            )
+        })
 }
 
 pub(crate) fn scene_err(path: &Path, message: impl Into<String>) -> EngineError {

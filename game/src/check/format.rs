@@ -28,6 +28,9 @@ pub struct ChecksFile {
 pub struct Check {
     pub name: String,
     pub check: Kind,
+    /// Line and column of the check's name in its file, for errors found after parsing.
+    #[serde(skip)]
+    pub at: (usize, usize),
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -152,7 +155,7 @@ pub fn load(path: &Path) -> Result<ChecksFile, BadChecksFile> {
 
 /// Parses the text of a checks file; `path` names it in errors.
 pub fn parse(path: &Path, text: &str) -> Result<ChecksFile, BadChecksFile> {
-    let file: ChecksFile = ron::Options::default().from_str(text).map_err(|e| {
+    let mut file: ChecksFile = ron::Options::default().from_str(text).map_err(|e| {
         BadChecksFile(format!(
             "{}:{}:{}: {}",
             path.display(),
@@ -161,6 +164,9 @@ pub fn parse(path: &Path, text: &str) -> Result<ChecksFile, BadChecksFile> {
             e.code
         ))
     })?;
+    for c in &mut file.checks {
+        c.at = position_of(text, &c.name);
+    }
     let mut seen = std::collections::HashSet::new();
     for c in &file.checks {
         if !seen.insert(c.name.as_str()) {
@@ -178,7 +184,7 @@ pub fn parse(path: &Path, text: &str) -> Result<ChecksFile, BadChecksFile> {
             )));
         }
         if let Err(what) = validate(&c.check) {
-            let (line, column) = position_of(text, &c.name);
+            let (line, column) = c.at;
             return Err(BadChecksFile(format!(
                 "{}:{line}:{column}: check `{}`: {what}",
                 path.display(),
@@ -338,6 +344,22 @@ fn validate(check: &Kind) -> Result<(), String> {
 }
 
 /// The scene a checks file belongs to: `default.checks.ron` → `default.ron`.
+/// The camera paths a check looks along, with the time it looks at (none for a
+/// ProbeCoverage, which samples the whole path). The scene must have each, and each
+/// time must lie within its path: checked once the scene is loaded.
+pub fn paths_used(kind: &Kind) -> Vec<(&str, Option<f32>)> {
+    let camera = match kind {
+        Kind::View { camera, .. } => Some(camera),
+        Kind::Changes { view, .. } => Some(&view.camera),
+        Kind::ProbeCoverage { path: Some(name), .. } => return vec![(name.as_str(), None)],
+        _ => None,
+    };
+    match camera {
+        Some(CameraSpec::Path(name, time)) => vec![(name.as_str(), Some(*time))],
+        _ => Vec::new(),
+    }
+}
+
 pub fn scene_of(checks: &Path) -> Option<PathBuf> {
     let name = checks.file_name()?.to_str()?;
     let stem = name.strip_suffix(".checks.ron")?;

@@ -52,6 +52,9 @@ pub enum Outcome {
     Pass,
     Fail,
     Skip,
+    /// `--approve` wrote the view's image: nothing was compared, so it is no pass (and
+    /// no failure).
+    Approved,
 }
 
 /// The images of a View check: the approved one, the actual one and FLIP's error map
@@ -125,6 +128,9 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
         ))
         .into());
     }
+    for (file, checks) in &selected {
+        check_paths_used(file, checks)?;
+    }
     let mut results = Vec::new();
     for (file, checks) in selected {
         if !checks.is_empty() {
@@ -136,6 +142,7 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
             Outcome::Pass => "pass",
             Outcome::Fail => "FAIL",
             Outcome::Skip => "skip",
+            Outcome::Approved => "approved",
         };
         let message = if r.message.is_empty() {
             String::new()
@@ -152,9 +159,10 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
     }
     let failed = results.iter().filter(|r| r.outcome == Outcome::Fail).count();
     let skipped = results.iter().filter(|r| r.outcome == Outcome::Skip).count();
+    let approved = results.iter().filter(|r| r.outcome == Outcome::Approved).count();
     println!(
-        "checks: {} passed, {failed} failed, {skipped} skipped",
-        results.len() - failed - skipped
+        "checks: {} passed, {failed} failed, {skipped} skipped, {approved} approved",
+        results.len() - failed - skipped - approved
     );
     if let Some(path) = &args.junit {
         std::fs::write(path, report::junit(&results)).with_context(|| format!("writing {}", path.display()))?;
@@ -165,6 +173,43 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
         println!("wrote {}", index.display());
     }
     Ok(failed == 0)
+}
+
+/// Every camera path a check names is one of the scene's, and a view's time lies within
+/// it (past the end a path has no camera to give): else a bad checks file, naming
+/// file:line:column and the check. A scene that does not load is left to `run_file`,
+/// which fails each check saying so.
+fn check_paths_used(file: &Path, checks: &[Check]) -> Result<()> {
+    let uses: Vec<(&Check, &str, Option<f32>)> = checks
+        .iter()
+        .flat_map(|c| format::paths_used(&c.check).into_iter().map(move |(name, time)| (c, name, time)))
+        .collect();
+    if uses.is_empty() {
+        return Ok(());
+    }
+    let scene_path = format::scene_of(file).unwrap_or_else(|| file.with_extension(""));
+    let (loaded, _warnings) = crate::log_capture::capture_warnings(|| Scene::load(&scene_path));
+    let Ok(scene) = loaded else { return Ok(()) };
+    for (check, name, time) in uses {
+        let (line, column) = check.at;
+        let at = format!("{}:{line}:{column}: check `{}`", file.display(), check.name);
+        let Some(path) = scene.camera_paths.iter().find(|p| p.name == name) else {
+            let names: Vec<&str> = scene.camera_paths.iter().map(|p| p.name.as_str()).collect();
+            return Err(BadChecksFile(format!(
+                "{at}: the scene has no camera path `{name}` (it has: {})",
+                if names.is_empty() { "none".to_string() } else { names.join(", ") }
+            ))
+            .into());
+        };
+        if let Some(time) = time.filter(|t| *t > path.duration()) {
+            return Err(BadChecksFile(format!(
+                "{at}: the time {time} s is past the end of camera path `{name}` at {} s",
+                path.duration()
+            ))
+            .into());
+        }
+    }
+    Ok(())
 }
 
 /// The checks file of a scene: `default.ron` → `default.checks.ron`.
@@ -256,10 +301,14 @@ fn confined(path: &Path, folder: &Path) -> Result<()> {
 /// The checks files the paths name: a checks file itself, the one beside a scene, or
 /// every checks file under a folder (sorted).
 fn checks_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
-    // The shipped scenes' folder, wherever the command runs from.
-    let shipped = engine::scene::default_scene_path();
-    let folder = shipped.parent().unwrap_or(Path::new("assets/scenes"));
-    let defaults = [std::fs::canonicalize(folder).unwrap_or_else(|_| folder.to_path_buf())];
+    // No paths: the shipped scenes' folder of the checkout the command runs in.
+    let defaults = match paths.is_empty() {
+        true => {
+            let shipped = engine::scene::default_scene_path()?;
+            vec![shipped.parent().unwrap_or(Path::new(".")).to_path_buf()]
+        }
+        false => Vec::new(),
+    };
     let paths = if paths.is_empty() { &defaults[..] } else { paths };
     let mut out = Vec::new();
     for p in paths {
@@ -628,8 +677,8 @@ impl FileRun<'_> {
                 .with_context(|| format!("writing {}", reference.display()))?;
             return Ok(self.result(
                 check,
-                Outcome::Pass,
-                "approved",
+                Outcome::Approved,
+                "",
                 format!("wrote {}", reference.display()),
                 Some(ViewImages {
                     reference: Some(reference.to_path_buf()),

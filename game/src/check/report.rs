@@ -69,7 +69,9 @@ pub fn junit(results: &[CheckResult]) -> String {
             ));
             let text = format!("{} {}: {}", r.kind, r.figure, r.message);
             match r.outcome {
-                Outcome::Pass => xml.push_str(&format!("      <system-out>{}</system-out>\n", escape(&text))),
+                Outcome::Pass | Outcome::Approved => {
+                    xml.push_str(&format!("      <system-out>{}</system-out>\n", escape(&text)))
+                }
                 Outcome::Fail => xml.push_str(&format!(
                     "      <failure message=\"{}\" type=\"{}\">{}</failure>\n",
                     escape(&r.message),
@@ -123,9 +125,10 @@ pub fn html(results: &[CheckResult], dir: &Path) -> Result<PathBuf> {
     );
     let failed = results.iter().filter(|r| r.outcome == Outcome::Fail).count();
     let skipped = results.iter().filter(|r| r.outcome == Outcome::Skip).count();
+    let approved = results.iter().filter(|r| r.outcome == Outcome::Approved).count();
     page.push_str(&format!(
-        "<p>{} passed, {failed} failed, {skipped} skipped</p>\n",
-        results.len() - failed - skipped
+        "<p>{} passed, {failed} failed, {skipped} skipped, {approved} approved</p>\n",
+        results.len() - failed - skipped - approved
     ));
     page.push_str("<table><tr><th>checks file</th><th>check</th><th>kind</th><th>result</th><th>figure</th><th>message</th></tr>\n");
     for r in results {
@@ -133,6 +136,7 @@ pub fn html(results: &[CheckResult], dir: &Path) -> Result<PathBuf> {
             Outcome::Pass => ("pass", "pass"),
             Outcome::Fail => ("fail", "FAIL"),
             Outcome::Skip => ("skip", "skip"),
+            Outcome::Approved => ("skip", "approved"),
         };
         let anchor = if r.images.is_some() {
             format!("<a href=\"#{}\">{}</a>", escape(&r.name), escape(&r.name))

@@ -42,7 +42,7 @@ const BAKE_STEPS_PER_FRAME: u32 = 2;
 const VIEWPORT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 pub fn run(args: EditArgs) -> Result<()> {
-    let path = scene_path(&args.scene);
+    let path = scene_path(&args.scene)?;
     let mut editor = Editor::open(&path)?;
     if let Some(name) = &args.select {
         if editor.index_of(name).is_none() {

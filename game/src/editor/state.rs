@@ -320,7 +320,7 @@ mod tests {
     use super::*;
 
     fn level() -> Editor {
-        Editor::open(&engine::scene::default_scene_path()).unwrap()
+        Editor::open(&engine::scene::default_scene_path().unwrap()).unwrap()
     }
 
     #[test]
@@ -357,7 +357,10 @@ mod tests {
         ed.edit_entity(i, Field::Transform, desc);
         ed.sync();
         assert!(
-            ed.build_error.as_deref().unwrap().contains("zero component"),
+            ed.build_error
+                .as_deref()
+                .unwrap()
+                .contains("entity `pedestal`: scale [0.0, 1.0, 1.0] has 0.0, outside"),
             "{:?}",
             ed.build_error
         );
@@ -376,7 +379,7 @@ mod tests {
         assert_eq!(ed.selected.as_deref(), Some("pedestal_1"));
         ed.delete_selected();
         assert_eq!(ed.doc.file.entities.len(), count);
-        let crystal = engine::scene::default_scene_path().with_file_name("../models/crystal.gltf");
+        let crystal = engine::scene::default_scene_path().unwrap().with_file_name("../models/crystal.gltf");
         ed.add_gltf(&crystal, [1.0, 2.0, 3.0]).unwrap();
         let added = &ed.doc.file.entities[count];
         assert_eq!(

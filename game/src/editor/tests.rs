@@ -12,7 +12,7 @@ use engine::glam::Vec3;
 use std::path::{Path, PathBuf};
 
 fn level() -> Editor {
-    Editor::open(&engine::scene::default_scene_path()).unwrap()
+    Editor::open(&engine::scene::default_scene_path().unwrap()).unwrap()
 }
 
 fn harness(editor: Editor) -> Harness<'static, Editor> {
@@ -146,7 +146,7 @@ fn scratch_level(name: &str) -> PathBuf {
         std::os::unix::fs::symlink(target, dir.join(sub)).unwrap();
     }
     let path = dir.join("scenes/level.ron");
-    std::fs::copy(engine::scene::default_scene_path(), &path).unwrap();
+    std::fs::copy(engine::scene::default_scene_path().unwrap(), &path).unwrap();
     path
 }
 
@@ -194,7 +194,7 @@ fn save_then_load_gives_an_equal_world() {
     );
     assert_eq!(
         std::fs::read(path.with_file_name("level.ron.bak")).unwrap(),
-        std::fs::read(engine::scene::default_scene_path()).unwrap(),
+        std::fs::read(engine::scene::default_scene_path().unwrap()).unwrap(),
         "the previous version is kept"
     );
 }
@@ -410,7 +410,7 @@ fn checks_panel_runs_approves_and_adds_a_view_check() {
     assert!(path.with_file_name("level.checks/main.png").is_file());
     assert_eq!(
         outcome(h.state(), "main"),
-        Some(crate::check::Outcome::Pass),
+        Some(crate::check::Outcome::Approved),
         "{:?}",
         h.state().checks
     );

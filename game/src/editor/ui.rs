@@ -582,6 +582,7 @@ fn checks_panel(ui: &mut egui::Ui, ed: &mut Editor, viewport: &Viewport) {
                         crate::check::Outcome::Pass => ("pass", egui::Color32::from_rgb(90, 200, 110)),
                         crate::check::Outcome::Fail => ("FAIL", egui::Color32::from_rgb(240, 90, 90)),
                         crate::check::Outcome::Skip => ("skip", egui::Color32::GRAY),
+                        crate::check::Outcome::Approved => ("approved", egui::Color32::from_rgb(120, 170, 240)),
                     };
                     ui.colored_label(color, word);
                     ui.label(format!("{} ({}): {}", r.name, r.kind, r.figure));
