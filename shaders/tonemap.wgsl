@@ -2,9 +2,14 @@
 // target, applies exposure and the chosen curve, and writes the output target (whose
 // sRGB format, or `encode_srgb`, does the transfer function).
 
+// The curves, as `TonemapUniforms::curve` names them (Rust: `uniforms::TONE_CURVE_*`).
+const TONE_CURVE_ACES: u32 = 0u;
+const TONE_CURVE_REINHARD: u32 = 1u;
+const TONE_CURVE_CLAMP: u32 = 2u;
+
 struct TonemapUniforms {
     exposure: f32,
-    // 0: ACES fit, 1: Reinhard, 2: clamp only.
+    // One of TONE_CURVE_*.
     curve: u32,
     // 1 when the output format is not sRGB and the shader must encode.
     encode_srgb: u32,
@@ -43,10 +48,13 @@ fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
     // Same size as the output: fetch texel-exact, no filtering.
     let hdr = textureLoad(hdr_texture, vec2<i32>(in.clip.xy), 0).rgb * params.exposure;
     var mapped: vec3<f32>;
-    switch params.curve {
-        case 0u: { mapped = aces_fit(hdr); }
-        case 1u: { mapped = hdr / (vec3<f32>(1.0) + hdr); }
-        default: { mapped = clamp(hdr, vec3<f32>(0.0), vec3<f32>(1.0)); }
+    if (params.curve == TONE_CURVE_ACES) {
+        mapped = aces_fit(hdr);
+    } else if (params.curve == TONE_CURVE_REINHARD) {
+        mapped = hdr / (vec3<f32>(1.0) + hdr);
+    } else {
+        // TONE_CURVE_CLAMP
+        mapped = clamp(hdr, vec3<f32>(0.0), vec3<f32>(1.0));
     }
     if (params.encode_srgb != 0u) {
         mapped = linear_to_srgb(mapped);

@@ -220,13 +220,19 @@ pub enum DebugView {
     Reflection,
 }
 
+/// The forward shader's `DEBUG_VIEW` values (`shaders/common/variant.wgsl`'s
+/// `DEBUG_VIEW_*`).
+pub const DEBUG_VIEW_NONE: u32 = 0;
+pub const DEBUG_VIEW_LC_VISIBILITY: u32 = 1;
+pub const DEBUG_VIEW_REFLECTION: u32 = 2;
+
 impl DebugView {
-    /// The forward shader's `DEBUG_VIEW` constant (`shaders/common/variant.wgsl`).
+    /// The forward shader's `DEBUG_VIEW` override constant.
     pub fn code(self) -> u32 {
         match self {
-            DebugView::None => 0,
-            DebugView::LcVisibility => 1,
-            DebugView::Reflection => 2,
+            DebugView::None => DEBUG_VIEW_NONE,
+            DebugView::LcVisibility => DEBUG_VIEW_LC_VISIBILITY,
+            DebugView::Reflection => DEBUG_VIEW_REFLECTION,
         }
     }
 }

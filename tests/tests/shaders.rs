@@ -157,3 +157,86 @@ fn variant_constants_match_the_shader_overrides() {
     in_rust.sort();
     assert_eq!(in_shader, in_rust);
 }
+
+/// A named `const` of the composed shaders and its value, as naga evaluated it.
+fn shader_constants() -> std::collections::BTreeMap<String, f64> {
+    use naga::{Expression, Literal};
+    let mut out = std::collections::BTreeMap::new();
+    for name in ENTRY_SHADERS {
+        let module = parse_and_validate(name);
+        for (_, constant) in module.constants.iter() {
+            let Some(cname) = constant.name.clone() else { continue };
+            let value = match module.global_expressions[constant.init] {
+                Expression::Literal(Literal::U32(v)) => v as f64,
+                Expression::Literal(Literal::I32(v)) => v as f64,
+                Expression::Literal(Literal::F32(v)) => v as f64,
+                Expression::Literal(Literal::AbstractInt(v)) => v as f64,
+                Expression::Literal(Literal::AbstractFloat(v)) => v,
+                _ => continue, // composite constants (vectors) are not mirrored
+            };
+            // Each file is composed into several entry shaders: one value everywhere.
+            if let Some(previous) = out.insert(cname.clone(), value) {
+                assert_eq!(previous, value, "{cname} differs between shaders");
+            }
+        }
+    }
+    out
+}
+
+/// The values Rust and WGSL both hold, by their shader name.
+fn mirrored_values() -> Vec<(&'static str, f64)> {
+    use engine::render::uniforms as u;
+    use engine::settings as s;
+    vec![
+        ("LIGHT_DIRECTIONAL", u::LIGHT_DIRECTIONAL as f64),
+        ("LIGHT_POINT", u::LIGHT_POINT as f64),
+        ("LIGHT_SPOT", u::LIGHT_SPOT as f64),
+        ("NO_SHADOW_MAP", u::NO_SHADOW_MAP as f64),
+        ("MAX_LIGHTS", u::MAX_LIGHTS as f64),
+        ("MAX_DRAW_PROBES", u::MAX_DRAW_PROBES as f64),
+        ("MAX_PROBES", u::MAX_PROBES as f64),
+        ("MAX_SHADOW_MAPS", u::MAX_SHADOW_MAPS as f64),
+        ("DEBUG_VIEW_NONE", s::DEBUG_VIEW_NONE as f64),
+        ("DEBUG_VIEW_LC_VISIBILITY", s::DEBUG_VIEW_LC_VISIBILITY as f64),
+        ("DEBUG_VIEW_REFLECTION", s::DEBUG_VIEW_REFLECTION as f64),
+        ("TONE_CURVE_ACES", u::TONE_CURVE_ACES as f64),
+        ("TONE_CURVE_REINHARD", u::TONE_CURVE_REINHARD as f64),
+        ("TONE_CURVE_CLAMP", u::TONE_CURVE_CLAMP as f64),
+    ]
+}
+
+/// Each mirrored value that the shaders hold differently, or not at all.
+fn mismatches(shader: &std::collections::BTreeMap<String, f64>, rust: &[(&str, f64)]) -> Vec<String> {
+    rust.iter()
+        .filter_map(|(name, value)| match shader.get(*name) {
+            Some(v) if v == value => None,
+            Some(v) => Some(format!("{name}: Rust {value}, WGSL {v}")),
+            None => Some(format!("{name}: Rust {value}, not a const of any shader")),
+        })
+        .collect()
+}
+
+/// Values mirrored between Rust and WGSL (light kinds, limits, the no-map sentinel, the
+/// debug views, the tone curves) agree with naga's module constants; a changed value
+/// on either side fails here instead of shading wrongly.
+#[test]
+fn values_mirrored_in_rust_and_wgsl_agree() {
+    let shader = shader_constants();
+    let rust = mirrored_values();
+    assert_eq!(mismatches(&shader, &rust), Vec::<String>::new());
+    // Every prefix family is mirrored whole: a new LIGHT_* or TONE_CURVE_* in WGSL
+    // without its Rust twin fails too.
+    for prefix in ["LIGHT_", "DEBUG_VIEW_", "TONE_CURVE_", "MAX_"] {
+        for name in shader.keys().filter(|n| n.starts_with(prefix)) {
+            assert!(
+                rust.iter().any(|(r, _)| r == name),
+                "{name} is a shader constant with no Rust twin in mirrored_values()"
+            );
+        }
+    }
+    // The comparison catches a wrong value and a missing constant.
+    let mut wrong = rust.clone();
+    wrong[0].1 += 1.0;
+    wrong.push(("NO_SUCH_CONSTANT", 1.0));
+    assert_eq!(mismatches(&shader, &wrong).len(), 2);
+}

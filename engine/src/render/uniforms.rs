@@ -227,14 +227,19 @@ pub struct TonemapUniforms {
     pub _pad: u32,
 }
 
+/// `TonemapUniforms::curve`'s values (`shaders/tonemap.wgsl`'s `TONE_CURVE_*`).
+pub const TONE_CURVE_ACES: u32 = 0;
+pub const TONE_CURVE_REINHARD: u32 = 1;
+pub const TONE_CURVE_CLAMP: u32 = 2;
+
 impl TonemapUniforms {
     pub fn new(settings: &RenderSettings, output_is_srgb: bool) -> Self {
         TonemapUniforms {
             exposure: settings.exposure,
             curve: match settings.tonemap {
-                Tonemap::Aces => 0,
-                Tonemap::Reinhard => 1,
-                Tonemap::Clamp => 2,
+                Tonemap::Aces => TONE_CURVE_ACES,
+                Tonemap::Reinhard => TONE_CURVE_REINHARD,
+                Tonemap::Clamp => TONE_CURVE_CLAMP,
             },
             encode_srgb: (!output_is_srgb) as u32,
             _pad: 0,
