@@ -12,7 +12,7 @@ mod session;
 mod window;
 
 // The parts shared with the web build live in the library (src/lib.rs).
-pub use game::{collision, controller, egui_paint, gameplay, hud, player};
+pub use game::{collision, controller, egui_paint, gameplay, hud, play_session, player};
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};

@@ -20,18 +20,7 @@ pub fn load_scene(scene: &Path, overrides: &[String]) -> Result<Scene> {
     Ok(scene)
 }
 
-/// The camera entity named `camera` (or the first camera), or an error naming the scene
-/// and the cameras it has.
-pub fn find_camera(scene: &Scene, camera: Option<&str>) -> Result<engine::hecs::Entity> {
-    scene.camera(camera).ok_or_else(|| match camera {
-        Some(name) => anyhow!(
-            "{}: no camera named `{name}` (cameras: {})",
-            scene.path.display(),
-            scene.camera_names().join(", ")
-        ),
-        None => anyhow!("{}: the scene has no camera", scene.path.display()),
-    })
-}
+pub use game::play_session::find_camera;
 
 /// The view from `camera` (or the first camera) at `aspect`.
 pub fn camera_view(scene: &Scene, camera: Option<&str>, aspect: f32) -> Result<CameraView> {

@@ -1,12 +1,13 @@
-//! The page's input turned into the native controller's: keys by their physical code
-//! (`KeyboardEvent.code`, as winit's `KeyCode`), mouse look under pointer lock (a click
+//! The page's input turned into the play session's: keys by their physical code
+//! (`KeyboardEvent.code`, onto winit's `KeyCode` by `play_session::key_from_code`, so
+//! every key native play reads works here too), mouse look under pointer lock (a click
 //! on the canvas takes it, Esc gives it back), and on touch screens a virtual stick on
 //! the left half (walks: its direction presses W/A/S/D), a drag on the right half
 //! (looks) and the `#lc-jump` button (Space). Listeners record into a queue that
 //! [`Input::apply`] drains once a frame.
 
 use anyhow::Result;
-use game::controller::CameraController;
+use game::play_session::{key_from_code, PlaySession, ShellAction};
 use glam::Vec2;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -21,15 +22,14 @@ const TOUCH_LOOK_GAIN: f32 = 2.0;
 
 #[derive(Default)]
 struct State {
-    keys: Vec<(KeyCode, bool)>,
+    /// Key events since the last frame: the code, pressed, auto-repeated.
+    keys: Vec<(KeyCode, bool, bool)>,
     look: Vec2,
     /// The stick touch: its id, where it started and where it is.
     stick: Option<(i32, Vec2, Vec2)>,
     /// Keys the stick holds down now.
     stick_keys: Vec<KeyCode>,
     look_touch: Option<(i32, Vec2)>,
-    switch_request: bool,
-    hud_toggle: bool,
     pointer_locked: bool,
     /// A touch has been seen: this is a touch screen.
     touched: bool,
@@ -37,25 +37,6 @@ struct State {
 
 pub struct Input {
     state: Rc<RefCell<State>>,
-}
-
-fn key_code(code: &str) -> Option<KeyCode> {
-    Some(match code {
-        "KeyW" => KeyCode::KeyW,
-        "KeyA" => KeyCode::KeyA,
-        "KeyS" => KeyCode::KeyS,
-        "KeyD" => KeyCode::KeyD,
-        "KeyQ" => KeyCode::KeyQ,
-        "KeyE" => KeyCode::KeyE,
-        "ArrowUp" => KeyCode::ArrowUp,
-        "ArrowDown" => KeyCode::ArrowDown,
-        "ArrowLeft" => KeyCode::ArrowLeft,
-        "ArrowRight" => KeyCode::ArrowRight,
-        "Space" => KeyCode::Space,
-        "ShiftLeft" => KeyCode::ShiftLeft,
-        "ShiftRight" => KeyCode::ShiftRight,
-        _ => return None,
-    })
 }
 
 fn listen<E: JsCast + 'static>(target: &web_sys::EventTarget, kind: &str, mut f: impl FnMut(E) + 'static) {
@@ -83,26 +64,18 @@ impl Input {
 
         let s = state.clone();
         listen(&window, "keydown", move |e: web_sys::KeyboardEvent| {
-            if e.repeat() {
-                return;
-            }
-            match e.code().as_str() {
-                "KeyE" => s.borrow_mut().switch_request = true,
-                "F1" => {
-                    s.borrow_mut().hud_toggle = true;
+            if let Some(k) = key_from_code(&e.code()) {
+                s.borrow_mut().keys.push((k, true, e.repeat()));
+                // Esc must still leave pointer lock, as the browser does it.
+                if k != KeyCode::Escape {
                     e.prevent_default();
                 }
-                _ => {}
-            }
-            if let Some(k) = key_code(&e.code()) {
-                s.borrow_mut().keys.push((k, true));
-                e.prevent_default();
             }
         });
         let s = state.clone();
         listen(&window, "keyup", move |e: web_sys::KeyboardEvent| {
-            if let Some(k) = key_code(&e.code()) {
-                s.borrow_mut().keys.push((k, false));
+            if let Some(k) = key_from_code(&e.code()) {
+                s.borrow_mut().keys.push((k, false, false));
             }
         });
 
@@ -189,28 +162,31 @@ impl Input {
             let s = state.clone();
             listen(&jump, "touchstart", move |e: web_sys::TouchEvent| {
                 e.prevent_default();
-                s.borrow_mut().keys.push((KeyCode::Space, true));
+                s.borrow_mut().keys.push((KeyCode::Space, true, false));
             });
             let s = state.clone();
             listen(&jump, "touchend", move |_: web_sys::TouchEvent| {
-                s.borrow_mut().keys.push((KeyCode::Space, false));
+                s.borrow_mut().keys.push((KeyCode::Space, false, false));
             });
             let s = state.clone();
             listen(&jump, "click", move |_: web_sys::MouseEvent| {
                 let mut s = s.borrow_mut();
-                s.keys.push((KeyCode::Space, true));
-                s.keys.push((KeyCode::Space, false));
+                s.keys.push((KeyCode::Space, true, false));
+                s.keys.push((KeyCode::Space, false, false));
             });
         }
         Ok(Input { state })
     }
 
-    /// Feeds this frame's input to the controller.
-    pub fn apply(&mut self, controller: &mut CameraController) {
+    /// Feeds this frame's input to the session; returns what the keys ask of the page.
+    pub fn apply(&mut self, session: &mut PlaySession) -> Vec<ShellAction> {
         let mut s = self.state.borrow_mut();
-        for (k, pressed) in std::mem::take(&mut s.keys) {
-            controller.key(k, pressed);
-        }
+        let actions = std::mem::take(&mut s.keys)
+            .into_iter()
+            .map(|(k, pressed, repeat)| session.key(k, pressed, repeat))
+            .filter(|a| *a != ShellAction::None)
+            .collect();
+        let controller = &mut session.player.controller;
         // The stick's direction holds the matching movement keys.
         let wanted: Vec<KeyCode> = match s.stick {
             Some((_, start, now)) => {
@@ -248,11 +224,7 @@ impl Input {
         // controller always takes it as looking.
         controller.mouse_look = true;
         controller.mouse_motion(std::mem::take(&mut s.look));
-    }
-
-    /// Whether F1 was pressed since the last call (the HUD's engine panel).
-    pub fn take_hud_toggle(&mut self) -> bool {
-        std::mem::take(&mut self.state.borrow_mut().hud_toggle)
+        actions
     }
 
     /// Whether moving looks around now: under pointer lock, or on a touch screen (a
@@ -262,8 +234,4 @@ impl Input {
         s.pointer_locked || s.touched
     }
 
-    /// Whether E was pressed since the last call (switch the door or shutter in reach).
-    pub fn take_switch_request(&mut self) -> bool {
-        std::mem::take(&mut self.state.borrow_mut().switch_request)
-    }
 }

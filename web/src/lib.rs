@@ -17,28 +17,18 @@ mod input;
 mod page;
 
 use anyhow::{anyhow, Context, Result};
-use engine::camera_path::{CameraPath, PathEvent};
-use engine::components::Transform;
 use engine::gpu::Gpu;
-use engine::hecs::Entity;
-use engine::rebake::Rebaker;
 use engine::render::target::{OffscreenTarget, PendingRead};
 use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
-use game::controller::{Mode, EYE_HEIGHT};
 use game::egui_paint::EguiPainter;
-use game::gameplay::CrystalHunt;
-use game::hud::{GameStatus, Hud};
-use game::player::Player;
+use game::hud::Hud;
+use game::play_session::{PlaySession, ShellAction};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 use wasm_bindgen::prelude::*;
 use web_time::Instant;
-
-/// The clock of scripted runs (`path=`): every frame advances the world by this much,
-/// as `game play --path` does natively.
-const PATH_DT: f32 = 1.0 / 30.0;
 
 #[wasm_bindgen(start)]
 pub fn start() {
@@ -111,13 +101,10 @@ async fn run() -> Result<()> {
     let scene_path = PathBuf::from(format!("assets/scenes/{}.ron", params.scene));
     let mut scene = Scene::load(&scene_path)?;
     scene.settings.apply_overrides(&params.set)?;
-    let camera = scene
-        .camera(None)
-        .ok_or_else(|| anyhow!("{}: the scene has no camera", scene_path.display()))?;
-    let path = match &params.path {
-        Some(name) => Some(scene.camera_path(name)?.clone()),
-        None => None,
-    };
+    // The same session as native play: camera, player (walking where there is ground),
+    // path and its events, crystals, re-bakes.
+    let mut session = PlaySession::new(scene, None, params.path.as_deref(), false)?;
+    let scene = &session.scene;
 
     let canvas = page::canvas()?;
     let size = page::fit_canvas(&canvas);
@@ -184,16 +171,7 @@ async fn run() -> Result<()> {
     renderer.prepare_variants(&gpu, &scene.world, &scene.assets, &scene.settings)?;
     gpu.check_lost().context("after the bake")?;
     page::status("", None);
-
-    let start = *scene
-        .world
-        .get::<&Transform>(camera)
-        .map_err(|_| anyhow!("camera has no transform"))?;
-    let mut player = Player::new(&scene.world, &scene.assets, start, 5.0);
-    player.controller.set_mode(Mode::Walk);
-    let hunt = CrystalHunt::new(&scene.world);
-    let rebaker = Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
-    let events = path.as_ref().map(|p| p.events.clone()).unwrap_or_default();
+    session.start_rebaker(&renderer);
     let mut hud = Hud::default();
     hud.visible = params.hud;
     let app = Rc::new(RefCell::new(App {
@@ -203,21 +181,13 @@ async fn run() -> Result<()> {
             .map(|_| EguiPainter::new(&gpu.device, OffscreenTarget::UI_FORMAT)),
         egui: egui::Context::default(),
         hud,
-        rebake_frame_ms_max: 0.0,
         input: input::Input::install(&canvas)?,
         baked_in_browser: stale.len(),
         canvas,
         surface,
         config: config.clone(),
         renderer,
-        scene,
-        camera,
-        player,
-        hunt,
-        rebaker,
-        path,
-        events,
-        frames: 0,
+        session,
         target_frames: params.frames,
         frame_ms: Vec::new(),
         last: Instant::now(),
@@ -235,18 +205,11 @@ struct App {
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     renderer: Renderer,
-    scene: Scene,
-    camera: Entity,
-    player: Player,
-    hunt: CrystalHunt,
-    rebaker: Rebaker,
-    path: Option<CameraPath>,
-    /// The scripted path's switch events not yet made.
-    events: Vec<PathEvent>,
+    /// The frame of play, as native's (`game/src/play_session.rs`).
+    session: PlaySession,
     input: input::Input,
     /// Probes baked in the browser at start-up (0 when the served bakes were current).
     baked_in_browser: usize,
-    frames: u64,
     target_frames: Option<u64>,
     frame_ms: Vec<f64>,
     last: Instant,
@@ -259,8 +222,6 @@ struct App {
     /// Paints the HUD into the scripted run's read-back target too (kept in step with
     /// egui's textures every frame).
     readback_painter: Option<EguiPainter>,
-    /// The longest frame while a re-bake ran.
-    rebake_frame_ms_max: f64,
 }
 
 /// The animation-frame callback, which requests itself again.
@@ -303,12 +264,10 @@ impl App {
         }
         self.gpu
             .check_lost()
-            .with_context(|| format!("frame {}", self.frames))?;
+            .with_context(|| format!("frame {}", self.session.frames()))?;
         let now = Instant::now();
         let wall_dt = (now - self.last).as_secs_f32();
         self.last = now;
-        let scripted = self.path.is_some();
-        let dt = if scripted { PATH_DT } else { wall_dt.min(0.1) };
         let size = page::fit_canvas(&self.canvas);
         if size != (self.config.width, self.config.height) {
             self.config.width = size.0;
@@ -316,52 +275,23 @@ impl App {
             self.surface.configure(&self.gpu.device, &self.config);
         }
 
-        // Input → player (or path) → switches → the engine tick → gameplay.
-        self.input.apply(&mut self.player.controller);
-        if self.input.take_hud_toggle() {
-            self.hud.visible = !self.hud.visible;
+        // Input → the session's frame (as native's) → re-bakes within the budget.
+        for action in self.input.apply(&mut self.session) {
+            match action {
+                ShellAction::ToggleHud => self.hud.visible = !self.hud.visible,
+                ShellAction::ReleaseCursor => page::exit_pointer_lock(),
+                // The browser lets pointer lock go on Esc itself; a page is not quit.
+                ShellAction::Escape | ShellAction::None => {}
+                ShellAction::ToggleProfiling => log::info!("GPU pass timings are not read back in the browser"),
+            }
         }
-        let time = self.frames as f32 * PATH_DT;
-        let camera_transform = self
-            .player
-            .step(&self.scene.world, &self.scene.assets, self.path.as_ref(), time, dt);
-        if let Ok(mut t) = self.scene.world.get::<&mut Transform>(self.camera) {
-            *t = camera_transform;
+        for name in self.session.advance(wall_dt) {
+            log::info!("collected {name} ({})", self.session.hunt.progress());
         }
-        let (world, assets) = (&mut self.scene.world, &self.scene.assets);
-        self.player
-            .make_due_switches(world, assets, Some(&mut self.rebaker), &mut self.events, time);
-        if self.input.take_switch_request() && !scripted {
-            self.player.switch_nearest(world, assets, Some(&mut self.rebaker));
-        }
-        engine::systems::tick(&mut self.scene.world, dt);
-        let feet = camera_transform.translation - glam::Vec3::Y * EYE_HEIGHT;
-        for name in self
-            .hunt
-            .update(&mut self.scene.world, feet, self.player.controller.body.height, dt)
-        {
-            log::info!("collected {name} ({})", self.hunt.progress());
-        }
-        page::publish_player(
-            self.player.controller.position,
-            self.player.controller.yaw,
-            self.player.controller.pitch,
-        );
-
-        let (world, assets, settings) = (&self.scene.world, &self.scene.assets, &self.scene.settings);
-        if self.rebaker.busy(&self.renderer, world, assets, settings) {
-            self.rebake_frame_ms_max = self.rebake_frame_ms_max.max(wall_dt as f64 * 1e3);
-        }
-        self.rebaker.run(
-            &mut self.renderer,
-            &self.gpu,
-            world,
-            assets,
-            settings,
-            settings.bake.budget_ms,
-        )?;
-        let aspect = size.0 as f32 / size.1 as f32;
-        let view = CameraView::of_entity(world, self.camera, aspect).ok_or_else(|| anyhow!("camera lost"))?;
+        let controller = &self.session.player.controller;
+        page::publish_player(controller.position, controller.yaw, controller.pitch);
+        self.session.rebake(&mut self.renderer, &self.gpu, wall_dt)?;
+        let view = self.session.view(size.0 as f32 / size.1 as f32)?;
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
@@ -377,7 +307,8 @@ impl App {
         });
         let cpu = self.render_into(&view, &target, self.config.view_formats[0], size)?;
         self.hud.record(wall_dt as f64 * 1e3, cpu, None);
-        let last = self.target_frames.is_some_and(|n| self.frames + 1 >= n);
+        let frames = self.session.frames();
+        let last = self.target_frames.is_some_and(|n| frames >= n);
         // The HUD: one egui pass, painted over the canvas (and, on a scripted run's last
         // frame, over the read-back target).
         let output = self.run_hud(size);
@@ -416,8 +347,7 @@ impl App {
             .paint(&self.egui, &self.gpu, &mut encoder, &ui_view, size, None, output);
         self.gpu.queue.submit([encoder.finish()]);
         self.gpu.queue.present(frame);
-        self.frames += 1;
-        if self.frames > 1 {
+        if frames > 1 {
             // The first frame compiles the pipelines; it is not a frame time.
             self.frame_ms.push(wall_dt as f64 * 1e3);
         }
@@ -436,7 +366,8 @@ impl App {
         format: wgpu::TextureFormat,
         size: (u32, u32),
     ) -> Result<engine::render::FrameCpuTimes> {
-        let (world, assets, settings) = (&self.scene.world, &self.scene.assets, &self.scene.settings);
+        let scene = &self.session.scene;
+        let (world, assets, settings) = (&scene.world, &scene.assets, &scene.settings);
         let output = FrameOutput {
             view: target,
             format,
@@ -460,37 +391,14 @@ impl App {
             .entry(egui::ViewportId::ROOT)
             .or_default()
             .native_pixels_per_point = Some(pixels_per_point);
-        let hint = match self.path {
-            None => self
-                .player
-                .switch_in_reach(&self.scene.world)
-                .map(|r| r.hint()),
-            Some(_) => None,
-        };
-        let day = self
-            .scene
-            .world
-            .query::<&engine::components::DayCycle>()
-            .iter()
-            .next()
-            .copied();
-        let status = GameStatus {
-            settings: &self.scene.settings,
-            hunt: &self.hunt,
-            day,
-            mode: self.player.controller.mode,
-            scripted: self.path.is_some(),
-            grabbed: self.input.looking(),
-            hint,
-            rebakes_done: self.rebaker.rebakes_done,
-            rebake_frame_ms_max: self.rebake_frame_ms_max,
-        };
+        let status = self.session.status(self.input.looking());
         let hud = &self.hud;
         self.egui.run_pass(input, |ctx| hud.ui(ctx, &status))
     }
 
     /// `window.lcReport`, as native `play --frames` reports its `hud:` line.
     fn report(&self) -> serde_json::Value {
+        let status = self.session.status(false);
         let mut times = self.frame_ms.clone();
         times.sort_by(f64::total_cmp);
         let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
@@ -502,17 +410,17 @@ impl App {
             .map(|(name, ms)| (name.to_string(), serde_json::json!(ms)))
             .collect();
         serde_json::json!({
-            "frames": self.frames,
+            "frames": self.session.frames(),
             "frame_ms_median": median,
             "frame_ms_mean": mean,
             "adapter": page::adapter_name(&self.gpu.info),
             "backend": format!("{:?}", self.gpu.info.backend),
             "errors": page::errors(),
-            "crystals": {"collected": self.hunt.collected.len(), "total": self.hunt.total},
+            "crystals": {"collected": self.session.hunt.collected.len(), "total": self.session.hunt.total},
             "passes": passes,
             "baked_in_browser": self.baked_in_browser,
-            "rebakes_done": self.rebaker.rebakes_done,
-            "rebake_frame_ms_max": self.rebake_frame_ms_max,
+            "rebakes_done": status.rebakes_done,
+            "rebake_frame_ms_max": status.rebake_frame_ms_max,
             "size": [self.config.width, self.config.height],
         })
     }

@@ -199,6 +199,13 @@ pub fn publish_player(position: glam::Vec3, yaw: f32, pitch: f32) {
     }
 }
 
+/// Lets the pointer go (flying needs the cursor free, as natively).
+pub fn exit_pointer_lock() {
+    if let Some(document) = window().ok().and_then(|w| w.document()) {
+        document.exit_pointer_lock();
+    }
+}
+
 fn set_global_on(w: &web_sys::Window, name: &str, value: &JsValue) -> Result<()> {
     js_sys::Reflect::set(w, &name.into(), value).map_err(js_error)?;
     Ok(())
