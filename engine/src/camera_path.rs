@@ -43,7 +43,7 @@ impl CameraPath {
             return Some(format!("camera path `{}` needs at least two keys", self.name));
         }
         for (i, k) in self.keys.iter().enumerate() {
-            use crate::scene::ranges::{POSITION, TIME_S};
+            use crate::ranges::{POSITION, TIME_S};
             if !TIME_S.contains(k.time) {
                 return Some(format!(
                     "camera path `{}`: key {i} time {} is outside {TIME_S}",

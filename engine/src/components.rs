@@ -275,8 +275,8 @@ impl OrientedBox {
     }
 
     /// World-axis bounds of the box (conservative for a rotated one).
-    pub fn bounds(&self) -> crate::assets::Aabb {
-        let unit = crate::assets::Aabb {
+    pub fn bounds(&self) -> crate::bounds::Aabb {
+        let unit = crate::bounds::Aabb {
             min: Vec3::splat(-0.5),
             max: Vec3::splat(0.5),
         };

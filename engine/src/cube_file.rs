@@ -144,7 +144,7 @@ pub fn write_ktx2(path: &Path, cube: &CubeData, hash: u64) -> Result<()> {
 /// Reads a probe bake, checking it is a cube of `size` with `mips` RGBA16F levels.
 /// Returns the texels and the stored hash.
 pub fn read_ktx2(path: &Path, size: u32, mips: u32) -> Result<(CubeData, u64)> {
-    let bytes = crate::assets::read_asset_file(path)?;
+    let bytes = crate::files::read_asset_file(path)?;
     decode_ktx2(path, &bytes, size, mips)
 }
 

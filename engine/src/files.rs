@@ -147,6 +147,25 @@ pub fn exists(path: &Path) -> bool {
     }
 }
 
+/// The largest file the engine reads whole (a scene, glTF, buffer, image or bake): far
+/// above any real asset, and a guard against a path that names a device (`/dev/zero`)
+/// or a file that is no asset, which would otherwise be read until memory runs out.
+pub const MAX_FILE_BYTES: u64 = 1 << 31;
+
+/// Reads a whole asset file, refusing anything but a regular file of at most
+/// `MAX_FILE_BYTES`, with an error naming the file.
+pub fn read_asset_file(path: &Path) -> crate::error::Result<Vec<u8>> {
+    let refuse =
+        |message: String| crate::error::EngineError::io(path, std::io::Error::new(std::io::ErrorKind::InvalidInput, message));
+    let len = regular_file_len(path).map_err(|e| crate::error::EngineError::io(path, e))?;
+    if len > MAX_FILE_BYTES {
+        return Err(refuse(format!(
+            "{len} bytes, over the limit of {MAX_FILE_BYTES} bytes for an asset file"
+        )));
+    }
+    read(path).map_err(|e| crate::error::EngineError::io(path, e))
+}
+
 /// Whether bakes can be written back where they were read from. The web's store is
 /// filled from the server and lives for the page: a bake made in the browser stays in
 /// the GPU atlas (reading it back would need an asynchronous map), so none is written.

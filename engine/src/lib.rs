@@ -3,7 +3,7 @@
 //! renderer runs one struct per pass in the order `render::Renderer::render` shows.
 
 pub mod assets;
-pub mod bake_key;
+pub mod bounds;
 pub mod camera_path;
 pub mod components;
 pub mod cube_file;
@@ -12,8 +12,13 @@ pub mod files;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod flip;
 pub mod gpu;
+pub mod hierarchy;
+#[cfg(test)]
+mod layers;
 pub mod lc;
+pub mod limits;
 pub mod probe_cache;
+pub mod ranges;
 pub mod rebake;
 pub mod render;
 pub mod scene;
@@ -22,6 +27,8 @@ pub mod shaders;
 pub mod systems;
 
 pub use error::{EngineError, Result};
+/// The bake key lives with the bake it judges (`render/bake_key.rs`).
+pub use render::bake_key;
 pub use glam;
 pub use hecs;
 pub use wgpu;

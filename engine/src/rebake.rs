@@ -13,7 +13,7 @@
 //! they never start one.
 
 use crate::assets::Assets;
-use crate::bake_key::BakeJudge;
+use crate::render::bake_key::BakeJudge;
 use crate::error::Result;
 use crate::gpu::Gpu;
 use crate::render::probe_bake::BAKE_STEPS;

@@ -2,10 +2,9 @@
 //! its one order (`animate` → `propagate_transforms`); play runs the player before it and
 //! gameplay after it, the bench runs it alone.
 
-use crate::components::{Bob, DayCycle, GlobalTransform, Hidden, Parent, PathFollow, Spin, Switchable, Transform};
-use glam::{Mat4, Vec3};
+use crate::components::{Bob, DayCycle, Hidden, PathFollow, Spin, Switchable, Transform};
+use glam::Vec3;
 use hecs::{Entity, World};
-use std::collections::HashMap;
 
 /// Advances the world by `dt` seconds: animations (spins, paths, bobs, the day cycle),
 /// then the hierarchy's world transforms.
@@ -36,7 +35,7 @@ pub fn set_switch(world: &mut World, entity: Entity, state: usize) -> bool {
         s.current = state;
     }
     let _ = world.insert_one(entity, target.transform);
-    for e in crate::scene::with_descendants(world, entity) {
+    for e in crate::hierarchy::with_descendants(world, entity) {
         if target.hidden {
             let _ = world.insert_one(e, Hidden);
         } else {
@@ -46,59 +45,7 @@ pub fn set_switch(world: &mut World, entity: Entity, state: usize) -> bool {
     changed
 }
 
-/// Resolves every `Transform` (local, relative to its `Parent`) to a world matrix in
-/// `GlobalTransform`. Entities without a `GlobalTransform` get one. A parent chain that
-/// loops or names a missing entity is treated as rooted at the last valid ancestor, so a
-/// broken hierarchy never hangs the frame.
-pub fn propagate_transforms(world: &mut World) {
-    let locals: HashMap<Entity, (Mat4, Option<Entity>)> = world
-        .query::<(Entity, &Transform, Option<&Parent>)>()
-        .iter()
-        .map(|(e, t, p)| (e, (t.matrix(), p.map(|p| p.0))))
-        .collect();
-
-    let mut resolved: HashMap<Entity, Mat4> = HashMap::with_capacity(locals.len());
-    let mut chain = Vec::new();
-    for &start in locals.keys() {
-        if resolved.contains_key(&start) {
-            continue;
-        }
-        // Walk up to a resolved ancestor or a root, then resolve back down.
-        chain.clear();
-        let mut cursor = Some(start);
-        let mut base = Mat4::IDENTITY;
-        while let Some(e) = cursor {
-            if let Some(m) = resolved.get(&e) {
-                base = *m;
-                break;
-            }
-            if chain.contains(&e) || !locals.contains_key(&e) {
-                break; // cycle or dangling parent
-            }
-            chain.push(e);
-            cursor = locals[&e].1;
-        }
-        for &e in chain.iter().rev() {
-            base *= locals[&e].0;
-            resolved.insert(e, base);
-        }
-    }
-
-    let missing: Vec<Entity> = world
-        .query::<Entity>()
-        .with::<&Transform>()
-        .without::<&GlobalTransform>()
-        .iter()
-        .collect();
-    for e in missing {
-        let _ = world.insert_one(e, GlobalTransform::default());
-    }
-    for (e, global) in world.query_mut::<(Entity, &mut GlobalTransform)>() {
-        if let Some(m) = resolved.get(&e) {
-            global.0 = *m;
-        }
-    }
-}
+pub use crate::hierarchy::propagate_transforms;
 
 /// Advances the animations by `dt` seconds: `PathFollow` (position along its loop),
 /// `Spin` (rotation), `Bob` (height offset on top of both) and `DayCycle` (the sun's

@@ -665,6 +665,6 @@ fn the_readme_lists_the_ranges_the_loader_checks() {
     let table = engine::scene::ranges::markdown_table();
     assert!(
         readme.contains(&table),
-        "README.md should hold this table (from engine/src/scene/ranges.rs):\n{table}"
+        "README.md should hold this table (from engine/src/ranges.rs):\n{table}"
     );
 }

@@ -6,11 +6,10 @@ pub mod gltf_import;
 pub mod primitives;
 pub mod texture;
 
+pub use crate::bounds::Aabb;
 use crate::components::{MeshHandle, TextureHandle};
-use crate::error::{EngineError, Result};
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec2, Vec3};
-use std::path::Path;
 pub use texture::{Filter, SamplerDesc, TextureData, Wrap};
 
 /// Interleaved vertex, the only layout the renderer uses.
@@ -24,81 +23,6 @@ pub struct Vertex {
     pub color: [f32; 4],
     /// xyz tangent, w = bitangent sign (glTF convention).
     pub tangent: [f32; 4],
-}
-
-/// Axis-aligned bounds.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Aabb {
-    pub min: Vec3,
-    pub max: Vec3,
-}
-
-impl Aabb {
-    pub const EMPTY: Aabb = Aabb {
-        min: Vec3::splat(f32::INFINITY),
-        max: Vec3::splat(f32::NEG_INFINITY),
-    };
-
-    pub fn is_empty(&self) -> bool {
-        self.min.cmpgt(self.max).any()
-    }
-    pub fn grow(&mut self, p: Vec3) {
-        self.min = self.min.min(p);
-        self.max = self.max.max(p);
-    }
-    pub fn union(&self, other: &Aabb) -> Aabb {
-        Aabb {
-            min: self.min.min(other.min),
-            max: self.max.max(other.max),
-        }
-    }
-    pub fn center(&self) -> Vec3 {
-        (self.min + self.max) * 0.5
-    }
-    /// The box grown by `margin` on every side.
-    pub fn grown(&self, margin: f32) -> Aabb {
-        Aabb {
-            min: self.min - Vec3::splat(margin),
-            max: self.max + Vec3::splat(margin),
-        }
-    }
-    /// Whether the boxes overlap (touching counts).
-    pub fn intersects(&self, other: &Aabb) -> bool {
-        !self.is_empty() && !other.is_empty() && self.min.cmple(other.max).all() && other.min.cmple(self.max).all()
-    }
-    pub fn corners(&self) -> [Vec3; 8] {
-        let (a, b) = (self.min, self.max);
-        [
-            Vec3::new(a.x, a.y, a.z),
-            Vec3::new(b.x, a.y, a.z),
-            Vec3::new(a.x, b.y, a.z),
-            Vec3::new(b.x, b.y, a.z),
-            Vec3::new(a.x, a.y, b.z),
-            Vec3::new(b.x, a.y, b.z),
-            Vec3::new(a.x, b.y, b.z),
-            Vec3::new(b.x, b.y, b.z),
-        ]
-    }
-    /// Distance along the ray (`dir` need not be unit; `t` is in its units) to where it
-    /// enters the box, 0 if it starts inside, or None if it misses (slab test).
-    pub fn ray_entry(&self, origin: Vec3, dir: Vec3) -> Option<f32> {
-        let inv = dir.recip();
-        let (t1, t2) = ((self.min - origin) * inv, (self.max - origin) * inv);
-        let near = t1.min(t2).max_element();
-        let far = t1.max(t2).min_element();
-        (near <= far && far >= 0.0).then_some(near.max(0.0))
-    }
-
-    /// Bounds of this box after an affine transform (conservative: transforms the corners).
-    pub fn transformed(&self, m: &Mat4) -> Aabb {
-        let mut out = Aabb::EMPTY;
-        if !self.is_empty() {
-            for c in self.corners() {
-                out.grow(m.transform_point3(c));
-            }
-        }
-        out
-    }
 }
 
 /// One drawable primitive: triangle list, 32-bit indices.
@@ -248,21 +172,4 @@ impl Assets {
     }
 }
 
-/// The largest file the engine reads whole (a scene, glTF, buffer, image or bake): far
-/// above any real asset, and a guard against a path that names a device (`/dev/zero`)
-/// or a file that is no asset, which would otherwise be read until memory runs out.
-pub const MAX_FILE_BYTES: u64 = 1 << 31;
-
-/// Reads a whole asset file, refusing anything but a regular file of at most
-/// `MAX_FILE_BYTES`, with an error naming the file.
-pub fn read_asset_file(path: &Path) -> Result<Vec<u8>> {
-    let refuse =
-        |message: String| EngineError::io(path, std::io::Error::new(std::io::ErrorKind::InvalidInput, message));
-    let len = crate::files::regular_file_len(path).map_err(|e| EngineError::io(path, e))?;
-    if len > MAX_FILE_BYTES {
-        return Err(refuse(format!(
-            "{len} bytes, over the limit of {MAX_FILE_BYTES} bytes for an asset file"
-        )));
-    }
-    crate::files::read(path).map_err(|e| EngineError::io(path, e))
-}
+pub use crate::files::{read_asset_file, MAX_FILE_BYTES};

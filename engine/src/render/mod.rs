@@ -8,6 +8,7 @@
 //! never pushed on the command encoder itself: Mesa's lavapipe (22.3) crashes in
 //! `vkCmdBeginDebugUtilsLabelEXT` recorded outside a render pass.
 
+pub mod bake_key;
 pub mod bindings;
 pub mod context;
 pub mod environment;
@@ -24,9 +25,9 @@ pub mod tonemap;
 pub mod uniforms;
 pub mod variant;
 
-use crate::bake_key::SeenDistances;
+use bake_key::SeenDistances;
 use crate::components::{Camera, GlobalTransform, Light};
-use crate::components::{MeshHandle, PlanarReflector, ReflectionProbe, ShadowRole};
+use crate::components::{PlanarReflector, ReflectionProbe, ShadowRole};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::settings::RenderSettings;
@@ -143,19 +144,6 @@ pub struct Renderer {
     seen: HashMap<Entity, SeenDistances>,
     /// Finished bakes whose depths are still on their way back from the GPU.
     pending_seen: Vec<(Entity, PendingDepths)>,
-}
-
-/// World bounds of every mesh entity (a directional light's shadow frustum covers them).
-pub fn scene_bounds(world: &World, assets: &crate::assets::Assets) -> crate::assets::Aabb {
-    let mut out = crate::assets::Aabb::EMPTY;
-    for (mesh, global) in world
-        .query::<(&MeshHandle, &GlobalTransform)>()
-        .without::<&crate::components::Hidden>()
-        .iter()
-    {
-        out = out.union(&assets.mesh(*mesh).bounds.transformed(&global.0));
-    }
-    out
 }
 
 /// The scene's probes in a stable order (by name, then entity).
@@ -369,7 +357,7 @@ impl Renderer {
         // Shadow maps only for lights that have something to cast a shadow.
         let maps_on = settings.shadows.maps_on() && draws.iter().any(shadow_casters(settings));
         let shadow_plan = if maps_on {
-            self.shadow_maps.plan(&lights, &scene_bounds(world, assets), settings)
+            self.shadow_maps.plan(&lights, &crate::scene::world_bounds(world, assets), settings)
         } else {
             Vec::new()
         };

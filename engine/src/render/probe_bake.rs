@@ -284,7 +284,7 @@ pub struct PendingDepths {
 
 impl PendingDepths {
     /// The bake point's distances once every layer has arrived; None before.
-    pub fn try_finish(&mut self) -> Option<Result<crate::bake_key::SeenDistances>> {
+    pub fn try_finish(&mut self) -> Option<Result<crate::render::bake_key::SeenDistances>> {
         for (read, layer) in self.reads.iter_mut().zip(&mut self.layers) {
             let Some(pending) = read else { continue };
             match pending.try_finish()? {
@@ -296,13 +296,13 @@ impl PendingDepths {
             }
         }
         let layers = std::mem::take(&mut self.layers);
-        Some(Ok(crate::bake_key::SeenDistances::from_depths(
+        Some(Ok(crate::render::bake_key::SeenDistances::from_depths(
             self.size, FACE_NEAR, FACE_FAR, &layers,
         )))
     }
 
     /// Natively: waits for the layers.
-    pub fn wait(mut self, gpu: &crate::gpu::Gpu) -> Result<crate::bake_key::SeenDistances> {
+    pub fn wait(mut self, gpu: &crate::gpu::Gpu) -> Result<crate::render::bake_key::SeenDistances> {
         gpu.wait_idle();
         self.try_finish().unwrap_or_else(|| {
             Err(crate::error::EngineError::Readback(

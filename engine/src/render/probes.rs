@@ -71,11 +71,7 @@ pub fn cube_array(device: &wgpu::Device, label: &str, size: u32, mips: u32, prob
     })
 }
 
-/// Mips of a full chain down to 1x1 from an edge of `size` texels (the one place this is
-/// computed: material textures, probe cubes, the bake's scratch cube, the loader's check).
-pub fn full_chain(size: u32) -> u32 {
-    32 - size.leading_zeros()
-}
+pub use crate::limits::full_chain;
 
 impl ProbeAtlas {
     pub fn new(device: &wgpu::Device) -> Self {

@@ -268,11 +268,7 @@ pub const LAYOUTS: &[(&str, &str, usize)] = &[
     ),
 ];
 
-/// Probe slots in the atlas: the most cubes whose 6 layers each fit a cube array under
-/// WebGPU's guaranteed 256 array layers. The scene loader refuses more probes.
-pub const MAX_PROBES: usize = 42;
-/// Probes a scene may hold: the atlas keeps one slot spare for re-bakes.
-pub const MAX_SCENE_PROBES: usize = MAX_PROBES - 1;
+pub use crate::limits::{MAX_PROBES, MAX_SCENE_PROBES};
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]

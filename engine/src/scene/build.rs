@@ -6,14 +6,14 @@
 //! entity and what is wrong.
 
 use super::format::*;
-use super::ranges::{self, Range};
+use crate::ranges::{self, Range};
 use super::{scene_err, with_descendants, Scene, MAX_ENTITIES, MAX_TRIANGLES};
 use crate::assets::gltf_import::{load_gltf, spawn_gltf};
 use crate::assets::primitives::Primitive;
 use crate::assets::{Assets, SamplerDesc, TextureData};
 use crate::components::*;
 use crate::error::Result;
-use crate::systems::propagate_transforms;
+use crate::hierarchy::propagate_transforms;
 use glam::{EulerRot, Quat, Vec3};
 use hecs::{Entity, World};
 use std::collections::HashMap;
@@ -368,7 +368,7 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
                 format!("entity `{name}`: probe resolution {res} must be a power of two in 8..=1024"),
             ));
         }
-        let full_chain = crate::render::probes::full_chain(res);
+        let full_chain = crate::limits::full_chain(res);
         let mips = p.mips.unwrap_or(full_chain.saturating_sub(2).max(1));
         if mips == 0 || mips > full_chain {
             return Err(scene_err(
@@ -377,12 +377,12 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
             ));
         }
         probes += 1;
-        if probes > crate::render::uniforms::MAX_SCENE_PROBES {
+        if probes > crate::limits::MAX_SCENE_PROBES {
             return Err(scene_err(
                 path,
                 format!(
                     "entity `{name}`: probe {probes} of the scene; a scene holds at most {} probes",
-                    crate::render::uniforms::MAX_SCENE_PROBES
+                    crate::limits::MAX_SCENE_PROBES
                 ),
             ));
         }

@@ -9,7 +9,7 @@
 
 mod build;
 mod format;
-pub mod ranges;
+pub use crate::ranges;
 
 pub use build::primitive_material;
 pub use format::*;
@@ -20,7 +20,7 @@ use crate::camera_path::CameraPath;
 use crate::components::*;
 use crate::error::{EngineError, Result};
 use crate::settings::RenderSettings;
-use crate::systems::propagate_transforms;
+use crate::hierarchy::propagate_transforms;
 use glam::Vec3;
 use hecs::{Entity, World};
 use std::path::{Path, PathBuf};
@@ -169,7 +169,7 @@ impl Scene {
 
     /// World-space bounds of every mesh entity.
     pub fn bounds(&self) -> Aabb {
-        crate::render::scene_bounds(&self.world, &self.assets)
+        world_bounds(&self.world, &self.assets)
     }
 }
 
@@ -188,26 +188,21 @@ pub fn framing_transform(bounds: &Aabb, camera: &Camera, aspect: f32) -> Transfo
     Transform::looking_at(center + dir * distance, center, Vec3::Y)
 }
 
-/// `root` and every entity below it in the hierarchy.
-pub fn with_descendants(world: &World, root: Entity) -> Vec<Entity> {
-    let links: Vec<(Entity, Entity)> = world
-        .query::<(Entity, &Parent)>()
+pub use crate::hierarchy::with_descendants;
+
+/// World bounds of every mesh entity (a directional light's shadow frustum covers them).
+pub fn world_bounds(world: &World, assets: &crate::assets::Assets) -> crate::assets::Aabb {
+    let mut out = crate::assets::Aabb::EMPTY;
+    for (mesh, global) in world
+        .query::<(&MeshHandle, &GlobalTransform)>()
+        .without::<&crate::components::Hidden>()
         .iter()
-        .map(|(e, p)| (e, p.0))
-        .collect();
-    let mut out = vec![root];
-    let mut i = 0;
-    while i < out.len() {
-        let parent = out[i];
-        for (child, p) in &links {
-            if *p == parent && !out.contains(child) {
-                out.push(*child);
-            }
-        }
-        i += 1;
+    {
+        out = out.union(&assets.mesh(*mesh).bounds.transformed(&global.0));
     }
     out
 }
+
 
 /// Most entities and triangles a scene may hold: beyond these a load is refused with a
 /// clear error rather than failing later in an allocation.

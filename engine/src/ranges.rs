@@ -1,7 +1,8 @@
 //! The range every number of a scene file must lie in, and why. Input: a value read from
 //! a scene; output: whether it is allowed, and the range written as the README's fault
 //! table writes it. `build.rs` checks each field against the range named here, so the
-//! table below is the whole rule (a test holds the README to it).
+//! table below is the whole rule (a test holds the README to it). Below the scene loader
+//! and the camera paths, which both check against it.
 
 /// An interval of allowed values; NaN and infinities are in none.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,0 +1,16 @@
+//! What the renderer can hold, which the scene loader checks before anything is drawn:
+//! the probe atlas's slots and a cube's mip chain. Input: none (constants) or a face
+//! size; output: counts. Below the loader and the renderer, so the loader need not reach
+//! into the renderer for them.
+
+/// Probe slots in the atlas: the most cubes whose 6 layers each fit a cube array under
+/// WebGPU's guaranteed 256 array layers. The scene loader refuses more probes.
+pub const MAX_PROBES: usize = 42;
+/// Probes a scene may hold: the atlas keeps one slot spare for re-bakes.
+pub const MAX_SCENE_PROBES: usize = MAX_PROBES - 1;
+
+/// Mips of a full chain down to 1x1 from an edge of `size` texels (the one place this is
+/// computed: material textures, probe cubes, the bake's scratch cube, the loader's check).
+pub fn full_chain(size: u32) -> u32 {
+    32 - size.leading_zeros()
+}
