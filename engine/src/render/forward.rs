@@ -80,6 +80,9 @@ pub struct ForwardPass {
 }
 
 impl ForwardPass {
+    /// The pass's name in CPU and GPU timings (the HUD, `bench`, the `hud:` report).
+    pub const NAME: &'static str = "forward";
+
     /// `front_face`: `Ccw` for camera views, `Cw` for mirrored views (cube faces, the
     /// planar reflection). `depth_prepass`: lay down depth before shading. Builds only the
     /// depth-only pipelines yet: [`ForwardPass::prepare_variants`] builds the shading ones.

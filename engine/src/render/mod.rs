@@ -92,6 +92,20 @@ pub struct FrameCpuTimes {
     pub variants_in_use: usize,
 }
 
+/// The name of a frame's first step (extraction, uniforms, targets) in its timings; the
+/// passes' names are their `NAME`s.
+pub const PREPARE: &str = "prepare";
+
+impl FrameCpuTimes {
+    /// Runs one step of the frame and records its CPU time under `name`.
+    pub fn time<T>(&mut self, name: &'static str, step: impl FnOnce() -> T) -> T {
+        let start = Instant::now();
+        let out = step();
+        self.passes.push((name, elapsed_ms(start)));
+        out
+    }
+}
+
 /// GPU time of each pass in one finished frame, in milliseconds.
 pub type GpuPassTimes = Vec<(String, f64)>;
 
@@ -178,7 +192,7 @@ impl Renderer {
             wgpu::FrontFace::Ccw,
             Shading::Lit,
             true,
-            "forward",
+            ForwardPass::NAME,
         )?;
         let probe_bake = ProbeBakePass::new(device, &scene, &environment)?;
         let planar = PlanarReflectionPass::new(device, &scene, &environment.layout)?;
@@ -396,18 +410,8 @@ impl Renderer {
 
         // 1. What the frame draws: the draws with their probes and lights, the lights
         //    with their shadow maps, the reflector, the shader features; the camera.
-        let t = Instant::now();
-        let inputs = self.extract(gpu, world, assets, settings)?;
-        self.view.write(
-            queue,
-            &FrameUniforms::new(camera.view_proj(), camera.position, settings, &inputs.lights),
-        );
-        if self.targets.as_ref().is_none_or(|t| t.size != output.size) {
-            self.targets = Some(FrameTargets::new(device, output.size, "frame"));
-        }
-        let targets = self.targets.as_ref().expect("just created");
-        cpu.passes.push(("prepare", elapsed_ms(t)));
-
+        let inputs = cpu.time(PREPARE, || self.prepare(gpu, world, assets, settings, camera, output.size))?;
+        let targets = self.targets.as_ref().expect("made by prepare");
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         let ctx = PassContext {
             device,
@@ -421,60 +425,50 @@ impl Renderer {
 
         // 2. Shadow maps of the casters the shadow mode asks for: interior objects (LC
         //    shadows take the room's shell), or everything in `shadowmap` mode.
-        let t = Instant::now();
-        if !inputs.shadow_views.is_empty() {
-            cpu.shadow_bytes =
-                self.shadow_maps
-                    .record(&ctx, &mut encoder, shadow_casters(settings), &inputs.shadow_views);
-        }
-        cpu.passes.push(("shadow_map", elapsed_ms(t)));
+        cpu.shadow_bytes = cpu.time(ShadowMapPass::NAME, || match inputs.shadow_views.is_empty() {
+            true => 0,
+            false => self
+                .shadow_maps
+                .record(&ctx, &mut encoder, shadow_casters(settings), &inputs.shadow_views),
+        });
 
         // 3. Planar reflection: the mirrored view of the first reflector, if any.
-        let t = Instant::now();
-        if let Some((r, _)) = inputs.reflector {
-            self.planar.prepare(device, output.size, r.resolution_scale);
-        }
-        let (environment, environment_without_planar) =
-            self.environment
-                .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
-        let mirrored_variants = match inputs.reflector {
-            Some((_, plane)) => self.planar.record(
-                &ctx,
-                &mut encoder,
-                environment_without_planar,
-                inputs.frame,
-                camera,
-                &plane,
-            )?,
+        let mirrored_variants = cpu.time(PlanarReflectionPass::NAME, || match inputs.reflector {
+            Some((r, plane)) => {
+                self.planar.prepare(device, output.size, r.resolution_scale);
+                let (_, without_planar) =
+                    self.environment
+                        .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
+                self.planar
+                    .record(&ctx, &mut encoder, without_planar, inputs.frame, camera, &plane)
+            }
             None => {
                 self.planar.disable(queue);
-                0
+                Ok(0)
             }
-        };
-        cpu.passes.push(("planar_reflection", elapsed_ms(t)));
+        })?;
 
         // 4. Forward shading into HDR, with probes, shadow maps and the planar reflection.
-        let t = Instant::now();
+        let (environment, _) = self
+            .environment
+            .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
-        let camera_variants = self.forward.record(
-            &ctx,
-            &mut encoder,
-            targets.target(sky.extend(1.0).into()),
-            ForwardView {
-                view: &self.view,
-                environment,
-                frame: inputs.frame,
-            },
-            |_| true,
-        );
+        let forward_view = ForwardView {
+            view: &self.view,
+            environment,
+            frame: inputs.frame,
+        };
+        let hdr_target = targets.target(sky.extend(1.0).into());
+        let camera_variants = cpu.time(ForwardPass::NAME, || {
+            self.forward.record(&ctx, &mut encoder, hdr_target, forward_view, |_| true)
+        });
         cpu.variants_in_use = camera_variants + mirrored_variants;
-        cpu.passes.push(("forward", elapsed_ms(t)));
 
         // 5. Tone mapping into the output.
-        let t = Instant::now();
-        self.tonemap
-            .record(&ctx, &mut encoder, &targets.hdr, output.view, output.format);
-        cpu.passes.push(("tonemap", elapsed_ms(t)));
+        cpu.time(TonemapPass::NAME, || {
+            self.tonemap
+                .record(&ctx, &mut encoder, &targets.hdr, output.view, output.format)
+        });
 
         self.profiler.resolve_queries(&mut encoder);
         queue.submit([encoder.finish()]);
@@ -482,6 +476,28 @@ impl Renderer {
             log::warn!("profiler: {e}");
         }
         Ok(cpu)
+    }
+
+    /// Step 1 of a frame: extracts what it draws, writes the camera's uniforms and makes
+    /// the frame's targets at `size`.
+    fn prepare(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        camera: &CameraView,
+        size: (u32, u32),
+    ) -> Result<FrameInputs> {
+        let inputs = self.extract(gpu, world, assets, settings)?;
+        self.view.write(
+            &gpu.queue,
+            &FrameUniforms::new(camera.view_proj(), camera.position, settings, &inputs.lights),
+        );
+        if self.targets.as_ref().is_none_or(|t| t.size != size) {
+            self.targets = Some(FrameTargets::new(&gpu.device, size, "frame"));
+        }
+        Ok(inputs)
     }
 
     /// Renders one frame into a new offscreen target and reads it back (`game render`,

@@ -130,6 +130,9 @@ fn make_target(device: &wgpu::Device, size: (u32, u32)) -> Target {
 }
 
 impl PlanarReflectionPass {
+    /// The pass's name in CPU and GPU timings (the HUD, `bench`, the `hud:` report).
+    pub const NAME: &'static str = "planar_reflection";
+
     pub fn new(device: &wgpu::Device, scene: &GpuScene, environment_layout: &wgpu::BindGroupLayout) -> Result<Self> {
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("planar uniforms"),
@@ -145,7 +148,7 @@ impl PlanarReflectionPass {
                 wgpu::FrontFace::Cw,
                 Shading::Lit,
                 false,
-                "planar_reflection",
+                PlanarReflectionPass::NAME,
             )?,
             view: ViewBinding::new(device, &scene.layouts, "mirrored view"),
             target: None,

@@ -111,6 +111,9 @@ fn depth_array(device: &wgpu::Device, size: u32) -> wgpu::Texture {
 }
 
 impl ShadowMapPass {
+    /// The pass's name in CPU and GPU timings (the HUD, `bench`, the `hud:` report).
+    pub const NAME: &'static str = "shadow_map";
+
     pub fn new(device: &wgpu::Device, scene: &GpuScene) -> Result<Self> {
         let module = shaders::create_module(device, "shadow_map.wgsl")?;
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -235,7 +238,7 @@ impl ShadowMapPass {
             let frame = FrameUniforms::new(view.view_proj, Vec3::ZERO, settings, &[]);
             binding.write(queue, &frame);
             let layer = super::target::layer_view(&self.texture, view.layer, "shadow map layer");
-            let query = ctx.begin_query("shadow_map", encoder);
+            let query = ctx.begin_query(Self::NAME, encoder);
             {
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("shadow map"),

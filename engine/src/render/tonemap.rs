@@ -25,6 +25,9 @@ pub struct TonemapPass {
 }
 
 impl TonemapPass {
+    /// The pass's name in CPU and GPU timings (the HUD, `bench`, the `hud:` report).
+    pub const NAME: &'static str = "tonemap";
+
     pub fn new(device: &wgpu::Device) -> Result<Self> {
         let module = shaders::create_module(device, "tonemap.wgsl")?;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -127,7 +130,7 @@ impl TonemapPass {
             .pipelines
             .get(&format)
             .expect("TonemapPass::prepare_format must be called for the output format");
-        let query = ctx.begin_query("tonemap", encoder);
+        let query = ctx.begin_query(Self::NAME, encoder);
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("tonemap"),
