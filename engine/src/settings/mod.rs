@@ -1,0 +1,390 @@
+//! Render settings: read from the scene file's `settings: (...)` block and overridable
+//! per run with `--set KEY=VALUE`. [`SETTINGS`] is the one table of them: each key, its
+//! type and allowed values, its help, and whether the play HUD and the editor show it;
+//! `set`, the `--set` help, the HUD's rows and number keys and the editor's render panel
+//! are all read from it. Keys that were merged into others still parse, with a warning
+//! ([`DEPRECATED`]).
+
+use crate::error::{EngineError, Result};
+use serde::{Deserialize, Serialize};
+use std::ops::RangeInclusive;
+use std::str::FromStr;
+
+mod parse;
+mod table;
+
+pub use parse::{help, MAX_RGB};
+pub use table::{Deprecated, Kind, Setting, Shown, DEPRECATED, SETTINGS};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Tonemap {
+    /// ACES filmic fit (Narkowicz 2015): the default for viewing.
+    #[default]
+    Aces,
+    Reinhard,
+    /// No curve, only clamp to [0, 1]: lets tests compare against closed-form shading.
+    Clamp,
+}
+
+/// Hemisphere ambient: `sky` from above, `ground` from below, blended by the normal's Y.
+/// Stands in for indirect light until local cubemaps provide it; also the background.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AmbientSettings {
+    pub sky: [f32; 3],
+    pub ground: [f32; 3],
+    pub intensity: f32,
+}
+
+impl Default for AmbientSettings {
+    fn default() -> Self {
+        AmbientSettings {
+            sky: [0.55, 0.65, 0.8],
+            ground: [0.25, 0.22, 0.2],
+            intensity: 0.3,
+        }
+    }
+}
+
+/// What renders shadows. LC shadows cover the room's boundary (baked in the probes'
+/// transmittance), shadow maps the interior objects; `Shadowmap` maps everything.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ShadowMode {
+    /// LC shadows for the room's boundary, shadow maps for interior objects.
+    #[default]
+    Lc,
+    /// LC shadows only: interior objects cast no shadow.
+    LcOnly,
+    /// Shadow maps for interior objects only: the boundary casts no shadow.
+    InteriorMaps,
+    /// Shadow maps for everything, the static shell included (what a renderer without
+    /// LC must do when the light moves).
+    Shadowmap,
+    /// No shadows.
+    None,
+}
+
+impl ShadowMode {
+    /// Whether LC shadows are on.
+    pub fn lc_on(self) -> bool {
+        matches!(self, ShadowMode::Lc | ShadowMode::LcOnly)
+    }
+
+    /// Whether shadow maps are on (for the casters the mode gives them).
+    pub fn maps_on(self) -> bool {
+        matches!(self, ShadowMode::Lc | ShadowMode::InteriorMaps | ShadowMode::Shadowmap)
+    }
+
+    /// The LC-family mode with LC shadows and interior shadow maps each on or off.
+    pub fn with_parts(lc: bool, maps: bool) -> ShadowMode {
+        match (lc, maps) {
+            (true, true) => ShadowMode::Lc,
+            (true, false) => ShadowMode::LcOnly,
+            (false, true) => ShadowMode::InteriorMaps,
+            (false, false) => ShadowMode::None,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ShadowSettings {
+    pub mode: ShadowMode,
+    /// Shadow map edge in texels.
+    pub map_size: u32,
+    /// PCF kernel edge in taps (1 = a single comparison).
+    pub pcf: u32,
+}
+
+impl Default for ShadowSettings {
+    fn default() -> Self {
+        ShadowSettings {
+            mode: ShadowMode::Lc,
+            map_size: 1024,
+            pcf: 3,
+        }
+    }
+}
+
+impl ShadowSettings {
+    /// Whether LC shadows are on.
+    pub fn lc_on(&self) -> bool {
+        self.mode.lc_on()
+    }
+
+    /// Whether shadow maps are on (for the casters the mode gives them).
+    pub fn maps_on(&self) -> bool {
+        self.mode.maps_on()
+    }
+
+    /// The PCF kernel's radius in taps (its edge is `pcf` = 2r + 1).
+    pub fn pcf_radius(&self) -> u32 {
+        self.pcf.max(1) / 2
+    }
+}
+
+/// What a planar reflector's mirrored view draws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PlanarMode {
+    Off,
+    /// Dynamic entities only, over a transparent target: the static room comes from the
+    /// local cubemap.
+    #[default]
+    Dynamic,
+    /// The whole scene (the classic technique, for comparison).
+    All,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReflectionSettings {
+    pub planar: PlanarMode,
+    /// Local-cubemap reflections (off: the hemisphere ambient, or the planar view alone).
+    pub lc: bool,
+}
+
+impl Default for ReflectionSettings {
+    fn default() -> Self {
+        ReflectionSettings {
+            planar: PlanarMode::Dynamic,
+            lc: true,
+        }
+    }
+}
+
+/// Local-cubemap lookups (reflections are `reflections.lc`, shadows `shadows.mode`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LcSettings {
+    /// Ray-box local correction of every lookup (off: the "infinite" cubemap lookup).
+    pub correction: bool,
+    /// Refraction through transmissive materials from the probes (off: they show the
+    /// ambient term through them).
+    pub refraction: bool,
+}
+
+impl Default for LcSettings {
+    fn default() -> Self {
+        LcSettings {
+            correction: true,
+            refraction: true,
+        }
+    }
+}
+
+impl RenderSettings {
+    /// Whether any technique looks up the probes this frame.
+    pub fn uses_probes(&self) -> bool {
+        self.reflections.lc || self.lc.refraction || self.shadows.lc_on()
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderSettings {
+    /// Linear multiplier applied before tone mapping.
+    pub exposure: f32,
+    pub tonemap: Tonemap,
+    pub ambient: AmbientSettings,
+    pub lc: LcSettings,
+    pub shadows: ShadowSettings,
+    pub reflections: ReflectionSettings,
+    /// GPU timestamp queries per pass (costs a little; off unless asked).
+    pub profiling: bool,
+    /// Re-bakes during play.
+    pub bake: BakeSettings,
+    /// What the forward pass outputs: the shaded image, or one term of it (editor views).
+    /// A view setting, not part of a scene file.
+    #[serde(skip)]
+    pub debug_view: DebugView,
+}
+
+/// Background re-bakes (`engine::rebake`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BakeSettings {
+    /// Milliseconds of bake work a frame may spend (at least one bake step runs while a
+    /// re-bake is due, so a slow GPU still makes progress).
+    pub budget_ms: f32,
+}
+
+impl Default for BakeSettings {
+    fn default() -> Self {
+        // A quarter of a 60 Hz frame.
+        BakeSettings { budget_ms: 4.0 }
+    }
+}
+
+/// A single term of the shading in place of the image (editor debug views).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum DebugView {
+    #[default]
+    None,
+    /// The LC shadow visibility of the direct lights (light-weighted; RGB shows tints).
+    LcVisibility,
+    /// The reflection term alone (local cubemaps + planar, before Fresnel).
+    Reflection,
+}
+
+/// The forward shader's `DEBUG_VIEW` values (`shaders/common/variant.wgsl`'s
+/// `DEBUG_VIEW_*`).
+pub const DEBUG_VIEW_NONE: u32 = 0;
+pub const DEBUG_VIEW_LC_VISIBILITY: u32 = 1;
+pub const DEBUG_VIEW_REFLECTION: u32 = 2;
+
+impl DebugView {
+    /// The forward shader's `DEBUG_VIEW` override constant.
+    pub fn code(self) -> u32 {
+        match self {
+            DebugView::None => DEBUG_VIEW_NONE,
+            DebugView::LcVisibility => DEBUG_VIEW_LC_VISIBILITY,
+            DebugView::Reflection => DEBUG_VIEW_REFLECTION,
+        }
+    }
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings {
+            exposure: 1.0,
+            tonemap: Tonemap::default(),
+            ambient: AmbientSettings::default(),
+            lc: LcSettings::default(),
+            shadows: ShadowSettings::default(),
+            reflections: ReflectionSettings::default(),
+            profiling: false,
+            bake: BakeSettings::default(),
+            debug_view: DebugView::None,
+        }
+    }
+}
+
+/// An enumeration whose values have names on the command line and in the UI.
+pub trait Named: Copy + PartialEq + Sized + 'static {
+    /// Every value's name; a value may have two (an alias), the first is its own.
+    const NAMES: &'static [(&'static str, Self)];
+
+    fn name(self) -> &'static str {
+        Self::NAMES
+            .iter()
+            .find(|(_, v)| *v == self)
+            .map(|(n, _)| *n)
+            .expect("every value is named")
+    }
+
+    fn parse_name(name: &str) -> std::result::Result<Self, String> {
+        let name = name.trim().to_ascii_lowercase();
+        Self::NAMES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| *v)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::NAMES.iter().map(|(n, _)| *n).collect();
+                format!("`{name}` is not one of {}", names.join(", "))
+            })
+    }
+}
+
+macro_rules! parse_by_name {
+    ($($t:ty),*) => {$(
+        impl FromStr for $t {
+            type Err = String;
+            fn from_str(name: &str) -> std::result::Result<Self, String> {
+                <$t as Named>::parse_name(name)
+            }
+        }
+    )*};
+}
+parse_by_name!(Tonemap, ShadowMode, PlanarMode, DebugView, ReflectionPreset);
+
+impl Named for Tonemap {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("aces", Tonemap::Aces),
+        ("reinhard", Tonemap::Reinhard),
+        ("clamp", Tonemap::Clamp),
+    ];
+}
+
+impl Named for ShadowMode {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("lc", ShadowMode::Lc),
+        ("lc-only", ShadowMode::LcOnly),
+        ("interior-maps", ShadowMode::InteriorMaps),
+        ("shadowmap", ShadowMode::Shadowmap),
+        ("none", ShadowMode::None),
+    ];
+}
+
+impl Named for PlanarMode {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("off", PlanarMode::Off),
+        ("dynamic", PlanarMode::Dynamic),
+        ("all", PlanarMode::All),
+    ];
+}
+
+impl Named for DebugView {
+    /// `shaded` is the editor's word for the plain image.
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("none", DebugView::None),
+        ("shaded", DebugView::None),
+        ("lc-visibility", DebugView::LcVisibility),
+        ("reflection", DebugView::Reflection),
+    ];
+}
+
+/// Both reflection techniques at once, for benchmarks: `reflections.mode`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReflectionPreset {
+    /// Local cubemaps alone.
+    Lc,
+    /// Local cubemaps for the room, planar for dynamic objects (the default).
+    LcPlanar,
+    /// The classic technique: a planar view of everything, no cubemaps.
+    PlanarAll,
+}
+
+impl Named for ReflectionPreset {
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("lc", ReflectionPreset::Lc),
+        ("lc+planar", ReflectionPreset::LcPlanar),
+        ("planar-all", ReflectionPreset::PlanarAll),
+    ];
+}
+
+impl ReflectionPreset {
+    /// Sets both reflection techniques as the preset has them.
+    pub fn apply(self, reflections: &mut ReflectionSettings) {
+        (reflections.lc, reflections.planar) = self.parts();
+    }
+
+    fn parts(self) -> (bool, PlanarMode) {
+        match self {
+            ReflectionPreset::Lc => (true, PlanarMode::Off),
+            ReflectionPreset::LcPlanar => (true, PlanarMode::Dynamic),
+            ReflectionPreset::PlanarAll => (false, PlanarMode::All),
+        }
+    }
+
+    /// The preset `reflections` amounts to, if any.
+    fn of(reflections: &ReflectionSettings) -> Option<ReflectionPreset> {
+        [
+            ReflectionPreset::Lc,
+            ReflectionPreset::LcPlanar,
+            ReflectionPreset::PlanarAll,
+        ]
+        .into_iter()
+        .find(|p| p.parts() == (reflections.lc, reflections.planar))
+    }
+}
+
+/// The first name of each value of `T`, in order: the choices a UI offers.
+pub fn choices<T: Named>() -> Vec<&'static str> {
+    let mut out: Vec<(&'static str, T)> = Vec::new();
+    for &(name, value) in T::NAMES {
+        if !out.iter().any(|(_, v)| *v == value) {
+            out.push((name, value));
+        }
+    }
+    out.into_iter().map(|(n, _)| n).collect()
+}
