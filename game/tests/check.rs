@@ -79,7 +79,7 @@ impl Room {
     fn check(&self, extra: &[&str]) -> (Option<i32>, Vec<String>, String) {
         let mut args = vec!["check", self.dir.to_str().unwrap()];
         args.extend_from_slice(extra);
-        let o = game(&args);
+        let o = game_headless(&args);
         let lines = text(&o.stdout).lines().map(str::to_owned).collect();
         (o.status.code(), lines, text(&o.stderr))
     }

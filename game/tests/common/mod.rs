@@ -16,7 +16,20 @@ pub fn out(name: &str) -> PathBuf {
 }
 
 pub fn game(args: &[&str]) -> Output {
+    run_game(args, true)
+}
+
+/// `game` without a display: for the commands that open no window (`check`), so that
+/// dozens of short runs do not connect to the X server the windowed tests share.
+pub fn game_headless(args: &[&str]) -> Output {
+    run_game(args, false)
+}
+
+fn run_game(args: &[&str], display: bool) -> Output {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_game"));
+    if !display {
+        cmd.env_remove("DISPLAY").env_remove("WAYLAND_DISPLAY");
+    }
     cmd.args(args).current_dir(root());
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         let dir = std::env::temp_dir().join("game-cli-xdg");
