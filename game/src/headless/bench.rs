@@ -1,0 +1,110 @@
+//! `game bench`: timed frames of a scene, CPU and GPU per pass, as JSON; `--compare`
+//! and the bake's benchmarks are sent on to their modules. Input: the bench's arguments;
+//! output: JSON on stdout or in `--out`.
+
+use super::bench_bake::{bench_judge, bench_rebake};
+use super::bench_compare::{bench_compare, bench_frame};
+use super::*;
+
+pub(super) fn median(values: &mut [f64]) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    Some(if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        (values[n / 2 - 1] + values[n / 2]) * 0.5
+    })
+}
+
+pub fn bench(args: BenchArgs) -> Result<()> {
+    anyhow::ensure!(
+        args.switch.is_none() || args.rebake || args.judge,
+        "--switch goes with --rebake or --judge"
+    );
+    if args.judge {
+        return bench_judge(&args);
+    }
+    if args.rebake {
+        return bench_rebake(&args);
+    }
+    if let Some(kind) = args.compare {
+        return bench_compare(&args, kind);
+    }
+    let path = scene_path(&args.scene)?;
+    let mut scene = Scene::load(&path)?;
+    // The bench asks for GPU timing; `--set profiling=false` still turns it off.
+    scene.settings.profiling = true;
+    scene.settings.apply_overrides(&args.settings.overrides)?;
+    let size = (args.width, args.height);
+    // Fail on a bad camera name before any GPU work.
+    camera_view(&scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
+    let gpu = Gpu::headless()?;
+    let target = OffscreenTarget::new(&gpu.device, size);
+    let mut renderer = scene_renderer(&gpu, &scene, target.format)?;
+
+    let mut frame_ms = Vec::with_capacity(args.frames as usize);
+    let mut variants_in_use = 0;
+    let mut cpu: BTreeMap<&'static str, Vec<f64>> = BTreeMap::new();
+    let mut gpu_times: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for frame in 0..args.warmup + args.frames {
+        let (elapsed, times) = bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
+        let timed = frame >= args.warmup;
+        variants_in_use = times.variants_in_use;
+        if timed {
+            frame_ms.push(elapsed);
+            for (pass, ms) in times.passes {
+                cpu.entry(pass).or_default().push(ms);
+            }
+        }
+        while let Some(passes) = renderer.take_gpu_times(&gpu) {
+            if timed {
+                for (pass, ms) in passes {
+                    gpu_times.entry(pass).or_default().push(ms);
+                }
+            }
+        }
+    }
+
+    let mut passes = serde_json::Map::new();
+    for (name, mut values) in cpu {
+        let gpu_median = gpu_times.get_mut(name).and_then(|v| median(v));
+        passes.insert(
+            name.to_string(),
+            serde_json::json!({ "gpu_ms_median": gpu_median, "cpu_ms_median": median(&mut values) }),
+        );
+    }
+    let variants = renderer.shader_variant_stats();
+    let (min, max) = frame_ms
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let report = serde_json::json!({
+        "scene": path.display().to_string(),
+        "adapter": gpu.info.name,
+        "backend": format!("{:?}", gpu.info.backend),
+        "width": size.0,
+        "height": size.1,
+        "frames": args.frames,
+        "frame_ms": { "median": median(&mut frame_ms), "min": min, "max": max },
+        "passes": passes,
+        "shader_variants": {
+            "in_use": variants_in_use,
+            "pipelines_built": variants.pipelines,
+            "build_ms": variants.build_ms,
+        },
+        "settings": serde_json::to_value(scene.settings)?,
+    });
+    let text = serde_json::to_string_pretty(&report)?;
+    match &args.json {
+        Some(out) => {
+            std::fs::write(out, text + "\n").with_context(|| format!("writing {}", out.display()))?;
+            println!("wrote {}", out.display());
+        }
+        None => println!("{text}"),
+    }
+    Ok(())
+}

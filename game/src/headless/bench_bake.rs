@@ -1,0 +1,205 @@
+//! The bake's benchmarks: `game bench --rebake` (frames while a background re-bake runs
+//! against frames without) and `--judge` (the time to judge every probe's bake key),
+//! each optionally after `--switch NAME=STATE`. Input: the bench's arguments; output:
+//! medians and maxima as text and JSON.
+
+use super::bench::median;
+use super::bench_compare::bench_frame;
+use super::*;
+
+/// The benchmarks' `--switch NAME=STATE`: the switchable, the state to switch it to, and
+/// the state it starts in (switched back every other round).
+pub(super) fn bench_toggle(scene: &Scene, arg: Option<&str>) -> Result<Option<(engine::hecs::Entity, usize, usize)>> {
+    let Some(arg) = arg else { return Ok(None) };
+    let (name, state) = arg
+        .split_once('=')
+        .ok_or_else(|| anyhow!("--switch `{arg}`: expected NAME=STATE"))?;
+    let (entity, switchable) = crate::session::switchable_named(scene, name)?;
+    let to = crate::session::state_named(scene, name, &switchable, state)?;
+    Ok(Some((entity, to, switchable.current)))
+}
+
+/// `game bench --rebake`: per round, `--frames` frames without a re-bake, then
+/// the frames a background re-bake of every probe takes (`engine::rebake`, within
+/// `bake.budget_ms` a frame, its work timed with the frame's). Prints and writes the
+/// median and the largest frame of each.
+pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
+    let path = scene_path(&args.scene)?;
+    let mut scene = load_scene(&path, &args.settings.overrides)?;
+    let size = (args.width, args.height);
+    let gpu = Gpu::headless()?;
+    let target = OffscreenTarget::new(&gpu.device, size);
+    let mut renderer = scene_renderer(&gpu, &scene, target.format)?;
+    let budget = scene.settings.bake.budget_ms;
+    for _ in 0..args.warmup.max(1) {
+        bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
+    }
+    let (mut plain, mut during) = (Vec::new(), Vec::new());
+    let (mut rebake_frames, mut rebaked) = (Vec::new(), Vec::new());
+    let toggle = bench_toggle(&scene, args.switch.as_deref())?;
+    let mut rebaker = engine::rebake::Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
+    for round in 0..args.rounds {
+        for _ in 0..args.frames {
+            plain.push(bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?.0);
+        }
+        match &toggle {
+            // The switch goes to its state and back, round by round; the rebaker knows
+            // the bound bakes, so it re-bakes only the probes the switch changes.
+            Some((entity, state, initial)) => {
+                let to = if round % 2 == 0 { *state } else { *initial };
+                rebaker.switch(&mut scene.world, *entity, to);
+            }
+            // A rebaker that knows no bake as current re-bakes every probe, one at a time.
+            None => {
+                rebaker = engine::rebake::Rebaker::default();
+                rebaker.changed();
+            }
+        }
+        let done_before = rebaker.rebakes_done;
+        let mut frames = 0;
+        while rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings) {
+            let start = Instant::now();
+            rebaker.run(
+                &mut renderer,
+                &gpu,
+                &scene.world,
+                &scene.assets,
+                &scene.settings,
+                budget,
+            )?;
+            let (_, _) = bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
+            during.push(start.elapsed().as_secs_f64() * 1e3);
+            frames += 1;
+            anyhow::ensure!(frames < 10_000, "the re-bake does not end");
+        }
+        rebake_frames.push(frames);
+        rebaked.push(rebaker.rebakes_done - done_before);
+    }
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let (plain_max, during_max) = (max(&plain), max(&during));
+    let (plain_median, during_median) = (
+        median(&mut plain).unwrap_or(f64::NAN),
+        median(&mut during).unwrap_or(f64::NAN),
+    );
+    let probes = engine::render::scene_probes(&scene.world).len();
+    let what = match &args.switch {
+        Some(s) => format!("--switch {s} and back"),
+        None => "every probe".to_string(),
+    };
+    println!(
+        "{what}: {rebaked:?} of {probes} probes re-baked over {rebake_frames:?} frames a round (budget {budget} ms a frame)"
+    );
+    println!(
+        "no re-bake:     frame median {plain_median:.2} ms, largest {plain_max:.2} ms ({} frames)",
+        plain.len()
+    );
+    println!(
+        "during re-bake: frame median {during_median:.2} ms, largest {during_max:.2} ms ({} frames)",
+        during.len()
+    );
+    let report = serde_json::json!({
+        "scene": path.display().to_string(),
+        "adapter": gpu.info.name,
+        "width": size.0, "height": size.1,
+        "budget_ms": budget, "probes": probes, "switch": args.switch, "rebaked": rebaked, "rebake_frames": rebake_frames,
+        "no_rebake": {"frame_ms_median": plain_median, "frame_ms_max": plain_max, "frames": plain.len()},
+        "during_rebake": {"frame_ms_median": during_median, "frame_ms_max": during_max, "frames": during.len()},
+    });
+    if let Some(out) = &args.json {
+        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
+            .with_context(|| format!("writing {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+/// `game bench --judge`: how long the one judgement of bakes (`engine::bake_key`) takes
+/// for the scene's probes, against the bakes' own seen depths (baked or loaded first):
+/// at load (`BakeJudge::new`, every probe's full key) and per switch (the geometry key
+/// of every probe, as play's re-baker judges after a switch; with `--switch`, the time
+/// from the switch to the probes it re-bakes being known). Medians of `--rounds` rounds
+/// of `--frames` judgements each.
+pub(super) fn bench_judge(args: &BenchArgs) -> Result<()> {
+    use engine::bake_key::BakeJudge;
+    let path = scene_path(&args.scene)?;
+    let mut scene = load_scene(&path, &args.settings.overrides)?;
+    let gpu = Gpu::headless()?;
+    let renderer = scene_renderer(&gpu, &scene, OffscreenTarget::FORMAT)?;
+    let probes = engine::render::scene_probes(&scene.world);
+    let seen: Vec<_> = probes
+        .iter()
+        .map(|(e, p)| {
+            renderer
+                .seen(*e)
+                .cloned()
+                .ok_or_else(|| anyhow!("probe `{}` has no finished bake", p.name))
+        })
+        .collect::<Result<_>>()?;
+    let toggle = bench_toggle(&scene, args.switch.as_deref())?;
+    // Every probe's key, judged against its own bake's depths.
+    let keys = |judge: &BakeJudge| -> Vec<engine::bake_key::BakeKey> {
+        probes.iter().zip(&seen).map(|((_, p), s)| judge.key(p, s)).collect()
+    };
+    let bound: Vec<u64> = keys(&BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings))
+        .iter()
+        .map(|k| k.geometry)
+        .collect();
+    let (mut load_ms, mut switch_ms, mut stale) = (Vec::new(), Vec::new(), 0);
+    for round in 0..args.rounds {
+        for i in 0..args.frames {
+            let start = Instant::now();
+            std::hint::black_box(keys(&BakeJudge::new(&scene.world, &scene.assets, &scene.settings)));
+            load_ms.push(start.elapsed().as_secs_f64() * 1e3);
+
+            if let Some((entity, to, back)) = toggle {
+                let state = if (round * args.frames + i).is_multiple_of(2) {
+                    to
+                } else {
+                    back
+                };
+                engine::systems::set_switch(&mut scene.world, entity, state);
+            }
+            let start = Instant::now();
+            engine::systems::propagate_transforms(&mut scene.world);
+            let now = keys(&BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings));
+            switch_ms.push(start.elapsed().as_secs_f64() * 1e3);
+            stale = stale.max(now.iter().zip(&bound).filter(|(k, b)| k.geometry != **b).count());
+        }
+    }
+    let (load, switch) = (
+        median(&mut load_ms).unwrap_or(f64::NAN),
+        median(&mut switch_ms).unwrap_or(f64::NAN),
+    );
+    let statics = scene
+        .world
+        .query::<(&engine::components::MeshHandle, Option<&engine::components::Mobility>)>()
+        .iter()
+        .filter(|(_, m)| m.copied().unwrap_or_default() == engine::components::Mobility::Static)
+        .count();
+    println!(
+        "{}: {} probes, {statics} static draws: judging every bake at load {load:.2} ms, after a switch {switch:.2} ms (medians of {} judgements){}",
+        path.display(),
+        probes.len(),
+        load_ms.len(),
+        match &args.switch {
+            Some(s) => format!("; --switch {s} makes {stale} of {} probes stale", probes.len()),
+            None => String::new(),
+        }
+    );
+    let report = serde_json::json!({
+        "scene": path.display().to_string(),
+        "probes": probes.len(),
+        "static_draws": statics,
+        "judge_at_load_ms_median": load,
+        "judge_after_switch_ms_median": switch,
+        "judgements": load_ms.len(),
+        "switch": args.switch,
+        "stale_after_switch": stale,
+    });
+    if let Some(out) = &args.json {
+        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
+            .with_context(|| format!("writing {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}

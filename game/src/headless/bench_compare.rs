@@ -1,0 +1,381 @@
+//! `game bench --compare KIND`: several configurations of one scene (techniques on and
+//! off, probe counts, mesh subdivisions) rendered in turn, round by round, each with its
+//! own scene copy and renderer, and their medians and ratios. Input: the bench's
+//! arguments and the comparison; output: a table and JSON.
+
+use super::bench::median;
+use super::*;
+
+/// One configuration of a comparison: its own scene copy, renderer and samples.
+pub(super) struct BenchConfig {
+    label: String,
+    mode: &'static str,
+    subdivision: u32,
+    triangles: usize,
+    scene: Scene,
+    renderer: Renderer,
+    frame_ms: Vec<f64>,
+    gpu_ms: BTreeMap<String, Vec<f64>>,
+    /// Per pass, the median of `gpu_ms` (filled after the runs).
+    gpu_median: BTreeMap<String, f64>,
+    shadow_bytes: Vec<u64>,
+    variants_in_use: usize,
+}
+
+/// One configuration of a `--compare` run; it applies itself to the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum BenchMode {
+    Shadows(ShadowMode),
+    /// Probes with local correction on or off.
+    Corrected(bool),
+    /// No probe lookup at all: no LC reflections, refraction or LC shadows.
+    NoProbes,
+    Reflections(ReflectionPreset),
+    /// The scene's probes as authored.
+    AuthoredProbes,
+    /// The scene's probes merged into two covering the same space.
+    TwoProbes,
+}
+
+impl BenchMode {
+    /// The name in the printed table and the JSON report.
+    fn name(self) -> &'static str {
+        match self {
+            BenchMode::Shadows(mode) => mode.name(),
+            BenchMode::Corrected(true) => "corrected",
+            BenchMode::Corrected(false) => "uncorrected",
+            BenchMode::NoProbes => "no-probes",
+            BenchMode::Reflections(preset) => preset.name(),
+            BenchMode::AuthoredProbes => "all probes",
+            BenchMode::TwoProbes => "2 probes",
+        }
+    }
+
+    fn apply(self, scene: &mut Scene) {
+        let s = &mut scene.settings;
+        match self {
+            BenchMode::Shadows(mode) => s.shadows.mode = mode,
+            BenchMode::Corrected(on) => s.lc.correction = on,
+            BenchMode::NoProbes => {
+                s.reflections.lc = false;
+                s.lc.refraction = false;
+                s.shadows.mode = ShadowMode::with_parts(false, s.shadows.maps_on());
+            }
+            BenchMode::Reflections(preset) => preset.apply(&mut s.reflections),
+            BenchMode::AuthoredProbes => {}
+            BenchMode::TwoProbes => merge_probes(scene, 2),
+        }
+    }
+}
+
+/// `game bench --compare KIND`, configurations interleaved round by round so machine
+/// noise hits them alike; animations (the sun's `spin`) advance every frame.
+/// - `shadows`: LC shadows against a shadow map of the whole static shell re-rendered
+///   every frame, and against no shadows, with the shell at 1x, 4x and 16x its triangles.
+/// - `lc`: probes with local correction, without it (infinite lookups), and no probes.
+pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
+    let (default_scene, modes): (&str, &[BenchMode]) = match kind {
+        crate::Compare::Shadows => (
+            "bench_shadows.ron",
+            &[
+                BenchMode::Shadows(ShadowMode::Lc),
+                BenchMode::Shadows(ShadowMode::Shadowmap),
+                BenchMode::Shadows(ShadowMode::None),
+            ],
+        ),
+        crate::Compare::Lc => (
+            "gallery.ron",
+            &[
+                BenchMode::Corrected(true),
+                BenchMode::Corrected(false),
+                BenchMode::NoProbes,
+            ],
+        ),
+        crate::Compare::Reflections => (
+            "bench_reflections.ron",
+            &[
+                BenchMode::Reflections(ReflectionPreset::Lc),
+                BenchMode::Reflections(ReflectionPreset::LcPlanar),
+                BenchMode::Reflections(ReflectionPreset::PlanarAll),
+            ],
+        ),
+        crate::Compare::Probes => ("bench_probes.ron", &[BenchMode::AuthoredProbes, BenchMode::TwoProbes]),
+    };
+    let path = match &args.scene {
+        Some(path) => path.clone(),
+        None => engine::scene::default_scene_path()?.with_file_name(default_scene),
+    };
+    let size = (args.width, args.height);
+    let gpu = Gpu::headless()?;
+    let target = OffscreenTarget::new(&gpu.device, size);
+    let mut configs = Vec::new();
+    let subdivisions: &[(u32, u32)] = match kind {
+        crate::Compare::Shadows | crate::Compare::Reflections => &[(0, 1), (1, 4), (2, 16)],
+        crate::Compare::Lc => &[(0, 1), (1, 4)],
+        crate::Compare::Probes => &[(0, 1)],
+    };
+    for &(level, subdivision) in subdivisions {
+        for &mode in modes {
+            let mut scene = load_scene(&path, &args.settings.overrides)?;
+            scene.settings.profiling = true;
+            mode.apply(&mut scene);
+            let triangles = subdivide_static_meshes(&mut scene, level);
+            let mut renderer = Renderer::new(&gpu, target.format, &scene.settings)?;
+            renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+            configs.push(BenchConfig {
+                label: format!("{} x{subdivision}", mode.name()),
+                mode: mode.name(),
+                subdivision,
+                triangles,
+                scene,
+                renderer,
+                frame_ms: Vec::new(),
+                gpu_ms: BTreeMap::new(),
+                gpu_median: BTreeMap::new(),
+                shadow_bytes: Vec::new(),
+                variants_in_use: 0,
+            });
+        }
+    }
+    for round in 0..=args.rounds {
+        // Round 0 warms up (shader compilation on first draw) and is not recorded.
+        let frames = if round == 0 { args.warmup.max(1) } else { args.frames };
+        for c in configs.iter_mut() {
+            for _ in 0..frames {
+                let (ms, cpu) = bench_frame(&gpu, &mut c.renderer, &mut c.scene, args.camera.as_deref(), &target)?;
+                if round > 0 {
+                    c.frame_ms.push(ms);
+                    c.shadow_bytes.push(cpu.shadow_bytes);
+                }
+                c.variants_in_use = cpu.variants_in_use;
+                while let Some(times) = c.renderer.take_gpu_times(&gpu) {
+                    if round > 0 {
+                        for (pass, t) in times {
+                            c.gpu_ms.entry(pass).or_default().push(t);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    let mut rows = Vec::new();
+    let mut medians = BTreeMap::new();
+    for c in configs.iter_mut() {
+        let frame = median(&mut c.frame_ms).unwrap_or(f64::NAN);
+        let bytes = c.shadow_bytes.iter().copied().max().unwrap_or(0);
+        medians.insert((c.mode, c.subdivision), frame);
+        c.gpu_median = c
+            .gpu_ms
+            .iter_mut()
+            .filter_map(|(k, v)| median(v).map(|m| (k.clone(), m)))
+            .collect();
+        let passes: serde_json::Map<String, serde_json::Value> = c
+            .gpu_median
+            .iter()
+            .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+            .collect();
+        let probes = c
+            .scene
+            .world
+            .query::<&engine::components::ReflectionProbe>()
+            .iter()
+            .count();
+        let variants = c.renderer.shader_variant_stats();
+        println!(
+            "{:<14} {:>8} tris  frame {:>8.2} ms  shadow writes {:>6.1} MB/frame  gpu {:?}",
+            c.label,
+            c.triangles,
+            frame,
+            bytes as f64 / 1e6,
+            passes
+        );
+        rows.push(serde_json::json!({
+            "config": c.label, "mode": c.mode, "subdivision": c.subdivision, "static_triangles": c.triangles,
+            "frame_ms_median": frame, "frames": c.frame_ms.len(), "shadow_bytes_per_frame": bytes,
+            "gpu_ms_median": passes, "probes": probes,
+            "shader_variants": { "in_use": c.variants_in_use, "pipelines_built": variants.pipelines, "build_ms": variants.build_ms },
+        }));
+    }
+    let ratio = |a: (&str, u32), b: (&str, u32)| medians[&a] / medians[&b];
+    let mut ratios = serde_json::Map::new();
+    let mut put = |key: String, value: f64| {
+        ratios.insert(key, serde_json::json!(value));
+    };
+    match kind {
+        crate::Compare::Shadows => {
+            for s in [1u32, 4, 16] {
+                put(format!("shadowmap/lc x{s}"), ratio(("shadowmap", s), ("lc", s)));
+                put(format!("lc/none x{s}"), ratio(("lc", s), ("none", s)));
+            }
+            put("lc x16 / lc x1".into(), ratio(("lc", 16), ("lc", 1)));
+            put(
+                "shadowmap x16 / shadowmap x1".into(),
+                ratio(("shadowmap", 16), ("shadowmap", 1)),
+            );
+        }
+        crate::Compare::Lc => {
+            for s in [1u32, 4] {
+                put(
+                    format!("corrected/uncorrected x{s}"),
+                    ratio(("corrected", s), ("uncorrected", s)),
+                );
+                put(
+                    format!("corrected/no-probes x{s}"),
+                    ratio(("corrected", s), ("no-probes", s)),
+                );
+            }
+            put(
+                "corrected x4 / corrected x1".into(),
+                ratio(("corrected", 4), ("corrected", 1)),
+            );
+        }
+        crate::Compare::Reflections => {
+            for s in [1u32, 4, 16] {
+                put(
+                    format!("planar-all/(lc+planar) x{s}"),
+                    ratio(("planar-all", s), ("lc+planar", s)),
+                );
+                put(format!("(lc+planar)/lc x{s}"), ratio(("lc+planar", s), ("lc", s)));
+            }
+            put(
+                "planar-all x16 / x1".into(),
+                ratio(("planar-all", 16), ("planar-all", 1)),
+            );
+            put("lc+planar x16 / x1".into(), ratio(("lc+planar", 16), ("lc+planar", 1)));
+        }
+        crate::Compare::Probes => {
+            put(
+                "all probes / 2 probes".into(),
+                ratio(("all probes", 1), ("2 probes", 1)),
+            );
+            let forward = |mode: &str| {
+                configs
+                    .iter()
+                    .find(|c| c.mode == mode)
+                    .and_then(|c| c.gpu_median.get("forward").copied())
+                    .unwrap_or(f64::NAN)
+            };
+            put(
+                "forward: all probes / 2 probes".into(),
+                forward("all probes") / forward("2 probes"),
+            );
+        }
+    }
+    for (k, v) in &ratios {
+        println!("{k:<30} {:.3}", v.as_f64().unwrap_or(f64::NAN));
+    }
+    let report = serde_json::json!({
+        "scene": path.display().to_string(),
+        "adapter": gpu.info.name,
+        "backend": format!("{:?}", gpu.info.backend),
+        "width": size.0, "height": size.1, "rounds": args.rounds, "frames_per_round": args.frames,
+        "configs": rows, "ratios": ratios,
+    });
+    if let Some(out) = &args.json {
+        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
+            .with_context(|| format!("writing {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+/// Replaces the scene's probes (in name order) by `groups` probes, each covering the
+/// space of a run of neighbours: its proxy and influence boxes the bounds of theirs, baked
+/// at the centre of its proxy, with the first one's blend margin and resolution. The
+/// geometry stays as it is: `--compare probes` sets the probe count against the cost.
+pub(super) fn merge_probes(scene: &mut Scene, groups: usize) {
+    use engine::components::{OrientedBox, ReflectionProbe};
+    use engine::glam::{Quat, Vec3};
+    let probes = engine::render::scene_probes(&scene.world);
+    let per_group = probes.len().div_ceil(groups.max(1)).max(1);
+    let bounds = |b: &OrientedBox| {
+        let half = b.size * 0.5;
+        (b.center - half, b.center + half)
+    };
+    let union = |boxes: &mut dyn Iterator<Item = (Vec3, Vec3)>| {
+        let (lo, hi) = boxes.fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), (a, b)| {
+            (lo.min(a), hi.max(b))
+        });
+        OrientedBox {
+            center: (lo + hi) * 0.5,
+            rotation: Quat::IDENTITY,
+            size: hi - lo,
+        }
+    };
+    for (i, group) in probes.chunks(per_group).enumerate() {
+        let first = &group[0].1;
+        let proxy = union(&mut group.iter().map(|(_, p)| bounds(&p.proxy)));
+        let influence = union(&mut group.iter().map(|(_, p)| bounds(&p.influence)));
+        let merged = ReflectionProbe {
+            name: format!("merged_probe_{i}"),
+            bake_position: proxy.center,
+            proxy,
+            influence,
+            hidden: Vec::new(),
+            ..first.clone()
+        };
+        for (entity, _) in group {
+            scene.world.despawn(*entity).expect("probe entity exists");
+        }
+        scene.world.spawn((merged,));
+    }
+}
+
+/// One benchmark frame: animations advance a fixed 1/60 s (runs are repeatable), then the
+/// frame is rendered and waited for (a frame ends when the GPU is done with it). Returns
+/// its wall time in milliseconds and the CPU times of its passes.
+pub(super) fn bench_frame(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    scene: &mut Scene,
+    camera: Option<&str>,
+    target: &OffscreenTarget,
+) -> Result<(f64, engine::render::FrameCpuTimes)> {
+    engine::systems::tick(&mut scene.world, 1.0 / 60.0);
+    let size = target.size;
+    let view = camera_view(scene, camera, size.0 as f32 / size.1 as f32)?;
+    let start = Instant::now();
+    let cpu = renderer.render(
+        gpu,
+        &scene.world,
+        &scene.assets,
+        &scene.settings,
+        &view,
+        FrameOutput {
+            view: &target.view,
+            format: target.format,
+            size,
+        },
+    )?;
+    gpu.wait_idle();
+    Ok((start.elapsed().as_secs_f64() * 1e3, cpu))
+}
+
+/// Splits every triangle of the static entities' meshes into 4^`levels` (benchmarks
+/// of cost against triangle count). Returns the static triangle count after.
+pub(super) fn subdivide_static_meshes(scene: &mut Scene, levels: u32) -> usize {
+    use engine::components::{MeshHandle, Mobility};
+    let mut handles: Vec<MeshHandle> = scene
+        .world
+        .query::<(&MeshHandle, &Mobility)>()
+        .iter()
+        .filter(|(_, m)| **m == Mobility::Static)
+        .map(|(h, _)| *h)
+        .collect();
+    handles.sort();
+    handles.dedup();
+    for h in &handles {
+        for _ in 0..levels {
+            let finer = scene.assets.mesh(*h).subdivided();
+            scene.assets.meshes[h.0 as usize] = finer;
+        }
+    }
+    scene
+        .world
+        .query::<(&MeshHandle, &Mobility)>()
+        .iter()
+        .filter(|(_, m)| **m == Mobility::Static)
+        .map(|(h, _)| scene.assets.mesh(*h).triangle_count())
+        .sum()
+}
