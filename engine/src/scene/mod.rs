@@ -8,6 +8,7 @@
 //! syntax errors report the file, line and column. See `assets/scenes/default.ron`.
 
 mod build;
+mod entity_parts;
 mod format;
 pub use crate::ranges;
 
