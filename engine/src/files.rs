@@ -37,7 +37,11 @@ pub fn project_root(file: &Path) -> PathBuf {
 /// the store holds relative paths, only normalised.
 fn absolute(path: &Path) -> PathBuf {
     #[cfg(not(target_arch = "wasm32"))]
-    if let Ok(p) = std::path::absolute(if path.as_os_str().is_empty() { Path::new(".") } else { path }) {
+    if let Ok(p) = std::path::absolute(if path.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        path
+    }) {
         return normalize(&p);
     }
     normalize(path)
@@ -155,8 +159,9 @@ pub const MAX_FILE_BYTES: u64 = 1 << 31;
 /// Reads a whole asset file, refusing anything but a regular file of at most
 /// `MAX_FILE_BYTES`, with an error naming the file.
 pub fn read_asset_file(path: &Path) -> crate::error::Result<Vec<u8>> {
-    let refuse =
-        |message: String| crate::error::EngineError::io(path, std::io::Error::new(std::io::ErrorKind::InvalidInput, message));
+    let refuse = |message: String| {
+        crate::error::EngineError::io(path, std::io::Error::new(std::io::ErrorKind::InvalidInput, message))
+    };
     let len = regular_file_len(path).map_err(|e| crate::error::EngineError::io(path, e))?;
     if len > MAX_FILE_BYTES {
         return Err(refuse(format!(
@@ -193,7 +198,12 @@ mod tests {
             Ok(PathBuf::from("/game/assets/scenes/../models/crate.gltf"))
         );
         assert!(inside_project(scene, Path::new("textures/./a.png")).is_ok());
-        for bad in ["../../x.png", "../models/../../x.png", "/etc/passwd", "../../other/x.png"] {
+        for bad in [
+            "../../x.png",
+            "../models/../../x.png",
+            "/etc/passwd",
+            "../../other/x.png",
+        ] {
             let err = inside_project(scene, Path::new(bad)).unwrap_err();
             assert!(err.contains(bad) && err.contains("/game/assets"), "{bad}: {err}");
         }

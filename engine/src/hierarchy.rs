@@ -82,4 +82,3 @@ pub fn with_descendants(world: &World, root: Entity) -> Vec<Entity> {
     }
     out
 }
-

@@ -27,7 +27,13 @@ fn module_graph(src: &Path) -> Graph {
     source_files(src, &mut files);
     let module_of = |path: &Path| -> String {
         let rel = path.strip_prefix(src).unwrap();
-        let first = rel.components().next().unwrap().as_os_str().to_string_lossy().into_owned();
+        let first = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy()
+            .into_owned();
         first.trim_end_matches(".rs").to_string()
     };
     let modules: BTreeSet<String> = files.iter().map(|f| module_of(f)).filter(|m| m != "lib").collect();
@@ -85,7 +91,9 @@ fn find_cycle(graph: &Graph) -> Option<Vec<String>> {
         None
     }
     let mut done = BTreeSet::new();
-    graph.keys().find_map(|start| visit(start, graph, &mut Vec::new(), &mut done))
+    graph
+        .keys()
+        .find_map(|start| visit(start, graph, &mut Vec::new(), &mut done))
 }
 
 #[test]
@@ -93,9 +101,16 @@ fn the_engines_modules_form_no_cycle() {
     let graph = module_graph(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"));
     assert!(graph.len() > 15, "read too few modules: {graph:?}");
     // The layers the code should keep: the bottom ones name no module above them.
-    for (module, below) in [("bounds", vec![]), ("limits", vec![]), ("hierarchy", vec!["components"])] {
+    for (module, below) in [
+        ("bounds", vec![]),
+        ("limits", vec![]),
+        ("hierarchy", vec!["components"]),
+    ] {
         let named: Vec<&String> = graph[module].iter().collect();
-        assert!(named.iter().all(|n| below.contains(&n.as_str())), "{module} names {named:?}");
+        assert!(
+            named.iter().all(|n| below.contains(&n.as_str())),
+            "{module} names {named:?}"
+        );
     }
     if let Some(cycle) = find_cycle(&graph) {
         panic!("the engine's modules form a cycle: {}", cycle.join(" -> "));

@@ -27,8 +27,8 @@ pub mod shaders;
 pub mod systems;
 
 pub use error::{EngineError, Result};
-/// The bake key lives with the bake it judges (`render/bake_key.rs`).
-pub use render::bake_key;
 pub use glam;
 pub use hecs;
+/// The bake key lives with the bake it judges (`render/bake_key.rs`).
+pub use render::bake_key;
 pub use wgpu;

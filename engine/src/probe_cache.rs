@@ -6,10 +6,10 @@
 //! matches the scene's, and re-bakes (saying why) one that is missing, stale or
 //! unreadable; nothing is ever used stale.
 
-use crate::render::bake_key::{BakeJudge, SeenDistances};
 use crate::components::ReflectionProbe;
 use crate::cube_file::{read_ktx2, write_ktx2, CubeData};
 use crate::error::Result;
+use crate::render::bake_key::{BakeJudge, SeenDistances};
 use crate::render::{ProbeTexture, Renderer};
 use hecs::Entity;
 use std::path::{Path, PathBuf};

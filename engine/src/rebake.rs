@@ -13,9 +13,9 @@
 //! they never start one.
 
 use crate::assets::Assets;
-use crate::render::bake_key::BakeJudge;
 use crate::error::Result;
 use crate::gpu::Gpu;
+use crate::render::bake_key::BakeJudge;
 use crate::render::probe_bake::BAKE_STEPS;
 use crate::render::{scene_probes, Renderer};
 use crate::settings::RenderSettings;

@@ -223,7 +223,11 @@ impl PlaySession {
     /// One frame of the world, `wall_dt` seconds after the last (scripted runs step by
     /// [`PATH_DT`] whatever the wall clock says). Returns the crystals collected.
     pub fn advance(&mut self, wall_dt: f32) -> Vec<String> {
-        let dt = if self.scripted() { PATH_DT } else { wall_dt.clamp(0.0, MAX_DT) };
+        let dt = if self.scripted() {
+            PATH_DT
+        } else {
+            wall_dt.clamp(0.0, MAX_DT)
+        };
         let time = self.frames as f32 * PATH_DT;
         let (world, assets) = (&mut self.scene.world, &self.scene.assets);
         let camera = self.player.step(world, assets, self.path.as_ref(), time, dt);
@@ -244,7 +248,9 @@ impl PlaySession {
     /// Spends this frame's bake budget on re-bakes that switches made due, and keeps the
     /// longest frame (`wall_dt`) that one ran in.
     pub fn rebake(&mut self, renderer: &mut Renderer, gpu: &Gpu, wall_dt: f32) -> Result<()> {
-        let Some(rebaker) = self.rebaker.as_mut() else { return Ok(()) };
+        let Some(rebaker) = self.rebaker.as_mut() else {
+            return Ok(());
+        };
         let (world, assets, settings) = (&self.scene.world, &self.scene.assets, &self.scene.settings);
         if rebaker.busy(renderer, world, assets, settings) {
             self.rebake_frame_ms_max = self.rebake_frame_ms_max.max(wall_dt as f64 * 1e3);
@@ -389,7 +395,11 @@ mod tests {
                 s.player.controller.mouse_motion(engine::glam::Vec2::new(120.0, -30.0));
             }
             // A real-time clock, with a stall at frame 100 (clamped to MAX_DT).
-            let wall_dt = if frame == 100 { 0.7 } else { 1.0 / 60.0 + (frame % 3) as f32 * 0.002 };
+            let wall_dt = if frame == 100 {
+                0.7
+            } else {
+                1.0 / 60.0 + (frame % 3) as f32 * 0.002
+            };
             s.advance(wall_dt);
             out.push(state(&s));
         }
@@ -422,11 +432,19 @@ mod tests {
         }
         // The run went somewhere: walked, flew, scrubbed the sun, toggled a setting.
         assert_ne!(a[1], a[199]);
-        assert!(a[100].contains("mode Fly") && a[199].contains("mode Walk"), "{}\n{}", a[100], a[199]);
+        assert!(
+            a[100].contains("mode Fly") && a[199].contains("mode Walk"),
+            "{}\n{}",
+            a[100],
+            a[199]
+        );
         // A web mapping that missed a key (F) would fly in one and walk in the other.
         let without_f = |code: &str| key_from_code(code).filter(|k| *k != KeyCode::KeyF);
         let c = play(&without_f);
-        assert!(a.iter().zip(&c).any(|(a, c)| a != c), "the comparison must see a missing key");
+        assert!(
+            a.iter().zip(&c).any(|(a, c)| a != c),
+            "the comparison must see a missing key"
+        );
     }
 
     /// Every key play reads has its DOM code, which maps back to it; others map to none.

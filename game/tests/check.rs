@@ -516,13 +516,18 @@ mod random_checks {
                 whole()
             )
                 .prop_map(|(pts, path, n)| format!("ProbeCoverage(points: {pts}, path: {path}, samples: {n})")),
-            (camera(), size(), pick(&["[]", "[\"lc.correction=false\"]", "[\"exposure=-1\"]"]), bound(), bound())
+            (
+                camera(),
+                size(),
+                pick(&["[]", "[\"lc.correction=false\"]", "[\"exposure=-1\"]"]),
+                bound(),
+                bound()
+            )
                 .prop_map(|(c, s, set, lo, hi)| format!(
                     "Changes(view: (camera: {c}, size: {s}), set: {set}, at_least: {lo}, at_most: {hi})"
                 )),
-            (number(), size(), pick(&["\"\"", "\"no-such-adapter\""]), whole()).prop_map(|(ms, s, a, f)| format!(
-                "FrameBudget(ms: {ms}, size: {s}, adapter: {a}, frames: {f})"
-            )),
+            (number(), size(), pick(&["\"\"", "\"no-such-adapter\""]), whole())
+                .prop_map(|(ms, s, a, f)| format!("FrameBudget(ms: {ms}, size: {s}, adapter: {a}, frames: {f})")),
         ]
     }
 

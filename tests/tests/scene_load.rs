@@ -501,7 +501,9 @@ fn path_events_out_of_order_or_past_the_end_are_errors() {
     );
     assert!(
         msg.contains("events.ron")
-            && msg.contains("camera path `walk`, event 1 (`door` to `shut`): time 1 comes before the previous event's 3 s")
+            && msg.contains(
+                "camera path `walk`, event 1 (`door` to `shut`): time 1 comes before the previous event's 3 s"
+            )
             && msg.contains("time order"),
         "{msg}"
     );

@@ -233,5 +233,4 @@ impl Input {
         let s = self.state.borrow();
         s.pointer_locked || s.touched
     }
-
 }

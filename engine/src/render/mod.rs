@@ -25,13 +25,13 @@ pub mod tonemap;
 pub mod uniforms;
 pub mod variant;
 
-use bake_key::SeenDistances;
 use crate::components::{Camera, GlobalTransform, Light};
 use crate::components::{PlanarReflector, ReflectionProbe, ShadowRole};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::settings::RenderSettings;
 use crate::settings::{PlanarMode, ShadowMode};
+use bake_key::SeenDistances;
 use context::PassContext;
 use environment::Environment;
 use forward::{ForwardPass, ForwardView, FrameTargets, Shading, VariantStats};
@@ -371,7 +371,8 @@ impl Renderer {
         // Shadow maps only for lights that have something to cast a shadow.
         let maps_on = settings.shadows.maps_on() && draws.iter().any(shadow_casters(settings));
         let shadow_plan = if maps_on {
-            self.shadow_maps.plan(&lights, &crate::scene::world_bounds(world, assets), settings)
+            self.shadow_maps
+                .plan(&lights, &crate::scene::world_bounds(world, assets), settings)
         } else {
             Vec::new()
         };
@@ -410,7 +411,9 @@ impl Renderer {
 
         // 1. What the frame draws: the draws with their probes and lights, the lights
         //    with their shadow maps, the reflector, the shader features; the camera.
-        let inputs = cpu.time(PREPARE, || self.prepare(gpu, world, assets, settings, camera, output.size))?;
+        let inputs = cpu.time(PREPARE, || {
+            self.prepare(gpu, world, assets, settings, camera, output.size)
+        })?;
         let targets = self.targets.as_ref().expect("made by prepare");
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         let ctx = PassContext {
@@ -460,7 +463,8 @@ impl Renderer {
         };
         let hdr_target = targets.target(sky.extend(1.0).into());
         let camera_variants = cpu.time(ForwardPass::NAME, || {
-            self.forward.record(&ctx, &mut encoder, hdr_target, forward_view, |_| true)
+            self.forward
+                .record(&ctx, &mut encoder, hdr_target, forward_view, |_| true)
         });
         cpu.variants_in_use = camera_variants + mirrored_variants;
 

@@ -6,7 +6,6 @@
 
 use super::entity_parts::{checked_reflector, checked_spin, At};
 use super::format::*;
-use crate::ranges;
 use super::{scene_err, with_descendants, Scene, MAX_ENTITIES, MAX_TRIANGLES};
 use crate::assets::gltf_import::{load_gltf, spawn_gltf};
 use crate::assets::primitives::Primitive;
@@ -14,6 +13,7 @@ use crate::assets::Assets;
 use crate::components::*;
 use crate::error::Result;
 use crate::hierarchy::propagate_transforms;
+use crate::ranges;
 use glam::{EulerRot, Quat, Vec3};
 use hecs::{Entity, World};
 use std::collections::HashMap;
@@ -269,7 +269,11 @@ fn add_motion(path: &Path, desc: &EntityDesc, world: &mut World, e: Entity) -> R
     }
     if let Some(d) = desc.day_cycle {
         at.in_range("day_cycle hour", &[d.hour], ranges::HOUR)?;
-        at.in_range("day_cycle seconds_per_hour", &[d.seconds_per_hour], ranges::SECONDS_PER_HOUR)?;
+        at.in_range(
+            "day_cycle seconds_per_hour",
+            &[d.seconds_per_hour],
+            ranges::SECONDS_PER_HOUR,
+        )?;
         at.in_range("day_cycle noon_azimuth_deg", &[d.noon_azimuth_deg], ranges::ANGLE_DEG)?;
         at.in_range(
             "day_cycle noon_elevation_deg",

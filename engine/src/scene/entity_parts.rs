@@ -156,9 +156,7 @@ impl SwitchDesc {
             });
         }
         if states.iter().all(|s| s.hidden) {
-            return Err(at.err(
-                "every switch state is hidden; at least one must show the entity".to_string(),
-            ));
+            return Err(at.err("every switch state is hidden; at least one must show the entity".to_string()));
         }
         let current = states.iter().position(|s| s.name == self.initial).ok_or_else(|| {
             let names: Vec<&str> = states.iter().map(|s| s.name.as_str()).collect();

@@ -20,8 +20,8 @@ use crate::assets::{Aabb, Assets};
 use crate::camera_path::CameraPath;
 use crate::components::*;
 use crate::error::{EngineError, Result};
-use crate::settings::RenderSettings;
 use crate::hierarchy::propagate_transforms;
+use crate::settings::RenderSettings;
 use glam::Vec3;
 use hecs::{Entity, World};
 use std::path::{Path, PathBuf};
@@ -203,7 +203,6 @@ pub fn world_bounds(world: &World, assets: &crate::assets::Assets) -> crate::ass
     }
     out
 }
-
 
 /// Most entities and triangles a scene may hold: beyond these a load is refused with a
 /// clear error rather than failing later in an allocation.

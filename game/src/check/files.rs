@@ -13,7 +13,6 @@ pub fn checks_path(scene: &Path) -> PathBuf {
     scene.with_file_name(format!("{stem}.checks.ron"))
 }
 
-
 /// Adds a View check looking from `eye` at `target` to the scene's checks file (made when
 /// missing), keeping the file's text as it is; returns the new check's name.
 pub fn add_view_check(scene: &Path, eye: engine::glam::Vec3, target: engine::glam::Vec3) -> Result<String> {
@@ -152,7 +151,6 @@ pub(super) fn glob_match(pattern: &str, name: &str) -> bool {
     true
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::glob_match;
@@ -167,4 +165,3 @@ mod tests {
         assert!(!glob_match("t*x", "tour"));
     }
 }
-

@@ -189,7 +189,11 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
 fn check_paths_used(file: &Path, checks: &[Check]) -> Result<()> {
     let uses: Vec<(&Check, &str, Option<f32>)> = checks
         .iter()
-        .flat_map(|c| format::paths_used(&c.check).into_iter().map(move |(name, time)| (c, name, time)))
+        .flat_map(|c| {
+            format::paths_used(&c.check)
+                .into_iter()
+                .map(move |(name, time)| (c, name, time))
+        })
         .collect();
     if uses.is_empty() {
         return Ok(());
@@ -204,7 +208,11 @@ fn check_paths_used(file: &Path, checks: &[Check]) -> Result<()> {
             let names: Vec<&str> = scene.camera_paths.iter().map(|p| p.name.as_str()).collect();
             return Err(BadChecksFile(format!(
                 "{at}: the scene has no camera path `{name}` (it has: {})",
-                if names.is_empty() { "none".to_string() } else { names.join(", ") }
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
             ))
             .into());
         };
@@ -219,7 +227,6 @@ fn check_paths_used(file: &Path, checks: &[Check]) -> Result<()> {
     Ok(())
 }
 
-
 /// Runs every check of a scene's checks file, approving the views named in `approve`:
 /// the editor's Checks panel. Images go to `target/check/`.
 pub fn run_scene(scene: &Path, approve: &[String]) -> Result<Vec<CheckResult>> {
@@ -231,4 +238,3 @@ pub fn run_scene(scene: &Path, approve: &[String]) -> Result<Vec<CheckResult>> {
     };
     Ok(run_file(&args, &file, &checks.checks, Path::new("target/check")))
 }
-

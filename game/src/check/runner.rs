@@ -398,7 +398,12 @@ impl FileRun<'_> {
     }
 
     /// `<out>/<name>-<what>.png`, written by `save`.
-    pub(super) fn write_png(&self, name: &str, what: &str, save: impl FnOnce(&Path) -> image::ImageResult<()>) -> Result<PathBuf> {
+    pub(super) fn write_png(
+        &self,
+        name: &str,
+        what: &str,
+        save: impl FnOnce(&Path) -> image::ImageResult<()>,
+    ) -> Result<PathBuf> {
         std::fs::create_dir_all(&self.out_dir).with_context(|| format!("creating {}", self.out_dir.display()))?;
         let path = self.out_dir.join(format!("{name}-{what}.png"));
         save(&path).with_context(|| format!("writing {}", path.display()))?;

@@ -379,7 +379,9 @@ mod tests {
         assert_eq!(ed.selected.as_deref(), Some("pedestal_1"));
         ed.delete_selected();
         assert_eq!(ed.doc.file.entities.len(), count);
-        let crystal = engine::scene::default_scene_path().unwrap().with_file_name("../models/crystal.gltf");
+        let crystal = engine::scene::default_scene_path()
+            .unwrap()
+            .with_file_name("../models/crystal.gltf");
         ed.add_gltf(&crystal, [1.0, 2.0, 3.0]).unwrap();
         let added = &ed.doc.file.entities[count];
         assert_eq!(
