@@ -52,10 +52,14 @@ pub fn in_ci() -> bool {
     std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
 }
 
-/// True if the GPU commands can run here; under CI a missing adapter is a failure.
+/// True if the GPU commands can run here; under CI a missing adapter is a failure. The
+/// probe renders a scene without probes: the shipped level's bakes are not in git, and
+/// tests probing at once would each bake and write them while another reads them.
 pub fn have_gpu() -> bool {
+    let scene = root().join("tests/scenes/sphere_lit.ron");
     let o = game(&[
         "render",
+        scene.to_str().unwrap(),
         "--out",
         out("probe.png").to_str().unwrap(),
         "--width",
