@@ -1,8 +1,10 @@
 //! Bounding volumes: the axis-aligned box every mesh, draw and scene is bounded by, its
-//! union, growth, overlap and transform. Input: points and matrices; output: boxes. The
-//! bottom layer of the engine: components, assets and the renderer build on it.
+//! union, growth, overlap and transform, and the frustum of a view that culls them. Input:
+//! points and matrices; output: boxes, and whether a box (or the hull of points) can
+//! reach a view. The bottom layer of the engine: components, assets and the renderer
+//! build on it.
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec3, Vec4};
 
 /// Axis-aligned bounds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -76,5 +78,120 @@ impl Aabb {
             }
         }
         out
+    }
+}
+
+/// The volume a view-projection matrix sees: its clip volume (wgpu's, depth in [0, 1]) as
+/// planes in world space, each kept where `plane · (p, 1) >= 0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frustum {
+    planes: [Vec4; 6],
+}
+
+impl Frustum {
+    /// The frustum of `view_proj` (any projection: perspective, orthographic, or oblique
+    /// like the planar mirror's, whose near plane is the mirror). Planes come from the
+    /// matrix's rows (Gribb and Hartmann): −w ≤ x, y ≤ w and 0 ≤ z ≤ w.
+    pub fn from_view_proj(view_proj: &Mat4) -> Frustum {
+        let m = view_proj.transpose();
+        let (x, y, z, w) = (m.x_axis, m.y_axis, m.z_axis, m.w_axis);
+        let planes = [w + x, w - x, w + y, w - y, z, w - z].map(|p| {
+            // Normalised so distances are in world units; a degenerate plane (an infinite
+            // far plane) keeps everything.
+            let len = p.truncate().length();
+            if len > 0.0 {
+                p / len
+            } else {
+                Vec4::new(0.0, 0.0, 0.0, 1.0)
+            }
+        });
+        Frustum { planes }
+    }
+
+    /// Whether `b` may be seen: false only when the box lies wholly outside one plane
+    /// (conservative: a box beside a corner of the frustum may be kept).
+    pub fn intersects(&self, b: &Aabb) -> bool {
+        if b.is_empty() {
+            return false;
+        }
+        self.planes.iter().all(|p| {
+            let n = p.truncate();
+            // The box's corner furthest along the plane's normal.
+            let far = Vec3::select(n.cmpge(Vec3::ZERO), b.max, b.min);
+            n.dot(far) + p.w >= 0.0
+        })
+    }
+
+    /// Whether the convex hull of `points` may be seen (false only when all of them lie
+    /// outside one plane). A shadow caster's swept volume is tested this way.
+    pub fn intersects_hull(&self, points: &[Vec3]) -> bool {
+        !points.is_empty()
+            && self
+                .planes
+                .iter()
+                .all(|p| points.iter().any(|q| p.truncate().dot(*q) + p.w >= 0.0))
+    }
+}
+
+/// Boxes and views the culling tests share.
+#[cfg(test)]
+pub(crate) mod test_views {
+    use super::*;
+
+    pub fn unit_box_at(c: Vec3) -> Aabb {
+        Aabb {
+            min: c - Vec3::splat(0.5),
+            max: c + Vec3::splat(0.5),
+        }
+    }
+
+    /// A camera at the origin looking down −z, 90° vertical field, square, near 0.1, far
+    /// `far`.
+    pub fn camera(far: f32) -> Frustum {
+        let proj = glam::camera::rh::proj::directx::perspective(90f32.to_radians(), 1.0, 0.1, far);
+        Frustum::from_view_proj(&proj)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_views::unit_box_at;
+    use super::*;
+
+    fn camera() -> Frustum {
+        super::test_views::camera(10.0)
+    }
+
+    #[test]
+    fn boxes_outside_are_culled_and_boxes_straddling_an_edge_kept() {
+        let f = camera();
+        assert!(f.intersects(&unit_box_at(Vec3::new(0.0, 0.0, -5.0))), "in front");
+        assert!(!f.intersects(&unit_box_at(Vec3::new(0.0, 0.0, 5.0))), "behind");
+        assert!(!f.intersects(&unit_box_at(Vec3::new(0.0, 0.0, -11.0))), "past far");
+        // The right plane is x = −z: the box reaches z = −5.5, where the edge is at x = 5.5.
+        assert!(!f.intersects(&unit_box_at(Vec3::new(6.1, 0.0, -5.0))), "just outside");
+        assert!(f.intersects(&unit_box_at(Vec3::new(5.4, 0.0, -5.0))), "straddling");
+        assert!(!f.intersects(&unit_box_at(Vec3::new(0.0, -6.1, -5.0))), "below");
+        assert!(!f.intersects(&Aabb::EMPTY));
+    }
+
+    #[test]
+    fn a_hull_is_kept_when_any_point_reaches_the_view() {
+        let f = camera();
+        let behind = Vec3::new(0.0, 0.0, 3.0);
+        assert!(!f.intersects_hull(&[behind]));
+        // Swept from behind the camera to in front of it, the hull crosses the view.
+        assert!(f.intersects_hull(&[behind, Vec3::new(0.0, 0.0, -3.0)]));
+        // Two points outside different planes: their segment crosses the view.
+        assert!(f.intersects_hull(&[Vec3::new(-6.0, 0.0, -5.0), Vec3::new(6.0, 0.0, -5.0)]));
+    }
+
+    #[test]
+    fn an_orthographic_frustum_is_its_box() {
+        let proj = glam::camera::rh::proj::directx::orthographic(-1.0, 1.0, -1.0, 1.0, 0.0, 4.0);
+        let f = Frustum::from_view_proj(&proj);
+        assert!(f.intersects(&unit_box_at(Vec3::new(1.4, 0.0, -2.0))));
+        assert!(!f.intersects(&unit_box_at(Vec3::new(1.6, 0.0, -2.0))));
+        assert!(!f.intersects(&unit_box_at(Vec3::new(0.0, 0.0, -4.6))));
     }
 }

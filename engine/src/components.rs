@@ -100,6 +100,30 @@ impl GlobalTransform {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct MeshHandle(pub u32);
 
+/// A mesh entity's bounds: its mesh's box, and that box in world space, which
+/// [`crate::systems::propagate_transforms`] refreshes when the entity's world matrix
+/// changes (static entities never again after loading). Every view culls draws by it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrawBounds {
+    pub local: crate::bounds::Aabb,
+    pub world: crate::bounds::Aabb,
+}
+
+impl DrawBounds {
+    /// The bounds of a mesh with box `local`, placed by the next transform propagation.
+    pub fn new(local: crate::bounds::Aabb) -> Self {
+        DrawBounds {
+            local,
+            world: crate::bounds::Aabb::EMPTY,
+        }
+    }
+
+    /// Places the box by world matrix `global`.
+    pub fn place(&mut self, global: &Mat4) {
+        self.world = self.local.transformed(global);
+    }
+}
+
 /// Index of a texture in [`crate::assets::Assets::textures`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct TextureHandle(pub u32);

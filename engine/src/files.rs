@@ -65,7 +65,7 @@ pub fn inside_project(folder: &Path, relative: &Path) -> Result<PathBuf, String>
     let resolved = absolute(&joined);
     // Lexically: `resolved` keeps `root` as its prefix with no `..` past it.
     let below = resolved.strip_prefix(&root).ok();
-    if below.map_or(true, |b| b.components().any(|c| c == Component::ParentDir)) {
+    if below.is_none_or(|b| b.components().any(|c| c == Component::ParentDir)) {
         return Err(format!(
             "`{}` leaves the project {} (the folder above the file's own)",
             relative.display(),

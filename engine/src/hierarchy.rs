@@ -3,13 +3,14 @@
 //! Input: the world's `Transform`s and `Parent` links; output: `GlobalTransform`s, entity
 //! lists. Below the scene loader and the systems, which both use it.
 
-use crate::components::{GlobalTransform, Parent, Transform};
+use crate::components::{DrawBounds, GlobalTransform, Parent, Transform};
 use glam::Mat4;
 use hecs::{Entity, World};
 use std::collections::HashMap;
 
 /// Resolves every `Transform` (local, relative to its `Parent`) to a world matrix in
-/// `GlobalTransform`. Entities without a `GlobalTransform` get one. A parent chain that
+/// `GlobalTransform`, and refreshes the world box of each `DrawBounds` whose matrix
+/// moved (or that was never placed). Entities without a `GlobalTransform` get one. A parent chain that
 /// loops or names a missing entity is treated as rooted at the last valid ancestor, so a
 /// broken hierarchy never hangs the frame.
 pub fn propagate_transforms(world: &mut World) {
@@ -55,9 +56,14 @@ pub fn propagate_transforms(world: &mut World) {
     for e in missing {
         let _ = world.insert_one(e, GlobalTransform::default());
     }
-    for (e, global) in world.query_mut::<(Entity, &mut GlobalTransform)>() {
-        if let Some(m) = resolved.get(&e) {
-            global.0 = *m;
+    for (e, global, bounds) in world.query_mut::<(Entity, &mut GlobalTransform, Option<&mut DrawBounds>)>() {
+        let Some(m) = resolved.get(&e) else { continue };
+        let moved = global.0 != *m;
+        global.0 = *m;
+        if let Some(bounds) = bounds {
+            if moved || bounds.world.is_empty() {
+                bounds.place(m);
+            }
         }
     }
 }

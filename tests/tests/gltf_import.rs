@@ -28,7 +28,7 @@ fn box_sample_loads_with_its_hierarchy() {
     // The root's matrix turns the file's Z-up into Y-up: local +Y becomes world -Z.
     let mut world = World::new();
     let root = world.spawn((Transform::IDENTITY,));
-    spawn_gltf(&mut world, &scene, root, Mobility::Static);
+    spawn_gltf(&mut world, &assets, &scene, root, Mobility::Static);
     propagate_transforms(&mut world);
     let mut q = world.query::<(&MeshHandle, &Material, &GlobalTransform)>();
     let (_, material, global) = q.iter().next().expect("one primitive entity");

@@ -83,6 +83,7 @@ fn spawn_dynamic_ball(scene: &mut Scene, at: Vec3) -> Entity {
         Mobility::Dynamic,
         mesh,
         engine::components::Material::default(),
+        engine::components::DrawBounds::new(scene.assets.mesh(mesh).bounds),
     ))
 }
 

@@ -367,32 +367,35 @@ fn animation_gameplay_and_path_errors_name_the_entity() {
     }
 }
 
-/// The level's models and textures are what its generator writes (nobody edited a
-/// generated file by hand, and the generator still reproduces them byte for byte).
+/// The level's models and textures, and the generated benchmark scenes, are what their
+/// generators write (nobody edited a generated file by hand, and each generator still
+/// reproduces its files byte for byte).
 #[test]
 fn generated_level_assets_are_current() {
-    let script = fixture("assets/tools/make_level.py");
-    let output = match std::process::Command::new("python3")
-        .arg(&script)
-        .arg("--check")
-        .output()
-    {
-        Ok(o) => o,
-        Err(e) => {
-            assert!(
-                std::env::var("CI").map_or(true, |v| v.is_empty() || v == "0" || v == "false"),
-                "CI=true but python3 cannot run: {e}"
-            );
-            eprintln!("\n!!!!!!!! SKIPPING: python3 not found ({e}) !!!!!!!!\n");
-            return;
-        }
-    };
-    assert!(
-        output.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    );
+    for generator in ["make_level.py", "make_bench_probes.py", "make_bench_world.py"] {
+        let script = fixture(&format!("assets/tools/{generator}"));
+        let output = match std::process::Command::new("python3")
+            .arg(&script)
+            .arg("--check")
+            .output()
+        {
+            Ok(o) => o,
+            Err(e) => {
+                assert!(
+                    std::env::var("CI").map_or(true, |v| v.is_empty() || v == "0" || v == "false"),
+                    "CI=true but python3 cannot run: {e}"
+                );
+                eprintln!("\n!!!!!!!! SKIPPING: python3 not found ({e}) !!!!!!!!\n");
+                return;
+            }
+        };
+        assert!(
+            output.status.success(),
+            "{generator}: {}{}",
+            String::from_utf8_lossy(&output.stdout),
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
 }
 
 /// The probe benchmark's premise: eight probes, and no draw overlaps more than two of

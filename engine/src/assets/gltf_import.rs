@@ -789,9 +789,10 @@ fn sampler_desc(s: &gltf::texture::Sampler) -> SamplerDesc {
 
 /// Spawns the imported hierarchy under `root`: one entity per node (Name, Transform,
 /// Parent, and Light if it has one) and one child entity per primitive (MeshHandle,
-/// Material, Mobility).
+/// Material, DrawBounds, Mobility).
 pub fn spawn_gltf(
     world: &mut hecs::World,
+    assets: &Assets,
     scene: &GltfScene,
     root: hecs::Entity,
     mobility: Mobility,
@@ -813,6 +814,7 @@ pub fn spawn_gltf(
                 Parent(e),
                 *mesh,
                 material.clone(),
+                crate::components::DrawBounds::new(assets.mesh(*mesh).bounds),
                 mobility,
             )));
         }

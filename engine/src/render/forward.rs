@@ -5,8 +5,8 @@
 //! ambient sky colour.
 //!
 //! Inputs: the view binding (group 0), the prepared draw list and its GPU scene (groups 1
-//! and 2), the environment (group 3), the frame's shader features, and which draws to
-//! include. Output: the colour and depth targets given. Each draw is drawn by the
+//! and 2), the environment (group 3), the frame's shader features, and the draws its
+//! view submits (`visibility.rs`). Output: the colour and depth targets given. Each draw is drawn by the
 //! pipeline of its variant (`variant.rs`): the frame's features with its material's. The
 //! pass owns one pipeline per variant, built on first use and cached, so a feature
 //! switched back on costs no rebuild. With a depth prepass (the camera view), the draws
@@ -22,6 +22,7 @@ use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
 use super::target::color_attachment;
 use super::target::texture_2d;
 use super::variant::{FrameVariant, VariantKey};
+use super::visibility::ViewDraws;
 use crate::error::Result;
 use crate::shaders;
 use std::collections::HashMap;
@@ -149,18 +150,17 @@ impl ForwardPass {
         }
     }
 
-    /// Builds the pipelines of the variants that the draws `select` accepts need in a
-    /// `frame` and that this pass has not built yet; logs how long it took.
-    pub fn prepare_variants(
+    /// Builds the pipelines of the variants that `draws` need in a `frame` and that this
+    /// pass has not built yet; logs how long it took.
+    pub fn prepare_variants<'a>(
         &mut self,
         device: &wgpu::Device,
         frame: FrameVariant,
-        draws: &[DrawItem],
-        select: impl Fn(&DrawItem) -> bool,
+        draws: impl IntoIterator<Item = &'a DrawItem>,
     ) -> Result<()> {
         let start = Instant::now();
         let mut built = 0;
-        for draw in draws.iter().filter(|d| select(d)) {
+        for draw in draws {
             let key = self.key(frame, draw);
             if !self.pipelines.contains_key(&key) {
                 let pipeline = self.build(device, &key)?;
@@ -213,19 +213,20 @@ impl ForwardPass {
         self.stats
     }
 
-    /// Records the pass over the context's draws that `select` accepts, after clearing the
-    /// target to its clear colour. Single-sided draws go first, then double-sided ones,
-    /// each group by variant in the draws' order. Their pipelines must have been prepared
-    /// for `shading.frame`. Returns how many variants it drew with.
+    /// Records the pass over the context's draws that `view_draws` submits, after clearing
+    /// the target to its clear colour. Single-sided draws go first, then double-sided
+    /// ones, each group by variant in the draws' order. Their pipelines must have been
+    /// prepared for `shading.frame`. Returns how many variants it drew with.
     pub fn record(
         &self,
         ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
         target: ForwardTarget<'_>,
         shading: ForwardView<'_>,
-        select: impl Fn(&DrawItem) -> bool,
+        view_draws: &ViewDraws,
     ) -> usize {
-        let (scene, draws, frame, clear) = (ctx.scene, ctx.draws, shading.frame, target.clear);
+        let (scene, frame, clear) = (ctx.scene, shading.frame, target.clear);
+        let draws = view_draws.iter(ctx.draws);
         let mut variants = 0;
         let query = ctx.begin_query(self.label, encoder);
         {
@@ -262,15 +263,16 @@ impl ForwardPass {
                 pass.push_debug_group("depth prepass");
                 for (pipeline, double_sided) in depth_only.iter().zip([false, true]) {
                     pass.set_pipeline(pipeline);
-                    scene.record_draws(&mut pass, draws, |d| {
-                        select(d) && self.key(frame, d).double_sided() == double_sided
-                    });
+                    let sided = draws
+                        .clone()
+                        .filter(|d| self.key(frame, d).double_sided() == double_sided);
+                    scene.record_draws(&mut pass, sided);
                 }
                 pass.pop_debug_group();
             }
             for double_sided in [false, true] {
                 let mut keys: Vec<VariantKey> = Vec::new();
-                for d in draws.iter().filter(|d| select(d)) {
+                for d in draws.clone() {
                     let key = self.key(frame, d);
                     if key.double_sided() == double_sided && !keys.contains(&key) {
                         keys.push(key);
@@ -284,7 +286,7 @@ impl ForwardPass {
                     variants += 1;
                     pass.push_debug_group(name);
                     pass.set_pipeline(pipeline);
-                    scene.record_draws(&mut pass, draws, |d| select(d) && self.key(frame, d) == key);
+                    scene.record_draws(&mut pass, draws.clone().filter(|d| self.key(frame, d) == key));
                     pass.pop_debug_group();
                 }
             }

@@ -13,8 +13,8 @@ use super::uniforms::{DrawUniforms, FrameUniforms, GpuLight};
 use super::variant::MaterialFeatures;
 use crate::assets::{Assets, Filter, SamplerDesc, TextureData, Vertex, Wrap};
 use crate::components::{
-    GlobalTransform, Hidden, Material, MaterialTextures, MeshHandle, Mobility, PinnedProbe, PlanarReflector,
-    ShadowRole, TextureHandle,
+    DrawBounds, GlobalTransform, Hidden, Material, MaterialTextures, MeshHandle, Mobility, PinnedProbe,
+    PlanarReflector, ShadowRole, TextureHandle,
 };
 use hecs::World;
 use std::collections::HashMap;
@@ -257,18 +257,37 @@ fn wgpu_sampler(device: &wgpu::Device, s: &SamplerDesc) -> wgpu::Sampler {
     })
 }
 
-/// The draws of the world's mesh entities (hidden ones excepted), each with its
-/// uniforms: its material, the probes `probes` gives it and the mask of `lights` that
-/// reach it. CPU only: [`GpuScene::upload`] sends them to the GPU, and the bake key
-/// (`bake_key.rs`) hashes the same uniforms.
-pub fn draw_list(world: &World, assets: &Assets, probes: ProbeChoice<'_>, lights: &[GpuLight]) -> Vec<DrawItem> {
+/// What culling knows of a draw before its uniforms are made.
+#[derive(Clone, Copy, Debug)]
+pub struct DrawCandidate {
+    pub bounds: crate::assets::Aabb,
+    pub shadow_role: ShadowRole,
+    pub mobility: Mobility,
+    /// The surface of a planar reflector.
+    pub planar: bool,
+}
+
+/// The draws of the world's mesh entities (hidden ones excepted) that `needed` keeps
+/// (given what culling knows of each: whether some view draws it), each
+/// with its uniforms: its material, the probes `probes` gives it and the mask of
+/// `lights` that reach it. Draws no view needs skip that work. CPU only:
+/// [`GpuScene::upload`] sends them to the GPU, and the bake key (`bake_key.rs`) hashes
+/// the same uniforms.
+pub fn draw_list(
+    world: &World,
+    assets: &Assets,
+    probes: ProbeChoice<'_>,
+    lights: &[GpuLight],
+    mut needed: impl FnMut(&DrawCandidate) -> bool,
+) -> Vec<DrawItem> {
     let mut draws = Vec::new();
-    for (entity, mesh, material, global, mobility, pinned, role, planar) in world
+    for (entity, mesh, material, global, placed, mobility, pinned, role, planar) in world
         .query::<(
             hecs::Entity,
             &MeshHandle,
             &Material,
             &GlobalTransform,
+            Option<&DrawBounds>,
             Option<&Mobility>,
             Option<&PinnedProbe>,
             Option<&ShadowRole>,
@@ -278,10 +297,24 @@ pub fn draw_list(world: &World, assets: &Assets, probes: ProbeChoice<'_>, lights
         .without::<&Hidden>()
         .iter()
     {
-        let bounds = assets.mesh(*mesh).bounds.transformed(&global.0);
+        // Entities spawned without bounds (by hand, in tests) get them here.
+        let bounds = match placed {
+            Some(b) => b.world,
+            None => assets.mesh(*mesh).bounds.transformed(&global.0),
+        };
+        let mobility = mobility.copied().unwrap_or_default();
+        let shadow_role = ShadowRole::of(mobility, role.copied());
+        let candidate = DrawCandidate {
+            bounds,
+            shadow_role,
+            mobility,
+            planar: planar.is_some(),
+        };
+        if !needed(&candidate) {
+            continue;
+        }
         let mut reach = draw_probes(&bounds, pinned.map(|p| p.0), probes);
         reach.light_mask = light_mask(&bounds, lights);
-        let mobility = mobility.copied().unwrap_or_default();
         draws.push(DrawItem {
             entity,
             mesh: *mesh,
@@ -290,7 +323,7 @@ pub fn draw_list(world: &World, assets: &Assets, probes: ProbeChoice<'_>, lights
             uniform_offset: 0,
             material: MaterialFeatures::of(material, planar.is_some(), reach.pinned_probe.is_some()),
             mobility,
-            shadow_role: ShadowRole::of(mobility, role.copied()),
+            shadow_role,
             bounds,
             planar: planar.is_some(),
         });
@@ -452,8 +485,10 @@ impl GpuScene {
         self.materials.insert(key, group);
     }
 
-    /// Uploads what the world's mesh entities need and writes their draw uniforms, each
-    /// with the probes `probes` gives it and the mask of `lights` that reach it.
+    /// Uploads what the world's mesh entities that `needed` keeps need and writes their
+    /// draw uniforms, each with the probes `probes` gives it and the mask of `lights`
+    /// that reach it.
+    #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -462,8 +497,9 @@ impl GpuScene {
         assets: &Assets,
         probes: ProbeChoice<'_>,
         lights: &[GpuLight],
+        needed: impl FnMut(&DrawCandidate) -> bool,
     ) -> Vec<DrawItem> {
-        let mut draws = draw_list(world, assets, probes, lights);
+        let mut draws = draw_list(world, assets, probes, lights, needed);
         self.upload(device, queue, assets, &mut draws);
         draws
     }
@@ -507,36 +543,24 @@ impl GpuScene {
         &self.draw_bind_group
     }
 
-    /// Records the draws' geometry with only group 1 bound per item (depth-only passes,
+    /// Records `draws`' geometry with only group 1 bound per item (depth-only passes,
     /// whose pipelines have no material group).
-    pub fn record_draws_geometry(
+    pub fn record_draws_geometry<'a>(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
-        draws: &[DrawItem],
-        select: impl Fn(&DrawItem) -> bool,
+        draws: impl Iterator<Item = &'a DrawItem>,
     ) {
-        self.record(pass, draws, select, false);
+        self.record(pass, draws, false);
     }
 
-    /// Records the draws with groups 1 and 2 bound per item; the caller has set the
-    /// pipeline and group 0. `select` picks which items to draw.
-    pub fn record_draws(
-        &self,
-        pass: &mut wgpu::RenderPass<'_>,
-        draws: &[DrawItem],
-        select: impl Fn(&DrawItem) -> bool,
-    ) {
-        self.record(pass, draws, select, true);
+    /// Records `draws` with groups 1 and 2 bound per item; the caller has set the
+    /// pipeline and group 0.
+    pub fn record_draws<'a>(&self, pass: &mut wgpu::RenderPass<'_>, draws: impl Iterator<Item = &'a DrawItem>) {
+        self.record(pass, draws, true);
     }
 
-    fn record(
-        &self,
-        pass: &mut wgpu::RenderPass<'_>,
-        draws: &[DrawItem],
-        select: impl Fn(&DrawItem) -> bool,
-        materials: bool,
-    ) {
-        for item in draws.iter().filter(|d| select(d)) {
+    fn record<'a>(&self, pass: &mut wgpu::RenderPass<'_>, draws: impl Iterator<Item = &'a DrawItem>, materials: bool) {
+        for item in draws {
             let mesh = self.mesh(item.mesh);
             pass.set_bind_group(1, &self.draw_bind_group, &[item.uniform_offset]);
             if materials {

@@ -19,12 +19,15 @@ pub mod prefilter;
 pub mod probe_bake;
 pub mod probes;
 pub mod reach;
+pub mod rooms;
 pub mod shadow_map;
 pub mod target;
 pub mod tonemap;
 pub mod uniforms;
 pub mod variant;
+pub mod visibility;
 
+use crate::bounds;
 use crate::components::{Camera, GlobalTransform, Light};
 use crate::components::{PlanarReflector, ReflectionProbe, ShadowRole};
 use crate::error::{EngineError, Result};
@@ -48,6 +51,7 @@ use std::collections::HashMap;
 use tonemap::TonemapPass;
 use uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
 use variant::{FrameFeatures, FrameVariant};
+use visibility::{DrawCounts, FrameViews, ViewDraws};
 use web_time::Instant;
 use wgpu_profiler::{GpuProfiler, GpuProfilerSettings};
 
@@ -90,6 +94,11 @@ pub struct FrameCpuTimes {
     pub shadow_bytes: u64,
     /// Distinct shader variants (pipelines) the frame's scene-drawing passes used.
     pub variants_in_use: usize,
+    /// Draws each scene-drawing pass submitted and culled (a pass that draws several
+    /// views, like one shadow map per light, counts them all).
+    pub draws: Vec<(&'static str, DrawCounts)>,
+    /// Draws no view needed: culled everywhere, they got no uniforms this frame.
+    pub draws_unneeded: u32,
 }
 
 /// The name of a frame's first step (extraction, uniforms, targets) in its timings; the
@@ -119,7 +128,16 @@ pub struct FrameOutput<'a> {
 
 /// What one frame draws, gathered from the world once by `Renderer::extract`.
 struct FrameInputs {
+    /// The draws some view needs, with their uniforms.
     draws: Vec<DrawItem>,
+    /// Draws no view needed (left out of `draws`).
+    unneeded: u32,
+    /// What the camera's view submits of `draws`.
+    camera_draws: ViewDraws,
+    /// What each shadow map submits of `draws` (in `shadow_views` order).
+    shadow_draws: Vec<ViewDraws>,
+    /// The mirrored view of the planar reflection and what it submits.
+    mirror: Option<(CameraView, ViewDraws)>,
     /// The scene's lights, each with its shadow-map layer if it has one.
     lights: Vec<GpuLight>,
     /// The shadow maps to render this frame (none when they are off or nothing casts).
@@ -130,11 +148,27 @@ struct FrameInputs {
     frame: FrameVariant,
 }
 
-/// The draws that cast shadow-map shadows: interior objects, or everything in
+impl FrameInputs {
+    /// What each scene-drawing pass submits and culls, in frame order.
+    fn draw_counts(&self) -> Vec<(&'static str, DrawCounts)> {
+        let mut shadow = DrawCounts::default();
+        for d in &self.shadow_draws {
+            shadow += d.counts();
+        }
+        let mirror = self.mirror.as_ref().map(|(_, d)| d.counts()).unwrap_or_default();
+        vec![
+            (ShadowMapPass::NAME, shadow),
+            (PlanarReflectionPass::NAME, mirror),
+            (ForwardPass::NAME, self.camera_draws.counts()),
+        ]
+    }
+}
+
+/// The shadow roles that cast shadow-map shadows: interior objects, or everything in
 /// `shadowmap` mode (LC shadows take the room's shell otherwise).
-fn shadow_casters(settings: &RenderSettings) -> impl Fn(&DrawItem) -> bool + Copy {
+fn shadow_casters(settings: &RenderSettings) -> impl Fn(ShadowRole) -> bool + Copy {
     let everything = settings.shadows.mode == ShadowMode::Shadowmap;
-    move |d: &DrawItem| everything || d.shadow_role == ShadowRole::Interior
+    move |role: ShadowRole| everything || role == ShadowRole::Interior
 }
 
 pub struct Renderer {
@@ -158,6 +192,8 @@ pub struct Renderer {
     seen: HashMap<Entity, SeenDistances>,
     /// Finished bakes whose depths are still on their way back from the GPU.
     pending_seen: Vec<(Entity, PendingDepths)>,
+    /// The level's rooms and openings, with the key of what they were built from.
+    rooms: Option<(u64, rooms::RoomGraph)>,
 }
 
 /// The scene's probes in a stable order (by name, then entity).
@@ -225,6 +261,7 @@ impl Renderer {
             bakes_done: 0,
             seen: HashMap::new(),
             pending_seen: Vec::new(),
+            rooms: None,
         })
     }
 
@@ -318,12 +355,14 @@ impl Renderer {
     ) -> Result<()> {
         // The extract step builds the camera view's; the mirrored view's follow, for every
         // draw the mirror could show from some camera.
-        let inputs = self.extract(gpu, world, assets, settings)?;
+        let inputs = self.extract(gpu, world, assets, settings, None)?;
         if inputs.reflector.is_some() {
             let mirrored = PlanarReflectionPass::frame_variant(inputs.frame);
-            self.planar
-                .forward_mut()
-                .prepare_variants(&gpu.device, mirrored, &inputs.draws, |d| !d.planar)?;
+            self.planar.forward_mut().prepare_variants(
+                &gpu.device,
+                mirrored,
+                inputs.draws.iter().filter(|d| !d.planar),
+            )?;
         }
         Ok(())
     }
@@ -345,21 +384,61 @@ impl Renderer {
         })
     }
 
-    /// Step 1 of a frame: what it draws, gathered from the world once. Uploads what the
-    /// draws need on first use, writes each draw's uniforms (with the probes and lights
-    /// that reach it) and the probes', plans the shadow maps, and builds the pipelines
-    /// the frame's variants need that are not built yet.
+    /// Step 1 of a frame: what it draws, gathered from the world once. Plans the shadow
+    /// maps, culls the draws to each view from `camera` (`visibility.rs`; no camera:
+    /// every draw, to build every variant), uploads what the needed draws need on first
+    /// use, writes their uniforms (with the probes and lights that reach each) and the
+    /// probes', and builds the pipelines the frame's variants need that are not built yet.
     fn extract(
         &mut self,
         gpu: &Gpu,
         world: &World,
         assets: &crate::assets::Assets,
         settings: &RenderSettings,
+        camera: Option<&CameraView>,
     ) -> Result<FrameInputs> {
         let (device, queue) = (&gpu.device, &gpu.queue);
         let lights = self.scene_lights(world);
         let unshadowed: Vec<GpuLight> = lights.iter().map(|(l, g)| GpuLight::new(l, g, None)).collect();
         let probes = self.frame_probes(queue, world, settings);
+        let reflector = Self::reflector(world).filter(|_| settings.reflections.planar != PlanarMode::Off);
+        let mirrored = camera
+            .zip(reflector.as_ref())
+            .map(|(c, (_, plane))| planar_reflection::mirrored_view(c, plane));
+        let shadow_plan = if settings.shadows.maps_on() {
+            self.shadow_maps
+                .plan(&lights, &crate::scene::world_bounds(world, assets), settings)
+        } else {
+            Vec::new()
+        };
+        let planned: Vec<ShadowView> = shadow_plan.iter().flatten().copied().collect();
+        let culling = settings.culling.frustum.then_some(camera).flatten();
+        let (rooms_seen, rooms_unseen) = match culling.filter(|_| settings.culling.rooms) {
+            Some(camera) => self.room_visibility(world, assets, camera),
+            None => (Vec::new(), Vec::new()),
+        };
+        let views = FrameViews {
+            camera: culling.map(|c| bounds::Frustum::from_view_proj(&c.view_proj())),
+            rooms_seen,
+            rooms_unseen,
+            mirror: mirrored
+                .filter(|_| culling.is_some())
+                .map(|m| bounds::Frustum::from_view_proj(&m.view_proj())),
+            shadows: match culling {
+                Some(_) => planned
+                    .iter()
+                    .map(|v| v.culling(settings.shadows.pcf_radius()))
+                    .collect(),
+                None => Vec::new(),
+            },
+        };
+        let casts = shadow_casters(settings);
+        let mirror_selects = PlanarReflectionPass::selects(settings);
+        // Whether anything casts at all (culled or not): a frame whose casters are all
+        // out of sight keeps its shadow maps, so its variants do not change.
+        let mut any_caster = false;
+        // Draws no view needs, all, those that cast, those the mirror would have drawn.
+        let mut unneeded = [0u32; 3];
         let draws = self.scene.prepare(
             device,
             queue,
@@ -367,30 +446,104 @@ impl Renderer {
             assets,
             ProbeChoice::Overlapping(&probes),
             &unshadowed,
+            |d| {
+                let caster = casts(d.shadow_role);
+                any_caster |= caster;
+                let needed = views.needs(&d.bounds, caster && !planned.is_empty());
+                if !needed {
+                    unneeded[0] += 1;
+                    unneeded[1] += u32::from(caster);
+                    unneeded[2] += u32::from(mirrored.is_some() && mirror_selects(d.planar, d.mobility));
+                }
+                needed
+            },
         );
         // Shadow maps only for lights that have something to cast a shadow.
-        let maps_on = settings.shadows.maps_on() && draws.iter().any(shadow_casters(settings));
-        let shadow_plan = if maps_on {
-            self.shadow_maps
-                .plan(&lights, &crate::scene::world_bounds(world, assets), settings)
-        } else {
-            Vec::new()
-        };
+        let maps_on = !planned.is_empty() && any_caster;
         let lights: Vec<GpuLight> = lights
             .iter()
             .enumerate()
-            .map(|(i, (l, g))| GpuLight::new(l, g, shadow_plan.get(i).copied().flatten().map(|v| v.layer)))
+            .map(|(i, (l, g))| {
+                let layer = shadow_plan
+                    .get(i)
+                    .copied()
+                    .flatten()
+                    .filter(|_| maps_on)
+                    .map(|v| v.layer);
+                GpuLight::new(l, g, layer)
+            })
             .collect();
-        let reflector = Self::reflector(world).filter(|_| settings.reflections.planar != PlanarMode::Off);
+        let shadow_views = if maps_on { planned } else { Vec::new() };
+        let shadow_draws = (0..shadow_views.len())
+            .map(|i| {
+                let mut casters = ViewDraws::new(
+                    &draws,
+                    |d| casts(d.shadow_role),
+                    |d| views.shadows.get(i).is_none_or(|s| views.shadow_needs(s, &d.bounds)),
+                );
+                casters.add_culled(unneeded[1]);
+                casters
+            })
+            .collect();
+        let mut camera_draws = ViewDraws::new(&draws, |_| true, |d| views.camera_sees(&d.bounds));
+        camera_draws.add_culled(unneeded[0]);
+        let mirror = mirrored.zip(reflector.as_ref()).map(|(m, (_, plane))| {
+            let camera_position = camera.map_or(Vec3::ZERO, |c| c.position);
+            let in_view = |d: &DrawItem| {
+                PlanarReflectionPass::in_front(plane, camera_position, &d.bounds)
+                    && views.mirror.as_ref().is_none_or(|f| f.intersects(&d.bounds))
+            };
+            let mut mirror_draws = ViewDraws::new(&draws, |d| mirror_selects(d.planar, d.mobility), in_view);
+            mirror_draws.add_culled(unneeded[2]);
+            (m, mirror_draws)
+        });
         let frame = Self::frame_variant(settings, !probes.is_empty(), maps_on, reflector.is_some());
-        self.forward.prepare_variants(device, frame, &draws, |_| true)?;
+        self.forward.prepare_variants(device, frame, &draws)?;
         Ok(FrameInputs {
             draws,
+            unneeded: unneeded[0],
+            camera_draws,
+            shadow_draws,
+            mirror,
             lights,
-            shadow_views: shadow_plan.into_iter().flatten().collect(),
+            shadow_views,
             reflector,
             frame,
         })
+    }
+
+    /// The rooms `camera` may see and those it cannot (both empty when it stands in no
+    /// room). Rebuilds the rooms' openings when the static geometry or the probes changed
+    /// (a switched door).
+    fn room_visibility(
+        &mut self,
+        world: &World,
+        assets: &crate::assets::Assets,
+        camera: &CameraView,
+    ) -> (Vec<bounds::Aabb>, Vec<bounds::Aabb>) {
+        let key = rooms::graph_key(world);
+        if self.rooms.as_ref().is_none_or(|(k, _)| *k != key) {
+            let start = Instant::now();
+            let graph = rooms::RoomGraph::build(world, assets);
+            log::info!(
+                "rooms: {} rooms, {} openings, found in {:.1} ms",
+                graph.rooms.len(),
+                graph.openings.len(),
+                elapsed_ms(start)
+            );
+            self.rooms = Some((key, graph));
+        }
+        let (_, graph) = self.rooms.as_ref().expect("built above");
+        match graph.visible(camera.position, &camera.view_proj()) {
+            Some(visible) => {
+                let (mut seen, mut unseen) = (Vec::new(), Vec::new());
+                for (room, visible) in graph.rooms.iter().zip(visible) {
+                    if visible { &mut seen } else { &mut unseen }.push(*room);
+                }
+                (seen, unseen)
+            }
+            None => (Vec::new(), Vec::new()),
+        }
     }
 
     /// Renders one frame of `world` from `camera` into `output`. This function is the
@@ -428,26 +581,29 @@ impl Renderer {
 
         // 2. Shadow maps of the casters the shadow mode asks for: interior objects (LC
         //    shadows take the room's shell), or everything in `shadowmap` mode.
+        //    Each map draws the casters whose shadow can be seen.
         cpu.shadow_bytes = cpu.time(ShadowMapPass::NAME, || match inputs.shadow_views.is_empty() {
             true => 0,
             false => self
                 .shadow_maps
-                .record(&ctx, &mut encoder, shadow_casters(settings), &inputs.shadow_views),
+                .record(&ctx, &mut encoder, &inputs.shadow_views, &inputs.shadow_draws),
         });
 
         // 3. Planar reflection: the mirrored view of the first reflector, if any.
-        let mirrored_variants = cpu.time(PlanarReflectionPass::NAME, || match inputs.reflector {
-            Some((r, plane)) => {
-                self.planar.prepare(device, output.size, r.resolution_scale);
-                let (_, without_planar) =
-                    self.environment
-                        .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
-                self.planar
-                    .record(&ctx, &mut encoder, without_planar, inputs.frame, camera, &plane)
-            }
-            None => {
-                self.planar.disable(queue);
-                Ok(0)
+        let mirrored_variants = cpu.time(PlanarReflectionPass::NAME, || {
+            match (inputs.reflector, &inputs.mirror) {
+                (Some((r, _)), Some((mirrored, mirror_draws))) => {
+                    self.planar.prepare(device, output.size, r.resolution_scale);
+                    let (_, without_planar) =
+                        self.environment
+                            .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
+                    self.planar
+                        .record(&ctx, &mut encoder, without_planar, inputs.frame, mirrored, mirror_draws)
+                }
+                _ => {
+                    self.planar.disable(queue);
+                    Ok(0)
+                }
             }
         })?;
 
@@ -464,9 +620,11 @@ impl Renderer {
         let hdr_target = targets.target(sky.extend(1.0).into());
         let camera_variants = cpu.time(ForwardPass::NAME, || {
             self.forward
-                .record(&ctx, &mut encoder, hdr_target, forward_view, |_| true)
+                .record(&ctx, &mut encoder, hdr_target, forward_view, &inputs.camera_draws)
         });
         cpu.variants_in_use = camera_variants + mirrored_variants;
+        cpu.draws = inputs.draw_counts();
+        cpu.draws_unneeded = inputs.unneeded;
 
         // 5. Tone mapping into the output.
         cpu.time(TonemapPass::NAME, || {
@@ -493,7 +651,7 @@ impl Renderer {
         camera: &CameraView,
         size: (u32, u32),
     ) -> Result<FrameInputs> {
-        let inputs = self.extract(gpu, world, assets, settings)?;
+        let inputs = self.extract(gpu, world, assets, settings, Some(camera))?;
         self.view.write(
             &gpu.queue,
             &FrameUniforms::new(camera.view_proj(), camera.position, settings, &inputs.lights),

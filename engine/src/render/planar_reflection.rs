@@ -14,14 +14,15 @@
 
 use super::context::PassContext;
 use super::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, DEPTH_FORMAT, HDR_FORMAT};
-use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
+use super::gpu_scene::{GpuScene, ViewBinding};
 use super::target::texture_2d;
 use super::uniforms::{FrameUniforms, PlanarUniforms};
 use super::variant::{FrameFeatures, FrameVariant};
+use super::visibility::ViewDraws;
 use super::CameraView;
 use crate::components::Mobility;
 use crate::error::Result;
-use crate::settings::PlanarMode;
+use crate::settings::{PlanarMode, RenderSettings};
 use glam::{Mat4, Vec3, Vec4};
 
 /// A reflector's plane in world space: points `p` with `normal·p = offset`.
@@ -189,22 +190,39 @@ impl PlanarReflectionPass {
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&PlanarUniforms::zeroed_value()));
     }
 
-    /// Records the mirrored view of the draws `settings.reflections.planar` selects, culled
-    /// against `plane`, with the `frame` features (less the planar reflection). The caller
-    /// binds `environment` without the planar target. Returns how many variants it drew
-    /// with.
+    /// What the mirrored view draws at all: not the mirror itself, not what
+    /// `reflections.planar` leaves out.
+    pub fn selects(settings: &RenderSettings) -> impl Fn(bool, Mobility) -> bool + Copy {
+        let dynamic_only = settings.reflections.planar == PlanarMode::Dynamic;
+        move |planar, mobility| !planar && (!dynamic_only || mobility == Mobility::Dynamic)
+    }
+
+    /// Whether a draw bounded by `bounds` reaches the camera's side of the mirror, as the
+    /// camera at `camera_position` sees it (one wholly behind could never appear in it).
+    pub fn in_front(plane: &Plane, camera_position: Vec3, bounds: &crate::bounds::Aabb) -> bool {
+        let camera_side = plane.signed_distance(camera_position).signum();
+        bounds
+            .corners()
+            .iter()
+            .any(|c| plane.signed_distance(*c) * camera_side > 0.0)
+    }
+
+    /// Records `mirrored`, the mirrored view of the camera about `plane`, drawing
+    /// `view_draws` (of [`Self::selects`], culled to that view) with the `frame` features
+    /// (less the planar reflection). The caller binds `environment` without the planar
+    /// target. Returns how many variants it drew with.
+    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
         ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
         environment: &wgpu::BindGroup,
         frame: FrameVariant,
-        camera: &CameraView,
-        plane: &Plane,
+        mirrored: &CameraView,
+        view_draws: &ViewDraws,
     ) -> Result<usize> {
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
         let view_size = self.view_size;
-        let mirrored = mirrored_view(camera, plane);
         let uniforms = FrameUniforms::new(mirrored.view_proj(), mirrored.position, settings, ctx.lights);
         self.view.write(queue, &uniforms);
         queue.write_buffer(
@@ -215,20 +233,9 @@ impl PlanarReflectionPass {
                 _pad: [0.0; 2],
             }),
         );
-        let camera_side = plane.signed_distance(camera.position).signum();
-        let dynamic_only = settings.reflections.planar == PlanarMode::Dynamic;
-        let select = |d: &DrawItem| {
-            // Not the mirror itself, not what the mode leaves out, not what lies wholly
-            // behind the mirror (it could never appear in it).
-            let in_front = d
-                .bounds
-                .corners()
-                .iter()
-                .any(|c| plane.signed_distance(*c) * camera_side > 0.0);
-            !d.planar && in_front && (!dynamic_only || d.mobility == Mobility::Dynamic)
-        };
         let frame = Self::frame_variant(frame);
-        self.forward.prepare_variants(device, frame, ctx.draws, select)?;
+        self.forward
+            .prepare_variants(device, frame, view_draws.iter(ctx.draws))?;
         let target = self.target.as_ref().expect("created in new");
         Ok(self.forward.record(
             ctx,
@@ -244,7 +251,7 @@ impl PlanarReflectionPass {
                 environment,
                 frame,
             },
-            select,
+            view_draws,
         ))
     }
 

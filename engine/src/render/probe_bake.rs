@@ -7,7 +7,8 @@
 //! the editor, `game bake`), never per frame.
 //!
 //! Inputs: the draws prepared with this probe alone as their probe (only `Static` ones
-//! not hidden from this probe are drawn), the lights, the probe. Output: the probe's atlas slot. Faces follow WebGPU's cube
+//! not hidden from this probe are drawn, each face culling them to its frustum), the
+//! lights, the probe. Output: the probe's atlas slot. Faces follow WebGPU's cube
 //! convention (+X, -X, +Y, -Y, +Z, -Z; see `shaders/common/cube.wgsl`); seen from inside,
 //! a face is a mirror image of an ordinary camera view, so the faces are drawn with
 //! clockwise front faces. Shaders: `shaders/forward.wgsl` (`fs_transmittance`, then
@@ -24,6 +25,8 @@ use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
 use super::target::PendingRead;
 use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
 use super::variant::{FrameFeatures, FrameVariant};
+use super::visibility::ViewDraws;
+use crate::bounds::Frustum;
 use crate::components::{Mobility, ReflectionProbe, ShadowRole};
 use crate::error::Result;
 use glam::{Mat4, Vec3, Vec4};
@@ -203,10 +206,10 @@ impl ProbeBakePass {
         let transmittance_frame = Self::TRANSMITTANCE_FRAME;
         if step < 6 {
             self.transmittance
-                .prepare_variants(device, transmittance_frame, draws, boundary)?;
+                .prepare_variants(device, transmittance_frame, draws.iter().filter(|d| boundary(d)))?;
         } else if (7..13).contains(&step) {
             self.forward
-                .prepare_variants(device, Self::RADIANCE_FRAME, draws, visible)?;
+                .prepare_variants(device, Self::RADIANCE_FRAME, draws.iter().filter(|d| visible(d)))?;
         }
 
         let size = probe.resolution;
@@ -215,9 +218,13 @@ impl ProbeBakePass {
         });
         let scratch = self.scratch(device, size);
         let (cube, depths) = (scratch.cube.clone(), scratch.depths.clone());
+        let c = probe.bake_position;
         let faces = CubeFaces {
             ctx,
             views: &self.faces,
+            frusta: settings.culling.frustum.then(|| {
+                std::array::from_fn(|face| Frustum::from_view_proj(&(face_projection() * face_view(face, c))))
+            }),
             depths: &depths,
         };
         match step {
@@ -380,7 +387,9 @@ impl BakeInputs {
         } else {
             Vec::new()
         };
-        let mut draws = super::gpu_scene::draw_list(world, assets, super::reach::ProbeChoice::Only(slot), &lights);
+        // Every static draw: each face culls to its own frustum when it records.
+        let mut draws =
+            super::gpu_scene::draw_list(world, assets, super::reach::ProbeChoice::Only(slot), &lights, |_| true);
         // Both bake passes read the same draw uniforms; the transmittance pass reads a
         // subset of what the radiance pass reads.
         for d in &mut draws {
@@ -396,6 +405,8 @@ impl BakeInputs {
 struct CubeFaces<'a> {
     ctx: &'a PassContext<'a>,
     views: &'a [ViewBinding],
+    /// Each face's frustum, when `culling.frustum` is on.
+    frusta: Option<[Frustum; 6]>,
     depths: &'a wgpu::Texture,
 }
 
@@ -410,7 +421,7 @@ struct FaceTarget<'a> {
 
 impl CubeFaces<'_> {
     /// Records `pass` (in its frame variant, with its environment) into face `face` of
-    /// `target`.
+    /// `target`, drawing what `select` picks and the face's frustum keeps.
     fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -420,6 +431,10 @@ impl CubeFaces<'_> {
         target: FaceTarget<'_>,
         select: impl Fn(&DrawItem) -> bool,
     ) {
+        let frustum = self.frusta.as_ref().map(|f| &f[face]);
+        let view_draws = ViewDraws::new(self.ctx.draws, select, |d| {
+            frustum.is_none_or(|f| f.intersects(&d.bounds))
+        });
         let color = ProbeAtlas::face_view(target.texture, target.slot, face as u32, 0);
         let depth = super::target::layer_view(self.depths, target.depth_layer, "probe bake face depth");
         pass.record(
@@ -436,7 +451,7 @@ impl CubeFaces<'_> {
                 environment,
                 frame,
             },
-            &select,
+            &view_draws,
         );
     }
 }

@@ -2,16 +2,19 @@
 //! or spot light (up to four, in light order) into one layer of a depth-texture array.
 //! Point lights get no shadow map (their shadows come from LC only).
 //!
-//! Inputs: the prepared draws and which of them cast (interior objects, or everything in
-//! `shadows.mode = shadowmap`), the lights, the bounds of the scene (a directional light's
+//! Inputs: the prepared draws and, per map, the casters it submits (interior objects, or
+//! everything in `shadows.mode = shadowmap`, culled by `visibility.rs` to those whose
+//! shadow can be seen), the lights, the bounds of the scene (a directional light's
 //! orthographic frustum is fitted to them). Output: the depth array and the uniforms the
 //! forward pass samples it with (PCF, normal offset, slope-scaled raster bias). Shader:
 //! `shaders/shadow_map.wgsl`; lookups in `shaders/common/shadows.wgsl`.
 
 use super::context::PassContext;
-use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
+use super::gpu_scene::{vertex_layout, GpuScene, ViewBinding};
 use super::uniforms::{FrameUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
+use super::visibility::{ShadowCulling, ShadowReach, ViewDraws};
 use crate::assets::Aabb;
+use crate::bounds::Frustum;
 use crate::components::{GlobalTransform, Light, LightKind};
 use crate::error::Result;
 use crate::settings::RenderSettings;
@@ -27,6 +30,22 @@ pub struct ShadowView {
     pub view_proj: Mat4,
     /// World size of one shadow-map texel (at the light's range midpoint for spots).
     pub texel_world: f32,
+    /// Where the light's shadows go (which casters can cast a seen shadow).
+    pub reach: ShadowReach,
+}
+
+impl ShadowView {
+    /// The map's view as culling sees it, with lookups of PCF radius `pcf_radius` taps.
+    pub fn culling(&self, pcf_radius: u32) -> ShadowCulling {
+        // Normal offset (1.5 + r texels), the kernel (r), bilinear (1) and a texel to
+        // spare, doubled: a spot's `texel_world` is its size at half its range.
+        let texels = 2.0 * (2.0 * pcf_radius as f32 + 3.5);
+        ShadowCulling {
+            frustum: Frustum::from_view_proj(&self.view_proj),
+            reach: self.reach,
+            margin: self.texel_world * texels,
+        }
+    }
 }
 
 /// The view-projection of a shadow-casting light, or None for point lights.
@@ -59,6 +78,10 @@ pub fn light_view_proj(
                 layer: 0,
                 view_proj: proj * view,
                 texel_world,
+                reach: ShadowReach::Directional {
+                    direction: dir,
+                    length: radius * 2.0,
+                },
             })
         }
         LightKind::Spot { range, outer_deg, .. } => {
@@ -72,6 +95,7 @@ pub fn light_view_proj(
                 layer: 0,
                 view_proj: proj * view,
                 texel_world,
+                reach: ShadowReach::Spot { position: eye, range },
             })
         }
         LightKind::Point { .. } => None,
@@ -204,14 +228,15 @@ impl ShadowMapPass {
             .collect()
     }
 
-    /// Records the depth of the draws `casts` accepts for each planned light. Reallocates
-    /// the array when `shadows.map_size` changed. Returns the bytes of depth written.
+    /// Records the depth of each planned light's casters (`casters[i]` for `views[i]`).
+    /// Reallocates the array when `shadows.map_size` changed. Returns the bytes of depth
+    /// written.
     pub fn record(
         &mut self,
         ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
-        casts: impl Fn(&DrawItem) -> bool,
         views: &[ShadowView],
+        casters: &[ViewDraws],
     ) -> u64 {
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
         let size = settings.shadows.map_size;
@@ -233,7 +258,7 @@ impl ShadowMapPass {
         uniforms.normal_offset = texel_world * (1.5 + radius);
         uniforms.depth_bias = 0.0005;
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
-        for view in views {
+        for (view, casters) in views.iter().zip(casters) {
             let binding = &self.views[view.layer as usize];
             let frame = FrameUniforms::new(view.view_proj, Vec3::ZERO, settings, &[]);
             binding.write(queue, &frame);
@@ -257,7 +282,7 @@ impl ShadowMapPass {
                 });
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &binding.bind_group, &[]);
-                ctx.scene.record_draws_geometry(&mut pass, ctx.draws, &casts);
+                ctx.scene.record_draws_geometry(&mut pass, casters.iter(ctx.draws));
             }
             ctx.end_query(encoder, query);
         }

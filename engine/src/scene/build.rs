@@ -75,7 +75,8 @@ impl Scene {
                 Some(MeshSource::Primitive(p)) => {
                     let mesh = *primitive_meshes.entry(*p).or_insert_with(|| assets.add_mesh(p.mesh()));
                     let material = override_material(&primitive_material(), &mut assets)?;
-                    world.insert(e, (mesh, material)).expect("entity just spawned");
+                    let bounds = DrawBounds::new(assets.mesh(mesh).bounds);
+                    world.insert(e, (mesh, material, bounds)).expect("entity just spawned");
                 }
                 Some(MeshSource::Gltf(rel)) => {
                     let file = crate::files::inside_project(path.parent().unwrap_or(Path::new("")), Path::new(rel))
@@ -90,7 +91,7 @@ impl Scene {
                             gltf_files.entry(file.clone()).or_insert(g)
                         }
                     };
-                    let spawned = spawn_gltf(&mut world, gltf, e, desc.mobility);
+                    let spawned = spawn_gltf(&mut world, &assets, gltf, e, desc.mobility);
                     // Overrides apply on top of each primitive's own material.
                     if desc.material.is_some() {
                         for s in spawned {

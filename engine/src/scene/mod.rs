@@ -95,7 +95,7 @@ impl Scene {
         let mut assets = Assets::default();
         let gltf = load_gltf_from_slice(path, bytes, &mut assets)?;
         let root = world.spawn((Name("model".into()), Transform::IDENTITY, Mobility::Static));
-        spawn_gltf(&mut world, &gltf, root, Mobility::Static);
+        spawn_gltf(&mut world, &assets, &gltf, root, Mobility::Static);
         let bounds = gltf.bounds(&assets);
         world.spawn((
             Name("sun".into()),

@@ -193,6 +193,9 @@ pub struct RenderSettings {
     pub profiling: bool,
     /// Re-bakes during play.
     pub bake: BakeSettings,
+    /// Which draws each view skips (all on; off only to measure what they save, or to
+    /// compare images).
+    pub culling: CullingSettings,
     /// What the forward pass outputs: the shaded image, or one term of it (editor views).
     /// A view setting, not part of a scene file.
     #[serde(skip)]
@@ -212,6 +215,27 @@ impl Default for BakeSettings {
     fn default() -> Self {
         // A quarter of a 60 Hz frame.
         BakeSettings { budget_ms: 4.0 }
+    }
+}
+
+/// Culling (`render/visibility.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CullingSettings {
+    /// Each view (camera, mirror, shadow map, bake face) skips the draws outside its
+    /// frustum, and a shadow map the casters whose shadow cannot reach a seen receiver.
+    pub frustum: bool,
+    /// The camera's view also skips the draws of rooms (probe proxy boxes) that no
+    /// chain of openings in view reaches (`render/rooms.rs`). Only with `frustum`.
+    pub rooms: bool,
+}
+
+impl Default for CullingSettings {
+    fn default() -> Self {
+        CullingSettings {
+            frustum: true,
+            rooms: true,
+        }
     }
 }
 
@@ -254,6 +278,7 @@ impl Default for RenderSettings {
             reflections: ReflectionSettings::default(),
             profiling: false,
             bake: BakeSettings::default(),
+            culling: CullingSettings::default(),
             debug_view: DebugView::None,
         }
     }

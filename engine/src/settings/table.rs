@@ -245,6 +245,24 @@ pub static SETTINGS: &[Setting] = &[
         shown: NOWHERE,
     },
     Setting {
+        key: "culling.frustum",
+        values: "true | false",
+        help: "each view skips the draws outside its frustum, a shadow map the casters whose shadow cannot be seen",
+        label: "frustum culling",
+        kind: flag!(|s| s.culling.frustum),
+        // A measuring switch (`--set`), not a look a designer picks.
+        shown: NOWHERE,
+    },
+    Setting {
+        key: "culling.rooms",
+        values: "true | false",
+        help: "the camera skips the rooms (probe proxy boxes) no opening in view leads to (with culling.frustum)",
+        label: "room culling",
+        kind: flag!(|s| s.culling.rooms),
+        // A measuring switch (`--set`), not a look a designer picks.
+        shown: NOWHERE,
+    },
+    Setting {
         key: "bake.budget_ms",
         values: "number in 0..=1000",
         help: "milliseconds of background re-bake work per frame (at least one step runs)",

@@ -1,0 +1,430 @@
+//! Rooms and the openings between them, for culling what the camera cannot see through
+//! any opening. An indoor level already knows its rooms: each probe's proxy box is one,
+//! fitted to the room's walls for local correction (influence boxes overlap for
+//! blending, so they do not find walls). [`RoomGraph::build`] finds the openings of every room's six faces by casting
+//! short segments through each face, on a grid of [`OPENING_GRID`] spacing, against the
+//! static, opaque, visible geometry. A segment crosses only the gap between the room and
+//! the room past the face (where walls and doors stand, not props); one that gets
+//! through is an opening cell, leading into that room, or outdoors. [`RoomGraph::visible`] walks
+//! the graph from the room(s) the camera stands in, through the openings its view sees,
+//! narrowing the view to each opening's screen rectangle as it goes (portal culling).
+//!
+//! Inputs: the world (probes, static mesh entities with their bounds and materials), the
+//! assets (triangles), the camera. Output: the openings; per frame, which rooms may be
+//! seen. Conservative: a room is skipped only when no chain of openings in view reaches
+//! it. What it may miss: an opening narrower than the grid (a crack under a shut door is
+//! treated as shut), and what is seen through a transmissive surface is kept (glass does
+//! not close an opening). Draws that touch no room (outdoors) are never skipped by it.
+
+use crate::bounds::Aabb;
+use crate::components::{DrawBounds, GlobalTransform, Hidden, Material, MeshHandle, Mobility, ReflectionProbe};
+use glam::{Mat4, Vec3, Vec4};
+use hecs::World;
+use std::hash::{Hash, Hasher};
+
+/// Spacing of the segments cast through a room's faces, in metres.
+pub const OPENING_GRID: f32 = 0.1;
+/// The widest gap between two rooms' boxes across which they are neighbours (the
+/// thickest wall between them); openings past a face with no room this near lead
+/// outdoors, which keeps them, conservatively.
+pub const WALL_REACH: f32 = 0.5;
+/// How far each segment reaches into the rooms on either side of the gap it crosses.
+const INSIDE: f32 = 0.02;
+
+/// Where an opening leads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Side {
+    Room(usize),
+    Outdoors,
+}
+
+/// An opening between a room and a neighbour (or outdoors): the box around its open
+/// cells on the room's face.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Opening {
+    pub room: usize,
+    pub to: Side,
+    pub bounds: Aabb,
+}
+
+/// A level's rooms and their openings.
+#[derive(Clone, Debug, Default)]
+pub struct RoomGraph {
+    /// Each room's box (its probe's proxy box's bounds), in probe order.
+    pub rooms: Vec<Aabb>,
+    pub openings: Vec<Opening>,
+}
+
+/// A static triangle that can close an opening, with its bounds.
+struct Blocker {
+    a: Vec3,
+    b: Vec3,
+    c: Vec3,
+    bounds: Aabb,
+}
+
+/// Whether the segment from `p` to `q` crosses triangle `t` (Möller-Trumbore, both
+/// faces).
+fn segment_hits(p: Vec3, q: Vec3, t: &Blocker) -> bool {
+    let dir = q - p;
+    let (e1, e2) = (t.b - t.a, t.c - t.a);
+    let h = dir.cross(e2);
+    let det = e1.dot(h);
+    if det.abs() < 1e-12 {
+        return false;
+    }
+    let inv = 1.0 / det;
+    let s = p - t.a;
+    let u = s.dot(h) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return false;
+    }
+    let qv = s.cross(e1);
+    let v = dir.dot(qv) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return false;
+    }
+    let along = e2.dot(qv) * inv;
+    (0.0..=1.0).contains(&along)
+}
+
+/// Whether an entity can close an opening: static (a dynamic one moves through it) and
+/// opaque (a transmissive surface is seen through). Hidden ones are not drawn at all.
+fn closes_openings(material: &Material, mobility: Option<&Mobility>) -> bool {
+    mobility.copied().unwrap_or_default() == Mobility::Static
+        && material.transmission <= 0.0
+        && material.base_color[3] >= 1.0
+}
+
+/// The static entities that can close an opening, with their world matrix and bounds.
+fn blockers(world: &World) -> Vec<(MeshHandle, Mat4, Aabb)> {
+    world
+        .query::<(&MeshHandle, &Material, &GlobalTransform, &DrawBounds, Option<&Mobility>)>()
+        .without::<&Hidden>()
+        .iter()
+        .filter(|(_, m, _, _, mobility)| closes_openings(m, *mobility))
+        .map(|(h, _, g, b, _)| (*h, g.0, b.world))
+        .collect()
+}
+
+/// A key of what the graph is built from: the rooms, and the static blockers' entities,
+/// meshes and placements (a switched door moves or hides one). The renderer rebuilds
+/// the graph when it changes.
+pub fn graph_key(world: &World) -> u64 {
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    for p in world.query::<&ReflectionProbe>().iter() {
+        for v in [p.proxy.bounds().min, p.proxy.bounds().max] {
+            v.to_array().map(f32::to_bits).hash(&mut hasher);
+        }
+    }
+    let mut parts: Vec<(u64, u32, [u32; 6])> = world
+        .query::<(hecs::Entity, &MeshHandle, &Material, &DrawBounds, Option<&Mobility>)>()
+        .without::<&Hidden>()
+        .iter()
+        .filter(|(_, _, m, _, mobility)| closes_openings(m, *mobility))
+        .map(|(e, h, _, b, _)| {
+            let (lo, hi) = (b.world.min.to_array(), b.world.max.to_array());
+            (
+                e.to_bits().get(),
+                h.0,
+                [lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]].map(f32::to_bits),
+            )
+        })
+        .collect();
+    parts.sort_unstable();
+    parts.hash(&mut hasher);
+    hasher.finish()
+}
+
+impl RoomGraph {
+    /// The rooms of `world` (its probes, in name order) and their openings.
+    pub fn build(world: &World, assets: &crate::assets::Assets) -> RoomGraph {
+        let rooms: Vec<Aabb> = super::scene_probes(world)
+            .iter()
+            .map(|(_, p)| p.proxy.bounds())
+            .collect();
+        let blockers = blockers(world);
+        let mut openings = Vec::new();
+        for (r, room) in rooms.iter().enumerate() {
+            for axis in 0..3 {
+                for outward in [-1.0f32, 1.0] {
+                    openings.extend(face_openings(&rooms, r, room, axis, outward, &blockers, assets));
+                }
+            }
+        }
+        RoomGraph { rooms, openings }
+    }
+
+    /// The rooms the camera at `eye` with view-projection `view_proj` may see (by index),
+    /// or None when it stands in no room (then no room is skipped).
+    pub fn visible(&self, eye: Vec3, view_proj: &Mat4) -> Option<Vec<bool>> {
+        let start: Vec<usize> = (0..self.rooms.len())
+            .filter(|&r| contains(&self.rooms[r], eye))
+            .collect();
+        if start.is_empty() {
+            return None;
+        }
+        // Per node (rooms, then outdoors), the screen rectangle it is seen through.
+        let outdoors = self.rooms.len();
+        let mut seen: Vec<Option<Rect>> = vec![None; outdoors + 1];
+        let mut queue: Vec<usize> = Vec::new();
+        for r in start {
+            seen[r] = Some(Rect::FULL);
+            queue.push(r);
+        }
+        let node = |s: Side| match s {
+            Side::Room(r) => r,
+            Side::Outdoors => outdoors,
+        };
+        // Rectangles only grow, so this ends; the cap guards against slow creep.
+        let mut steps = 0;
+        while let Some(n) = queue.pop() {
+            steps += 1;
+            if steps > 64 * (outdoors + 1) * (self.openings.len() + 1) {
+                return None;
+            }
+            let through = seen[n].expect("queued nodes are seen");
+            for o in &self.openings {
+                let (a, b) = (o.room, node(o.to));
+                let next = if a == n {
+                    b
+                } else if b == n {
+                    a
+                } else {
+                    continue;
+                };
+                let Some(rect) = Rect::of_box(&o.bounds, view_proj).and_then(|r| r.intersect(&through)) else {
+                    continue;
+                };
+                let grown = match seen[next] {
+                    Some(old) if old.contains(&rect) => continue,
+                    Some(old) => old.union(&rect),
+                    None => rect,
+                };
+                seen[next] = Some(grown);
+                queue.push(next);
+            }
+        }
+        Some(seen[..outdoors].iter().map(Option::is_some).collect())
+    }
+}
+
+/// Whether `p` is inside `b` (faces included).
+fn contains(b: &Aabb, p: Vec3) -> bool {
+    p.cmpge(b.min).all() && p.cmple(b.max).all()
+}
+
+/// The openings of room `r`'s face across `axis` on its `outward` side (−1: the min
+/// face, +1: the max face), one per room (or outdoors) its open cells lead to.
+fn face_openings(
+    rooms: &[Aabb],
+    r: usize,
+    room: &Aabb,
+    axis: usize,
+    outward: f32,
+    blockers: &[(MeshHandle, Mat4, Aabb)],
+    assets: &crate::assets::Assets,
+) -> Vec<Opening> {
+    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+    let face = if outward > 0.0 { room.max[axis] } else { room.min[axis] };
+    // The slab the segments cross; only triangles in it can close a cell.
+    let mut slab = *room;
+    slab.min[axis] = face.min(face + outward * WALL_REACH) - INSIDE;
+    slab.max[axis] = face.max(face + outward * WALL_REACH) + INSIDE;
+    let mut triangles = Vec::new();
+    for (mesh, matrix, bounds) in blockers {
+        if !bounds.intersects(&slab) {
+            continue;
+        }
+        let data = assets.mesh(*mesh);
+        let p = |i: u32| matrix.transform_point3(Vec3::from(data.vertices[i as usize].position));
+        for t in data.indices.chunks_exact(3) {
+            let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+            let mut tb = Aabb::EMPTY;
+            for x in [a, b, c] {
+                tb.grow(x);
+            }
+            if tb.intersects(&slab) {
+                triangles.push(Blocker { a, b, c, bounds: tb });
+            }
+        }
+    }
+    let (su, sv) = (room.max[u] - room.min[u], room.max[v] - room.min[v]);
+    let (nu, nv) = (
+        (su / OPENING_GRID).ceil().max(1.0) as usize,
+        (sv / OPENING_GRID).ceil().max(1.0) as usize,
+    );
+    let (du, dv) = (su / nu as f32, sv / nv as f32);
+    // The rooms past this face within reach (each segment looks among these only).
+    let mut reach = slab;
+    reach.min[axis] -= INSIDE;
+    reach.max[axis] += INSIDE;
+    let near: Vec<(usize, Aabb)> = rooms
+        .iter()
+        .enumerate()
+        .filter(|(o, other)| *o != r && other.intersects(&reach))
+        .map(|(o, other)| (o, *other))
+        .collect();
+    let mut found: Vec<Opening> = Vec::new();
+    for i in 0..nu {
+        let pu = room.min[u] + (i as f32 + 0.5) * du;
+        // The triangles across this row of cells: each segment tests only these.
+        let row: Vec<&Blocker> = triangles
+            .iter()
+            .filter(|t| t.bounds.min[u] <= pu && pu <= t.bounds.max[u])
+            .collect();
+        for j in 0..nv {
+            let mut p = Vec3::ZERO;
+            p[u] = pu;
+            p[v] = room.min[v] + (j as f32 + 0.5) * dv;
+            // The segment crosses only the gap between this room and the nearest room
+            // past the face (or, with none within reach, the face itself): where walls
+            // and doors stand. Props inside either room never close an opening.
+            let (to, gap) = neighbour(&near, p, axis, face, outward);
+            let (mut inside, mut beyond) = (p, p);
+            inside[axis] = face - outward * INSIDE;
+            beyond[axis] = face + outward * (gap + INSIDE);
+            let pv = p[v];
+            let closed = row
+                .iter()
+                .filter(|t| t.bounds.min[v] <= pv && pv <= t.bounds.max[v])
+                .any(|t| segment_hits(inside, beyond, t));
+            if closed {
+                continue;
+            }
+            // The cell, on the face, as a box spanning the segment.
+            let mut cell = Aabb::EMPTY;
+            for (a, b) in [(-0.5, -0.5), (0.5, 0.5)] {
+                let mut c = p;
+                c[u] += a * du;
+                c[v] += b * dv;
+                c[axis] = face;
+                cell.grow(c);
+            }
+            cell.grow({
+                let mut c = cell.center();
+                c[axis] = beyond[axis];
+                c
+            });
+            match found.iter_mut().find(|o| o.to == to) {
+                Some(o) => o.bounds = o.bounds.union(&cell),
+                None => found.push(Opening {
+                    room: r,
+                    to,
+                    bounds: cell,
+                }),
+            }
+        }
+    }
+    // Each cell was judged at its centre: grow the openings by a cell, so an opening's
+    // edge between two cell centres is still inside.
+    for o in &mut found {
+        o.bounds.min[u] -= du;
+        o.bounds.max[u] += du;
+        o.bounds.min[v] -= dv;
+        o.bounds.max[v] += dv;
+    }
+    found
+}
+
+/// The room of `near` (the other rooms near the face) past point `p` on a room's face
+/// (at `face` across `axis`, `outward`), the first one a step out of the face enters
+/// within [`WALL_REACH`], and the gap to it; or outdoors, with no gap.
+fn neighbour(near: &[(usize, Aabb)], p: Vec3, axis: usize, face: f32, outward: f32) -> (Side, f32) {
+    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+    let mut best: Option<(usize, f32)> = None;
+    for &(o, other) in near {
+        let across = (other.min[u]..=other.max[u]).contains(&p[u]) && (other.min[v]..=other.max[v]).contains(&p[v]);
+        if !across {
+            continue;
+        }
+        // Where a step out of the face enters the other room, and leaves it.
+        let (enter, leave) = if outward > 0.0 {
+            (other.min[axis] - face, other.max[axis] - face)
+        } else {
+            (face - other.max[axis], face - other.min[axis])
+        };
+        if leave <= INSIDE || enter > WALL_REACH {
+            continue;
+        }
+        let gap = enter.max(0.0);
+        if best.is_none_or(|(_, g)| gap < g) {
+            best = Some((o, gap));
+        }
+    }
+    best.map_or((Side::Outdoors, 0.0), |(o, gap)| (Side::Room(o), gap))
+}
+
+/// A rectangle of normalised device coordinates, x and y in [−1, 1].
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Rect {
+    min: [f32; 2],
+    max: [f32; 2],
+}
+
+impl Rect {
+    const FULL: Rect = Rect {
+        min: [-1.0, -1.0],
+        max: [1.0, 1.0],
+    };
+
+    /// The screen rectangle of box `b` seen through `view_proj`: of its part past the
+    /// near plane (its corners there, and where its edges cross the plane), clamped to
+    /// the screen; None when no part is past the near plane or on screen.
+    fn of_box(b: &Aabb, view_proj: &Mat4) -> Option<Rect> {
+        let clip: Vec<Vec4> = b.corners().iter().map(|c| *view_proj * c.extend(1.0)).collect();
+        let mut points: Vec<Vec4> = clip.iter().copied().filter(|c| c.z >= 0.0).collect();
+        // Corner i's neighbours differ from it in one bit of its index (x, y, z).
+        for i in 0..8usize {
+            for bit in [1usize, 2, 4] {
+                let j = i | bit;
+                if j == i {
+                    continue;
+                }
+                let (a, c) = (clip[i], clip[j]);
+                if (a.z >= 0.0) != (c.z >= 0.0) {
+                    points.push(a + (c - a) * (a.z / (a.z - c.z)));
+                }
+            }
+        }
+        let mut r = Rect {
+            min: [f32::INFINITY; 2],
+            max: [f32::NEG_INFINITY; 2],
+        };
+        for c in &points {
+            if c.w <= 1e-6 {
+                // Past the near plane, w is at least the near distance; should a
+                // projection say otherwise, keep the whole screen rather than divide.
+                return Some(Rect::FULL);
+            }
+            for k in 0..2 {
+                let ndc = c[k] / c.w;
+                r.min[k] = r.min[k].min(ndc);
+                r.max[k] = r.max[k].max(ndc);
+            }
+        }
+        if points.is_empty() {
+            return None;
+        }
+        r.intersect(&Rect::FULL)
+    }
+
+    fn intersect(&self, o: &Rect) -> Option<Rect> {
+        let r = Rect {
+            min: [self.min[0].max(o.min[0]), self.min[1].max(o.min[1])],
+            max: [self.max[0].min(o.max[0]), self.max[1].min(o.max[1])],
+        };
+        (r.min[0] <= r.max[0] && r.min[1] <= r.max[1]).then_some(r)
+    }
+
+    fn union(&self, o: &Rect) -> Rect {
+        Rect {
+            min: [self.min[0].min(o.min[0]), self.min[1].min(o.min[1])],
+            max: [self.max[0].max(o.max[0]), self.max[1].max(o.max[1])],
+        }
+    }
+
+    fn contains(&self, o: &Rect) -> bool {
+        self.min[0] <= o.min[0] && self.min[1] <= o.min[1] && self.max[0] >= o.max[0] && self.max[1] >= o.max[1]
+    }
+}
