@@ -239,6 +239,9 @@ pub enum Compare {
     /// The scene's probes as they are (8 in the default scene), and merged into 2 that
     /// cover the same space: per-draw probe selection makes the count nearly free.
     Probes,
+    /// The generated levels of 1, 8 and 32 rooms with the camera seeing one room
+    /// (culling on), and 32 rooms with culling off: cost against the size of the world.
+    World,
 }
 
 /// `--help` for `--set`: every key from the settings table.

@@ -47,12 +47,18 @@ pub fn bench(args: BenchArgs) -> Result<()> {
 
     let mut frame_ms = Vec::with_capacity(args.frames as usize);
     let mut variants_in_use = 0;
+    // Draws per pass of the last frame (the bench's camera holds still or follows its
+    // path; the last frame stands for them).
+    let mut draws = Vec::new();
+    let mut draws_unneeded = 0;
     let mut cpu: BTreeMap<&'static str, Vec<f64>> = BTreeMap::new();
     let mut gpu_times: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     for frame in 0..args.warmup + args.frames {
         let (elapsed, times) = bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
         let timed = frame >= args.warmup;
         variants_in_use = times.variants_in_use;
+        draws = times.draws;
+        draws_unneeded = times.draws_unneeded;
         if timed {
             frame_ms.push(elapsed);
             for (pass, ms) in times.passes {
@@ -71,10 +77,12 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     let mut passes = serde_json::Map::new();
     for (name, mut values) in cpu {
         let gpu_median = gpu_times.get_mut(name).and_then(|v| median(v));
-        passes.insert(
-            name.to_string(),
-            serde_json::json!({ "gpu_ms_median": gpu_median, "cpu_ms_median": median(&mut values) }),
-        );
+        let mut pass = serde_json::json!({ "gpu_ms_median": gpu_median, "cpu_ms_median": median(&mut values) });
+        if let Some((_, counts)) = draws.iter().find(|(pass, _)| *pass == name) {
+            pass["draws_submitted"] = counts.submitted.into();
+            pass["draws_culled"] = counts.culled.into();
+        }
+        passes.insert(name.to_string(), pass);
     }
     let variants = renderer.shader_variant_stats();
     let (min, max) = frame_ms
@@ -91,6 +99,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         "frames": args.frames,
         "frame_ms": { "median": median(&mut frame_ms), "min": min, "max": max },
         "passes": passes,
+        "draws_unneeded": draws_unneeded,
         "shader_variants": {
             "in_use": variants_in_use,
             "pipelines_built": variants.pipelines,

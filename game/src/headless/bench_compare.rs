@@ -14,12 +14,71 @@ pub(super) struct BenchConfig {
     triangles: usize,
     scene: Scene,
     renderer: Renderer,
-    frame_ms: Vec<f64>,
-    gpu_ms: BTreeMap<String, Vec<f64>>,
-    /// Per pass, the median of `gpu_ms` (filled after the runs).
+    samples: Samples,
+    /// Per pass, the median of `samples.gpu_ms` (filled after the runs).
     gpu_median: BTreeMap<String, f64>,
-    shadow_bytes: Vec<u64>,
-    variants_in_use: usize,
+}
+
+/// What the timed frames of one configuration measured.
+#[derive(Default)]
+pub(super) struct Samples {
+    pub frame_ms: Vec<f64>,
+    pub cpu_ms: BTreeMap<&'static str, Vec<f64>>,
+    pub gpu_ms: BTreeMap<String, Vec<f64>>,
+    pub shadow_bytes: Vec<u64>,
+    /// The last frame's figures (draw counts, variants in use), timed or not.
+    pub last: engine::render::FrameCpuTimes,
+}
+
+/// A configuration that benchmark rounds render: its renderer, its scene, its samples.
+pub(super) trait RoundConfig {
+    fn parts(&mut self) -> (&mut Renderer, &mut Scene, &mut Samples);
+}
+
+impl RoundConfig for BenchConfig {
+    fn parts(&mut self) -> (&mut Renderer, &mut Scene, &mut Samples) {
+        (&mut self.renderer, &mut self.scene, &mut self.samples)
+    }
+}
+
+/// Renders `configs` in turn, round by round (`args.rounds` timed rounds of
+/// `args.frames` frames after a warm-up round: shader compilation on first draw), so
+/// machine noise hits them alike; each keeps its frames' samples.
+pub(super) fn run_rounds<C: RoundConfig>(
+    gpu: &Gpu,
+    target: &OffscreenTarget,
+    args: &BenchArgs,
+    configs: &mut [C],
+) -> Result<()> {
+    for round in 0..=args.rounds {
+        let (frames, timed) = if round == 0 {
+            (args.warmup.max(1), false)
+        } else {
+            (args.frames, true)
+        };
+        for c in configs.iter_mut() {
+            let (renderer, scene, samples) = c.parts();
+            for _ in 0..frames {
+                let (ms, cpu) = bench_frame(gpu, renderer, scene, args.camera.as_deref(), target)?;
+                if timed {
+                    samples.frame_ms.push(ms);
+                    samples.shadow_bytes.push(cpu.shadow_bytes);
+                    for (pass, t) in &cpu.passes {
+                        samples.cpu_ms.entry(pass).or_default().push(*t);
+                    }
+                }
+                samples.last = cpu;
+                while let Some(times) = renderer.take_gpu_times(gpu) {
+                    if timed {
+                        for (pass, t) in times {
+                            samples.gpu_ms.entry(pass).or_default().push(t);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// One configuration of a `--compare` run; it applies itself to the scene.
@@ -100,6 +159,8 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             ],
         ),
         crate::Compare::Probes => ("bench_probes.ron", &[BenchMode::AuthoredProbes, BenchMode::TwoProbes]),
+        // Several scenes, not several configurations of one: its own module.
+        crate::Compare::World => return super::bench_world::bench_world(args),
     };
     let path = match &args.scene {
         Some(path) => path.clone(),
@@ -112,7 +173,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
     let subdivisions: &[(u32, u32)] = match kind {
         crate::Compare::Shadows | crate::Compare::Reflections => &[(0, 1), (1, 4), (2, 16)],
         crate::Compare::Lc => &[(0, 1), (1, 4)],
-        crate::Compare::Probes => &[(0, 1)],
+        crate::Compare::Probes | crate::Compare::World => &[(0, 1)],
     };
     for &(level, subdivision) in subdivisions {
         for &mode in modes {
@@ -129,43 +190,21 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
                 triangles,
                 scene,
                 renderer,
-                frame_ms: Vec::new(),
-                gpu_ms: BTreeMap::new(),
+                samples: Samples::default(),
                 gpu_median: BTreeMap::new(),
-                shadow_bytes: Vec::new(),
-                variants_in_use: 0,
             });
         }
     }
-    for round in 0..=args.rounds {
-        // Round 0 warms up (shader compilation on first draw) and is not recorded.
-        let frames = if round == 0 { args.warmup.max(1) } else { args.frames };
-        for c in configs.iter_mut() {
-            for _ in 0..frames {
-                let (ms, cpu) = bench_frame(&gpu, &mut c.renderer, &mut c.scene, args.camera.as_deref(), &target)?;
-                if round > 0 {
-                    c.frame_ms.push(ms);
-                    c.shadow_bytes.push(cpu.shadow_bytes);
-                }
-                c.variants_in_use = cpu.variants_in_use;
-                while let Some(times) = c.renderer.take_gpu_times(&gpu) {
-                    if round > 0 {
-                        for (pass, t) in times {
-                            c.gpu_ms.entry(pass).or_default().push(t);
-                        }
-                    }
-                }
-            }
-        }
-    }
+    run_rounds(&gpu, &target, args, &mut configs)?;
 
     let mut rows = Vec::new();
     let mut medians = BTreeMap::new();
     for c in configs.iter_mut() {
-        let frame = median(&mut c.frame_ms).unwrap_or(f64::NAN);
-        let bytes = c.shadow_bytes.iter().copied().max().unwrap_or(0);
+        let frame = median(&mut c.samples.frame_ms).unwrap_or(f64::NAN);
+        let bytes = c.samples.shadow_bytes.iter().copied().max().unwrap_or(0);
         medians.insert((c.mode, c.subdivision), frame);
         c.gpu_median = c
+            .samples
             .gpu_ms
             .iter_mut()
             .filter_map(|(k, v)| median(v).map(|m| (k.clone(), m)))
@@ -192,9 +231,9 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
         );
         rows.push(serde_json::json!({
             "config": c.label, "mode": c.mode, "subdivision": c.subdivision, "static_triangles": c.triangles,
-            "frame_ms_median": frame, "frames": c.frame_ms.len(), "shadow_bytes_per_frame": bytes,
+            "frame_ms_median": frame, "frames": c.samples.frame_ms.len(), "shadow_bytes_per_frame": bytes,
             "gpu_ms_median": passes, "probes": probes,
-            "shader_variants": { "in_use": c.variants_in_use, "pipelines_built": variants.pipelines, "build_ms": variants.build_ms },
+            "shader_variants": { "in_use": c.samples.last.variants_in_use, "pipelines_built": variants.pipelines, "build_ms": variants.build_ms },
         }));
     }
     let ratio = |a: (&str, u32), b: (&str, u32)| medians[&a] / medians[&b];
@@ -244,6 +283,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             );
             put("lc+planar x16 / x1".into(), ratio(("lc+planar", 16), ("lc+planar", 1)));
         }
+        crate::Compare::World => {}
         crate::Compare::Probes => {
             put(
                 "all probes / 2 probes".into(),
@@ -262,14 +302,26 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             );
         }
     }
+    write_report(args, &gpu, Some(&path), rows, ratios)
+}
+
+/// Prints a comparison's ratios and writes its JSON report (`--json`): the adapter, the
+/// run's shape, each configuration's row, the ratios.
+pub(super) fn write_report(
+    args: &BenchArgs,
+    gpu: &Gpu,
+    scene: Option<&Path>,
+    rows: Vec<serde_json::Value>,
+    ratios: serde_json::Map<String, serde_json::Value>,
+) -> Result<()> {
     for (k, v) in &ratios {
-        println!("{k:<30} {:.3}", v.as_f64().unwrap_or(f64::NAN));
+        println!("{k:<40} {:.3}", v.as_f64().unwrap_or(f64::NAN));
     }
     let report = serde_json::json!({
-        "scene": path.display().to_string(),
+        "scene": scene.map(|p| p.display().to_string()),
         "adapter": gpu.info.name,
         "backend": format!("{:?}", gpu.info.backend),
-        "width": size.0, "height": size.1, "rounds": args.rounds, "frames_per_round": args.frames,
+        "width": args.width, "height": args.height, "rounds": args.rounds, "frames_per_round": args.frames,
         "configs": rows, "ratios": ratios,
     });
     if let Some(out) = &args.json {

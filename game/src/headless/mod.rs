@@ -1,11 +1,13 @@
 //! Headless commands: `render` (one frame to PNG), `bake` (the probes to KTX2, or one
 //! probe's cross with `--debug-probe`), `compare` (FLIP between two images) and `bench`
-//! (timed frames to JSON: `bench.rs`; its comparisons `bench_compare.rs`; the bake's
-//! benchmarks, re-bake and judgement, `bench_bake.rs`).
+//! (timed frames to JSON: `bench.rs`; its comparisons `bench_compare.rs`, the culling
+//! benchmark over generated levels `bench_world.rs`; the bake's benchmarks, re-bake and
+//! judgement, `bench_bake.rs`).
 
 mod bench;
 mod bench_bake;
 mod bench_compare;
+mod bench_world;
 
 pub use bench::bench;
 use bench::median;
