@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Writes assets/scenes/bench_world_N.ron for N = 1, 8 and 32: the culling benchmark's
-levels (`game bench --compare world`).
+levels (`game bench --compare world`), and assets/scenes/bench_crowd_4000.ron: the first
+room with 4000 small dynamic cubes in the camera's view (CPU cost per draw).
 
 A row of N rooms along +X, each 8 x 3 x 6 m inside, joined by doorways (1.2 x 2.2 m) in
 the walls between them. Each room has its own floor, ceiling and walls (so a room's
@@ -93,6 +94,28 @@ def room(i, n):
     return out
 
 
+def crowd():
+    """The one-room level with a 10 x 20 x 20 grid of 6 cm dynamic cubes before the camera."""
+    lines = scene(1).split("\n")
+    lines[:4] = [
+        "// The CPU cost per draw (written by assets/tools/make_bench_world.py; edit the script,",
+        "// not this file): the culling benchmark's one room with 4000 small dynamic cubes in the",
+        "// camera's view. `game bench assets/scenes/bench_crowd_4000.ron`.",
+    ]
+    end = lines.index("    ],")
+    cubes = []
+    for i in range(10):
+        for j in range(20):
+            for k in range(20):
+                x, y, z = 1.2 + 0.4 * i, 0.3 + 0.12 * j, 0.6 + 0.25 * k
+                cubes.append(
+                    f'        (name: "cube_{i}_{j}_{k}", mobility: Dynamic, transform: (translation: ({x:.2f}, {y:.2f}, {z:.2f}), '
+                    "scale: (0.06, 0.06, 0.06)), mesh: Some(Primitive(Cube)), "
+                    "material: Some((base_color: Some((0.8, 0.3, 0.2, 1.0))))),"
+                )
+    return "\n".join(lines[:end] + cubes + lines[end:])
+
+
 def scene(n):
     out = [
         f"// The culling benchmark, {n} room(s) (written by assets/tools/make_bench_world.py;",
@@ -120,15 +143,16 @@ def scene(n):
 def main():
     check = "--check" in sys.argv[1:]
     failed = False
-    for n in COUNTS:
-        text = scene(n)
+    files = [(path(n), scene(n)) for n in COUNTS]
+    files.append((os.path.join(SCENES, "bench_crowd_4000.ron"), crowd()))
+    for out, text in files:
         if check:
-            with open(path(n), encoding="utf-8") as f:
+            with open(out, encoding="utf-8") as f:
                 if f.read() != text:
-                    print(f"{path(n)} differs from what the script writes", file=sys.stderr)
+                    print(f"{out} differs from what the script writes", file=sys.stderr)
                     failed = True
             continue
-        with open(path(n), "w", encoding="utf-8") as f:
+        with open(out, "w", encoding="utf-8") as f:
             f.write(text)
     sys.exit(1 if failed else 0)
 

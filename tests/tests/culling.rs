@@ -286,3 +286,23 @@ fn a_room_behind_a_shut_door_is_culled_and_comes_back_when_it_opens() {
         "room culling changed the image (door open)"
     );
 }
+
+/// From each of Frost Hall's bake points, the six cube-face views (90°, the bake's own
+/// matrices): the camera's culling, rooms included, changes no pixel there either.
+#[test]
+fn culling_changes_nothing_seen_from_the_bake_points() {
+    let scene = Scene::load(&fixture("assets/scenes/default.ron")).unwrap();
+    let views: Vec<CameraView> = engine::render::scene_probes(&scene.world)
+        .iter()
+        .flat_map(|(_, probe)| {
+            let c = probe.bake_position;
+            (0..6).map(move |face| CameraView {
+                view: engine::render::probe_bake::face_view(face, c),
+                proj: engine::render::probe_bake::face_projection(),
+                position: c,
+            })
+        })
+        .collect();
+    let skipped = culled_images_match("bake_points", &scene, &views);
+    assert!(skipped.camera > 0, "culling culled nothing");
+}

@@ -51,7 +51,7 @@ use std::collections::HashMap;
 use tonemap::TonemapPass;
 use uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
 use variant::{FrameFeatures, FrameVariant};
-use visibility::{DrawCounts, FrameViews, ViewDraws};
+use visibility::{DrawCounts, FrameViews, RoomFilter, ViewDraws};
 use web_time::Instant;
 use wgpu_profiler::{GpuProfiler, GpuProfilerSettings};
 
@@ -413,14 +413,13 @@ impl Renderer {
         };
         let planned: Vec<ShadowView> = shadow_plan.iter().flatten().copied().collect();
         let culling = settings.culling.frustum.then_some(camera).flatten();
-        let (rooms_seen, rooms_unseen) = match culling.filter(|_| settings.culling.rooms) {
-            Some(camera) => self.room_visibility(world, assets, camera),
-            None => (Vec::new(), Vec::new()),
+        let rooms = match culling.filter(|_| Self::culls_rooms(settings)) {
+            Some(camera) => RoomFilter::new(self.room_graph(world, assets), camera.position, &camera.view_proj()),
+            None => RoomFilter::default(),
         };
         let views = FrameViews {
             camera: culling.map(|c| bounds::Frustum::from_view_proj(&c.view_proj())),
-            rooms_seen,
-            rooms_unseen,
+            rooms,
             mirror: mirrored
                 .filter(|_| culling.is_some())
                 .map(|m| bounds::Frustum::from_view_proj(&m.view_proj())),
@@ -512,15 +511,14 @@ impl Renderer {
         })
     }
 
-    /// The rooms `camera` may see and those it cannot (both empty when it stands in no
-    /// room). Rebuilds the rooms' openings when the static geometry or the probes changed
-    /// (a switched door).
-    fn room_visibility(
-        &mut self,
-        world: &World,
-        assets: &crate::assets::Assets,
-        camera: &CameraView,
-    ) -> (Vec<bounds::Aabb>, Vec<bounds::Aabb>) {
+    /// Whether views skip the rooms no opening in view leads to.
+    fn culls_rooms(settings: &RenderSettings) -> bool {
+        settings.culling.frustum && settings.culling.rooms
+    }
+
+    /// The level's rooms and their openings, rebuilt when the static geometry or the
+    /// probes changed (a switched door).
+    fn room_graph(&mut self, world: &World, assets: &crate::assets::Assets) -> &rooms::RoomGraph {
         let key = rooms::graph_key(world);
         if self.rooms.as_ref().is_none_or(|(k, _)| *k != key) {
             let start = Instant::now();
@@ -533,17 +531,7 @@ impl Renderer {
             );
             self.rooms = Some((key, graph));
         }
-        let (_, graph) = self.rooms.as_ref().expect("built above");
-        match graph.visible(camera.position, &camera.view_proj()) {
-            Some(visible) => {
-                let (mut seen, mut unseen) = (Vec::new(), Vec::new());
-                for (room, visible) in graph.rooms.iter().zip(visible) {
-                    if visible { &mut seen } else { &mut unseen }.push(*room);
-                }
-                (seen, unseen)
-            }
-            None => (Vec::new(), Vec::new()),
-        }
+        &self.rooms.as_ref().expect("built above").1
     }
 
     /// Renders one frame of `world` from `camera` into `output`. This function is the
@@ -806,7 +794,9 @@ impl Renderer {
     }
 
     /// What a bake into atlas slot `slot` draws (`BakeInputs::gather`, which the bake
-    /// key hashes too), uploaded.
+    /// key hashes too), uploaded. (Its faces cull by their frustums only: which rooms a
+    /// face skips would depend on other probes' proxy boxes, which its bake key does not
+    /// hash.)
     fn bake_inputs(&mut self, gpu: &Gpu, world: &World, assets: &crate::assets::Assets, slot: u32) -> BakeInputs {
         if world.query::<&Light>().iter().count() > MAX_LIGHTS && !self.warned_lights {
             log::warn!("more than {MAX_LIGHTS} lights in the scene; only the first {MAX_LIGHTS} are used");

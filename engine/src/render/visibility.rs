@@ -10,7 +10,9 @@
 //! All tests are conservative: a box is culled only when it lies wholly outside one plane.
 
 use super::gpu_scene::DrawItem;
+use super::rooms::RoomGraph;
 use crate::bounds::{Aabb, Frustum};
+use glam::Mat4;
 use glam::Vec3;
 
 /// How many draws a view submitted and how many its culling skipped (draws that its pass
@@ -115,6 +117,35 @@ impl ShadowReach {
     }
 }
 
+/// The rooms one view may see, from a walk through the rooms' openings (`rooms.rs`).
+/// The default keeps everything.
+#[derive(Clone, Debug, Default)]
+pub struct RoomFilter {
+    seen: Vec<Aabb>,
+    unseen: Vec<Aabb>,
+}
+
+impl RoomFilter {
+    /// The rooms of `graph` a view from `eye` through `view_proj` may see; everything
+    /// when the eye stands in no room.
+    pub fn new(graph: &RoomGraph, eye: Vec3, view_proj: &Mat4) -> Self {
+        let Some(visible) = graph.visible(eye, view_proj) else {
+            return RoomFilter::default();
+        };
+        let mut filter = RoomFilter::default();
+        for (room, visible) in graph.rooms.iter().zip(visible) {
+            if visible { &mut filter.seen } else { &mut filter.unseen }.push(*room);
+        }
+        filter
+    }
+
+    /// Whether a draw bounded by `b` may be seen: it touches a room the view may see, or
+    /// none it cannot (outdoors, or in no room).
+    pub fn keeps(&self, b: &Aabb) -> bool {
+        self.seen.iter().any(|r| r.intersects(b)) || !self.unseen.iter().any(|r| r.intersects(b))
+    }
+}
+
 /// One shadow map's view for culling: its own frustum and where its shadows go.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShadowCulling {
@@ -131,10 +162,8 @@ pub struct ShadowCulling {
 #[derive(Clone, Debug, Default)]
 pub struct FrameViews {
     pub camera: Option<Frustum>,
-    /// The rooms the camera may see and those it cannot (`rooms.rs`; both empty without
-    /// room culling).
-    pub rooms_seen: Vec<Aabb>,
-    pub rooms_unseen: Vec<Aabb>,
+    /// The rooms the camera may see (`rooms.rs`; everything without room culling).
+    pub rooms: RoomFilter,
     /// The planar mirror's view, when a planar reflection is drawn.
     pub mirror: Option<Frustum>,
     pub shadows: Vec<ShadowCulling>,
@@ -144,8 +173,7 @@ impl FrameViews {
     /// Whether the camera's view sees `b`: in its frustum, and in a room it may see or in
     /// none it cannot (a draw outdoors, or in no room, is never skipped by rooms).
     pub fn camera_sees(&self, b: &Aabb) -> bool {
-        self.camera.as_ref().is_none_or(|f| f.intersects(b))
-            && (self.rooms_seen.iter().any(|r| r.intersects(b)) || !self.rooms_unseen.iter().any(|r| r.intersects(b)))
+        self.camera.as_ref().is_none_or(|f| f.intersects(b)) && self.rooms.keeps(b)
     }
 
     /// Whether the mirror's view sees `b` (false when there is no mirror view).
@@ -174,7 +202,6 @@ impl FrameViews {
 mod tests {
     use super::*;
     use crate::bounds::test_views::unit_box_at;
-    use glam::Mat4;
 
     fn camera() -> Frustum {
         crate::bounds::test_views::camera(20.0)
