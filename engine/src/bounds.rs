@@ -42,6 +42,14 @@ impl Aabb {
             max: self.max + Vec3::splat(margin),
         }
     }
+    /// The box both boxes hold (empty when they do not overlap).
+    pub fn intersection(&self, other: &Aabb) -> Aabb {
+        Aabb {
+            min: self.min.max(other.min),
+            max: self.max.min(other.max),
+        }
+    }
+
     /// Whether the boxes overlap (touching counts).
     pub fn intersects(&self, other: &Aabb) -> bool {
         !self.is_empty() && !other.is_empty() && self.min.cmple(other.max).all() && other.min.cmple(self.max).all()
@@ -89,6 +97,21 @@ pub struct Frustum {
 }
 
 impl Frustum {
+    /// The bounds of the volume `view_proj` sees: its eight clip-volume corners brought
+    /// back to world space.
+    pub fn bounds_of(view_proj: &Mat4) -> Aabb {
+        let inverse = view_proj.inverse();
+        let mut out = Aabb::EMPTY;
+        for x in [-1.0, 1.0] {
+            for y in [-1.0, 1.0] {
+                for z in [0.0, 1.0] {
+                    out.grow(inverse.project_point3(Vec3::new(x, y, z)));
+                }
+            }
+        }
+        out
+    }
+
     /// The frustum of `view_proj` (any projection: perspective, orthographic, or oblique
     /// like the planar mirror's, whose near plane is the mirror). Planes come from the
     /// matrix's rows (Gribb and Hartmann): −w ≤ x, y ≤ w and 0 ≤ z ≤ w.

@@ -405,18 +405,25 @@ impl Renderer {
         let mirrored = camera
             .zip(reflector.as_ref())
             .map(|(c, (_, plane))| planar_reflection::mirrored_view(c, plane));
-        let shadow_plan = if settings.shadows.maps_on() {
-            self.shadow_maps
-                .plan(&lights, &crate::scene::world_bounds(world, assets), settings)
-        } else {
-            Vec::new()
-        };
-        let planned: Vec<ShadowView> = shadow_plan.iter().flatten().copied().collect();
         let culling = settings.culling.frustum.then_some(camera).flatten();
         let rooms = match culling.filter(|_| Self::culls_rooms(settings)) {
             Some(camera) => RoomFilter::new(self.room_graph(world, assets), camera.position, &camera.view_proj()),
             None => RoomFilter::default(),
         };
+        let shadow_plan = if settings.shadows.maps_on() {
+            // Directional maps cover what the views see.
+            let receivers = camera.filter(|_| settings.shadows.fit_view).map(|c| {
+                let views: Vec<Mat4> = std::iter::once(c.view_proj())
+                    .chain(mirrored.map(|m| m.view_proj()))
+                    .collect();
+                visibility::seen_receivers(world, &views)
+            });
+            let scene = crate::scene::world_bounds(world, assets);
+            self.shadow_maps.plan(&lights, &scene, receivers.as_ref(), settings)
+        } else {
+            Vec::new()
+        };
+        let planned: Vec<ShadowView> = shadow_plan.iter().flatten().copied().collect();
         let views = FrameViews {
             camera: culling.map(|c| bounds::Frustum::from_view_proj(&c.view_proj())),
             rooms,

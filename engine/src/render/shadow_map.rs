@@ -4,8 +4,9 @@
 //!
 //! Inputs: the prepared draws and, per map, the casters it submits (interior objects, or
 //! everything in `shadows.mode = shadowmap`, culled by `visibility.rs` to those whose
-//! shadow can be seen), the lights, the bounds of the scene (a directional light's
-//! orthographic frustum is fitted to them). Output: the depth array and the uniforms the
+//! shadow can be seen), the lights, the bounds of the scene and of what the views see (a
+//! directional light's orthographic frustum is fitted to the seen receivers and the
+//! casters toward the light, or to the scene with `shadows.fit_view` off). Output: the depth array and the uniforms the
 //! forward pass samples it with (PCF, normal offset, slope-scaled raster bias). Shader:
 //! `shaders/shadow_map.wgsl`; lookups in `shaders/common/shadows.wgsl`.
 
@@ -48,11 +49,14 @@ impl ShadowView {
     }
 }
 
-/// The view-projection of a shadow-casting light, or None for point lights.
+/// The view-projection of a shadow-casting light, or None for point lights. A
+/// directional light's orthographic box covers `receivers` (what the views see, when
+/// given and not empty) and every caster between them and the light, else the scene.
 pub fn light_view_proj(
     light: &Light,
     global: &GlobalTransform,
     scene_bounds: &Aabb,
+    receivers: Option<&Aabb>,
     map_size: u32,
 ) -> Option<ShadowView> {
     let dir = global.forward();
@@ -67,11 +71,18 @@ pub fn light_view_proj(
             let eye = center - dir * (radius * 2.0);
             let view = glam::camera::rh::view::look_to_mat4(eye, dir, up);
             // Fit the orthographic box to the bounds as the light sees them.
-            let mut light_space = Aabb::EMPTY;
-            for c in scene_bounds.corners() {
-                light_space.grow(view.transform_point3(c));
-            }
-            let (min, max) = (light_space.min, light_space.max);
+            let light_space = |b: &Aabb| {
+                let mut out = Aabb::EMPTY;
+                for c in b.corners() {
+                    out.grow(view.transform_point3(c));
+                }
+                out
+            };
+            let scene = light_space(scene_bounds);
+            let (min, max) = match receivers.filter(|r| !r.is_empty()) {
+                Some(r) => fitted_box(&light_space(r), &scene, map_size),
+                None => (scene.min, scene.max),
+            };
             let proj = glam::camera::rh::proj::directx::orthographic(min.x, max.x, min.y, max.y, -max.z, -min.z);
             let texel_world = (max.x - min.x).max(max.y - min.y) / map_size as f32;
             Some(ShadowView {
@@ -100,6 +111,24 @@ pub fn light_view_proj(
         }
         LightKind::Point { .. } => None,
     }
+}
+
+/// The light-space box of a map fitted to the receivers `r` (light space, `scene` the
+/// scene's): across the light, `r`'s footprint and a texel, its size rounded up to an
+/// eighth of an octave and its centre snapped to whole texels (the map keeps still while the camera
+/// moves a little: no shimmering edges); along the light, from the scene's side nearest
+/// the light (every caster that can shadow `r`) to `r`'s far side.
+fn fitted_box(r: &Aabb, scene: &Aabb, map_size: u32) -> (Vec3, Vec3) {
+    let half = ((r.max.x - r.min.x).max(r.max.y - r.min.y) * 0.5).max(1e-3);
+    let step = 2f32.powf(half.log2().floor()) / 8.0;
+    // A texel more on each side: snapping the centre moves it by at most half of one.
+    let half = (half / step).ceil() * step * map_size as f32 / (map_size as f32 - 2.0);
+    let texel = 2.0 * half / map_size as f32;
+    let centre = ((r.min + r.max) * 0.5 / texel).round() * texel;
+    (
+        Vec3::new(centre.x - half, centre.y - half, r.min.z),
+        Vec3::new(centre.x + half, centre.y + half, scene.max.z),
+    )
 }
 
 pub struct ShadowMapPass {
@@ -205,12 +234,14 @@ impl ShadowMapPass {
         })
     }
 
-    /// Picks the shadowed lights (directional and spot, first four) and their matrices.
-    /// Returns, per light in order, its shadow view if it has one.
+    /// Picks the shadowed lights (directional and spot, first four) and their matrices
+    /// (directional ones fitted to `receivers` when given). Returns, per light in order,
+    /// its shadow view if it has one.
     pub fn plan(
         &self,
         lights: &[(Light, GlobalTransform)],
         bounds: &Aabb,
+        receivers: Option<&Aabb>,
         settings: &RenderSettings,
     ) -> Vec<Option<ShadowView>> {
         let mut next = 0u32;
@@ -220,7 +251,7 @@ impl ShadowMapPass {
                 if next as usize >= MAX_SHADOW_MAPS {
                     return None;
                 }
-                let mut view = light_view_proj(light, global, bounds, settings.shadows.map_size)?;
+                let mut view = light_view_proj(light, global, bounds, receivers, settings.shadows.map_size)?;
                 view.layer = next;
                 next += 1;
                 Some(view)
@@ -287,5 +318,45 @@ impl ShadowMapPass {
             ctx.end_query(encoder, query);
         }
         views.len() as u64 * size as u64 * size as u64 * SHADOW_FORMAT.block_copy_size(None).unwrap_or(4) as u64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fitted_map_covers_its_receivers_and_moves_by_whole_texels() {
+        let scene = Aabb {
+            min: Vec3::new(-50.0, -50.0, -100.0),
+            max: Vec3::new(50.0, 50.0, -1.0),
+        };
+        let receivers = Aabb {
+            min: Vec3::new(1.0, 2.0, -30.0),
+            max: Vec3::new(5.0, 4.5, -20.0),
+        };
+        let (min, max) = fitted_box(&receivers, &scene, 1024);
+        assert!(min.x <= receivers.min.x && min.y <= receivers.min.y);
+        assert!(max.x >= receivers.max.x && max.y >= receivers.max.y);
+        // From the receivers' far side to the scene's side nearest the light.
+        assert_eq!((min.z, max.z), (receivers.min.z, scene.max.z));
+        // Far tighter than the scene's 100 m.
+        assert!(max.x - min.x < 6.0, "{min} {max}");
+        let texel = (max.x - min.x) / 1024.0;
+        for k in 1..20 {
+            let shift = Vec3::X * (k as f32 * 0.13 * texel);
+            let moved = Aabb {
+                min: receivers.min + shift,
+                max: receivers.max + shift,
+            };
+            let (min2, max2) = fitted_box(&moved, &scene, 1024);
+            assert!(
+                ((max2.x - min2.x) - (max.x - min.x)).abs() < 1e-5,
+                "the size keeps still"
+            );
+            let texels = (min2.x - min.x) / texel;
+            assert!((texels - texels.round()).abs() < 1e-2, "moved by {texels} texels");
+            assert!(min2.x <= moved.min.x && max2.x >= moved.max.x);
+        }
     }
 }

@@ -146,6 +146,30 @@ impl RoomFilter {
     }
 }
 
+/// The bounds of what the views `view_projs` (the camera's, the mirror's) see of the
+/// world's draws: each draw's box in a view's frustum, cut to the bounds of that view's
+/// volume. What a shadow map fitted to the view must cover. (Frustums only, culling on or
+/// off, so the fit and the picture do not change with culling.)
+pub fn seen_receivers(world: &hecs::World, view_projs: &[Mat4]) -> Aabb {
+    let views: Vec<(Frustum, Aabb)> = view_projs
+        .iter()
+        .map(|vp| (Frustum::from_view_proj(vp), Frustum::bounds_of(vp)))
+        .collect();
+    let mut out = Aabb::EMPTY;
+    for bounds in world
+        .query::<&crate::components::DrawBounds>()
+        .without::<&crate::components::Hidden>()
+        .iter()
+    {
+        for (frustum, volume) in &views {
+            if frustum.intersects(&bounds.world) {
+                out = out.union(&bounds.world.intersection(volume));
+            }
+        }
+    }
+    out
+}
+
 /// One shadow map's view for culling: its own frustum and where its shadows go.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShadowCulling {

@@ -94,6 +94,10 @@ pub struct ShadowSettings {
     pub map_size: u32,
     /// PCF kernel edge in taps (1 = a single comparison).
     pub pcf: u32,
+    /// A directional light's map covers what the camera and the mirror see (with the
+    /// casters between them and the light), not the whole scene: its texel density
+    /// follows the view.
+    pub fit_view: bool,
 }
 
 impl Default for ShadowSettings {
@@ -102,6 +106,7 @@ impl Default for ShadowSettings {
             mode: ShadowMode::Lc,
             map_size: 1024,
             pcf: 3,
+            fit_view: true,
         }
     }
 }

@@ -209,6 +209,14 @@ pub static SETTINGS: &[Setting] = &[
         shown: EDITOR,
     },
     Setting {
+        key: "shadows.fit_view",
+        values: "true | false",
+        help: "a directional light's shadow map covers what the view sees, not the whole scene",
+        label: "fit shadows to view",
+        kind: flag!(|s| s.shadows.fit_view),
+        shown: NOWHERE,
+    },
+    Setting {
         key: "shadows.pcf",
         values: "odd number in 1..=9",
         help: "PCF kernel edge in taps (1: a single comparison)",
