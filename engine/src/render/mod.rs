@@ -412,13 +412,13 @@ impl Renderer {
         };
         let shadow_plan = if settings.shadows.maps_on() {
             // Directional maps cover what the views see.
+            let scene = crate::scene::world_bounds(world, assets);
             let receivers = camera.filter(|_| settings.shadows.fit_view).map(|c| {
                 let views: Vec<Mat4> = std::iter::once(c.view_proj())
                     .chain(mirrored.map(|m| m.view_proj()))
                     .collect();
-                visibility::seen_receivers(world, &views)
+                visibility::seen_part(&scene, &views)
             });
-            let scene = crate::scene::world_bounds(world, assets);
             self.shadow_maps.plan(&lights, &scene, receivers.as_ref(), settings)
         } else {
             Vec::new()

@@ -146,28 +146,16 @@ impl RoomFilter {
     }
 }
 
-/// The bounds of what the views `view_projs` (the camera's, the mirror's) see of the
-/// world's draws: each draw's box in a view's frustum, cut to the bounds of that view's
-/// volume. What a shadow map fitted to the view must cover. (Frustums only, culling on or
+/// The part of `scene` (the scene's bounds) the views `view_projs` (the camera's, the
+/// mirror's) can see: the scene cut to the bounds of each view's volume. What a shadow
+/// map fitted to the view must cover. (No per-draw work, and the same with culling on or
 /// off, so the fit and the picture do not change with culling.)
-pub fn seen_receivers(world: &hecs::World, view_projs: &[Mat4]) -> Aabb {
-    let views: Vec<(Frustum, Aabb)> = view_projs
+pub fn seen_part(scene: &Aabb, view_projs: &[Mat4]) -> Aabb {
+    view_projs
         .iter()
-        .map(|vp| (Frustum::from_view_proj(vp), Frustum::bounds_of(vp)))
-        .collect();
-    let mut out = Aabb::EMPTY;
-    for bounds in world
-        .query::<&crate::components::DrawBounds>()
-        .without::<&crate::components::Hidden>()
-        .iter()
-    {
-        for (frustum, volume) in &views {
-            if frustum.intersects(&bounds.world) {
-                out = out.union(&bounds.world.intersection(volume));
-            }
-        }
-    }
-    out
+        .map(|vp| scene.intersection(&Frustum::bounds_of(vp)))
+        .filter(|b| !b.is_empty())
+        .fold(Aabb::EMPTY, |out, b| out.union(&b))
 }
 
 /// One shadow map's view for culling: its own frustum and where its shadows go.
@@ -210,8 +198,11 @@ impl FrameViews {
     pub fn shadow_needs(&self, shadow: &ShadowCulling, b: &Aabb) -> bool {
         let Some(camera) = &self.camera else { return true };
         let b = &b.grown(shadow.margin);
+        // A caster the camera sees is kept without sweeping its shadow (most casters in
+        // a busy view: one box test instead of sixteen points per plane).
         shadow.frustum.intersects(b)
-            && (shadow.reach.may_shadow(b, camera)
+            && (camera.intersects(b)
+                || shadow.reach.may_shadow(b, camera)
                 || self.mirror.as_ref().is_some_and(|m| shadow.reach.may_shadow(b, m)))
     }
 

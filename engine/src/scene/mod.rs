@@ -194,12 +194,17 @@ pub use crate::hierarchy::with_descendants;
 /// World bounds of every mesh entity (a directional light's shadow frustum covers them).
 pub fn world_bounds(world: &World, assets: &crate::assets::Assets) -> crate::assets::Aabb {
     let mut out = crate::assets::Aabb::EMPTY;
-    for (mesh, global) in world
-        .query::<(&MeshHandle, &GlobalTransform)>()
+    for (mesh, global, placed) in world
+        .query::<(&MeshHandle, &GlobalTransform, Option<&crate::components::DrawBounds>)>()
         .without::<&crate::components::Hidden>()
         .iter()
     {
-        out = out.union(&assets.mesh(*mesh).bounds.transformed(&global.0));
+        // The transform system keeps the world box; entities spawned without one get it here.
+        let bounds = match placed {
+            Some(b) => b.world,
+            None => assets.mesh(*mesh).bounds.transformed(&global.0),
+        };
+        out = out.union(&bounds);
     }
     out
 }
