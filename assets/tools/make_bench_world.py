@@ -6,7 +6,8 @@ room with 4000 small dynamic cubes in the camera's view (CPU cost per draw).
 A row of N rooms along +X, each 8 x 3 x 6 m inside, joined by doorways (1.2 x 2.2 m) in
 the walls between them. Each room has its own floor, ceiling and walls (so a room's
 draws are its own), a window in its north wall, two pillars, a crate and a mirror sphere
-(4k triangles, most of a room's ~4.2k), and its own probe whose boxes are the room. A
+(4k triangles, most of a room's ~4.2k), and its own probe whose boxes are the room's
+inner surfaces (the walls between rooms stand across the boundaries, 0.2 m thick). A
 sun lights them all, its light leaning toward +X so that no room's shadows fall into the
 rooms before it. The camera `main` stands in the first room looking at its end wall
 (x = 0): it sees one room of N, and a frame that costs more with N pays for rooms
@@ -88,7 +89,7 @@ def room(i, n):
         "mesh: Some(Primitive(Sphere)), material: Some((base_color: Some((0.95, 0.95, 0.95, 1.0)), "
         "metallic: Some(1.0), roughness: Some(0.05))), shadow_role: Some(Interior)),",
         f'        (name: "{r}_probe", transform: (translation: ({mid:.2f}, {HEIGHT / 2:.2f}, {DEPTH / 2:.2f}), '
-        f"scale: ({LENGTH:.2f}, {HEIGHT:.2f}, {DEPTH:.2f})), probe: Some((resolution: 64, "
+        f"scale: ({LENGTH - WALL:.2f}, {HEIGHT:.2f}, {DEPTH:.2f})), probe: Some((resolution: 64, "
         f"bake_point: Some(({mid:.2f}, 1.5, {DEPTH / 2 + 1.0:.2f})), blend_margin: 0.2))),",
     ]
     return out
