@@ -344,8 +344,8 @@ impl Renderer {
 
     /// Builds, before the first frame, the pipelines the scene's draws need with the
     /// current settings (in the camera view and the planar reflection), so the first
-    /// frames do not stall on shader compilation. Later frames build what a changed
-    /// setting or material needs, once.
+    /// frames do not stall on shader compilation, and (with room culling) the rooms'
+    /// openings. Later frames build what a changed setting or material needs, once.
     pub fn prepare_variants(
         &mut self,
         gpu: &Gpu,
@@ -356,6 +356,10 @@ impl Renderer {
         // The extract step builds the camera view's; the mirrored view's follow, for every
         // draw the mirror could show from some camera.
         let inputs = self.extract(gpu, world, assets, settings, None)?;
+        // The rooms' openings too, so the first frame does not pay for finding them.
+        if Self::culls_rooms(settings) {
+            self.room_graph(world, assets);
+        }
         if inputs.reflector.is_some() {
             let mirrored = PlanarReflectionPass::frame_variant(inputs.frame);
             self.planar.forward_mut().prepare_variants(

@@ -4,7 +4,7 @@
 //! cannot reach anything the camera or the mirror sees.
 //!
 //! Inputs: the draws (their world bounds, kept by the transform system), the views'
-//! matrices, `culling.frustum`. Output: per view, the indices of the draws it submits and
+//! matrices, the rooms the camera may see (`rooms.rs`), `culling.frustum`. Output: per view, the indices of the draws it submits and
 //! how many its culling skipped ([`ViewDraws`]); for the frame, whether a draw is needed
 //! by any view at all (one no view needs gets no uniforms written: [`FrameViews::needs`]).
 //! All tests are conservative: a box is culled only when it lies wholly outside one plane.
