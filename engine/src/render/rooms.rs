@@ -1,13 +1,14 @@
 //! Rooms and the openings between them, for culling what the camera cannot see through
 //! any opening. An indoor level already knows its rooms: each probe's proxy box is one,
 //! fitted to the room's walls for local correction (influence boxes overlap for
-//! blending, so they do not find walls). [`RoomGraph::build`] finds the openings of every room's six faces by casting
-//! short segments through each face, on a grid of [`OPENING_GRID`] spacing, against the
-//! static, opaque, visible geometry. A segment crosses only the gap between the room and
-//! the room past the face (where walls and doors stand, not props); one that gets
-//! through is an opening cell, leading into that room, or outdoors. [`RoomGraph::visible`] walks
-//! the graph from the room(s) the camera stands in, through the openings its view sees,
-//! narrowing the view to each opening's screen rectangle as it goes (portal culling).
+//! blending, so they do not find walls). [`RoomGraph::build`] finds the openings of
+//! every room's six faces by casting short segments through each face, on a grid of
+//! [`OPENING_GRID`] spacing, against the static, opaque, visible geometry. A segment
+//! crosses only the gap between the room and the room past the face (where walls and
+//! doors stand, not props); one that gets through is an opening cell, leading into that
+//! room, or outdoors. [`RoomGraph::visible`] walks the graph from the room(s) the camera
+//! stands in, through the openings its view sees, narrowing the view to each opening's
+//! screen rectangle as it goes (portal culling).
 //!
 //! Inputs: the world (probes, static mesh entities with their bounds and materials), the
 //! assets (triangles), the camera. Output: the openings; per frame, which rooms may be

@@ -1,19 +1,20 @@
 //! Visibility: which of the frame's draws each view submits. Every view (the camera with
 //! its depth prepass, the planar mirror's oblique view, each shadow map, each bake face)
-//! draws only what its frustum can see; a shadow map also skips the casters whose shadow
-//! cannot reach anything the camera or the mirror sees.
+//! draws only what its frustum can see; the camera also skips rooms no opening in view
+//! leads to, and a shadow map the casters whose shadow cannot reach anything the camera
+//! or the mirror sees. Also the part of the scene a view-fitted shadow map must cover.
 //!
 //! Inputs: the draws (their world bounds, kept by the transform system), the views'
-//! matrices, the rooms the camera may see (`rooms.rs`), `culling.frustum`. Output: per view, the indices of the draws it submits and
-//! how many its culling skipped ([`ViewDraws`]); for the frame, whether a draw is needed
-//! by any view at all (one no view needs gets no uniforms written: [`FrameViews::needs`]).
-//! All tests are conservative: a box is culled only when it lies wholly outside one plane.
+//! matrices, the rooms the camera may see (`rooms.rs`). Output: per view, the indices of
+//! the draws it submits and how many its culling skipped ([`ViewDraws`]); for the frame,
+//! whether a draw is needed by any view at all (one no view needs gets no uniforms
+//! written: [`FrameViews::needs`]). All tests are conservative: a box is culled only when
+//! it lies wholly outside one plane.
 
 use super::gpu_scene::DrawItem;
 use super::rooms::RoomGraph;
 use crate::bounds::{Aabb, Frustum};
-use glam::Mat4;
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 
 /// How many draws a view submitted and how many its culling skipped (draws that its pass
 /// leaves out by choice, like the mirror itself in the mirror's view, are in neither).
@@ -169,8 +170,8 @@ pub struct ShadowCulling {
     pub margin: f32,
 }
 
-/// The frame's views as culling sees them. `None` frustums keep everything (culling off,
-/// or a frame prepared without a camera: shader variants for every draw).
+/// The frame's views as culling sees them. No camera frustum keeps everything (culling
+/// off, or a frame prepared without a camera: shader variants for every draw).
 #[derive(Clone, Debug, Default)]
 pub struct FrameViews {
     pub camera: Option<Frustum>,
