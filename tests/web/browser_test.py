@@ -105,14 +105,18 @@ def touch_controls(p):
     page.wait_for_function("window.lcPlayer !== undefined", timeout=600_000)
     cdp = context.new_cdp_session(page)
     # Wait until the player has settled from the camera's height onto the floor (it may
-    # slide a little doing so) before measuring what the touches do.
+    # slide a little doing so) before measuring what the touches do. Settled means the
+    # same position over three reads 600 ms apart: on a slow software GPU a frame can take
+    # longer than one interval, so two equal reads alone may have no frame between them.
     before = page.evaluate("window.lcPlayer")
-    for _ in range(40):
-        page.wait_for_timeout(400)
+    still = 0
+    for _ in range(60):
+        page.wait_for_timeout(600)
         now = page.evaluate("window.lcPlayer")
-        if now["position"] == before["position"]:
-            break
+        still = still + 1 if now["position"] == before["position"] else 0
         before = now
+        if still >= 2:
+            break
     # A drag on the right half looks (to the right).
     touch(cdp, "touchStart", [(450, 180)])
     for step in range(1, 9):
