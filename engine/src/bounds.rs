@@ -50,6 +50,11 @@ impl Aabb {
         }
     }
 
+    /// Whether `p` is inside the box (faces included).
+    pub fn contains(&self, p: Vec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+
     /// Whether the boxes overlap (touching counts).
     pub fn intersects(&self, other: &Aabb) -> bool {
         !self.is_empty() && !other.is_empty() && self.min.cmple(other.max).all() && other.min.cmple(self.max).all()

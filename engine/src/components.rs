@@ -122,6 +122,12 @@ impl DrawBounds {
     pub fn place(&mut self, global: &Mat4) {
         self.world = self.local.transformed(global);
     }
+
+    /// The world box of a mesh entity: the one its `DrawBounds` keeps, or (an entity
+    /// spawned without one, by hand) its mesh's box `mesh_box` placed by `global`.
+    pub fn world_of(kept: Option<&DrawBounds>, mesh_box: &crate::bounds::Aabb, global: &Mat4) -> crate::bounds::Aabb {
+        kept.map_or_else(|| mesh_box.transformed(global), |b| b.world)
+    }
 }
 
 /// Index of a texture in [`crate::assets::Assets::textures`].

@@ -297,11 +297,7 @@ pub fn draw_list(
         .without::<&Hidden>()
         .iter()
     {
-        // Entities spawned without bounds (by hand, in tests) get them here.
-        let bounds = match placed {
-            Some(b) => b.world,
-            None => assets.mesh(*mesh).bounds.transformed(&global.0),
-        };
+        let bounds = DrawBounds::world_of(placed, &assets.mesh(*mesh).bounds, &global.0);
         let mobility = mobility.copied().unwrap_or_default();
         let shadow_role = ShadowRole::of(mobility, role.copied());
         let candidate = DrawCandidate {

@@ -148,6 +148,17 @@ struct FrameInputs {
     frame: FrameVariant,
 }
 
+/// Draws no view of a frame needed (left out of its draw list before their uniforms),
+/// counted as culled by the views that would have drawn them.
+#[derive(Default)]
+struct Unneeded {
+    all: u32,
+    /// Of them, shadow casters (each shadow map would have drawn them).
+    casters: u32,
+    /// Of them, draws the mirror's pass would have drawn.
+    mirrored: u32,
+}
+
 impl FrameInputs {
     /// What each scene-drawing pass submits and culls, in frame order.
     fn draw_counts(&self) -> Vec<(&'static str, DrawCounts)> {
@@ -447,8 +458,7 @@ impl Renderer {
         // Whether anything casts at all (culled or not): a frame whose casters are all
         // out of sight keeps its shadow maps, so its variants do not change.
         let mut any_caster = false;
-        // Draws no view needs, all, those that cast, those the mirror would have drawn.
-        let mut unneeded = [0u32; 3];
+        let mut unneeded = Unneeded::default();
         let draws = self.scene.prepare(
             device,
             queue,
@@ -461,9 +471,9 @@ impl Renderer {
                 any_caster |= caster;
                 let needed = views.needs(&d.bounds, caster && !planned.is_empty());
                 if !needed {
-                    unneeded[0] += 1;
-                    unneeded[1] += u32::from(caster);
-                    unneeded[2] += u32::from(mirrored.is_some() && mirror_selects(d.planar, d.mobility));
+                    unneeded.all += 1;
+                    unneeded.casters += u32::from(caster);
+                    unneeded.mirrored += u32::from(mirrored.is_some() && mirror_selects(d.planar, d.mobility));
                 }
                 needed
             },
@@ -491,27 +501,30 @@ impl Renderer {
                     |d| casts(d.shadow_role),
                     |d| views.shadows.get(i).is_none_or(|s| views.shadow_needs(s, &d.bounds)),
                 );
-                casters.add_culled(unneeded[1]);
+                casters.add_culled(unneeded.casters);
                 casters
             })
             .collect();
         let mut camera_draws = ViewDraws::new(&draws, |_| true, |d| views.camera_sees(&d.bounds));
-        camera_draws.add_culled(unneeded[0]);
-        let mirror = mirrored.zip(reflector.as_ref()).map(|(m, (_, plane))| {
-            let camera_position = camera.map_or(Vec3::ZERO, |c| c.position);
-            let in_view = |d: &DrawItem| {
-                PlanarReflectionPass::in_front(plane, camera_position, &d.bounds)
-                    && views.mirror.as_ref().is_none_or(|f| f.intersects(&d.bounds))
-            };
-            let mut mirror_draws = ViewDraws::new(&draws, |d| mirror_selects(d.planar, d.mobility), in_view);
-            mirror_draws.add_culled(unneeded[2]);
-            (m, mirror_draws)
-        });
+        camera_draws.add_culled(unneeded.all);
+        // A mirrored view exists only with a camera and a reflector.
+        let mirror = camera
+            .zip(mirrored)
+            .zip(reflector.as_ref())
+            .map(|((c, m), (_, plane))| {
+                let in_view = |d: &DrawItem| {
+                    PlanarReflectionPass::in_front(plane, c.position, &d.bounds)
+                        && views.mirror.as_ref().is_none_or(|f| f.intersects(&d.bounds))
+                };
+                let mut mirror_draws = ViewDraws::new(&draws, |d| mirror_selects(d.planar, d.mobility), in_view);
+                mirror_draws.add_culled(unneeded.mirrored);
+                (m, mirror_draws)
+            });
         let frame = Self::frame_variant(settings, !probes.is_empty(), maps_on, reflector.is_some());
         self.forward.prepare_variants(device, frame, &draws)?;
         Ok(FrameInputs {
             draws,
-            unneeded: unneeded[0],
+            unneeded: unneeded.all,
             camera_draws,
             shadow_draws,
             mirror,

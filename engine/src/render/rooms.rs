@@ -111,30 +111,27 @@ fn blockers(world: &World) -> Vec<(MeshHandle, Mat4, Aabb)> {
 /// A key of what the graph is built from: the rooms, and the static blockers' entities,
 /// meshes and placements (a switched door moves or hides one). The renderer rebuilds
 /// the graph when it changes.
+/// It runs every frame, so it allocates nothing: each part is hashed on its own and the
+/// hashes are summed, which makes the key independent of the query's order.
 pub fn graph_key(world: &World) -> u64 {
-    let mut hasher = std::collections::hash_map::DefaultHasher::new();
-    for p in world.query::<&ReflectionProbe>().iter() {
-        for v in [p.proxy.bounds().min, p.proxy.bounds().max] {
-            v.to_array().map(f32::to_bits).hash(&mut hasher);
-        }
+    fn hash_of(part: impl Hash) -> u64 {
+        let mut hasher = std::collections::hash_map::DefaultHasher::new();
+        part.hash(&mut hasher);
+        hasher.finish()
     }
-    let mut parts: Vec<(u64, u32, [u32; 6])> = world
+    let bits = |b: &Aabb| [b.min.to_array(), b.max.to_array()].map(|v| v.map(f32::to_bits));
+    let rooms = world
+        .query::<&ReflectionProbe>()
+        .iter()
+        .map(|p| hash_of(bits(&p.proxy.bounds())))
+        .fold(0u64, u64::wrapping_add);
+    world
         .query::<(hecs::Entity, &MeshHandle, &Material, &DrawBounds, Option<&Mobility>)>()
         .without::<&Hidden>()
         .iter()
         .filter(|(_, _, m, _, mobility)| closes_openings(m, *mobility))
-        .map(|(e, h, _, b, _)| {
-            let (lo, hi) = (b.world.min.to_array(), b.world.max.to_array());
-            (
-                e.to_bits().get(),
-                h.0,
-                [lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]].map(f32::to_bits),
-            )
-        })
-        .collect();
-    parts.sort_unstable();
-    parts.hash(&mut hasher);
-    hasher.finish()
+        .map(|(e, h, _, b, _)| hash_of((e.to_bits().get(), h.0, bits(&b.world))))
+        .fold(hash_of(rooms), u64::wrapping_add)
 }
 
 impl RoomGraph {
@@ -159,9 +156,7 @@ impl RoomGraph {
     /// The rooms the camera at `eye` with view-projection `view_proj` may see (by index),
     /// or None when it stands in no room (then no room is skipped).
     pub fn visible(&self, eye: Vec3, view_proj: &Mat4) -> Option<Vec<bool>> {
-        let start: Vec<usize> = (0..self.rooms.len())
-            .filter(|&r| contains(&self.rooms[r], eye))
-            .collect();
+        let start: Vec<usize> = (0..self.rooms.len()).filter(|&r| self.rooms[r].contains(eye)).collect();
         if start.is_empty() {
             return None;
         }
@@ -210,11 +205,6 @@ impl RoomGraph {
     }
 }
 
-/// Whether `p` is inside `b` (faces included).
-fn contains(b: &Aabb, p: Vec3) -> bool {
-    p.cmpge(b.min).all() && p.cmple(b.max).all()
-}
-
 /// The openings of room `r`'s face across `axis` on its `outward` side (−1: the min
 /// face, +1: the max face), one per room (or outdoors) its open cells lead to.
 fn face_openings(
@@ -237,10 +227,7 @@ fn face_openings(
         if !bounds.intersects(&slab) {
             continue;
         }
-        let data = assets.mesh(*mesh);
-        let p = |i: u32| matrix.transform_point3(Vec3::from(data.vertices[i as usize].position));
-        for t in data.indices.chunks_exact(3) {
-            let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+        for [a, b, c] in assets.mesh(*mesh).world_triangles(matrix) {
             let mut tb = Aabb::EMPTY;
             for x in [a, b, c] {
                 tb.grow(x);

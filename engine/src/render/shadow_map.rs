@@ -71,16 +71,9 @@ pub fn light_view_proj(
             let eye = center - dir * (radius * 2.0);
             let view = glam::camera::rh::view::look_to_mat4(eye, dir, up);
             // Fit the orthographic box to the bounds as the light sees them.
-            let light_space = |b: &Aabb| {
-                let mut out = Aabb::EMPTY;
-                for c in b.corners() {
-                    out.grow(view.transform_point3(c));
-                }
-                out
-            };
-            let scene = light_space(scene_bounds);
+            let scene = scene_bounds.transformed(&view);
             let (min, max) = match receivers.filter(|r| !r.is_empty()) {
-                Some(r) => fitted_box(&light_space(r), &scene, map_size),
+                Some(r) => fitted_box(&r.transformed(&view), &scene, map_size),
                 None => (scene.min, scene.max),
             };
             let proj = glam::camera::rh::proj::directx::orthographic(min.x, max.x, min.y, max.y, -max.z, -min.z);

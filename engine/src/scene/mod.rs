@@ -199,12 +199,11 @@ pub fn world_bounds(world: &World, assets: &crate::assets::Assets) -> crate::ass
         .without::<&crate::components::Hidden>()
         .iter()
     {
-        // The transform system keeps the world box; entities spawned without one get it here.
-        let bounds = match placed {
-            Some(b) => b.world,
-            None => assets.mesh(*mesh).bounds.transformed(&global.0),
-        };
-        out = out.union(&bounds);
+        out = out.union(&crate::components::DrawBounds::world_of(
+            placed,
+            &assets.mesh(*mesh).bounds,
+            &global.0,
+        ));
     }
     out
 }
