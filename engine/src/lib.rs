@@ -18,12 +18,16 @@ mod layers;
 pub mod lc;
 pub mod limits;
 pub mod probe_cache;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod probe_fit;
 pub mod ranges;
 pub mod rebake;
 pub mod render;
 pub mod scene;
 pub mod settings;
 pub mod shaders;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod static_geometry;
 pub mod systems;
 
 pub use error::{EngineError, Result};

@@ -8,6 +8,8 @@ mod headless;
 mod inspect;
 mod log_capture;
 mod play;
+mod probes;
+mod scene_text;
 mod session;
 mod window;
 
@@ -44,6 +46,9 @@ enum Command {
     Bake(BakeArgs),
     /// Open a scene in the editor: outliner, inspector, gizmos, live re-bake, undo, save.
     Edit(EditArgs),
+    /// Print each probe's box, bake point, resolution and how far its box is from the
+    /// room; with --fit NAME, the box fitted to that probe's room (--write stores it).
+    Probes(ProbesArgs),
     /// Compare two images with FLIP (NVIDIA's perceptual difference): print the mean and
     /// the 99th percentile, write the error map with --out, exit 1 above --max-mean.
     Compare(CompareArgs),
@@ -176,6 +181,18 @@ pub struct RenderArgs {
 }
 
 #[derive(Args, Debug)]
+pub struct ProbesArgs {
+    /// Scene file (RON); the shipped default scene when omitted.
+    pub scene: Option<PathBuf>,
+    /// Fit this probe's proxy box to the room around its bake point and print it.
+    #[arg(long, value_name = "NAME")]
+    pub fit: Option<String>,
+    /// With --fit: store the fitted box in the scene file (its comments and layout kept).
+    #[arg(long)]
+    pub write: bool,
+}
+
+#[derive(Args, Debug)]
 pub struct InspectArgs {
     /// A scene (.ron) or glTF (.gltf, .glb) file.
     pub file: PathBuf,
@@ -296,6 +313,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Bench(args)) => headless::bench(args),
         Some(Command::Bake(args)) => headless::bake(args),
         Some(Command::Edit(args)) => editor::run(args),
+        Some(Command::Probes(args)) => probes::run(args),
         Some(Command::Compare(args)) => headless::compare(args),
         Some(Command::Check(_)) => unreachable!("handled in main"),
     }

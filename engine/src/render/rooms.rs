@@ -91,7 +91,7 @@ fn segment_hits(p: Vec3, q: Vec3, t: &Blocker) -> bool {
 
 /// Whether an entity can close an opening: static (a dynamic one moves through it) and
 /// opaque (a transmissive surface is seen through). Hidden ones are not drawn at all.
-fn closes_openings(material: &Material, mobility: Option<&Mobility>) -> bool {
+pub(crate) fn closes_openings(material: &Material, mobility: Option<&Mobility>) -> bool {
     mobility.copied().unwrap_or_default() == Mobility::Static
         && material.transmission <= 0.0
         && material.base_color[3] >= 1.0

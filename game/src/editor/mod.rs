@@ -17,6 +17,7 @@ mod tests;
 mod ui;
 mod viewport;
 
+pub use document::write_atomically;
 pub use state::{DebugImage, Editor};
 pub use ui::editor_ui;
 pub use viewport::Viewport;

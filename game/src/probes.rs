@@ -1,0 +1,233 @@
+//! `game probes SCENE [--fit NAME [--write]]`: for each probe of a scene, its proxy box,
+//! bake point, resolution and how far the box is from the room (`engine::probe_fit`'s
+//! error figures), one line each. With `--fit`, the box fitted to the probe's room from
+//! its bake point, how far that is from the file's box, and the figures of both; with
+//! `--write` too, the fitted box stored in the scene file in place (comments and layout
+//! kept, `scene_text.rs`). The editor's "Fit to room" and the `ProxyFit` check use the
+//! same functions.
+
+use crate::ProbesArgs;
+use anyhow::{anyhow, bail, Context, Result};
+use engine::components::ReflectionProbe;
+use engine::probe_fit::{fit_proxy, proxy_error, ProxyError, ProxyFit, RoomSample, FIT_DIRECTIONS};
+use engine::scene::{EntityDesc, Scene, SceneFile, TransformDesc};
+use engine::static_geometry::StaticGeometry;
+
+/// The probe named `name` in `scene`.
+pub fn probe_named(scene: &Scene, name: &str) -> Result<ReflectionProbe> {
+    let probes = engine::render::scene_probes(&scene.world);
+    let names: Vec<&str> = probes.iter().map(|(_, p)| p.name.as_str()).collect();
+    probes
+        .iter()
+        .find(|(_, p)| p.name == name)
+        .map(|(_, p)| p.clone())
+        .ok_or_else(|| {
+            anyhow!(
+                "{}: no probe named `{name}` (probes: {})",
+                scene.path.display(),
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            )
+        })
+}
+
+/// What `probe`'s bake sees: the static opaque surfaces but those it hides.
+pub fn seen_geometry(scene: &Scene, probe: &ReflectionProbe) -> StaticGeometry {
+    StaticGeometry::of_world(&scene.world, &scene.assets, &probe.hidden)
+}
+
+pub fn error_of(scene: &Scene, probe: &ReflectionProbe) -> ProxyError {
+    proxy_error(&seen_geometry(scene, probe), probe)
+}
+
+/// The box fitted to `probe`'s room from its bake point.
+pub fn fit_of(scene: &Scene, probe: &ReflectionProbe) -> Result<ProxyFit> {
+    fit_proxy(&RoomSample::cast(
+        &seen_geometry(scene, probe),
+        probe.bake_position,
+        FIT_DIRECTIONS,
+    ))
+    .ok_or_else(|| {
+        anyhow!(
+            "{}: probe `{}` sees no surface from its bake point {}: nothing to fit to",
+            scene.path.display(),
+            probe.name,
+            fmt3(probe.bake_position.to_array())
+        )
+    })
+}
+
+/// `v` to the millimetre (never -0.0, which a file would show as `-0.0`).
+fn millimetres(v: f32) -> f32 {
+    (v * 1000.0).round() / 1000.0 + 0.0
+}
+
+/// The entity's transform for a fitted box: its centre and size to the millimetre, its
+/// yaw to a hundredth of a degree (what the file stores).
+pub fn fitted_transform(fit: &ProxyFit) -> TransformDesc {
+    TransformDesc {
+        translation: fit.proxy.center.to_array().map(millimetres),
+        rotation_deg: [0.0, (fit.yaw_deg * 100.0).round() / 100.0 + 0.0, 0.0],
+        scale: fit.proxy.size.to_array().map(millimetres),
+        look_at: None,
+    }
+}
+
+/// `file` with entity `name`'s transform set to `transform`; a probe placed under a
+/// parent is refused (a fit is in world space).
+pub fn with_transform(file: &SceneFile, name: &str, transform: TransformDesc) -> Result<(usize, EntityDesc)> {
+    let index = file
+        .entities
+        .iter()
+        .position(|e| e.name == name)
+        .ok_or_else(|| anyhow!("no entity named `{name}`"))?;
+    let desc = &file.entities[index];
+    if let Some(parent) = &desc.parent {
+        bail!("entity `{name}`: the probe is placed under `{parent}`; a fitted box is in world space, so fit a probe without a parent");
+    }
+    Ok((
+        index,
+        EntityDesc {
+            transform,
+            ..desc.clone()
+        },
+    ))
+}
+
+fn fmt3(v: [f32; 3]) -> String {
+    format!("({:.3}, {:.3}, {:.3})", v[0], v[1], v[2])
+}
+
+fn figures(e: &ProxyError) -> String {
+    format!(
+        "error mean {:.2}° p95 {:.2}° (texel {:.2}°, {} directions), escaped {:.1}%, inside geometry: {}",
+        e.mean_deg,
+        e.p95_deg,
+        e.texel_deg,
+        e.measured,
+        e.escaped * 100.0,
+        if e.inside_geometry() { "yes" } else { "no" }
+    )
+}
+
+fn describe(probe: &ReflectionProbe) -> String {
+    let yaw = probe
+        .proxy
+        .rotation
+        .to_euler(engine::glam::EulerRot::YXZ)
+        .0
+        .to_degrees();
+    format!(
+        "box centre {} size {} yaw {yaw:.2}°, bake point {}, {} px",
+        fmt3(probe.proxy.center.to_array()),
+        fmt3(probe.proxy.size.to_array()),
+        fmt3(probe.bake_position.to_array()),
+        probe.resolution
+    )
+}
+
+pub fn run(args: ProbesArgs) -> Result<()> {
+    let path = crate::scene_path(&args.scene)?;
+    if args.write && args.fit.is_none() {
+        bail!("--write stores a fitted box: say which probe with --fit NAME");
+    }
+    let scene = Scene::load(&path)?;
+    let Some(name) = &args.fit else {
+        let probes = engine::render::scene_probes(&scene.world);
+        if probes.is_empty() {
+            println!("{}: no probes", path.display());
+        }
+        for (_, probe) in probes {
+            println!(
+                "{}: {}; {}",
+                probe.name,
+                describe(&probe),
+                figures(&error_of(&scene, &probe))
+            );
+        }
+        return Ok(());
+    };
+    let probe = probe_named(&scene, name)?;
+    let fit = fit_of(&scene, &probe)?;
+    let transform = fitted_transform(&fit);
+    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let file = engine::scene::parse_scene(&path, &text)?;
+    let (index, desc) = with_transform(&file, name, transform).with_context(|| format!("{}", path.display()))?;
+    let mut fitted_file = file.clone();
+    fitted_file.entities[index] = desc;
+    let fitted_scene = Scene::from_file(&path, &fitted_file)
+        .with_context(|| format!("{}: the fitted box for `{name}` does not load", path.display()))?;
+    let fitted_probe = probe_named(&fitted_scene, name)?;
+    let open: Vec<&str> = ["-X", "+X", "-Y", "+Y", "-Z", "+Z"]
+        .iter()
+        .zip(fit.open_sides)
+        .filter(|(_, open)| *open)
+        .map(|(side, _)| *side)
+        .collect();
+    println!(
+        "{name} in the file: {}; {}",
+        describe(&probe),
+        figures(&error_of(&scene, &probe))
+    );
+    println!(
+        "{name} fitted:      {}; {}; open sides: {}",
+        describe(&fitted_probe),
+        figures(&error_of(&fitted_scene, &fitted_probe)),
+        if open.is_empty() {
+            "none".to_string()
+        } else {
+            open.join(" ")
+        }
+    );
+    let from = probe.proxy.bounds();
+    let to = fitted_probe.proxy.bounds();
+    println!(
+        "{name} moved: faces min {} max {} m (centre {:.3} m)",
+        fmt3((to.min - from.min).to_array()),
+        fmt3((to.max - from.max).to_array()),
+        probe.proxy.center.distance(fitted_probe.proxy.center)
+    );
+    if args.write {
+        write_transform(&path, &text, &fitted_file, name, &transform)?;
+        println!("wrote {}'s box to {}", name, path.display());
+    }
+    Ok(())
+}
+
+/// Stores `transform` as entity `name`'s in the scene file at `path` (whose text is
+/// `text`), editing the text in place; the result must parse to `expected`.
+pub fn write_transform(
+    path: &std::path::Path,
+    text: &str,
+    expected: &SceneFile,
+    name: &str,
+    transform: &TransformDesc,
+) -> Result<()> {
+    let value = transform_ron(transform);
+    let edited = crate::scene_text::set_entity_field(text, name, "transform", &value)
+        .with_context(|| format!("{}: editing `{name}`'s transform in place", path.display()))?;
+    let parsed = engine::scene::parse_scene(path, &edited)?;
+    if &parsed != expected {
+        bail!(
+            "{}: editing `{name}`'s transform in place changed more than its box (a bug: the file is left as it was)",
+            path.display()
+        );
+    }
+    crate::editor::write_atomically(path, edited.as_bytes(), &mut |w, b| w.write_all(b))
+}
+
+/// A transform as scene RON, without the fields at their defaults.
+fn transform_ron(t: &TransformDesc) -> String {
+    let v = |a: [f32; 3]| format!("({:?}, {:?}, {:?})", a[0], a[1], a[2]);
+    let mut fields = vec![format!("translation: {}", v(t.translation))];
+    if t.rotation_deg != [0.0; 3] {
+        fields.push(format!("rotation_deg: {}", v(t.rotation_deg)));
+    }
+    if t.scale != [1.0; 3] {
+        fields.push(format!("scale: {}", v(t.scale)));
+    }
+    format!("({})", fields.join(", "))
+}
