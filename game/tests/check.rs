@@ -44,6 +44,8 @@ const CHECKS: &str = r#"// The room's checks.
         (name: "budget_any", check: FrameBudget(ms: 1000000.0, size: (64, 48), adapter: "", frames: 2)),
         (name: "budget_none", check: FrameBudget(ms: 0.001, size: (64, 48), adapter: "", frames: 2)),
         (name: "budget_elsewhere", check: FrameBudget(ms: 1.0, size: (64, 48), adapter: "no-such-adapter")),
+        (name: "box", check: ProxyFit(probe: "probe", max_mean_deg: 0.5, max_p95_deg: 1.0)),
+        (name: "nobox", check: ProxyFit(probe: "nosuch", max_mean_deg: 90.0, max_p95_deg: 90.0)),
     ],
 )
 "#;
@@ -119,9 +121,14 @@ fn checks_approve_then_catch_a_moved_wall_but_not_a_moved_crate() {
     assert_eq!(code, Some(1), "{lines:#?} {err}");
     assert!(room.dir.join("room.checks/front.png").exists());
     assert_word(&lines, "front", "approved");
-    for name in ["bakes", "clean", "covered", "correction", "budget_any"] {
+    for name in ["bakes", "clean", "covered", "correction", "budget_any", "box"] {
         assert_word(&lines, name, "pass");
     }
+    assert_word(&lines, "nobox", "FAIL");
+    assert!(
+        line(&lines, "nobox").contains("no probe named `nosuch` (probes: probe)"),
+        "names the probes"
+    );
     assert_word(&lines, "uncovered", "FAIL");
     assert!(
         line(&lines, "uncovered").contains("(9.00, 1.00, 0.00)"),
@@ -145,14 +152,21 @@ fn checks_approve_then_catch_a_moved_wall_but_not_a_moved_crate() {
     assert!(line(&lines, "bakes").contains("`probe`"), "names the probe");
     assert_word(&lines, "front", "FAIL");
     assert_word(&lines, "covered", "pass");
+    // The probe's box still ends where the wall was: its lookups are off by degrees.
+    assert_word(&lines, "box", "FAIL");
+    assert!(
+        line(&lines, "box").contains("proxy box is off its room"),
+        "{}",
+        line(&lines, "box")
+    );
 
     // JUnit: one suite for the file, a testcase per check, <failure> for each failure.
     let xml = std::fs::read_to_string(&junit).unwrap();
     assert!(xml.starts_with("<?xml"), "{xml}");
     assert_eq!(xml.matches("<testsuites ").count(), 1);
     assert_eq!(xml.matches("<testsuite ").count(), 1);
-    assert_eq!(xml.matches("<testcase ").count(), 9);
-    assert_eq!(xml.matches("</testcase>").count(), 9);
+    assert_eq!(xml.matches("<testcase ").count(), 11);
+    assert_eq!(xml.matches("</testcase>").count(), 11);
     let failures = lines.iter().filter(|l| l.starts_with("FAIL")).count();
     assert_eq!(xml.matches("<failure ").count(), failures);
     assert!(xml.contains(&format!("failures=\"{failures}\"")), "{xml}");
@@ -268,6 +282,18 @@ fn checks_that_check_nothing_or_reach_outside_are_bad_files() {
         ("FrameBudget(ms: 0.0, size: (64, 48), adapter: \"\")", "above 0"),
         ("FrameBudget(ms: -5.0, size: (64, 48), adapter: \"\")", "above 0"),
         ("FrameBudget(ms: 10.0, size: (0, 0), adapter: \"\")", "1 to 8192"),
+        (
+            "ProxyFit(probe: \"\", max_mean_deg: 1.0, max_p95_deg: 1.0)",
+            "nothing to check",
+        ),
+        (
+            "ProxyFit(probe: \"probe\", max_mean_deg: -1.0, max_p95_deg: 1.0)",
+            "max_mean_deg",
+        ),
+        (
+            "ProxyFit(probe: \"probe\", max_mean_deg: 1.0, max_p95_deg: NaN)",
+            "max_p95_deg",
+        ),
     ];
     for (check, what) in cases {
         std::fs::write(
@@ -528,6 +554,8 @@ mod random_checks {
                 )),
             (number(), size(), pick(&["\"\"", "\"no-such-adapter\""]), whole())
                 .prop_map(|(ms, s, a, f)| format!("FrameBudget(ms: {ms}, size: {s}, adapter: {a}, frames: {f})")),
+            (pick(&["\"probe\"", "\"\"", "\"nosuch\""]), number(), number())
+                .prop_map(|(p, m, q)| format!("ProxyFit(probe: {p}, max_mean_deg: {m}, max_p95_deg: {q})")),
         ]
     }
 

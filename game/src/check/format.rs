@@ -11,6 +11,7 @@
 //!     (name: "coverage", check: ProbeCoverage(path: Some("tour"))),
 //!     (name: "mirror", check: Changes(view: (camera: Scene("main")), set: ["lc.correction=false"], at_least: Some(0.02))),
 //!     (name: "budget", check: FrameBudget(ms: 40.0, size: (960, 540), adapter: "nvidia")),
+//!     (name: "hall_box", check: ProxyFit(probe: "hall_probe", max_mean_deg: 2.0, max_p95_deg: 12.0)),
 //! ])
 //! ```
 
@@ -78,6 +79,13 @@ pub enum Kind {
         at_least: Option<f32>,
         #[serde(default)]
         at_most: Option<f32>,
+    },
+    /// The probe's proxy box is close to its room: the lookup error figures of
+    /// `game probes` (mean and 95th percentile, in degrees) within the limits.
+    ProxyFit {
+        probe: String,
+        max_mean_deg: f32,
+        max_p95_deg: f32,
     },
     /// The bench's median frame at `size` stays within `ms`, on adapters whose name
     /// contains `adapter` (case-insensitive); skipped on others.
@@ -329,6 +337,17 @@ fn validate(check: &Kind) -> Result<(), String> {
                 }
             }
             Ok(())
+        }
+        Kind::ProxyFit {
+            probe,
+            max_mean_deg,
+            max_p95_deg,
+        } => {
+            if probe.trim().is_empty() {
+                return Err("no probe named: nothing to check".into());
+            }
+            limit("max_mean_deg", *max_mean_deg)?;
+            limit("max_p95_deg", *max_p95_deg)
         }
         Kind::FrameBudget { ms, size, frames, .. } => {
             check_size("size", *size)?;

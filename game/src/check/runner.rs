@@ -90,6 +90,7 @@ pub(super) fn kind_name(kind: &Kind) -> &'static str {
         Kind::ProbeCoverage { .. } => "ProbeCoverage",
         Kind::Changes { .. } => "Changes",
         Kind::FrameBudget { .. } => "FrameBudget",
+        Kind::ProxyFit { .. } => "ProxyFit",
     }
 }
 
@@ -236,6 +237,42 @@ impl FileRun<'_> {
                         actual,
                         difference: Some(difference),
                     }),
+                    0.0,
+                )
+            }
+            Kind::ProxyFit {
+                probe,
+                max_mean_deg,
+                max_p95_deg,
+            } => {
+                let found = crate::probes::probe_named(scene, probe)?;
+                let error = crate::probes::error_of(scene, &found);
+                let over: Vec<String> = [
+                    ("mean", error.mean_deg, *max_mean_deg),
+                    ("95th percentile", error.p95_deg, *max_p95_deg),
+                ]
+                .iter()
+                .filter(|(_, value, max)| value > max)
+                .map(|(what, value, max)| format!("{what} {value:.2}° over {max}°"))
+                .collect();
+                let message = if over.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "`{probe}`'s proxy box is off its room: {} (see `game probes --fit {probe} {}`)",
+                        over.join(", "),
+                        self.scene_path.display()
+                    )
+                };
+                self.result(
+                    check,
+                    pass_or_fail(over.is_empty()),
+                    format!(
+                        "mean {:.2}° p95 {:.2}° (limits {max_mean_deg}°, {max_p95_deg}°)",
+                        error.mean_deg, error.p95_deg
+                    ),
+                    message,
+                    None,
                     0.0,
                 )
             }

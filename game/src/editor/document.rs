@@ -24,6 +24,7 @@ pub enum Field {
     Light,
     Probe,
     Planar,
+    Switch,
 }
 
 /// What an edit changes: consecutive edits of the same group, until the group is

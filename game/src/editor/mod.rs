@@ -10,6 +10,7 @@
 //! focus), the wheel dollies over the view; a left click picks, a left drag on an
 //! axis of the translate handle moves the selection.
 
+mod create;
 mod document;
 mod state;
 #[cfg(test)]

@@ -72,6 +72,8 @@ pub struct Editor {
     pub gltf_to_add: String,
     /// The last run of the scene's checks (the Checks panel).
     pub checks: Vec<crate::check::CheckResult>,
+    /// The last proxy error measured: the world's generation, the probe, the figures.
+    proxy_error: Option<(u64, String, engine::probe_fit::ProxyError)>,
 }
 
 impl Editor {
@@ -100,6 +102,7 @@ impl Editor {
             quit: false,
             gltf_to_add: String::new(),
             checks: Vec::new(),
+            proxy_error: None,
         };
         editor.update_stale();
         editor
@@ -252,6 +255,97 @@ impl Editor {
             self.status = format!("duplicated as {name}");
             self.selected = Some(name);
         }
+    }
+
+    /// Adds a new `kind` object where `gaze` looks (`create.rs`), selected, as one undo
+    /// step.
+    pub fn add(&mut self, kind: super::create::NewObject, gaze: &super::create::Gaze) {
+        let name = self.unique_name(kind.base_name());
+        let desc = super::create::describe(kind, &name, &self.scene, gaze);
+        self.doc.seal();
+        self.doc.edit(EditGroup::Add, |f| f.entities.push(desc));
+        self.doc.seal();
+        self.status = format!("added {name}");
+        self.selected = Some(name);
+    }
+
+    /// Gives the selected static entity one more switch state (its first switch gets a
+    /// state for its transform as it is, and one to edit), as one undo step.
+    pub fn add_switch_state(&mut self) {
+        let Some(i) = self.selected_index() else { return };
+        let desc = &self.doc.file.entities[i];
+        if desc.mobility != engine::components::Mobility::Static {
+            self.status = format!(
+                "{} is dynamic: only static entities switch (their probes re-bake)",
+                desc.name
+            );
+            return;
+        }
+        let transform = Some(desc.transform);
+        let mut switch = desc.switch.clone().unwrap_or_else(|| engine::scene::SwitchDesc {
+            states: vec![engine::scene::SwitchStateDesc {
+                name: "state_1".into(),
+                transform,
+                hidden: false,
+            }],
+            initial: "state_1".into(),
+        });
+        let name = (1..)
+            .map(|k| format!("state_{k}"))
+            .find(|n| switch.states.iter().all(|s| &s.name != n))
+            .expect("unbounded");
+        switch.states.push(engine::scene::SwitchStateDesc {
+            name: name.clone(),
+            transform,
+            hidden: false,
+        });
+        let entity = desc.name.clone();
+        self.doc.seal();
+        self.doc.edit(EditGroup::entity(&entity, Field::Switch), |f| {
+            f.entities[i].switch = Some(switch)
+        });
+        self.doc.seal();
+        self.status = format!("{entity}: added switch state {name}");
+    }
+
+    /// Fits the selected probe's proxy box to the room around its bake point, as one
+    /// undo step; the figures before and after go to the status bar.
+    pub fn fit_selected_probe(&mut self) {
+        let Some(i) = self.selected_index() else { return };
+        let name = self.doc.file.entities[i].name.clone();
+        let fitted = crate::probes::probe_named(&self.scene, &name).and_then(|probe| {
+            let fit = crate::probes::fit_of(&self.scene, &probe)?;
+            let transform = crate::probes::fitted_transform(&fit);
+            let (_, desc) = crate::probes::with_transform(&self.doc.file, &name, transform)?;
+            Ok((probe, desc))
+        });
+        match fitted {
+            Ok((probe, desc)) => {
+                let before = crate::probes::error_of(&self.scene, &probe);
+                self.doc.seal();
+                self.edit_entity(i, Field::Transform, desc);
+                self.doc.seal();
+                self.status = format!(
+                    "fitted {name}'s box to its room (error before: mean {:.2}°, p95 {:.2}°)",
+                    before.mean_deg, before.p95_deg
+                );
+            }
+            Err(e) => self.status = format!("cannot fit {name}: {e:#}"),
+        }
+    }
+
+    /// The proxy error figures of probe `name` in the world as built, measured once per
+    /// world.
+    pub fn proxy_error(&mut self, name: &str) -> Option<engine::probe_fit::ProxyError> {
+        if let Some((generation, probe, error)) = &self.proxy_error {
+            if *generation == self.scene_generation && probe == name {
+                return Some(*error);
+            }
+        }
+        let probe = crate::probes::probe_named(&self.scene, name).ok()?;
+        let error = crate::probes::error_of(&self.scene, &probe);
+        self.proxy_error = Some((self.scene_generation, name.to_string(), error));
+        Some(error)
     }
 
     /// Adds an entity that instances the glTF file at `file` (relative paths are

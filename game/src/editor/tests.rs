@@ -427,3 +427,191 @@ fn checks_panel_runs_approves_and_adds_a_view_check() {
     // The eye is the viewport camera's (the level's overview camera).
     assert!(text.contains("LookAt((-7.600, 4.600, 5.600)"), "{text}");
 }
+
+/// Opens the Add menu and clicks `label` in it.
+fn add_from_menu(h: &mut Harness<'_, Editor>, label: &str) {
+    h.get_by_role_and_label(Role::Button, "Add").click();
+    h.run();
+    h.get_by_role_and_label(Role::Button, label).click();
+    h.run();
+}
+
+fn redo(h: &mut Harness<'_, Editor>) {
+    h.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z);
+    h.run();
+}
+
+/// Each kind of object from the Add menu: it enters the world selected, where the
+/// camera looks, with what makes it that kind; undo takes it out and redo brings it
+/// back; the whole set saves and loads back to the same world.
+#[test]
+fn the_add_menu_makes_each_kind_of_object_with_undo_and_redo() {
+    use super::create::NewObject;
+    use engine::components::{Camera, LightKind, PlanarReflector};
+    let path = scratch_level("editor-add");
+    let mut h = harness(Editor::open(&path).unwrap());
+    let before = h.state().doc.file.entities.len();
+    let mut added = Vec::new();
+    for kind in NewObject::ALL {
+        add_from_menu(&mut h, kind.label());
+        let ed = h.state();
+        let name = ed.selected.clone().expect("the new object is selected");
+        assert!(name.starts_with(kind.base_name()), "{name}");
+        assert!(ed.build_error.is_none(), "{name}: {:?}", ed.build_error);
+        let entity = ed
+            .entity_named(&name)
+            .unwrap_or_else(|| panic!("{name} is in the world"));
+        let world = &ed.scene.world;
+        let has = match kind {
+            NewObject::Probe => world.get::<&ReflectionProbe>(entity).is_ok(),
+            NewObject::DirectionalLight => world
+                .get::<&Light>(entity)
+                .is_ok_and(|l| l.kind == LightKind::Directional),
+            NewObject::PointLight => world
+                .get::<&Light>(entity)
+                .is_ok_and(|l| matches!(l.kind, LightKind::Point { .. })),
+            NewObject::SpotLight => world
+                .get::<&Light>(entity)
+                .is_ok_and(|l| matches!(l.kind, LightKind::Spot { .. })),
+            NewObject::PlanarReflector => world.get::<&PlanarReflector>(entity).is_ok(),
+            NewObject::Cube | NewObject::Plane | NewObject::Sphere => {
+                world.get::<&engine::components::MeshHandle>(entity).is_ok()
+            }
+            NewObject::Camera => world.get::<&Camera>(entity).is_ok(),
+        };
+        assert!(has, "{name} is a {kind:?}");
+        undo(&mut h);
+        assert!(h.state().entity_named(&name).is_none(), "undo removes {name}");
+        redo(&mut h);
+        assert!(h.state().entity_named(&name).is_some(), "redo brings {name} back");
+        added.push(name);
+    }
+    let ed = h.state();
+    assert_eq!(ed.doc.file.entities.len(), before + NewObject::ALL.len());
+
+    // Placed where the scene's first camera (`main`) looks: a CPU ray cast along its
+    // view (past what was added, through glass and moving objects, as placement sees)
+    // finds the surface the cube rests on.
+    let main = ed.entity_named("main").unwrap();
+    let view = ed
+        .scene
+        .world
+        .get::<&engine::components::GlobalTransform>(main)
+        .unwrap()
+        .0;
+    let eye = view.transform_point3(Vec3::ZERO);
+    let ray = scene_tests::raycast::Ray {
+        origin: eye,
+        dir: view.transform_vector3(Vec3::NEG_Z).normalize(),
+    };
+    let mut skip: Vec<_> = added.iter().map(|n| ed.entity_named(n).unwrap()).collect();
+    for (entity, material, mobility) in ed
+        .scene
+        .world
+        .query::<(engine::hecs::Entity, &engine::components::Material, Option<&Mobility>)>()
+        .iter()
+    {
+        if material.transmission > 0.0 || mobility == Some(&Mobility::Dynamic) {
+            skip.push(entity);
+        }
+    }
+    let hit = scene_tests::raycast::RayCaster::new(&ed.scene)
+        .cast_excluding(&ray, &skip)
+        .expect("the main camera looks at a surface");
+    let normal = if hit.face_normal.dot(ray.dir) > 0.0 {
+        -hit.face_normal
+    } else {
+        hit.face_normal
+    };
+    let cube = Vec3::from(
+        ed.doc.file.entities[ed.index_of("cube_1").unwrap()]
+            .transform
+            .translation,
+    );
+    // (On the plane added before it, which lies 1 cm off that surface.)
+    assert!(
+        cube.distance(hit.position + normal * 0.51) < 0.002,
+        "the cube {cube} rests on {hit:?}"
+    );
+    // The camera is the view's: at the eye.
+    let camera = Vec3::from(
+        ed.doc.file.entities[ed.index_of("camera_1").unwrap()]
+            .transform
+            .translation,
+    );
+    assert!(camera.distance(eye) < 1e-3, "{camera} vs {eye}");
+    // The new probe's box is the hall's (fitted from a bake point in the hall).
+    let probe = world_probe(ed, "probe_1");
+    let hall = world_probe(ed, "hall_probe");
+    assert!(hall.proxy.contains(probe.bake_position), "{probe:?}");
+    assert!(
+        (probe.proxy.size - hall.proxy.size).abs().max_element() < 0.01,
+        "{:?} vs {:?}",
+        probe.proxy,
+        hall.proxy
+    );
+
+    // Saved and loaded back: the same world.
+    let mut ed = h.into_state();
+    ed.doc.save().unwrap();
+    let reloaded = Document::open(&path).unwrap();
+    assert_eq!(reloaded.file, ed.doc.file);
+    let scene = engine::scene::Scene::from_file(&path, &reloaded.file).unwrap();
+    assert_eq!(world_fingerprint(&scene), world_fingerprint(&ed.scene));
+    for name in added {
+        assert!(
+            reloaded.file.entities.iter().any(|e| e.name == name),
+            "{name} was saved"
+        );
+    }
+}
+
+/// "Fit to room" moves a probe's box dragged off its walls back onto them, as one undo
+/// step, and the inspector's figures follow.
+#[test]
+fn fit_to_room_puts_a_shrunk_box_back_on_the_walls() {
+    let mut h = harness(level());
+    select(&mut h, "alcove_probe");
+    let shipped = world_probe(h.state(), "alcove_probe").proxy;
+    let good = h.state_mut().proxy_error("alcove_probe").unwrap();
+    set_number(&mut h, "scale x", 3.6);
+    h.state_mut().doc.seal();
+    let shrunk = h.state_mut().proxy_error("alcove_probe").unwrap();
+    assert!(shrunk.mean_deg > 2.0 * good.mean_deg, "{shrunk:?} vs {good:?}");
+    h.get_by_role_and_label(Role::Button, "Fit to room").click();
+    h.run();
+    let fitted = world_probe(h.state(), "alcove_probe").proxy;
+    assert!(
+        (fitted.center - shipped.center).abs().max_element() < 0.01,
+        "{fitted:?} vs {shipped:?}"
+    );
+    assert!(
+        (fitted.size - shipped.size).abs().max_element() < 0.01,
+        "{fitted:?} vs {shipped:?}"
+    );
+    let after = h.state_mut().proxy_error("alcove_probe").unwrap();
+    assert!((after.mean_deg - good.mean_deg).abs() < 0.05, "{after:?} vs {good:?}");
+    // One undo step back to the shrunk box.
+    undo(&mut h);
+    assert!((world_probe(h.state(), "alcove_probe").proxy.size.x - 3.6).abs() < 1e-4);
+}
+
+/// A static entity gets switch states from the Add menu; a dynamic one cannot.
+#[test]
+fn switch_states_are_added_to_static_entities() {
+    let mut h = harness(level());
+    select(&mut h, "pedestal");
+    add_from_menu(&mut h, "Switch state on selection");
+    let ed = h.state();
+    let desc = &ed.doc.file.entities[ed.index_of("pedestal").unwrap()];
+    let switch = desc.switch.as_ref().expect("a switch");
+    assert_eq!(switch.states.len(), 2);
+    assert!(ed
+        .scene
+        .world
+        .get::<&engine::components::Switchable>(ed.entity_named("pedestal").unwrap())
+        .is_ok());
+    undo(&mut h);
+    let ed = h.state();
+    assert!(ed.doc.file.entities[ed.index_of("pedestal").unwrap()].switch.is_none());
+}

@@ -9,6 +9,7 @@
 //! loop (`mod.rs`) renders the viewport and runs bakes. Every input widget has an
 //! accessible name, so kittest tests drive the panels by name.
 
+use super::create::{Gaze, NewObject};
 use super::document::{EditGroup, Field};
 use super::state::{DebugImage, Editor};
 use super::viewport::{viewport_ui, Viewport};
@@ -19,7 +20,7 @@ use engine::settings::{DebugView, Kind, RenderSettings, Setting, SETTINGS};
 /// The whole editor UI for one frame.
 pub fn editor_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
     shortcuts(ui, ed);
-    egui::Panel::top("menu").show(ui, |ui| menu_bar(ui, ed));
+    egui::Panel::top("menu").show(ui, |ui| menu_bar(ui, ed, viewport));
     egui::Panel::bottom("status").show(ui, |ui| status_bar(ui, ed));
     egui::Panel::left("outliner")
         .resizable(true)
@@ -114,7 +115,7 @@ fn confirm_quit(ui: &mut egui::Ui, ed: &mut Editor) {
         });
 }
 
-fn menu_bar(ui: &mut egui::Ui, ed: &mut Editor) {
+fn menu_bar(ui: &mut egui::Ui, ed: &mut Editor, viewport: &Viewport) {
     ui.horizontal_wrapped(|ui| {
         let dirty = if ed.doc.dirty() { "*" } else { "" };
         ui.strong(format!(
@@ -139,6 +140,30 @@ fn menu_bar(ui: &mut egui::Ui, ed: &mut Editor) {
             ed.doc.redo();
         }
         ui.separator();
+        ui.menu_button("Add", |ui| {
+            for kind in NewObject::ALL {
+                if ui.button(kind.label()).clicked() {
+                    // Where the viewport looks; without one (tests), the scene's camera.
+                    let gaze = viewport
+                        .view
+                        .as_ref()
+                        .map(Gaze::of_view)
+                        .unwrap_or_else(|| Gaze::of_scene(&ed.scene));
+                    ed.add(kind, &gaze);
+                    ui.close();
+                }
+            }
+            let static_selected = ed
+                .selected_index()
+                .is_some_and(|i| ed.doc.file.entities[i].mobility == Mobility::Static);
+            if ui
+                .add_enabled(static_selected, egui::Button::new("Switch state on selection"))
+                .clicked()
+            {
+                ed.add_switch_state();
+                ui.close();
+            }
+        });
         let has_selection = ed.selected_index().is_some();
         if ui.add_enabled(has_selection, egui::Button::new("Duplicate")).clicked() {
             ed.duplicate_selected();
@@ -333,6 +358,19 @@ fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
         let mut desc = ed.doc.file.entities[index].clone();
         probe_section(ui, &mut desc);
         commit(ed, index, Field::Probe, &desc);
+        probe_fit_section(ui, ed, &original.name);
+    }
+    if let Some(switch) = &original.switch {
+        ui.label(format!(
+            "switch states: {} (initial `{}`)",
+            switch
+                .states
+                .iter()
+                .map(|s| s.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+            switch.initial
+        ));
     }
     let mut desc = ed.doc.file.entities[index].clone();
     egui::CollapsingHeader::new("Planar reflector")
@@ -472,6 +510,32 @@ fn probe_section(ui: &mut egui::Ui, desc: &mut EntityDesc) {
                     ui.radio_value(&mut probe.resolution, r, r.to_string());
                 }
             });
+        });
+}
+
+/// How far the probe's box is from its room, and the button that fits it.
+fn probe_fit_section(ui: &mut egui::Ui, ed: &mut Editor, name: &str) {
+    egui::CollapsingHeader::new("Proxy fit")
+        .default_open(true)
+        .show(ui, |ui| {
+            if let Some(e) = ed.proxy_error(name) {
+                ui.label(format!(
+                    "lookup error: mean {:.2}°, p95 {:.2}° (a texel: {:.2}°)",
+                    e.mean_deg, e.p95_deg, e.texel_deg
+                ));
+                ui.label(format!(
+                    "escaped through openings: {:.1}%; bake point inside geometry: {}",
+                    e.escaped * 100.0,
+                    if e.inside_geometry() { "yes" } else { "no" }
+                ));
+            }
+            if ui
+                .button("Fit to room")
+                .on_hover_text("Fit the proxy box to the walls seen from the bake point (one undo step)")
+                .clicked()
+            {
+                ed.fit_selected_probe();
+            }
         });
 }
 
