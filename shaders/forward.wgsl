@@ -211,8 +211,11 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let transmission = draw.transmission;
     let ambient = mix(frame.ambient_ground, frame.ambient_sky, n.y * 0.5 + 0.5);
     var probe_weights = vec4<f32>(0.0);
-    if (LC_REFLECTIONS || LC_REFRACTION || LC_SHADOWS) {
+    if (LC_REFLECTIONS || LC_REFRACTION || LC_SHADOWS || DEBUG_VIEW == DEBUG_VIEW_PROXY_ERROR) {
         probe_weights = draw_probe_weights(in.world_position);
+    }
+    if (DEBUG_VIEW == DEBUG_VIEW_PROXY_ERROR) {
+        return vec4<f32>(proxy_error_color(proxy_error_deg(in.world_position, frame.camera_position, probe_weights)), 1.0);
     }
     let s = Surface(in.world_position, n, normalize(frame.camera_position - in.world_position), base.rgb, metallic, roughness, leaving, ambient, probe_weights);
 

@@ -42,6 +42,53 @@ fn draw_probe_weights(p: vec3<f32>) -> vec4<f32> {
     return weights;
 }
 
+// The proxy error debug view: how far off, in degrees, each of the draw's probes'
+// corrected lookup of surface point `p` is when a reflector at `eye` sees it: the
+// lookup H - C against the true direction p - C, H where the ray from the eye (or from
+// where it enters the proxy box, for an eye outside) leaves the box; blended by the
+// probes' weights at `p`. Negative where no probe applies. (engine/src/probe_fit.rs
+// measures the same angle from reflectors on the room's surfaces.)
+fn proxy_error_deg(p: vec3<f32>, eye: vec3<f32>, weights: vec4<f32>) -> f32 {
+    let d = p - eye;
+    var total = 0.0;
+    var error = 0.0;
+    for (var k = 0u; k < draw.probe_count; k++) {
+        let w = weights[k];
+        if (w <= 0.0) {
+            continue;
+        }
+        let probe = probe_data.probes[draw.probe_slots[k]];
+        // Enter the box first: local_correct needs a ray starting inside it.
+        let o_box = (probe.proxy_world_to_box * vec4<f32>(eye, 1.0)).xyz;
+        let d_box = (probe.proxy_world_to_box * vec4<f32>(d, 0.0)).xyz;
+        let safe = select(d_box, vec3<f32>(1e-9), d_box == vec3<f32>(0.0));
+        let t1 = (vec3<f32>(-1.0) - o_box) / safe;
+        let t2 = (vec3<f32>(1.0) - o_box) / safe;
+        let t_enter = max(max(max(min(t1.x, t2.x), min(t1.y, t2.y)), min(t1.z, t2.z)), 0.0);
+        let lookup = local_correct(eye + d * t_enter, d, probe.proxy_world_to_box, probe.bake_position);
+        let truth = p - probe.bake_position;
+        let angle = atan2(length(cross(lookup, truth)), dot(lookup, truth));
+        error += w * degrees(angle);
+        total += w;
+    }
+    if (total <= 0.0) {
+        return -1.0;
+    }
+    return error / total;
+}
+
+// The debug view's colour for an error in degrees: green at 0, yellow at 3, red from
+// 10; grey for none.
+fn proxy_error_color(error_deg: f32) -> vec3<f32> {
+    if (error_deg < 0.0) {
+        return vec3<f32>(0.25);
+    }
+    if (error_deg < 3.0) {
+        return mix(vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(1.0, 1.0, 0.0), error_deg / 3.0);
+    }
+    return mix(vec3<f32>(1.0, 1.0, 0.0), vec3<f32>(1.0, 0.0, 0.0), min((error_deg - 3.0) / 7.0, 1.0));
+}
+
 struct ProbeSample {
     radiance: vec3<f32>,
     // Total weight of the probes (<= 1); the rest falls back to the ambient term.

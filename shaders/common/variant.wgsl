@@ -29,3 +29,4 @@ override PINNED_PROBE: bool = false;
 const DEBUG_VIEW_NONE: u32 = 0u;
 const DEBUG_VIEW_LC_VISIBILITY: u32 = 1u;
 const DEBUG_VIEW_REFLECTION: u32 = 2u;
+const DEBUG_VIEW_PROXY_ERROR: u32 = 3u;

@@ -107,7 +107,12 @@ fn every_variant_a_shipped_scene_can_use_validates() {
             keys.push(("fs_transmittance", VariantKey::transmittance(material)));
             for bits in 0..=FrameFeatures::all().bits() {
                 for pcf_radius in 0..=4 {
-                    for debug_view in [DebugView::None, DebugView::LcVisibility, DebugView::Reflection] {
+                    for debug_view in [
+                        DebugView::None,
+                        DebugView::LcVisibility,
+                        DebugView::Reflection,
+                        DebugView::ProxyError,
+                    ] {
                         let frame = FrameVariant {
                             features: FrameFeatures::from_bits_truncate(bits),
                             pcf_radius,

@@ -253,6 +253,9 @@ pub enum DebugView {
     LcVisibility,
     /// The reflection term alone (local cubemaps + planar, before Fresnel).
     Reflection,
+    /// Each surface by how wrong its probes' corrected lookup of it is, seen from the
+    /// camera (green 0°, yellow 3°, red 10° and more; grey where no probe applies).
+    ProxyError,
 }
 
 /// The forward shader's `DEBUG_VIEW` values (`shaders/common/variant.wgsl`'s
@@ -260,6 +263,7 @@ pub enum DebugView {
 pub const DEBUG_VIEW_NONE: u32 = 0;
 pub const DEBUG_VIEW_LC_VISIBILITY: u32 = 1;
 pub const DEBUG_VIEW_REFLECTION: u32 = 2;
+pub const DEBUG_VIEW_PROXY_ERROR: u32 = 3;
 
 impl DebugView {
     /// The forward shader's `DEBUG_VIEW` override constant.
@@ -268,6 +272,7 @@ impl DebugView {
             DebugView::None => DEBUG_VIEW_NONE,
             DebugView::LcVisibility => DEBUG_VIEW_LC_VISIBILITY,
             DebugView::Reflection => DEBUG_VIEW_REFLECTION,
+            DebugView::ProxyError => DEBUG_VIEW_PROXY_ERROR,
         }
     }
 }
@@ -360,6 +365,7 @@ impl Named for DebugView {
         ("shaded", DebugView::None),
         ("lc-visibility", DebugView::LcVisibility),
         ("reflection", DebugView::Reflection),
+        ("proxy-error", DebugView::ProxyError),
     ];
 }
 

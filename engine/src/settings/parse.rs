@@ -283,7 +283,10 @@ mod tests {
 
     #[test]
     fn choices_are_the_first_name_of_each_value() {
-        assert_eq!(choices::<DebugView>(), ["none", "lc-visibility", "reflection"]);
+        assert_eq!(
+            choices::<DebugView>(),
+            ["none", "lc-visibility", "reflection", "proxy-error"]
+        );
         assert_eq!("shaded".parse::<DebugView>(), Ok(DebugView::None));
     }
 }

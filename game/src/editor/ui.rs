@@ -692,6 +692,7 @@ fn debug_views(ui: &mut egui::Ui, ed: &mut Editor, viewport: &Viewport) {
                 ui.radio_value(view, DebugView::None, "shaded");
                 ui.radio_value(view, DebugView::LcVisibility, "LC visibility");
                 ui.radio_value(view, DebugView::Reflection, "reflection");
+                ui.radio_value(view, DebugView::ProxyError, "proxy error");
             });
             ui.horizontal_wrapped(|ui| {
                 ui.label("image");
