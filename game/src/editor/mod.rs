@@ -6,12 +6,14 @@
 //!
 //! Per frame: UI (with last frame's viewport image) → world rebuild if edited → bake
 //! steps → viewport render at the panel's size → debug image → egui over the surface.
-//! Viewport camera: right mouse button looks, WASD/QE fly (unless a text field has
-//! focus), the wheel dollies over the view; a left click picks, a left drag on an
-//! axis of the translate handle moves the selection.
+//! Viewport camera: the right mouse button looks and, held, lets WASD/QE fly (unless a
+//! text field has focus); the wheel dollies over the view; a left click picks, a left
+//! drag on a handle moves, turns or scales the selection (W, E, R pick which) or drags
+//! a probe's box face or bake point.
 
 mod create;
 mod document;
+mod handles;
 mod state;
 #[cfg(test)]
 mod tests;
@@ -450,9 +452,14 @@ impl ApplicationHandler for App {
             }
             WindowEvent::Resized(size) => ew.win.resize(size),
             WindowEvent::Focused(false) => self.camera.release_all(),
+            // Fly keys while the right button looks (W, E, R pick the handles otherwise);
+            // releases always reach the camera, so no key stays held.
             WindowEvent::KeyboardInput { event, .. } if !typing => {
                 if let PhysicalKey::Code(code) = event.physical_key {
-                    self.camera.key(code, event.state == ElementState::Pressed);
+                    let pressed = event.state == ElementState::Pressed;
+                    if self.viewport.looking || !pressed {
+                        self.camera.key(code, pressed);
+                    }
                 }
             }
             // The viewport takes the right button (look) and the wheel even though egui
@@ -465,6 +472,10 @@ impl ApplicationHandler for App {
                 let pressed = state == ElementState::Pressed;
                 if !pressed || self.viewport.hovered {
                     self.camera.mouse_button(false, pressed);
+                    self.viewport.looking = pressed;
+                    if !pressed {
+                        self.camera.release_all();
+                    }
                 }
             }
             WindowEvent::MouseWheel { delta, .. } if self.viewport.hovered => {

@@ -615,3 +615,188 @@ fn switch_states_are_added_to_static_entities() {
     let ed = h.state();
     assert!(ed.doc.file.entities[ed.index_of("pedestal").unwrap()].switch.is_none());
 }
+
+/// The viewport harness of the handle tests: the level seen from its main camera, with a
+/// stand-in frame, and the world → screen map of that view.
+struct Rig {
+    h: Harness<'static, (Editor, Viewport)>,
+    view: engine::render::CameraView,
+    rect: egui::Rect,
+}
+
+impl Rig {
+    fn new() -> Rig {
+        let mut h = Harness::builder().with_size(egui::vec2(1500.0, 900.0)).build_ui_state(
+            |ui, (ed, vp): &mut (Editor, Viewport)| editor_ui(ui, ed, vp),
+            (level(), Viewport::default()),
+        );
+        h.run();
+        let rect = h.state().1.rect.expect("the viewport has a rectangle");
+        let view = {
+            let ed = &h.state().0;
+            let camera = ed.scene.camera(Some("main")).unwrap();
+            engine::render::CameraView::of_entity(&ed.scene.world, camera, rect.width() / rect.height()).unwrap()
+        };
+        h.state_mut().1.texture = Some(egui::TextureId::Managed(0));
+        h.state_mut().1.view = Some(view);
+        Rig { h, view, rect }
+    }
+
+    fn screen(&self, p: Vec3) -> egui::Pos2 {
+        let ndc = self.view.view_proj().project_point3(p);
+        egui::pos2(
+            self.rect.left() + (ndc.x * 0.5 + 0.5) * self.rect.width(),
+            self.rect.top() + (0.5 - ndc.y * 0.5) * self.rect.height(),
+        )
+    }
+
+    /// The world length of the handles at `p` (as the viewport draws them).
+    fn handle_length(&self, p: Vec3) -> f32 {
+        (p - self.view.position).length().max(0.5) * 0.12
+    }
+
+    fn select(&mut self, name: &str) {
+        self.h.get_by_role_and_label(Role::Button, name).click();
+        self.h.run();
+        assert_eq!(self.h.state().0.selected.as_deref(), Some(name));
+    }
+
+    /// A left drag from `from` through `to` in steps, with `modifiers` held.
+    fn drag(&mut self, from: egui::Pos2, to: egui::Pos2, modifiers: egui::Modifiers) {
+        let h = &mut self.h;
+        h.event(egui::Event::ModifiersChanged(modifiers));
+        h.hover_at(from);
+        h.run();
+        h.drag_at(from);
+        h.run();
+        for k in 1..=8 {
+            h.hover_at(from + (to - from) * (k as f32 / 8.0));
+            h.run();
+        }
+        h.drop_at(to);
+        h.run();
+        h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+        h.run();
+    }
+
+    fn entity(&self, name: &str) -> engine::scene::EntityDesc {
+        let ed = &self.h.state().0;
+        ed.doc.file.entities[ed.index_of(name).unwrap()].clone()
+    }
+
+    fn undo(&mut self) {
+        self.h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+        self.h.run();
+    }
+}
+
+/// E picks the rotate rings: dragging the one about +Y with Ctrl turns the pillar by a
+/// whole number of 15° steps about Y alone; R picks scale: dragging the X tip out with
+/// Ctrl scales X alone to a tenth; each drag is one undo step.
+#[test]
+fn rotate_and_scale_handles_snap_with_ctrl() {
+    let mut rig = Rig::new();
+    rig.select("pillar_2");
+    let origin = Vec3::new(5.0, 0.0, -3.0);
+    let length = rig.handle_length(origin);
+    rig.h.key_press(egui::Key::E);
+    rig.h.run();
+    assert_eq!(rig.h.state().1.tool, super::handles::Tool::Rotate);
+    // From the ring's +X point an eighth of the way round it.
+    let o = rig.screen(origin);
+    let from = rig.screen(origin + Vec3::X * length);
+    let to = rig.screen(origin + (Vec3::X + Vec3::NEG_Z).normalize() * length);
+    rig.drag(from, to, egui::Modifiers::COMMAND);
+    let turned = rig.entity("pillar_2").transform.rotation_deg;
+    assert!(
+        turned[0].abs() < 1e-3 && turned[2].abs() < 1e-3,
+        "about Y alone: {turned:?}"
+    );
+    assert!(turned[1].abs() > 1.0, "it turned: {turned:?} ({o:?} {from:?} {to:?})");
+    let steps = turned[1] / 15.0;
+    assert!((steps - steps.round()).abs() < 1e-3, "snapped to 15°: {turned:?}");
+    // Towards -Z from +X is a turn of +45° about +Y (right-handed).
+    assert!((turned[1] - 45.0).abs() < 1e-3, "{turned:?}");
+    rig.undo();
+    assert_eq!(rig.entity("pillar_2").transform.rotation_deg, [0.0; 3]);
+
+    rig.h.key_press(egui::Key::R);
+    rig.h.run();
+    let (o, tip) = (rig.screen(origin), rig.screen(origin + Vec3::X * length));
+    rig.drag(tip, tip + (tip - o) * 0.43, egui::Modifiers::COMMAND);
+    let scale = rig.entity("pillar_2").transform.scale;
+    assert!(scale[0] > 1.2 && scale[1] == 1.0 && scale[2] == 1.0, "{scale:?}");
+    assert!(
+        (scale[0] * 10.0 - (scale[0] * 10.0).round()).abs() < 1e-3,
+        "snapped to 0.1: {scale:?}"
+    );
+    rig.undo();
+    assert_eq!(rig.entity("pillar_2").transform.scale, [1.0; 3]);
+}
+
+/// A probe's proxy box moves face by face (the opposite face stays, Ctrl snaps the
+/// size to 0.25 m), its influence box likewise (made explicit from the default), and
+/// its bake point drags in the view's plane; one undo step each.
+#[test]
+fn a_probes_box_faces_and_bake_point_drag() {
+    let mut rig = Rig::new();
+    rig.h.state_mut().0.selected = Some("alcove_probe".into());
+    rig.h.run();
+    let probe = rig.entity("alcove_probe");
+    let (centre, size) = (
+        Vec3::from(probe.transform.translation),
+        Vec3::from(probe.transform.scale),
+    );
+    // The proxy's -Z face (nearer the main camera than +Z? either way: drag it outward).
+    let face = centre - Vec3::Z * size.z * 0.5;
+    let out = rig.screen(face - Vec3::Z * rig.handle_length(face));
+    let at = rig.screen(face);
+    rig.drag(at, at + (out - at) * 0.6, egui::Modifiers::COMMAND);
+    let moved = rig.entity("alcove_probe");
+    let (c, s) = (
+        Vec3::from(moved.transform.translation),
+        Vec3::from(moved.transform.scale),
+    );
+    assert!(s.z > size.z, "the box grew: {s} from {size}");
+    assert!(
+        ((s.z - size.z) / 0.25 - ((s.z - size.z) / 0.25).round()).abs() < 1e-3,
+        "0.25 m steps: {s}"
+    );
+    assert!(
+        (c.z + s.z * 0.5 - (centre.z + size.z * 0.5)).abs() < 1e-4,
+        "the +Z face stays: {c} {s}"
+    );
+    assert_eq!((s.x, s.y), (size.x, size.y));
+    rig.undo();
+    assert_eq!(rig.entity("alcove_probe").transform, probe.transform);
+
+    // The influence box's +Y face (the shipped influence is explicit).
+    let influence = probe.probe.as_ref().unwrap().influence.unwrap();
+    let top = Vec3::from(influence.center) + Vec3::Y * influence.size[1] * 0.5;
+    let up = rig.screen(top + Vec3::Y * rig.handle_length(top));
+    let at = rig.screen(top);
+    rig.drag(at, at + (up - at) * 0.5, egui::Modifiers::NONE);
+    let grown = rig.entity("alcove_probe").probe.unwrap().influence.unwrap();
+    assert!(grown.size[1] > influence.size[1], "{grown:?}");
+    assert!((grown.center[1] - grown.size[1] * 0.5 - (influence.center[1] - influence.size[1] * 0.5)).abs() < 1e-4);
+    rig.undo();
+
+    // The bake point, dragged to the right on screen, moves right in the view's plane.
+    let bake = Vec3::from(probe.probe.as_ref().unwrap().bake_point.unwrap());
+    let at = rig.screen(bake);
+    rig.drag(at, at + egui::vec2(30.0, 0.0), egui::Modifiers::NONE);
+    let moved = Vec3::from(rig.entity("alcove_probe").probe.unwrap().bake_point.unwrap());
+    let right = rig.view.view.inverse().transform_vector3(Vec3::X);
+    let shift = moved - bake;
+    assert!(
+        shift.dot(right) > 0.05 && (shift - right * shift.dot(right)).length() < 1e-3,
+        "{shift} along {right}"
+    );
+    let seen = rig.screen(moved);
+    assert!(
+        (seen.x - at.x - 30.0).abs() < 1.0 && (seen.y - at.y).abs() < 1.0,
+        "it follows the pointer: {seen:?} vs {at:?}"
+    );
+    rig.undo();
+    assert_eq!(rig.entity("alcove_probe").probe, probe.probe);
+}

@@ -11,6 +11,7 @@
 
 use super::create::{Gaze, NewObject};
 use super::document::{EditGroup, Field};
+use super::handles::Tool;
 use super::state::{DebugImage, Editor};
 use super::viewport::{viewport_ui, Viewport};
 use engine::components::{LightKind, Mobility, ShadowRole};
@@ -19,7 +20,7 @@ use engine::settings::{DebugView, Kind, RenderSettings, Setting, SETTINGS};
 
 /// The whole editor UI for one frame.
 pub fn editor_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
-    shortcuts(ui, ed);
+    shortcuts(ui, ed, viewport);
     egui::Panel::top("menu").show(ui, |ui| menu_bar(ui, ed, viewport));
     egui::Panel::bottom("status").show(ui, |ui| status_bar(ui, ed));
     egui::Panel::left("outliner")
@@ -45,13 +46,13 @@ pub fn editor_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
     // An edit group ends when nothing is being dragged or typed into: a drag is one
     // undo step, the next change another.
     let busy = ui.ctx().egui_is_using_pointer() || ui.ctx().memory(|m| m.focused().is_some());
-    if !busy && viewport.dragging_axis.is_none() {
+    if !busy && viewport.drag.is_none() {
         ed.doc.seal();
     }
     ed.sync();
 }
 
-fn shortcuts(ui: &mut egui::Ui, ed: &mut Editor) {
+fn shortcuts(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
     use egui::{Key, KeyboardShortcut, Modifiers};
     let pressed = |ui: &mut egui::Ui, modifiers, key| {
         ui.input_mut(|i| i.consume_shortcut(&KeyboardShortcut::new(modifiers, key)))
@@ -70,6 +71,14 @@ fn shortcuts(ui: &mut egui::Ui, ed: &mut Editor) {
     }
     if pressed(ui, Modifiers::COMMAND, Key::Q) {
         request_quit(ed);
+    }
+    // W, E, R pick the handles (W/A/S/D fly only while the right button looks).
+    if !viewport.looking && !ui.ctx().egui_wants_keyboard_input() {
+        for (key, tool) in [(Key::W, Tool::Move), (Key::E, Tool::Rotate), (Key::R, Tool::Scale)] {
+            if pressed(ui, Modifiers::NONE, key) {
+                viewport.tool = tool;
+            }
+        }
     }
 }
 
@@ -115,7 +124,7 @@ fn confirm_quit(ui: &mut egui::Ui, ed: &mut Editor) {
         });
 }
 
-fn menu_bar(ui: &mut egui::Ui, ed: &mut Editor, viewport: &Viewport) {
+fn menu_bar(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
     ui.horizontal_wrapped(|ui| {
         let dirty = if ed.doc.dirty() { "*" } else { "" };
         ui.strong(format!(
@@ -179,6 +188,11 @@ fn menu_bar(ui: &mut egui::Ui, ed: &mut Editor, viewport: &Viewport) {
             if let Err(e) = ed.add_gltf(&file, [0.0, 0.0, 0.0]) {
                 ed.status = format!("cannot add {}: {e:#}", file.display());
             }
+        }
+        ui.separator();
+        for tool in Tool::ALL {
+            ui.radio_value(&mut viewport.tool, tool, tool.label())
+                .on_hover_text("Ctrl while dragging snaps: 0.25 m, 15°, 0.1 scale");
         }
         ui.separator();
         ui.checkbox(&mut ed.show_gizmos, "Gizmos");

@@ -1,13 +1,14 @@
 //! The editor's 3D viewport: the rendered frame with wireframe gizmos (probe proxy and
-//! influence boxes, bake points, lights, planar reflectors), a translate handle on the
-//! selection that moves it along an axis, and picking an entity with a click. Input: the
+//! influence boxes, bake points, lights, planar reflectors), the selection's handles
+//! (`handles.rs`: move, rotate, scale, a probe's box faces and bake point), and picking
+//! an entity with a click. Input: the
 //! `Editor` and what the window loop rendered (`Viewport`); output: edits to the
 //! document and the viewport's rectangle, for the next frame's render size.
 
-use super::document::Field;
+use super::handles;
 use super::state::Editor;
 use engine::components::{LightKind, OrientedBox, ReflectionProbe};
-use engine::glam::{Mat4, Vec2, Vec3};
+use engine::glam::{Mat4, Vec3};
 use engine::render::CameraView;
 
 /// What the window loop hands the UI about the viewport, and gets back.
@@ -23,15 +24,13 @@ pub struct Viewport {
     pub rect: Option<egui::Rect>,
     /// Out: the pointer is over the viewport (camera keys and buttons go to it).
     pub hovered: bool,
-    /// The translate handle's axis being dragged, if any.
-    pub dragging_axis: Option<usize>,
+    /// The handle being dragged, if any.
+    pub drag: Option<handles::Drag>,
+    /// What the selection's handles do.
+    pub tool: handles::Tool,
+    /// In: the right button is held (the camera looks, and W/A/S/D fly).
+    pub looking: bool,
 }
-
-const AXIS_COLORS: [egui::Color32; 3] = [
-    egui::Color32::from_rgb(230, 70, 70),
-    egui::Color32::from_rgb(90, 210, 90),
-    egui::Color32::from_rgb(80, 140, 255),
-];
 
 pub(super) fn viewport_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
     let rect = ui.available_rect_before_wrap();
@@ -57,35 +56,24 @@ pub(super) fn viewport_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Vie
     if ed.show_gizmos {
         draw_gizmos(&painter, ed, &to_screen);
     }
-    // The translate handle: drag an axis to move the selection along it.
-    let handle = selected_handle(ed, &view, &to_screen);
-    if let Some((origin, tips)) = handle {
-        for (axis, tip) in tips.iter().enumerate() {
-            let stroke = egui::Stroke::new(
-                if viewport.dragging_axis == Some(axis) { 5.0 } else { 3.0 },
-                AXIS_COLORS[axis],
-            );
-            painter.arrow(origin, *tip - origin, stroke);
-        }
-    }
+    // The selection's handles: grab one to drag it (Ctrl snaps).
+    handles::draw(&painter, ed, viewport.tool, viewport.drag.as_ref(), &view, &to_screen);
     if response.drag_started_by(egui::PointerButton::Primary) {
-        viewport.dragging_axis = handle
-            .zip(response.interact_pointer_pos())
-            .and_then(|((origin, tips), p)| {
-                (0..3)
-                    .map(|a| (a, distance_to_segment(p, origin, tips[a])))
-                    .filter(|(_, d)| *d < 10.0)
-                    .min_by(|a, b| a.1.total_cmp(&b.1))
-                    .map(|(a, _)| a)
-            });
+        // From where the button went down, not where the pointer had moved to when the
+        // drag was recognised, so the handle stays under the pointer.
+        let pressed = ui
+            .input(|i| i.pointer.press_origin())
+            .or(response.interact_pointer_pos());
+        viewport.drag = pressed.and_then(|p| handles::grab(ed, viewport.tool, &view, &to_screen, p));
     }
-    if let (Some(axis), Some((origin, tips))) = (viewport.dragging_axis, handle) {
+    if let (Some(drag), Some(p)) = (&viewport.drag, response.interact_pointer_pos()) {
         if response.dragged_by(egui::PointerButton::Primary) {
-            drag_along_axis(ed, axis, origin, tips[axis], response.drag_delta(), &view);
+            let snapping = ui.input(|i| i.modifiers.command);
+            handles::apply(ed, drag, &view, rect, p, snapping);
         }
     }
     if response.drag_stopped() {
-        viewport.dragging_axis = None;
+        viewport.drag = None;
         ed.doc.seal();
     }
     if response.clicked() {
@@ -96,13 +84,13 @@ pub(super) fn viewport_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Vie
 }
 
 /// World → points inside the viewport rectangle.
-struct ScreenProjection {
-    view_proj: Mat4,
-    rect: egui::Rect,
+pub(super) struct ScreenProjection {
+    pub(super) view_proj: Mat4,
+    pub(super) rect: egui::Rect,
 }
 
 impl ScreenProjection {
-    fn project(&self, p: Vec3) -> Option<egui::Pos2> {
+    pub(super) fn project(&self, p: Vec3) -> Option<egui::Pos2> {
         let clip = self.view_proj * p.extend(1.0);
         if clip.w <= 1e-3 {
             return None; // behind the camera
@@ -229,51 +217,6 @@ fn draw_gizmos(painter: &egui::Painter, ed: &Editor, to_screen: &ScreenProjectio
     }
 }
 
-/// The selection's translate handle: its origin and the three axis tips on screen.
-fn selected_handle(
-    ed: &Editor,
-    view: &CameraView,
-    to_screen: &ScreenProjection,
-) -> Option<(egui::Pos2, [egui::Pos2; 3])> {
-    let index = ed.selected_index()?;
-    let origin = Vec3::from(ed.doc.file.entities[index].transform.translation);
-    // About a tenth of the view high, wherever the selection is.
-    let length = (origin - view.position).length().max(0.5) * 0.12;
-    let o = to_screen.project(origin)?;
-    let tips = [Vec3::X, Vec3::Y, Vec3::Z].map(|a| to_screen.project(origin + a * length));
-    Some((o, [tips[0]?, tips[1]?, tips[2]?]))
-}
-
-fn distance_to_segment(p: egui::Pos2, a: egui::Pos2, b: egui::Pos2) -> f32 {
-    let (p, a, b) = (Vec2::new(p.x, p.y), Vec2::new(a.x, a.y), Vec2::new(b.x, b.y));
-    let ab = b - a;
-    let t = ((p - a).dot(ab) / ab.length_squared().max(1e-6)).clamp(0.0, 1.0);
-    (a + ab * t).distance(p)
-}
-
-/// Moves the selection along `axis` by the pointer's motion projected on the axis's
-/// on-screen direction (so the handle tip follows the pointer).
-fn drag_along_axis(
-    ed: &mut Editor,
-    axis: usize,
-    origin: egui::Pos2,
-    tip: egui::Pos2,
-    delta: egui::Vec2,
-    view: &CameraView,
-) {
-    let Some(index) = ed.selected_index() else { return };
-    let on_screen = Vec2::new(tip.x - origin.x, tip.y - origin.y);
-    if on_screen.length_squared() < 4.0 {
-        return; // the axis points at the camera: no useful direction
-    }
-    let position = Vec3::from(ed.doc.file.entities[index].transform.translation);
-    let length = (position - view.position).length().max(0.5) * 0.12;
-    let metres = Vec2::new(delta.x, delta.y).dot(on_screen) / on_screen.length_squared() * length;
-    let mut desc = ed.doc.file.entities[index].clone();
-    desc.transform.translation[axis] += metres;
-    ed.edit_entity(index, Field::Transform, desc);
-}
-
 /// The entity under the pointer: a probe's bake point or a light's marker within a few
 /// points, else the nearest mesh whose bounds the view ray hits.
 fn pick(ed: &Editor, view: &CameraView, to_screen: &ScreenProjection, p: egui::Pos2) -> Option<String> {
@@ -296,14 +239,7 @@ fn pick(ed: &Editor, view: &CameraView, to_screen: &ScreenProjection, p: egui::P
             return ed.owner_name(e);
         }
     }
-    let rect = to_screen.rect;
-    let ndc = Vec2::new(
-        (p.x - rect.left()) / rect.width() * 2.0 - 1.0,
-        1.0 - (p.y - rect.top()) / rect.height() * 2.0,
-    );
-    let inverse = view.view_proj().inverse();
-    let far = inverse.project_point3(ndc.extend(0.5));
-    let dir = (far - view.position).normalize_or_zero();
+    let (_, dir) = handles::pointer_ray(view, to_screen.rect, p);
     let mut best: Option<(f32, engine::hecs::Entity)> = None;
     for (e, mesh, g) in world
         .query::<(
