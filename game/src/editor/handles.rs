@@ -5,7 +5,8 @@
 //! point, dragged in the view's plane. Holding Ctrl snaps: 0.25 m, 15°, 0.1 scale.
 //!
 //! Input: the editor, the camera that rendered the viewport and the pointer; output:
-//! edits of the selected entity. A drag keeps the entity as it was when the drag began
+//! edits of the selected entity (of its previewed switch state's transform, when it is
+//! previewed in a state with a transform of its own). A drag keeps the entity as it was when the drag began
 //! and sets the result from the pointer's whole travel each frame, so snapping is exact
 //! and the whole drag is one undo step (the document's group ends when it is let go).
 
@@ -134,7 +135,7 @@ fn handles(
     let Some(index) = ed.selected_index() else {
         return Vec::new();
     };
-    let desc = &ed.doc.file.entities[index];
+    let desc = &ed.handle_target(index);
     let mut out = Vec::new();
     let origin = Vec3::from(desc.transform.translation);
     let turnable = desc.transform.look_at.is_none();
@@ -209,7 +210,7 @@ pub fn draw(
     to_screen: &ScreenProjection,
 ) {
     let Some(index) = ed.selected_index() else { return };
-    let origin = Vec3::from(ed.doc.file.entities[index].transform.translation);
+    let origin = Vec3::from(ed.handle_target(index).transform.translation);
     let length = handle_length(origin, view);
     for (handle, anchor, per_unit) in handles(ed, tool, view, to_screen) {
         let width = if drag.is_some_and(|d| d.handle == handle) {
@@ -261,7 +262,7 @@ pub fn draw(
 /// the tool's handles (they are small and lie on the box).
 pub fn grab(ed: &Editor, tool: Tool, view: &CameraView, to_screen: &ScreenProjection, p: egui::Pos2) -> Option<Drag> {
     let index = ed.selected_index()?;
-    let origin = Vec3::from(ed.doc.file.entities[index].transform.translation);
+    let origin = Vec3::from(ed.handle_target(index).transform.translation);
     let length = handle_length(origin, view);
     let all = handles(ed, tool, view, to_screen);
     let distance = |handle: Handle, anchor: egui::Pos2, per_unit: egui::Vec2| match handle {
@@ -282,7 +283,7 @@ pub fn grab(ed: &Editor, tool: Tool, view: &CameraView, to_screen: &ScreenProjec
     let (handle, _, per_unit, _) = nearest(false).or_else(|| nearest(true))?;
     Some(Drag {
         handle,
-        start: ed.doc.file.entities[index].clone(),
+        start: ed.handle_target(index),
         pointer: p,
         per_unit,
     })
@@ -385,7 +386,7 @@ pub fn field_of(handle: Handle) -> Field {
 pub fn apply(ed: &mut Editor, drag: &Drag, view: &CameraView, rect: egui::Rect, p: egui::Pos2, snapping: bool) {
     let Some(index) = ed.selected_index() else { return };
     let desc = dragged(drag, view, rect, p, snapping);
-    if desc != ed.doc.file.entities[index] {
-        ed.edit_entity(index, field_of(drag.handle), desc);
+    if desc != ed.handle_target(index) {
+        ed.store_handle_edit(index, field_of(drag.handle), desc);
     }
 }

@@ -41,6 +41,8 @@ use winit::window::WindowId;
 
 /// Bake steps per frame: a 128² probe step takes tens of milliseconds on lavapipe.
 const BAKE_STEPS_PER_FRAME: u32 = 2;
+/// A previewed switch state's re-bakes take this much of a frame (at least a step).
+const PREVIEW_BAKE_MS: f32 = 8.0;
 /// The viewport's colour format: egui expects gamma-encoded texels in a non-sRGB texture
 /// (the tone-mapping pass encodes for such a target).
 const VIEWPORT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -118,6 +120,20 @@ struct EditorWindow {
     title: String,
     /// The debug image shown, and what it was made from (kind, bakes done).
     debug: Option<(egui::TextureHandle, DebugImage, usize)>,
+    previews: PreviewBakes,
+}
+
+/// The background re-bakes of a switch state's preview, as play makes them: a rebaker
+/// that knows the atlas's bakes as current for the file's states (made while nothing is
+/// previewed), told when the preview starts, changes or ends.
+#[derive(Default)]
+struct PreviewBakes {
+    rebaker: Option<engine::rebake::Rebaker>,
+    /// The world generation and preview the rebaker was last told of.
+    generation: u64,
+    preview: Option<(String, usize)>,
+    /// Whether the editor's own bake job ran last frame (its bakes change the atlas).
+    baking: bool,
 }
 
 struct App {
@@ -159,6 +175,7 @@ impl App {
             target: None,
             title,
             debug: None,
+            previews: PreviewBakes::default(),
         })
     }
 
@@ -194,8 +211,9 @@ impl App {
             follow_rebuild(&mut ew.renderer, gpu, &mut self.editor);
         }
 
-        // 3. A few steps of the re-bake.
+        // 3. A few steps of the re-bake, or of a previewed switch state's re-bakes.
         run_bake_steps(&mut self.editor, &mut ew.renderer, gpu)?;
+        run_preview_bakes(&mut ew.previews, &self.editor, &mut ew.renderer, gpu)?;
 
         // 4. The viewport at the size of its panel.
         let ppp = ew.egui.context.pixels_per_point();
@@ -309,6 +327,60 @@ fn follow_rebuild(renderer: &mut Renderer, gpu: &engine::gpu::Gpu, editor: &mut 
         editor.baked.clear();
         editor.update_stale();
     }
+}
+
+/// Background re-bakes for a previewed switch state (`PreviewBakes`). A world rebuilt
+/// during a preview was built in the file's states, so nothing in the atlas is known for
+/// it: every probe re-bakes.
+fn run_preview_bakes(
+    previews: &mut PreviewBakes,
+    editor: &Editor,
+    renderer: &mut Renderer,
+    gpu: &engine::gpu::Gpu,
+) -> Result<()> {
+    let scene = &editor.scene;
+    let rebuilt = previews.generation != editor.scene_generation;
+    let job_ended = previews.baking && editor.bake_job.is_none();
+    previews.baking = editor.bake_job.is_some();
+    previews.generation = editor.scene_generation;
+    let idle = |p: &mut PreviewBakes, renderer: &Renderer| {
+        p.rebaker
+            .as_mut()
+            .is_none_or(|r| !r.busy(renderer, &scene.world, &scene.assets, &scene.settings))
+    };
+    if editor.preview.is_none() && previews.preview.is_none() {
+        if (rebuilt || job_ended || previews.rebaker.is_none()) && idle(previews, renderer) {
+            previews.rebaker = Some(engine::rebake::Rebaker::new(
+                renderer,
+                &scene.world,
+                &scene.assets,
+                &scene.settings,
+            ));
+        }
+    } else if rebuilt {
+        let mut rebaker = engine::rebake::Rebaker::default();
+        rebaker.changed();
+        previews.rebaker = Some(rebaker);
+    }
+    if previews.preview != editor.preview {
+        previews.preview = editor.preview.clone();
+        if let Some(rebaker) = previews.rebaker.as_mut() {
+            rebaker.changed();
+        }
+    }
+    if editor.bake_job.is_none() {
+        if let Some(rebaker) = previews.rebaker.as_mut() {
+            rebaker.run(
+                renderer,
+                gpu,
+                &scene.world,
+                &scene.assets,
+                &scene.settings,
+                PREVIEW_BAKE_MS,
+            )?;
+        }
+    }
+    Ok(())
 }
 
 /// Advances the editor's bake job by a few steps; a finished probe is recorded as

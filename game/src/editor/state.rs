@@ -74,6 +74,10 @@ pub struct Editor {
     pub checks: Vec<crate::check::CheckResult>,
     /// The last proxy error measured: the world's generation, the probe, the figures.
     proxy_error: Option<(u64, String, engine::probe_fit::ProxyError)>,
+    /// A switchable shown in another state than the file starts it in: its name and the
+    /// state's index. The world holds the state; the window loop re-bakes the probes it
+    /// changes in the background, as play does (not written to disk).
+    pub preview: Option<(String, usize)>,
 }
 
 impl Editor {
@@ -103,6 +107,7 @@ impl Editor {
             gltf_to_add: String::new(),
             checks: Vec::new(),
             proxy_error: None,
+            preview: None,
         };
         editor.update_stale();
         editor
@@ -138,14 +143,104 @@ impl Editor {
                     }
                 }
                 self.update_stale();
+                self.apply_preview();
             }
             Err(e) => self.build_error = Some(e.to_string()),
         }
     }
 
+    /// Shows switchable `entity` in state `state` (None: as the file starts it).
+    pub fn set_preview(&mut self, preview: Option<(String, usize)>) {
+        if preview == self.preview {
+            return;
+        }
+        // Back to the state the file starts in first (the world was built in it).
+        if let Some((name, _)) = self.preview.take() {
+            let initial = self
+                .index_of(&name)
+                .and_then(|i| self.doc.file.entities[i].switch.as_ref())
+                .and_then(|s| s.states.iter().position(|st| st.name == s.initial));
+            if let (Some(e), Some(initial)) = (self.entity_named(&name), initial) {
+                engine::systems::set_switch(&mut self.scene.world, e, initial);
+            }
+        }
+        self.preview = preview;
+        self.apply_preview();
+        engine::systems::propagate_transforms(&mut self.scene.world);
+        if self.preview.is_none() {
+            self.update_stale();
+        }
+    }
+
+    /// Puts the previewed switchable in its state; a preview whose entity or state is
+    /// gone ends.
+    fn apply_preview(&mut self) {
+        let Some((name, state)) = self.preview.clone() else {
+            return;
+        };
+        let exists = |e: &engine::hecs::Entity| {
+            self.scene
+                .world
+                .get::<&engine::components::Switchable>(*e)
+                .is_ok_and(|s| state < s.states.len())
+        };
+        match self.entity_named(&name).filter(exists) {
+            Some(e) => {
+                engine::systems::set_switch(&mut self.scene.world, e, state);
+                engine::systems::propagate_transforms(&mut self.scene.world);
+            }
+            None => self.preview = None,
+        }
+    }
+
+    /// The selected entity as its handles see it: with the previewed state's transform
+    /// in place of its own when it is previewed in a state that has one.
+    pub fn handle_target(&self, index: usize) -> EntityDesc {
+        let mut desc = self.doc.file.entities[index].clone();
+        if let Some(t) = self.previewed_state(index).and_then(|s| s.transform) {
+            desc.transform = t;
+        }
+        desc
+    }
+
+    /// Stores what the handles made of `handle_target(index)`.
+    pub fn store_handle_edit(&mut self, index: usize, field: Field, edited: EntityDesc) {
+        let state = self
+            .preview
+            .as_ref()
+            .filter(|_| self.previewed_state(index).is_some_and(|s| s.transform.is_some()))
+            .map(|(_, k)| *k);
+        let mut desc = edited;
+        let field = match state {
+            Some(k) => {
+                let own = self.doc.file.entities[index].clone();
+                let mut switch = own.switch.clone().expect("previewed");
+                switch.states[k].transform = Some(desc.transform);
+                desc.transform = own.transform;
+                desc.switch = Some(switch);
+                Field::Switch
+            }
+            None => field,
+        };
+        self.edit_entity(index, field, desc);
+    }
+
+    /// The switch state entity `index` is previewed in, if it is.
+    fn previewed_state(&self, index: usize) -> Option<&engine::scene::SwitchStateDesc> {
+        let (name, k) = self.preview.as_ref()?;
+        let desc = &self.doc.file.entities[index];
+        (desc.name == *name)
+            .then(|| desc.switch.as_ref()?.states.get(*k))
+            .flatten()
+    }
+
     /// Recomputes which probes' bakes are out of date: the bake key (`engine::bake_key`)
     /// of the scene now, judged against what each bake saw, differs from its bake's.
     pub fn update_stale(&mut self) {
+        // Judged for the scene as the file starts it: not while a switch state shows.
+        if self.preview.is_some() {
+            return;
+        }
         let scene = &self.scene;
         let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
         self.stale = scene_probes(&scene.world)

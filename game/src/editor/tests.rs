@@ -800,3 +800,134 @@ fn a_probes_box_faces_and_bake_point_drag() {
     rig.undo();
     assert_eq!(rig.entity("alcove_probe").probe, probe.probe);
 }
+
+/// The door's states in the inspector: previewing `open` shows it open in the world (the
+/// bakes are still judged for the shut door the file starts with), editing the open
+/// state's transform moves the previewed door, and the file's start shuts it again.
+#[test]
+fn a_switch_state_is_previewed_and_edited() {
+    let mut h = harness(level());
+    h.state_mut().selected = Some("alcove_door".into());
+    h.run();
+    let door = |ed: &Editor| {
+        *ed.scene
+            .world
+            .get::<&engine::components::Transform>(ed.entity_named("alcove_door").unwrap())
+            .unwrap()
+    };
+    let shut = door(h.state());
+    let stale = h.state().stale.clone();
+    h.get_by_role_and_label(Role::RadioButton, "preview open").click();
+    h.run();
+    let open = door(h.state());
+    assert!(
+        (open.translation - Vec3::new(6.5, 1.6, -1.42)).length() < 1e-4,
+        "{open:?}"
+    );
+    assert_eq!(h.state().stale, stale, "judged for the file's states");
+    set_number(&mut h, "open translation x", 6.0);
+    h.state_mut().doc.seal();
+    let ed = h.state();
+    let states = &ed.doc.file.entities[ed.index_of("alcove_door").unwrap()]
+        .switch
+        .as_ref()
+        .unwrap()
+        .states;
+    assert_eq!(states[1].transform.unwrap().translation[0], 6.0);
+    assert!(
+        (door(ed).translation.x - 6.0).abs() < 1e-5,
+        "the previewed door follows"
+    );
+    h.get_by_role_and_label(Role::RadioButton, "the file's start").click();
+    h.run();
+    assert_eq!(door(h.state()), shut);
+    assert!(h.state().preview.is_none());
+    undo(&mut h);
+    let ed = h.state();
+    let states = &ed.doc.file.entities[ed.index_of("alcove_door").unwrap()]
+        .switch
+        .as_ref()
+        .unwrap()
+        .states;
+    assert_eq!(states[1].transform.unwrap().translation[0], 6.5);
+}
+
+/// While a switch state is previewed, the probes it changes re-bake in the background
+/// (as in play); ending the preview re-bakes them back to bakes equal, texel for texel,
+/// to the ones made for the file's states.
+#[test]
+fn previewing_a_switch_state_rebakes_its_probes_and_back() {
+    let Some(gpu) = scene_tests::gpu() else { return };
+    let path = scratch_level("editor-preview");
+    let mut ed = Editor::open(&path).unwrap();
+    let mut renderer =
+        engine::render::Renderer::new(&gpu, wgpu::TextureFormat::Rgba8Unorm, &ed.scene.settings).unwrap();
+    renderer
+        .bake_probes(
+            &gpu,
+            &ed.scene.world,
+            &ed.scene.assets,
+            &ed.scene.settings,
+            |_, _, _| {},
+        )
+        .unwrap();
+    for (e, p) in engine::render::scene_probes(&ed.scene.world) {
+        ed.mark_baked(&p.name, renderer.seen(e).expect("baked").clone());
+    }
+    let alcove = engine::render::scene_probes(&ed.scene.world)
+        .iter()
+        .find(|(_, p)| p.name == "alcove_probe")
+        .unwrap()
+        .0;
+    let bake = |r: &engine::render::Renderer| {
+        r.probes
+            .download(
+                &gpu,
+                r.probes.slot(alcove).unwrap(),
+                engine::render::ProbeTexture::Radiance,
+            )
+            .unwrap()
+            .levels[0]
+            .clone()
+    };
+    let shut = bake(&renderer);
+    let mut previews = super::PreviewBakes::default();
+    let mut settle = |ed: &Editor, renderer: &mut engine::render::Renderer, previews: &mut super::PreviewBakes| {
+        let before = renderer.bakes_done;
+        for frame in 0.. {
+            super::run_preview_bakes(previews, ed, renderer, &gpu).unwrap();
+            let scene = &ed.scene;
+            let rebaker = previews.rebaker.as_mut().unwrap();
+            if !rebaker.busy(renderer, &scene.world, &scene.assets, &scene.settings) {
+                break;
+            }
+            assert!(frame < 400, "the re-bakes never end");
+        }
+        renderer.bakes_done - before
+    };
+    assert_eq!(
+        settle(&ed, &mut renderer, &mut previews),
+        0,
+        "nothing to re-bake before a preview"
+    );
+    let open = ed.doc.file.entities[ed.index_of("alcove_door").unwrap()]
+        .switch
+        .as_ref()
+        .unwrap()
+        .states
+        .iter()
+        .position(|s| s.name == "open")
+        .unwrap();
+    ed.set_preview(Some(("alcove_door".into(), open)));
+    let rebaked = settle(&ed, &mut renderer, &mut previews);
+    assert!(
+        rebaked >= 2,
+        "the hall's and the alcove's probes see the door: {rebaked}"
+    );
+    assert_ne!(bake(&renderer), shut, "the alcove's bake shows the open door");
+    assert!(ed.stale.is_empty(), "{:?}", ed.stale);
+    ed.set_preview(None);
+    let back = settle(&ed, &mut renderer, &mut previews);
+    assert_eq!(back, rebaked, "the same probes re-bake back");
+    assert_eq!(bake(&renderer), shut, "to the bake of the shut door");
+}

@@ -212,7 +212,12 @@ fn menu_bar(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
                 } else {
                     format!("Re-bake ({} stale)", ed.stale.len())
                 };
-                if ui.button(text).clicked() {
+                let previewing = ed.preview.is_some();
+                if ui
+                    .add_enabled(!previewing, egui::Button::new(text))
+                    .on_disabled_hover_text("a switch state is previewed: bakes are for the states the file starts in")
+                    .clicked()
+                {
                     ed.request_rebake();
                 }
             }
@@ -374,17 +379,8 @@ fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
         commit(ed, index, Field::Probe, &desc);
         probe_fit_section(ui, ed, &original.name);
     }
-    if let Some(switch) = &original.switch {
-        ui.label(format!(
-            "switch states: {} (initial `{}`)",
-            switch
-                .states
-                .iter()
-                .map(|s| s.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-            switch.initial
-        ));
+    if original.switch.is_some() {
+        switch_section(ui, ed, index);
     }
     let mut desc = ed.doc.file.entities[index].clone();
     egui::CollapsingHeader::new("Planar reflector")
@@ -525,6 +521,74 @@ fn probe_section(ui: &mut egui::Ui, desc: &mut EntityDesc) {
                 }
             });
         });
+}
+
+/// A switchable's states: each one's name, transform (its own or the entity's) and
+/// whether it hides the entity; which one the file starts in; and which one the viewport
+/// shows (its probes re-bake in the background while it does).
+fn switch_section(ui: &mut egui::Ui, ed: &mut Editor, index: usize) {
+    let original = ed.doc.file.entities[index].clone();
+    let mut desc = original.clone();
+    let base = desc.transform;
+    let Some(switch) = desc.switch.as_mut() else { return };
+    let mut preview = ed
+        .preview
+        .as_ref()
+        .filter(|(n, _)| *n == original.name)
+        .map(|(_, k)| *k);
+    egui::CollapsingHeader::new("Switch states")
+        .default_open(true)
+        .show(ui, |ui| {
+            // Not during the editor's own bake: both would re-bake the atlas.
+            ui.add_enabled_ui(ed.bake_job.is_none(), |ui| {
+                ui.horizontal_wrapped(|ui| {
+                    ui.label("viewport shows");
+                    ui.radio_value(&mut preview, None, "the file's start");
+                    for (k, state) in switch.states.iter().enumerate() {
+                        ui.radio_value(&mut preview, Some(k), format!("preview {}", state.name));
+                    }
+                });
+            });
+            ui.horizontal_wrapped(|ui| {
+                ui.label("starts in");
+                let names: Vec<String> = switch.states.iter().map(|s| s.name.clone()).collect();
+                for name in names {
+                    ui.radio_value(&mut switch.initial, name.clone(), format!("start {name}"));
+                }
+            });
+            for state in switch.states.iter_mut() {
+                let name = state.name.clone();
+                ui.group(|ui| {
+                    ui.horizontal(|ui| {
+                        let label = ui.label("state");
+                        ui.add(egui::TextEdit::singleline(&mut state.name).desired_width(120.0))
+                            .labelled_by(label.id);
+                        ui.checkbox(&mut state.hidden, format!("{name} hidden"));
+                    });
+                    let mut own = state.transform.is_some();
+                    ui.checkbox(&mut own, format!("{name} has its own transform"));
+                    match (own, &mut state.transform) {
+                        (true, None) => state.transform = Some(base),
+                        (false, Some(_)) => state.transform = None,
+                        (true, Some(t)) => {
+                            vec3(ui, &format!("{name} translation"), &mut t.translation, 0.05);
+                            vec3(ui, &format!("{name} rotation"), &mut t.rotation_deg, 1.0);
+                            vec3(ui, &format!("{name} scale"), &mut t.scale, 0.02);
+                        }
+                        (false, None) => {}
+                    }
+                });
+            }
+        });
+    commit(ed, index, Field::Switch, &desc);
+    let now = ed
+        .preview
+        .as_ref()
+        .filter(|(n, _)| *n == original.name)
+        .map(|(_, k)| *k);
+    if preview != now {
+        ed.set_preview(preview.map(|k| (original.name.clone(), k)));
+    }
 }
 
 /// How far the probe's box is from its room, and the button that fits it.
