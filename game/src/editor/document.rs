@@ -25,6 +25,8 @@ pub enum Field {
     Probe,
     Planar,
     Switch,
+    Relations,
+    Motion,
 }
 
 /// What an edit changes: consecutive edits of the same group, until the group is
@@ -36,6 +38,7 @@ pub enum EditGroup {
     Delete,
     Duplicate,
     Settings,
+    CameraPaths,
 }
 
 impl EditGroup {

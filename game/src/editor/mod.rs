@@ -13,7 +13,9 @@
 
 mod create;
 mod document;
+mod fields;
 mod handles;
+mod paths;
 mod state;
 #[cfg(test)]
 mod tests;
@@ -196,6 +198,9 @@ impl App {
             .run(&ew.win.window, |ctx| ctx.root_ui(|ui| editor_ui(ui, editor, viewport)));
         if self.editor.quit {
             event_loop.exit();
+        }
+        if let Some(t) = self.viewport.camera_request.take() {
+            self.camera = CameraController::from_transform(&t, 5.0);
         }
         let title = self.editor.title();
         if title != ew.title {

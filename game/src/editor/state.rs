@@ -78,6 +78,9 @@ pub struct Editor {
     /// state's index. The world holds the state; the window loop re-bakes the probes it
     /// changes in the background, as play does (not written to disk).
     pub preview: Option<(String, usize)>,
+    /// The camera path the Camera paths panel edits, and its scrubbed time.
+    pub path_selected: Option<String>,
+    pub path_time: f32,
 }
 
 impl Editor {
@@ -108,6 +111,8 @@ impl Editor {
             checks: Vec::new(),
             proxy_error: None,
             preview: None,
+            path_selected: None,
+            path_time: 0.0,
         };
         editor.update_stale();
         editor

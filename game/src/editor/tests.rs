@@ -626,7 +626,11 @@ struct Rig {
 
 impl Rig {
     fn new() -> Rig {
-        let mut h = Harness::builder().with_size(egui::vec2(1500.0, 900.0)).build_ui_state(
+        Rig::of_height(900.0)
+    }
+
+    fn of_height(height: f32) -> Rig {
+        let mut h = Harness::builder().with_size(egui::vec2(1500.0, height)).build_ui_state(
             |ui, (ed, vp): &mut (Editor, Viewport)| editor_ui(ui, ed, vp),
             (level(), Viewport::default()),
         );
@@ -892,7 +896,7 @@ fn previewing_a_switch_state_rebakes_its_probes_and_back() {
     };
     let shut = bake(&renderer);
     let mut previews = super::PreviewBakes::default();
-    let mut settle = |ed: &Editor, renderer: &mut engine::render::Renderer, previews: &mut super::PreviewBakes| {
+    let settle = |ed: &Editor, renderer: &mut engine::render::Renderer, previews: &mut super::PreviewBakes| {
         let before = renderer.bakes_done;
         for frame in 0.. {
             super::run_preview_bakes(previews, ed, renderer, &gpu).unwrap();
@@ -930,4 +934,129 @@ fn previewing_a_switch_state_rebakes_its_probes_and_back() {
     let back = settle(&ed, &mut renderer, &mut previews);
     assert_eq!(back, rebaked, "the same probes re-bake back");
     assert_eq!(bake(&renderer), shut, "to the bake of the shut door");
+}
+
+/// The Camera paths panel: a key added at the viewport camera, the time scrubbed (the
+/// viewport camera follows the path), an event added at that time, a new path from the
+/// view; each one undo step, and the world's paths follow the document.
+#[test]
+fn camera_paths_are_edited_from_the_view() {
+    let mut rig = Rig::of_height(3000.0);
+    rig.h
+        .get_by_role_and_label(Role::DisclosureTriangle, "Camera paths")
+        .click();
+    rig.h.run();
+    rig.h.get_by_role_and_label(Role::RadioButton, "path tour").click();
+    rig.h.run();
+    let tour = |rig: &Rig| {
+        rig.h
+            .state()
+            .0
+            .doc
+            .file
+            .camera_paths
+            .iter()
+            .find(|p| p.name == "tour")
+            .unwrap()
+            .clone()
+    };
+    let before = tour(&rig);
+    rig.h.get_by_role_and_label(Role::Button, "Add key at the view").click();
+    rig.h.run();
+    let after = tour(&rig);
+    assert_eq!(after.keys.len(), before.keys.len() + 1);
+    let key = after.keys.last().unwrap();
+    assert!(Vec3::from(key.position).distance(rig.view.position) < 1e-3, "{key:?}");
+    assert!(key.time > before.duration());
+    let world_tour = |rig: &Rig| rig.h.state().0.scene.camera_path("tour").unwrap().keys.len();
+    assert_eq!(world_tour(&rig), after.keys.len(), "the world's path follows");
+    rig.undo();
+    assert_eq!(tour(&rig), before);
+
+    // Scrubbing puts the viewport camera on the path.
+    rig.h
+        .get_by_role_and_label(Role::Slider, "time")
+        .set_value_accesskit(2.0);
+    rig.h.run();
+    let request = rig
+        .h
+        .state_mut()
+        .1
+        .camera_request
+        .take()
+        .expect("the camera goes to the path");
+    let want = before.sample(rig.h.state().0.path_time);
+    assert!(
+        (request.translation - want.translation).length() < 1e-4,
+        "{request:?} vs {want:?}"
+    );
+    let time = rig.h.state().0.path_time;
+    rig.h
+        .get_by_role_and_label(Role::Button, &format!("Add event at {time:.2} s"))
+        .click();
+    rig.h.run();
+    let events = tour(&rig).events;
+    assert_eq!(events.len(), before.events.len() + 1);
+    assert!(events.iter().any(|e| e.time == time), "{events:?}");
+    rig.undo();
+
+    rig.h
+        .get_by_role_and_label(Role::Button, "New path from the view")
+        .click();
+    rig.h.run();
+    let ed = &rig.h.state().0;
+    let path = ed.scene.camera_path("path_1").expect("the new path is in the world");
+    assert_eq!(path.keys.len(), 2);
+    assert!(path.problem().is_none());
+}
+
+/// The rest of an entity: switching on a spin gives the world a Spin with the defaults,
+/// a collectible its radius; a parent is picked from the entities earlier in the file.
+#[test]
+fn motion_gameplay_and_parent_are_edited() {
+    // Tall, so the inspector's lower sections and the combo's popup are on screen.
+    let mut h = Harness::builder().with_size(egui::vec2(1500.0, 3000.0)).build_ui_state(
+        |ui, ed: &mut Editor| editor_ui(ui, ed, &mut Viewport::default()),
+        level(),
+    );
+    select(&mut h, "pedestal");
+    h.get_by_role_and_label(Role::DisclosureTriangle, "Motion and gameplay")
+        .click();
+    h.run();
+    h.get_by_role_and_label(Role::CheckBox, "spins").click();
+    h.run();
+    let ed = h.state();
+    let entity = ed.entity_named("pedestal").unwrap();
+    assert!(ed.scene.world.get::<&engine::components::Spin>(entity).is_ok());
+    h.get_by_role_and_label(Role::CheckBox, "collectible").click();
+    h.run();
+    set_number(&mut h, "pick-up radius", 2.5);
+    let ed = h.state();
+    let desc = &ed.doc.file.entities[ed.index_of("pedestal").unwrap()];
+    assert_eq!(desc.collectible.unwrap().radius, 2.5);
+    undo(&mut h);
+    undo(&mut h);
+    undo(&mut h);
+    let ed = h.state();
+    let desc = &ed.doc.file.entities[ed.index_of("pedestal").unwrap()];
+    assert!(desc.spin.is_none() && desc.collectible.is_none(), "{desc:?}");
+
+    h.get_by_role_and_label(Role::DisclosureTriangle, "Hierarchy and bakes")
+        .click();
+    h.run();
+    h.get_by_role_and_label(Role::ComboBox, "parent").click();
+    h.run();
+    // The popup's entry (the outliner has a button of the same name); one after the
+    // pedestal in the file is not offered.
+    let offered = h.get_all_by_role_and_label(Role::Button, "ice_sculpture").count();
+    assert_eq!(offered, 1, "only the outliner's");
+    h.get_all_by_role_and_label(Role::Button, "wall_north")
+        .last()
+        .unwrap()
+        .click_accesskit();
+    h.run();
+    let ed = h.state();
+    let desc = &ed.doc.file.entities[ed.index_of("pedestal").unwrap()];
+    assert_eq!(desc.parent.as_deref(), Some("wall_north"));
+    assert!(ed.build_error.is_none(), "{:?}", ed.build_error);
 }

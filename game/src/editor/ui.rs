@@ -38,6 +38,8 @@ pub fn editor_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
                 ui.separator();
                 debug_views(ui, ed, viewport);
                 ui.separator();
+                super::paths::camera_paths_panel(ui, ed, viewport);
+                ui.separator();
                 checks_panel(ui, ed, viewport);
             });
         });
@@ -292,7 +294,7 @@ fn outliner(ui: &mut egui::Ui, ed: &mut Editor) {
 }
 
 /// A labelled number; `name` names it for screen readers and tests.
-fn number(ui: &mut egui::Ui, name: &str, value: &mut f32, speed: f64, range: std::ops::RangeInclusive<f32>) {
+pub(super) fn number(ui: &mut egui::Ui, name: &str, value: &mut f32, speed: f64, range: std::ops::RangeInclusive<f32>) {
     ui.horizontal(|ui| {
         let label = ui.label(name);
         ui.add(egui::DragValue::new(value).speed(speed).range(range).max_decimals(3))
@@ -301,7 +303,7 @@ fn number(ui: &mut egui::Ui, name: &str, value: &mut f32, speed: f64, range: std
 }
 
 /// Three numbers in a row, named "`name` x", "`name` y", "`name` z".
-fn vec3(ui: &mut egui::Ui, name: &str, v: &mut [f32; 3], speed: f64) {
+pub(super) fn vec3(ui: &mut egui::Ui, name: &str, v: &mut [f32; 3], speed: f64) {
     ui.horizontal(|ui| {
         ui.label(name);
         for (c, axis) in v.iter_mut().zip(["x", "y", "z"]) {
@@ -382,6 +384,8 @@ fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
     if original.switch.is_some() {
         switch_section(ui, ed, index);
     }
+    super::fields::relations_section(ui, ed, index);
+    super::fields::motion_section(ui, ed, index);
     let mut desc = ed.doc.file.entities[index].clone();
     egui::CollapsingHeader::new("Planar reflector")
         .default_open(original.planar_reflector.is_some())
@@ -403,7 +407,7 @@ fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
     commit(ed, index, Field::Planar, &desc);
 }
 
-fn commit(ed: &mut Editor, index: usize, field: Field, desc: &EntityDesc) {
+pub(super) fn commit(ed: &mut Editor, index: usize, field: Field, desc: &EntityDesc) {
     if *desc != ed.doc.file.entities[index] {
         ed.edit_entity(index, field, desc.clone());
     }

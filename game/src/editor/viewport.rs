@@ -30,6 +30,8 @@ pub struct Viewport {
     pub tool: handles::Tool,
     /// In: the right button is held (the camera looks, and W/A/S/D fly).
     pub looking: bool,
+    /// Out: put the viewport camera here (a camera path's key or scrubbed time).
+    pub camera_request: Option<engine::components::Transform>,
 }
 
 pub(super) fn viewport_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
