@@ -712,3 +712,72 @@ fn bench_compare_shadows_reports_every_mode_and_ratio() {
         assert!(v["ratios"][key].as_f64().is_some_and(|r| r > 0.0), "{key}");
     }
 }
+
+/// `game probes` prints each probe's box, bake point, resolution and error figures;
+/// `--fit NAME --write` puts a box dragged off its walls back on them, editing the
+/// file in place: every other byte (comments, layout) as it was, so here the shipped
+/// file comes back byte for byte. Mistakes are clean errors.
+#[test]
+fn probes_prints_figures_and_fit_writes_the_box_in_place() {
+    let o = game_headless(&["probes"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 3, "{stdout}");
+    for (line, probe) in lines.iter().zip(["alcove_probe", "hall_probe", "ice_probe"]) {
+        assert!(line.starts_with(&format!("{probe}: box centre")), "{line}");
+        assert!(
+            line.contains("error mean") && line.contains("inside geometry: no"),
+            "{line}"
+        );
+    }
+
+    let dir = out("probes_fit");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("scenes")).unwrap();
+    for sub in ["models", "textures"] {
+        std::os::unix::fs::symlink(root().join("assets").join(sub), dir.join(sub)).unwrap();
+    }
+    let shipped = std::fs::read_to_string(root().join("assets/scenes/default.ron")).unwrap();
+    let box_line = "transform: (translation: (10.7, 1.75, 0.0), scale: (4.6, 3.5, 5.0)),";
+    assert_eq!(shipped.matches(box_line).count(), 1, "the alcove probe's box");
+    let shrunk = shipped.replace(
+        box_line,
+        "transform: (translation: (10.7, 1.75, 0.0), scale: (3.6, 3.5, 5.0)),",
+    );
+    let scene = dir.join("scenes/level.ron");
+    std::fs::write(&scene, &shrunk).unwrap();
+    let path = scene.to_str().unwrap();
+    let o = game_headless(&["probes", "--fit", "alcove_probe", "--write", path]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let report = text(&o.stdout);
+    assert!(
+        report.contains("alcove_probe fitted:") && report.contains("wrote alcove_probe's box"),
+        "{report}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&scene).unwrap(),
+        shipped,
+        "only the box changed, back to the shipped one"
+    );
+    assert_eq!(
+        std::fs::read_to_string(scene.with_extension("ron.bak")).unwrap(),
+        shrunk,
+        "the previous file is kept"
+    );
+
+    for (args, message) in [
+        (
+            vec!["probes", "--write", path],
+            "--write stores a fitted box: say which probe with --fit NAME",
+        ),
+        (
+            vec!["probes", "--fit", "nosuch", path],
+            "no probe named `nosuch` (probes: alcove_probe, hall_probe, ice_probe)",
+        ),
+    ] {
+        let o = game_headless(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert!(text(&o.stderr).contains(message), "{args:?}: {}", text(&o.stderr));
+    }
+}

@@ -104,9 +104,24 @@ impl Gaze {
             })
     }
 
+    /// Along the viewport ray under the pointer at `p` (in the viewport `rect`).
+    pub fn through(view: &CameraView, rect: egui::Rect, p: egui::Pos2) -> Gaze {
+        let (eye, dir) = super::handles::pointer_ray(view, rect, p);
+        Gaze {
+            eye,
+            rotation: engine::components::Transform::looking_at(eye, eye + dir, Vec3::Y).rotation,
+        }
+    }
+
     pub fn forward(&self) -> Vec3 {
         self.rotation * Vec3::NEG_Z
     }
+}
+
+/// Where a glTF model (its origin at its base) goes for `gaze`: on the surface it
+/// reaches, or ahead of the eye.
+pub fn placement(scene: &Scene, gaze: &Gaze) -> [f32; 3] {
+    rounded(surface(scene, gaze).map_or(gaze.eye + gaze.forward() * AHEAD, |(p, _)| p))
 }
 
 /// Euler angles in degrees as scene files store them (yaw · pitch · roll).

@@ -1060,3 +1060,27 @@ fn motion_gameplay_and_parent_are_edited() {
     assert_eq!(desc.parent.as_deref(), Some("wall_north"));
     assert!(ed.build_error.is_none(), "{:?}", ed.build_error);
 }
+
+/// A right click on the floor opens "Add here": the cube lands on the floor where the
+/// pointer was, not where the view's centre looks.
+#[test]
+fn add_here_places_on_the_surface_under_the_pointer() {
+    let mut rig = Rig::new();
+    let spot = Vec3::new(2.0, 0.0, 1.5);
+    let at = rig.screen(spot);
+    rig.h.hover_at(at);
+    rig.h.run();
+    for pressed in [true, false] {
+        rig.h.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Secondary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+    }
+    rig.h.run();
+    rig.h.get_by_role_and_label(Role::Button, "Cube").click();
+    rig.h.run();
+    let cube = Vec3::from(rig.entity("cube_1").transform.translation);
+    assert!(cube.distance(spot + Vec3::Y * 0.5) < 0.02, "{cube}");
+}

@@ -187,7 +187,14 @@ fn menu_bar(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
             .labelled_by(label.id);
         if ui.button("Add glTF").clicked() {
             let file = std::path::PathBuf::from(ed.gltf_to_add.trim());
-            if let Err(e) = ed.add_gltf(&file, [0.0, 0.0, 0.0]) {
+            let gaze = viewport
+                .view
+                .as_ref()
+                .map(Gaze::of_view)
+                .unwrap_or_else(|| Gaze::of_scene(&ed.scene));
+            let at = super::create::placement(&ed.scene, &gaze);
+            // The path stays in the field: the next model is often beside the last.
+            if let Err(e) = ed.add_gltf(&file, at) {
                 ed.status = format!("cannot add {}: {e:#}", file.display());
             }
         }

@@ -5,6 +5,7 @@
 //! `Editor` and what the window loop rendered (`Viewport`); output: edits to the
 //! document and the viewport's rectangle, for the next frame's render size.
 
+use super::create::{Gaze, NewObject};
 use super::handles;
 use super::state::Editor;
 use engine::components::{LightKind, OrientedBox, ReflectionProbe};
@@ -32,6 +33,8 @@ pub struct Viewport {
     pub looking: bool,
     /// Out: put the viewport camera here (a camera path's key or scrubbed time).
     pub camera_request: Option<engine::components::Transform>,
+    /// Where the viewport was last right-clicked (its Add here menu places there).
+    pub context_at: Option<egui::Pos2>,
 }
 
 pub(super) fn viewport_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Viewport) {
@@ -83,6 +86,20 @@ pub(super) fn viewport_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Vie
             ed.selected = pick(ed, &view, &to_screen, p);
         }
     }
+    // A right click (without looking around) adds an object on the surface under it.
+    if response.secondary_clicked() {
+        viewport.context_at = response.interact_pointer_pos();
+    }
+    response.context_menu(|ui| {
+        ui.label("Add here");
+        for kind in NewObject::ALL {
+            if ui.button(kind.label()).clicked() {
+                let at = viewport.context_at.unwrap_or(rect.center());
+                ed.add(kind, &Gaze::through(&view, rect, at));
+                ui.close();
+            }
+        }
+    });
 }
 
 /// World → points inside the viewport rectangle.
