@@ -204,6 +204,7 @@ fn mirrored_values() -> Vec<(&'static str, f64)> {
         ("DEBUG_VIEW_NONE", s::DEBUG_VIEW_NONE as f64),
         ("DEBUG_VIEW_LC_VISIBILITY", s::DEBUG_VIEW_LC_VISIBILITY as f64),
         ("DEBUG_VIEW_REFLECTION", s::DEBUG_VIEW_REFLECTION as f64),
+        ("DEBUG_VIEW_PROXY_ERROR", s::DEBUG_VIEW_PROXY_ERROR as f64),
         ("TONE_CURVE_ACES", u::TONE_CURVE_ACES as f64),
         ("TONE_CURVE_REINHARD", u::TONE_CURVE_REINHARD as f64),
         ("TONE_CURVE_CLAMP", u::TONE_CURVE_CLAMP as f64),

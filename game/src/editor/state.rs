@@ -68,8 +68,10 @@ pub struct Editor {
     pub confirm_quit: bool,
     /// Set when the user confirmed quitting.
     pub quit: bool,
-    /// Path typed into "Add glTF".
+    /// Path typed into "Add glTF" (kept after an add), and the folder of the last glTF
+    /// added, where a bare file name is looked for next.
     pub gltf_to_add: String,
+    pub gltf_folder: Option<std::path::PathBuf>,
     /// The last run of the scene's checks (the Checks panel).
     pub checks: Vec<crate::check::CheckResult>,
     /// The last proxy error measured: the world's generation, the probe, the figures.
@@ -108,6 +110,7 @@ impl Editor {
             confirm_quit: false,
             quit: false,
             gltf_to_add: String::new(),
+            gltf_folder: None,
             checks: Vec::new(),
             proxy_error: None,
             preview: None,
@@ -448,9 +451,15 @@ impl Editor {
         Some(error)
     }
 
-    /// Adds an entity that instances the glTF file at `file` (relative paths are
-    /// relative to the working folder), placed at `position`.
+    /// Adds an entity that instances the glTF file at `file`, placed at `position`. A
+    /// relative path is relative to the working folder or, when no such file is there,
+    /// to the folder of the last glTF added (which it then remembers).
     pub fn add_gltf(&mut self, file: &Path, position: [f32; 3]) -> Result<()> {
+        let file = match &self.gltf_folder {
+            Some(folder) if file.is_relative() && !file.exists() && folder.join(file).exists() => folder.join(file),
+            _ => file.to_path_buf(),
+        };
+        let file = file.as_path();
         let absolute = std::fs::canonicalize(file).with_context(|| format!("{}", file.display()))?;
         // Check it loads before it enters the document.
         let mut assets = engine::assets::Assets::default();
@@ -481,6 +490,7 @@ impl Editor {
         self.doc.edit(EditGroup::Add, |f| f.entities.push(desc));
         self.doc.seal();
         self.status = format!("added {name} from {}", file.display());
+        self.gltf_folder = absolute.parent().map(Path::to_path_buf);
         self.selected = Some(name);
         Ok(())
     }
@@ -588,5 +598,11 @@ mod tests {
         assert!(ed.entity_named("crystal_7").is_some());
         assert!(ed.add_gltf(Path::new("no/such.gltf"), [0.0; 3]).is_err());
         assert_eq!(ed.doc.file.entities.len(), count + 1);
+        // A bare name is found in the folder of the last glTF added.
+        ed.add_gltf(Path::new("pillar.gltf"), [0.0; 3]).unwrap();
+        assert_eq!(
+            ed.doc.file.entities[count + 1].mesh,
+            Some(engine::scene::MeshSource::Gltf("../models/pillar.gltf".into()))
+        );
     }
 }

@@ -199,6 +199,40 @@ fn save_then_load_gives_an_equal_world() {
     );
 }
 
+/// A renderer with every probe of `ed`'s world baked, and `ed` told so.
+fn baked_renderer(gpu: &engine::gpu::Gpu, ed: &mut Editor) -> engine::render::Renderer {
+    let mut renderer = engine::render::Renderer::new(gpu, wgpu::TextureFormat::Rgba8Unorm, &ed.scene.settings).unwrap();
+    let scene = &ed.scene;
+    renderer
+        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    for (e, p) in engine::render::scene_probes(&ed.scene.world) {
+        ed.mark_baked(&p.name, renderer.seen(e).expect("baked").clone());
+    }
+    renderer
+}
+
+fn probe_entity(ed: &Editor, name: &str) -> engine::hecs::Entity {
+    engine::render::scene_probes(&ed.scene.world)
+        .into_iter()
+        .find(|(_, p)| p.name == name)
+        .unwrap()
+        .0
+}
+
+/// The radiance bake (mip 0) in `probe`'s bound atlas slot.
+fn radiance(gpu: &engine::gpu::Gpu, r: &engine::render::Renderer, probe: engine::hecs::Entity) -> Vec<u8> {
+    r.probes
+        .download(
+            gpu,
+            r.probes.slot(probe).unwrap(),
+            engine::render::ProbeTexture::Radiance,
+        )
+        .unwrap()
+        .levels[0]
+        .clone()
+}
+
 /// The re-bake path the window uses: moving a static wall makes the probes stale and
 /// the time-sliced re-bake changes their bakes; moving a dynamic object neither makes
 /// them stale nor starts a bake.
@@ -207,37 +241,10 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
     let Some(gpu) = scene_tests::gpu() else { return };
     let path = scratch_level("editor-rebake");
     let mut ed = Editor::open(&path).unwrap();
-    let mut renderer =
-        engine::render::Renderer::new(&gpu, wgpu::TextureFormat::Rgba8Unorm, &ed.scene.settings).unwrap();
-    renderer
-        .bake_probes(
-            &gpu,
-            &ed.scene.world,
-            &ed.scene.assets,
-            &ed.scene.settings,
-            |_, _, _| {},
-        )
-        .unwrap();
-    for (e, p) in engine::render::scene_probes(&ed.scene.world) {
-        ed.mark_baked(&p.name, renderer.seen(e).expect("baked").clone());
-    }
-    let hall = engine::render::scene_probes(&ed.scene.world)
-        .iter()
-        .find(|(_, p)| p.name == "hall_probe")
-        .unwrap()
-        .0;
+    let mut renderer = baked_renderer(&gpu, &mut ed);
+    let hall = probe_entity(&ed, "hall_probe");
     // The probe's bound slot: a re-bake moves it into the atlas's spare slot.
-    let bake = |r: &engine::render::Renderer| {
-        r.probes
-            .download(
-                &gpu,
-                r.probes.slot(hall).unwrap(),
-                engine::render::ProbeTexture::Radiance,
-            )
-            .unwrap()
-            .levels[0]
-            .clone()
-    };
+    let bake = |r: &engine::render::Renderer| radiance(&gpu, r, hall);
     let before = bake(&renderer);
     let edit = |ed: &mut Editor, renderer: &mut engine::render::Renderer, name: &str, dz: f32| {
         let i = ed.index_of(name).unwrap();
@@ -864,36 +871,9 @@ fn previewing_a_switch_state_rebakes_its_probes_and_back() {
     let Some(gpu) = scene_tests::gpu() else { return };
     let path = scratch_level("editor-preview");
     let mut ed = Editor::open(&path).unwrap();
-    let mut renderer =
-        engine::render::Renderer::new(&gpu, wgpu::TextureFormat::Rgba8Unorm, &ed.scene.settings).unwrap();
-    renderer
-        .bake_probes(
-            &gpu,
-            &ed.scene.world,
-            &ed.scene.assets,
-            &ed.scene.settings,
-            |_, _, _| {},
-        )
-        .unwrap();
-    for (e, p) in engine::render::scene_probes(&ed.scene.world) {
-        ed.mark_baked(&p.name, renderer.seen(e).expect("baked").clone());
-    }
-    let alcove = engine::render::scene_probes(&ed.scene.world)
-        .iter()
-        .find(|(_, p)| p.name == "alcove_probe")
-        .unwrap()
-        .0;
-    let bake = |r: &engine::render::Renderer| {
-        r.probes
-            .download(
-                &gpu,
-                r.probes.slot(alcove).unwrap(),
-                engine::render::ProbeTexture::Radiance,
-            )
-            .unwrap()
-            .levels[0]
-            .clone()
-    };
+    let mut renderer = baked_renderer(&gpu, &mut ed);
+    let alcove = probe_entity(&ed, "alcove_probe");
+    let bake = |r: &engine::render::Renderer| radiance(&gpu, r, alcove);
     let shut = bake(&renderer);
     let mut previews = super::PreviewBakes::default();
     let settle = |ed: &Editor, renderer: &mut engine::render::Renderer, previews: &mut super::PreviewBakes| {
