@@ -308,66 +308,31 @@ fn scratch_paths_are_relative_to_the_scene() {
 /// step for the whole drag.
 #[test]
 fn viewport_click_picks_and_the_handle_drags_along_its_axis() {
-    type State = (Editor, Viewport);
-    let mut h = Harness::builder().with_size(egui::vec2(1500.0, 900.0)).build_ui_state(
-        |ui, (ed, vp): &mut State| editor_ui(ui, ed, vp),
-        (level(), Viewport::default()),
-    );
-    h.run();
-    let rect = h.state().1.rect.expect("the viewport has a rectangle");
-    let view = {
-        let ed = &h.state().0;
-        let camera = ed.scene.camera(Some("main")).unwrap();
-        engine::render::CameraView::of_entity(&ed.scene.world, camera, rect.width() / rect.height()).unwrap()
-    };
-    h.state_mut().1.texture = Some(egui::TextureId::Managed(0));
-    h.state_mut().1.view = Some(view);
-    let to_screen = |p: Vec3| {
-        let ndc = view.view_proj().project_point3(p);
-        egui::pos2(
-            rect.left() + (ndc.x * 0.5 + 0.5) * rect.width(),
-            rect.top() + (0.5 - ndc.y * 0.5) * rect.height(),
-        )
-    };
-
-    let pillar = Vec3::new(5.0, 2.5, -3.0);
-    let at = to_screen(pillar);
-    h.hover_at(at);
-    h.run();
-    h.drag_at(at);
-    h.run();
-    h.drop_at(at);
-    h.run();
-    assert_eq!(h.state().0.selected.as_deref(), Some("pillar_2"));
+    let mut rig = Rig::new();
+    let at = rig.screen(Vec3::new(5.0, 2.5, -3.0));
+    rig.h.hover_at(at);
+    rig.h.run();
+    rig.h.drag_at(at);
+    rig.h.run();
+    rig.h.drop_at(at);
+    rig.h.run();
+    assert_eq!(rig.h.state().0.selected.as_deref(), Some("pillar_2"));
 
     // The handle: origin at the pillar's translation, x tip 0.12 x the distance along +X.
     let origin = Vec3::new(5.0, 0.0, -3.0);
-    let length = (origin - view.position).length() * 0.12;
-    let (o, tip) = (to_screen(origin), to_screen(origin + Vec3::X * length));
+    let (o, tip) = (
+        rig.screen(origin),
+        rig.screen(origin + Vec3::X * rig.handle_length(origin)),
+    );
     let grab = o + (tip - o) * 0.7;
-    let along = (tip - o).normalized() * 60.0;
-    h.hover_at(grab);
-    h.run();
-    h.drag_at(grab);
-    h.run();
-    for k in 1..=6 {
-        h.hover_at(grab + along * (k as f32 / 6.0));
-        h.run();
-    }
-    h.drop_at(grab + along);
-    h.run();
-    let moved = h.state().0.doc.file.entities[h.state().0.index_of("pillar_2").unwrap()]
-        .transform
-        .translation;
+    rig.drag(grab, grab + (tip - o).normalized() * 60.0, egui::Modifiers::NONE);
+    let moved = rig.entity("pillar_2").transform.translation;
     assert!(
         moved[0] > 5.2 && (moved[1]).abs() < 1e-4 && (moved[2] + 3.0).abs() < 1e-4,
         "{moved:?}"
     );
-    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
-    h.run();
-    let back = h.state().0.doc.file.entities[h.state().0.index_of("pillar_2").unwrap()]
-        .transform
-        .translation;
+    rig.undo();
+    let back = rig.entity("pillar_2").transform.translation;
     assert_eq!(back, [5.0, 0.0, -3.0], "one undo undoes the whole drag");
 }
 
