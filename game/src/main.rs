@@ -259,6 +259,8 @@ pub enum Compare {
     /// The generated levels of 1, 8 and 32 rooms with the camera seeing one room
     /// (culling on), and 32 rooms with culling off: cost against the size of the world.
     World,
+    /// The camera view at msaa = 1, 2 and 4 (default scene: Frost Hall).
+    Msaa,
 }
 
 /// `--help` for `--set`: every key from the settings table.

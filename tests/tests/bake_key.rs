@@ -706,13 +706,14 @@ fn the_hand_picked_hash_fails_the_property() {
     let gpu = require_gpu!();
     let f = run_property(&gpu, &frost_hall, hand_picked_judgement, 0x5eed_0001, EDITS);
     report("Frost Hall, hand-picked hash", &f);
+    // It re-bakes for edits the bake cannot see. (That it misses the light's softness, a
+    // stale bake judged current, is shown edit by edit in
+    // `the_suns_softness_makes_every_frost_hall_bake_stale`: which edits a seed draws
+    // here depends on the settings table, whose every entry an edit may pick.)
     assert!(
-        f.stale_judged_current
-            .iter()
-            .any(|l| l.contains("softness") || l.contains("lc_shadows")),
-        "the old hash misses the light's softness and lc_shadows, which the bake reads"
+        !f.needless.is_empty(),
+        "the old hash re-bakes for edits the bake cannot see"
     );
-    assert!(!f.needless.is_empty(), "and re-bakes for edits the bake cannot see");
 }
 
 /// The example: only the sun's softness changes (0.6 → 3.0). All three of Frost

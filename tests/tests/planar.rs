@@ -70,11 +70,23 @@ fn the_ball_reflects_where_the_mirrored_ray_says() {
             .filter(|(_, r)| **r == Some(true))
             .map(|(i, _)| at(i)),
     );
+    // Floor pixels away from the floor's own silhouette edges: an anti-aliased pixel on
+    // the real ball's outline is partly ball, white, though its centre sees the floor.
+    let inner_floor = |i: usize| {
+        let (x, y) = at(i);
+        x > 0
+            && y > 0
+            && x + 1 < SIZE.0
+            && y + 1 < SIZE.1
+            && [(x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)]
+                .iter()
+                .all(|&(u, v)| reference[(v * SIZE.0 + u) as usize].is_some())
+    };
     let got = bounds(
         reference
             .iter()
             .enumerate()
-            .filter(|(i, r)| r.is_some() && white(image.get_pixel(at(*i).0, at(*i).1)))
+            .filter(|(i, r)| r.is_some() && inner_floor(*i) && white(image.get_pixel(at(*i).0, at(*i).1)))
             .map(|(i, _)| at(i)),
     );
     eprintln!("ball reflection bounds (x0, y0, x1, y1): GPU {got:?}, ray trace {expected:?}");

@@ -19,8 +19,7 @@
 
 use super::context::PassContext;
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
-use super::target::color_attachment;
-use super::target::texture_2d;
+use super::target::{color_attachment, multisampled_2d, resolved_color_attachment, texture_2d};
 use super::variant::{FrameVariant, VariantKey};
 use super::visibility::ViewDraws;
 use crate::error::Result;
@@ -31,9 +30,23 @@ use web_time::Instant;
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// Whether the camera view's targets (HDR colour, depth) can take `samples` samples per
+/// pixel on this adapter (WebGPU guarantees 1 and 4).
+pub fn supports_samples(gpu: &crate::gpu::Gpu, samples: u32) -> bool {
+    [HDR_FORMAT, DEPTH_FORMAT].iter().all(|f| {
+        gpu.adapter
+            .get_texture_format_features(*f)
+            .flags
+            .sample_count_supported(samples)
+    })
+}
+
 /// Where the pass draws, and the colour it clears to.
 pub struct ForwardTarget<'a> {
+    /// Multisampled when `resolve` is given (the pass's sample count), which it is
+    /// resolved into at the pass's end.
     pub color: &'a wgpu::TextureView,
+    pub resolve: Option<&'a wgpu::TextureView>,
     pub depth: &'a wgpu::TextureView,
     pub clear: [f32; 4],
     /// Whether the depth is kept after the pass (a bake reads it back: what its point
@@ -76,6 +89,8 @@ pub struct ForwardPass {
     /// Depth-only pipelines (culled, double-sided) that lay down the depth first, so the
     /// shading pipelines shade each pixel once; None: shade with a plain depth test.
     depth_prepass: Option<[wgpu::RenderPipeline; 2]>,
+    /// Samples per pixel of its targets (1 but for a multisampled camera view).
+    samples: u32,
     stats: VariantStats,
     label: &'static str,
 }
@@ -107,39 +122,59 @@ impl ForwardPass {
             ],
             immediate_size: 0,
         });
-        let depth_only = |cull| {
-            scene_pipeline(
-                device,
-                &module,
-                &layout,
-                PipelineShape {
-                    label: "depth prepass",
-                    front_face,
-                    cull,
-                    depth: LAY_DOWN_DEPTH,
-                    fragment_entry: "fs_depth_only",
-                    constants: &[],
-                    color_writes: wgpu::ColorWrites::empty(),
-                },
-            )
-        };
-        let depth_prepass = if depth_prepass {
-            Some(shaders::validated(device, "forward.wgsl", "depth prepass", || {
-                [depth_only(Some(wgpu::Face::Back)), depth_only(None)]
-            })?)
-        } else {
-            None
-        };
-        Ok(ForwardPass {
+        let mut pass = ForwardPass {
             module,
             layout,
             front_face,
             shading,
             pipelines: HashMap::new(),
-            depth_prepass,
+            depth_prepass: None,
+            samples: 1,
             stats: VariantStats::default(),
             label,
+        };
+        if depth_prepass {
+            pass.depth_prepass = Some(pass.depth_only_pipelines(device)?);
+        }
+        Ok(pass)
+    }
+
+    /// The depth prepass's pipelines (culled, double-sided) at the pass's sample count.
+    fn depth_only_pipelines(&self, device: &wgpu::Device) -> Result<[wgpu::RenderPipeline; 2]> {
+        let depth_only = |cull| {
+            scene_pipeline(
+                device,
+                &self.module,
+                &self.layout,
+                PipelineShape {
+                    label: "depth prepass",
+                    front_face: self.front_face,
+                    cull,
+                    depth: LAY_DOWN_DEPTH,
+                    fragment_entry: "fs_depth_only",
+                    constants: &[],
+                    color_writes: wgpu::ColorWrites::empty(),
+                    samples: self.samples,
+                },
+            )
+        };
+        shaders::validated(device, "forward.wgsl", "depth prepass", || {
+            [depth_only(Some(wgpu::Face::Back)), depth_only(None)]
         })
+    }
+
+    /// Draws into targets of `samples` samples per pixel from now on: a change drops the
+    /// built pipelines (the next frame's variants are built again at the new count).
+    pub fn set_samples(&mut self, device: &wgpu::Device, samples: u32) -> Result<()> {
+        if samples == self.samples {
+            return Ok(());
+        }
+        self.samples = samples;
+        self.pipelines.clear();
+        if self.depth_prepass.is_some() {
+            self.depth_prepass = Some(self.depth_only_pipelines(device)?);
+        }
+        Ok(())
     }
 
     /// The variant that draws `draw` in a frame of `frame` features.
@@ -201,6 +236,7 @@ impl ForwardPass {
             },
             constants: &constants,
             color_writes: wgpu::ColorWrites::ALL,
+            samples: self.samples,
         };
         let pipeline = shaders::validated(device, "forward.wgsl", &label, || {
             scene_pipeline(device, &self.module, &self.layout, shape)
@@ -229,18 +265,19 @@ impl ForwardPass {
         let draws = view_draws.iter(ctx.draws);
         let mut variants = 0;
         let query = ctx.begin_query(self.label, encoder);
+        let load = wgpu::LoadOp::Clear(wgpu::Color {
+            r: clear[0] as f64,
+            g: clear[1] as f64,
+            b: clear[2] as f64,
+            a: clear[3] as f64,
+        });
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some(self.label),
-                color_attachments: &[Some(color_attachment(
-                    target.color,
-                    wgpu::LoadOp::Clear(wgpu::Color {
-                        r: clear[0] as f64,
-                        g: clear[1] as f64,
-                        b: clear[2] as f64,
-                        a: clear[3] as f64,
-                    }),
-                ))],
+                color_attachments: &[Some(match target.resolve {
+                    Some(resolve) => resolved_color_attachment(target.color, resolve, load),
+                    None => color_attachment(target.color, load),
+                })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: target.depth,
                     depth_ops: Some(wgpu::Operations {
@@ -311,6 +348,7 @@ struct PipelineShape<'a> {
     /// Pipeline-overridable constants (both stages).
     constants: &'a [(&'a str, f64)],
     color_writes: wgpu::ColorWrites,
+    samples: u32,
 }
 
 /// A pipeline drawing scene meshes from `shaders/forward.wgsl` into the HDR target.
@@ -346,7 +384,10 @@ fn scene_pipeline(
             stencil: Default::default(),
             bias: Default::default(),
         }),
-        multisample: Default::default(),
+        multisample: wgpu::MultisampleState {
+            count: shape.samples,
+            ..Default::default()
+        },
         // A depth-only pipeline keeps the pass's colour target, masked: pipeline and pass
         // must agree on their attachments.
         fragment: Some(wgpu::FragmentState {
@@ -364,23 +405,59 @@ fn scene_pipeline(
     })
 }
 
-/// Colour (HDR) and depth textures of one size, recreated when the size changes.
+/// Colour (HDR) and depth textures of one size and sample count, recreated when either
+/// changes. With several samples the pass draws into multisampled colour and depth and
+/// resolves the colour into `hdr`, which tone mapping reads; the samples are not kept.
 pub struct FrameTargets {
     pub size: (u32, u32),
+    pub samples: u32,
+    /// The (resolved) HDR colour.
     pub hdr: wgpu::TextureView,
+    /// The multisampled HDR colour, with several samples.
+    hdr_samples: Option<wgpu::TextureView>,
     pub depth: wgpu::TextureView,
 }
 
 impl FrameTargets {
-    pub fn new(device: &wgpu::Device, size: (u32, u32), label: &str) -> Self {
-        let make = |what: &str, format| {
-            let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
-            texture_2d(device, &format!("{label} {what}"), size, format, usage).create_view(&Default::default())
+    pub fn new(device: &wgpu::Device, size: (u32, u32), samples: u32, label: &str) -> Self {
+        let view = |t: wgpu::Texture| t.create_view(&Default::default());
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
+        let hdr = view(texture_2d(
+            device,
+            &format!("{label} hdr colour"),
+            size,
+            HDR_FORMAT,
+            usage,
+        ));
+        let (hdr_samples, depth) = if samples > 1 {
+            (
+                Some(view(multisampled_2d(
+                    device,
+                    &format!("{label} hdr samples"),
+                    size,
+                    HDR_FORMAT,
+                    samples,
+                ))),
+                view(multisampled_2d(
+                    device,
+                    &format!("{label} depth samples"),
+                    size,
+                    DEPTH_FORMAT,
+                    samples,
+                )),
+            )
+        } else {
+            (
+                None,
+                view(texture_2d(device, &format!("{label} depth"), size, DEPTH_FORMAT, usage)),
+            )
         };
         FrameTargets {
             size,
-            hdr: make("hdr colour", HDR_FORMAT),
-            depth: make("depth", DEPTH_FORMAT),
+            samples,
+            hdr,
+            hdr_samples,
+            depth,
         }
     }
 
@@ -388,7 +465,8 @@ impl FrameTargets {
     pub fn target(&self, clear: [f32; 4]) -> ForwardTarget<'_> {
         ForwardTarget {
             keep_depth: false,
-            color: &self.hdr,
+            color: self.hdr_samples.as_ref().unwrap_or(&self.hdr),
+            resolve: self.hdr_samples.as_ref().map(|_| &self.hdr),
             depth: &self.depth,
             clear,
         }

@@ -195,6 +195,8 @@ pub struct Renderer {
     tonemap: TonemapPass,
     profiler: GpuProfiler,
     warned_lights: bool,
+    /// Whether the adapter's lack of the asked-for MSAA sample count was logged.
+    warned_samples: bool,
     /// Probe bakes performed by this renderer (tests check that moving lights or
     /// dynamic objects never causes one).
     pub bakes_done: usize,
@@ -269,6 +271,7 @@ impl Renderer {
             tonemap,
             profiler,
             warned_lights: false,
+            warned_samples: false,
             bakes_done: 0,
             seen: HashMap::new(),
             pending_seen: Vec::new(),
@@ -663,13 +666,31 @@ impl Renderer {
         camera: &CameraView,
         size: (u32, u32),
     ) -> Result<FrameInputs> {
+        // The camera view's samples: the setting's, or the most the adapter takes below it.
+        let samples = [4, 2, 1]
+            .into_iter()
+            .filter(|n| *n <= settings.msaa.max(1))
+            .find(|n| *n == 1 || forward::supports_samples(gpu, *n))
+            .unwrap_or(1);
+        if samples != settings.msaa && !self.warned_samples {
+            self.warned_samples = true;
+            log::warn!(
+                "msaa {}: the adapter does not take it; drawing with {samples}",
+                settings.msaa
+            );
+        }
+        self.forward.set_samples(&gpu.device, samples)?;
         let inputs = self.extract(gpu, world, assets, settings, Some(camera))?;
         self.view.write(
             &gpu.queue,
             &FrameUniforms::new(camera.view_proj(), camera.position, settings, &inputs.lights),
         );
-        if self.targets.as_ref().is_none_or(|t| t.size != size) {
-            self.targets = Some(FrameTargets::new(&gpu.device, size, "frame"));
+        if self
+            .targets
+            .as_ref()
+            .is_none_or(|t| t.size != size || t.samples != samples)
+        {
+            self.targets = Some(FrameTargets::new(&gpu.device, size, samples, "frame"));
         }
         Ok(inputs)
     }

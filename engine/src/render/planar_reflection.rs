@@ -242,6 +242,7 @@ impl PlanarReflectionPass {
             encoder,
             ForwardTarget {
                 color: &target.color_view,
+                resolve: None,
                 depth: &target.depth,
                 clear: [0.0; 4],
                 keep_depth: false,

@@ -442,6 +442,7 @@ impl CubeFaces<'_> {
             encoder,
             ForwardTarget {
                 color: &color,
+                resolve: None,
                 depth: &depth,
                 clear: target.clear,
                 keep_depth: true,

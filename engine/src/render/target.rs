@@ -29,6 +29,38 @@ pub fn texture_2d_viewed_as(
     usage: wgpu::TextureUsages,
     view_formats: &[wgpu::TextureFormat],
 ) -> wgpu::Texture {
+    texture_2d_with(device, label, size, format, usage, view_formats, 1)
+}
+
+/// A single-level 2D render target of `size` with `samples` samples per texel (only
+/// drawn into and resolved).
+pub fn multisampled_2d(
+    device: &wgpu::Device,
+    label: &str,
+    size: (u32, u32),
+    format: wgpu::TextureFormat,
+    samples: u32,
+) -> wgpu::Texture {
+    texture_2d_with(
+        device,
+        label,
+        size,
+        format,
+        wgpu::TextureUsages::RENDER_ATTACHMENT,
+        &[],
+        samples,
+    )
+}
+
+fn texture_2d_with(
+    device: &wgpu::Device,
+    label: &str,
+    size: (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+    view_formats: &[wgpu::TextureFormat],
+    samples: u32,
+) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
@@ -37,7 +69,7 @@ pub fn texture_2d_viewed_as(
             depth_or_array_layers: 1,
         },
         mip_level_count: 1,
-        sample_count: 1,
+        sample_count: samples,
         dimension: wgpu::TextureDimension::D2,
         format,
         usage,
@@ -139,6 +171,25 @@ pub fn color_attachment(
         ops: wgpu::Operations {
             load,
             store: wgpu::StoreOp::Store,
+        },
+    }
+}
+
+/// A multisampled colour attachment resolved into `resolve` at the pass's end; the
+/// samples themselves are not kept (a tiled GPU resolves in tile memory and writes only
+/// the resolved texels).
+pub fn resolved_color_attachment<'a>(
+    samples: &'a wgpu::TextureView,
+    resolve: &'a wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> wgpu::RenderPassColorAttachment<'a> {
+    wgpu::RenderPassColorAttachment {
+        view: samples,
+        depth_slice: None,
+        resolve_target: Some(resolve),
+        ops: wgpu::Operations {
+            load,
+            store: wgpu::StoreOp::Discard,
         },
     }
 }

@@ -190,6 +190,9 @@ pub struct RenderSettings {
     /// Linear multiplier applied before tone mapping.
     pub exposure: f32,
     pub tonemap: Tonemap,
+    /// Samples per pixel of the camera view (1, 2 or 4): its depth prepass, shading and
+    /// HDR target multisampled, resolved before tone mapping.
+    pub msaa: u32,
     pub ambient: AmbientSettings,
     pub lc: LcSettings,
     pub shadows: ShadowSettings,
@@ -281,6 +284,7 @@ impl Default for RenderSettings {
     fn default() -> Self {
         RenderSettings {
             exposure: 1.0,
+            msaa: 4,
             tonemap: Tonemap::default(),
             ambient: AmbientSettings::default(),
             lc: LcSettings::default(),

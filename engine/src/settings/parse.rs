@@ -187,7 +187,8 @@ impl RenderSettings {
         SETTINGS.iter().filter(|s| s.shown.hud)
     }
 
-    /// Number key `n` (1-based) of the HUD: flips its flag, or steps its choice on.
+    /// Number key `n` (1-based) of the HUD: flips its flag, or steps its choice (or its
+    /// offered whole numbers) on.
     pub fn toggle_hud_setting(&mut self, n: usize) {
         let Some(setting) = Self::hud_settings().nth(n.wrapping_sub(1)) else {
             return;
@@ -199,6 +200,10 @@ impl RenderSettings {
                 let at = get(self).and_then(|n| names.iter().position(|x| *x == n));
                 let next = names[at.map(|i| (i + 1) % names.len()).unwrap_or(0)];
                 set(self, next).expect("a listed name parses");
+            }
+            Kind::Whole { offered, get, set, .. } if !offered.is_empty() => {
+                let at = offered.iter().position(|v| *v == get(self));
+                set(self, offered[at.map(|i| (i + 1) % offered.len()).unwrap_or(0)]);
             }
             _ => {}
         }

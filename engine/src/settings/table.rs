@@ -291,6 +291,20 @@ pub static SETTINGS: &[Setting] = &[
         kind: choice!(DebugView, |s| s.debug_view),
         shown: NOWHERE,
     },
+    // Last, so the HUD's number keys of the rows above stay as they were.
+    Setting {
+        key: "msaa",
+        values: "1 | 2 | 4",
+        help: "samples per pixel of the camera view (anti-aliasing; 1: off)",
+        label: "MSAA",
+        kind: Kind::Whole {
+            valid: |v| matches!(v, 1 | 2 | 4),
+            offered: &[1, 2, 4],
+            get: |s| s.msaa,
+            set: |s, v| s.msaa = v,
+        },
+        shown: HUD_AND_EDITOR,
+    },
 ];
 
 /// A key merged into another: what to use instead, and how the old value applies.

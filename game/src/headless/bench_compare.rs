@@ -94,6 +94,8 @@ pub(super) enum BenchMode {
     AuthoredProbes,
     /// The scene's probes merged into two covering the same space.
     TwoProbes,
+    /// The camera view at 1, 2 or 4 samples per pixel.
+    Msaa(u32),
 }
 
 impl BenchMode {
@@ -107,6 +109,9 @@ impl BenchMode {
             BenchMode::Reflections(preset) => preset.name(),
             BenchMode::AuthoredProbes => "all probes",
             BenchMode::TwoProbes => "2 probes",
+            BenchMode::Msaa(1) => "msaa 1",
+            BenchMode::Msaa(2) => "msaa 2",
+            BenchMode::Msaa(_) => "msaa 4",
         }
     }
 
@@ -123,6 +128,7 @@ impl BenchMode {
             BenchMode::Reflections(preset) => preset.apply(&mut s.reflections),
             BenchMode::AuthoredProbes => {}
             BenchMode::TwoProbes => merge_probes(scene, 2),
+            BenchMode::Msaa(samples) => s.msaa = samples,
         }
     }
 }
@@ -159,6 +165,10 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             ],
         ),
         crate::Compare::Probes => ("bench_probes.ron", &[BenchMode::AuthoredProbes, BenchMode::TwoProbes]),
+        crate::Compare::Msaa => (
+            "default.ron",
+            &[BenchMode::Msaa(1), BenchMode::Msaa(2), BenchMode::Msaa(4)],
+        ),
         // Several scenes, not several configurations of one: its own module.
         crate::Compare::World => return super::bench_world::bench_world(args),
     };
@@ -173,7 +183,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
     let subdivisions: &[(u32, u32)] = match kind {
         crate::Compare::Shadows | crate::Compare::Reflections => &[(0, 1), (1, 4), (2, 16)],
         crate::Compare::Lc => &[(0, 1), (1, 4)],
-        crate::Compare::Probes | crate::Compare::World => &[(0, 1)],
+        crate::Compare::Probes | crate::Compare::World | crate::Compare::Msaa => &[(0, 1)],
     };
     for &(level, subdivision) in subdivisions {
         for &mode in modes {
@@ -284,18 +294,22 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             put("lc+planar x16 / x1".into(), ratio(("lc+planar", 16), ("lc+planar", 1)));
         }
         crate::Compare::World => {}
+        crate::Compare::Msaa => {
+            let forward = |mode: &str| forward_median(&configs, mode);
+            for samples in ["msaa 2", "msaa 4"] {
+                put(format!("{samples} / msaa 1"), ratio((samples, 1), ("msaa 1", 1)));
+                put(
+                    format!("forward: {samples} / msaa 1"),
+                    forward(samples) / forward("msaa 1"),
+                );
+            }
+        }
         crate::Compare::Probes => {
             put(
                 "all probes / 2 probes".into(),
                 ratio(("all probes", 1), ("2 probes", 1)),
             );
-            let forward = |mode: &str| {
-                configs
-                    .iter()
-                    .find(|c| c.mode == mode)
-                    .and_then(|c| c.gpu_median.get("forward").copied())
-                    .unwrap_or(f64::NAN)
-            };
+            let forward = |mode: &str| forward_median(&configs, mode);
             put(
                 "forward: all probes / 2 probes".into(),
                 forward("all probes") / forward("2 probes"),
@@ -303,6 +317,15 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
         }
     }
     write_report(args, &gpu, Some(&path), rows, ratios)
+}
+
+/// The forward pass's median GPU time of the configuration `mode` (NaN without one).
+fn forward_median(configs: &[BenchConfig], mode: &str) -> f64 {
+    configs
+        .iter()
+        .find(|c| c.mode == mode)
+        .and_then(|c| c.gpu_median.get(engine::render::forward::ForwardPass::NAME).copied())
+        .unwrap_or(f64::NAN)
 }
 
 /// Prints a comparison's ratios and writes its JSON report (`--json`): the adapter, the
