@@ -14,8 +14,10 @@
 //! for equal depth without writing it: each pixel is shaded once, not once per surface
 //! behind it (`@invariant` positions make both passes' depths identical). The same pass
 //! renders the camera view (counter-clockwise front faces), the planar reflection and the
-//! probe bakes (mirrored views, so clockwise). Shader: `shaders/forward.wgsl`. BRDF:
-//! glTF 2.0 spec, appendix B.
+//! probe bakes (mirrored views, so clockwise). The camera view's pass may be multisampled
+//! (`set_samples`, the `msaa` setting): its targets (`FrameTargets`) then hold several
+//! samples per pixel, resolved into the HDR texture at the pass's end; its pipelines are
+//! built for that count. Shader: `shaders/forward.wgsl`. BRDF: glTF 2.0 spec, appendix B.
 
 use super::context::PassContext;
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};

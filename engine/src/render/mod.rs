@@ -195,6 +195,8 @@ pub struct Renderer {
     tonemap: TonemapPass,
     profiler: GpuProfiler,
     warned_lights: bool,
+    /// The multisampling counts above 1 the adapter takes for the camera view's targets.
+    sample_counts: Vec<u32>,
     /// Whether the adapter's lack of the asked-for MSAA sample count was logged.
     warned_samples: bool,
     /// Probe bakes performed by this renderer (tests check that moving lights or
@@ -272,6 +274,10 @@ impl Renderer {
             profiler,
             warned_lights: false,
             warned_samples: false,
+            sample_counts: [2, 4]
+                .into_iter()
+                .filter(|n| forward::supports_samples(gpu, *n))
+                .collect(),
             bakes_done: 0,
             seen: HashMap::new(),
             pending_seen: Vec::new(),
@@ -670,7 +676,7 @@ impl Renderer {
         let samples = [4, 2, 1]
             .into_iter()
             .filter(|n| *n <= settings.msaa.max(1))
-            .find(|n| *n == 1 || forward::supports_samples(gpu, *n))
+            .find(|n| *n == 1 || self.sample_counts.contains(n))
             .unwrap_or(1);
         if samples != settings.msaa && !self.warned_samples {
             self.warned_samples = true;
