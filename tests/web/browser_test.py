@@ -96,6 +96,22 @@ def touch(cdp, kind, points):
     })
 
 
+def next_frame_player(page, timeout_ms=120_000):
+    """window.lcPlayer of a frame not read before: the page publishes a new object every
+    frame, so each one read is tagged and an untagged one is a new frame's."""
+    waited = 0
+    while waited < timeout_ms:
+        player = page.evaluate(
+            "(() => { const p = window.lcPlayer; if (!p || p.__read) return null; p.__read = true;"
+            " return {position: p.position, yaw: p.yaw, pitch: p.pitch}; })()"
+        )
+        if player is not None:
+            return player
+        page.wait_for_timeout(50)
+        waited += 50
+    raise RuntimeError(f"no new frame in {timeout_ms} ms")
+
+
 def touch_controls(p):
     browser = launch(p)
     context = browser.new_context(viewport={"width": 640, "height": 360}, has_touch=True, is_mobile=True)
@@ -106,16 +122,15 @@ def touch_controls(p):
     cdp = context.new_cdp_session(page)
     # Wait until the player has settled from the camera's height onto the floor (it may
     # slide a little doing so) before measuring what the touches do. Settled means the
-    # same position over three reads 600 ms apart: on a slow software GPU a frame can take
-    # longer than one interval, so two equal reads alone may have no frame between them.
-    before = page.evaluate("window.lcPlayer")
+    # same position in three frames running: counted in frames, not seconds, since on a
+    # slow software GPU (4x MSAA on SwiftShader) one frame can outlast any fixed interval.
+    before = next_frame_player(page)
     still = 0
-    for _ in range(60):
-        page.wait_for_timeout(600)
-        now = page.evaluate("window.lcPlayer")
+    for _ in range(300):
+        now = next_frame_player(page)
         still = still + 1 if now["position"] == before["position"] else 0
         before = now
-        if still >= 2:
+        if still >= 3:
             break
     # A drag on the right half looks (to the right).
     touch(cdp, "touchStart", [(450, 180)])
