@@ -13,6 +13,7 @@ use engine::components::LightKind;
 use engine::glam::{EulerRot, Quat, Vec3};
 use engine::render::CameraView;
 use engine::scene::{CameraDesc, EntityDesc, LightDesc, MaterialDesc, MeshSource, ProbeDesc, Scene, TransformDesc};
+use engine::static_geometry::StaticGeometry;
 
 /// How far the placement ray looks for a surface (metres).
 pub const REACH: f32 = 20.0;
@@ -121,11 +122,16 @@ impl Gaze {
 /// Where a glTF model (its origin at its base) goes for `gaze`: on the surface it
 /// reaches, or ahead of the eye.
 pub fn placement(scene: &Scene, gaze: &Gaze) -> [f32; 3] {
-    rounded(surface(scene, gaze).map_or(gaze.eye + gaze.forward() * AHEAD, |(p, _)| p))
+    rounded(surface(&static_surfaces(scene), gaze).map_or(gaze.eye + gaze.forward() * AHEAD, |(p, _)| p))
+}
+
+/// What placement and a new probe's fit see: the scene's static opaque surfaces.
+fn static_surfaces(scene: &Scene) -> StaticGeometry {
+    StaticGeometry::of_world(&scene.world, &scene.assets, &[])
 }
 
 /// Euler angles in degrees as scene files store them (yaw · pitch · roll).
-fn euler_deg(rotation: Quat) -> [f32; 3] {
+pub(super) fn euler_deg(rotation: Quat) -> [f32; 3] {
     let (yaw, pitch, roll) = rotation.to_euler(EulerRot::YXZ);
     [pitch, yaw, roll].map(|a| a.to_degrees() + 0.0)
 }
@@ -135,8 +141,7 @@ fn rounded(v: Vec3) -> [f32; 3] {
 }
 
 /// The surface the gaze reaches (point and unit normal facing the eye), if any.
-fn surface(scene: &Scene, gaze: &Gaze) -> Option<(Vec3, Vec3)> {
-    let geometry = engine::static_geometry::StaticGeometry::of_world(&scene.world, &scene.assets, &[]);
+fn surface(geometry: &StaticGeometry, gaze: &Gaze) -> Option<(Vec3, Vec3)> {
     let forward = gaze.forward();
     geometry.cast(gaze.eye, forward, REACH).map(|hit| {
         let normal = if hit.normal.dot(forward) > 0.0 {
@@ -151,7 +156,9 @@ fn surface(scene: &Scene, gaze: &Gaze) -> Option<(Vec3, Vec3)> {
 /// The description of a new `kind` object (named `name`), placed for `gaze`.
 pub fn describe(kind: NewObject, name: &str, scene: &Scene, gaze: &Gaze) -> EntityDesc {
     let forward = gaze.forward();
-    let hit = surface(scene, gaze);
+    // Built once: the placement ray and a new probe's fit both cast against it.
+    let geometry = static_surfaces(scene);
+    let hit = surface(&geometry, gaze);
     let ahead = gaze.eye + forward * AHEAD;
     let (point, normal) = hit.unwrap_or((ahead, Vec3::Y));
     let on_surface = Quat::from_rotation_arc(Vec3::Y, normal);
@@ -244,11 +251,7 @@ pub fn describe(kind: NewObject, name: &str, scene: &Scene, gaze: &Gaze) -> Enti
                 mips,
                 hide: Vec::new(),
             });
-            let sample = engine::probe_fit::RoomSample::cast(
-                &engine::static_geometry::StaticGeometry::of_world(&scene.world, &scene.assets, &[]),
-                bake_point,
-                engine::probe_fit::FIT_DIRECTIONS,
-            );
+            let sample = engine::probe_fit::RoomSample::cast(&geometry, bake_point, engine::probe_fit::FIT_DIRECTIONS);
             if let Some(fit) = engine::probe_fit::fit_proxy(&sample) {
                 desc.transform = crate::probes::fitted_transform(&fit);
             }

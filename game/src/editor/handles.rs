@@ -10,6 +10,7 @@
 //! and sets the result from the pointer's whole travel each frame, so snapping is exact
 //! and the whole drag is one undo step (the document's group ends when it is let go).
 
+use super::create::euler_deg;
 use super::document::Field;
 use super::state::Editor;
 use super::viewport::ScreenProjection;
@@ -79,11 +80,6 @@ const INFLUENCE_COLOR: egui::Color32 = egui::Color32::from_rgb(40, 150, 200);
 
 fn rotation_of(desc: &EntityDesc) -> Quat {
     desc.transform.to_transform().rotation
-}
-
-fn euler_deg(rotation: Quat) -> [f32; 3] {
-    let (yaw, pitch, roll) = rotation.to_euler(EulerRot::YXZ);
-    [pitch, yaw, roll].map(|a| a.to_degrees() + 0.0)
 }
 
 fn snap(value: f32, step: f32, on: bool) -> f32 {

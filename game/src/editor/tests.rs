@@ -199,6 +199,15 @@ fn save_then_load_gives_an_equal_world() {
     );
 }
 
+/// A scratch copy of the level open in the editor, with a renderer that has every probe
+/// baked (and the editor told so).
+fn baked_scratch_level(gpu: &engine::gpu::Gpu, name: &str) -> (PathBuf, Editor, engine::render::Renderer) {
+    let path = scratch_level(name);
+    let mut ed = Editor::open(&path).unwrap();
+    let renderer = baked_renderer(gpu, &mut ed);
+    (path, ed, renderer)
+}
+
 /// A renderer with every probe of `ed`'s world baked, and `ed` told so.
 fn baked_renderer(gpu: &engine::gpu::Gpu, ed: &mut Editor) -> engine::render::Renderer {
     let mut renderer = engine::render::Renderer::new(gpu, wgpu::TextureFormat::Rgba8Unorm, &ed.scene.settings).unwrap();
@@ -239,9 +248,7 @@ fn radiance(gpu: &engine::gpu::Gpu, r: &engine::render::Renderer, probe: engine:
 #[test]
 fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
     let Some(gpu) = scene_tests::gpu() else { return };
-    let path = scratch_level("editor-rebake");
-    let mut ed = Editor::open(&path).unwrap();
-    let mut renderer = baked_renderer(&gpu, &mut ed);
+    let (path, mut ed, mut renderer) = baked_scratch_level(&gpu, "editor-rebake");
     let hall = probe_entity(&ed, "hall_probe");
     // The probe's bound slot: a re-bake moves it into the atlas's spare slot.
     let bake = |r: &engine::render::Renderer| radiance(&gpu, r, hall);
@@ -834,9 +841,7 @@ fn a_switch_state_is_previewed_and_edited() {
 #[test]
 fn previewing_a_switch_state_rebakes_its_probes_and_back() {
     let Some(gpu) = scene_tests::gpu() else { return };
-    let path = scratch_level("editor-preview");
-    let mut ed = Editor::open(&path).unwrap();
-    let mut renderer = baked_renderer(&gpu, &mut ed);
+    let (_, mut ed, mut renderer) = baked_scratch_level(&gpu, "editor-preview");
     let alcove = probe_entity(&ed, "alcove_probe");
     let bake = |r: &engine::render::Renderer| radiance(&gpu, r, alcove);
     let shut = bake(&renderer);
