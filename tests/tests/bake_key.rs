@@ -738,3 +738,39 @@ fn the_suns_softness_makes_every_frost_hall_bake_stale() {
     let legacy = (hand_picked_judgement(&base, &[]), hand_picked_judgement(&soft, &[]));
     assert_eq!(legacy.0, legacy.1, "the old hash judged them current");
 }
+
+/// The alcove's lamp stands inside the alcove probe's proxy box, where the technique
+/// does not shadow a light: turning its LC shadows on (with any softness) changes no
+/// texel of that bake, and the key says so; a probe whose box the lamp is outside of, and
+/// which sees the lamp light a surface behind a boundary, may change, and is judged so.
+#[test]
+fn a_lamp_inside_a_probes_box_does_not_stale_it_through_its_lc_shadows() {
+    let gpu = require_gpu!();
+    let base = frost_hall();
+    let before = bake(&gpu, &base);
+    let edited = frost_hall();
+    let lamp = scene_tests::entity_named(&edited, "alcove_lamp");
+    {
+        let mut light = edited.world.get::<&mut Light>(lamp).unwrap();
+        assert!(!light.lc_shadows, "the scene's lamp casts no LC shadow");
+        light.lc_shadows = true;
+        light.softness = 2.5;
+    }
+    let after = bake(&gpu, &edited);
+    let (old, new) = (
+        engine_judgement(&base, &before.seen),
+        engine_judgement(&edited, &before.seen),
+    );
+    let names: Vec<String> = scene_probes(&base.world).into_iter().map(|(_, p)| p.name).collect();
+    let alcove = names.iter().position(|n| n == "alcove_probe").unwrap();
+    assert_eq!(
+        before.bytes[alcove], after.bytes[alcove],
+        "the lamp is inside the alcove's box"
+    );
+    assert_eq!(old[alcove], new[alcove], "so the alcove's bake stays current");
+    for p in 0..names.len() {
+        if before.bytes[p] != after.bytes[p] {
+            assert_ne!(old[p], new[p], "{}: a changed bake judged current", names[p]);
+        }
+    }
+}

@@ -14,7 +14,8 @@
 //! Only what the bake can see counts: a draw enters the key when its world bounds may be
 //! seen from the bake point past the depths the bake recorded ([`SeenDistances`]), in
 //! the radiance pass (every static draw) or the transmittance pass (the boundary), and a
-//! light only when it reaches one of those draws (the shader skips the others). An
+//! light only when it reaches one of those draws (the shader skips the others), its LC-shadow
+//! fields only where the bake's shading reads them ([`lc_shadow_as_read`]). An
 //! occluded draw changes no texel of the bake, so editing it leaves the bake current;
 //! moving it into sight makes it seen, and the key changes. The visibility test is
 //! conservative (a box for a mesh, depths rounded away from the bake point), so a bake
@@ -36,7 +37,7 @@ use crate::render::probe_bake::{
     FACE_FAR, FACE_NEAR, TRANSMITTANCE_CLEAR,
 };
 use crate::render::probes::full_chain;
-use crate::render::uniforms::GpuLight;
+use crate::render::uniforms::{GpuLight, LIGHT_DIRECTIONAL};
 use crate::render::variant::{FrameVariant, VariantKey};
 use crate::settings::RenderSettings;
 use glam::{Mat4, Vec3};
@@ -402,10 +403,12 @@ impl Scope {
     fn key(&self, shaders: u64, settings: &RenderSettings, probe: &ReflectionProbe, seen_draws: &[bool]) -> u64 {
         let mut draws = Vec::new();
         let mut lights_read = 0u32;
+        let mut sees_boundary = false;
         for ((d, hash), seen) in self.inputs.draws.iter().zip(&self.draw_hashes).zip(seen_draws) {
             if *seen {
                 draws.push(*hash);
                 lights_read |= d.uniforms.light_mask;
+                sees_boundary |= bakes_boundary(probe, d);
             }
         }
         draws.sort_unstable();
@@ -417,7 +420,7 @@ impl Scope {
             .enumerate()
             .map(|(i, l)| {
                 if lights_read & (1 << i) != 0 {
-                    *l
+                    lc_shadow_as_read(*l, probe, sees_boundary)
                 } else {
                     GpuLight::default()
                 }
@@ -443,6 +446,28 @@ impl Scope {
         }
         h.finish()
     }
+}
+
+/// `light` with its LC-shadow fields zeroed where the radiance bake's shading cannot
+/// read them (`probe_light_visibility` in `shaders/common/probes.wgsl`, the bake's one
+/// probe at weight 1): a light that casts no LC shadow never reads its softness; and
+/// the shadow is 1, on or off, when the bake draws no boundary (its transmittance stays
+/// the clear value, 1) or when a point or spot light stands inside the proxy box (the
+/// technique does not shadow a light inside the room). "Inside" keeps a margin, so the
+/// GPU's rounding cannot put a light this judges inside outside.
+fn lc_shadow_as_read(mut light: GpuLight, probe: &ReflectionProbe, sees_boundary: bool) -> GpuLight {
+    const INSIDE_MARGIN: f32 = 1e-3;
+    let in_box = probe
+        .proxy
+        .world_to_unit()
+        .transform_point3(Vec3::from(light.position))
+        .abs();
+    let local_inside = light.kind != LIGHT_DIRECTIONAL && in_box.max_element() < 1.0 - INSIDE_MARGIN;
+    if light.lc_shadows == 0 || !sees_boundary || local_inside {
+        light.lc_shadows = 0;
+        light.lc_softness = 0.0;
+    }
+    light
 }
 
 /// Judges the bakes of one world: its bake inputs gathered once, then a key per probe.
