@@ -23,12 +23,29 @@ fn probe_lookup_direction(probe: GpuProbe, p: vec3<f32>, d: vec3<f32>) -> vec3<f
     return d;
 }
 
+// Distance-based roughness (Lagarde and de Rousiers, "Moving Frostbite to Physically
+// Based Rendering", SIGGRAPH 2014 course notes, on local light probes): the cube was
+// prefiltered as seen from the bake point C, but the lobe leaving the shaded point
+// spreads only over the distance to where it meets the room (H), and seen from C, at
+// |H - C|, it is that much narrower. So the roughness shrinks by |H - p| / |H - C|
+// (never grows), blended back to the plain roughness as the surface gets rough, where
+// the narrow-lobe approximation no longer holds. A mirror (0) stays 0.
+fn distance_roughness(roughness: f32, to_hit: f32, from_bake_point: f32) -> f32 {
+    let narrowed = clamp(to_hit / max(from_bake_point, 1e-4) * roughness, 0.0, roughness);
+    return mix(narrowed, roughness, roughness);
+}
+
 // Radiance arriving at `p` from direction `d`, from the probe in atlas slot `slot`, at
-// roughness `roughness`.
+// roughness `roughness` (narrowed by the distance to the room when locally corrected).
 fn probe_radiance_lookup(slot: u32, p: vec3<f32>, d: vec3<f32>, roughness: f32) -> vec3<f32> {
     let probe = probe_data.probes[slot];
     let dir = probe_lookup_direction(probe, p, d);
-    let lod = roughness * (probe.radiance_mips - 1.0);
+    var r = roughness;
+    if (LOCAL_CORRECTION && DISTANCE_ROUGHNESS) {
+        // dir is H - C: the hit is C + dir.
+        r = distance_roughness(roughness, length(probe.bake_position + dir - p), length(dir));
+    }
+    let lod = r * (probe.radiance_mips - 1.0);
     return textureSampleLevel(probe_radiance, probe_sampler, dir, i32(slot), lod).rgb;
 }
 

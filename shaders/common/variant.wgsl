@@ -13,6 +13,7 @@ override SHADOW_MAPS: bool = false;
 // PCF kernel radius in taps (edge 2r + 1); a constant, so the loop unrolls.
 override PCF_RADIUS: i32 = 0;
 override PLANAR_REFLECTION: bool = false;
+override DISTANCE_ROUGHNESS: bool = false;
 // DEBUG_VIEW_* below: the shaded image or one term of it (editor views).
 override DEBUG_VIEW: u32 = 0u;
 

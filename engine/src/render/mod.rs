@@ -335,6 +335,7 @@ impl Renderer {
         let mut features = FrameFeatures::empty();
         features.set(FrameFeatures::LC_REFLECTIONS, probes && settings.reflections.lc);
         features.set(FrameFeatures::LOCAL_CORRECTION, settings.lc.correction);
+        features.set(FrameFeatures::DISTANCE_ROUGHNESS, settings.lc.distance_roughness);
         // Refraction also runs without probes: it then shows the ambient, or the
         // reflection past the critical angle.
         features.set(FrameFeatures::LC_REFRACTION, settings.lc.refraction);

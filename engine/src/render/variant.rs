@@ -24,6 +24,8 @@ bitflags! {
         const LC_SHADOWS = 1 << 3;
         const SHADOW_MAPS = 1 << 4;
         const PLANAR_REFLECTION = 1 << 5;
+        /// Probe lookups sharpen with the distance to the room (`distance_roughness`).
+        const DISTANCE_ROUGHNESS = 1 << 6;
     }
 }
 
@@ -101,6 +103,10 @@ impl VariantKey {
         }
         if !f.intersects(F::LC_REFLECTIONS | F::LC_REFRACTION | F::LC_SHADOWS) {
             f.remove(F::LOCAL_CORRECTION);
+        }
+        // The distance comes from the correction, and only radiance lookups use it.
+        if !f.contains(F::LOCAL_CORRECTION) || !f.intersects(F::LC_REFLECTIONS | F::LC_REFRACTION) {
+            f.remove(F::DISTANCE_ROUGHNESS);
         }
         let pcf_radius = if f.contains(F::SHADOW_MAPS) {
             frame.pcf_radius
@@ -213,6 +219,6 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), constants.len());
-        assert_eq!(names.len(), 6 + 8 + 2);
+        assert_eq!(names.len(), 7 + 8 + 2);
     }
 }

@@ -166,6 +166,8 @@ pub struct LcSettings {
     /// Refraction through transmissive materials from the probes (off: they show the
     /// ambient term through them).
     pub refraction: bool,
+    /// Glossy probe lookups sharpen near what they reflect (distance-based roughness).
+    pub distance_roughness: bool,
 }
 
 impl Default for LcSettings {
@@ -173,6 +175,7 @@ impl Default for LcSettings {
         LcSettings {
             correction: true,
             refraction: true,
+            distance_roughness: true,
         }
     }
 }

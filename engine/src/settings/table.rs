@@ -291,6 +291,14 @@ pub static SETTINGS: &[Setting] = &[
         kind: choice!(DebugView, |s| s.debug_view),
         shown: NOWHERE,
     },
+    Setting {
+        key: "lc.distance_roughness",
+        values: "true | false",
+        help: "glossy probe reflections sharpen near what they reflect (off: the same blur at every distance)",
+        label: "distance-based roughness",
+        kind: flag!(|s| s.lc.distance_roughness),
+        shown: NOWHERE,
+    },
     // Last, so the HUD's number keys of the rows above stay as they were.
     Setting {
         key: "msaa",
