@@ -61,12 +61,6 @@ fn base_color(in: VertexOutput) -> vec4<f32> {
     return base;
 }
 
-// What a material without a normal map uses as its tangent-space normal: the value its
-// stand-in, a flat 8-bit texture (128, 128, 255), decodes to. 128 is the nearest 8-bit
-// code to 127.5, so this is 1/255 off (0, 0, 1), a 0.3 degree tilt; it is kept exactly so
-// that a variant without the texture shades as one that samples the stand-in did.
-const FLAT_NORMAL_SAMPLE: vec3<f32> = vec3<f32>(128.0 / 255.0 * 2.0 - 1.0, 128.0 / 255.0 * 2.0 - 1.0, 1.0);
-
 // The shading normal: the interpolated normal, flipped on the back face of a
 // double-sided material, bent by the tangent-space normal map.
 fn surface_normal(in: VertexOutput, leaving: bool) -> vec3<f32> {
@@ -77,12 +71,14 @@ fn surface_normal(in: VertexOutput, leaving: bool) -> vec3<f32> {
     }
     // Sampled before the tangent check: implicit-derivative sampling must stay in uniform
     // control flow.
-    var normal_sample = FLAT_NORMAL_SAMPLE;
+    var normal_sample = vec3<f32>(0.0, 0.0, 1.0);
     if (NORMAL_TEXTURE) {
         normal_sample = textureSample(normal_texture, normal_sampler, in.uv).xyz * 2.0 - 1.0;
     }
     let tangent_len = length(t);
-    if (tangent_len > 1e-6) {
+    // Without a normal map the shading normal is the interpolated one, exactly: the
+    // tangent frame is not built at all.
+    if (NORMAL_TEXTURE && tangent_len > 1e-6) {
         t = t / tangent_len;
         let b = cross(n, t) * in.tangent.w;
         let tn = vec3<f32>(normal_sample.xy * draw.normal_scale, normal_sample.z);
