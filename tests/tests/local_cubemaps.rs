@@ -146,9 +146,11 @@ fn assert_correction_matters(file: SceneFile, name: &str) {
 
 /// Per-pixel metric: absolute sRGB difference (0-1) averaged over RGB, on every mirror
 /// pixel. A corrected lookup is right to texel resolution: its median error is near zero
-/// and its mean is carried by the one-texel seams at checker edges (128² faces, bilinear).
+/// and its mean is carried by the one-texel seams at checker edges (128² faces, bilinear):
+/// 0.021-0.026 here. A shading normal tilted by 1/255 (what a material without a normal map
+/// used to get) gives 0.045-0.047, over the limit.
 const MEDIAN_LIMIT: f32 = 3.0 / 255.0;
-const MEAN_LIMIT: f32 = 0.06;
+const MEAN_LIMIT: f32 = 0.035;
 
 #[test]
 fn corrected_reflection_matches_ray_tracing_centred() {
