@@ -208,7 +208,9 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front_facing: bool) -> @loca
     let ambient = mix(frame.ambient_ground, frame.ambient_sky, n.y * 0.5 + 0.5);
     var probe_weights = vec4<f32>(0.0);
     if (LC_REFLECTIONS || LC_REFRACTION || LC_SHADOWS || DEBUG_VIEW == DEBUG_VIEW_PROXY_ERROR) {
-        probe_weights = draw_probe_weights(in.world_position);
+        // The interpolated normal, not the normal map's: the weights follow the surface,
+        // not its texels.
+        probe_weights = draw_probe_weights(in.world_position, select(1.0, -1.0, leaving) * normalize(in.normal));
     }
     if (DEBUG_VIEW == DEBUG_VIEW_PROXY_ERROR) {
         return vec4<f32>(proxy_error_color(proxy_error_deg(in.world_position, frame.camera_position, probe_weights)), 1.0);

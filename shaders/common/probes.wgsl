@@ -49,14 +49,47 @@ fn probe_radiance_lookup(slot: u32, p: vec3<f32>, d: vec3<f32>, roughness: f32) 
     return textureSampleLevel(probe_radiance, probe_sampler, dir, i32(slot), lod).rgb;
 }
 
-// The weights at `p` of the draw's probes: component k for `draw.probe_slots[k]`, 0 past
-// `draw.probe_count`. Computed once per fragment for every lookup below.
-fn draw_probe_weights(p: vec3<f32>) -> vec4<f32> {
-    var weights = vec4<f32>(0.0);
+// Normal-aware blending: over this distance (m) of the bake point in front of the
+// surface's plane, a probe's share rises from NORMAL_BLEND_FLOOR to full.
+const NORMAL_BLEND_DISTANCE: f32 = 0.5;
+// The share left to a probe whose bake point is behind the surface: not zero, so that
+// where every overlapping probe is behind (the back of a pillar) they keep their plain
+// ratio, and the weights stay continuous.
+const NORMAL_BLEND_FLOOR: f32 = 1e-3;
+
+// How much a probe whose bake point is `bake_position` may light a surface at `p` with
+// geometric normal `n`: a surface facing away from the bake point cannot have been
+// seen from it, so it is most likely in another room, behind a wall.
+fn bake_point_facing(bake_position: vec3<f32>, p: vec3<f32>, n: vec3<f32>) -> f32 {
+    let in_front = dot(n, bake_position - p);
+    return mix(NORMAL_BLEND_FLOOR, 1.0, clamp(in_front / NORMAL_BLEND_DISTANCE, 0.0, 1.0));
+}
+
+// The weights at `p` (geometric normal `n`) of the draw's probes: component k for
+// `draw.probe_slots[k]`, 0 past `draw.probe_count`, summing to at most 1. The coverage
+// (the sum) is the influence boxes' alone; where two or more overlap, it is shared in
+// proportion to influence x bake_point_facing, so a wall's face takes nothing from the
+// probe of the room behind it. A lone probe's weight is its influence, whatever the
+// normal: the facing only chooses between probes, it never darkens. Computed once per
+// fragment for every lookup below.
+fn draw_probe_weights(p: vec3<f32>, n: vec3<f32>) -> vec4<f32> {
+    var influence = vec4<f32>(0.0);
+    var facing = vec4<f32>(0.0);
+    var overlapping = 0u;
     for (var k = 0u; k < draw.probe_count; k++) {
-        weights[k] = probe_weight(probe_data.probes[draw.probe_slots[k]], p);
+        let probe = probe_data.probes[draw.probe_slots[k]];
+        influence[k] = probe_weight(probe, p);
+        if (influence[k] > 0.0) {
+            overlapping += 1u;
+            facing[k] = influence[k] * bake_point_facing(probe.bake_position, p, n);
+        }
     }
-    return weights;
+    // Off, the influences alone (normalised in the lookups where they overlap past 1).
+    if (!NORMAL_BLEND || overlapping < 2u) {
+        return influence;
+    }
+    let coverage = min(dot(influence, vec4<f32>(1.0)), 1.0);
+    return facing * (coverage / dot(facing, vec4<f32>(1.0)));
 }
 
 // The proxy error debug view: how far off, in degrees, each of the draw's probes'
@@ -113,8 +146,9 @@ struct ProbeSample {
 }
 
 // Blends the draw's probes whose influence contains `p` (`weights` from
-// draw_probe_weights); weights are normalised when they overlap past 1, so they always
-// sum to at most 1. A PINNED_PROBE draw uses its pinned probe alone.
+// draw_probe_weights); weights are normalised when they overlap past 1 (only without
+// NORMAL_BLEND, or by rounding), so they always sum to at most 1. A PINNED_PROBE draw uses
+// its pinned probe alone.
 fn sample_probes(p: vec3<f32>, d: vec3<f32>, roughness: f32, weights: vec4<f32>) -> ProbeSample {
     if (PINNED_PROBE) {
         return ProbeSample(probe_radiance_lookup(draw.pinned_probe, p, d, roughness), 1.0);

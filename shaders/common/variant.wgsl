@@ -14,6 +14,7 @@ override SHADOW_MAPS: bool = false;
 override PCF_RADIUS: i32 = 0;
 override PLANAR_REFLECTION: bool = false;
 override DISTANCE_ROUGHNESS: bool = false;
+override NORMAL_BLEND: bool = false;
 // DEBUG_VIEW_* below: the shaded image or one term of it (editor views).
 override DEBUG_VIEW: u32 = 0u;
 

@@ -86,6 +86,46 @@ pub fn out_dir() -> PathBuf {
     dir
 }
 
+/// The mean linear radiance of the (2 `radius` + 1)² pixels of `image` around where
+/// `view` projects the world point `point`. Linear: a blend is linear in radiance (sRGB
+/// would stretch the steps near black).
+pub fn mean_linear_around(
+    image: &image::RgbaImage,
+    view: &CameraView,
+    point: engine::glam::Vec3,
+    radius: u32,
+) -> [f32; 3] {
+    let clip = view.view_proj() * point.extend(1.0);
+    let (w, h) = image.dimensions();
+    let (px, py) = (
+        ((clip.x / clip.w * 0.5 + 0.5) * w as f32) as u32,
+        ((0.5 - clip.y / clip.w * 0.5) * h as f32) as u32,
+    );
+    let side = 2 * radius + 1;
+    let mut sum = [0.0f32; 3];
+    for dy in 0..side {
+        for dx in 0..side {
+            let p = image.get_pixel(
+                (px + dx).saturating_sub(radius).min(w - 1),
+                (py + dy).saturating_sub(radius).min(h - 1),
+            );
+            for c in 0..3 {
+                sum[c] += srgb_to_linear(p[c]) / (side * side) as f32;
+            }
+        }
+    }
+    sum
+}
+
+/// The largest change of any channel between neighbours of a sweep of colours: how far
+/// a blend jumps at its worst step.
+pub fn max_step(colours: &[[f32; 3]]) -> f32 {
+    colours
+        .windows(2)
+        .map(|w| (0..3).map(|c| (w[1][c] - w[0][c]).abs()).fold(0.0, f32::max))
+        .fold(0.0, f32::max)
+}
+
 pub fn srgb_to_linear(c: u8) -> f32 {
     let c = c as f32 / 255.0;
     if c <= 0.04045 {

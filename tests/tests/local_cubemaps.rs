@@ -559,35 +559,10 @@ fn sweep(gpu: &engine::gpu::Gpu, margin: f32) -> Vec<[f32; 3]> {
         let image = renderer
             .render_image(gpu, &scene.world, &scene.assets, &scene.settings, &view, size)
             .unwrap();
-        let clip = view.view_proj() * Vec4::new(x, 1.5, 0.0, 1.0);
-        let (px, py) = (
-            ((clip.x / clip.w * 0.5 + 0.5) * size.0 as f32) as u32,
-            ((0.5 - clip.y / clip.w * 0.5) * size.1 as f32) as u32,
-        );
-        let mut sum = [0.0f32; 3];
-        for dy in 0..5 {
-            for dx in 0..5 {
-                let p = image.get_pixel(
-                    (px + dx).saturating_sub(2).min(size.0 - 1),
-                    (py + dy).saturating_sub(2).min(size.1 - 1),
-                );
-                for c in 0..3 {
-                    // Linear radiance: the blend is linear in it (sRGB would stretch the
-                    // steps near black).
-                    sum[c] += scene_tests::srgb_to_linear(p[c]) / 25.0;
-                }
-            }
-        }
+        let sum = scene_tests::mean_linear_around(&image, &view, Vec3::new(x, 1.5, 0.0), 2);
         colours.push(sum);
     }
     colours
-}
-
-fn max_step(colours: &[[f32; 3]]) -> f32 {
-    colours
-        .windows(2)
-        .map(|w| (0..3).map(|c| (w[1][c] - w[0][c]).abs()).fold(0.0, f32::max))
-        .fold(0.0, f32::max)
 }
 
 #[test]
@@ -601,15 +576,23 @@ fn blending_across_overlapping_probes_is_continuous() {
     eprintln!(
         "probe blend over 41 positions 0.1 m apart: total change {:.3}, largest step {:.3} with a 1 m margin, {:.3} with a 1 cm margin",
         total,
-        max_step(&blended),
-        max_step(&hard)
+        scene_tests::max_step(&blended),
+        scene_tests::max_step(&hard)
     );
     assert!(total > 0.3, "the two probes should differ clearly at the ends: {total}");
     // 0.1 m steps across 1 m margins change the weights by 0.1 a step: no step may exceed
     // 15% of the total change (in linear radiance).
-    assert!(max_step(&blended) < 0.15 * total, "blend jumps: {:?}", blended);
+    assert!(
+        scene_tests::max_step(&blended) < 0.15 * total,
+        "blend jumps: {:?}",
+        blended
+    );
     // The bound can fail: a near-hard switch between the probes breaks it.
-    assert!(max_step(&hard) > 0.2 * total, "a 1 cm margin should jump: {:?}", hard);
+    assert!(
+        scene_tests::max_step(&hard) > 0.2 * total,
+        "a 1 cm margin should jump: {:?}",
+        hard
+    );
 }
 
 /// The room with `extra` more probes far outside it, named to sort first, so the room's

@@ -336,6 +336,7 @@ impl Renderer {
         features.set(FrameFeatures::LC_REFLECTIONS, probes && settings.reflections.lc);
         features.set(FrameFeatures::LOCAL_CORRECTION, settings.lc.correction);
         features.set(FrameFeatures::DISTANCE_ROUGHNESS, settings.lc.distance_roughness);
+        features.set(FrameFeatures::NORMAL_BLEND, settings.lc.normal_blend);
         // Refraction also runs without probes: it then shows the ambient, or the
         // reflection past the critical angle.
         features.set(FrameFeatures::LC_REFRACTION, settings.lc.refraction);

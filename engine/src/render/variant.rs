@@ -26,6 +26,9 @@ bitflags! {
         const PLANAR_REFLECTION = 1 << 5;
         /// Probe lookups sharpen with the distance to the room (`distance_roughness`).
         const DISTANCE_ROUGHNESS = 1 << 6;
+        /// Overlapping probes share a surface by whether it faces their bake points
+        /// (`lc.normal_blend`).
+        const NORMAL_BLEND = 1 << 7;
     }
 }
 
@@ -102,7 +105,7 @@ impl VariantKey {
             m.remove(M::PINNED_PROBE);
         }
         if !f.intersects(F::LC_REFLECTIONS | F::LC_REFRACTION | F::LC_SHADOWS) {
-            f.remove(F::LOCAL_CORRECTION);
+            f.remove(F::LOCAL_CORRECTION | F::NORMAL_BLEND);
         }
         // The distance comes from the correction, and only radiance lookups use it.
         if !f.contains(F::LOCAL_CORRECTION) || !f.intersects(F::LC_REFLECTIONS | F::LC_REFRACTION) {
@@ -219,6 +222,6 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), constants.len());
-        assert_eq!(names.len(), 7 + 8 + 2);
+        assert_eq!(names.len(), 8 + 8 + 2);
     }
 }

@@ -168,6 +168,9 @@ pub struct LcSettings {
     pub refraction: bool,
     /// Glossy probe lookups sharpen near what they reflect (distance-based roughness).
     pub distance_roughness: bool,
+    /// Where probes overlap, a surface takes nothing from one whose bake point is behind
+    /// it (normal-aware blending; off: by the influence boxes alone).
+    pub normal_blend: bool,
 }
 
 impl Default for LcSettings {
@@ -176,6 +179,7 @@ impl Default for LcSettings {
             correction: true,
             refraction: true,
             distance_roughness: true,
+            normal_blend: true,
         }
     }
 }

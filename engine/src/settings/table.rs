@@ -299,6 +299,14 @@ pub static SETTINGS: &[Setting] = &[
         kind: flag!(|s| s.lc.distance_roughness),
         shown: NOWHERE,
     },
+    Setting {
+        key: "lc.normal_blend",
+        values: "true | false",
+        help: "where probes overlap, a surface takes nothing from a probe whose bake point is behind it (off: the influence boxes alone share it)",
+        label: "normal-aware probe blending",
+        kind: flag!(|s| s.lc.normal_blend),
+        shown: NOWHERE,
+    },
     // Last, so the HUD's number keys of the rows above stay as they were.
     Setting {
         key: "msaa",
