@@ -1,8 +1,8 @@
-//! The file format of a baked probe cube: KTX2 (`R16G16B16A16_SFLOAT`, six faces, every
-//! mip), with the hash of what the bake saw in its key/value data. A pure codec: bytes
-//! in, texels and hash out, and back. The writer is ours (the `ktx2` crate reads only);
-//! the reader is the `ktx2` crate plus the checks a bake needs (format, size, faces,
-//! levels, byte lengths, hash).
+//! The file format of a baked probe cube: KTX2 (six faces, every mip) in one of the
+//! atlas's texel formats, with the hash of what the bake saw in its key/value data. A
+//! pure codec: bytes in, texels and hash out, and back. The writer is ours (the `ktx2`
+//! crate reads only); the reader is the `ktx2` crate plus the checks a bake needs
+//! (format, size, faces, levels, byte lengths, hash).
 
 use crate::error::{EngineError, Result};
 use std::path::Path;
@@ -11,14 +11,124 @@ use std::path::Path;
 pub const HASH_KEY: &str = "lcengine.bakeHash";
 
 const KTX2_IDENTIFIER: [u8; 12] = [0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A];
-const VK_FORMAT_R16G16B16A16_SFLOAT: u32 = 97;
-const BYTES_PER_TEXEL: usize = 8;
+
+/// The texel formats a probe cube is stored in, on the GPU and in its file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TexelFormat {
+    /// Four 16-bit floats (radiance and transmittance before packing; the bake's seen
+    /// distances).
+    Rgba16Float,
+    /// Four 8-bit unorms: transmittance (tint RGB, scalar A), values in [0, 1].
+    Rgba8Unorm,
+    /// Three unsigned small floats in 32 bits (11, 11, 10 bits: 5-bit exponents, 6/6/5-bit
+    /// mantissas): radiance, which has no alpha and no negative values.
+    Rg11b10Ufloat,
+}
+
+impl TexelFormat {
+    pub const fn bytes_per_texel(self) -> usize {
+        match self {
+            TexelFormat::Rgba16Float => 8,
+            TexelFormat::Rgba8Unorm | TexelFormat::Rg11b10Ufloat => 4,
+        }
+    }
+
+    pub const fn wgpu(self) -> wgpu::TextureFormat {
+        match self {
+            TexelFormat::Rgba16Float => wgpu::TextureFormat::Rgba16Float,
+            TexelFormat::Rgba8Unorm => wgpu::TextureFormat::Rgba8Unorm,
+            TexelFormat::Rg11b10Ufloat => wgpu::TextureFormat::Rg11b10Ufloat,
+        }
+    }
+
+    /// The KTX2 header's `typeSize`: the size of the unit a texel is made of.
+    const fn type_size(self) -> u32 {
+        match self {
+            TexelFormat::Rgba16Float => 2,
+            TexelFormat::Rgba8Unorm => 1,
+            TexelFormat::Rg11b10Ufloat => 4,
+        }
+    }
+
+    /// The KTX2 header's `vkFormat`.
+    const fn vk_format(self) -> u32 {
+        match self {
+            TexelFormat::Rgba16Float => 97,    // VK_FORMAT_R16G16B16A16_SFLOAT
+            TexelFormat::Rgba8Unorm => 37,     // VK_FORMAT_R8G8B8A8_UNORM
+            TexelFormat::Rg11b10Ufloat => 122, // VK_FORMAT_B10G11R11_UFLOAT_PACK32
+        }
+    }
+
+    fn ktx2(self) -> ktx2::Format {
+        match self {
+            TexelFormat::Rgba16Float => ktx2::Format::R16G16B16A16_SFLOAT,
+            TexelFormat::Rgba8Unorm => ktx2::Format::R8G8B8A8_UNORM,
+            TexelFormat::Rg11b10Ufloat => ktx2::Format::B10G11R11_UFLOAT_PACK32,
+        }
+    }
+
+    /// The data format descriptor's samples: (bit offset, bit length, channel id,
+    /// qualifier flags, lower, upper), per the KTX2 and Khronos Data Format specs.
+    fn dfd_samples(self) -> Vec<(u16, u8, u8, u8, u32, u32)> {
+        const FLOAT: u8 = 0x80;
+        const SIGNED: u8 = 0x40;
+        match self {
+            TexelFormat::Rgba16Float => [0u8, 1, 2, 15]
+                .iter()
+                .enumerate()
+                .map(|(i, c)| (16 * i as u16, 16, *c, FLOAT | SIGNED, 0xBF80_0000, 0x3F80_0000))
+                .collect(),
+            TexelFormat::Rgba8Unorm => [0u8, 1, 2, 15]
+                .iter()
+                .enumerate()
+                .map(|(i, c)| (8 * i as u16, 8, *c, 0, 0, 255))
+                .collect(),
+            TexelFormat::Rg11b10Ufloat => vec![
+                (0, 11, 0, FLOAT, 0, 0x3F80_0000),
+                (11, 11, 1, FLOAT, 0, 0x3F80_0000),
+                (22, 10, 2, FLOAT, 0, 0x3F80_0000),
+            ],
+        }
+    }
+
+    /// One texel's bytes as linear RGBA (alpha 1 where the format has none).
+    pub fn decode(self, texel: &[u8]) -> [f32; 4] {
+        match self {
+            TexelFormat::Rgba16Float => {
+                let c = |i: usize| half::f16::from_le_bytes([texel[2 * i], texel[2 * i + 1]]).to_f32();
+                [c(0), c(1), c(2), c(3)]
+            }
+            TexelFormat::Rgba8Unorm => std::array::from_fn(|i| texel[i] as f32 / 255.0),
+            TexelFormat::Rg11b10Ufloat => {
+                let word = u32::from_le_bytes([texel[0], texel[1], texel[2], texel[3]]);
+                // 5-bit exponent (bias 15, as a half float) over a 6- or 5-bit mantissa.
+                let small = |bits: u32, mantissa_bits: u32| {
+                    let half_bits = (bits << (10 - mantissa_bits)) as u16;
+                    half::f16::from_bits(half_bits).to_f32()
+                };
+                [
+                    small(word & 0x7FF, 6),
+                    small((word >> 11) & 0x7FF, 6),
+                    small(word >> 22, 5),
+                    1.0,
+                ]
+            }
+        }
+    }
+
+    const ALL: [TexelFormat; 3] = [
+        TexelFormat::Rgba16Float,
+        TexelFormat::Rgba8Unorm,
+        TexelFormat::Rg11b10Ufloat,
+    ];
+}
 
 /// A cube map's texels: `levels[m]` holds the six faces of mip m (+X, -X, +Y, -Y, +Z, -Z),
-/// each `size >> m` squared RGBA16F texels, rows from the top.
+/// each `size >> m` squared texels of `format`, rows from the top.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CubeData {
     pub size: u32,
+    pub format: TexelFormat,
     pub levels: Vec<Vec<u8>>,
 }
 
@@ -26,9 +136,13 @@ impl CubeData {
     pub fn level_size(&self, mip: usize) -> u32 {
         (self.size >> mip).max(1)
     }
-    pub fn level_bytes(size: u32, mip: usize) -> usize {
+    pub fn level_bytes(size: u32, mip: usize, format: TexelFormat) -> usize {
         let s = (size >> mip).max(1) as usize;
-        6 * s * s * BYTES_PER_TEXEL
+        6 * s * s * format.bytes_per_texel()
+    }
+    /// Bytes of a cube of edge `size` with `mips` levels in `format`.
+    pub fn bytes(size: u32, mips: u32, format: TexelFormat) -> usize {
+        (0..mips as usize).map(|m| Self::level_bytes(size, m, format)).sum()
     }
 }
 
@@ -45,24 +159,25 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
     let header_len = 12 + 9 * 4 + 4 * 4 + 2 * 8;
     let level_index_len = 24 * levels as usize;
 
-    // Data format descriptor: one basic block, four 16-bit float samples (R, G, B, A).
+    // Data format descriptor: one basic block with the format's samples.
     let mut dfd = Vec::new();
-    let samples = 4usize;
-    let block_size = 24 + 16 * samples;
+    let samples = cube.format.dfd_samples();
+    let block_size = 24 + 16 * samples.len();
+    let transfer = 1; // linear
     dfd.extend_from_slice(&((4 + block_size) as u32).to_le_bytes());
     dfd.extend_from_slice(&0u32.to_le_bytes()); // vendor 0 (Khronos), descriptor type 0 (basic)
     dfd.extend_from_slice(&2u16.to_le_bytes()); // version 2
     dfd.extend_from_slice(&(block_size as u16).to_le_bytes());
-    dfd.extend_from_slice(&[1, 1, 1, 0]); // RGBSDA model, BT.709 primaries, linear transfer, straight alpha
+    dfd.extend_from_slice(&[1, 1, transfer, 0]); // RGBSDA model, BT.709 primaries, straight alpha
     dfd.extend_from_slice(&[0, 0, 0, 0]); // texel block 1x1x1x1
-    dfd.extend_from_slice(&[8, 0, 0, 0, 0, 0, 0, 0]); // bytes per plane
-    for (i, channel) in [0u8, 1, 2, 15].iter().enumerate() {
-        dfd.extend_from_slice(&((16 * i) as u16).to_le_bytes()); // bit offset
-        dfd.push(15); // bit length - 1
-        dfd.push(channel | 0x80 | 0x40); // float, signed
+    dfd.extend_from_slice(&[cube.format.bytes_per_texel() as u8, 0, 0, 0, 0, 0, 0, 0]); // bytes per plane
+    for (offset, bits, channel, qualifiers, lower, upper) in samples {
+        dfd.extend_from_slice(&offset.to_le_bytes());
+        dfd.push(bits - 1);
+        dfd.push(channel | qualifiers);
         dfd.extend_from_slice(&[0, 0, 0, 0]); // sample position
-        dfd.extend_from_slice(&0xBF80_0000u32.to_le_bytes()); // lower: -1.0
-        dfd.extend_from_slice(&0x3F80_0000u32.to_le_bytes()); // upper: 1.0
+        dfd.extend_from_slice(&lower.to_le_bytes());
+        dfd.extend_from_slice(&upper.to_le_bytes());
     }
 
     // Key/value data: the writer and the content hash.
@@ -85,8 +200,8 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
     let dfd_offset = header_len + level_index_len;
     let kvd_offset = dfd_offset + dfd.len();
     let mut data_offset = kvd_offset + kvd.len();
-    // Level data is stored smallest mip first, each level aligned to 8 bytes
-    // (lcm of the texel size and 4).
+    // Level data is stored smallest mip first, each level aligned to 8 bytes (a multiple
+    // of the texel size and of 4).
     let align = |v: usize| v.div_ceil(8) * 8;
     let mut level_offsets = vec![0usize; levels as usize];
     for m in (0..levels as usize).rev() {
@@ -98,8 +213,8 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
     let mut out = Vec::with_capacity(data_offset);
     out.extend_from_slice(&KTX2_IDENTIFIER);
     for v in [
-        VK_FORMAT_R16G16B16A16_SFLOAT,
-        2,
+        cube.format.vk_format(),
+        cube.format.type_size(),
         cube.size,
         cube.size,
         0,
@@ -141,20 +256,24 @@ pub fn write_ktx2(path: &Path, cube: &CubeData, hash: u64) -> Result<()> {
     std::fs::rename(&tmp, path).map_err(|e| EngineError::io(path, e))
 }
 
-/// Reads a probe bake, checking it is a cube of `size` with `mips` RGBA16F levels.
+/// Reads a probe bake, checking it is a cube of `size` with `mips` levels of `format`.
 /// Returns the texels and the stored hash.
-pub fn read_ktx2(path: &Path, size: u32, mips: u32) -> Result<(CubeData, u64)> {
+pub fn read_ktx2(path: &Path, size: u32, mips: u32, format: TexelFormat) -> Result<(CubeData, u64)> {
     let bytes = crate::files::read_asset_file(path)?;
-    decode_ktx2(path, &bytes, size, mips)
+    decode_ktx2(path, &bytes, size, mips, format)
 }
 
-pub fn decode_ktx2(path: &Path, bytes: &[u8], size: u32, mips: u32) -> Result<(CubeData, u64)> {
+pub fn decode_ktx2(path: &Path, bytes: &[u8], size: u32, mips: u32, format: TexelFormat) -> Result<(CubeData, u64)> {
     let reader = ktx2::Reader::new(bytes).map_err(|e| ktx_err(path, format!("not a valid KTX2 file: {e:?}")))?;
     let h = reader.header();
-    if h.format != Some(ktx2::Format::R16G16B16A16_SFLOAT) {
+    if h.format != Some(format.ktx2()) {
+        let found = TexelFormat::ALL.into_iter().find(|f| Some(f.ktx2()) == h.format);
         return Err(ktx_err(
             path,
-            format!("format {:?}, expected R16G16B16A16_SFLOAT", h.format),
+            match found {
+                Some(f) => format!("stored as {f:?}, expected {format:?}"),
+                None => format!("format {:?}, expected {format:?}", h.format),
+            },
         ));
     }
     if h.supercompression_scheme.is_some() {
@@ -174,7 +293,7 @@ pub fn decode_ktx2(path: &Path, bytes: &[u8], size: u32, mips: u32) -> Result<(C
     }
     let mut levels = Vec::with_capacity(mips as usize);
     for (m, level) in reader.levels().enumerate() {
-        let expected = CubeData::level_bytes(size, m);
+        let expected = CubeData::level_bytes(size, m, format);
         if level.data.len() != expected {
             return Err(ktx_err(
                 path,
@@ -193,5 +312,5 @@ pub fn decode_ktx2(path: &Path, bytes: &[u8], size: u32, mips: u32) -> Result<(C
         })
         .and_then(|s| u64::from_str_radix(&s, 16).ok())
         .ok_or_else(|| ktx_err(path, format!("no {HASH_KEY} entry")))?;
-    Ok((CubeData { size, levels }, hash))
+    Ok((CubeData { size, format, levels }, hash))
 }

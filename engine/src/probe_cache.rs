@@ -7,9 +7,10 @@
 //! unreadable; nothing is ever used stale.
 
 use crate::components::ReflectionProbe;
-use crate::cube_file::{read_ktx2, write_ktx2, CubeData};
+use crate::cube_file::{read_ktx2, write_ktx2, CubeData, TexelFormat};
 use crate::error::Result;
 use crate::render::bake_key::{BakeJudge, SeenDistances};
+use crate::render::probes::ProbeFormats;
 use crate::render::{ProbeTexture, Renderer};
 use hecs::Entity;
 use std::path::{Path, PathBuf};
@@ -78,7 +79,7 @@ pub fn load_current(
     dir: &Path,
     force: bool,
 ) -> (Vec<(String, ProbeStatus)>, Vec<StaleProbe>) {
-    let probes = renderer.configure_probes(gpu, &scene.world);
+    let probes = renderer.configure_probes(gpu, &scene.world, &scene.settings);
     let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
     let mut loaded = Vec::new();
     let mut stale = Vec::new();
@@ -90,7 +91,7 @@ pub fn load_current(
         let reason = if force {
             Some("forced".to_string())
         } else {
-            match read_current_bake(dir, probe, &judge) {
+            match read_current_bake(dir, probe, &judge, ProbeFormats::of(scene.settings.bake.format)) {
                 Ok((cubes, seen)) => {
                     for (which, cube) in &cubes {
                         renderer.probes.upload(gpu, slot, *which, cube);
@@ -172,12 +173,14 @@ pub fn bake_stale(
     renderer.bake_selected(gpu, &scene.world, &scene.assets, &scene.settings, &entities, progress)
 }
 
-/// Both cubes of `probe`'s bake in `dir` and what its bake point saw, when the bake is
-/// current for the scene `judge` judges, or why not (missing, stale, unreadable).
+/// Both cubes of `probe`'s bake in `dir` (stored in `formats`) and what its bake point
+/// saw, when the bake is current for the scene `judge` judges, or why not (missing,
+/// stale, unreadable).
 fn read_current_bake(
     dir: &Path,
     probe: &ReflectionProbe,
     judge: &BakeJudge,
+    formats: ProbeFormats,
 ) -> std::result::Result<(Vec<(ProbeTexture, CubeData)>, SeenDistances), String> {
     let shapes = |which| match which {
         ProbeTexture::Radiance => probe.mips,
@@ -191,14 +194,15 @@ fn read_current_bake(
     {
         return Err("no bake on disk".to_string());
     }
-    let (seen, baked_key) = read_ktx2(&seen_path, probe.resolution, 1).map_err(|e| format!("unreadable bake: {e}"))?;
+    let (seen, baked_key) = read_ktx2(&seen_path, probe.resolution, 1, TexelFormat::Rgba16Float)
+        .map_err(|e| format!("unreadable bake: {e}"))?;
     let seen = SeenDistances::from_cube(&seen);
     if judge.key(probe, &seen).full != baked_key {
         return Err("the scene changed since the bake (its key differs)".to_string());
     }
     let mut cubes = Vec::new();
     for (which, file) in files {
-        match read_ktx2(&file, probe.resolution, shapes(which)) {
+        match read_ktx2(&file, probe.resolution, shapes(which), formats.of_texture(which)) {
             Ok((cube, stored)) if stored == baked_key => cubes.push((which, cube)),
             Ok(_) => return Err("its files are of different bakes (keys differ)".to_string()),
             Err(e) => return Err(format!("unreadable bake: {e}")),
@@ -211,9 +215,10 @@ fn read_current_bake(
 /// does, else why not. Reads the files; needs no GPU (`game check`'s BakesCurrent).
 pub fn bake_status(scene: &crate::scene::Scene, dir: &Path) -> Vec<(String, Option<String>)> {
     let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
+    let formats = ProbeFormats::of(scene.settings.bake.format);
     crate::render::scene_probes(&scene.world)
         .iter()
-        .map(|(_, probe)| (probe.name.clone(), read_current_bake(dir, probe, &judge).err()))
+        .map(|(_, probe)| (probe.name.clone(), read_current_bake(dir, probe, &judge, formats).err()))
         .collect()
 }
 

@@ -26,11 +26,18 @@ pub const FILES: &[(&str, &str)] = &[
     ("forward.wgsl", include_str!("../../shaders/forward.wgsl")),
     ("tonemap.wgsl", include_str!("../../shaders/tonemap.wgsl")),
     ("prefilter.wgsl", include_str!("../../shaders/prefilter.wgsl")),
+    ("probe_store.wgsl", include_str!("../../shaders/probe_store.wgsl")),
     ("shadow_map.wgsl", include_str!("../../shaders/shadow_map.wgsl")),
 ];
 
 /// Shaders that pipelines are built from (the rest are included pieces).
-pub const ENTRY_SHADERS: &[&str] = &["forward.wgsl", "tonemap.wgsl", "prefilter.wgsl", "shadow_map.wgsl"];
+pub const ENTRY_SHADERS: &[&str] = &[
+    "forward.wgsl",
+    "tonemap.wgsl",
+    "prefilter.wgsl",
+    "probe_store.wgsl",
+    "shadow_map.wgsl",
+];
 
 fn file(name: &str) -> Option<&'static str> {
     FILES.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)

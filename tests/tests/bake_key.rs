@@ -59,7 +59,7 @@ struct Baked {
 
 fn bake(gpu: &engine::gpu::Gpu, scene: &Scene) -> Baked {
     let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    let probes = renderer.configure_probes(gpu, &scene.world);
+    let probes = renderer.configure_probes(gpu, &scene.world, &scene.settings);
     renderer
         .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
         .unwrap();

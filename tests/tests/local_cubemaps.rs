@@ -7,7 +7,7 @@
 use engine::components::{Material, ReflectionProbe};
 use engine::glam::{Vec3, Vec4};
 use engine::hecs::Entity;
-use engine::render::target::{read_layer_rgba16f, OffscreenTarget};
+use engine::render::target::{read_layer_linear, OffscreenTarget};
 use engine::render::Renderer;
 use engine::scene::{parse_scene, Scene, SceneFile};
 use scene_tests::raycast::{sample_texture, Pinhole, Ray, RayCaster};
@@ -187,7 +187,7 @@ fn read_faces(gpu: &engine::gpu::Gpu, renderer: &Renderer) -> Vec<(u32, Vec<[f32
     (0..6)
         .map(|face| {
             let (w, _, texels) =
-                read_layer_rgba16f(&gpu.device, &gpu.queue, &renderer.probes.radiance, face, 0).unwrap();
+                read_layer_linear(&gpu.device, &gpu.queue, &renderer.probes.radiance, face, 0).unwrap();
             (w, texels)
         })
         .collect()
@@ -624,7 +624,7 @@ fn many_probes_each_draw_blends_its_own() {
     let scene = build(&room_with_far_probes(40));
     let atlas_slot = {
         let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-        renderer.configure_probes(&gpu, &scene.world);
+        renderer.configure_probes(&gpu, &scene.world, &scene.settings);
         renderer.probes.slot(entity(&scene, "probe")).unwrap()
     };
     assert_eq!(atlas_slot, 40, "the room's probe should take the last slot");

@@ -4,7 +4,7 @@
 
 use engine::bake_key::{BakeJudge, SeenDistances};
 use engine::components::{Mobility, Name, Transform};
-use engine::cube_file::{decode_ktx2, encode_ktx2, CubeData};
+use engine::cube_file::{decode_ktx2, encode_ktx2, CubeData, TexelFormat};
 use engine::glam::Vec3;
 use engine::hecs::Entity;
 use engine::probe_cache::{probe_file, sync_probes, ProbeStatus};
@@ -14,57 +14,78 @@ use engine::scene::Scene;
 use scene_tests::{fixture, require_gpu};
 use std::path::Path;
 
-fn test_cube(size: u32, mips: usize) -> CubeData {
+fn test_cube(size: u32, mips: usize, format: TexelFormat) -> CubeData {
     let levels = (0..mips)
         .map(|m| {
-            let n = CubeData::level_bytes(size, m);
+            let n = CubeData::level_bytes(size, m, format);
             (0..n).map(|i| ((i * 7 + m * 13) % 251) as u8).collect()
         })
         .collect();
-    CubeData { size, levels }
+    CubeData { size, format, levels }
 }
+
+const FORMATS: [(TexelFormat, ktx2::Format, u32, usize); 3] = [
+    (TexelFormat::Rgba16Float, ktx2::Format::R16G16B16A16_SFLOAT, 2, 4),
+    (TexelFormat::Rgba8Unorm, ktx2::Format::R8G8B8A8_UNORM, 1, 4),
+    (TexelFormat::Rg11b10Ufloat, ktx2::Format::B10G11R11_UFLOAT_PACK32, 4, 3),
+];
 
 #[test]
 fn ktx2_round_trips_through_the_ktx2_crate() {
-    let cube = test_cube(16, 4);
-    let bytes = encode_ktx2(&cube, 0x1234_5678_9abc_def0);
-    let reader = ktx2::Reader::new(&bytes[..]).expect("the ktx2 crate parses our file");
-    let h = reader.header();
-    assert_eq!(h.format, Some(ktx2::Format::R16G16B16A16_SFLOAT));
-    assert_eq!(
-        (h.pixel_width, h.pixel_height, h.face_count, h.level_count, h.type_size),
-        (16, 16, 6, 4, 2)
-    );
-    let dfd = reader.basic_dfd().expect("basic data format descriptor");
-    assert_eq!(dfd.bytes_planes[0], 8);
-    assert_eq!(dfd.sample_information.len(), 4, "R, G, B, A samples");
-    assert_eq!(reader.transfer_function(), Some(ktx2::TransferFunction::Linear));
-    for (m, level) in reader.levels().enumerate() {
-        assert_eq!(level.data, &cube.levels[m][..], "level {m}");
+    for (format, ktx_format, type_size, samples) in FORMATS {
+        let cube = test_cube(16, 4, format);
+        let bytes = encode_ktx2(&cube, 0x1234_5678_9abc_def0);
+        let reader = ktx2::Reader::new(&bytes[..]).expect("the ktx2 crate parses our file");
+        let h = reader.header();
+        assert_eq!(h.format, Some(ktx_format));
+        assert_eq!(
+            (h.pixel_width, h.pixel_height, h.face_count, h.level_count, h.type_size),
+            (16, 16, 6, 4, type_size)
+        );
+        let dfd = reader.basic_dfd().expect("basic data format descriptor");
+        assert_eq!(dfd.bytes_planes[0] as usize, format.bytes_per_texel());
+        assert_eq!(dfd.sample_information.len(), samples, "{format:?}'s samples");
+        assert_eq!(reader.transfer_function(), Some(ktx2::TransferFunction::Linear));
+        for (m, level) in reader.levels().enumerate() {
+            assert_eq!(level.data, &cube.levels[m][..], "level {m}");
+        }
+        let (back, hash) = decode_ktx2(Path::new("mem.ktx2"), &bytes, 16, 4, format).unwrap();
+        assert_eq!(back, cube);
+        assert_eq!(hash, 0x1234_5678_9abc_def0);
     }
-    let (back, hash) = decode_ktx2(Path::new("mem.ktx2"), &bytes, 16, 4).unwrap();
-    assert_eq!(back, cube);
-    assert_eq!(hash, 0x1234_5678_9abc_def0);
 }
 
 #[test]
 fn damaged_or_mismatched_files_are_rejected() {
-    let cube = test_cube(8, 2);
+    let cube = test_cube(8, 2, TexelFormat::Rg11b10Ufloat);
     let bytes = encode_ktx2(&cube, 7);
     let p = Path::new("bad.ktx2");
-    for (what, data, size, mips) in [
-        ("truncated", bytes[..bytes.len() - 100].to_vec(), 8, 2),
-        ("garbage", b"not a ktx file at all, no".to_vec(), 8, 2),
-        ("wrong size", bytes.clone(), 16, 2),
-        ("wrong mips", bytes.clone(), 8, 3),
+    for (what, data, size, mips, format) in [
+        (
+            "truncated",
+            bytes[..bytes.len() - 100].to_vec(),
+            8,
+            2,
+            TexelFormat::Rg11b10Ufloat,
+        ),
+        (
+            "garbage",
+            b"not a ktx file at all, no".to_vec(),
+            8,
+            2,
+            TexelFormat::Rg11b10Ufloat,
+        ),
+        ("wrong size", bytes.clone(), 16, 2, TexelFormat::Rg11b10Ufloat),
+        ("wrong mips", bytes.clone(), 8, 3, TexelFormat::Rg11b10Ufloat),
+        ("wrong format", bytes.clone(), 8, 2, TexelFormat::Rgba16Float),
     ] {
-        let err = decode_ktx2(p, &data, size, mips).unwrap_err().to_string();
+        let err = decode_ktx2(p, &data, size, mips, format).unwrap_err().to_string();
         eprintln!("{what}: {err}");
         assert!(err.contains("bad.ktx2"), "{what}: {err}");
     }
     let mut wrong_version = bytes.clone();
     wrong_version[5] = b'1'; // «KTX 10»
-    assert!(decode_ktx2(p, &wrong_version, 8, 2).is_err());
+    assert!(decode_ktx2(p, &wrong_version, 8, 2, TexelFormat::Rg11b10Ufloat).is_err());
 }
 
 fn entity(scene: &Scene, name: &str) -> Entity {
@@ -456,4 +477,96 @@ fn frost_hall_shutters_and_door_rebake_the_probes_they_reach() {
     assert_eq!(rebaked, 3, "the open door is in sight of every probe");
     assert!(both(&renderer, alcove) != alcove_before, "the alcove sees the hall now");
     assert_ne!(to_crystal(&scene), Some(door), "open, the door is out of the way");
+}
+
+/// Radiance in `Rg11b10Ufloat` as the GPU reads it: red bits 0-10, green 11-21, blue
+/// 22-31, each a 5-bit exponent (bias 15) over a 6- or 5-bit mantissa.
+fn rg11b10_texel(word: u32) -> [f32; 3] {
+    let small = |bits: u32, mantissa_bits: u32| {
+        let (exponent, mantissa) = (bits >> mantissa_bits, bits & ((1 << mantissa_bits) - 1));
+        let fraction = mantissa as f32 / (1 << mantissa_bits) as f32;
+        if exponent == 0 {
+            fraction * 2f32.powi(-14)
+        } else {
+            (1.0 + fraction) * 2f32.powi(exponent as i32 - 15)
+        }
+    };
+    [
+        small(word & 0x7FF, 6),
+        small((word >> 11) & 0x7FF, 6),
+        small(word >> 22, 5),
+    ]
+}
+
+fn bake_cubes(gpu: &engine::gpu::Gpu, scene: &Scene) -> Vec<CubeData> {
+    let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    renderer
+        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    let (entity, _) = scene_probes(&scene.world)[0].clone();
+    let slot = renderer.probes.slot(entity).unwrap();
+    ProbeTexture::ALL
+        .iter()
+        .map(|which| renderer.probes.download(gpu, slot, *which).unwrap())
+        .collect()
+}
+
+/// The packed bake is the 16-bit bake, stored: every radiance texel within the 11/10-bit
+/// floats' rounding (half a unit in the last place: 1/128 and 1/64 relative), every
+/// transmittance texel within half an 8-bit step. And the atlas gives back what it was
+/// given: a packed cube uploaded to another slot downloads byte for byte.
+#[test]
+fn packed_bakes_hold_the_float16_bake_to_the_formats_precision() {
+    let gpu = require_gpu!();
+    let mut scene = Scene::load(&fixture("tests/scenes/window_room.ron")).unwrap();
+    scene.settings.bake.format = engine::settings::ProbeStorage::Float16;
+    let full = bake_cubes(&gpu, &scene);
+    scene.settings.bake.format = engine::settings::ProbeStorage::Packed;
+    let packed = bake_cubes(&gpu, &scene);
+    assert_eq!(packed[0].format, TexelFormat::Rg11b10Ufloat);
+    assert_eq!(packed[1].format, TexelFormat::Rgba8Unorm);
+    let half = |bytes: &[u8], i: usize| half::f16::from_le_bytes([bytes[2 * i], bytes[2 * i + 1]]).to_f32();
+    let (mut worst_radiance, mut worst_transmittance, mut lit) = (0.0f32, 0.0f32, 0);
+    for (m, (f, p)) in full[0].levels.iter().zip(&packed[0].levels).enumerate() {
+        for (t, word) in p.chunks_exact(4).enumerate() {
+            let got = rg11b10_texel(u32::from_le_bytes(word.try_into().unwrap()));
+            for (c, got) in got.into_iter().enumerate() {
+                let want = half(f, 4 * t + c).max(0.0);
+                let allowed = if c == 2 { 1.0 / 64.0 } else { 1.0 / 128.0 };
+                // Below the smallest normal the step is absolute.
+                let error = (got - want).abs() / want.max(2f32.powi(-14));
+                worst_radiance = worst_radiance.max(error / allowed);
+                lit += (want > 0.01) as usize;
+                assert!(
+                    error <= allowed * 1.001,
+                    "radiance level {m} texel {t} channel {c}: {got} for {want}"
+                );
+            }
+        }
+    }
+    for (f, p) in full[1].levels.iter().zip(&packed[1].levels) {
+        for (i, byte) in p.iter().enumerate() {
+            let error = (*byte as f32 / 255.0 - half(f, i).clamp(0.0, 1.0)).abs();
+            worst_transmittance = worst_transmittance.max(error * 255.0);
+        }
+    }
+    eprintln!(
+        "packed against float16: radiance within {worst_radiance:.2} of its rounding bound ({lit} lit channels), transmittance within {worst_transmittance:.2} of an 8-bit step"
+    );
+    assert!(lit > 1000, "the bake should see light: {lit}");
+    assert!(worst_transmittance <= 0.5 + 1e-3, "{worst_transmittance}");
+
+    // Upload and download: the same bytes.
+    let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    renderer.configure_probes(&gpu, &scene.world, &scene.settings);
+    let (entity, _) = scene_probes(&scene.world)[0].clone();
+    let slot = renderer.probes.slot(entity).unwrap();
+    for (which, cube) in ProbeTexture::ALL.iter().zip(&packed) {
+        renderer.probes.upload(&gpu, slot, *which, cube);
+        assert_eq!(
+            &renderer.probes.download(&gpu, slot, *which).unwrap(),
+            cube,
+            "{which:?}"
+        );
+    }
 }

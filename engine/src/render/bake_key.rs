@@ -176,6 +176,7 @@ impl SeenDistances {
         }
         CubeData {
             size: self.size,
+            format: crate::cube_file::TexelFormat::Rgba16Float,
             levels: vec![bytes],
         }
     }
@@ -441,6 +442,11 @@ impl Scope {
             h.bytes(bytemuck::bytes_of(&block));
         }
         h.u64(probe.resolution as u64).u64(probe.mips as u64);
+        // The atlas formats the bake is stored in (`probe_store.rs` packs into them).
+        let formats = crate::render::probes::ProbeFormats::of(settings.bake.format);
+        for format in [formats.radiance, formats.transmittance] {
+            h.bytes(format!("{format:?}").as_bytes());
+        }
         for d in draws {
             h.u64(d);
         }
@@ -516,7 +522,7 @@ impl<'a> BakeJudge<'a> {
 /// The composed sources of the bake's shaders: editing them makes every bake stale.
 fn shaders_hash() -> u64 {
     let mut h = Fnv::default();
-    for shader in ["forward.wgsl", "prefilter.wgsl"] {
+    for shader in ["forward.wgsl", "prefilter.wgsl", "probe_store.wgsl"] {
         h.bytes(crate::shaders::compose(shader).unwrap_or_default().as_bytes());
     }
     h.finish()

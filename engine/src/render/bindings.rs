@@ -24,6 +24,13 @@ pub fn uniform<T>(dynamic: bool) -> wgpu::BindingType {
     }
 }
 
+/// Bytes between consecutive `T`s in a buffer bound at dynamic offsets: `T`'s size
+/// rounded up to the device's offset alignment.
+pub fn dynamic_stride<T>(device: &wgpu::Device) -> u64 {
+    let align = device.limits().min_uniform_buffer_offset_alignment as u64;
+    (std::mem::size_of::<T>() as u64).div_ceil(align) * align
+}
+
 /// A float texture of `dimension`.
 pub fn texture(dimension: wgpu::TextureViewDimension, filterable: bool) -> wgpu::BindingType {
     wgpu::BindingType::Texture {

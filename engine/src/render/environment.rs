@@ -85,7 +85,7 @@ impl Environment {
             usage: wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         });
-        let cube = cube_array(device, "no probes", 1, 1, 1);
+        let cube = cube_array(device, "no probes", 1, 1, 1, crate::cube_file::TexelFormat::Rgba16Float);
         let depth = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("no shadow maps"),
             size: wgpu::Extent3d {

@@ -361,8 +361,7 @@ impl GpuScene {
                     .concat(),
             }),
         };
-        let align = device.limits().min_uniform_buffer_offset_alignment;
-        let draw_stride = (std::mem::size_of::<DrawUniforms>() as u32).div_ceil(align) * align;
+        let draw_stride = super::bindings::dynamic_stride::<DrawUniforms>(device) as u32;
         let (draw_buffer, draw_bind_group) = Self::draw_storage(device, &layouts, draw_stride, 64);
         GpuScene {
             white: solid_texture(device, queue, "white", [255; 4], true),

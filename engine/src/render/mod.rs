@@ -17,6 +17,7 @@ pub mod gpu_scene;
 pub mod planar_reflection;
 pub mod prefilter;
 pub mod probe_bake;
+pub mod probe_store;
 pub mod probes;
 pub mod reach;
 pub mod rooms;
@@ -43,8 +44,8 @@ use gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use hecs::{Entity, World};
 use planar_reflection::PlanarReflectionPass;
 use probe_bake::{BakeInputs, PendingDepths, ProbeBakePass};
-use probes::ProbeAtlas;
 pub use probes::ProbeTexture;
+use probes::{ProbeAtlas, ProbeFormats};
 use reach::{ProbeChoice, ProbeInfluence};
 use shadow_map::{ShadowMapPass, ShadowView};
 use std::collections::HashMap;
@@ -233,7 +234,7 @@ impl Renderer {
         let device = &gpu.device;
         let scene = GpuScene::new(device, &gpu.queue);
         let view = ViewBinding::new(device, &scene.layouts, "camera view");
-        let probes = ProbeAtlas::new(device);
+        let probes = ProbeAtlas::new(device, ProbeFormats::of(settings.bake.format));
         let environment = Environment::new(device);
         let shadow_maps = ShadowMapPass::new(device, &scene)?;
         let forward = ForwardPass::new(
@@ -724,12 +725,19 @@ impl Renderer {
         target.read_rgba8(&gpu.device, &gpu.queue)
     }
 
-    /// Sizes the probe atlas for `world`'s probes (slot i = i-th probe by name). Returns
-    /// the probes in slot order. Reallocating loses baked contents: bake or upload after.
-    pub fn configure_probes(&mut self, gpu: &Gpu, world: &World) -> Vec<(Entity, ReflectionProbe)> {
+    /// Sizes the probe atlas for `world`'s probes (slot i = i-th probe by name), in the
+    /// formats `settings` asks for. Returns the probes in slot order. Reallocating loses
+    /// baked contents: bake or upload after.
+    pub fn configure_probes(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        settings: &RenderSettings,
+    ) -> Vec<(Entity, ReflectionProbe)> {
         let probes = scene_probes(world);
         let refs: Vec<(Entity, &ReflectionProbe)> = probes.iter().map(|(e, p)| (*e, p)).collect();
-        self.probes.configure(&gpu.device, &refs);
+        self.probes
+            .configure(&gpu.device, &refs, ProbeFormats::of(settings.bake.format));
         probes
     }
 
@@ -743,7 +751,7 @@ impl Renderer {
         settings: &RenderSettings,
         progress: impl FnMut(usize, usize, &str),
     ) -> Result<usize> {
-        let probes = self.configure_probes(gpu, world);
+        let probes = self.configure_probes(gpu, world, settings);
         let all: Vec<Entity> = probes.iter().map(|(e, _)| *e).collect();
         self.bake_selected(gpu, world, assets, settings, &all, progress)?;
         Ok(all.len())

@@ -5,7 +5,8 @@
 //! roughness prefilter (docs/techniques.md, "LC shadows").
 //!
 //! Inputs: the baked cube (all mips allocated, level 0 filled). Outputs: the blur chain
-//! (in the input) and the prefiltered levels of one atlas slot. Both run as compute
+//! (in the input) and the prefiltered levels (in a 16-bit cube that `probe_store.rs`
+//! stores into the atlas). Both run as compute
 //! dispatches, one per mip level for all six faces (a render pass per face and level
 //! cost more than the filtering itself on a tiler or a software rasteriser). Shader:
 //! `shaders/prefilter.wgsl`. Method: Karis, "Real Shading in Unreal Engine 4" (2013),
@@ -13,7 +14,7 @@
 //! Sampling" (2008).
 
 use super::bindings;
-use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
+use super::probes::RADIANCE_FORMAT;
 use super::uniforms::PrefilterUniforms;
 use crate::error::Result;
 use crate::shaders;
@@ -122,8 +123,7 @@ impl PrefilterPass {
             mipmap_filter: wgpu::MipmapFilterMode::Linear,
             ..Default::default()
         });
-        let align = device.limits().min_uniform_buffer_offset_alignment as u64;
-        let stride = (std::mem::size_of::<PrefilterUniforms>() as u64).div_ceil(align) * align;
+        let stride = bindings::dynamic_stride::<PrefilterUniforms>(device);
         // One entry per level: a blur chain of up to 16 levels and as many prefiltered.
         let capacity = 32;
         let buffer = |label| {
@@ -260,27 +260,27 @@ impl PrefilterPass {
     }
 
     /// Records the blur chain of `baked` (a cube with all mips, level 0 filled) and the
-    /// prefiltered radiance levels of atlas slot `slot`.
+    /// prefiltered radiance levels of `target` (a six-layer cube, one level per roughness).
     pub fn record_radiance(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
         baked: &wgpu::Texture,
-        atlas: &ProbeAtlas,
-        slot: u32,
+        target: &wgpu::Texture,
     ) {
         let size = baked.width();
+        let (face_size, mips) = (target.width(), target.mip_level_count());
         let mut params = Vec::new();
         let blur = Self::blur_chain(baked, 0, &mut params);
-        let prefilter: Vec<LevelJob> = (0..atlas.mips)
+        let prefilter: Vec<LevelJob> = (0..mips)
             .map(|mip| {
-                params.push(radiance_level(size, atlas.face_size, atlas.mips, mip));
+                params.push(radiance_level(size, face_size, mips, mip));
                 LevelJob {
                     source: Self::cube_level(baked, 0, 0, baked.mip_level_count()),
-                    target: Self::faces_level(&atlas.radiance, slot * 6, mip),
+                    target: Self::faces_level(target, 0, mip),
                     params_index: params.len() - 1,
-                    size: (atlas.face_size >> mip).max(1),
+                    size: (face_size >> mip).max(1),
                 }
             })
             .collect();
@@ -289,7 +289,7 @@ impl PrefilterPass {
         self.dispatch(device, encoder, &self.prefilter, &self.uniforms, &prefilter);
     }
 
-    /// Records the plain-blur chain of atlas slot `slot` of `texture` (level 0 filled).
+    /// Records the plain-blur chain of cube `slot` of `texture` (level 0 filled).
     /// Uses its own parameter buffer, so it can share a submission with
     /// [`Self::record_radiance`].
     pub fn record_blur(

@@ -1,9 +1,10 @@
 //! Probe bake: renders the static scene into the six faces of a cube from the probe's
-//! bake position C, then hands the cube to the prefilter pass, which writes the probe's
-//! radiance mips into its atlas slot. Before that it renders the transmittance of the
-//! room's boundary (static `Boundary` entities) from C into the slot's transmittance cube
-//! and blurs its mip chain: LC shadows at run time, and the shadows of the bake's own
-//! direct light. Runs on request only (load without a current bake,
+//! bake position C, then hands the cube to the prefilter pass, which filters the probe's
+//! radiance mips into a 16-bit scratch cube, stored into the atlas slot in the atlas's
+//! format (`probe_store.rs`). Before that it renders the transmittance of the room's
+//! boundary (static `Boundary` entities) from C into another scratch cube, blurs its mip
+//! chain and stores it into the slot's transmittance cube: LC shadows at run time, and
+//! the shadows of the bake's own direct light. Runs on request only (load without a current bake,
 //! the editor, `game bake`), never per frame.
 //!
 //! Inputs: the draws prepared with this probe alone as their probe (only `Static` ones
@@ -14,13 +15,14 @@
 //! clockwise front faces. Shaders: `shaders/forward.wgsl` (`fs_transmittance`, then
 //! `fs_main` in its variant with LC shadows and local correction only, shadowed through
 //! this probe's transmittance: the bake shows direct light, LC-shadowed, and ambient)
-//! and `shaders/prefilter.wgsl`.
+//! `shaders/prefilter.wgsl` and `shaders/probe_store.wgsl`.
 
 use super::context::PassContext;
 use super::environment::Environment;
 use super::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantStats, DEPTH_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::prefilter::PrefilterPass;
+use super::probe_store::{AtlasSlot, ProbeStorePass};
 use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
 use super::target::PendingRead;
 use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
@@ -61,7 +63,14 @@ pub const FACE_FAR: f32 = 500.0;
 
 struct Scratch {
     size: u32,
+    mips: u32,
+    /// The radiance faces as drawn, with their plain-blur chain (the prefilter's source).
     cube: wgpu::Texture,
+    /// The boundary's transmittance faces and their blur chain, before the atlas stores
+    /// them.
+    transmittance: wgpu::Texture,
+    /// The prefiltered radiance levels, before the atlas stores them.
+    radiance: wgpu::Texture,
     /// One depth layer per face drawn: transmittance faces 0-5, radiance faces 6-11. Kept
     /// to the end of the bake, when they are read back as what the bake point saw.
     depths: wgpu::Texture,
@@ -76,6 +85,7 @@ pub struct ProbeBakePass {
     transmittance: ForwardPass,
     faces: Vec<ViewBinding>,
     prefilter: PrefilterPass,
+    store: ProbeStorePass,
     scratch: Option<Scratch>,
 }
 
@@ -110,29 +120,35 @@ impl ProbeBakePass {
                 .map(|f| ViewBinding::new(device, &scene.layouts, &format!("probe face {f}")))
                 .collect(),
             prefilter: PrefilterPass::new(device)?,
+            store: ProbeStorePass::new(device)?,
             scratch: None,
         })
     }
 
-    fn scratch(&mut self, device: &wgpu::Device, size: u32) -> &Scratch {
-        if self.scratch.as_ref().is_none_or(|s| s.size != size) {
-            let mips = super::probes::full_chain(size);
-            let cube = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("probe bake cube"),
-                size: wgpu::Extent3d {
-                    width: size,
-                    height: size,
-                    depth_or_array_layers: 6,
-                },
-                mip_level_count: mips,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: RADIANCE_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::STORAGE_BINDING,
-                view_formats: &[],
-            });
+    fn scratch(&mut self, device: &wgpu::Device, size: u32, mips: u32) -> &Scratch {
+        if self.scratch.as_ref().is_none_or(|s| s.size != size || s.mips != mips) {
+            let cube_of = |label, levels| {
+                device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d {
+                        width: size,
+                        height: size,
+                        depth_or_array_layers: 6,
+                    },
+                    mip_level_count: levels,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: RADIANCE_FORMAT,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                        | wgpu::TextureUsages::TEXTURE_BINDING
+                        | wgpu::TextureUsages::STORAGE_BINDING,
+                    view_formats: &[],
+                })
+            };
+            let chain = super::probes::full_chain(size);
+            let cube = cube_of("probe bake cube", chain);
+            let transmittance = cube_of("probe bake transmittance", chain);
+            let radiance = cube_of("probe bake radiance", mips);
             let depths = device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("probe bake depths"),
                 size: wgpu::Extent3d {
@@ -147,7 +163,14 @@ impl ProbeBakePass {
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
                 view_formats: &[],
             });
-            self.scratch = Some(Scratch { size, cube, depths });
+            self.scratch = Some(Scratch {
+                size,
+                mips,
+                cube,
+                transmittance,
+                radiance,
+                depths,
+            });
         }
         self.scratch.as_ref().expect("just created")
     }
@@ -216,8 +239,9 @@ impl ProbeBakePass {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("probe bake"),
         });
-        let scratch = self.scratch(device, size);
+        let scratch = self.scratch(device, size, probe.mips);
         let (cube, depths) = (scratch.cube.clone(), scratch.depths.clone());
+        let (transmittance, radiance) = (scratch.transmittance.clone(), scratch.radiance.clone());
         let c = probe.bake_position;
         let faces = CubeFaces {
             ctx,
@@ -234,16 +258,23 @@ impl ProbeBakePass {
                 &self.transmittance,
                 (transmittance_frame, environment.empty()),
                 FaceTarget {
-                    texture: &atlas.transmittance,
-                    slot,
+                    texture: &transmittance,
+                    slot: 0,
                     clear: TRANSMITTANCE_CLEAR,
                     depth_layer: step,
                 },
                 boundary,
             ),
-            6 => self
-                .prefilter
-                .record_blur(device, queue, &mut encoder, &atlas.transmittance, slot),
+            6 => {
+                self.prefilter
+                    .record_blur(device, queue, &mut encoder, &transmittance, 0);
+                let target = AtlasSlot {
+                    texture: &atlas.transmittance,
+                    format: atlas.formats.transmittance,
+                    slot,
+                };
+                self.store.record(device, &mut encoder, &transmittance, target);
+            }
             // Radiance of the static scene seen from C, then its prefiltered mips.
             7..13 => faces.record(
                 &mut encoder,
@@ -258,9 +289,16 @@ impl ProbeBakePass {
                 },
                 visible,
             ),
-            13 => self
-                .prefilter
-                .record_radiance(device, queue, &mut encoder, &cube, atlas, slot),
+            13 => {
+                self.prefilter
+                    .record_radiance(device, queue, &mut encoder, &cube, &radiance);
+                let target = AtlasSlot {
+                    texture: &atlas.radiance,
+                    format: atlas.formats.radiance,
+                    slot,
+                };
+                self.store.record(device, &mut encoder, &radiance, target);
+            }
             _ => return Ok(()),
         }
         queue.submit([encoder.finish()]);

@@ -8,16 +8,63 @@
 //! the scene loader checks it. The environment bind group that exposes the atlas to
 //! shaders is built in `environment.rs`. A slot's cubes go to and from the CPU (bake
 //! files) through [`ProbeAtlas::upload`] and [`ProbeAtlas::download`].
+//!
+//! The atlas stores the cubes packed (`bake.format`, [`ProbeFormats`]): radiance as
+//! `Rg11b10Ufloat` (4 bytes a texel) and transmittance as `Rgba8Unorm` (4), or both as
+//! `Rgba16Float` (8). Every WebGPU adapter samples and filters both packed formats, but
+//! none needs to render to them or write them from a shader, so a bake filters in a
+//! 16-bit scratch cube and `probe_store.rs` packs it into the atlas through a copy.
 
 use super::reach::ProbeInfluence;
 use super::uniforms::{GpuProbe, ProbeUniforms, MAX_SCENE_PROBES};
 use crate::components::ReflectionProbe;
-use crate::cube_file::CubeData;
+use crate::cube_file::{CubeData, TexelFormat};
 use crate::error::Result;
 use crate::gpu::Gpu;
 use hecs::Entity;
 
+/// The format a bake draws and filters in before the atlas stores the result.
 pub const RADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// The texel formats of the atlas's two cube arrays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ProbeFormats {
+    pub radiance: TexelFormat,
+    pub transmittance: TexelFormat,
+}
+
+impl ProbeFormats {
+    /// The formats `storage` asks for. Both packed formats are core WebGPU (sampled,
+    /// filtered, copied into), so no adapter needs a fallback.
+    pub fn of(storage: crate::settings::ProbeStorage) -> Self {
+        match storage {
+            crate::settings::ProbeStorage::Packed => ProbeFormats {
+                radiance: TexelFormat::Rg11b10Ufloat,
+                transmittance: TexelFormat::Rgba8Unorm,
+            },
+            crate::settings::ProbeStorage::Float16 => ProbeFormats {
+                radiance: TexelFormat::Rgba16Float,
+                transmittance: TexelFormat::Rgba16Float,
+            },
+        }
+    }
+
+    pub fn of_texture(self, which: ProbeTexture) -> TexelFormat {
+        match which {
+            ProbeTexture::Radiance => self.radiance,
+            ProbeTexture::Transmittance => self.transmittance,
+        }
+    }
+}
+
+/// GPU bytes of one probe of edge `size` with `mips` radiance levels: (radiance,
+/// transmittance), every face and mip.
+pub fn probe_gpu_bytes(size: u32, mips: u32, formats: ProbeFormats) -> (usize, usize) {
+    (
+        CubeData::bytes(size, mips, formats.radiance),
+        CubeData::bytes(size, full_chain(size), formats.transmittance),
+    )
+}
 
 /// The two cubes each probe bakes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -47,9 +94,19 @@ pub struct ProbeAtlas {
     pub slots: Vec<Option<Entity>>,
     pub face_size: u32,
     pub mips: u32,
+    pub formats: ProbeFormats,
 }
 
-pub fn cube_array(device: &wgpu::Device, label: &str, size: u32, mips: u32, probes: u32) -> wgpu::Texture {
+/// A cube array of `probes` cubes: sampled by the scene's passes, filled by copies
+/// (`probe_store.rs`, bake files) and read back (bake files).
+pub fn cube_array(
+    device: &wgpu::Device,
+    label: &str,
+    size: u32,
+    mips: u32,
+    probes: u32,
+    format: TexelFormat,
+) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
@@ -60,13 +117,8 @@ pub fn cube_array(device: &wgpu::Device, label: &str, size: u32, mips: u32, prob
         mip_level_count: mips,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
-        format: RADIANCE_FORMAT,
-        // Faces are drawn (render attachment), their mips filtered by compute (storage).
-        usage: wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::RENDER_ATTACHMENT
-            | wgpu::TextureUsages::STORAGE_BINDING
-            | wgpu::TextureUsages::COPY_SRC
-            | wgpu::TextureUsages::COPY_DST,
+        format: format.wgpu(),
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
     })
 }
@@ -74,7 +126,7 @@ pub fn cube_array(device: &wgpu::Device, label: &str, size: u32, mips: u32, prob
 pub use crate::limits::full_chain;
 
 impl ProbeAtlas {
-    pub fn new(device: &wgpu::Device) -> Self {
+    pub fn new(device: &wgpu::Device, formats: ProbeFormats) -> Self {
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("probe sampler"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -89,36 +141,54 @@ impl ProbeAtlas {
             mapped_at_creation: false,
         });
         ProbeAtlas {
-            radiance: cube_array(device, "probe radiance", 1, 1, 1),
-            transmittance: cube_array(device, "probe transmittance", 1, 1, 1),
+            radiance: cube_array(device, "probe radiance", 1, 1, 1, formats.radiance),
+            transmittance: cube_array(device, "probe transmittance", 1, 1, 1, formats.transmittance),
             uniforms,
             sampler,
             generation: 0,
             slots: Vec::new(),
             face_size: 1,
             mips: 1,
+            formats,
         }
     }
 
-    /// Makes room for `probes` (in slot order), reallocating the atlas when the count, face
-    /// size or mip count changed. Returns true if it reallocated (old contents are gone).
-    pub fn configure(&mut self, device: &wgpu::Device, probes: &[(Entity, &ReflectionProbe)]) -> bool {
+    /// Makes room for `probes` (in slot order) stored in `formats`, reallocating the atlas
+    /// when the count, face size, mip count or a format changed. Returns true if it
+    /// reallocated (old contents are gone).
+    pub fn configure(
+        &mut self,
+        device: &wgpu::Device,
+        probes: &[(Entity, &ReflectionProbe)],
+        formats: ProbeFormats,
+    ) -> bool {
         // The scene loader refuses more probes than the atlas has slots besides the spare.
         let mut slots: Vec<Option<Entity>> = probes.iter().take(MAX_SCENE_PROBES).map(|(e, _)| Some(*e)).collect();
         if !slots.is_empty() {
             slots.push(None);
         }
         let (size, mips) = probes.first().map(|(_, p)| (p.resolution, p.mips)).unwrap_or((1, 1));
-        let same_shape = self.face_size == size && self.mips == mips && self.slots.len().max(1) == slots.len().max(1);
+        let same_shape = self.face_size == size
+            && self.mips == mips
+            && self.formats == formats
+            && self.slots.len().max(1) == slots.len().max(1);
         self.slots = slots;
         if same_shape {
             return false;
         }
         self.face_size = size;
         self.mips = mips;
+        self.formats = formats;
         let count = self.slots.len() as u32;
-        self.radiance = cube_array(device, "probe radiance", size, mips, count);
-        self.transmittance = cube_array(device, "probe transmittance", size, full_chain(size), count);
+        self.radiance = cube_array(device, "probe radiance", size, mips, count, formats.radiance);
+        self.transmittance = cube_array(
+            device,
+            "probe transmittance",
+            size,
+            full_chain(size),
+            count,
+            formats.transmittance,
+        );
         self.generation += 1;
         true
     }
@@ -177,25 +247,36 @@ impl ProbeAtlas {
     /// Copies one of a probe's baked cubes (all mips) to the CPU.
     pub fn download(&self, gpu: &Gpu, slot: u32, which: ProbeTexture) -> Result<CubeData> {
         let texture = self.texture(which);
+        let format = self.formats.of_texture(which);
         let mut levels = Vec::with_capacity(texture.mip_level_count() as usize);
         for mip in 0..texture.mip_level_count() {
             let mut level = Vec::new();
             for face in 0..6 {
-                let (_, _, bytes) =
-                    super::target::read_layer_bytes(&gpu.device, &gpu.queue, texture, slot * 6 + face, mip)?;
+                let bytes = super::target::read_subresource(
+                    &gpu.device,
+                    &gpu.queue,
+                    texture,
+                    slot * 6 + face,
+                    mip,
+                    format.bytes_per_texel() as u32,
+                )?;
                 level.extend_from_slice(&bytes);
             }
             levels.push(level);
         }
         Ok(CubeData {
             size: texture.width(),
+            format,
             levels,
         })
     }
 
-    /// Uploads one of a probe's cubes (as read from a bake file) into its atlas slot.
+    /// Uploads one of a probe's cubes (as read from a bake file, in the atlas's format)
+    /// into its atlas slot.
     pub fn upload(&self, gpu: &Gpu, slot: u32, which: ProbeTexture, cube: &CubeData) {
         let texture = self.texture(which);
+        debug_assert_eq!(cube.format, self.formats.of_texture(which));
+        let texel = cube.format.bytes_per_texel() as u32;
         for (mip, level) in cube.levels.iter().enumerate() {
             let s = cube.level_size(mip);
             gpu.queue.write_texture(
@@ -212,7 +293,7 @@ impl ProbeAtlas {
                 level,
                 wgpu::TexelCopyBufferLayout {
                     offset: 0,
-                    bytes_per_row: Some(s * 8),
+                    bytes_per_row: Some(s * texel),
                     rows_per_image: Some(s),
                 },
                 wgpu::Extent3d {

@@ -139,22 +139,30 @@ pub fn read_texture_rgba8(
         .unwrap_or_else(|| Err(EngineError::Readback("the map did not finish".into())))
 }
 
-/// Reads one layer and mip of an `Rgba16Float` texture (e.g. a probe face) as linear RGBA,
-/// row by row from the top.
-pub fn read_layer_rgba16f(
+/// Reads one layer and mip of a probe-format texture (`Rgba16Float`, `Rgba8Unorm` or
+/// `Rg11b10Ufloat`, e.g. a probe face) as linear RGBA, row by row from the top.
+pub fn read_layer_linear(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
     layer: u32,
     mip: u32,
 ) -> Result<(u32, u32, Vec<[f32; 4]>)> {
-    let (w, h, bytes) = read_layer_bytes(device, queue, texture, layer, mip)?;
+    use crate::cube_file::TexelFormat;
+    let format = [
+        TexelFormat::Rgba16Float,
+        TexelFormat::Rgba8Unorm,
+        TexelFormat::Rg11b10Ufloat,
+    ]
+    .into_iter()
+    .find(|f| f.wgpu() == texture.format())
+    .ok_or_else(|| EngineError::Readback(format!("not a probe format: {:?}", texture.format())))?;
+    let w = (texture.width() >> mip).max(1);
+    let h = (texture.height() >> mip).max(1);
+    let bytes = read_subresource(device, queue, texture, layer, mip, format.bytes_per_texel() as u32)?;
     let texels = bytes
-        .chunks_exact(8)
-        .map(|px| {
-            let c = |i: usize| half::f16::from_bits(u16::from_le_bytes([px[i], px[i + 1]])).to_f32();
-            [c(0), c(2), c(4), c(6)]
-        })
+        .chunks_exact(format.bytes_per_texel())
+        .map(|texel| format.decode(texel))
         .collect();
     Ok((w, h, texels))
 }
@@ -226,28 +234,9 @@ pub fn read_depth_layer(
     Ok((texture.width(), texture.height(), depths))
 }
 
-/// Reads one layer and mip of an `Rgba16Float` texture as its raw bytes, tightly packed.
-pub fn read_layer_bytes(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    texture: &wgpu::Texture,
-    layer: u32,
-    mip: u32,
-) -> Result<(u32, u32, Vec<u8>)> {
-    if texture.format() != wgpu::TextureFormat::Rgba16Float {
-        return Err(EngineError::Readback(format!(
-            "expected Rgba16Float, got {:?}",
-            texture.format()
-        )));
-    }
-    let w = (texture.width() >> mip).max(1);
-    let h = (texture.height() >> mip).max(1);
-    Ok((w, h, read_subresource(device, queue, texture, layer, mip, 8)?))
-}
-
 /// Copies one layer and mip of `texture` (`bytes_per_texel` wide) to the CPU and waits:
 /// rows padded to wgpu's copy alignment on the GPU, tightly packed in the result.
-fn read_subresource(
+pub fn read_subresource(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,

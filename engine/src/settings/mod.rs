@@ -224,13 +224,29 @@ pub struct BakeSettings {
     /// Milliseconds of bake work a frame may spend (at least one bake step runs while a
     /// re-bake is due, so a slow GPU still makes progress).
     pub budget_ms: f32,
+    /// How probe cubes are stored on the GPU and in bake files.
+    pub format: ProbeStorage,
 }
 
 impl Default for BakeSettings {
     fn default() -> Self {
-        // A quarter of a 60 Hz frame.
-        BakeSettings { budget_ms: 4.0 }
+        BakeSettings {
+            // A quarter of a 60 Hz frame.
+            budget_ms: 4.0,
+            format: ProbeStorage::default(),
+        }
     }
+}
+
+/// How probe cubes are stored (`bake.format`; `render/probes.rs`, `ProbeFormats`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ProbeStorage {
+    /// Radiance `Rg11b10Ufloat`, transmittance `Rgba8Unorm`: 4 bytes a texel each, half
+    /// of `Float16`, and every reference test keeps its limits.
+    #[default]
+    Packed,
+    /// Both `Rgba16Float` (8 bytes a texel), as before packing.
+    Float16,
 }
 
 /// Culling (`render/visibility.rs`).
@@ -367,6 +383,11 @@ impl Named for PlanarMode {
         ("dynamic", PlanarMode::Dynamic),
         ("all", PlanarMode::All),
     ];
+}
+
+impl Named for ProbeStorage {
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("packed", ProbeStorage::Packed), ("float16", ProbeStorage::Float16)];
 }
 
 impl Named for DebugView {

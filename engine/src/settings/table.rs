@@ -284,6 +284,14 @@ pub static SETTINGS: &[Setting] = &[
         shown: NOWHERE,
     },
     Setting {
+        key: "bake.format",
+        values: "",
+        help: "how probe cubes are stored: packed (radiance 11-11-10-bit floats, transmittance 8-bit, 4 bytes a texel) or float16 (8 bytes)",
+        label: "probe format",
+        kind: choice!(ProbeStorage, |s| s.bake.format),
+        shown: NOWHERE,
+    },
+    Setting {
         key: "debug.view",
         values: "",
         help: "one term of the shading in place of the image (the editor's debug views)",

@@ -327,7 +327,7 @@ fn viewport_target(ew: &mut EditorWindow, size: (u32, u32)) -> (egui::TextureId,
 fn follow_rebuild(renderer: &mut Renderer, gpu: &engine::gpu::Gpu, editor: &mut Editor) {
     renderer.forget_scene_assets();
     let atlas_generation = renderer.probes.generation;
-    renderer.configure_probes(gpu, &editor.scene.world);
+    renderer.configure_probes(gpu, &editor.scene.world, &editor.scene.settings);
     if renderer.probes.generation != atlas_generation {
         editor.baked.clear();
         editor.update_stale();

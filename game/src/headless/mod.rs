@@ -126,7 +126,7 @@ fn debug_probe(scene: &mut Scene, name: &str, out: &Path, switches: &[(engine::h
     } else {
         scene_renderer(&gpu, scene, OffscreenTarget::FORMAT)?
     };
-    let probes = renderer.configure_probes(&gpu, &scene.world);
+    let probes = renderer.configure_probes(&gpu, &scene.world, &scene.settings);
     let slot = probes.iter().position(|(_, p)| p.name == name).ok_or_else(|| {
         let names: Vec<&str> = probes.iter().map(|(_, p)| p.name.as_str()).collect();
         anyhow!(
@@ -157,7 +157,7 @@ pub fn probe_cross(renderer: &Renderer, gpu: &Gpu, slot: u32, exposure: f32) -> 
     ];
     let mut image = image::RgbaImage::from_pixel(4 * size, 3 * size, image::Rgba([24, 24, 24, 255]));
     for (face, col, row) in layout {
-        let (_, _, texels) = engine::render::target::read_layer_rgba16f(
+        let (_, _, texels) = engine::render::target::read_layer_linear(
             &gpu.device,
             &gpu.queue,
             &renderer.probes.radiance,

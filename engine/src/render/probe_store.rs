@@ -1,0 +1,235 @@
+//! Stores a filtered probe cube into the atlas in the atlas's texel format: a compute
+//! dispatch per mip level packs the six faces of a 16-bit float scratch cube into a
+//! buffer (`shaders/probe_store.wgsl`), and a buffer-to-texture copy puts them into the
+//! probe's slot. A copy, because WebGPU can sample `Rg11b10Ufloat` everywhere but render
+//! to it only with an optional feature and write it from a shader never; one path for
+//! every format, so the 16-bit atlas takes it too (bit for bit what the scratch holds).
+//!
+//! Inputs: the scratch cube (every level filled; as many levels as the atlas's), the
+//! atlas texture and slot. Output: every level of the slot's six layers.
+
+use super::bindings;
+use crate::cube_file::TexelFormat;
+use crate::error::Result;
+use crate::shaders;
+use wgpu::util::DeviceExt;
+
+/// Texels per workgroup edge (`@workgroup_size(8, 8, 1)` in the shader).
+const WORKGROUP: u32 = 8;
+
+/// One level's place in the packing buffer (`StoreUniforms` in the shader).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct StoreUniforms {
+    size: u32,
+    row_words: u32,
+    level_offset_words: u32,
+    _pad: u32,
+}
+
+/// Where a store writes: slot `slot` of an atlas cube array of `format`.
+pub struct AtlasSlot<'a> {
+    pub texture: &'a wgpu::Texture,
+    pub format: TexelFormat,
+    pub slot: u32,
+}
+
+pub struct ProbeStorePass {
+    layout: wgpu::BindGroupLayout,
+    /// One pipeline per atlas format: (format, pipeline).
+    pipelines: Vec<(TexelFormat, wgpu::ComputePipeline)>,
+    uniform_stride: u64,
+}
+
+/// Bytes of one padded row of `size` texels of `format` (a copy's rows are 256-byte
+/// multiples).
+fn padded_row_bytes(size: u32, format: TexelFormat) -> u64 {
+    let row = size as u64 * format.bytes_per_texel() as u64;
+    row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64
+}
+
+impl ProbeStorePass {
+    pub fn new(device: &wgpu::Device) -> Result<Self> {
+        let module = shaders::create_module(device, "probe_store.wgsl")?;
+        let compute = wgpu::ShaderStages::COMPUTE;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("probe store layout"),
+            entries: &[
+                bindings::entry(0, compute, bindings::uniform::<StoreUniforms>(true)),
+                bindings::entry(
+                    1,
+                    compute,
+                    bindings::texture(wgpu::TextureViewDimension::D2Array, false),
+                ),
+                bindings::entry(
+                    2,
+                    compute,
+                    wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: false },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                ),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("probe store pipeline layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipelines = shaders::validated(device, "probe_store.wgsl", "pipeline", || {
+            [
+                (TexelFormat::Rgba16Float, "cs_store_rgba16float"),
+                (TexelFormat::Rgba8Unorm, "cs_store_rgba8unorm"),
+                (TexelFormat::Rg11b10Ufloat, "cs_store_rg11b10ufloat"),
+            ]
+            .map(|(format, entry)| {
+                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(entry),
+                    layout: Some(&pipeline_layout),
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                (format, pipeline)
+            })
+            .to_vec()
+        })?;
+        let uniform_stride = bindings::dynamic_stride::<StoreUniforms>(device);
+        Ok(ProbeStorePass {
+            layout,
+            pipelines,
+            uniform_stride,
+        })
+    }
+
+    /// Records the packing of every level of `scratch` (a six-layer 16-bit float cube)
+    /// into `target`.
+    pub fn record(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        scratch: &wgpu::Texture,
+        target: AtlasSlot<'_>,
+    ) {
+        let AtlasSlot {
+            texture: atlas,
+            format,
+            slot,
+        } = target;
+        let levels = scratch.mip_level_count();
+        let pipeline = &self
+            .pipelines
+            .iter()
+            .find(|(f, _)| *f == format)
+            .expect("a pipeline per format")
+            .1;
+        let size = scratch.width();
+        let level_size = |level: u32| (size >> level).max(1);
+        // Each level's padded rows, back to back (offsets stay 256-byte multiples).
+        let mut offsets = Vec::with_capacity(levels as usize);
+        let mut total = 0u64;
+        for level in 0..levels {
+            offsets.push(total);
+            total += padded_row_bytes(level_size(level), format) * level_size(level) as u64 * 6;
+        }
+        let packed = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("probe store buffer"),
+            size: total,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let mut uniform_bytes = vec![0u8; (self.uniform_stride * levels as u64) as usize];
+        for level in 0..levels {
+            let uniforms = StoreUniforms {
+                size: level_size(level),
+                row_words: (padded_row_bytes(level_size(level), format) / 4) as u32,
+                level_offset_words: (offsets[level as usize] / 4) as u32,
+                _pad: 0,
+            };
+            let at = (self.uniform_stride * level as u64) as usize;
+            uniform_bytes[at..at + std::mem::size_of::<StoreUniforms>()].copy_from_slice(bytemuck::bytes_of(&uniforms));
+        }
+        let uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("probe store uniforms"),
+            contents: &uniform_bytes,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let groups: Vec<wgpu::BindGroup> = (0..levels)
+            .map(|level| {
+                let view = scratch.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("probe store source"),
+                    dimension: Some(wgpu::TextureViewDimension::D2Array),
+                    base_mip_level: level,
+                    mip_level_count: Some(1),
+                    base_array_layer: 0,
+                    array_layer_count: Some(6),
+                    ..Default::default()
+                });
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("probe store level"),
+                    layout: &self.layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                                buffer: &uniforms,
+                                offset: 0,
+                                size: wgpu::BufferSize::new(std::mem::size_of::<StoreUniforms>() as u64),
+                            }),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::TextureView(&view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: packed.as_entire_binding(),
+                        },
+                    ],
+                })
+            })
+            .collect();
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("probe store"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(pipeline);
+            for (level, group) in groups.iter().enumerate() {
+                pass.set_bind_group(0, group, &[(self.uniform_stride * level as u64) as u32]);
+                let n = level_size(level as u32).div_ceil(WORKGROUP);
+                pass.dispatch_workgroups(n, n, 6);
+            }
+        }
+        for level in 0..levels {
+            let s = level_size(level);
+            encoder.copy_buffer_to_texture(
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &packed,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: offsets[level as usize],
+                        bytes_per_row: Some(padded_row_bytes(s, format) as u32),
+                        rows_per_image: Some(s),
+                    },
+                },
+                wgpu::TexelCopyTextureInfo {
+                    texture: atlas,
+                    mip_level: level,
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: 0,
+                        z: slot * 6,
+                    },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::Extent3d {
+                    width: s,
+                    height: s,
+                    depth_or_array_layers: 6,
+                },
+            );
+        }
+    }
+}
