@@ -1,5 +1,7 @@
 //! The file format of a baked probe cube: KTX2 (six faces, every mip) in one of the
-//! atlas's texel formats, with the hash of what the bake saw in its key/value data. A
+//! atlas's texel formats, each level Zstandard-compressed (the KTX2 standard's
+//! supercompression scheme 2; uncompressed files, as written before, still read), with
+//! the hash of what the bake saw in its key/value data. A
 //! pure codec: bytes in, texels and hash out, and back. The writer is ours (the `ktx2`
 //! crate reads only); the reader is the `ktx2` crate plus the checks a bake needs
 //! (format, size, faces, levels, byte lengths, hash).
@@ -153,9 +155,31 @@ fn ktx_err(path: &Path, message: impl Into<String>) -> EngineError {
     }
 }
 
-/// KTX2 bytes of `cube`, with `hash` in the key/value data.
-pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
+/// How a KTX2 file's levels are stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Supercompression {
+    /// As the texels are (what this engine wrote before it compressed).
+    None,
+    /// Each level a Zstandard frame (the KTX2 standard's scheme 2): what bakes are
+    /// written with.
+    Zstd,
+}
+
+/// KTX2 bytes of `cube`, with `hash` in the key/value data, its levels stored as
+/// `compression` says.
+pub fn encode_ktx2(cube: &CubeData, hash: u64, compression: Supercompression) -> Vec<u8> {
     let levels = cube.levels.len() as u32;
+    let stored: Vec<std::borrow::Cow<[u8]>> = cube
+        .levels
+        .iter()
+        .map(|level| match compression {
+            Supercompression::None => std::borrow::Cow::Borrowed(&level[..]),
+            Supercompression::Zstd => std::borrow::Cow::Owned(ruzstd::encoding::compress_to_vec(
+                &level[..],
+                ruzstd::encoding::CompressionLevel::Fastest,
+            )),
+        })
+        .collect();
     let header_len = 12 + 9 * 4 + 4 * 4 + 2 * 8;
     let level_index_len = 24 * levels as usize;
 
@@ -170,7 +194,12 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
     dfd.extend_from_slice(&(block_size as u16).to_le_bytes());
     dfd.extend_from_slice(&[1, 1, transfer, 0]); // RGBSDA model, BT.709 primaries, straight alpha
     dfd.extend_from_slice(&[0, 0, 0, 0]); // texel block 1x1x1x1
-    dfd.extend_from_slice(&[cube.format.bytes_per_texel() as u8, 0, 0, 0, 0, 0, 0, 0]); // bytes per plane
+                                          // Bytes per plane: the texel's, or 0 for supercompressed data (the KTX2 rule).
+    let bytes_plane = match compression {
+        Supercompression::None => cube.format.bytes_per_texel() as u8,
+        Supercompression::Zstd => 0,
+    };
+    dfd.extend_from_slice(&[bytes_plane, 0, 0, 0, 0, 0, 0, 0]);
     for (offset, bits, channel, qualifiers, lower, upper) in samples {
         dfd.extend_from_slice(&offset.to_le_bytes());
         dfd.push(bits - 1);
@@ -201,13 +230,16 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
     let kvd_offset = dfd_offset + dfd.len();
     let mut data_offset = kvd_offset + kvd.len();
     // Level data is stored smallest mip first, each level aligned to 8 bytes (a multiple
-    // of the texel size and of 4).
-    let align = |v: usize| v.div_ceil(8) * 8;
+    // of the texel size and of 4); supercompressed levels are not aligned.
+    let alignment = match compression {
+        Supercompression::None => 8,
+        Supercompression::Zstd => 1,
+    };
     let mut level_offsets = vec![0usize; levels as usize];
     for m in (0..levels as usize).rev() {
-        data_offset = align(data_offset);
+        data_offset = data_offset.div_ceil(alignment) * alignment;
         level_offsets[m] = data_offset;
-        data_offset += cube.levels[m].len();
+        data_offset += stored[m].len();
     }
 
     let mut out = Vec::with_capacity(data_offset);
@@ -221,7 +253,10 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
         0,
         6,
         levels,
-        0,
+        match compression {
+            Supercompression::None => 0,
+            Supercompression::Zstd => 2,
+        },
     ] {
         out.extend_from_slice(&v.to_le_bytes());
     }
@@ -230,9 +265,8 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
     }
     out.extend_from_slice(&0u64.to_le_bytes()); // no supercompression global data
     out.extend_from_slice(&0u64.to_le_bytes());
-    for (level, offset) in cube.levels.iter().zip(&level_offsets) {
-        let len = level.len() as u64;
-        for v in [*offset as u64, len, len] {
+    for ((level, data), offset) in cube.levels.iter().zip(&stored).zip(&level_offsets) {
+        for v in [*offset as u64, data.len() as u64, level.len() as u64] {
             out.extend_from_slice(&v.to_le_bytes());
         }
     }
@@ -240,7 +274,7 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64) -> Vec<u8> {
     out.extend_from_slice(&kvd);
     for m in (0..levels as usize).rev() {
         out.resize(level_offsets[m], 0);
-        out.extend_from_slice(&cube.levels[m]);
+        out.extend_from_slice(&stored[m]);
     }
     out
 }
@@ -252,7 +286,7 @@ pub fn write_ktx2(path: &Path, cube: &CubeData, hash: u64) -> Result<()> {
         std::fs::create_dir_all(dir).map_err(|e| EngineError::io(dir, e))?;
     }
     let tmp = path.with_extension("ktx2.tmp");
-    std::fs::write(&tmp, encode_ktx2(cube, hash)).map_err(|e| EngineError::io(&tmp, e))?;
+    std::fs::write(&tmp, encode_ktx2(cube, hash, Supercompression::Zstd)).map_err(|e| EngineError::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| EngineError::io(path, e))
 }
 
@@ -276,9 +310,16 @@ pub fn decode_ktx2(path: &Path, bytes: &[u8], size: u32, mips: u32, format: Texe
             },
         ));
     }
-    if h.supercompression_scheme.is_some() {
-        return Err(ktx_err(path, "supercompressed data is not supported"));
-    }
+    let zstd = match h.supercompression_scheme {
+        None => false,
+        Some(ktx2::SupercompressionScheme::Zstandard) => true,
+        Some(other) => {
+            return Err(ktx_err(
+                path,
+                format!("supercompression {other:?} is not supported (Zstandard is)"),
+            ))
+        }
+    };
     if (h.pixel_width, h.pixel_height, h.face_count, h.layer_count) != (size, size, 6, 0) {
         return Err(ktx_err(
             path,
@@ -294,13 +335,44 @@ pub fn decode_ktx2(path: &Path, bytes: &[u8], size: u32, mips: u32, format: Texe
     let mut levels = Vec::with_capacity(mips as usize);
     for (m, level) in reader.levels().enumerate() {
         let expected = CubeData::level_bytes(size, m, format);
-        if level.data.len() != expected {
+        let held = if zstd {
+            level.uncompressed_byte_length as usize
+        } else {
+            level.data.len()
+        };
+        if held != expected {
             return Err(ktx_err(
                 path,
-                format!("level {m} holds {} bytes, expected {expected}", level.data.len()),
+                format!("level {m} holds {held} bytes, expected {expected}"),
             ));
         }
-        levels.push(level.data.to_vec());
+        if !zstd {
+            levels.push(level.data.to_vec());
+            continue;
+        }
+        // The output is sized by the cube, not by the file: a damaged frame cannot make
+        // the decoder allocate more.
+        let mut texels = vec![0u8; expected];
+        let mut decoder = ruzstd::decoding::FrameDecoder::new();
+        let written = decoder
+            .decode_all(level.data, &mut texels)
+            .map_err(|e| ktx_err(path, format!("level {m}: damaged Zstandard data: {e}")))?;
+        if written != expected {
+            return Err(ktx_err(
+                path,
+                format!("level {m}: Zstandard data gave {written} bytes, expected {expected}"),
+            ));
+        }
+        // The frame's content checksum (the writer always stores one) catches a damaged
+        // literal, which decodes without an error into wrong texels.
+        let (stored, computed) = (decoder.get_checksum_from_data(), decoder.get_calculated_checksum());
+        if stored.is_none() || stored != computed {
+            return Err(ktx_err(
+                path,
+                format!("level {m}: the Zstandard checksum does not match (damaged data)"),
+            ));
+        }
+        levels.push(texels);
     }
     let hash = reader
         .key_value_data()

@@ -4,7 +4,7 @@
 
 use engine::bake_key::{BakeJudge, SeenDistances};
 use engine::components::{Mobility, Name, Transform};
-use engine::cube_file::{decode_ktx2, encode_ktx2, CubeData, TexelFormat};
+use engine::cube_file::{decode_ktx2, encode_ktx2, CubeData, Supercompression, TexelFormat};
 use engine::glam::Vec3;
 use engine::hecs::Entity;
 use engine::probe_cache::{probe_file, sync_probes, ProbeStatus};
@@ -33,59 +33,111 @@ const FORMATS: [(TexelFormat, ktx2::Format, u32, usize); 3] = [
 #[test]
 fn ktx2_round_trips_through_the_ktx2_crate() {
     for (format, ktx_format, type_size, samples) in FORMATS {
-        let cube = test_cube(16, 4, format);
-        let bytes = encode_ktx2(&cube, 0x1234_5678_9abc_def0);
-        let reader = ktx2::Reader::new(&bytes[..]).expect("the ktx2 crate parses our file");
-        let h = reader.header();
-        assert_eq!(h.format, Some(ktx_format));
-        assert_eq!(
-            (h.pixel_width, h.pixel_height, h.face_count, h.level_count, h.type_size),
-            (16, 16, 6, 4, type_size)
-        );
-        let dfd = reader.basic_dfd().expect("basic data format descriptor");
-        assert_eq!(dfd.bytes_planes[0] as usize, format.bytes_per_texel());
-        assert_eq!(dfd.sample_information.len(), samples, "{format:?}'s samples");
-        assert_eq!(reader.transfer_function(), Some(ktx2::TransferFunction::Linear));
-        for (m, level) in reader.levels().enumerate() {
-            assert_eq!(level.data, &cube.levels[m][..], "level {m}");
+        for compression in [Supercompression::None, Supercompression::Zstd] {
+            let cube = test_cube(16, 4, format);
+            let bytes = encode_ktx2(&cube, 0x1234_5678_9abc_def0, compression);
+            let reader = ktx2::Reader::new(&bytes[..]).expect("the ktx2 crate parses our file");
+            let h = reader.header();
+            assert_eq!(h.format, Some(ktx_format));
+            assert_eq!(
+                (h.pixel_width, h.pixel_height, h.face_count, h.level_count, h.type_size),
+                (16, 16, 6, 4, type_size)
+            );
+            let zstd = compression == Supercompression::Zstd;
+            assert_eq!(
+                h.supercompression_scheme,
+                zstd.then_some(ktx2::SupercompressionScheme::Zstandard)
+            );
+            let dfd = reader.basic_dfd().expect("basic data format descriptor");
+            let plane = if zstd { 0 } else { format.bytes_per_texel() };
+            assert_eq!(dfd.bytes_planes[0] as usize, plane, "{format:?} {compression:?}");
+            assert_eq!(dfd.sample_information.len(), samples, "{format:?}'s samples");
+            assert_eq!(reader.transfer_function(), Some(ktx2::TransferFunction::Linear));
+            for (m, level) in reader.levels().enumerate() {
+                assert_eq!(
+                    level.uncompressed_byte_length as usize,
+                    cube.levels[m].len(),
+                    "level {m}"
+                );
+                if !zstd {
+                    assert_eq!(level.data, &cube.levels[m][..], "level {m}");
+                }
+            }
+            let (back, hash) = decode_ktx2(Path::new("mem.ktx2"), &bytes, 16, 4, format).unwrap();
+            assert_eq!(back, cube, "{format:?} {compression:?}");
+            assert_eq!(hash, 0x1234_5678_9abc_def0);
         }
-        let (back, hash) = decode_ktx2(Path::new("mem.ktx2"), &bytes, 16, 4, format).unwrap();
-        assert_eq!(back, cube);
-        assert_eq!(hash, 0x1234_5678_9abc_def0);
+    }
+}
+
+/// A real bake's files: Zstandard makes them smaller than the texels, and the old
+/// uncompressed files of the same bake read the same.
+#[test]
+fn compressed_bakes_are_smaller_and_read_like_uncompressed_ones() {
+    let gpu = require_gpu!();
+    let scene = Scene::load(&fixture("tests/scenes/window_room.ron")).unwrap();
+    let cubes = bake_cubes(&gpu, &scene);
+    for cube in &cubes {
+        let plain = encode_ktx2(cube, 1, Supercompression::None);
+        let packed = encode_ktx2(cube, 1, Supercompression::Zstd);
+        eprintln!(
+            "{:?} {}²: {} bytes uncompressed, {} with Zstandard ({:.0}%)",
+            cube.format,
+            cube.size,
+            plain.len(),
+            packed.len(),
+            100.0 * packed.len() as f64 / plain.len() as f64
+        );
+        assert!(packed.len() < plain.len());
+        let mips = cube.levels.len() as u32;
+        for bytes in [&plain, &packed] {
+            let (back, _) = decode_ktx2(Path::new("bake.ktx2"), bytes, cube.size, mips, cube.format).unwrap();
+            assert_eq!(&back, cube);
+        }
     }
 }
 
 #[test]
 fn damaged_or_mismatched_files_are_rejected() {
-    let cube = test_cube(8, 2, TexelFormat::Rg11b10Ufloat);
-    let bytes = encode_ktx2(&cube, 7);
-    let p = Path::new("bad.ktx2");
-    for (what, data, size, mips, format) in [
-        (
-            "truncated",
-            bytes[..bytes.len() - 100].to_vec(),
-            8,
-            2,
-            TexelFormat::Rg11b10Ufloat,
-        ),
-        (
-            "garbage",
-            b"not a ktx file at all, no".to_vec(),
-            8,
-            2,
-            TexelFormat::Rg11b10Ufloat,
-        ),
-        ("wrong size", bytes.clone(), 16, 2, TexelFormat::Rg11b10Ufloat),
-        ("wrong mips", bytes.clone(), 8, 3, TexelFormat::Rg11b10Ufloat),
-        ("wrong format", bytes.clone(), 8, 2, TexelFormat::Rgba16Float),
-    ] {
-        let err = decode_ktx2(p, &data, size, mips, format).unwrap_err().to_string();
-        eprintln!("{what}: {err}");
-        assert!(err.contains("bad.ktx2"), "{what}: {err}");
+    for compression in [Supercompression::None, Supercompression::Zstd] {
+        let cube = test_cube(8, 2, TexelFormat::Rg11b10Ufloat);
+        let bytes = encode_ktx2(&cube, 7, compression);
+        let p = Path::new("bad.ktx2");
+        // A flipped byte in the last level's data (the largest, stored last).
+        let mut corrupt = bytes.clone();
+        let at = corrupt.len() - 40;
+        corrupt[at] ^= 0x5a;
+        let mut cases = vec![
+            (
+                "truncated",
+                bytes[..bytes.len() - 100].to_vec(),
+                8,
+                2,
+                TexelFormat::Rg11b10Ufloat,
+            ),
+            (
+                "garbage",
+                b"not a ktx file at all, no".to_vec(),
+                8,
+                2,
+                TexelFormat::Rg11b10Ufloat,
+            ),
+            ("wrong size", bytes.clone(), 16, 2, TexelFormat::Rg11b10Ufloat),
+            ("wrong mips", bytes.clone(), 8, 3, TexelFormat::Rg11b10Ufloat),
+            ("wrong format", bytes.clone(), 8, 2, TexelFormat::Rgba16Float),
+        ];
+        if compression == Supercompression::Zstd {
+            cases.push(("corrupt", corrupt, 8, 2, TexelFormat::Rg11b10Ufloat));
+        }
+        for (what, data, size, mips, format) in cases {
+            let err = decode_ktx2(p, &data, size, mips, format).unwrap_err().to_string();
+            eprintln!("{compression:?} {what}: {err}");
+            assert!(err.contains("bad.ktx2"), "{what}: {err}");
+        }
+        let mut wrong_version = bytes.clone();
+        wrong_version[5] = b'1'; // «KTX 10»
+        assert!(decode_ktx2(p, &wrong_version, 8, 2, TexelFormat::Rg11b10Ufloat).is_err());
     }
-    let mut wrong_version = bytes.clone();
-    wrong_version[5] = b'1'; // «KTX 10»
-    assert!(decode_ktx2(p, &wrong_version, 8, 2, TexelFormat::Rg11b10Ufloat).is_err());
 }
 
 fn entity(scene: &Scene, name: &str) -> Entity {
