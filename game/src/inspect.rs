@@ -70,41 +70,28 @@ pub fn run(args: InspectArgs) -> Result<()> {
 }
 
 /// What the scene's probes cost: per probe its GPU bytes (radiance, transmittance, in
-/// the formats `bake.format` picks) and its bake files' bytes on disk, then the atlas
-/// (every probe's slot and the spare one a re-bake draws into).
+/// the formats `bake.format` picks) and its bake files' bytes on disk, then the atlas.
 fn probe_costs(scene: &Scene, path: &std::path::Path) -> Vec<String> {
-    use engine::render::probes::{probe_gpu_bytes, ProbeFormats};
-    let formats = ProbeFormats::of(scene.settings.bake.format);
-    let probes = engine::render::scene_probes(&scene.world);
-    let dir = engine::probe_cache::bake_dir(path);
-    let mut lines = Vec::new();
-    let mut slot_bytes = 0;
-    for (_, probe) in &probes {
-        let (radiance, transmittance) = probe_gpu_bytes(probe.resolution, probe.mips, formats);
-        slot_bytes = radiance + transmittance;
-        let files: Vec<std::path::PathBuf> = engine::probe_cache::probe_files(&dir, &probe.name)
-            .into_iter()
-            .map(|(_, f)| f)
-            .chain([engine::probe_cache::seen_file(&dir, &probe.name)])
-            .collect();
-        let on_disk: Option<u64> = files.iter().map(|f| std::fs::metadata(f).ok().map(|m| m.len())).sum();
-        lines.push(format!(
-            "probe {}: {}² x {} mips, GPU bytes: radiance {radiance} ({:?}), transmittance {transmittance} ({:?}); file bytes: {}",
-            probe.name,
-            probe.resolution,
-            probe.mips,
-            formats.radiance,
-            formats.transmittance,
-            on_disk.map_or_else(|| "not baked".to_string(), |b| b.to_string())
-        ));
-    }
-    if !probes.is_empty() {
-        // All probes share one face size and mip count; one spare slot.
-        lines.push(format!(
-            "probe atlas: {} slots, GPU bytes {}",
-            probes.len() + 1,
-            slot_bytes * (probes.len() + 1)
-        ));
+    let formats = engine::render::probes::ProbeFormats::of(scene.settings.bake.format);
+    let (costs, atlas) = engine::render::probes::probe_costs(scene, &engine::probe_cache::bake_dir(path));
+    let mut lines: Vec<String> = costs
+        .iter()
+        .map(|c| {
+            format!(
+                "probe {}: {}² x {} mips, GPU bytes: radiance {} ({:?}), transmittance {} ({:?}); file bytes: {}",
+                c.name,
+                c.resolution,
+                c.mips,
+                c.radiance_bytes,
+                formats.radiance,
+                c.transmittance_bytes,
+                formats.transmittance,
+                c.file_bytes.map_or_else(|| "not baked".to_string(), |b| b.to_string())
+            )
+        })
+        .collect();
+    if !costs.is_empty() {
+        lines.push(format!("probe atlas: {} slots, GPU bytes {atlas}", costs.len() + 1));
     }
     lines
 }

@@ -79,6 +79,48 @@ impl ProbeTexture {
     pub const ALL: [ProbeTexture; 2] = [ProbeTexture::Radiance, ProbeTexture::Transmittance];
 }
 
+/// What one probe costs: its GPU bytes (radiance, transmittance) and its bake files'
+/// bytes on disk (radiance, transmittance, seen distances; `None` when not baked).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeCost {
+    pub name: String,
+    pub resolution: u32,
+    pub mips: u32,
+    pub radiance_bytes: usize,
+    pub transmittance_bytes: usize,
+    pub file_bytes: Option<u64>,
+}
+
+/// The costs of `scene`'s probes (in slot order) in the formats its settings pick, with
+/// the bake files in `dir`; and the atlas's GPU bytes (every probe's slot and the spare).
+pub fn probe_costs(scene: &crate::scene::Scene, dir: &std::path::Path) -> (Vec<ProbeCost>, usize) {
+    let formats = ProbeFormats::of(scene.settings.bake.format);
+    let probes = super::scene_probes(&scene.world);
+    let costs: Vec<ProbeCost> = probes
+        .iter()
+        .map(|(_, probe)| {
+            let (radiance_bytes, transmittance_bytes) = probe_gpu_bytes(probe.resolution, probe.mips, formats);
+            let files = crate::probe_cache::probe_files(dir, &probe.name)
+                .into_iter()
+                .map(|(_, f)| f)
+                .chain([crate::probe_cache::seen_file(dir, &probe.name)]);
+            ProbeCost {
+                name: probe.name.clone(),
+                resolution: probe.resolution,
+                mips: probe.mips,
+                radiance_bytes,
+                transmittance_bytes,
+                file_bytes: files.map(|f| std::fs::metadata(f).ok().map(|m| m.len())).sum(),
+            }
+        })
+        .collect();
+    // One face size and mip count for all (the loader checks), one spare slot.
+    let atlas = costs
+        .first()
+        .map_or(0, |c| (c.radiance_bytes + c.transmittance_bytes) * (costs.len() + 1));
+    (costs, atlas)
+}
+
 pub struct ProbeAtlas {
     pub radiance: wgpu::Texture,
     /// RGB: tinted transmittance of the room's boundary; A: scalar transmittance

@@ -106,6 +106,8 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             "build_ms": variants.build_ms,
         },
         "settings": serde_json::to_value(scene.settings)?,
+        "probes": probe_report(&scene, &path),
+        "texture_bytes_read_estimate": texture_reads_estimate(&scene, size),
     });
     let text = serde_json::to_string_pretty(&report)?;
     match &args.json {
@@ -116,4 +118,66 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         None => println!("{text}"),
     }
     Ok(())
+}
+
+/// Each probe's GPU and file bytes and the atlas's, in the formats of `bake.format`.
+fn probe_report(scene: &Scene, path: &std::path::Path) -> serde_json::Value {
+    let formats = engine::render::probes::ProbeFormats::of(scene.settings.bake.format);
+    let (costs, atlas) = engine::render::probes::probe_costs(scene, &engine::probe_cache::bake_dir(path));
+    serde_json::json!({
+        "formats": { "radiance": format!("{:?}", formats.radiance), "transmittance": format!("{:?}", formats.transmittance) },
+        "atlas_gpu_bytes": atlas,
+        "per_probe": costs.iter().map(|c| serde_json::json!({
+            "name": c.name,
+            "gpu_bytes": { "radiance": c.radiance_bytes, "transmittance": c.transmittance_bytes },
+            "file_bytes": c.file_bytes,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+/// An estimate, not a measurement, of the texture bytes each pass reads in a frame of
+/// `size`: every pixel shaded once, its texel footprints times their formats' bytes.
+/// Forward: one reflection lookup in one probe (a trilinear footprint: 8 texels of
+/// radiance), per LC-shadowed light one transmittance lookup (8 texels), per light with
+/// a shadow map its PCF taps (4-byte depths). Tone mapping: the resolved HDR target once
+/// (8 bytes a pixel). Probes blended where influences overlap, material textures, the
+/// planar view and caches are left out.
+fn texture_reads_estimate(scene: &Scene, size: (u32, u32)) -> serde_json::Value {
+    use engine::components::{Light, LightKind};
+    let settings = &scene.settings;
+    let formats = engine::render::probes::ProbeFormats::of(settings.bake.format);
+    let pixels = size.0 as u64 * size.1 as u64;
+    let lights: Vec<Light> = scene.world.query::<&Light>().iter().cloned().collect();
+    let lc_lights = if settings.shadows.lc_on() {
+        lights.iter().filter(|l| l.lc_shadows).count() as u64
+    } else {
+        0
+    };
+    let mapped_lights = if settings.shadows.maps_on() {
+        lights
+            .iter()
+            .filter(|l| !matches!(l.kind, LightKind::Point { .. }))
+            .count() as u64
+    } else {
+        0
+    };
+    let footprint = 8u64;
+    let probes = !engine::render::scene_probes(&scene.world).is_empty();
+    let reflection = if probes && settings.reflections.lc {
+        pixels * footprint * formats.radiance.bytes_per_texel() as u64
+    } else {
+        0
+    };
+    let transmittance = if probes {
+        pixels * lc_lights * footprint * formats.transmittance.bytes_per_texel() as u64
+    } else {
+        0
+    };
+    let taps = (settings.shadows.pcf.max(1) as u64).pow(2);
+    let shadow_maps = pixels * mapped_lights * taps * 4;
+    serde_json::json!({
+        "note": "estimate: every pixel shaded once; texel footprints x format bytes (see game/src/headless/bench.rs)",
+        "forward": { "probe_radiance": reflection, "probe_transmittance": transmittance, "shadow_maps": shadow_maps },
+        "tonemap": { "hdr_target": pixels * 8 },
+    })
 }
