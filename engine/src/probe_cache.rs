@@ -4,7 +4,8 @@
 //! against), next to the scene in `<scene>.bake/`, each holding the bake's key
 //! (`bake_key.rs`). A run loads a bake whose key, judged against its own seen depths,
 //! matches the scene's, and re-bakes (saying why) one that is missing, stale or
-//! unreadable; nothing is ever used stale.
+//! unreadable; nothing is ever used stale. [`probe_costs`] says what each probe costs
+//! on the GPU and on disk (`game inspect`, `game bench`).
 
 use crate::components::ReflectionProbe;
 use crate::cube_file::{read_ktx2, write_ktx2, CubeData, TexelFormat};
@@ -58,6 +59,49 @@ pub fn probe_files(dir: &Path, name: &str) -> [(ProbeTexture, PathBuf); 2] {
 /// The file of what probe `name`'s bake point saw, in `dir`.
 pub fn seen_file(dir: &Path, name: &str) -> PathBuf {
     probe_file(dir, name).with_extension("seen.ktx2")
+}
+
+/// What one probe costs: its GPU bytes (radiance, transmittance) and its bake files'
+/// bytes on disk (radiance, transmittance, seen distances; `None` when not baked).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeCost {
+    pub name: String,
+    pub resolution: u32,
+    pub mips: u32,
+    pub radiance_bytes: usize,
+    pub transmittance_bytes: usize,
+    pub file_bytes: Option<u64>,
+}
+
+/// The costs of `scene`'s probes (in slot order) in the formats its settings pick, with
+/// the bake files in `dir`; and the atlas's GPU bytes (every probe's slot and the spare).
+pub fn probe_costs(scene: &crate::scene::Scene, dir: &std::path::Path) -> (Vec<ProbeCost>, usize) {
+    let formats = ProbeFormats::of(scene.settings.bake.format);
+    let probes = crate::render::scene_probes(&scene.world);
+    let costs: Vec<ProbeCost> = probes
+        .iter()
+        .map(|(_, probe)| {
+            let (radiance_bytes, transmittance_bytes) =
+                crate::render::probes::probe_gpu_bytes(probe.resolution, probe.mips, formats);
+            let files = probe_files(dir, &probe.name)
+                .into_iter()
+                .map(|(_, f)| f)
+                .chain([seen_file(dir, &probe.name)]);
+            ProbeCost {
+                name: probe.name.clone(),
+                resolution: probe.resolution,
+                mips: probe.mips,
+                radiance_bytes,
+                transmittance_bytes,
+                file_bytes: files.map(|f| std::fs::metadata(f).ok().map(|m| m.len())).sum(),
+            }
+        })
+        .collect();
+    // One face size and mip count for all (the loader checks), one spare slot.
+    let atlas = costs
+        .first()
+        .map_or(0, |c| (c.radiance_bytes + c.transmittance_bytes) * (costs.len() + 1));
+    (costs, atlas)
 }
 
 /// A probe whose bake on disk is missing or stale, and why.

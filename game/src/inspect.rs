@@ -73,7 +73,7 @@ pub fn run(args: InspectArgs) -> Result<()> {
 /// the formats `bake.format` picks) and its bake files' bytes on disk, then the atlas.
 fn probe_costs(scene: &Scene, path: &std::path::Path) -> Vec<String> {
     let formats = engine::render::probes::ProbeFormats::of(scene.settings.bake.format);
-    let (costs, atlas) = engine::render::probes::probe_costs(scene, &engine::probe_cache::bake_dir(path));
+    let (costs, atlas) = engine::probe_cache::probe_costs(scene, &engine::probe_cache::bake_dir(path));
     let mut lines: Vec<String> = costs
         .iter()
         .map(|c| {

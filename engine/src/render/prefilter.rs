@@ -1,6 +1,7 @@
 //! Cube-map filtering for probes: builds a plain-blur mip chain of a freshly baked cube
 //! (each level a 4x4 tent filter of the one above), then writes a probe's radiance mips
-//! into the atlas, level k convolved with GGX for roughness k / (mips - 1). The same blur
+//! (into a 16-bit cube the atlas stores from), level k convolved with GGX for roughness
+//! k / (mips - 1). The same blur
 //! chain, alone, gives the transmittance mips LC shadows sample: a plain blur, not the
 //! roughness prefilter (docs/techniques.md, "LC shadows").
 //!
@@ -14,7 +15,7 @@
 //! Sampling" (2008).
 
 use super::bindings;
-use super::probes::RADIANCE_FORMAT;
+use super::probes::SCRATCH_FORMAT;
 use super::uniforms::PrefilterUniforms;
 use crate::error::Result;
 use crate::shaders;
@@ -92,7 +93,7 @@ impl PrefilterPass {
                     compute,
                     wgpu::BindingType::StorageTexture {
                         access: wgpu::StorageTextureAccess::WriteOnly,
-                        format: RADIANCE_FORMAT,
+                        format: SCRATCH_FORMAT,
                         view_dimension: wgpu::TextureViewDimension::D2Array,
                     },
                 ),

@@ -23,7 +23,7 @@ use super::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantSt
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::prefilter::PrefilterPass;
 use super::probe_store::{AtlasSlot, ProbeStorePass};
-use super::probes::{ProbeAtlas, RADIANCE_FORMAT};
+use super::probes::{ProbeAtlas, SCRATCH_FORMAT};
 use super::target::PendingRead;
 use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
 use super::variant::{FrameFeatures, FrameVariant};
@@ -138,7 +138,7 @@ impl ProbeBakePass {
                     mip_level_count: levels,
                     sample_count: 1,
                     dimension: wgpu::TextureDimension::D2,
-                    format: RADIANCE_FORMAT,
+                    format: SCRATCH_FORMAT,
                     usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                         | wgpu::TextureUsages::TEXTURE_BINDING
                         | wgpu::TextureUsages::STORAGE_BINDING,

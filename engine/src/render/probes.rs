@@ -12,8 +12,8 @@
 //! The atlas stores the cubes packed (`bake.format`, [`ProbeFormats`]): radiance as
 //! `Rg11b10Ufloat` (4 bytes a texel) and transmittance as `Rgba8Unorm` (4), or both as
 //! `Rgba16Float` (8). Every WebGPU adapter samples and filters both packed formats, but
-//! none needs to render to them or write them from a shader, so a bake filters in a
-//! 16-bit scratch cube and `probe_store.rs` packs it into the atlas through a copy.
+//! none has to be able to render to them or write them from a shader, so a bake filters
+//! in a 16-bit scratch cube and `probe_store.rs` packs it into the atlas through a copy.
 
 use super::reach::ProbeInfluence;
 use super::uniforms::{GpuProbe, ProbeUniforms, MAX_SCENE_PROBES};
@@ -24,7 +24,7 @@ use crate::gpu::Gpu;
 use hecs::Entity;
 
 /// The format a bake draws and filters in before the atlas stores the result.
-pub const RADIANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+pub const SCRATCH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
 /// The texel formats of the atlas's two cube arrays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -77,48 +77,6 @@ pub enum ProbeTexture {
 
 impl ProbeTexture {
     pub const ALL: [ProbeTexture; 2] = [ProbeTexture::Radiance, ProbeTexture::Transmittance];
-}
-
-/// What one probe costs: its GPU bytes (radiance, transmittance) and its bake files'
-/// bytes on disk (radiance, transmittance, seen distances; `None` when not baked).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ProbeCost {
-    pub name: String,
-    pub resolution: u32,
-    pub mips: u32,
-    pub radiance_bytes: usize,
-    pub transmittance_bytes: usize,
-    pub file_bytes: Option<u64>,
-}
-
-/// The costs of `scene`'s probes (in slot order) in the formats its settings pick, with
-/// the bake files in `dir`; and the atlas's GPU bytes (every probe's slot and the spare).
-pub fn probe_costs(scene: &crate::scene::Scene, dir: &std::path::Path) -> (Vec<ProbeCost>, usize) {
-    let formats = ProbeFormats::of(scene.settings.bake.format);
-    let probes = super::scene_probes(&scene.world);
-    let costs: Vec<ProbeCost> = probes
-        .iter()
-        .map(|(_, probe)| {
-            let (radiance_bytes, transmittance_bytes) = probe_gpu_bytes(probe.resolution, probe.mips, formats);
-            let files = crate::probe_cache::probe_files(dir, &probe.name)
-                .into_iter()
-                .map(|(_, f)| f)
-                .chain([crate::probe_cache::seen_file(dir, &probe.name)]);
-            ProbeCost {
-                name: probe.name.clone(),
-                resolution: probe.resolution,
-                mips: probe.mips,
-                radiance_bytes,
-                transmittance_bytes,
-                file_bytes: files.map(|f| std::fs::metadata(f).ok().map(|m| m.len())).sum(),
-            }
-        })
-        .collect();
-    // One face size and mip count for all (the loader checks), one spare slot.
-    let atlas = costs
-        .first()
-        .map_or(0, |c| (c.radiance_bytes + c.transmittance_bytes) * (costs.len() + 1));
-    (costs, atlas)
 }
 
 pub struct ProbeAtlas {

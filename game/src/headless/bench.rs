@@ -123,7 +123,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
 /// Each probe's GPU and file bytes and the atlas's, in the formats of `bake.format`.
 fn probe_report(scene: &Scene, path: &std::path::Path) -> serde_json::Value {
     let formats = engine::render::probes::ProbeFormats::of(scene.settings.bake.format);
-    let (costs, atlas) = engine::render::probes::probe_costs(scene, &engine::probe_cache::bake_dir(path));
+    let (costs, atlas) = engine::probe_cache::probe_costs(scene, &engine::probe_cache::bake_dir(path));
     serde_json::json!({
         "formats": { "radiance": format!("{:?}", formats.radiance), "transmittance": format!("{:?}", formats.transmittance) },
         "atlas_gpu_bytes": atlas,
