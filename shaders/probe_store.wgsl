@@ -1,7 +1,8 @@
 // Packs one mip level of a probe cube (six faces of a 16-bit float texture) into the
-// texel layout of an atlas format, in a buffer whose rows are padded for the copy into
-// the atlas (WebGPU renders and writes neither packed format without optional features,
-// but copies into both). One entry point per format; invocation id: texel x, y, face z.
+// texel layout of a packed atlas format, in a buffer whose rows are padded for the copy
+// into the atlas (WebGPU renders and writes neither packed format without optional
+// features, but copies into both). One entry point per format; invocation id: texel x,
+// y, face z. (A 16-bit atlas takes a plain texture copy: no shader.)
 
 struct StoreUniforms {
     // Edge in texels of the level.
@@ -22,24 +23,19 @@ fn row_start(y: u32, face: u32) -> u32 {
     return level.level_offset_words + (face * level.size + y) * level.row_words;
 }
 
-// An unsigned small float of 5 exponent bits and 11 - `dropped` (6 or 5) mantissa bits:
-// the half float's bits without the sign and the `dropped` lowest mantissa bits, rounded
-// to nearest. The formats share the half float's exponent bias (15), so denormals carry
-// over; `largest` (the format's largest finite value) keeps the rounding off infinity.
-fn small_float_bits(value: f32, largest: f32, dropped: u32) -> u32 {
-    let half_bits = pack2x16float(vec2<f32>(clamp(value, 0.0, largest), 0.0)) & 0xffffu;
-    return (half_bits + (1u << (dropped - 1u))) >> dropped;
-}
-
-@compute @workgroup_size(8, 8, 1)
-fn cs_store_rgba16float(@builtin(global_invocation_id) id: vec3<u32>) {
-    if (id.x >= level.size || id.y >= level.size) {
-        return;
+// An unsigned small float of 5 exponent bits (bias 15) and `mantissa_bits` (6 or 5)
+// mantissa bits, rounded to nearest (ties up) from the f32's bits: adding half of what is
+// dropped carries into the exponent where it must, and the two exponent biases differ by
+// 112. Below the smallest normal (2^-14) the format has denormals: a plain scaled count.
+// `largest` (the format's largest finite value) keeps the rounding off infinity.
+fn small_float_bits(value: f32, largest: f32, mantissa_bits: u32) -> u32 {
+    let v = clamp(value, 0.0, largest);
+    if (v < 6.103515625e-5) {
+        return u32(round(v * exp2(14.0 + f32(mantissa_bits))));
     }
-    let v = textureLoad(source, id.xy, id.z, 0);
-    let at = row_start(id.y, id.z) + 2u * id.x;
-    packed[at] = pack2x16float(v.rg);
-    packed[at + 1u] = pack2x16float(v.ba);
+    let dropped = 23u - mantissa_bits;
+    let rounded = bitcast<u32>(v) + (1u << (dropped - 1u));
+    return (rounded >> dropped) - (112u << mantissa_bits);
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -57,8 +53,8 @@ fn cs_store_rg11b10ufloat(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let v = textureLoad(source, id.xy, id.z, 0);
-    let r = small_float_bits(v.r, 65024.0, 4u);
-    let g = small_float_bits(v.g, 65024.0, 4u);
+    let r = small_float_bits(v.r, 65024.0, 6u);
+    let g = small_float_bits(v.g, 65024.0, 6u);
     let b = small_float_bits(v.b, 64512.0, 5u);
     packed[row_start(id.y, id.z) + id.x] = r | (g << 11u) | (b << 22u);
 }

@@ -139,9 +139,11 @@ impl ProbeBakePass {
                     sample_count: 1,
                     dimension: wgpu::TextureDimension::D2,
                     format: SCRATCH_FORMAT,
+                    // COPY_SRC: a 16-bit atlas takes the filtered levels by a copy.
                     usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                         | wgpu::TextureUsages::TEXTURE_BINDING
-                        | wgpu::TextureUsages::STORAGE_BINDING,
+                        | wgpu::TextureUsages::STORAGE_BINDING
+                        | wgpu::TextureUsages::COPY_SRC,
                     view_formats: &[],
                 })
             };

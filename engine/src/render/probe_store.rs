@@ -2,8 +2,8 @@
 //! dispatch per mip level packs the six faces of a 16-bit float scratch cube into a
 //! buffer (`shaders/probe_store.wgsl`), and a buffer-to-texture copy puts them into the
 //! probe's slot. A copy, because WebGPU can sample `Rg11b10Ufloat` everywhere but render
-//! to it only with an optional feature and write it from a shader never; one path for
-//! every format, so the 16-bit atlas takes it too (bit for bit what the scratch holds).
+//! to it only with an optional feature and write it from a shader never. A 16-bit atlas,
+//! the scratch's own format, takes a plain texture copy.
 //!
 //! Inputs: the scratch cube (every level filled; as many levels as the atlas's), the
 //! atlas texture and slot. Output: every level of the slot's six layers.
@@ -79,7 +79,6 @@ impl ProbeStorePass {
         });
         let pipelines = shaders::validated(device, "probe_store.wgsl", "pipeline", || {
             [
-                (TexelFormat::Rgba16Float, "cs_store_rgba16float"),
                 (TexelFormat::Rgba8Unorm, "cs_store_rgba8unorm"),
                 (TexelFormat::Rg11b10Ufloat, "cs_store_rg11b10ufloat"),
             ]
@@ -119,14 +118,45 @@ impl ProbeStorePass {
             slot,
         } = target;
         let levels = scratch.mip_level_count();
+        let size = scratch.width();
+        let level_size = |level: u32| (size >> level).max(1);
+        let atlas_level = |level: u32| wgpu::TexelCopyTextureInfo {
+            texture: atlas,
+            mip_level: level,
+            origin: wgpu::Origin3d {
+                x: 0,
+                y: 0,
+                z: slot * 6,
+            },
+            aspect: wgpu::TextureAspect::All,
+        };
+        let faces = |level: u32| wgpu::Extent3d {
+            width: level_size(level),
+            height: level_size(level),
+            depth_or_array_layers: 6,
+        };
+        if format.wgpu() == scratch.format() {
+            // The scratch's own format: a plain copy.
+            for level in 0..levels {
+                encoder.copy_texture_to_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: scratch,
+                        mip_level: level,
+                        origin: wgpu::Origin3d::ZERO,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    atlas_level(level),
+                    faces(level),
+                );
+            }
+            return;
+        }
         let pipeline = &self
             .pipelines
             .iter()
             .find(|(f, _)| *f == format)
-            .expect("a pipeline per format")
+            .expect("a pipeline per packed format")
             .1;
-        let size = scratch.width();
-        let level_size = |level: u32| (size >> level).max(1);
         // Each level's padded rows, back to back (offsets stay 256-byte multiples).
         let mut offsets = Vec::with_capacity(levels as usize);
         let mut total = 0u64;
@@ -214,21 +244,8 @@ impl ProbeStorePass {
                         rows_per_image: Some(s),
                     },
                 },
-                wgpu::TexelCopyTextureInfo {
-                    texture: atlas,
-                    mip_level: level,
-                    origin: wgpu::Origin3d {
-                        x: 0,
-                        y: 0,
-                        z: slot * 6,
-                    },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                wgpu::Extent3d {
-                    width: s,
-                    height: s,
-                    depth_or_array_layers: 6,
-                },
+                atlas_level(level),
+                faces(level),
             );
         }
     }
