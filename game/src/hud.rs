@@ -41,6 +41,8 @@ fn clock(hour: f32) -> String {
 pub struct Hud {
     /// The engine panel is shown (the game's corner always is).
     pub visible: bool,
+    /// Frames recorded so far (the first one's time is not kept).
+    recorded: u64,
     frame_ms: VecDeque<f64>,
     cpu: FrameCpuTimes,
     gpu: Option<GpuPassTimes>,
@@ -48,9 +50,13 @@ pub struct Hud {
 
 impl Hud {
     pub fn record(&mut self, frame_ms: f64, cpu: FrameCpuTimes, gpu: Option<GpuPassTimes>) {
-        self.frame_ms.push_back(frame_ms);
-        if self.frame_ms.len() > 120 {
-            self.frame_ms.pop_front();
+        self.recorded += 1;
+        // The first frame builds the pipelines the scene uses: not a frame time.
+        if self.recorded > 1 {
+            self.frame_ms.push_back(frame_ms);
+            if self.frame_ms.len() > 120 {
+                self.frame_ms.pop_front();
+            }
         }
         self.cpu = cpu;
         if gpu.is_some() {
@@ -68,11 +74,13 @@ impl Hud {
         self.frame_ms.iter().sum::<f64>() / self.frame_ms.len().max(1) as f64
     }
 
-    /// What the HUD shows, as one JSON object (printed when `--frames` ends a run, so
-    /// tests can check the numbers): frames drawn, frame time mean and median over the
-    /// last 120 frames, the last frame's CPU pass times, the last GPU pass times (`null`
-    /// unless profiling is on, which `profiling` says), the crystals and the clock.
-    pub fn report(&self, frames: u64, status: &GameStatus) -> String {
+    /// What the HUD shows, as one JSON object, the same natively (the `hud:` line when
+    /// `--frames` ends a run) and in the browser (`window.lcReport`, which adds what only
+    /// a page knows), so tests check the same numbers: frames drawn, frame time mean and
+    /// median over the last 120 frames (the first left out), the last frame's CPU pass
+    /// times, the last GPU pass times (`null` unless profiling is on, which `profiling`
+    /// says), the crystals, the clock and the background re-bakes.
+    pub fn report(&self, frames: u64, status: &GameStatus) -> serde_json::Value {
         let mut sorted: Vec<f64> = self.frame_ms.iter().copied().collect();
         sorted.sort_by(f64::total_cmp);
         let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
@@ -103,7 +111,6 @@ impl Hud {
             "rebake_frame_ms_max": status.rebake_frame_ms_max,
             "mode": if status.scripted { "scripted".to_string() } else { format!("{:?}", status.mode).to_lowercase() },
         })
-        .to_string()
     }
 
     /// Builds the HUD in an egui pass: the game's corner, and the engine panel when
@@ -221,6 +228,44 @@ fn game_overlay(ctx: &egui::Context, status: &GameStatus) {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    /// The one report both shells publish: the first frame (pipeline builds) is not a
+    /// frame time, and the last frame's CPU pass times are under `cpu_ms`.
+    #[test]
+    fn the_report_leaves_the_first_frame_out_and_names_the_passes() {
+        let mut hud = Hud::default();
+        let cpu = FrameCpuTimes {
+            passes: vec![("forward", 0.5), ("tonemap", 0.1)],
+            ..Default::default()
+        };
+        for ms in [900.0, 10.0, 20.0, 30.0] {
+            hud.record(ms, cpu.clone(), None);
+        }
+        let world = engine::hecs::World::new();
+        let hunt = CrystalHunt::new(&world);
+        let settings = RenderSettings::default();
+        let status = GameStatus {
+            settings: &settings,
+            hunt: &hunt,
+            day: None,
+            mode: Mode::Walk,
+            scripted: true,
+            grabbed: false,
+            hint: None,
+            rebakes_done: 2,
+            rebake_frame_ms_max: 12.5,
+        };
+        let report = hud.report(4, &status);
+        assert_eq!(report["frames"], 4);
+        assert_eq!(report["frame_ms_mean"], 20.0, "{report}");
+        assert_eq!(report["frame_ms_median"], 20.0, "{report}");
+        assert_eq!(report["cpu_ms"]["forward"], 0.5, "{report}");
+        assert!(report["gpu_ms"].is_null() && report["profiling"] == false, "{report}");
+        assert_eq!(report["rebakes_done"], 2);
+        assert_eq!(report["mode"], "scripted");
+    }
+
     #[test]
     fn clock_formats_hours_and_minutes() {
         assert_eq!(super::clock(10.5), "10:30");

@@ -77,7 +77,7 @@ def scripted_run(p):
     crystals = report.get("crystals", {})
     check(crystals.get("total") == 6 and crystals.get("collected", 0) >= 1,
           f"crystals: the tour picks up crystal_1 of 6 ({crystals})")
-    check("forward" in report.get("passes", {}), f"per-pass times ({report.get('passes')})")
+    check("forward" in report.get("cpu_ms", {}), f"per-pass times ({report.get('cpu_ms')})")
     check(report.get("baked_in_browser") == 0, "the served (native) bakes were current: nothing baked in the browser")
     check(bool(png) and png.startswith("data:image/png;base64,"), "lcFramePng is a PNG data URL")
     if png:

@@ -189,7 +189,6 @@ async fn run() -> Result<()> {
         renderer,
         session,
         target_frames: params.frames,
-        frame_ms: Vec::new(),
         last: Instant::now(),
         readback: None,
         gpu,
@@ -211,7 +210,6 @@ struct App {
     /// Probes baked in the browser at start-up (0 when the served bakes were current).
     baked_in_browser: usize,
     target_frames: Option<u64>,
-    frame_ms: Vec<f64>,
     last: Instant,
     /// The last frame on its way back from the GPU (scripted runs).
     readback: Option<(PendingRead, OffscreenTarget)>,
@@ -347,10 +345,6 @@ impl App {
             .paint(&self.egui, &self.gpu, &mut encoder, &ui_view, size, None, output);
         self.gpu.queue.submit([encoder.finish()]);
         self.gpu.queue.present(frame);
-        if frames > 1 {
-            // The first frame compiles the pipelines; it is not a frame time.
-            self.frame_ms.push(wall_dt as f64 * 1e3);
-        }
         if let Some(offscreen) = readback {
             let read = PendingRead::start(&self.gpu.device, &self.gpu.queue, &offscreen.texture, 0, 0, 4);
             self.readback = Some((read, offscreen));
@@ -396,32 +390,20 @@ impl App {
         self.egui.run_pass(input, |ctx| hud.ui(ctx, &status))
     }
 
-    /// `window.lcReport`, as native `play --frames` reports its `hud:` line.
+    /// `window.lcReport`: the HUD's report, the one native `play --frames` prints as its
+    /// `hud:` line, and what only the page knows (adapter, errors, bakes, canvas size).
     fn report(&self) -> serde_json::Value {
         let status = self.session.status(false);
-        let mut times = self.frame_ms.clone();
-        times.sort_by(f64::total_cmp);
-        let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
-        let mean = times.iter().sum::<f64>() / times.len().max(1) as f64;
-        let passes: serde_json::Map<String, serde_json::Value> = self
-            .hud
-            .cpu_passes()
-            .iter()
-            .map(|(name, ms)| (name.to_string(), serde_json::json!(ms)))
-            .collect();
-        serde_json::json!({
-            "frames": self.session.frames(),
-            "frame_ms_median": median,
-            "frame_ms_mean": mean,
-            "adapter": page::adapter_name(&self.gpu.info),
-            "backend": format!("{:?}", self.gpu.info.backend),
-            "errors": page::errors(),
-            "crystals": {"collected": self.session.hunt.collected.len(), "total": self.session.hunt.total},
-            "passes": passes,
-            "baked_in_browser": self.baked_in_browser,
-            "rebakes_done": status.rebakes_done,
-            "rebake_frame_ms_max": status.rebake_frame_ms_max,
-            "size": [self.config.width, self.config.height],
-        })
+        let mut report = self.hud.report(self.session.frames(), &status);
+        for (key, value) in [
+            ("adapter", serde_json::json!(page::adapter_name(&self.gpu.info))),
+            ("backend", serde_json::json!(format!("{:?}", self.gpu.info.backend))),
+            ("errors", serde_json::json!(page::errors())),
+            ("baked_in_browser", serde_json::json!(self.baked_in_browser)),
+            ("size", serde_json::json!([self.config.width, self.config.height])),
+        ] {
+            report[key] = value;
+        }
+        report
     }
 }
