@@ -118,7 +118,8 @@ impl TexelFormat {
         }
     }
 
-    const ALL: [TexelFormat; 3] = [
+    /// Every format, for lookups by another name of it.
+    pub const ALL: [TexelFormat; 3] = [
         TexelFormat::Rgba16Float,
         TexelFormat::Rgba8Unorm,
         TexelFormat::Rg11b10Ufloat,

@@ -14,9 +14,9 @@
 //! Only what the bake can see counts: a draw enters the key when its world bounds may be
 //! seen from the bake point past the depths the bake recorded ([`SeenDistances`]), in
 //! the radiance pass (every static draw) or the transmittance pass (the boundary), and a
-//! light only when it reaches one of those draws (the shader skips the others), its LC-shadow
-//! fields only where the bake's shading reads them ([`lc_shadow_as_read`]). An
-//! occluded draw changes no texel of the bake, so editing it leaves the bake current;
+//! light only when it reaches one of those draws (the shader skips the others), its
+//! LC-shadow fields only where the bake's shading reads them ([`lc_shadow_as_read`]).
+//! An occluded draw changes no texel of the bake, so editing it leaves the bake current;
 //! moving it into sight makes it seen, and the key changes. The visibility test is
 //! conservative (a box for a mesh, depths rounded away from the bake point), so a bake
 //! is never judged current when baking again would change it.

@@ -4,8 +4,8 @@
 //! format (`probe_store.rs`). Before that it renders the transmittance of the room's
 //! boundary (static `Boundary` entities) from C into another scratch cube, blurs its mip
 //! chain and stores it into the slot's transmittance cube: LC shadows at run time, and
-//! the shadows of the bake's own direct light. Runs on request only (load without a current bake,
-//! the editor, `game bake`), never per frame.
+//! the shadows of the bake's own direct light. Runs on request only (load without a
+//! current bake, the editor, `game bake`), never per frame.
 //!
 //! Inputs: the draws prepared with this probe alone as their probe (only `Static` ones
 //! not hidden from this probe are drawn, each face culling them to its frustum), the
@@ -14,7 +14,7 @@
 //! a face is a mirror image of an ordinary camera view, so the faces are drawn with
 //! clockwise front faces. Shaders: `shaders/forward.wgsl` (`fs_transmittance`, then
 //! `fs_main` in its variant with LC shadows and local correction only, shadowed through
-//! this probe's transmittance: the bake shows direct light, LC-shadowed, and ambient)
+//! this probe's transmittance: the bake shows direct light, LC-shadowed, and ambient),
 //! `shaders/prefilter.wgsl` and `shaders/probe_store.wgsl`.
 
 use super::context::PassContext;

@@ -149,14 +149,10 @@ pub fn read_layer_linear(
     mip: u32,
 ) -> Result<(u32, u32, Vec<[f32; 4]>)> {
     use crate::cube_file::TexelFormat;
-    let format = [
-        TexelFormat::Rgba16Float,
-        TexelFormat::Rgba8Unorm,
-        TexelFormat::Rg11b10Ufloat,
-    ]
-    .into_iter()
-    .find(|f| f.wgpu() == texture.format())
-    .ok_or_else(|| EngineError::Readback(format!("not a probe format: {:?}", texture.format())))?;
+    let format = TexelFormat::ALL
+        .into_iter()
+        .find(|f| f.wgpu() == texture.format())
+        .ok_or_else(|| EngineError::Readback(format!("not a probe format: {:?}", texture.format())))?;
     let w = (texture.width() >> mip).max(1);
     let h = (texture.height() >> mip).max(1);
     let bytes = read_subresource(device, queue, texture, layer, mip, format.bytes_per_texel() as u32)?;
