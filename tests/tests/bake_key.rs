@@ -716,21 +716,51 @@ fn the_hand_picked_hash_fails_the_property() {
     );
 }
 
+/// Frost Hall baked and judged before and after one edit of light `name`.
+struct LightEdit {
+    base: Scene,
+    edited: Scene,
+    before: Baked,
+    after: Baked,
+    /// Each probe's key, old and new, both judged against what the first bake saw.
+    old: Vec<u64>,
+    new: Vec<u64>,
+}
+
+fn edit_light(gpu: &engine::gpu::Gpu, name: &str, edit: impl FnOnce(&mut Light)) -> LightEdit {
+    let base = frost_hall();
+    let before = bake(gpu, &base);
+    let edited = frost_hall();
+    let light = scene_tests::entity_named(&edited, name);
+    edit(&mut edited.world.get::<&mut Light>(light).unwrap());
+    let after = bake(gpu, &edited);
+    let (old, new) = (
+        engine_judgement(&base, &before.seen),
+        engine_judgement(&edited, &before.seen),
+    );
+    LightEdit {
+        base,
+        edited,
+        before,
+        after,
+        old,
+        new,
+    }
+}
+
 /// The example: only the sun's softness changes (0.6 → 3.0). All three of Frost
 /// Hall's bakes change, and all three are judged stale.
 #[test]
 fn the_suns_softness_makes_every_frost_hall_bake_stale() {
     let gpu = require_gpu!();
-    let base = frost_hall();
-    let before = bake(&gpu, &base);
-    let soft = frost_hall();
-    let sun = scene_tests::entity_named(&soft, "sun");
-    soft.world.get::<&mut Light>(sun).unwrap().softness = 3.0;
-    let after = bake(&gpu, &soft);
-    let (old, new) = (
-        engine_judgement(&base, &before.seen),
-        engine_judgement(&soft, &before.seen),
-    );
+    let LightEdit {
+        base,
+        edited: soft,
+        before,
+        after,
+        old,
+        new,
+    } = edit_light(&gpu, "sun", |sun| sun.softness = 3.0);
     for p in 0..old.len() {
         assert_ne!(before.bytes[p], after.bytes[p], "probe {p}'s bake reads the softness");
         assert_ne!(old[p], new[p], "probe {p} must be judged stale");
@@ -746,21 +776,18 @@ fn the_suns_softness_makes_every_frost_hall_bake_stale() {
 #[test]
 fn a_lamp_inside_a_probes_box_does_not_stale_it_through_its_lc_shadows() {
     let gpu = require_gpu!();
-    let base = frost_hall();
-    let before = bake(&gpu, &base);
-    let edited = frost_hall();
-    let lamp = scene_tests::entity_named(&edited, "alcove_lamp");
-    {
-        let mut light = edited.world.get::<&mut Light>(lamp).unwrap();
+    let LightEdit {
+        base,
+        before,
+        after,
+        old,
+        new,
+        ..
+    } = edit_light(&gpu, "alcove_lamp", |light| {
         assert!(!light.lc_shadows, "the scene's lamp casts no LC shadow");
         light.lc_shadows = true;
         light.softness = 2.5;
-    }
-    let after = bake(&gpu, &edited);
-    let (old, new) = (
-        engine_judgement(&base, &before.seen),
-        engine_judgement(&edited, &before.seen),
-    );
+    });
     let names: Vec<String> = scene_probes(&base.world).into_iter().map(|(_, p)| p.name).collect();
     let alcove = names.iter().position(|n| n == "alcove_probe").unwrap();
     assert_eq!(
