@@ -1,39 +1,44 @@
-//! The environment bind group (group 3) of scene-drawing passes: the probe atlas (radiance
-//! and transmittance cube arrays, probe list), the shadow maps (depth array, comparison
-//! sampler, light matrices) and the planar reflection (target, uniforms). Rebuilt only
-//! when one of them reallocates its textures. Bakes bind [`Environment::empty`] (no
-//! probes, shadow maps or planar reflection) and the planar pass a group without its own
-//! target, so no pass samples what it is writing.
+//! The environment bind group (group 3) of scene-drawing passes, built from what the
+//! passes before them hand over: the probe atlas ([`ProbeBindings`]: radiance and
+//! transmittance cube arrays, probe list), the shadow pass's [`ShadowMaps`] (depth array,
+//! comparison sampler, light matrices) and the planar pass's [`PlanarView`] (target,
+//! uniforms). What a frame does not draw is bound as a stand-in (1x1 textures, zeroed
+//! uniforms), so a feature that is off binds nothing of its pass. A group is rebuilt only
+//! when what it is built from changes: the handed-over resources themselves are the key
+//! (wgpu compares resources by identity), so no pass keeps a counter for another.
+//! Bakes bind [`Environment::empty`] (no probes, shadow maps or planar reflection) and the
+//! planar pass a group without its own target, so no pass samples what it is writing.
 
 use super::bindings::{fragment, texture, uniform, COMPARISON_SAMPLER, FILTERING_SAMPLER};
-use super::planar_reflection::PlanarReflectionPass;
-use super::probes::{cube_array, ProbeAtlas};
-use super::shadow_map::{ShadowMapPass, SHADOW_FORMAT};
+use super::planar_reflection::PlanarView;
+use super::probes::{cube_array, ProbeBindings};
+use super::shadow_map::{ShadowMaps, SHADOW_FORMAT};
 use super::uniforms::{PlanarUniforms, ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
+
+/// What one environment bind group is built from: each part as its producer handed it
+/// over, `None` where the frame does not draw it.
+#[derive(Clone, PartialEq)]
+pub struct EnvironmentInputs {
+    pub probes: ProbeBindings,
+    pub shadow_maps: Option<ShadowMaps>,
+    pub planar: Option<PlanarView>,
+}
+
+/// What is bound in place of the parts a frame does not draw.
+struct StandIns {
+    /// A 1x1 depth array, a comparison sampler, zeroed uniforms.
+    no_shadow_maps: ShadowMaps,
+    /// A 1x1 texture, zeroed uniforms.
+    no_planar: PlanarView,
+}
 
 pub struct Environment {
     pub layout: wgpu::BindGroupLayout,
     empty: wgpu::BindGroup,
-    /// Shadow-map stand-ins for bakes: depth array, comparison sampler, zeroed uniforms.
-    stand_in: (wgpu::Texture, wgpu::Sampler, wgpu::Buffer),
-    /// Planar stand-ins: a 1x1 texture and zeroed uniforms (no planar reflection).
-    planar_stand_in: (wgpu::Texture, wgpu::Buffer),
-    /// (atlas, shadow maps, planar target) generations → the full group, and the group
-    /// for the planar pass itself.
-    current: Option<((u64, u64, u64), wgpu::BindGroup, wgpu::BindGroup)>,
-}
-
-/// The resources one environment bind group points at.
-struct Resources<'a> {
-    probe_uniforms: &'a wgpu::Buffer,
-    radiance: &'a wgpu::Texture,
-    transmittance: &'a wgpu::Texture,
-    probe_sampler: &'a wgpu::Sampler,
-    shadow_maps: &'a wgpu::Texture,
-    shadow_sampler: &'a wgpu::Sampler,
-    shadow_uniforms: &'a wgpu::Buffer,
-    planar: &'a wgpu::Texture,
-    planar_uniforms: &'a wgpu::Buffer,
+    stand_ins: StandIns,
+    /// The last group built without and with a planar view (the planar pass's and the
+    /// forward pass's), with what each was built from.
+    cached: [Option<(EnvironmentInputs, wgpu::BindGroup)>; 2],
 }
 
 impl Environment {
@@ -59,7 +64,7 @@ impl Environment {
                 fragment(8, uniform::<PlanarUniforms>(false)),
             ],
         });
-        // Stand-ins for bakes: zeroed uniforms (no probes), 1x1 textures.
+        // Stand-ins: zeroed uniforms (no probes, no maps, no reflection), 1x1 textures.
         let zeroed = |label, size: usize| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -68,200 +73,154 @@ impl Environment {
                 mapped_at_creation: false,
             })
         };
-        let no_probes = zeroed("no probes", std::mem::size_of::<ProbeUniforms>());
-        let no_shadows = zeroed("no shadow maps", std::mem::size_of::<ShadowUniforms>());
-        let no_planar = zeroed("no planar reflection", std::mem::size_of::<PlanarUniforms>());
-        let planar_texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("no planar reflection"),
-            size: wgpu::Extent3d {
-                width: 1,
-                height: 1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba16Float,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let cube = cube_array(device, "no probes", 1, 1, 1, crate::cube_file::TexelFormat::Rgba16Float);
-        let depth = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("no shadow maps"),
-            size: wgpu::Extent3d {
-                width: 1,
-                height: 1,
-                depth_or_array_layers: MAX_SHADOW_MAPS as u32,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: SHADOW_FORMAT,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("stand-in sampler"),
-            ..Default::default()
-        });
-        let compare = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("stand-in comparison sampler"),
-            compare: Some(wgpu::CompareFunction::LessEqual),
-            ..Default::default()
-        });
-        let empty = Self::make(
-            device,
-            &layout,
-            Resources {
-                probe_uniforms: &no_probes,
-                radiance: &cube,
-                transmittance: &cube,
-                probe_sampler: &sampler,
-                shadow_maps: &depth,
-                shadow_sampler: &compare,
-                shadow_uniforms: &no_shadows,
-                planar: &planar_texture,
-                planar_uniforms: &no_planar,
-            },
-            "no environment",
-        );
-        Environment {
-            layout,
-            empty,
-            stand_in: (depth, compare, no_shadows),
-            planar_stand_in: (planar_texture, no_planar),
-            current: None,
-        }
-    }
-
-    fn make(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, r: Resources<'_>, label: &str) -> wgpu::BindGroup {
-        let cube_view = |t: &wgpu::Texture| {
-            t.create_view(&wgpu::TextureViewDescriptor {
+        let texture_1x1 = |label, layers, format| {
+            device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
-                dimension: Some(wgpu::TextureViewDimension::CubeArray),
-                ..Default::default()
+                size: wgpu::Extent3d {
+                    width: 1,
+                    height: 1,
+                    depth_or_array_layers: layers,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
             })
         };
-        let (radiance, transmittance) = (cube_view(r.radiance), cube_view(r.transmittance));
-        let shadows = r.shadow_maps.create_view(&wgpu::TextureViewDescriptor {
-            label: Some(label),
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
-        });
-        let planar = r.planar.create_view(&Default::default());
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(label),
+        let cube = cube_array(device, "no probes", 1, 1, 1, crate::cube_file::TexelFormat::Rgba16Float);
+        let no_probes = ProbeBindings {
+            uniforms: zeroed("no probes", std::mem::size_of::<ProbeUniforms>()),
+            radiance: cube.clone(),
+            transmittance: cube,
+            sampler: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("stand-in sampler"),
+                ..Default::default()
+            }),
+        };
+        let no_shadow_maps = ShadowMaps {
+            depth: texture_1x1("no shadow maps", MAX_SHADOW_MAPS as u32, SHADOW_FORMAT),
+            sampler: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("stand-in comparison sampler"),
+                compare: Some(wgpu::CompareFunction::LessEqual),
+                ..Default::default()
+            }),
+            uniforms: zeroed("no shadow maps", std::mem::size_of::<ShadowUniforms>()),
+        };
+        let no_planar = PlanarView {
+            color: texture_1x1("no planar reflection", 1, wgpu::TextureFormat::Rgba16Float),
+            uniforms: zeroed("no planar reflection", std::mem::size_of::<PlanarUniforms>()),
+        };
+        let stand_ins = StandIns {
+            no_shadow_maps,
+            no_planar,
+        };
+        let no_environment = EnvironmentInputs {
+            probes: no_probes,
+            shadow_maps: None,
+            planar: None,
+        };
+        Environment {
+            empty: build(device, &layout, &stand_ins, &no_environment, "no environment"),
             layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: r.probe_uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&radiance),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::Sampler(r.probe_sampler),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&transmittance),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::TextureView(&shadows),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: wgpu::BindingResource::Sampler(r.shadow_sampler),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 6,
-                    resource: r.shadow_uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 7,
-                    resource: wgpu::BindingResource::TextureView(&planar),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 8,
-                    resource: r.planar_uniforms.as_entire_binding(),
-                },
-            ],
-        })
-    }
-
-    /// The groups over the current probe atlas, shadow maps and planar reflection: the
-    /// full one (forward pass) and one without the planar target (the planar pass).
-    pub fn bind_groups(
-        &mut self,
-        device: &wgpu::Device,
-        atlas: &ProbeAtlas,
-        shadows: &ShadowMapPass,
-        planar: &PlanarReflectionPass,
-    ) -> (&wgpu::BindGroup, &wgpu::BindGroup) {
-        let key = (atlas.generation, shadows.generation, planar.generation);
-        if self.current.as_ref().is_none_or(|(k, _, _)| *k != key) {
-            let resources = |planar_texture, planar_uniforms| Resources {
-                probe_uniforms: &atlas.uniforms,
-                radiance: &atlas.radiance,
-                transmittance: &atlas.transmittance,
-                probe_sampler: &atlas.sampler,
-                shadow_maps: &shadows.texture,
-                shadow_sampler: &shadows.sampler,
-                shadow_uniforms: &shadows.uniforms,
-                planar: planar_texture,
-                planar_uniforms,
-            };
-            let full = Self::make(
-                device,
-                &self.layout,
-                resources(planar.texture(), &planar.uniforms),
-                "environment",
-            );
-            let without_planar = Self::make(
-                device,
-                &self.layout,
-                resources(&self.planar_stand_in.0, &self.planar_stand_in.1),
-                "environment without planar",
-            );
-            self.current = Some((key, full, without_planar));
+            stand_ins,
+            cached: [None, None],
         }
-        let (_, full, without_planar) = self.current.as_ref().expect("just built");
-        (full, without_planar)
     }
 
-    /// The atlas's textures with `probe_uniforms` (the probe being baked) and no shadow
-    /// maps: for the radiance pass of a bake, which reads the probe's transmittance
-    /// while it writes a separate cube.
-    pub fn bake_bind_group(
-        &self,
-        device: &wgpu::Device,
-        atlas: &ProbeAtlas,
-        probe_uniforms: &wgpu::Buffer,
-    ) -> wgpu::BindGroup {
-        Self::make(
-            device,
-            &self.layout,
-            Resources {
-                probe_uniforms,
-                radiance: &atlas.radiance,
-                transmittance: &atlas.transmittance,
-                probe_sampler: &atlas.sampler,
-                shadow_maps: &self.stand_in.0,
-                shadow_sampler: &self.stand_in.1,
-                shadow_uniforms: &self.stand_in.2,
-                planar: &self.planar_stand_in.0,
-                planar_uniforms: &self.planar_stand_in.1,
-            },
-            "bake environment",
-        )
+    /// A group over `inputs`, stand-ins where they have none; uncached (bakes, whose
+    /// probe uniforms change each step).
+    pub fn make(&self, device: &wgpu::Device, inputs: &EnvironmentInputs, label: &str) -> wgpu::BindGroup {
+        build(device, &self.layout, &self.stand_ins, inputs, label)
+    }
+
+    /// The group over `inputs`: the one built last for the same kind of pass (with or
+    /// without a planar view) when it was built from the same resources, else a new one.
+    pub fn bind_group(&mut self, device: &wgpu::Device, inputs: EnvironmentInputs) -> &wgpu::BindGroup {
+        let slot = usize::from(inputs.planar.is_some());
+        if self.cached[slot]
+            .as_ref()
+            .is_none_or(|(built_from, _)| *built_from != inputs)
+        {
+            let label = ["environment without planar", "environment"][slot];
+            let group = self.make(device, &inputs, label);
+            self.cached[slot] = Some((inputs, group));
+        }
+        &self.cached[slot].as_ref().expect("just built").1
     }
 
     /// No probes, no shadow maps: for bakes.
     pub fn empty(&self) -> &wgpu::BindGroup {
         &self.empty
     }
+}
+
+/// The group over `inputs` in `layout`, with `stand_ins` for what they leave out.
+fn build(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    stand_ins: &StandIns,
+    inputs: &EnvironmentInputs,
+    label: &str,
+) -> wgpu::BindGroup {
+    let probes = &inputs.probes;
+    let shadow_maps = inputs.shadow_maps.as_ref().unwrap_or(&stand_ins.no_shadow_maps);
+    let planar = inputs.planar.as_ref().unwrap_or(&stand_ins.no_planar);
+    let cube_view = |t: &wgpu::Texture| {
+        t.create_view(&wgpu::TextureViewDescriptor {
+            label: Some(label),
+            dimension: Some(wgpu::TextureViewDimension::CubeArray),
+            ..Default::default()
+        })
+    };
+    let (radiance, transmittance) = (cube_view(&probes.radiance), cube_view(&probes.transmittance));
+    let depth = shadow_maps.depth.create_view(&wgpu::TextureViewDescriptor {
+        label: Some(label),
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        ..Default::default()
+    });
+    let planar_color = planar.color.create_view(&Default::default());
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: probes.uniforms.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(&radiance),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::Sampler(&probes.sampler),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: wgpu::BindingResource::TextureView(&transmittance),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: wgpu::BindingResource::TextureView(&depth),
+            },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: wgpu::BindingResource::Sampler(&shadow_maps.sampler),
+            },
+            wgpu::BindGroupEntry {
+                binding: 6,
+                resource: shadow_maps.uniforms.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 7,
+                resource: wgpu::BindingResource::TextureView(&planar_color),
+            },
+            wgpu::BindGroupEntry {
+                binding: 8,
+                resource: planar.uniforms.as_entire_binding(),
+            },
+        ],
+    })
 }

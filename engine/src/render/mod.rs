@@ -1,6 +1,8 @@
 //! The renderer: owns one struct per pass and runs them in the order [`Renderer::render`]
 //! shows. Passes take their inputs as arguments and return their outputs; nothing is
-//! shared through hidden frame state. Each frame first decides its shader features
+//! shared through hidden frame state: the shadow pass returns its maps, the planar pass
+//! its view, and the environment bind group of the passes after them is built from what
+//! they returned (`environment.rs`). Each frame first decides its shader features
 //! (`variant.rs`: what it renders at all) and what reaches each draw (`reach.rs`: its
 //! probes and lights); the scene-drawing passes then run only that code.
 //!
@@ -37,7 +39,7 @@ use crate::settings::RenderSettings;
 use crate::settings::{PlanarMode, ShadowMode};
 use bake_key::SeenDistances;
 use context::PassContext;
-use environment::Environment;
+use environment::{Environment, EnvironmentInputs};
 use forward::{ForwardPass, ForwardView, FrameTargets, Shading, VariantStats};
 use glam::{Mat4, Vec3};
 use gpu_scene::{DrawItem, GpuScene, ViewBinding};
@@ -606,35 +608,42 @@ impl Renderer {
         // 2. Shadow maps of the casters the shadow mode asks for: interior objects (LC
         //    shadows take the room's shell), or everything in `shadowmap` mode.
         //    Each map draws the casters whose shadow can be seen.
-        cpu.shadow_bytes = cpu.time(ShadowMapPass::NAME, || match inputs.shadow_views.is_empty() {
-            true => 0,
-            false => self
-                .shadow_maps
-                .record(&ctx, &mut encoder, &inputs.shadow_views, &inputs.shadow_draws),
+        let (shadow_maps, shadow_bytes) = cpu.time(ShadowMapPass::NAME, || match inputs.shadow_views.is_empty() {
+            true => (None, 0),
+            false => {
+                let (maps, bytes) =
+                    self.shadow_maps
+                        .record(&ctx, &mut encoder, &inputs.shadow_views, &inputs.shadow_draws);
+                (Some(maps), bytes)
+            }
         });
+        cpu.shadow_bytes = shadow_bytes;
 
-        // 3. Planar reflection: the mirrored view of the first reflector, if any.
-        let mirrored_variants = cpu.time(PlanarReflectionPass::NAME, || {
+        // 3. Planar reflection: the mirrored view of the first reflector, if any, lit by
+        //    the probes and the shadow maps.
+        let lit_by = EnvironmentInputs {
+            probes: self.probes.bindings(),
+            shadow_maps,
+            planar: None,
+        };
+        let (planar, mirrored_variants) = cpu.time(PlanarReflectionPass::NAME, || {
             match (inputs.reflector, &inputs.mirror) {
                 (Some((r, _)), Some((mirrored, mirror_draws))) => {
                     self.planar.prepare(device, output.size, r.resolution_scale);
-                    let (_, without_planar) =
-                        self.environment
-                            .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
-                    self.planar
-                        .record(&ctx, &mut encoder, without_planar, inputs.frame, mirrored, mirror_draws)
+                    let environment = self.environment.bind_group(device, lit_by.clone());
+                    let (view, variants) =
+                        self.planar
+                            .record(&ctx, &mut encoder, environment, inputs.frame, mirrored, mirror_draws)?;
+                    Ok::<_, EngineError>((Some(view), variants))
                 }
-                _ => {
-                    self.planar.disable(queue);
-                    Ok(0)
-                }
+                _ => Ok((None, 0)),
             }
         })?;
 
         // 4. Forward shading into HDR, with probes, shadow maps and the planar reflection.
-        let (environment, _) = self
+        let environment = self
             .environment
-            .bind_groups(device, &self.probes, &self.shadow_maps, &self.planar);
+            .bind_group(device, EnvironmentInputs { planar, ..lit_by });
         let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
         let forward_view = ForwardView {
             view: &self.view,

@@ -95,6 +95,14 @@ struct Target {
     depth: wgpu::TextureView,
 }
 
+/// What the planar pass hands over to the forward pass: handles to the reflection
+/// target and its uniforms (the camera view's size it maps fragments with).
+#[derive(Clone, PartialEq)]
+pub struct PlanarView {
+    pub color: wgpu::Texture,
+    pub uniforms: wgpu::Buffer,
+}
+
 pub struct PlanarReflectionPass {
     forward: ForwardPass,
     view: ViewBinding,
@@ -102,9 +110,7 @@ pub struct PlanarReflectionPass {
     /// The camera view's size, from the last `prepare` (the shader maps fragments of the
     /// camera view into the reflection with it).
     view_size: (u32, u32),
-    pub uniforms: wgpu::Buffer,
-    /// Bumped when the target is reallocated (bind groups must be rebuilt).
-    pub generation: u64,
+    uniforms: wgpu::Buffer,
 }
 
 fn make_target(device: &wgpu::Device, size: (u32, u32)) -> Target {
@@ -155,7 +161,6 @@ impl PlanarReflectionPass {
             target: None,
             view_size: (1, 1),
             uniforms,
-            generation: 0,
         };
         pass.ensure_target(device, (1, 1));
         Ok(pass)
@@ -164,17 +169,10 @@ impl PlanarReflectionPass {
     fn ensure_target(&mut self, device: &wgpu::Device, size: (u32, u32)) {
         if self.target.as_ref().is_none_or(|t| t.size != size) {
             self.target = Some(make_target(device, size));
-            self.generation += 1;
         }
     }
 
-    /// The reflection target (sampled by the forward pass).
-    pub fn texture(&self) -> &wgpu::Texture {
-        &self.target.as_ref().expect("created in new").color
-    }
-
-    /// Sizes the target for a `view_size` view at `scale`; call before the environment
-    /// bind group is taken for the frame.
+    /// Sizes the target for a `view_size` view at `scale` (before `record`).
     pub fn prepare(&mut self, device: &wgpu::Device, view_size: (u32, u32), scale: f32) {
         self.view_size = view_size;
         let size = (
@@ -182,12 +180,6 @@ impl PlanarReflectionPass {
             ((view_size.1 as f32 * scale).round() as u32).max(1),
         );
         self.ensure_target(device, size);
-    }
-
-    /// Writes "no planar reflection this frame": a zero-sized view (nothing samples it,
-    /// as no variant of such a frame has the planar reflection).
-    pub fn disable(&self, queue: &wgpu::Queue) {
-        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&PlanarUniforms::zeroed_value()));
     }
 
     /// What the mirrored view draws at all: not the mirror itself, not what
@@ -210,7 +202,8 @@ impl PlanarReflectionPass {
     /// Records `mirrored`, the mirrored view of the camera about `plane`, drawing
     /// `view_draws` (of [`Self::selects`], culled to that view) with the `frame` features
     /// (less the planar reflection). The caller binds `environment` without the planar
-    /// target. Returns how many variants it drew with.
+    /// target. Returns the reflection for the forward pass and how many variants it drew
+    /// with.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
@@ -220,7 +213,7 @@ impl PlanarReflectionPass {
         frame: FrameVariant,
         mirrored: &CameraView,
         view_draws: &ViewDraws,
-    ) -> Result<usize> {
+    ) -> Result<(PlanarView, usize)> {
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
         let view_size = self.view_size;
         let uniforms = FrameUniforms::new(mirrored.view_proj(), mirrored.position, settings, ctx.lights);
@@ -237,7 +230,7 @@ impl PlanarReflectionPass {
         self.forward
             .prepare_variants(device, frame, view_draws.iter(ctx.draws))?;
         let target = self.target.as_ref().expect("created in new");
-        Ok(self.forward.record(
+        let variants = self.forward.record(
             ctx,
             encoder,
             ForwardTarget {
@@ -253,7 +246,12 @@ impl PlanarReflectionPass {
                 frame,
             },
             view_draws,
-        ))
+        );
+        let reflection = PlanarView {
+            color: target.color.clone(),
+            uniforms: self.uniforms.clone(),
+        };
+        Ok((reflection, variants))
     }
 
     /// The mirrored view's features: the frame's, without the reflection it is drawing.
@@ -269,11 +267,5 @@ impl PlanarReflectionPass {
 
     pub fn forward_mut(&mut self) -> &mut ForwardPass {
         &mut self.forward
-    }
-}
-
-impl PlanarUniforms {
-    fn zeroed_value() -> Self {
-        bytemuck::Zeroable::zeroed()
     }
 }

@@ -18,12 +18,12 @@
 //! `shaders/prefilter.wgsl` and `shaders/probe_store.wgsl`.
 
 use super::context::PassContext;
-use super::environment::Environment;
+use super::environment::{Environment, EnvironmentInputs};
 use super::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantStats, DEPTH_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::prefilter::PrefilterPass;
 use super::probe_store::{AtlasSlot, ProbeStorePass};
-use super::probes::{ProbeAtlas, SCRATCH_FORMAT};
+use super::probes::{ProbeAtlas, ProbeBindings, SCRATCH_FORMAT};
 use super::target::PendingRead;
 use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
 use super::variant::{FrameFeatures, FrameVariant};
@@ -224,7 +224,20 @@ impl ProbeBakePass {
             0,
             bytemuck::bytes_of(&bake_probe_uniforms(probe, slot, atlas.transmittance_mips())),
         );
-        let bake_environment = environment.bake_bind_group(device, atlas, &self.bake_probe_uniforms);
+        // The atlas with this probe's uniforms, for the radiance faces that read its
+        // transmittance (steps 7-12) while writing a separate cube.
+        let bake_environment = environment.make(
+            device,
+            &EnvironmentInputs {
+                probes: ProbeBindings {
+                    uniforms: self.bake_probe_uniforms.clone(),
+                    ..atlas.bindings()
+                },
+                shadow_maps: None,
+                planar: None,
+            },
+            "bake environment",
+        );
 
         let visible = |d: &DrawItem| bakes(probe, d);
         let boundary = |d: &DrawItem| bakes_boundary(probe, d);

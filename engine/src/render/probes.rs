@@ -1,8 +1,8 @@
 //! GPU storage of local-cubemap probes: a cube-array texture holding every probe's
 //! prefiltered radiance (six layers per probe, all mips), another holding the
 //! transmittance of each probe's room boundary (a full chain of plain-blur mips, for LC
-//! shadows), the probe uniforms, and the environment bind group (group 3) of
-//! scene-drawing passes.
+//! shadows) and the probe uniforms, handed to the environment bind group (group 3) of
+//! scene-drawing passes as [`ProbeBindings`].
 //!
 //! All probes of a scene share one face size and mip count (a cube array has one size);
 //! the scene loader checks it. The environment bind group that exposes the atlas to
@@ -86,8 +86,6 @@ pub struct ProbeAtlas {
     pub transmittance: wgpu::Texture,
     pub uniforms: wgpu::Buffer,
     pub sampler: wgpu::Sampler,
-    /// Bumped whenever the textures are reallocated (bind groups must be rebuilt).
-    pub generation: u64,
     /// Probe entity of each atlas slot (slot i = layers 6i..6i+6); one slot is spare
     /// (`None`): a re-bake draws into it while the probe's old bake stays bound, then
     /// the two swap ([`ProbeAtlas::swap_in`]).
@@ -125,6 +123,16 @@ pub fn cube_array(
 
 pub use crate::limits::full_chain;
 
+/// The atlas as the environment bind group takes it (`environment.rs`): handles to its
+/// textures, sampler and probe list, compared by identity.
+#[derive(Clone, PartialEq)]
+pub struct ProbeBindings {
+    pub uniforms: wgpu::Buffer,
+    pub radiance: wgpu::Texture,
+    pub transmittance: wgpu::Texture,
+    pub sampler: wgpu::Sampler,
+}
+
 impl ProbeAtlas {
     pub fn new(device: &wgpu::Device, formats: ProbeFormats) -> Self {
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -145,7 +153,6 @@ impl ProbeAtlas {
             transmittance: cube_array(device, "probe transmittance", 1, 1, 1, formats.transmittance),
             uniforms,
             sampler,
-            generation: 0,
             slots: Vec::new(),
             face_size: 1,
             mips: 1,
@@ -189,8 +196,17 @@ impl ProbeAtlas {
             count,
             formats.transmittance,
         );
-        self.generation += 1;
         true
+    }
+
+    /// What the scene's passes bind of the atlas.
+    pub fn bindings(&self) -> ProbeBindings {
+        ProbeBindings {
+            uniforms: self.uniforms.clone(),
+            radiance: self.radiance.clone(),
+            transmittance: self.transmittance.clone(),
+            sampler: self.sampler.clone(),
+        }
     }
 
     /// Mips of the transmittance chain (down to 1x1: the softest shadow blurs a whole face).

@@ -24,6 +24,15 @@ use glam::{Mat4, Vec3};
 
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// What the shadow pass hands over to the passes that sample its maps: handles to the
+/// depth array, its comparison sampler and the uniforms (light matrices, offsets).
+#[derive(Clone, PartialEq)]
+pub struct ShadowMaps {
+    pub depth: wgpu::Texture,
+    pub sampler: wgpu::Sampler,
+    pub uniforms: wgpu::Buffer,
+}
+
 /// A light that gets a shadow map this frame: its layer and view-projection.
 #[derive(Clone, Copy, Debug)]
 pub struct ShadowView {
@@ -132,8 +141,6 @@ pub struct ShadowMapPass {
     /// The depth array, `MAX_SHADOW_MAPS` layers of `size` squared.
     pub texture: wgpu::Texture,
     pub size: u32,
-    /// Bumped when the texture is reallocated (bind groups must be rebuilt).
-    pub generation: u64,
 }
 
 fn depth_array(device: &wgpu::Device, size: u32) -> wgpu::Texture {
@@ -223,7 +230,6 @@ impl ShadowMapPass {
             sampler,
             texture: depth_array(device, size),
             size,
-            generation: 0,
         })
     }
 
@@ -253,21 +259,20 @@ impl ShadowMapPass {
     }
 
     /// Records the depth of each planned light's casters (`casters[i]` for `views[i]`).
-    /// Reallocates the array when `shadows.map_size` changed. Returns the bytes of depth
-    /// written.
+    /// Reallocates the array when `shadows.map_size` changed. Returns the maps for the
+    /// passes that sample them, and the bytes of depth written.
     pub fn record(
         &mut self,
         ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
         views: &[ShadowView],
         casters: &[ViewDraws],
-    ) -> u64 {
+    ) -> (ShadowMaps, u64) {
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
         let size = settings.shadows.map_size;
         if size != self.size {
             self.texture = depth_array(device, size);
             self.size = size;
-            self.generation += 1;
         }
         let mut uniforms: ShadowUniforms = bytemuck::Zeroable::zeroed();
         let mut texel_world: f32 = 0.0;
@@ -310,7 +315,14 @@ impl ShadowMapPass {
             }
             ctx.end_query(encoder, query);
         }
-        views.len() as u64 * size as u64 * size as u64 * SHADOW_FORMAT.block_copy_size(None).unwrap_or(4) as u64
+        let maps = ShadowMaps {
+            depth: self.texture.clone(),
+            sampler: self.sampler.clone(),
+            uniforms: self.uniforms.clone(),
+        };
+        let bytes_written =
+            views.len() as u64 * size as u64 * size as u64 * SHADOW_FORMAT.block_copy_size(None).unwrap_or(4) as u64;
+        (maps, bytes_written)
     }
 }
 

@@ -326,9 +326,9 @@ fn viewport_target(ew: &mut EditorWindow, size: (u32, u32)) -> (egui::TextureId,
 /// its bakes are gone, so every probe becomes stale.
 fn follow_rebuild(renderer: &mut Renderer, gpu: &engine::gpu::Gpu, editor: &mut Editor) {
     renderer.forget_scene_assets();
-    let atlas_generation = renderer.probes.generation;
+    let atlas_before = renderer.probes.bindings();
     renderer.configure_probes(gpu, &editor.scene.world, &editor.scene.settings);
-    if renderer.probes.generation != atlas_generation {
+    if renderer.probes.bindings() != atlas_before {
         editor.baked.clear();
         editor.update_stale();
     }
