@@ -1,0 +1,211 @@
+//! The renderer's bake API: sizes the probe atlas for a world's probes, bakes them
+//! (all, a selection, or one step of a background re-bake into the spare slot), and keeps
+//! what each bound bake saw (its depths, for the bake key). Inputs: the world, its
+//! assets and the settings; outputs: the atlas's filled slots and the seen distances.
+//! The passes themselves are `probe_bake.rs` (faces, transmittance, prefilter) and
+//! `probe_store.rs` (packing into the atlas).
+
+use super::bake_key::SeenDistances;
+use super::context::PassContext;
+use super::probe_bake::{self, BakeInputs};
+use super::probes::ProbeFormats;
+use super::uniforms::MAX_LIGHTS;
+use super::{scene_probes, Renderer};
+use crate::components::{Light, ReflectionProbe};
+use crate::error::{EngineError, Result};
+use crate::gpu::Gpu;
+use crate::settings::RenderSettings;
+use hecs::{Entity, World};
+
+impl Renderer {
+    /// Sizes the probe atlas for `world`'s probes (slot i = i-th probe by name), in the
+    /// formats `settings` asks for. Returns the probes in slot order. Reallocating loses
+    /// baked contents: bake or upload after.
+    pub fn configure_probes(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        settings: &RenderSettings,
+    ) -> Vec<(Entity, ReflectionProbe)> {
+        let probes = scene_probes(world);
+        let refs: Vec<(Entity, &ReflectionProbe)> = probes.iter().map(|(e, p)| (*e, p)).collect();
+        self.probes
+            .configure(&gpu.device, &refs, ProbeFormats::of(settings.bake.format));
+        probes
+    }
+
+    /// Bakes every probe of `world` from its static entities (and sizes the atlas to
+    /// fit). Blocks until the GPU is done. Returns the number of probes baked.
+    pub fn bake_probes(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        progress: impl FnMut(usize, usize, &str),
+    ) -> Result<usize> {
+        let probes = self.configure_probes(gpu, world, settings);
+        let all: Vec<Entity> = probes.iter().map(|(e, _)| *e).collect();
+        self.bake_selected(gpu, world, assets, settings, &all, progress)?;
+        Ok(all.len())
+    }
+
+    /// Bakes the probes `which` (already configured). Blocks until the GPU is done.
+    pub fn bake_selected(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        which: &[Entity],
+        mut progress: impl FnMut(usize, usize, &str),
+    ) -> Result<()> {
+        gpu.check_lost()?;
+        for (i, entity) in which.iter().enumerate() {
+            let name = world
+                .get::<&ReflectionProbe>(*entity)
+                .map(|p| p.name.clone())
+                .unwrap_or_default();
+            progress(i, which.len(), &name);
+            // One preparation serves the probe's steps: nothing else writes the draws in
+            // between.
+            let slot = self.probe_slot(world, *entity)?;
+            let inputs = self.bake_inputs(gpu, world, assets, slot);
+            for step in 0..probe_bake::BAKE_STEPS {
+                self.record_bake_step(gpu, world, &inputs, settings, *entity, slot, step)?;
+            }
+            // One probe at a time: the face views are reused by the next bake.
+            gpu.wait_idle();
+        }
+        self.poll_seen()?;
+        progress(which.len(), which.len(), "");
+        Ok(())
+    }
+
+    /// What the bound bake of `probe` saw, once known (after its bake's depths arrived,
+    /// or from its bake file).
+    pub fn seen(&self, probe: Entity) -> Option<&SeenDistances> {
+        self.seen.get(&probe)
+    }
+
+    /// Records what the bake of `probe` loaded from a file saw.
+    pub fn set_seen(&mut self, probe: Entity, seen: SeenDistances) {
+        self.pending_seen.retain(|(e, _)| *e != probe);
+        self.seen.insert(probe, seen);
+    }
+
+    /// Takes in the depths of finished bakes that have arrived. Returns whether none is
+    /// still on its way (natively, after a wait for the GPU, never; in the browser, ask
+    /// again on a later frame).
+    pub fn poll_seen(&mut self) -> Result<bool> {
+        let mut still = Vec::new();
+        for (probe, mut pending) in std::mem::take(&mut self.pending_seen) {
+            match pending.try_finish() {
+                Some(seen) => {
+                    self.seen.insert(probe, seen?);
+                }
+                None => still.push((probe, pending)),
+            }
+        }
+        self.pending_seen = still;
+        Ok(self.pending_seen.is_empty())
+    }
+
+    /// Whether the depths of `probe`'s latest bake are still on their way.
+    pub fn seen_pending(&self, probe: Entity) -> bool {
+        self.pending_seen.iter().any(|(e, _)| *e == probe)
+    }
+
+    /// Records and submits step `step` (of `probe_bake::BAKE_STEPS`) of a re-bake of the
+    /// probe on entity `probe`, without waiting: the editor and play spread a re-bake over
+    /// frames this way. The steps draw into the atlas's spare slot while frames go on
+    /// sampling the probe's current bake; the last step swaps the two in one step and
+    /// returns the probe's new slot, so no frame sees a half-updated cube or faces of two
+    /// states. The draws are prepared anew each step, as the frames between steps rewrite
+    /// them. The last step counts the bake in `bakes_done`.
+    pub fn rebake_step(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        probe: Entity,
+        step: u32,
+    ) -> Result<Option<u32>> {
+        gpu.check_lost()?;
+        self.probe_slot(world, probe)?;
+        let spare = self
+            .probes
+            .spare_slot()
+            .ok_or_else(|| EngineError::Device("the probe atlas has no spare slot".into()))?;
+        let inputs = self.bake_inputs(gpu, world, assets, spare);
+        self.record_bake_step(gpu, world, &inputs, settings, probe, spare, step)?;
+        if step + 1 == probe_bake::BAKE_STEPS {
+            self.probes.swap_in(probe, spare);
+            return Ok(Some(spare));
+        }
+        Ok(None)
+    }
+
+    /// What a bake into atlas slot `slot` draws (`BakeInputs::gather`, which the bake
+    /// key hashes too), uploaded. (Its faces cull by their frustums only: which rooms a
+    /// face skips would depend on other probes' proxy boxes, which its bake key does not
+    /// hash.)
+    fn bake_inputs(&mut self, gpu: &Gpu, world: &World, assets: &crate::assets::Assets, slot: u32) -> BakeInputs {
+        if world.query::<&Light>().iter().count() > MAX_LIGHTS && !self.warned_lights {
+            log::warn!("more than {MAX_LIGHTS} lights in the scene; only the first {MAX_LIGHTS} are used");
+            self.warned_lights = true;
+        }
+        let mut inputs = BakeInputs::gather(world, assets, slot, true);
+        self.scene.upload(&gpu.device, &gpu.queue, assets, &mut inputs.draws);
+        inputs
+    }
+
+    /// The atlas slot of the probe on entity `probe`.
+    fn probe_slot(&self, world: &World, probe: Entity) -> Result<u32> {
+        self.probes.slot(probe).ok_or_else(|| {
+            let name = world
+                .get::<&ReflectionProbe>(probe)
+                .map(|p| p.name.clone())
+                .unwrap_or_default();
+            EngineError::Device(format!("probe `{name}` is not in the atlas"))
+        })
+    }
+
+    /// Step `step` of the bake of `probe` into atlas slot `slot`.
+    #[allow(clippy::too_many_arguments)]
+    fn record_bake_step(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        inputs: &BakeInputs,
+        settings: &RenderSettings,
+        probe: Entity,
+        slot: u32,
+        step: u32,
+    ) -> Result<()> {
+        let desc = world
+            .get::<&ReflectionProbe>(probe)
+            .map(|p| (*p).clone())
+            .map_err(|_| EngineError::Device("bake of an entity without a probe".into()))?;
+        let ctx = PassContext {
+            device: &gpu.device,
+            queue: &gpu.queue,
+            profiler: None,
+            scene: &self.scene,
+            draws: &inputs.draws,
+            lights: &inputs.lights,
+            settings,
+        };
+        self.probe_bake
+            .bake_step(&ctx, &self.probes, &self.environment, &desc, slot, step)?;
+        if step + 1 == probe_bake::BAKE_STEPS {
+            self.bakes_done += 1;
+            if let Some(depths) = self.probe_bake.read_depths(&gpu.device, &gpu.queue) {
+                self.pending_seen.retain(|(e, _)| *e != probe);
+                self.pending_seen.push((probe, depths));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,350 @@
+//! Step 1 of a frame: what it draws, gathered from the world once. The lights (with
+//! their shadow-map layers), the probes the frame shades with, the reflector and its
+//! mirrored view, the rooms a view can see, the draws every view needs with the probes
+//! and lights that reach each (their uniforms written), what each view submits of them,
+//! and the frame's shader features. Inputs: the world, its assets, the settings and the
+//! camera; output: [`FrameInputs`], which the passes of `Renderer::render` take.
+
+use super::forward::{ForwardPass, FrameTargets};
+use super::gpu_scene::DrawItem;
+use super::planar_reflection::{self, PlanarReflectionPass};
+use super::reach::{ProbeChoice, ProbeInfluence};
+use super::rooms;
+use super::shadow_map::{ShadowMapPass, ShadowView};
+use super::uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
+use super::variant::{FrameFeatures, FrameVariant};
+use super::visibility::{self, DrawCounts, FrameViews, RoomFilter, ViewDraws};
+use super::{elapsed_ms, CameraView, Renderer};
+use crate::bounds;
+use crate::components::{GlobalTransform, Light, PlanarReflector, ReflectionProbe, ShadowRole};
+use crate::error::Result;
+use crate::gpu::Gpu;
+use crate::settings::{PlanarMode, RenderSettings, ShadowMode};
+use glam::Mat4;
+use hecs::{Entity, World};
+use web_time::Instant;
+
+/// What one frame draws, gathered from the world once by `Renderer::extract`.
+pub(super) struct FrameInputs {
+    /// The draws some view needs, with their uniforms.
+    pub(super) draws: Vec<DrawItem>,
+    /// Draws no view needed (left out of `draws`).
+    pub(super) unneeded: u32,
+    /// What the camera's view submits of `draws`.
+    pub(super) camera_draws: ViewDraws,
+    /// What each shadow map submits of `draws` (in `shadow_views` order).
+    pub(super) shadow_draws: Vec<ViewDraws>,
+    /// The mirrored view of the planar reflection and what it submits.
+    pub(super) mirror: Option<(CameraView, ViewDraws)>,
+    /// The scene's lights, each with its shadow-map layer if it has one.
+    pub(super) lights: Vec<GpuLight>,
+    /// The shadow maps to render this frame (none when they are off or nothing casts).
+    pub(super) shadow_views: Vec<ShadowView>,
+    /// The planar reflector and its plane, when a planar reflection is drawn.
+    pub(super) reflector: Option<(PlanarReflector, planar_reflection::Plane)>,
+    /// The frame's shader features.
+    pub(super) frame: FrameVariant,
+}
+
+/// Draws no view of a frame needed (left out of its draw list before their uniforms),
+/// counted as culled by the views that would have drawn them.
+#[derive(Default)]
+struct Unneeded {
+    all: u32,
+    /// Of them, shadow casters (each shadow map would have drawn them).
+    casters: u32,
+    /// Of them, draws the mirror's pass would have drawn.
+    mirrored: u32,
+}
+
+impl FrameInputs {
+    /// What each scene-drawing pass submits and culls, in frame order.
+    pub(super) fn draw_counts(&self) -> Vec<(&'static str, DrawCounts)> {
+        let mut shadow = DrawCounts::default();
+        for d in &self.shadow_draws {
+            shadow += d.counts();
+        }
+        let mirror = self.mirror.as_ref().map(|(_, d)| d.counts()).unwrap_or_default();
+        vec![
+            (ShadowMapPass::NAME, shadow),
+            (PlanarReflectionPass::NAME, mirror),
+            (ForwardPass::NAME, self.camera_draws.counts()),
+        ]
+    }
+}
+
+/// The shadow roles that cast shadow-map shadows: interior objects, or everything in
+/// `shadowmap` mode (LC shadows take the room's shell otherwise).
+fn shadow_casters(settings: &RenderSettings) -> impl Fn(ShadowRole) -> bool + Copy {
+    let everything = settings.shadows.mode == ShadowMode::Shadowmap;
+    move |role: ShadowRole| everything || role == ShadowRole::Interior
+}
+
+impl Renderer {
+    /// The scene's lights, gathered once a frame. Lights beyond [`MAX_LIGHTS`] are
+    /// dropped, with one warning.
+    fn scene_lights(&mut self, world: &World) -> Vec<(Light, GlobalTransform)> {
+        let mut lights: Vec<(Light, GlobalTransform)> = world
+            .query::<(&Light, &GlobalTransform)>()
+            .iter()
+            .map(|(l, g)| (*l, *g))
+            .collect();
+        if lights.len() > MAX_LIGHTS {
+            if !self.warned_lights {
+                log::warn!(
+                    "{} lights in the scene; only the first {MAX_LIGHTS} are used",
+                    lights.len()
+                );
+                self.warned_lights = true;
+            }
+            lights.truncate(MAX_LIGHTS);
+        }
+        lights
+    }
+
+    /// The probes this frame shades with (none when no technique looks them up), written into
+    /// their atlas slots.
+    fn frame_probes(&self, queue: &wgpu::Queue, world: &World, settings: &RenderSettings) -> Vec<ProbeInfluence> {
+        let mut query = world.query::<(Entity, &ReflectionProbe)>();
+        let probes: Vec<(Entity, &ReflectionProbe)> = if settings.uses_probes() {
+            query.iter().collect()
+        } else {
+            Vec::new()
+        };
+        self.probes.write_uniforms(queue, &probes)
+    }
+
+    /// What the frame renders, as shader features: each technique that is switched on
+    /// and has something to work with this frame.
+    fn frame_variant(settings: &RenderSettings, probes: bool, shadow_maps: bool, planar: bool) -> FrameVariant {
+        let mut features = FrameFeatures::empty();
+        features.set(FrameFeatures::LC_REFLECTIONS, probes && settings.reflections.lc);
+        features.set(FrameFeatures::LOCAL_CORRECTION, settings.lc.correction);
+        features.set(FrameFeatures::DISTANCE_ROUGHNESS, settings.lc.distance_roughness);
+        features.set(FrameFeatures::NORMAL_BLEND, settings.lc.normal_blend);
+        // Refraction also runs without probes: it then shows the ambient, or the
+        // reflection past the critical angle.
+        features.set(FrameFeatures::LC_REFRACTION, settings.lc.refraction);
+        features.set(FrameFeatures::LC_SHADOWS, probes && settings.shadows.lc_on());
+        features.set(FrameFeatures::SHADOW_MAPS, shadow_maps);
+        features.set(FrameFeatures::PLANAR_REFLECTION, planar);
+        FrameVariant {
+            features,
+            pcf_radius: settings.shadows.pcf_radius(),
+            debug_view: settings.debug_view,
+        }
+    }
+
+    /// The first planar reflector and its plane, if any.
+    fn reflector(world: &World) -> Option<(PlanarReflector, planar_reflection::Plane)> {
+        world
+            .query::<(&PlanarReflector, &GlobalTransform)>()
+            .iter()
+            .next()
+            .map(|(r, g)| {
+                (
+                    *r,
+                    planar_reflection::Plane::from_point_normal(g.translation(), g.0.y_axis.truncate()),
+                )
+            })
+    }
+
+    /// Step 1 of a frame: what it draws, gathered from the world once. Plans the shadow
+    /// maps, culls the draws to each view from `camera` (`visibility.rs`; no camera:
+    /// every draw, to build every variant), uploads what the needed draws need on first
+    /// use, writes their uniforms (with the probes and lights that reach each) and the
+    /// probes', and builds the pipelines the frame's variants need that are not built yet.
+    pub(super) fn extract(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        camera: Option<&CameraView>,
+    ) -> Result<FrameInputs> {
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let lights = self.scene_lights(world);
+        let unshadowed: Vec<GpuLight> = lights.iter().map(|(l, g)| GpuLight::new(l, g, None)).collect();
+        let probes = self.frame_probes(queue, world, settings);
+        let reflector = Self::reflector(world).filter(|_| settings.reflections.planar != PlanarMode::Off);
+        let mirrored = camera
+            .zip(reflector.as_ref())
+            .map(|(c, (_, plane))| planar_reflection::mirrored_view(c, plane));
+        let culling = settings.culling.frustum.then_some(camera).flatten();
+        let rooms = match culling.filter(|_| Self::culls_rooms(settings)) {
+            Some(camera) => RoomFilter::new(self.room_graph(world, assets), camera.position, &camera.view_proj()),
+            None => RoomFilter::default(),
+        };
+        let shadow_plan = if settings.shadows.maps_on() {
+            // Directional maps cover what the views see.
+            let scene = crate::scene::world_bounds(world, assets);
+            let receivers = camera.filter(|_| settings.shadows.fit_view).map(|c| {
+                let views: Vec<Mat4> = std::iter::once(c.view_proj())
+                    .chain(mirrored.map(|m| m.view_proj()))
+                    .collect();
+                visibility::seen_part(&scene, &views)
+            });
+            self.shadow_maps.plan(&lights, &scene, receivers.as_ref(), settings)
+        } else {
+            Vec::new()
+        };
+        let planned: Vec<ShadowView> = shadow_plan.iter().flatten().copied().collect();
+        let views = FrameViews {
+            camera: culling.map(|c| bounds::Frustum::from_view_proj(&c.view_proj())),
+            rooms,
+            mirror: mirrored
+                .filter(|_| culling.is_some())
+                .map(|m| bounds::Frustum::from_view_proj(&m.view_proj())),
+            shadows: match culling {
+                Some(_) => planned
+                    .iter()
+                    .map(|v| v.culling(settings.shadows.pcf_radius()))
+                    .collect(),
+                None => Vec::new(),
+            },
+        };
+        let casts = shadow_casters(settings);
+        let mirror_selects = PlanarReflectionPass::selects(settings);
+        // Whether anything casts at all (culled or not): a frame whose casters are all
+        // out of sight keeps its shadow maps, so its variants do not change.
+        let mut any_caster = false;
+        let mut unneeded = Unneeded::default();
+        let draws = self.scene.prepare(
+            device,
+            queue,
+            world,
+            assets,
+            ProbeChoice::Overlapping(&probes),
+            &unshadowed,
+            |d| {
+                let caster = casts(d.shadow_role);
+                any_caster |= caster;
+                let needed = views.needs(&d.bounds, caster && !planned.is_empty());
+                if !needed {
+                    unneeded.all += 1;
+                    unneeded.casters += u32::from(caster);
+                    unneeded.mirrored += u32::from(mirrored.is_some() && mirror_selects(d.planar, d.mobility));
+                }
+                needed
+            },
+        );
+        // Shadow maps only for lights that have something to cast a shadow.
+        let maps_on = !planned.is_empty() && any_caster;
+        let lights: Vec<GpuLight> = lights
+            .iter()
+            .enumerate()
+            .map(|(i, (l, g))| {
+                let layer = shadow_plan
+                    .get(i)
+                    .copied()
+                    .flatten()
+                    .filter(|_| maps_on)
+                    .map(|v| v.layer);
+                GpuLight::new(l, g, layer)
+            })
+            .collect();
+        let shadow_views = if maps_on { planned } else { Vec::new() };
+        let shadow_draws = (0..shadow_views.len())
+            .map(|i| {
+                let mut casters = ViewDraws::new(
+                    &draws,
+                    |d| casts(d.shadow_role),
+                    |d| views.shadows.get(i).is_none_or(|s| views.shadow_needs(s, &d.bounds)),
+                );
+                casters.add_culled(unneeded.casters);
+                casters
+            })
+            .collect();
+        let mut camera_draws = ViewDraws::new(&draws, |_| true, |d| views.camera_sees(&d.bounds));
+        camera_draws.add_culled(unneeded.all);
+        // A mirrored view exists only with a camera and a reflector.
+        let mirror = camera
+            .zip(mirrored)
+            .zip(reflector.as_ref())
+            .map(|((c, m), (_, plane))| {
+                let in_view = |d: &DrawItem| {
+                    PlanarReflectionPass::in_front(plane, c.position, &d.bounds)
+                        && views.mirror.as_ref().is_none_or(|f| f.intersects(&d.bounds))
+                };
+                let mut mirror_draws = ViewDraws::new(&draws, |d| mirror_selects(d.planar, d.mobility), in_view);
+                mirror_draws.add_culled(unneeded.mirrored);
+                (m, mirror_draws)
+            });
+        let frame = Self::frame_variant(settings, !probes.is_empty(), maps_on, reflector.is_some());
+        self.forward.prepare_variants(device, frame, &draws)?;
+        Ok(FrameInputs {
+            draws,
+            unneeded: unneeded.all,
+            camera_draws,
+            shadow_draws,
+            mirror,
+            lights,
+            shadow_views,
+            reflector,
+            frame,
+        })
+    }
+
+    /// Whether views skip the rooms no opening in view leads to.
+    pub(super) fn culls_rooms(settings: &RenderSettings) -> bool {
+        settings.culling.frustum && settings.culling.rooms
+    }
+
+    /// The level's rooms and their openings, rebuilt when the static geometry or the
+    /// probes changed (a switched door).
+    pub(super) fn room_graph(&mut self, world: &World, assets: &crate::assets::Assets) -> &rooms::RoomGraph {
+        let key = rooms::graph_key(world);
+        if self.rooms.as_ref().is_none_or(|(k, _)| *k != key) {
+            let start = Instant::now();
+            let graph = rooms::RoomGraph::build(world, assets);
+            log::info!(
+                "rooms: {} rooms, {} openings, found in {:.1} ms",
+                graph.rooms.len(),
+                graph.openings.len(),
+                elapsed_ms(start)
+            );
+            self.rooms = Some((key, graph));
+        }
+        &self.rooms.as_ref().expect("built above").1
+    }
+
+    /// Step 1 of a frame: extracts what it draws, writes the camera's uniforms and makes
+    /// the frame's targets at `size`.
+    pub(super) fn prepare(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+        camera: &CameraView,
+        size: (u32, u32),
+    ) -> Result<FrameInputs> {
+        // The camera view's samples: the setting's, or the most the adapter takes below it.
+        let samples = [4, 2, 1]
+            .into_iter()
+            .filter(|n| *n <= settings.msaa.max(1))
+            .find(|n| *n == 1 || self.sample_counts.contains(n))
+            .unwrap_or(1);
+        if samples != settings.msaa && !self.warned_samples {
+            self.warned_samples = true;
+            log::warn!(
+                "msaa {}: the adapter does not take it; drawing with {samples}",
+                settings.msaa
+            );
+        }
+        self.forward.set_samples(&gpu.device, samples)?;
+        let inputs = self.extract(gpu, world, assets, settings, Some(camera))?;
+        self.view.write(
+            &gpu.queue,
+            &FrameUniforms::new(camera.view_proj(), camera.position, settings, &inputs.lights),
+        );
+        if self
+            .targets
+            .as_ref()
+            .is_none_or(|t| t.size != size || t.samples != samples)
+        {
+            self.targets = Some(FrameTargets::new(&gpu.device, size, samples, "frame"));
+        }
+        Ok(inputs)
+    }
+}
