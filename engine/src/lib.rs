@@ -13,8 +13,6 @@ pub mod files;
 pub mod flip;
 pub mod gpu;
 pub mod hierarchy;
-#[cfg(test)]
-mod layers;
 pub mod lc;
 pub mod limits;
 pub mod probe_cache;

@@ -6,30 +6,11 @@
 //! - F1 (or `--hud`): the engine panel, frame time and per-pass CPU/GPU times, and the
 //!   technique switches.
 
-use crate::controller::Mode;
-use crate::gameplay::CrystalHunt;
-use engine::components::DayCycle;
+use crate::play::controller::Mode;
+use crate::play::session::GameStatus;
 use engine::render::{FrameCpuTimes, GpuPassTimes};
 use engine::settings::RenderSettings;
 use std::collections::VecDeque;
-
-/// What the HUD shows besides the timings: the game's state and the render settings.
-pub struct GameStatus<'a> {
-    pub settings: &'a RenderSettings,
-    pub hunt: &'a CrystalHunt,
-    /// The sun's clock, if the scene has one.
-    pub day: Option<DayCycle>,
-    pub mode: Mode,
-    /// Following a scripted camera path (no player input).
-    pub scripted: bool,
-    /// The cursor is grabbed for mouse look.
-    pub grabbed: bool,
-    /// What a key does here (a switchable within reach: "E: switch shutter_w to open").
-    pub hint: Option<String>,
-    /// Background re-bakes finished, and the longest frame while one ran.
-    pub rebakes_done: u32,
-    pub rebake_frame_ms_max: f64,
-}
 
 /// "10:30".
 fn clock(hour: f32) -> String {
@@ -243,7 +224,7 @@ mod tests {
             hud.record(ms, cpu.clone(), None);
         }
         let world = engine::hecs::World::new();
-        let hunt = CrystalHunt::new(&world);
+        let hunt = crate::play::gameplay::CrystalHunt::new(&world);
         let settings = RenderSettings::default();
         let status = GameStatus {
             settings: &settings,

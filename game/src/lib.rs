@@ -1,12 +1,13 @@
 //! The game's platform-neutral parts, shared by the native binary (`src/main.rs`) and
-//! the web build (`web/`): the player's collision against the level, the first-person
-//! controller and the player built on them, the crystal hunt, the play session that
-//! sequences a frame of play, and the play HUD with its egui painter.
+//! the web build (`web/`): play itself (`play/`: the play session that sequences a frame,
+//! the player with its controller and collision against the level, the crystal hunt),
+//! the play HUD, and the egui painter both platforms draw it with.
+//!
+//! The binary's own parts sit beside it in `src/` and are not part of this library:
+//! `app/` (the native shell: windows, the loaded scene and renderer, logging, `game
+//! play`), `commands/` (render, bake, bench, compare, inspect, probes), `editor/` and
+//! `check/`.
 
-pub mod collision;
-pub mod controller;
 pub mod egui_paint;
-pub mod gameplay;
 pub mod hud;
-pub mod play_session;
-pub mod player;
+pub mod play;

@@ -1,23 +1,17 @@
 //! `game`: plays the demo level (the default), edits scenes, renders them headless,
 //! inspects scene and glTF files, bakes probes and benchmarks the renderer.
 
+// The native program's parts; what it shares with the web build is the library
+// (src/lib.rs: `game::play`, `game::hud`, `game::egui_paint`).
+mod app;
 mod check;
+mod commands;
 mod editor;
-mod egui_layer;
-mod headless;
-mod inspect;
-mod log_capture;
-mod play;
-mod probes;
-mod scene_text;
-mod session;
-mod window;
-
-// The parts shared with the web build live in the library (src/lib.rs).
-pub use game::{collision, controller, egui_paint, gameplay, hud, play_session, player};
 
 use anyhow::Result;
+use app::{log_capture, play};
 use clap::{Args, Parser, Subcommand};
+use commands::{headless, inspect, probes};
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -3,6 +3,7 @@
 //! the BRDF the shaders use) that GPU results are checked against.
 
 pub mod golden;
+pub mod layers;
 pub mod raycast;
 pub mod shading;
 

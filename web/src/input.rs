@@ -1,5 +1,5 @@
 //! The page's input turned into the play session's: keys by their physical code
-//! (`KeyboardEvent.code`, onto winit's `KeyCode` by `play_session::key_from_code`, so
+//! (`KeyboardEvent.code`, onto winit's `KeyCode` by `game::play::session::key_from_code`, so
 //! every key native play reads works here too), mouse look under pointer lock (a click
 //! on the canvas takes it, Esc gives it back), and on touch screens a virtual stick on
 //! the left half (walks: its direction presses W/A/S/D), a drag on the right half
@@ -7,7 +7,7 @@
 //! [`Input::apply`] drains once a frame.
 
 use anyhow::Result;
-use game::play_session::{key_from_code, PlaySession, ShellAction};
+use game::play::session::{key_from_code, PlaySession, ShellAction};
 use glam::Vec2;
 use std::cell::RefCell;
 use std::rc::Rc;

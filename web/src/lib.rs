@@ -23,7 +23,7 @@ use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
 use game::egui_paint::EguiPainter;
 use game::hud::Hud;
-use game::play_session::{PlaySession, ShellAction};
+use game::play::session::{PlaySession, ShellAction};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -204,7 +204,7 @@ struct App {
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     renderer: Renderer,
-    /// The frame of play, as native's (`game/src/play_session.rs`).
+    /// The frame of play, as native's (`game/src/play/session.rs`).
     session: PlaySession,
     input: input::Input,
     /// Probes baked in the browser at start-up (0 when the served bakes were current).

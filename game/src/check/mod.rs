@@ -16,7 +16,7 @@ pub use files::{add_view_check, checks_path};
 use files::{checks_files, glob_match};
 use runner::run_file;
 
-use crate::session::sync_bakes;
+use crate::app::session::sync_bakes;
 use anyhow::{anyhow, Context, Result};
 use engine::components::{Camera, GlobalTransform, ReflectionProbe, Transform};
 use engine::gpu::Gpu;
@@ -199,7 +199,7 @@ fn check_paths_used(file: &Path, checks: &[Check]) -> Result<()> {
         return Ok(());
     }
     let scene_path = format::scene_of(file).unwrap_or_else(|| file.with_extension(""));
-    let (loaded, _warnings) = crate::log_capture::capture_warnings(|| Scene::load(&scene_path));
+    let (loaded, _warnings) = crate::app::log_capture::capture_warnings(|| Scene::load(&scene_path));
     let Ok(scene) = loaded else { return Ok(()) };
     for (check, name, time) in uses {
         let (line, column) = check.at;

@@ -36,7 +36,7 @@ pub(super) fn run_file(args: &CheckArgs, file: &Path, checks: &[Check], out_dir:
         out_dir: out_dir.join("images").join(&stem),
         renders: None,
     };
-    let (loaded, warnings) = crate::log_capture::capture_warnings(|| Scene::load(&scene_path));
+    let (loaded, warnings) = crate::app::log_capture::capture_warnings(|| Scene::load(&scene_path));
     let scene = match loaded {
         Ok(scene) => scene,
         Err(e) => {
@@ -245,8 +245,8 @@ impl FileRun<'_> {
                 max_mean_deg,
                 max_p95_deg,
             } => {
-                let found = crate::probes::probe_named(scene, probe)?;
-                let error = crate::probes::error_of(scene, &found);
+                let found = crate::commands::probes::probe_named(scene, probe)?;
+                let error = crate::commands::probes::error_of(scene, &found);
                 let over: Vec<String> = [
                     ("mean", error.mean_deg, *max_mean_deg),
                     ("95th percentile", error.p95_deg, *max_p95_deg),

@@ -59,17 +59,17 @@ impl FileRun<'_> {
         let mut switches = Vec::new();
         let mut before_switches = None;
         let camera = match &view.camera {
-            CameraSpec::Scene(name) => crate::session::camera_view(&scene, Some(name), aspect)?,
+            CameraSpec::Scene(name) => crate::app::session::camera_view(&scene, Some(name), aspect)?,
             CameraSpec::Path(name, time) => {
                 let path = scene.camera_path(name)?.clone();
                 // The loader keeps events in time order, as play makes them.
                 for event in path.events.iter().filter(|e| e.time <= *time) {
-                    switches.push(crate::session::switch_target(&scene, &event.switch, &event.state)?);
+                    switches.push(crate::app::session::switch_target(&scene, &event.switch, &event.state)?);
                 }
                 if !switches.is_empty() {
                     // The bakes of the scene as loaded, nothing written (as `renders`).
                     let gpu = &self.renders(&scene)?.gpu;
-                    before_switches = Some(crate::session::renderer_without_writing(
+                    before_switches = Some(crate::app::session::renderer_without_writing(
                         gpu,
                         &scene,
                         OffscreenTarget::FORMAT,
@@ -91,7 +91,7 @@ impl FileRun<'_> {
         if let Some(mut renderer) = before_switches {
             // Play's re-bake of what the switches change, at the path's time.
             let gpu = &self.renders(&scene)?.gpu;
-            crate::session::switch_as_play(&mut renderer, gpu, &mut scene, &switches)?;
+            crate::app::session::switch_as_play(&mut renderer, gpu, &mut scene, &switches)?;
             renderer.prepare_variants(gpu, &scene.world, &scene.assets, &settings)?;
             return Ok(renderer.render_image(gpu, &scene.world, &scene.assets, &settings, &camera, view.size)?);
         }
@@ -110,7 +110,7 @@ impl FileRun<'_> {
     /// after a warm-up, each frame waited for.
     pub(super) fn bench(&mut self, size: (u32, u32), frames: u32) -> Result<f64> {
         let mut scene = Scene::load(&self.scene_path)?;
-        let camera = crate::session::find_camera(&scene, None)?;
+        let camera = crate::app::session::find_camera(&scene, None)?;
         let aspect = size.0 as f32 / size.1 as f32;
         let renders = self.renders(&scene)?;
         renders.renderer.forget_scene_assets();

@@ -253,7 +253,7 @@ pub fn describe(kind: NewObject, name: &str, scene: &Scene, gaze: &Gaze) -> Enti
             });
             let sample = engine::probe_fit::RoomSample::cast(&geometry, bake_point, engine::probe_fit::FIT_DIRECTIONS);
             if let Some(fit) = engine::probe_fit::fit_proxy(&sample) {
-                desc.transform = crate::probes::fitted_transform(&fit);
+                desc.transform = crate::commands::probes::fitted_transform(&fit);
             }
         }
     }

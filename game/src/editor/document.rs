@@ -9,6 +9,7 @@
 //! The scene format rejects unknown fields at load, so nothing a save would drop can be
 //! in a loaded document. (Comments in the file are not kept by a save.)
 
+use crate::app::atomic_write::{write_atomically, WriteFn};
 use anyhow::{Context, Result};
 use engine::scene::{parse_scene, SceneFile};
 use std::io::Write;
@@ -62,9 +63,6 @@ pub struct Document {
     /// Bumped by every change (edit, undo, redo): the world is rebuilt when it moves.
     pub revision: u64,
 }
-
-/// How the bytes of a save reach the temporary file (a test injects a failing writer).
-pub type WriteFn<'a> = &'a mut dyn FnMut(&mut dyn Write, &[u8]) -> std::io::Result<()>;
 
 impl Document {
     pub fn open(path: &Path) -> Result<Document> {
@@ -170,41 +168,6 @@ impl Document {
         self.saved = self.file.clone();
         Ok(())
     }
-}
-
-/// Replaces `path` with `bytes`: a temporary file beside it, written, flushed and synced;
-/// the previous file copied to `<path>.bak`; then the temporary file renamed over `path`
-/// (atomic on one file system). On any error the temporary file is removed and `path`
-/// is untouched.
-pub fn write_atomically(path: &Path, bytes: &[u8], write: WriteFn) -> Result<()> {
-    let name = path
-        .file_name()
-        .with_context(|| format!("{}: not a file path", path.display()))?
-        .to_string_lossy()
-        .into_owned();
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let tmp = dir.join(format!(".{name}.saving"));
-    let result = (|| -> Result<()> {
-        let mut file = std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        write(&mut file, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-        file.flush().with_context(|| format!("flushing {}", tmp.display()))?;
-        file.sync_all().with_context(|| format!("syncing {}", tmp.display()))?;
-        drop(file);
-        if path.exists() {
-            let backup = dir.join(format!("{name}.bak"));
-            std::fs::copy(path, &backup)
-                .with_context(|| format!("keeping the previous version as {}", backup.display()))?;
-        }
-        std::fs::rename(&tmp, path).with_context(|| format!("replacing {}", path.display()))?;
-        Ok(())
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 #[cfg(test)]

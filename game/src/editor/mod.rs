@@ -22,18 +22,17 @@ mod tests;
 mod ui;
 mod viewport;
 
-pub use document::write_atomically;
 pub use state::{DebugImage, Editor};
 pub use ui::editor_ui;
 pub use viewport::Viewport;
 
-use crate::controller::CameraController;
-use crate::egui_layer::EguiLayer;
-use crate::window::WindowGpu;
+use crate::app::egui_layer::EguiLayer;
+use crate::app::window::WindowGpu;
 use crate::{scene_path, EditArgs};
 use anyhow::{anyhow, Context, Result};
 use engine::components::Transform;
 use engine::render::{CameraView, FrameOutput, Renderer};
+use game::play::controller::CameraController;
 use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -92,7 +91,7 @@ pub fn run(args: EditArgs) -> Result<()> {
         last_frame: Instant::now(),
         error: None,
     };
-    crate::window::run_event_loop(&mut app)?;
+    crate::app::window::run_event_loop(&mut app)?;
     app.error.map_or(Ok(()), Err)
 }
 
@@ -156,7 +155,7 @@ impl App {
         let scene = &self.editor.scene;
         let mut renderer = Renderer::new(&win.gpu, VIEWPORT_FORMAT, &scene.settings)?;
         // Load the bakes from disk (or bake them) like `play`; from here on they match.
-        crate::session::sync_bakes(
+        crate::app::session::sync_bakes(
             &mut renderer,
             &win.gpu,
             scene,
@@ -452,7 +451,7 @@ fn update_debug_image(ew: &mut EditorWindow, editor: &Editor, viewport: &mut Vie
                     viewport.debug_texture = None;
                     return Ok(());
                 };
-                crate::headless::probe_cross(&ew.renderer, gpu, slot as u32, editor.scene.settings.exposure)?
+                crate::commands::headless::probe_cross(&ew.renderer, gpu, slot as u32, editor.scene.settings.exposure)?
             }
             DebugImage::ShadowMap => shadow_map_image(&ew.renderer, gpu)?,
             DebugImage::None => unreachable!("handled above"),

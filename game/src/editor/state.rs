@@ -416,15 +416,15 @@ impl Editor {
     pub fn fit_selected_probe(&mut self) {
         let Some(i) = self.selected_index() else { return };
         let name = self.doc.file.entities[i].name.clone();
-        let fitted = crate::probes::probe_named(&self.scene, &name).and_then(|probe| {
-            let fit = crate::probes::fit_of(&self.scene, &probe)?;
-            let transform = crate::probes::fitted_transform(&fit);
-            let (_, desc) = crate::probes::with_transform(&self.doc.file, &name, transform)?;
+        let fitted = crate::commands::probes::probe_named(&self.scene, &name).and_then(|probe| {
+            let fit = crate::commands::probes::fit_of(&self.scene, &probe)?;
+            let transform = crate::commands::probes::fitted_transform(&fit);
+            let (_, desc) = crate::commands::probes::with_transform(&self.doc.file, &name, transform)?;
             Ok((probe, desc))
         });
         match fitted {
             Ok((probe, desc)) => {
-                let before = crate::probes::error_of(&self.scene, &probe);
+                let before = crate::commands::probes::error_of(&self.scene, &probe);
                 self.doc.seal();
                 self.edit_entity(i, Field::Transform, desc);
                 self.doc.seal();
@@ -445,8 +445,8 @@ impl Editor {
                 return Some(*error);
             }
         }
-        let probe = crate::probes::probe_named(&self.scene, name).ok()?;
-        let error = crate::probes::error_of(&self.scene, &probe);
+        let probe = crate::commands::probes::probe_named(&self.scene, name).ok()?;
+        let error = crate::commands::probes::error_of(&self.scene, &probe);
         self.proxy_error = Some((self.scene_generation, name.to_string(), error));
         Some(error)
     }

@@ -5,6 +5,8 @@
 use super::bench_bake::{bench_judge, bench_rebake};
 use super::bench_compare::{bench_compare, bench_frame};
 use super::*;
+use engine::render::forward::ForwardPass;
+use engine::render::tonemap::TonemapPass;
 
 pub(super) fn median(values: &mut [f64]) -> Option<f64> {
     if values.is_empty() {
@@ -175,9 +177,19 @@ fn texture_reads_estimate(scene: &Scene, size: (u32, u32)) -> serde_json::Value 
     };
     let taps = (settings.shadows.pcf.max(1) as u64).pow(2);
     let shadow_maps = pixels * mapped_lights * taps * 4;
-    serde_json::json!({
-        "note": "estimate: every pixel shaded once; texel footprints x format bytes (see game/src/headless/bench.rs)",
-        "forward": { "probe_radiance": reflection, "probe_transmittance": transmittance, "shadow_maps": shadow_maps },
-        "tonemap": { "hdr_target": pixels * 8 },
-    })
+    let mut estimate = serde_json::Map::new();
+    estimate.insert(
+        "note".into(),
+        "estimate: every pixel shaded once; texel footprints x format bytes (see game/src/commands/headless/bench.rs)"
+            .into(),
+    );
+    estimate.insert(
+        ForwardPass::NAME.into(),
+        serde_json::json!({ "probe_radiance": reflection, "probe_transmittance": transmittance, "shadow_maps": shadow_maps }),
+    );
+    estimate.insert(
+        TonemapPass::NAME.into(),
+        serde_json::json!({ "hdr_target": pixels * 8 }),
+    );
+    estimate.into()
 }

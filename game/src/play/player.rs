@@ -4,8 +4,8 @@
 //! its reach. Input: the world, a scripted camera path or the controller's input, the
 //! frame's time step; output: the camera's transform for the frame.
 
-use crate::collision::{Colliders, MovingColliders};
-use crate::controller::CameraController;
+use crate::play::collision::{Colliders, MovingColliders};
+use crate::play::controller::CameraController;
 use engine::assets::Assets;
 use engine::camera_path::{CameraPath, PathEvent};
 use engine::components::{GlobalTransform, Name, Switchable, Transform};

@@ -7,7 +7,7 @@
 //! Input is collected from window events and applied once per frame with the frame's
 //! time step, so motion does not depend on the frame rate.
 
-use crate::collision::{move_body, Body};
+use crate::play::collision::{move_body, Body};
 use engine::assets::Aabb;
 use engine::components::Transform;
 use engine::glam::{Quat, Vec2, Vec3};
@@ -354,7 +354,7 @@ mod tests {
     /// any of 24 headings for 12 s never leaves the hall or the alcove.
     #[test]
     fn collision_keeps_the_player_inside_the_level() {
-        use crate::collision::Colliders;
+        use crate::play::collision::Colliders;
         let scene = engine::scene::Scene::load(&engine::scene::default_scene_path().unwrap()).unwrap();
         let colliders = Colliders::of_static(&scene.world, &scene.assets);
         let camera = scene.camera(Some("main")).unwrap();

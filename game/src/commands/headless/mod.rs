@@ -12,7 +12,7 @@ mod bench_world;
 pub use bench::bench;
 use bench::median;
 
-use crate::session::{camera_view, load_scene, scene_renderer, sync_bakes};
+use crate::app::session::{camera_view, load_scene, scene_renderer, sync_bakes};
 use crate::{scene_path, BakeArgs, BenchArgs, CompareArgs, RenderArgs};
 use anyhow::{anyhow, Context, Result};
 use engine::gpu::Gpu;
@@ -43,7 +43,7 @@ pub fn render(args: RenderArgs) -> Result<()> {
         None => Scene::load(&scene_path(&args.scene)?)?,
     };
     scene.settings.apply_overrides(&args.settings.overrides)?;
-    let switches = crate::session::switches_named(&scene, &args.switches)?;
+    let switches = crate::app::session::switches_named(&scene, &args.switches)?;
     if let Some(probe) = &args.debug_probe {
         return debug_probe(&mut scene, probe, &args.out, &switches);
     }
@@ -51,7 +51,8 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let view = camera_view(&scene, args.camera.as_deref(), size.0 as f32 / size.1 as f32)?;
     let gpu = Gpu::headless()?;
     let image = if !switches.is_empty() {
-        let mut renderer = crate::session::switched_renderer(&gpu, &mut scene, &switches, OffscreenTarget::FORMAT)?;
+        let mut renderer =
+            crate::app::session::switched_renderer(&gpu, &mut scene, &switches, OffscreenTarget::FORMAT)?;
         renderer.render_image(&gpu, &scene.world, &scene.assets, &scene.settings, &view, size)?
     } else {
         render_image(&gpu, &scene, &scene.settings, &view, size)?
@@ -122,7 +123,7 @@ fn display_rgb(texel: [f32; 4], exposure: f32) -> [u8; 3] {
 fn debug_probe(scene: &mut Scene, name: &str, out: &Path, switches: &[(engine::hecs::Entity, usize)]) -> Result<()> {
     let gpu = Gpu::headless()?;
     let mut renderer = if !switches.is_empty() {
-        crate::session::switched_renderer(&gpu, scene, switches, OffscreenTarget::FORMAT)?
+        crate::app::session::switched_renderer(&gpu, scene, switches, OffscreenTarget::FORMAT)?
     } else {
         scene_renderer(&gpu, scene, OffscreenTarget::FORMAT)?
     };

@@ -20,7 +20,7 @@ pub fn load_scene(scene: &Path, overrides: &[String]) -> Result<Scene> {
     Ok(scene)
 }
 
-pub use game::play_session::find_camera;
+pub use game::play::session::find_camera;
 
 /// The view from `camera` (or the first camera) at `aspect`.
 pub fn camera_view(scene: &Scene, camera: Option<&str>, aspect: f32) -> Result<CameraView> {

@@ -1,13 +1,17 @@
-//! The engine's layers, checked: which top-level module names which (`crate::x` in code,
-//! comments left out), and that no chain of them comes back to where it started. A cycle
-//! means two layers that cannot be understood, tested or changed apart. Input: the
-//! engine's own source files; output: a failing test naming the cycle.
+//! A crate's layers, read from its sources: which top-level module names which
+//! (`crate::x` in code, comments left out), and whether a chain of them comes back to
+//! where it started. A cycle means two layers that cannot be understood, tested or
+//! changed apart. Input: a crate's `src` folder; output: the graph and any cycle in it
+//! (`tests/tests/layers.rs` checks the engine's and the game's).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 /// Top-level module → the top-level modules its code names.
-type Graph = BTreeMap<String, BTreeSet<String>>;
+/// The crate roots: they declare every module, so they are not a layer.
+const ROOTS: [&str; 2] = ["lib", "main"];
+
+pub type Graph = BTreeMap<String, BTreeSet<String>>;
 
 fn source_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -20,9 +24,9 @@ fn source_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     }
 }
 
-/// The graph of `src`'s top-level modules (`lib.rs`, which only declares and re-exports,
-/// is left out).
-fn module_graph(src: &Path) -> Graph {
+/// The graph of `src`'s top-level modules (the crate roots `lib.rs` and `main.rs`, which
+/// declare the modules and dispatch to them, are left out).
+pub fn module_graph(src: &Path) -> Graph {
     let mut files = Vec::new();
     source_files(src, &mut files);
     let module_of = |path: &Path| -> String {
@@ -36,11 +40,15 @@ fn module_graph(src: &Path) -> Graph {
             .into_owned();
         first.trim_end_matches(".rs").to_string()
     };
-    let modules: BTreeSet<String> = files.iter().map(|f| module_of(f)).filter(|m| m != "lib").collect();
+    let modules: BTreeSet<String> = files
+        .iter()
+        .map(|f| module_of(f))
+        .filter(|m| !ROOTS.contains(&m.as_str()))
+        .collect();
     let mut graph = Graph::new();
     for file in &files {
         let from = module_of(file);
-        if from == "lib" {
+        if ROOTS.contains(&from.as_str()) {
             continue;
         }
         let text = std::fs::read_to_string(file).unwrap();
@@ -70,7 +78,7 @@ fn module_graph(src: &Path) -> Graph {
 }
 
 /// A cycle of the graph, if it has one (depth-first search for a back edge).
-fn find_cycle(graph: &Graph) -> Option<Vec<String>> {
+pub fn find_cycle(graph: &Graph) -> Option<Vec<String>> {
     fn visit(node: &str, graph: &Graph, path: &mut Vec<String>, done: &mut BTreeSet<String>) -> Option<Vec<String>> {
         if let Some(at) = path.iter().position(|n| n == node) {
             let mut cycle = path[at..].to_vec();
@@ -94,45 +102,4 @@ fn find_cycle(graph: &Graph) -> Option<Vec<String>> {
     graph
         .keys()
         .find_map(|start| visit(start, graph, &mut Vec::new(), &mut done))
-}
-
-#[test]
-fn the_engines_modules_form_no_cycle() {
-    let graph = module_graph(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"));
-    assert!(graph.len() > 15, "read too few modules: {graph:?}");
-    // The layers the code should keep: the bottom ones name no module above them.
-    for (module, below) in [
-        ("bounds", vec![]),
-        ("limits", vec![]),
-        ("hierarchy", vec!["components"]),
-    ] {
-        let named: Vec<&String> = graph[module].iter().collect();
-        assert!(
-            named.iter().all(|n| below.contains(&n.as_str())),
-            "{module} names {named:?}"
-        );
-    }
-    if let Some(cycle) = find_cycle(&graph) {
-        panic!("the engine's modules form a cycle: {}", cycle.join(" -> "));
-    }
-}
-
-/// The check finds a cycle where there is one, and none where there is none.
-#[test]
-fn a_cycle_is_found_and_named() {
-    let graph = |edges: &[(&str, &str)]| {
-        let mut g = Graph::new();
-        for (a, b) in edges {
-            g.entry(a.to_string()).or_default().insert(b.to_string());
-            g.entry(b.to_string()).or_default();
-        }
-        g
-    };
-    let acyclic = graph(&[("scene", "systems"), ("systems", "hierarchy"), ("scene", "hierarchy")]);
-    assert_eq!(find_cycle(&acyclic), None);
-    let cyclic = graph(&[("scene", "systems"), ("systems", "hierarchy"), ("hierarchy", "scene")]);
-    assert_eq!(
-        find_cycle(&cyclic).map(|c| c.join(" -> ")),
-        Some("hierarchy -> scene -> systems -> hierarchy".to_string())
-    );
 }

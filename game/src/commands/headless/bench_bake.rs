@@ -14,8 +14,8 @@ pub(super) fn bench_toggle(scene: &Scene, arg: Option<&str>) -> Result<Option<(e
     let (name, state) = arg
         .split_once('=')
         .ok_or_else(|| anyhow!("--switch `{arg}`: expected NAME=STATE"))?;
-    let (entity, switchable) = crate::session::switchable_named(scene, name)?;
-    let to = crate::session::state_named(scene, name, &switchable, state)?;
+    let (entity, switchable) = crate::app::session::switchable_named(scene, name)?;
+    let to = crate::app::session::state_named(scene, name, &switchable, state)?;
     Ok(Some((entity, to, switchable.current)))
 }
 

@@ -11,10 +11,9 @@
 //! events → the engine tick → gameplay), then [`PlaySession::rebake`] within the bake
 //! budget, then the shell renders [`PlaySession::view`].
 
-use crate::controller::{Mode, EYE_HEIGHT};
-use crate::gameplay::CrystalHunt;
-use crate::hud::GameStatus;
-use crate::player::Player;
+use crate::play::controller::{Mode, EYE_HEIGHT};
+use crate::play::gameplay::CrystalHunt;
+use crate::play::player::Player;
 use anyhow::{anyhow, Result};
 use engine::camera_path::{CameraPath, PathEvent};
 use engine::components::{DayCycle, Transform};
@@ -23,7 +22,27 @@ use engine::hecs::Entity;
 use engine::rebake::Rebaker;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
+use engine::settings::RenderSettings;
 use winit::keyboard::KeyCode;
+
+/// The session's state as the HUD shows it (`hud.rs`), besides the timings: the game's
+/// state and the render settings.
+pub struct GameStatus<'a> {
+    pub settings: &'a RenderSettings,
+    pub hunt: &'a CrystalHunt,
+    /// The sun's clock, if the scene has one.
+    pub day: Option<DayCycle>,
+    pub mode: Mode,
+    /// Following a scripted camera path (no player input).
+    pub scripted: bool,
+    /// The cursor is grabbed for mouse look.
+    pub grabbed: bool,
+    /// What a key does here (a switchable within reach: "E: switch shutter_w to open").
+    pub hint: Option<String>,
+    /// Background re-bakes finished, and the longest frame while one ran.
+    pub rebakes_done: u32,
+    pub rebake_frame_ms_max: f64,
+}
 
 /// The clock of scripted runs (`--path`, `path=`): every frame advances the world by this
 /// much, so runs are reproducible.
@@ -126,7 +145,7 @@ impl PlaySession {
             (bounds.center() - start.translation).length()
         };
         let mut player = Player::new(&scene.world, &scene.assets, start, orbit);
-        let has_ground = crate::collision::ground_height(
+        let has_ground = crate::play::collision::ground_height(
             player.colliders.boxes.iter(),
             &player.controller.body,
             player.controller.feet(),

@@ -2,7 +2,7 @@
 //! pass per frame, and painting the result over the frame (`egui_paint.rs`). Also lends
 //! egui GPU textures (the editor's viewport).
 
-use crate::egui_paint::EguiPainter;
+use game::egui_paint::EguiPainter;
 use winit::window::Window;
 
 pub struct EguiLayer {

@@ -207,7 +207,7 @@ pub fn write_transform(
     transform: &TransformDesc,
 ) -> Result<()> {
     let value = transform_ron(transform);
-    let edited = crate::scene_text::set_entity_field(text, name, "transform", &value)
+    let edited = crate::commands::scene_text::set_entity_field(text, name, "transform", &value)
         .with_context(|| format!("{}: editing `{name}`'s transform in place", path.display()))?;
     let parsed = engine::scene::parse_scene(path, &edited)?;
     if &parsed != expected {
@@ -216,7 +216,7 @@ pub fn write_transform(
             path.display()
         );
     }
-    crate::editor::write_atomically(path, edited.as_bytes(), &mut |w, b| w.write_all(b))
+    crate::app::atomic_write::write_atomically(path, edited.as_bytes(), &mut |w, b| w.write_all(b))
 }
 
 /// A transform as scene RON, without the fields at their defaults.

@@ -4,20 +4,20 @@
 //! exits after N frames and `--screenshot PATH` saves the last one, and then a `hud:`
 //! line reports what the HUD measured (for tests under xvfb-run).
 //!
-//! The frame itself is the play session's (`play_session.rs`, shared with the web
+//! The frame itself is the play session's (`game::play::session`, shared with the web
 //! build); this file is the window around it: winit's events, rendering into the
 //! surface, the HUD's paint, the screenshot and the report.
 
-use crate::controller::Mode;
-use crate::egui_layer::EguiLayer;
-use crate::hud::Hud;
-use crate::play_session::{PlaySession, ShellAction};
-use crate::session::load_scene;
-use crate::window::WindowGpu;
+use crate::app::egui_layer::EguiLayer;
+use crate::app::session::load_scene;
+use crate::app::window::WindowGpu;
 use crate::{scene_path, PlayArgs};
 use anyhow::{Context, Result};
 use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
+use game::hud::Hud;
+use game::play::controller::Mode;
+use game::play::session::{PlaySession, ShellAction};
 use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::{DeviceEvent, ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -37,7 +37,7 @@ pub fn run(args: PlayArgs) -> Result<()> {
         last_frame: Instant::now(),
         error: None,
     };
-    crate::window::run_event_loop(&mut app)?;
+    crate::app::window::run_event_loop(&mut app)?;
     app.error.map_or(Ok(()), Err)
 }
 
@@ -71,7 +71,7 @@ impl App {
         let scene = &self.session.scene;
         let title = format!("game — {}", scene.path.display());
         let win = WindowGpu::create(event_loop, &title, self.args.size)?;
-        let renderer = crate::session::scene_renderer(&win.gpu, scene, win.config.format)?;
+        let renderer = crate::app::session::scene_renderer(&win.gpu, scene, win.config.format)?;
         let profiling = scene.settings.profiling;
         // The bakes are current now: re-bake what later switches change.
         self.session.start_rebaker(&renderer);
