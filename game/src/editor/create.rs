@@ -1,7 +1,8 @@
 //! What the Add menu makes: each kind of object with sensible defaults, placed where the
 //! designer looks. Input: the built scene and the viewport's camera (or, with no
 //! viewport, the scene's first camera); output: the new entity's description, which
-//! `Editor::add` puts in the document as one undo step.
+//! `Editor::add` puts in the document as one undo step. The other edits that add or
+//! remove entities are here too: delete, duplicate, a switch state, a glTF file.
 //!
 //! Placement: the ray through the viewport's centre is cast against the static opaque
 //! surfaces (through glass and moving objects); a new object sits on the surface it reaches within [`REACH`] (a cube or
@@ -9,11 +10,15 @@
 //! the eye when it reaches none. A probe is baked from a point in the room's air before
 //! that surface and its box is fitted to the room around it (`engine::probe_fit`).
 
+use super::document::{EditGroup, Field};
+use super::state::Editor;
+use anyhow::{Context, Result};
 use engine::components::LightKind;
 use engine::glam::{EulerRot, Quat, Vec3};
 use engine::render::CameraView;
 use engine::scene::{CameraDesc, EntityDesc, LightDesc, MaterialDesc, MeshSource, ProbeDesc, Scene, TransformDesc};
 use engine::static_geometry::StaticGeometry;
+use std::path::Path;
 
 /// How far the placement ray looks for a surface (metres).
 pub const REACH: f32 = 20.0;
@@ -270,4 +275,153 @@ fn light(kind: LightKind, intensity: f32, lc_shadows: bool) -> LightDesc {
         softness: 1.0,
         lc_shadows,
     }
+}
+
+/// The document edits that add and remove entities: delete, duplicate, an object of the
+/// Add menu, a switch state, a glTF file; each one undo step, named uniquely.
+impl Editor {
+    pub fn delete_selected(&mut self) {
+        if let Some(i) = self.selected_index() {
+            let name = self.doc.file.entities[i].name.clone();
+            self.doc.seal();
+            self.doc.edit(EditGroup::Delete, |f| {
+                f.entities.remove(i);
+            });
+            self.doc.seal();
+            self.selected = None;
+            self.status = format!("deleted {name}");
+        }
+    }
+
+    pub fn duplicate_selected(&mut self) {
+        if let Some(i) = self.selected_index() {
+            let mut copy = self.doc.file.entities[i].clone();
+            copy.name = self.unique_name(&copy.name);
+            copy.transform.translation[0] += 1.0;
+            let name = copy.name.clone();
+            self.doc.seal();
+            self.doc.edit(EditGroup::Duplicate, |f| f.entities.insert(i + 1, copy));
+            self.doc.seal();
+            self.status = format!("duplicated as {name}");
+            self.selected = Some(name);
+        }
+    }
+
+    /// Adds a new `kind` object where `gaze` looks (`create.rs`), selected, as one undo
+    /// step.
+    pub fn add(&mut self, kind: super::create::NewObject, gaze: &super::create::Gaze) {
+        let name = self.unique_name(kind.base_name());
+        let desc = super::create::describe(kind, &name, &self.scene, gaze);
+        self.doc.seal();
+        self.doc.edit(EditGroup::Add, |f| f.entities.push(desc));
+        self.doc.seal();
+        self.status = format!("added {name}");
+        self.selected = Some(name);
+    }
+
+    /// Gives the selected static entity one more switch state (its first switch gets a
+    /// state for its transform as it is, and one to edit), as one undo step.
+    pub fn add_switch_state(&mut self) {
+        let Some(i) = self.selected_index() else { return };
+        let desc = &self.doc.file.entities[i];
+        if desc.mobility != engine::components::Mobility::Static {
+            self.status = format!(
+                "{} is dynamic: only static entities switch (their probes re-bake)",
+                desc.name
+            );
+            return;
+        }
+        let transform = Some(desc.transform);
+        let mut switch = desc.switch.clone().unwrap_or_else(|| engine::scene::SwitchDesc {
+            states: vec![engine::scene::SwitchStateDesc {
+                name: "state_1".into(),
+                transform,
+                hidden: false,
+            }],
+            initial: "state_1".into(),
+        });
+        let name = (1..)
+            .map(|k| format!("state_{k}"))
+            .find(|n| switch.states.iter().all(|s| &s.name != n))
+            .expect("unbounded");
+        switch.states.push(engine::scene::SwitchStateDesc {
+            name: name.clone(),
+            transform,
+            hidden: false,
+        });
+        let entity = desc.name.clone();
+        self.doc.seal();
+        self.doc.edit(EditGroup::entity(&entity, Field::Switch), |f| {
+            f.entities[i].switch = Some(switch)
+        });
+        self.doc.seal();
+        self.status = format!("{entity}: added switch state {name}");
+    }
+
+    /// Adds an entity that instances the glTF file at `file`, placed at `position`. A
+    /// relative path is relative to the working folder or, when no such file is there,
+    /// to the folder of the last glTF added (which it then remembers).
+    pub fn add_gltf(&mut self, file: &Path, position: [f32; 3]) -> Result<()> {
+        let file = match &self.gltf_folder {
+            Some(folder) if file.is_relative() && !file.exists() && folder.join(file).exists() => folder.join(file),
+            _ => file.to_path_buf(),
+        };
+        let file = file.as_path();
+        let absolute = std::fs::canonicalize(file).with_context(|| format!("{}", file.display()))?;
+        // Check it loads before it enters the document.
+        let mut assets = engine::assets::Assets::default();
+        engine::assets::gltf_import::load_gltf(&absolute, &mut assets)?;
+        let scene_dir = std::fs::canonicalize(
+            self.doc
+                .path
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(Path::new(".")),
+        )?;
+        let reference = relative_path(&scene_dir, &absolute);
+        let stem = file
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or("model".into());
+        let name = self.unique_name(&stem);
+        let desc = EntityDesc {
+            name: name.clone(),
+            transform: engine::scene::TransformDesc {
+                translation: position,
+                ..Default::default()
+            },
+            mesh: Some(engine::scene::MeshSource::Gltf(reference)),
+            ..EntityDesc::new(&name)
+        };
+        self.doc.seal();
+        self.doc.edit(EditGroup::Add, |f| f.entities.push(desc));
+        self.doc.seal();
+        self.status = format!("added {name} from {}", file.display());
+        self.gltf_folder = absolute.parent().map(Path::to_path_buf);
+        self.selected = Some(name);
+        Ok(())
+    }
+
+    fn unique_name(&self, base: &str) -> String {
+        let stem = base.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_');
+        let stem = if stem.is_empty() { base } else { stem };
+        (1..)
+            .map(|i| format!("{stem}_{i}"))
+            .find(|n| self.index_of(n).is_none())
+            .expect("unbounded")
+    }
+}
+
+/// `target` relative to `base`, with `/` separators (as scene files store paths).
+fn relative_path(base: &Path, target: &Path) -> String {
+    let base: Vec<_> = base.components().collect();
+    let target: Vec<_> = target.components().collect();
+    let common = base.iter().zip(&target).take_while(|(a, b)| a == b).count();
+    let mut parts: Vec<String> = std::iter::repeat_n("..".to_string(), base.len() - common).collect();
+    parts.extend(
+        target[common..]
+            .iter()
+            .map(|c| c.as_os_str().to_string_lossy().into_owned()),
+    );
+    parts.join("/")
 }

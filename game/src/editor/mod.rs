@@ -15,7 +15,9 @@ mod create;
 mod document;
 mod fields;
 mod handles;
+mod inspector;
 mod paths;
+mod side_panels;
 mod state;
 #[cfg(test)]
 mod tests;
