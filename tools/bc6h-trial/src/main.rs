@@ -1,0 +1,193 @@
+//! BC6H for probe radiance, tried: each encoder compresses every face and mip of a bake's
+//! radiance cubes (`Rgba16Float` KTX2, `game bake --set bake.format=float16`), the
+//! blocks are decoded back with bcdec, and the result is compared with the float16
+//! source: relative error per channel (floored at 0.02 so near-black texels do not
+//! dominate), its mean, 99th percentile and maximum, over all mips and over mip 0 alone
+//! (what a mirror shows), with the time each encoder took. Rg11b10Ufloat's rounding (the
+//! engine's packed radiance) is measured the same way for comparison. Also prints whether
+//! this machine's adapter can sample BC formats at all.
+//!
+//! Usage: `cargo run --release -- BAKE_DIR SIZE MIPS` (SIZE and MIPS of the scene's
+//! probes, e.g. `128 6` for Frost Hall).
+
+use ctt_intel_texture_compressor::{bc6h, RgbaF16Surface};
+use engine::cube_file::{decode_ktx2, TexelFormat};
+use half::f16;
+use std::time::Instant;
+
+/// One face of one mip: its size and linear RGB texels.
+struct Face {
+    size: u32,
+    mip: usize,
+    texels: Vec<[f32; 3]>,
+}
+
+/// Relative errors of one encoding, all mips and mip 0 apart.
+#[derive(Default)]
+struct Errors {
+    all: Vec<f32>,
+    mip0: Vec<f32>,
+}
+
+impl Errors {
+    fn add(&mut self, mip: usize, source: &[f32; 3], decoded: &[f32; 3]) {
+        for c in 0..3 {
+            let e = (source[c] - decoded[c]).abs() / source[c].abs().max(0.02);
+            self.all.push(e);
+            if mip == 0 {
+                self.mip0.push(e);
+            }
+        }
+    }
+
+    fn print(mut self, name: &str, encode_ms: f64, probes: usize) {
+        let line = |v: &mut Vec<f32>| {
+            v.sort_by(|a, b| a.total_cmp(b));
+            let n = v.len();
+            let mean = v.iter().sum::<f32>() / n as f32;
+            format!("{mean:.4} / {:.4} / {:.4}", v[n * 99 / 100], v[n - 1])
+        };
+        println!(
+            "| {name} | {} | {} | {:.1} |",
+            line(&mut self.all),
+            line(&mut self.mip0),
+            encode_ms / probes as f64
+        );
+    }
+}
+
+/// Rounds to a small float of `mantissa_bits` (5-bit exponent, no sign), as the GPU
+/// stores Rg11b10Ufloat (6, 6 and 5 mantissa bits).
+fn small_float(v: f32, mantissa_bits: u32) -> f32 {
+    if v <= 0.0 {
+        return 0.0;
+    }
+    let drop = 23 - mantissa_bits;
+    let bits = (v.to_bits() + (1 << (drop - 1))) & !((1 << drop) - 1);
+    f32::from_bits(bits).min(65024.0)
+}
+
+/// `face` padded to whole 4x4 blocks (edge texels repeated).
+fn padded(face: &Face) -> (u32, Vec<[f32; 3]>) {
+    let s = face.size;
+    let p = s.max(4).div_ceil(4) * 4;
+    let texels = (0..p * p)
+        .map(|i| face.texels[((i / p).min(s - 1) * s + (i % p).min(s - 1)) as usize])
+        .collect();
+    (p, texels)
+}
+
+/// BC6H blocks of a `p`-square image decoded to linear RGB.
+fn decode_bc6h(p: u32, blocks: &[u8]) -> Vec<[f32; 3]> {
+    let mut out = vec![[0.0; 3]; (p * p) as usize];
+    for (b, block) in blocks.chunks(16).enumerate() {
+        let (bx, by) = (b as u32 % (p / 4), b as u32 / (p / 4));
+        let mut rgb = [0f32; 48];
+        bcdec_rs::bc6h_float(block, &mut rgb, 12, false);
+        for i in 0..16u32 {
+            let at = ((by * 4 + i / 4) * p + bx * 4 + i % 4) as usize;
+            out[at] = [rgb[i as usize * 3], rgb[i as usize * 3 + 1], rgb[i as usize * 3 + 2]];
+        }
+    }
+    out
+}
+
+/// Encodes every face with `encode` (a padded square and its texels → blocks), and
+/// measures what comes back.
+fn trial(faces: &[Face], probes: usize, name: &str, encode: impl Fn(u32, &[[f32; 3]]) -> Vec<u8>) {
+    let mut errors = Errors::default();
+    let mut ms = 0.0;
+    for face in faces {
+        let (p, texels) = padded(face);
+        let start = Instant::now();
+        let blocks = encode(p, &texels);
+        ms += start.elapsed().as_secs_f64() * 1e3;
+        let decoded = decode_bc6h(p, &blocks);
+        for y in 0..face.size {
+            for x in 0..face.size {
+                let source = &face.texels[(y * face.size + x) as usize];
+                errors.add(face.mip, source, &decoded[(y * p + x) as usize]);
+            }
+        }
+    }
+    errors.print(name, ms, probes);
+}
+
+fn ispc(settings: bc6h::EncodeSettings) -> impl Fn(u32, &[[f32; 3]]) -> Vec<u8> {
+    move |p, texels| {
+        let bytes: Vec<u8> = texels
+            .iter()
+            .flat_map(|t| [t[0], t[1], t[2], 1.0])
+            .flat_map(|v| f16::from_f32(v).to_bits().to_le_bytes())
+            .collect();
+        let surface = RgbaF16Surface {
+            data: &bytes,
+            width: p,
+            height: p,
+            stride: p * 8,
+        };
+        bc6h::compress_blocks(&settings, &surface)
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let [_, dir, size, mips] = &args[..] else {
+        eprintln!("usage: bc6h-trial BAKE_DIR SIZE MIPS");
+        std::process::exit(2);
+    };
+    let (size, mips): (u32, u32) = (size.parse().expect("SIZE"), mips.parse().expect("MIPS"));
+    let mut faces = Vec::new();
+    let mut probes = 0;
+    let mut names: Vec<_> = std::fs::read_dir(dir)
+        .expect("BAKE_DIR")
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_string_lossy();
+            n.ends_with(".ktx2") && !n.contains(".seen.") && !n.contains(".transmittance.")
+        })
+        .collect();
+    names.sort();
+    for path in names {
+        let bytes = std::fs::read(&path).unwrap();
+        let (cube, _) = decode_ktx2(&path, &bytes, size, mips, TexelFormat::Rgba16Float).unwrap();
+        for (mip, level) in cube.levels.iter().enumerate() {
+            let s = cube.level_size(mip);
+            for face in level.chunks((s * s * 8) as usize) {
+                let texels = face
+                    .chunks(8)
+                    .map(|t| {
+                        let [r, g, b, _] = TexelFormat::Rgba16Float.decode(t);
+                        [r, g, b]
+                    })
+                    .collect();
+                faces.push(Face { size: s, mip, texels });
+            }
+        }
+        probes += 1;
+    }
+    let texels: usize = faces.iter().map(|f| f.texels.len()).sum();
+    println!("{probes} probes, {} faces, {texels} texels", faces.len());
+
+    let gpu = engine::gpu::Gpu::headless().expect("a GPU adapter");
+    let bc = gpu.adapter.features().contains(wgpu::Features::TEXTURE_COMPRESSION_BC);
+    println!("adapter {} ({:?}): TEXTURE_COMPRESSION_BC {bc}", gpu.info.name, gpu.info.backend);
+
+    println!("| encoding | all mips: mean / p99 / max relative error | mip 0: mean / p99 / max | encode ms a probe (1 thread) |");
+    println!("| --- | --- | --- | --- |");
+    let mut errors = Errors::default();
+    for face in &faces {
+        for t in &face.texels {
+            let packed = [small_float(t[0], 6), small_float(t[1], 6), small_float(t[2], 5)];
+            errors.add(face.mip, t, &packed);
+        }
+    }
+    errors.print("Rg11b10Ufloat (the engine's packed radiance)", 0.0, probes);
+    trial(&faces, probes, "BC6H, ISPC very fast", ispc(bc6h::very_fast_settings()));
+    trial(&faces, probes, "BC6H, ISPC basic", ispc(bc6h::basic_settings()));
+    trial(&faces, probes, "BC6H, ISPC slow", ispc(bc6h::slow_settings()));
+    trial(&faces, probes, "BC6H, rusty_dds", |p, texels| {
+        let rgba: Vec<f32> = texels.iter().flat_map(|t| [t[0], t[1], t[2], 1.0]).collect();
+        rusty_dds::Dds::encode_bc6h_uf16(&rgba, p, p).unwrap().data
+    });
+}
