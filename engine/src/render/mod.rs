@@ -321,14 +321,9 @@ impl Renderer {
         // 2. Shadow maps of the casters the shadow mode asks for: interior objects (LC
         //    shadows take the room's shell), or everything in `shadowmap` mode.
         //    Each map draws the casters whose shadow can be seen.
-        let (shadow_maps, shadow_bytes) = cpu.time(ShadowMapPass::NAME, || match inputs.shadow_views.is_empty() {
-            true => (None, 0),
-            false => {
-                let (maps, bytes) =
-                    self.shadow_maps
-                        .record(&ctx, &mut encoder, &inputs.shadow_views, &inputs.shadow_draws);
-                (Some(maps), bytes)
-            }
+        let (shadow_maps, shadow_bytes) = cpu.time(ShadowMapPass::NAME, || {
+            self.shadow_maps
+                .record(&ctx, &mut encoder, &inputs.shadow_views, &inputs.shadow_draws)
         });
         cpu.shadow_bytes = shadow_bytes;
 

@@ -260,14 +260,18 @@ impl ShadowMapPass {
 
     /// Records the depth of each planned light's casters (`casters[i]` for `views[i]`).
     /// Reallocates the array when `shadows.map_size` changed. Returns the maps for the
-    /// passes that sample them, and the bytes of depth written.
+    /// passes that sample them (none, and nothing recorded, when no light has a map this
+    /// frame), and the bytes of depth written.
     pub fn record(
         &mut self,
         ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
         views: &[ShadowView],
         casters: &[ViewDraws],
-    ) -> (ShadowMaps, u64) {
+    ) -> (Option<ShadowMaps>, u64) {
+        if views.is_empty() {
+            return (None, 0);
+        }
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
         let size = settings.shadows.map_size;
         if size != self.size {
@@ -322,7 +326,7 @@ impl ShadowMapPass {
         };
         let bytes_written =
             views.len() as u64 * size as u64 * size as u64 * SHADOW_FORMAT.block_copy_size(None).unwrap_or(4) as u64;
-        (maps, bytes_written)
+        (Some(maps), bytes_written)
     }
 }
 
