@@ -97,6 +97,47 @@ fn compressed_bakes_are_smaller_and_read_like_uncompressed_ones() {
     }
 }
 
+/// Two processes baking the same stale scene at once (parallel test runs, an editor and
+/// a `game bake`) write the same bake files. Each write must still land whole: the file
+/// left behind is one writer's cube, never a mix, and no writer fails because the other
+/// took its temporary file away.
+#[test]
+fn concurrent_writers_of_one_bake_file_each_land_whole() {
+    let dir = scene_tests::out_dir().join("concurrent-bake-writes");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("probe.ktx2");
+    let size = 32;
+    let cubes: Vec<CubeData> = (0..4u8)
+        .map(|w| {
+            let mut cube = test_cube(size, 3, TexelFormat::Rgba16Float);
+            for level in &mut cube.levels {
+                level.iter_mut().for_each(|b| *b = b.wrapping_add(w));
+            }
+            cube
+        })
+        .collect();
+    std::thread::scope(|scope| {
+        for (w, cube) in cubes.iter().enumerate() {
+            let path = &path;
+            scope.spawn(move || {
+                for round in 0..25 {
+                    engine::cube_file::write_ktx2(path, cube, w as u64)
+                        .unwrap_or_else(|e| panic!("writer {w}, round {round}: {e}"));
+                }
+            });
+        }
+    });
+    let bytes = std::fs::read(&path).unwrap();
+    let (read, hash) = decode_ktx2(&path, &bytes, size, 3, TexelFormat::Rgba16Float).unwrap();
+    assert_eq!(read, cubes[hash as usize], "the file is not writer {hash}'s cube");
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["probe.ktx2"], "temporary files left behind");
+}
+
 #[test]
 fn damaged_or_mismatched_files_are_rejected() {
     for compression in [Supercompression::None, Supercompression::Zstd] {

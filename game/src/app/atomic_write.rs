@@ -24,7 +24,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8], write: WriteFn) -> Result<()>
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let tmp = dir.join(format!(".{name}.saving"));
+    // This process's own temporary file: two writers of one file (the editor beside
+    // `game probes --write`) must not take each other's away.
+    let tmp = dir.join(format!(".{name}.{}.saving", std::process::id()));
     let result = (|| -> Result<()> {
         let mut file = std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         write(&mut file, bytes).with_context(|| format!("writing {}", tmp.display()))?;
