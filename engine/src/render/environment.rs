@@ -129,8 +129,8 @@ impl Environment {
         }
     }
 
-    /// A group over `inputs`, stand-ins where they have none; uncached (bakes, whose
-    /// probe uniforms change each step).
+    /// A group over `inputs`, stand-ins where they have none, built anew: for bakes,
+    /// which bind the atlas with the probe being baked (once a bake step, not a frame).
     pub fn make(&self, device: &wgpu::Device, inputs: &EnvironmentInputs, label: &str) -> wgpu::BindGroup {
         build(device, &self.layout, &self.stand_ins, inputs, label)
     }
