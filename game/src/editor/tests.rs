@@ -260,7 +260,7 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
         ed.edit_entity(i, Field::Transform, desc);
         ed.doc.seal();
         ed.sync();
-        super::follow_rebuild(renderer, &gpu, ed);
+        super::bakes::follow_rebuild(renderer, &gpu, ed);
     };
     let bakes = renderer.bakes_done;
 
@@ -278,7 +278,7 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
     let mut frame_ms = Vec::new();
     while ed.bake_job.is_some() {
         let start = std::time::Instant::now();
-        super::run_bake_steps(&mut ed, &mut renderer, &gpu).unwrap();
+        super::bakes::run_bake_steps(&mut ed, &mut renderer, &gpu).unwrap();
         frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
         frames += 1;
         assert!(frames < 200, "the bake never ends");
@@ -291,7 +291,7 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
     );
     let steps = engine::render::probe_bake::BAKE_STEPS as usize;
     assert!(
-        frames >= stale * steps / super::BAKE_STEPS_PER_FRAME as usize,
+        frames >= stale * steps / super::bakes::BAKE_STEPS_PER_FRAME as usize,
         "spread over {frames} frames"
     );
     assert!(ed.stale.is_empty(), "{:?}", ed.stale);
@@ -845,11 +845,11 @@ fn previewing_a_switch_state_rebakes_its_probes_and_back() {
     let alcove = probe_entity(&ed, "alcove_probe");
     let bake = |r: &engine::render::Renderer| radiance(&gpu, r, alcove);
     let shut = bake(&renderer);
-    let mut previews = super::PreviewBakes::default();
-    let settle = |ed: &Editor, renderer: &mut engine::render::Renderer, previews: &mut super::PreviewBakes| {
+    let mut previews = super::bakes::PreviewBakes::default();
+    let settle = |ed: &Editor, renderer: &mut engine::render::Renderer, previews: &mut super::bakes::PreviewBakes| {
         let before = renderer.bakes_done;
         for frame in 0.. {
-            super::run_preview_bakes(previews, ed, renderer, &gpu).unwrap();
+            super::bakes::run_preview_bakes(previews, ed, renderer, &gpu).unwrap();
             let scene = &ed.scene;
             let rebaker = previews.rebaker.as_mut().unwrap();
             if !rebaker.busy(renderer, &scene.world, &scene.assets, &scene.settings) {
