@@ -18,6 +18,7 @@ pub mod environment;
 pub mod forward;
 mod frame_inputs;
 pub mod gpu_scene;
+mod material_textures;
 pub mod planar_reflection;
 pub mod prefilter;
 pub mod probe_bake;
