@@ -7,12 +7,16 @@
 //! engine's packed radiance) is measured the same way for comparison. Also prints whether
 //! this machine's adapter can sample BC formats at all.
 //!
-//! Usage: `cargo run --release -- BAKE_DIR SIZE MIPS` (SIZE and MIPS of the scene's
-//! probes, e.g. `128 6` for Frost Hall).
+//! Usage: `cargo run --release -- BAKE_DIR SIZE MIPS [OUT_DIR]` (SIZE and MIPS of the
+//! scene's probes, e.g. `128 6` for Frost Hall). With OUT_DIR, it also writes the bake
+//! again there with each radiance cube replaced by its BC6H (ISPC basic) encoding decoded
+//! back to float16, under the same bake key, so the engine loads it as current
+//! (`--set bake.format=float16`) and renders what BC6H would show.
 
 use ctt_intel_texture_compressor::{bc6h, RgbaF16Surface};
 use engine::cube_file::{decode_ktx2, TexelFormat};
 use half::f16;
+use std::path::Path;
 use std::time::Instant;
 
 /// One face of one mip: its size and linear RGB texels.
@@ -130,11 +134,55 @@ fn ispc(settings: bc6h::EncodeSettings) -> impl Fn(u32, &[[f32; 3]]) -> Vec<u8> 
     }
 }
 
+/// Writes `cube` (the radiance bake at `path`) into `out` as its BC6H encoding (ISPC
+/// basic) decoded back to float16, with its bake key `hash`; copies the probe's other
+/// files (transmittance, seen distances) unchanged.
+fn write_through_bc6h(path: &Path, cube: &engine::cube_file::CubeData, hash: u64, out: &Path) {
+    let encode = ispc(bc6h::basic_settings());
+    let mut through = cube.clone();
+    for (mip, level) in through.levels.iter_mut().enumerate() {
+        let s = cube.level_size(mip);
+        for face in level.chunks_mut((s * s * 8) as usize) {
+            let texels: Vec<[f32; 3]> = face
+                .chunks(8)
+                .map(|t| {
+                    let [r, g, b, _] = TexelFormat::Rgba16Float.decode(t);
+                    [r, g, b]
+                })
+                .collect();
+            let (p, padded_texels) = padded(&Face { size: s, mip, texels });
+            let decoded = decode_bc6h(p, &encode(p, &padded_texels));
+            for y in 0..s {
+                for x in 0..s {
+                    let rgb = decoded[(y * p + x) as usize];
+                    let at = ((y * s + x) * 8) as usize;
+                    // RGB from the blocks; the source's alpha kept (BC6H has none).
+                    for (c, v) in rgb.iter().enumerate() {
+                        face[at + 2 * c..at + 2 * c + 2].copy_from_slice(&f16::from_f32(*v).to_le_bytes());
+                    }
+                }
+            }
+        }
+    }
+    std::fs::create_dir_all(out).unwrap();
+    let name = path.file_name().unwrap();
+    engine::cube_file::write_ktx2(&out.join(name), &through, hash).unwrap();
+    let stem = name.to_string_lossy().trim_end_matches(".ktx2").to_string();
+    for other in ["transmittance", "seen"] {
+        let file = format!("{stem}.{other}.ktx2");
+        std::fs::copy(path.with_file_name(&file), out.join(&file)).unwrap();
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let [_, dir, size, mips] = &args[..] else {
-        eprintln!("usage: bc6h-trial BAKE_DIR SIZE MIPS");
-        std::process::exit(2);
+    let (dir, size, mips, out) = match &args[..] {
+        [_, dir, size, mips] => (dir, size, mips, None),
+        [_, dir, size, mips, out] => (dir, size, mips, Some(out)),
+        _ => {
+            eprintln!("usage: bc6h-trial BAKE_DIR SIZE MIPS [OUT_DIR]");
+            std::process::exit(2);
+        }
     };
     let (size, mips): (u32, u32) = (size.parse().expect("SIZE"), mips.parse().expect("MIPS"));
     let mut faces = Vec::new();
@@ -150,7 +198,10 @@ fn main() {
     names.sort();
     for path in names {
         let bytes = std::fs::read(&path).unwrap();
-        let (cube, _) = decode_ktx2(&path, &bytes, size, mips, TexelFormat::Rgba16Float).unwrap();
+        let (cube, hash) = decode_ktx2(&path, &bytes, size, mips, TexelFormat::Rgba16Float).unwrap();
+        if let Some(out) = out {
+            write_through_bc6h(&path, &cube, hash, Path::new(out));
+        }
         for (mip, level) in cube.levels.iter().enumerate() {
             let s = cube.level_size(mip);
             for face in level.chunks((s * s * 8) as usize) {
