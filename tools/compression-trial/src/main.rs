@@ -1,11 +1,11 @@
-//! BC6H for probe radiance, tried: each encoder compresses every face and mip of a bake's
+//! BC6H and ASTC HDR for probe radiance, tried: each encoder compresses every face and mip of a bake's
 //! radiance cubes (`Rgba16Float` KTX2, `game bake --set bake.format=float16`), the
 //! blocks are decoded back with bcdec, and the result is compared with the float16
 //! source: relative error per channel (floored at 0.02 so near-black texels do not
 //! dominate), its mean, 99th percentile and maximum, over all mips and over mip 0 alone
 //! (what a mirror shows), with the time each encoder took. Rg11b10Ufloat's rounding (the
 //! engine's packed radiance) is measured the same way for comparison. Also prints whether
-//! this machine's adapter can sample BC formats at all.
+//! this machine's adapter can sample BC and ASTC HDR formats at all.
 //!
 //! Usage: `cargo run --release -- BAKE_DIR SIZE MIPS [OUT_DIR]` (SIZE and MIPS of the
 //! scene's probes, e.g. `128 6` for Frost Hall). With OUT_DIR, it also writes the bake
@@ -96,9 +96,15 @@ fn decode_bc6h(p: u32, blocks: &[u8]) -> Vec<[f32; 3]> {
     out
 }
 
-/// Encodes every face with `encode` (a padded square and its texels → blocks), and
-/// measures what comes back.
-fn trial(faces: &[Face], probes: usize, name: &str, encode: impl Fn(u32, &[[f32; 3]]) -> Vec<u8>) {
+/// Encodes every face with `encode` (a padded square and its texels → blocks), decodes
+/// the blocks with `decode`, and measures what comes back.
+fn trial(
+    faces: &[Face],
+    probes: usize,
+    name: &str,
+    encode: impl Fn(u32, &[[f32; 3]]) -> Vec<u8>,
+    decode: impl Fn(u32, &[u8]) -> Vec<[f32; 3]>,
+) {
     let mut errors = Errors::default();
     let mut ms = 0.0;
     for face in faces {
@@ -106,7 +112,7 @@ fn trial(faces: &[Face], probes: usize, name: &str, encode: impl Fn(u32, &[[f32;
         let start = Instant::now();
         let blocks = encode(p, &texels);
         ms += start.elapsed().as_secs_f64() * 1e3;
-        let decoded = decode_bc6h(p, &blocks);
+        let decoded = decode(p, &blocks);
         for y in 0..face.size {
             for x in 0..face.size {
                 let source = &face.texels[(y * face.size + x) as usize];
@@ -115,6 +121,104 @@ fn trial(faces: &[Face], probes: usize, name: &str, encode: impl Fn(u32, &[[f32;
         }
     }
     errors.print(name, ms, probes);
+}
+
+/// ARM's astcenc (the reference ASTC encoder) in its HDR profile, one thread.
+struct Astc {
+    context: *mut astcenc_sys::astcenc_context,
+    block: u32,
+}
+
+impl Astc {
+    fn new(block: u32, effort: f32) -> Astc {
+        // SAFETY: astcenc's C API: a zeroed config filled by config_init, a context
+        // allocated from it and freed in Drop; every call's status is checked.
+        unsafe {
+            let mut config: astcenc_sys::astcenc_config = std::mem::zeroed();
+            let status = astcenc_sys::astcenc_config_init(
+                astcenc_sys::astcenc_profile_ASTCENC_PRF_HDR,
+                block,
+                block,
+                1,
+                effort,
+                0,
+                &mut config,
+            );
+            assert_eq!(status, 0, "astcenc_config_init");
+            let mut context = std::ptr::null_mut();
+            assert_eq!(astcenc_sys::astcenc_context_alloc(&config, 1, &mut context), 0, "astcenc_context_alloc");
+            Astc { context, block }
+        }
+    }
+
+    fn swizzle() -> astcenc_sys::astcenc_swizzle {
+        astcenc_sys::astcenc_swizzle {
+            r: astcenc_sys::astcenc_swz_ASTCENC_SWZ_R,
+            g: astcenc_sys::astcenc_swz_ASTCENC_SWZ_G,
+            b: astcenc_sys::astcenc_swz_ASTCENC_SWZ_B,
+            a: astcenc_sys::astcenc_swz_ASTCENC_SWZ_1,
+        }
+    }
+
+    /// A `p`-square RGBA f32 image over `pixels`, for astcenc.
+    fn image(p: u32, pixels: &mut Vec<f32>) -> (astcenc_sys::astcenc_image, Box<*mut std::ffi::c_void>) {
+        let mut slice = Box::new(pixels.as_mut_ptr() as *mut std::ffi::c_void);
+        let image = astcenc_sys::astcenc_image {
+            dim_x: p,
+            dim_y: p,
+            dim_z: 1,
+            data_type: astcenc_sys::astcenc_type_ASTCENC_TYPE_F32,
+            data: &mut *slice,
+        };
+        (image, slice)
+    }
+
+    fn encode(&self, p: u32, texels: &[[f32; 3]]) -> Vec<u8> {
+        let mut pixels: Vec<f32> = texels.iter().flat_map(|t| [t[0], t[1], t[2], 1.0]).collect();
+        let (mut image, _slice) = Self::image(p, &mut pixels);
+        let blocks = p.div_ceil(self.block) as usize;
+        let mut out = vec![0u8; blocks * blocks * 16];
+        // SAFETY: `image` points at `pixels` (alive here), `out` is the blocks' size.
+        unsafe {
+            let status = astcenc_sys::astcenc_compress_image(
+                self.context,
+                &mut image,
+                &Self::swizzle(),
+                out.as_mut_ptr(),
+                out.len(),
+                0,
+            );
+            assert_eq!(status, 0, "astcenc_compress_image");
+            astcenc_sys::astcenc_compress_reset(self.context);
+        }
+        out
+    }
+
+    fn decode(&self, p: u32, blocks: &[u8]) -> Vec<[f32; 3]> {
+        let mut pixels = vec![0f32; (p * p * 4) as usize];
+        let (mut image, _slice) = Self::image(p, &mut pixels);
+        // SAFETY: as in `encode`.
+        unsafe {
+            let status = astcenc_sys::astcenc_decompress_image(
+                self.context,
+                blocks.as_ptr(),
+                blocks.len(),
+                &mut image,
+                &Self::swizzle(),
+                0,
+            );
+            assert_eq!(status, 0, "astcenc_decompress_image");
+            astcenc_sys::astcenc_decompress_reset(self.context);
+        }
+        pixels.chunks(4).map(|c| [c[0], c[1], c[2]]).collect()
+    }
+}
+
+impl Drop for Astc {
+    fn drop(&mut self) {
+        // SAFETY: allocated in `new`, freed once.
+        unsafe { astcenc_sys::astcenc_context_free(self.context) }
+    }
 }
 
 fn ispc(settings: bc6h::EncodeSettings) -> impl Fn(u32, &[[f32; 3]]) -> Vec<u8> {
@@ -180,7 +284,7 @@ fn main() {
         [_, dir, size, mips] => (dir, size, mips, None),
         [_, dir, size, mips, out] => (dir, size, mips, Some(out)),
         _ => {
-            eprintln!("usage: bc6h-trial BAKE_DIR SIZE MIPS [OUT_DIR]");
+            eprintln!("usage: compression-trial BAKE_DIR SIZE MIPS [OUT_DIR]");
             std::process::exit(2);
         }
     };
@@ -221,8 +325,14 @@ fn main() {
     println!("{probes} probes, {} faces, {texels} texels", faces.len());
 
     let gpu = engine::gpu::Gpu::headless().expect("a GPU adapter");
-    let bc = gpu.adapter.features().contains(wgpu::Features::TEXTURE_COMPRESSION_BC);
-    println!("adapter {} ({:?}): TEXTURE_COMPRESSION_BC {bc}", gpu.info.name, gpu.info.backend);
+    let features = gpu.adapter.features();
+    println!(
+        "adapter {} ({:?}): TEXTURE_COMPRESSION_BC {}, TEXTURE_COMPRESSION_ASTC_HDR {}",
+        gpu.info.name,
+        gpu.info.backend,
+        features.contains(wgpu::Features::TEXTURE_COMPRESSION_BC),
+        features.contains(wgpu::Features::TEXTURE_COMPRESSION_ASTC_HDR)
+    );
 
     println!("| encoding | all mips: mean / p99 / max relative error | mip 0: mean / p99 / max | encode ms a probe (1 thread) |");
     println!("| --- | --- | --- | --- |");
@@ -234,11 +344,23 @@ fn main() {
         }
     }
     errors.print("Rg11b10Ufloat (the engine's packed radiance)", 0.0, probes);
-    trial(&faces, probes, "BC6H, ISPC very fast", ispc(bc6h::very_fast_settings()));
-    trial(&faces, probes, "BC6H, ISPC basic", ispc(bc6h::basic_settings()));
-    trial(&faces, probes, "BC6H, ISPC slow", ispc(bc6h::slow_settings()));
-    trial(&faces, probes, "BC6H, rusty_dds", |p, texels| {
+    let bc6h_trial = |name: &str, encode: &dyn Fn(u32, &[[f32; 3]]) -> Vec<u8>| {
+        trial(&faces, probes, name, encode, decode_bc6h)
+    };
+    bc6h_trial("BC6H, ISPC very fast", &ispc(bc6h::very_fast_settings()));
+    bc6h_trial("BC6H, ISPC basic", &ispc(bc6h::basic_settings()));
+    bc6h_trial("BC6H, ISPC slow", &ispc(bc6h::slow_settings()));
+    bc6h_trial("BC6H, rusty_dds", &|p, texels| {
         let rgba: Vec<f32> = texels.iter().flat_map(|t| [t[0], t[1], t[2], 1.0]).collect();
         rusty_dds::Dds::encode_bc6h_uf16(&rgba, p, p).unwrap().data
     });
+    for (block, effort, effort_name) in [
+        (4, astcenc_sys::ASTCENC_PRE_FAST, "fast"),
+        (4, astcenc_sys::ASTCENC_PRE_MEDIUM, "medium"),
+        (6, astcenc_sys::ASTCENC_PRE_MEDIUM, "medium"),
+    ] {
+        let codec = Astc::new(block, effort);
+        let name = format!("ASTC HDR {block}x{block}, astcenc {effort_name}");
+        trial(&faces, probes, &name, |p, t| codec.encode(p, t), |p, b| codec.decode(p, b));
+    }
 }
