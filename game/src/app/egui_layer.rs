@@ -1,5 +1,5 @@
 //! egui on a window, shared by the play HUD and the editor: input from winit, one UI
-//! pass per frame, and painting the result over the frame (`egui_paint.rs`). Also lends
+//! pass per frame, and painting the result over the frame (the library's `game::egui_paint`). Also lends
 //! egui GPU textures (the editor's viewport).
 
 use game::egui_paint::EguiPainter;
