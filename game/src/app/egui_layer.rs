@@ -1,6 +1,6 @@
 //! egui on a window, shared by the play HUD and the editor: input from winit, one UI
-//! pass per frame, and painting the result over the frame (the library's `game::egui_paint`). Also lends
-//! egui GPU textures (the editor's viewport).
+//! pass per frame, and painting the result over the frame (the library's
+//! `game::egui_paint`). Also lends egui GPU textures (the editor's viewport).
 
 use game::egui_paint::EguiPainter;
 use winit::window::Window;
