@@ -1,7 +1,7 @@
-//! Painting egui over a frame with egui-wgpu, shared by the native window (through
-//! `app/egui_layer.rs` in the binary, which adds winit input) and the web build: one UI pass's output
-//! tessellated and drawn over the target (through a non-sRGB view, as egui blends in
-//! gamma space). Also lends egui GPU textures (the editor's viewport).
+//! Painting egui over a frame with egui-wgpu, shared by the native window (through the
+//! binary's `app/egui_layer.rs`, which adds winit input) and the web build: one UI
+//! pass's output tessellated and drawn over the target (through a non-sRGB view, as
+//! egui blends in gamma space). Also lends egui GPU textures (the editor's viewport).
 
 pub struct EguiPainter {
     renderer: egui_wgpu::Renderer,
