@@ -25,14 +25,43 @@ pub enum TexelFormat {
     /// Three unsigned small floats in 32 bits (11, 11, 10 bits: 5-bit exponents, 6/6/5-bit
     /// mantissas): radiance, which has no alpha and no negative values.
     Rg11b10Ufloat,
+    /// BC6H, unsigned: 4x4 texels of RGB half floats in 16 bytes (1 byte a texel),
+    /// radiance on adapters that sample BC formats (encoded on the CPU after a bake).
+    Bc6hUfloat,
 }
 
 impl TexelFormat {
-    pub const fn bytes_per_texel(self) -> usize {
+    /// Texels along an edge of the format's block (1 where a texel is its own block).
+    pub const fn block_edge(self) -> u32 {
+        match self {
+            TexelFormat::Bc6hUfloat => 4,
+            _ => 1,
+        }
+    }
+
+    /// Bytes of one block (of one texel, for the uncompressed formats).
+    pub const fn block_bytes(self) -> usize {
         match self {
             TexelFormat::Rgba16Float => 8,
             TexelFormat::Rgba8Unorm | TexelFormat::Rg11b10Ufloat => 4,
+            TexelFormat::Bc6hUfloat => 16,
         }
+    }
+
+    /// Bytes of one row of blocks across `width` texels.
+    pub const fn row_bytes(self, width: u32) -> usize {
+        width.div_ceil(self.block_edge()) as usize * self.block_bytes()
+    }
+
+    /// Bytes of a `size`-square image.
+    pub const fn image_bytes(self, size: u32) -> usize {
+        self.row_bytes(size) * size.div_ceil(self.block_edge()) as usize
+    }
+
+    /// Bits a texel takes, on average (what a lookup's footprint costs).
+    pub const fn bits_per_texel(self) -> usize {
+        let edge = self.block_edge() as usize;
+        8 * self.block_bytes() / (edge * edge)
     }
 
     pub const fn wgpu(self) -> wgpu::TextureFormat {
@@ -40,6 +69,7 @@ impl TexelFormat {
             TexelFormat::Rgba16Float => wgpu::TextureFormat::Rgba16Float,
             TexelFormat::Rgba8Unorm => wgpu::TextureFormat::Rgba8Unorm,
             TexelFormat::Rg11b10Ufloat => wgpu::TextureFormat::Rg11b10Ufloat,
+            TexelFormat::Bc6hUfloat => wgpu::TextureFormat::Bc6hRgbUfloat,
         }
     }
 
@@ -49,6 +79,8 @@ impl TexelFormat {
             TexelFormat::Rgba16Float => 2,
             TexelFormat::Rgba8Unorm => 1,
             TexelFormat::Rg11b10Ufloat => 4,
+            // Block-compressed: 1, as the KTX2 specification asks.
+            TexelFormat::Bc6hUfloat => 1,
         }
     }
 
@@ -58,6 +90,7 @@ impl TexelFormat {
             TexelFormat::Rgba16Float => 97,    // VK_FORMAT_R16G16B16A16_SFLOAT
             TexelFormat::Rgba8Unorm => 37,     // VK_FORMAT_R8G8B8A8_UNORM
             TexelFormat::Rg11b10Ufloat => 122, // VK_FORMAT_B10G11R11_UFLOAT_PACK32
+            TexelFormat::Bc6hUfloat => 143,    // VK_FORMAT_BC6H_UFLOAT_BLOCK
         }
     }
 
@@ -66,6 +99,7 @@ impl TexelFormat {
             TexelFormat::Rgba16Float => ktx2::Format::R16G16B16A16_SFLOAT,
             TexelFormat::Rgba8Unorm => ktx2::Format::R8G8B8A8_UNORM,
             TexelFormat::Rg11b10Ufloat => ktx2::Format::B10G11R11_UFLOAT_PACK32,
+            TexelFormat::Bc6hUfloat => ktx2::Format::BC6H_UFLOAT_BLOCK,
         }
     }
 
@@ -90,10 +124,45 @@ impl TexelFormat {
                 (11, 11, 1, FLOAT, 0, 0x3F80_0000),
                 (22, 10, 2, FLOAT, 0, 0x3F80_0000),
             ],
+            // One 128-bit sample over the block: the BC6H colour channel (0), float.
+            TexelFormat::Bc6hUfloat => vec![(0, 128, 0, FLOAT, 0, 0x3F80_0000)],
         }
     }
 
-    /// One texel's bytes as linear RGBA (alpha 1 where the format has none).
+    /// The data format descriptor's colour model: RGBSDA (1) for the uncompressed
+    /// formats, `KHR_DF_MODEL_BC6H` (133) for BC6H.
+    const fn dfd_color_model(self) -> u8 {
+        match self {
+            TexelFormat::Bc6hUfloat => 133,
+            _ => 1,
+        }
+    }
+
+    /// A `size`-square image's bytes as linear RGBA texels, row by row (alpha 1 where the
+    /// format has none); BC6H blocks through bcdec.
+    pub fn decode_image(self, bytes: &[u8], size: u32) -> Vec<[f32; 4]> {
+        if self != TexelFormat::Bc6hUfloat {
+            return bytes.chunks_exact(self.block_bytes()).map(|t| self.decode(t)).collect();
+        }
+        let blocks_across = size.div_ceil(4);
+        let mut out = vec![[0.0, 0.0, 0.0, 1.0]; (size * size) as usize];
+        for (b, block) in bytes.chunks_exact(16).enumerate() {
+            let (bx, by) = (b as u32 % blocks_across, b as u32 / blocks_across);
+            let mut rgb = [0f32; 48];
+            bcdec_rs::bc6h_float(block, &mut rgb, 12, false);
+            for i in 0..16u32 {
+                let (x, y) = (bx * 4 + i % 4, by * 4 + i / 4);
+                if x < size && y < size {
+                    let t = &rgb[i as usize * 3..][..3];
+                    out[(y * size + x) as usize] = [t[0], t[1], t[2], 1.0];
+                }
+            }
+        }
+        out
+    }
+
+    /// One texel's bytes as linear RGBA (alpha 1 where the format has none); for the
+    /// uncompressed formats (a BC6H texel is not its own bytes: `decode_image`).
     pub fn decode(self, texel: &[u8]) -> [f32; 4] {
         match self {
             TexelFormat::Rgba16Float => {
@@ -115,14 +184,16 @@ impl TexelFormat {
                     1.0,
                 ]
             }
+            TexelFormat::Bc6hUfloat => self.decode_image(texel, 4)[0],
         }
     }
 
     /// Every format, for lookups by another name of it.
-    pub const ALL: [TexelFormat; 3] = [
+    pub const ALL: [TexelFormat; 4] = [
         TexelFormat::Rgba16Float,
         TexelFormat::Rgba8Unorm,
         TexelFormat::Rg11b10Ufloat,
+        TexelFormat::Bc6hUfloat,
     ];
 }
 
@@ -140,8 +211,7 @@ impl CubeData {
         (self.size >> mip).max(1)
     }
     pub fn level_bytes(size: u32, mip: usize, format: TexelFormat) -> usize {
-        let s = (size >> mip).max(1) as usize;
-        6 * s * s * format.bytes_per_texel()
+        6 * format.image_bytes((size >> mip).max(1))
     }
     /// Bytes of a cube of edge `size` with `mips` levels in `format`.
     pub fn bytes(size: u32, mips: u32, format: TexelFormat) -> usize {
@@ -193,11 +263,15 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64, compression: Supercompression) ->
     dfd.extend_from_slice(&0u32.to_le_bytes()); // vendor 0 (Khronos), descriptor type 0 (basic)
     dfd.extend_from_slice(&2u16.to_le_bytes()); // version 2
     dfd.extend_from_slice(&(block_size as u16).to_le_bytes());
-    dfd.extend_from_slice(&[1, 1, transfer, 0]); // RGBSDA model, BT.709 primaries, straight alpha
-    dfd.extend_from_slice(&[0, 0, 0, 0]); // texel block 1x1x1x1
-                                          // Bytes per plane: the texel's, or 0 for supercompressed data (the KTX2 rule).
+    let format = cube.format;
+    // Colour model, BT.709 primaries, linear, straight alpha; the texel block's
+    // dimensions less one (4x4 for BC6H, 1x1 otherwise).
+    dfd.extend_from_slice(&[format.dfd_color_model(), 1, transfer, 0]);
+    let block = (format.block_edge() - 1) as u8;
+    dfd.extend_from_slice(&[block, block, 0, 0]);
+    // Bytes per plane: the texel's, or 0 for supercompressed data (the KTX2 rule).
     let bytes_plane = match compression {
-        Supercompression::None => cube.format.bytes_per_texel() as u8,
+        Supercompression::None => cube.format.block_bytes() as u8,
         Supercompression::Zstd => 0,
     };
     dfd.extend_from_slice(&[bytes_plane, 0, 0, 0, 0, 0, 0, 0]);
@@ -230,10 +304,10 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64, compression: Supercompression) ->
     let dfd_offset = header_len + level_index_len;
     let kvd_offset = dfd_offset + dfd.len();
     let mut data_offset = kvd_offset + kvd.len();
-    // Level data is stored smallest mip first, each level aligned to 8 bytes (a multiple
-    // of the texel size and of 4); supercompressed levels are not aligned.
+    // Level data is stored smallest mip first, each level aligned to a multiple of the
+    // block size and of 4 (8 bytes, 16 for BC6H); supercompressed levels are not aligned.
     let alignment = match compression {
-        Supercompression::None => 8,
+        Supercompression::None => cube.format.block_bytes().max(8),
         Supercompression::Zstd => 1,
     };
     let mut level_offsets = vec![0usize; levels as usize];

@@ -60,7 +60,11 @@ impl Gpu {
             .map_err(|e| EngineError::NoAdapter(e.to_string()))?;
         let info = adapter.get_info();
         let available = adapter.features();
-        let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS;
+        // Timestamps for per-pass GPU times; BC compression so `bake.format=bc6h` can
+        // store probes as BC6H where the adapter samples it.
+        let wanted = wgpu::Features::TIMESTAMP_QUERY
+            | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS
+            | wgpu::Features::TEXTURE_COMPRESSION_BC;
         let required_features = available & wanted;
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {

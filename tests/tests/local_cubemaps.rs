@@ -157,6 +157,21 @@ fn corrected_reflection_matches_ray_tracing_centred() {
     assert_correction_matters(room_file(), "lc_centred");
 }
 
+/// The same limits with the probe stored as BC6H (`bake.format=bc6h`): checker walls in
+/// a perfect mirror are BC6H's worst case (hard edges inside its 4x4 blocks).
+#[test]
+fn corrected_reflection_matches_ray_tracing_with_bc6h_probes() {
+    let gpu = require_gpu!();
+    if !gpu.device.features().contains(wgpu::Features::TEXTURE_COMPRESSION_BC) {
+        assert!(std::env::var("CI").is_err(), "CI's lavapipe samples BC formats");
+        eprintln!("skipping: the adapter has no BC texture compression");
+        return;
+    }
+    let mut file = room_file();
+    file.settings.bake.format = engine::settings::ProbeStorage::Bc6h;
+    assert_correction_matters(file, "lc_centred_bc6h");
+}
+
 #[test]
 fn corrected_reflection_matches_ray_tracing_off_centre() {
     let mut file = room_file();

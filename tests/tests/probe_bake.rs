@@ -24,10 +24,11 @@ fn test_cube(size: u32, mips: usize, format: TexelFormat) -> CubeData {
     CubeData { size, format, levels }
 }
 
-const FORMATS: [(TexelFormat, ktx2::Format, u32, usize); 3] = [
+const FORMATS: [(TexelFormat, ktx2::Format, u32, usize); 4] = [
     (TexelFormat::Rgba16Float, ktx2::Format::R16G16B16A16_SFLOAT, 2, 4),
     (TexelFormat::Rgba8Unorm, ktx2::Format::R8G8B8A8_UNORM, 1, 4),
     (TexelFormat::Rg11b10Ufloat, ktx2::Format::B10G11R11_UFLOAT_PACK32, 4, 3),
+    (TexelFormat::Bc6hUfloat, ktx2::Format::BC6H_UFLOAT_BLOCK, 1, 1),
 ];
 
 #[test]
@@ -49,10 +50,22 @@ fn ktx2_round_trips_through_the_ktx2_crate() {
                 zstd.then_some(ktx2::SupercompressionScheme::Zstandard)
             );
             let dfd = reader.basic_dfd().expect("basic data format descriptor");
-            let plane = if zstd { 0 } else { format.bytes_per_texel() };
+            let plane = if zstd { 0 } else { format.block_bytes() };
             assert_eq!(dfd.bytes_planes[0] as usize, plane, "{format:?} {compression:?}");
             assert_eq!(dfd.sample_information.len(), samples, "{format:?}'s samples");
             assert_eq!(reader.transfer_function(), Some(ktx2::TransferFunction::Linear));
+            // The whole descriptor against the one the ktx2 crate generates for the format
+            // (BC6H's colour model, 4x4 block and 128-bit sample included); only the
+            // bytes per plane differ for supercompressed data, which the spec sets to 0.
+            let (mut expected, expected_type_size) = ktx2::dfd::Basic::from_format(ktx_format).unwrap();
+            if zstd {
+                expected.bytes_planes = [0; 8];
+            }
+            assert_eq!(
+                *dfd, expected,
+                "{format:?} {compression:?}: our DFD against the ktx2 crate's"
+            );
+            assert_eq!(type_size, expected_type_size, "{format:?}");
             for (m, level) in reader.levels().enumerate() {
                 assert_eq!(
                     level.uncompressed_byte_length as usize,
@@ -662,4 +675,76 @@ fn packed_bakes_hold_the_float16_bake_to_the_formats_precision() {
             "{which:?}"
         );
     }
+}
+
+/// A BC6H bake (`bake.format=bc6h`, on an adapter that samples BC) is the 16-bit bake's
+/// radiance encoded as BC6H: its blocks decode (bcdec) to within BC6H's error of the
+/// float16 bake — the same bounds the compression trial measured, with room (mean
+/// relative error under 1%, 99th percentile under 8%) — and they are not the float16
+/// bake's texels rounded another way (the worst texel is off by more than Rg11b10's
+/// rounding). Transmittance is stored as in the packed format. The atlas gives back
+/// what it was given, block for block.
+#[test]
+fn bc6h_bakes_hold_the_float16_bake_within_bc6hs_error() {
+    let gpu = require_gpu!();
+    if !gpu.device.features().contains(wgpu::Features::TEXTURE_COMPRESSION_BC) {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI's lavapipe samples BC formats; this adapter does not"
+        );
+        eprintln!("skipping: the adapter has no BC texture compression");
+        return;
+    }
+    let mut scene = Scene::load(&fixture("tests/scenes/window_room.ron")).unwrap();
+    scene.settings.bake.format = engine::settings::ProbeStorage::Float16;
+    let full = bake_cubes(&gpu, &scene);
+    scene.settings.bake.format = engine::settings::ProbeStorage::Bc6h;
+    let bc6h = bake_cubes(&gpu, &scene);
+    assert_eq!(bc6h[0].format, TexelFormat::Bc6hUfloat);
+    assert_eq!(bc6h[1].format, TexelFormat::Rgba8Unorm);
+    let mut errors = Vec::new();
+    for (m, (f, b)) in full[0].levels.iter().zip(&bc6h[0].levels).enumerate() {
+        let s = full[0].level_size(m);
+        assert_eq!(b.len(), 6 * TexelFormat::Bc6hUfloat.image_bytes(s), "level {m}'s bytes");
+        let face_blocks = TexelFormat::Bc6hUfloat.image_bytes(s);
+        for face in 0..6 {
+            let want =
+                TexelFormat::Rgba16Float.decode_image(&f[face * (s * s * 8) as usize..][..(s * s * 8) as usize], s);
+            let got = TexelFormat::Bc6hUfloat.decode_image(&b[face * face_blocks..][..face_blocks], s);
+            for (w, g) in want.iter().zip(&got) {
+                for c in 0..3 {
+                    errors.push((w[c] - g[c]).abs() / w[c].abs().max(0.02));
+                }
+            }
+        }
+    }
+    errors.sort_by(|a, b| a.total_cmp(b));
+    let mean = errors.iter().sum::<f32>() / errors.len() as f32;
+    let p99 = errors[errors.len() * 99 / 100];
+    let worst = errors[errors.len() - 1];
+    eprintln!("bc6h against float16: relative error mean {mean:.4}, p99 {p99:.4}, worst {worst:.4}");
+    assert!(mean < 0.01 && p99 < 0.08, "mean {mean}, p99 {p99}");
+    assert!(
+        worst > 1.0 / 64.0,
+        "blocks that match the float16 bake this closely are not BC6H: {worst}"
+    );
+    assert_eq!(
+        bc6h[1],
+        bake_cubes(&gpu, &{
+            let mut packed = scene_tests::scene_file("tests/scenes/window_room.ron");
+            packed.settings.bake.format = engine::settings::ProbeStorage::Packed;
+            scene_tests::build_scene("tests/scenes/window_room.ron", &packed)
+        })[1],
+        "transmittance as the packed format stores it"
+    );
+
+    let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    renderer.configure_probes(&gpu, &scene.world, &scene.settings);
+    let (entity, _) = scene_probes(&scene.world)[0].clone();
+    let slot = renderer.probes.slot(entity).unwrap();
+    renderer.probes.upload(&gpu, slot, ProbeTexture::Radiance, &bc6h[0]);
+    assert_eq!(
+        renderer.probes.download(&gpu, slot, ProbeTexture::Radiance).unwrap(),
+        bc6h[0]
+    );
 }

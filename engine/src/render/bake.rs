@@ -29,8 +29,18 @@ impl Renderer {
     ) -> Vec<(Entity, ReflectionProbe)> {
         let probes = scene_probes(world);
         let refs: Vec<(Entity, &ReflectionProbe)> = probes.iter().map(|(e, p)| (*e, p)).collect();
-        self.probes
-            .configure(&gpu.device, &refs, ProbeFormats::of(settings.bake.format));
+        let mut formats = ProbeFormats::of(settings.bake.format);
+        if !formats.supported(&gpu.device) {
+            // Renderer::new refuses such settings; a scene edited to them since keeps the
+            // atlas's formats rather than make a texture the device cannot hold.
+            log::error!(
+                "bake.format {:?} cannot be stored on this adapter or build; keeping {:?}",
+                settings.bake.format,
+                self.probes.formats
+            );
+            formats = self.probes.formats;
+        }
+        self.probes.configure(&gpu.device, &refs, formats);
         probes
     }
 

@@ -177,7 +177,16 @@ impl Renderer {
         let device = &gpu.device;
         let scene = GpuScene::new(device, &gpu.queue);
         let view = ViewBinding::new(device, &scene.layouts, "camera view");
-        let probes = ProbeAtlas::new(device, ProbeFormats::of(settings.bake.format));
+        let formats = ProbeFormats::of(settings.bake.format);
+        if !formats.supported(device) {
+            return Err(EngineError::Device(format!(
+                "bake.format={}: this adapter or build cannot store {:?} probes (BC6H needs \
+                 an adapter with BC texture compression and a native build); use packed",
+                crate::settings::Named::name(settings.bake.format),
+                formats.radiance
+            )));
+        }
+        let probes = ProbeAtlas::new(device, formats);
         let environment = Environment::new(device);
         let shadow_maps = ShadowMapPass::new(device, &scene)?;
         let forward = ForwardPass::new(

@@ -22,7 +22,7 @@ use super::environment::{Environment, EnvironmentInputs};
 use super::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantStats, DEPTH_FORMAT};
 use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
 use super::prefilter::PrefilterPass;
-use super::probe_store::{AtlasSlot, ProbeStorePass};
+use super::probe_store::{store_bc6h, AtlasSlot, ProbeStorePass};
 use super::probes::{ProbeAtlas, ProbeBindings, SCRATCH_FORMAT};
 use super::target::PendingRead;
 use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
@@ -30,6 +30,7 @@ use super::variant::{FrameFeatures, FrameVariant};
 use super::visibility::ViewDraws;
 use crate::bounds::Frustum;
 use crate::components::{Mobility, ReflectionProbe, ShadowRole};
+use crate::cube_file::TexelFormat;
 use crate::error::Result;
 use glam::{Mat4, Vec3, Vec4};
 
@@ -312,6 +313,11 @@ impl ProbeBakePass {
                     format: atlas.formats.radiance,
                     slot,
                 };
+                if target.format == TexelFormat::Bc6hUfloat {
+                    // Encoded on the CPU once the filtered levels are done.
+                    queue.submit([encoder.finish()]);
+                    return store_bc6h(device, queue, &radiance, target);
+                }
                 self.store.record(device, &mut encoder, &radiance, target);
             }
             _ => return Ok(()),

@@ -44,7 +44,7 @@ pub struct ProbeStorePass {
 /// Bytes of one padded row of `size` texels of `format` (a copy's rows are 256-byte
 /// multiples).
 fn padded_row_bytes(size: u32, format: TexelFormat) -> u64 {
-    let row = size as u64 * format.bytes_per_texel() as u64;
+    let row = format.row_bytes(size) as u64;
     row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64
 }
 
@@ -249,4 +249,87 @@ impl ProbeStorePass {
             );
         }
     }
+}
+
+/// Stores `scratch` (a six-layer 16-bit float cube, every level filled and finished on
+/// the GPU) into a BC6H atlas slot: each level read back, each face encoded on the CPU
+/// (Intel's ISPC encoder, its basic profile: the packed format's mean error, see the
+/// README's "Probe formats"), then written into the slot. Blocks until the GPU is done;
+/// native builds only (the encoder has no wasm32 kernels).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn store_bc6h(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    scratch: &wgpu::Texture,
+    target: AtlasSlot<'_>,
+) -> Result<()> {
+    let format = TexelFormat::Bc6hUfloat;
+    for level in 0..scratch.mip_level_count() {
+        let size = (scratch.width() >> level).max(1);
+        let mut blocks = Vec::with_capacity(6 * format.image_bytes(size));
+        for face in 0..6 {
+            let texels = super::target::read_subresource(device, queue, scratch, face, level, 8)?;
+            blocks.extend(encode_bc6h(&texels, size));
+        }
+        let physical = size.div_ceil(4) * 4;
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: target.texture,
+                mip_level: level,
+                origin: wgpu::Origin3d {
+                    x: 0,
+                    y: 0,
+                    z: target.slot * 6,
+                },
+                aspect: wgpu::TextureAspect::All,
+            },
+            &blocks,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(format.row_bytes(size) as u32),
+                rows_per_image: Some(size.div_ceil(4)),
+            },
+            wgpu::Extent3d {
+                width: physical,
+                height: physical,
+                depth_or_array_layers: 6,
+            },
+        );
+    }
+    Ok(())
+}
+
+/// The browser build has no BC6H encoder: `ProbeFormats::supported` refuses BC6H there,
+/// so no bake reaches this.
+#[cfg(target_arch = "wasm32")]
+pub fn store_bc6h(_: &wgpu::Device, _: &wgpu::Queue, _: &wgpu::Texture, _: AtlasSlot<'_>) -> Result<()> {
+    Err(crate::error::EngineError::Device(
+        "BC6H probes need a native build".into(),
+    ))
+}
+
+/// BC6H blocks of a `size`-square image of `Rgba16Float` texels (`texels`, row by row):
+/// a level under 4 texels wide is padded to a whole block by repeating its edge.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn encode_bc6h(texels: &[u8], size: u32) -> Vec<u8> {
+    use ctt_intel_texture_compressor::{bc6h, RgbaF16Surface};
+    let padded = size.div_ceil(4) * 4;
+    let data: Vec<u8> = if padded == size {
+        texels.to_vec()
+    } else {
+        (0..padded * padded)
+            .flat_map(|i| {
+                let (x, y) = ((i % padded).min(size - 1), (i / padded).min(size - 1));
+                let at = ((y * size + x) * 8) as usize;
+                texels[at..at + 8].to_vec()
+            })
+            .collect()
+    };
+    let surface = RgbaF16Surface {
+        data: &data,
+        width: padded,
+        height: padded,
+        stride: padded * 8,
+    };
+    bc6h::compress_blocks(&bc6h::basic_settings(), &surface)
 }

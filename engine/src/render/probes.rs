@@ -46,7 +46,18 @@ impl ProbeFormats {
                 radiance: TexelFormat::Rgba16Float,
                 transmittance: TexelFormat::Rgba16Float,
             },
+            crate::settings::ProbeStorage::Bc6h => ProbeFormats {
+                radiance: TexelFormat::Bc6hUfloat,
+                transmittance: TexelFormat::Rgba8Unorm,
+            },
         }
+    }
+
+    /// Whether `device` can hold these formats (BC6H needs its BC feature, and an
+    /// encoder, which only native builds have).
+    pub fn supported(self, device: &wgpu::Device) -> bool {
+        let bc = [self.radiance, self.transmittance].contains(&TexelFormat::Bc6hUfloat);
+        !bc || (cfg!(not(target_arch = "wasm32")) && device.features().contains(wgpu::Features::TEXTURE_COMPRESSION_BC))
     }
 
     pub fn of_texture(self, which: ProbeTexture) -> TexelFormat {
@@ -274,7 +285,7 @@ impl ProbeAtlas {
                     texture,
                     slot * 6 + face,
                     mip,
-                    format.bytes_per_texel() as u32,
+                    format.block_bytes() as u32,
                 )?;
                 level.extend_from_slice(&bytes);
             }
@@ -292,9 +303,11 @@ impl ProbeAtlas {
     pub fn upload(&self, gpu: &Gpu, slot: u32, which: ProbeTexture, cube: &CubeData) {
         let texture = self.texture(which);
         debug_assert_eq!(cube.format, self.formats.of_texture(which));
-        let texel = cube.format.bytes_per_texel() as u32;
+        let format = cube.format;
         for (mip, level) in cube.levels.iter().enumerate() {
             let s = cube.level_size(mip);
+            // Whole blocks for a compressed format: the level rounded up to them.
+            let physical = s.div_ceil(format.block_edge()) * format.block_edge();
             gpu.queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
                     texture,
@@ -309,12 +322,12 @@ impl ProbeAtlas {
                 level,
                 wgpu::TexelCopyBufferLayout {
                     offset: 0,
-                    bytes_per_row: Some(s * texel),
-                    rows_per_image: Some(s),
+                    bytes_per_row: Some(format.row_bytes(s) as u32),
+                    rows_per_image: Some(s.div_ceil(format.block_edge())),
                 },
                 wgpu::Extent3d {
-                    width: s,
-                    height: s,
+                    width: physical,
+                    height: physical,
                     depth_or_array_layers: 6,
                 },
             );

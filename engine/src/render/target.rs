@@ -139,8 +139,8 @@ pub fn read_texture_rgba8(
         .unwrap_or_else(|| Err(EngineError::Readback("the map did not finish".into())))
 }
 
-/// Reads one layer and mip of a probe-format texture (`Rgba16Float`, `Rgba8Unorm` or
-/// `Rg11b10Ufloat`, e.g. a probe face) as linear RGBA, row by row from the top.
+/// Reads one layer and mip of a probe-format texture (`Rgba16Float`, `Rgba8Unorm`,
+/// `Rg11b10Ufloat` or BC6H, e.g. a probe face) as linear RGBA, row by row from the top.
 pub fn read_layer_linear(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -155,12 +155,8 @@ pub fn read_layer_linear(
         .ok_or_else(|| EngineError::Readback(format!("not a probe format: {:?}", texture.format())))?;
     let w = (texture.width() >> mip).max(1);
     let h = (texture.height() >> mip).max(1);
-    let bytes = read_subresource(device, queue, texture, layer, mip, format.bytes_per_texel() as u32)?;
-    let texels = bytes
-        .chunks_exact(format.bytes_per_texel())
-        .map(|texel| format.decode(texel))
-        .collect();
-    Ok((w, h, texels))
+    let bytes = read_subresource(device, queue, texture, layer, mip, format.block_bytes() as u32)?;
+    Ok((w, h, format.decode_image(&bytes, w)))
 }
 
 /// A colour attachment that stores what the pass draws, starting from `load`.
@@ -230,17 +226,18 @@ pub fn read_depth_layer(
     Ok((texture.width(), texture.height(), depths))
 }
 
-/// Copies one layer and mip of `texture` (`bytes_per_texel` wide) to the CPU and waits:
-/// rows padded to wgpu's copy alignment on the GPU, tightly packed in the result.
+/// Copies one layer and mip of `texture` (`block_bytes` a texel, or a block of a
+/// compressed format) to the CPU and waits: rows (of blocks) padded to wgpu's copy
+/// alignment on the GPU, tightly packed in the result.
 pub fn read_subresource(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     texture: &wgpu::Texture,
     layer: u32,
     mip: u32,
-    bytes_per_texel: u32,
+    block_bytes: u32,
 ) -> Result<Vec<u8>> {
-    let read = PendingRead::start(device, queue, texture, layer, mip, bytes_per_texel);
+    let read = PendingRead::start(device, queue, texture, layer, mip, block_bytes);
     device
         .poll(wgpu::PollType::wait_indefinitely())
         .map_err(|e| EngineError::Readback(e.to_string()))?;
@@ -257,6 +254,8 @@ pub struct PendingRead {
     mapped: std::sync::Arc<std::sync::Mutex<Option<std::result::Result<(), wgpu::BufferAsyncError>>>>,
     unpadded: u32,
     padded: u32,
+    /// Rows of texels (of blocks, for a compressed format).
+    rows: u32,
     size: (u32, u32),
     format: wgpu::TextureFormat,
 }
@@ -269,15 +268,18 @@ impl PendingRead {
         texture: &wgpu::Texture,
         layer: u32,
         mip: u32,
-        bytes_per_texel: u32,
+        block_bytes: u32,
     ) -> PendingRead {
         let w = (texture.width() >> mip).max(1);
         let h = (texture.height() >> mip).max(1);
-        let unpadded = w * bytes_per_texel;
+        // A compressed format copies whole blocks: the level's size rounded up to them.
+        let (block_w, block_h) = texture.format().block_dimensions();
+        let (blocks_across, rows) = (w.div_ceil(block_w), h.div_ceil(block_h));
+        let unpadded = blocks_across * block_bytes;
         let padded = unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
-            size: padded as u64 * h as u64,
+            size: padded as u64 * rows as u64,
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
@@ -296,12 +298,12 @@ impl PendingRead {
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
                     bytes_per_row: Some(padded),
-                    rows_per_image: Some(h),
+                    rows_per_image: Some(rows),
                 },
             },
             wgpu::Extent3d {
-                width: w,
-                height: h,
+                width: blocks_across * block_w,
+                height: rows * block_h,
                 depth_or_array_layers: 1,
             },
         );
@@ -318,6 +320,7 @@ impl PendingRead {
             mapped,
             unpadded,
             padded,
+            rows,
             size: (w, h),
             format: texture.format(),
         }
@@ -330,14 +333,14 @@ impl PendingRead {
             outcome
                 .map_err(|e| EngineError::Readback(e.to_string()))
                 .and_then(|()| {
-                    let mut bytes = Vec::with_capacity((self.unpadded * self.size.1) as usize);
+                    let mut bytes = Vec::with_capacity((self.unpadded * self.rows) as usize);
                     {
                         let data = self
                             .buffer
                             .slice(..)
                             .get_mapped_range()
                             .map_err(|e| EngineError::Readback(e.to_string()))?;
-                        for row in data.chunks(self.padded as usize).take(self.size.1 as usize) {
+                        for row in data.chunks(self.padded as usize).take(self.rows as usize) {
                             bytes.extend_from_slice(&row[..self.unpadded as usize]);
                         }
                     }

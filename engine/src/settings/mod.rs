@@ -247,6 +247,9 @@ pub enum ProbeStorage {
     Packed,
     /// Both `Rgba16Float` (8 bytes a texel), as before packing.
     Float16,
+    /// Radiance BC6H (1 byte a texel, encoded on the CPU after each bake; native builds
+    /// on adapters that sample BC formats), transmittance `Rgba8Unorm`.
+    Bc6h,
 }
 
 /// Culling (`render/visibility.rs`).
@@ -386,8 +389,11 @@ impl Named for PlanarMode {
 }
 
 impl Named for ProbeStorage {
-    const NAMES: &'static [(&'static str, Self)] =
-        &[("packed", ProbeStorage::Packed), ("float16", ProbeStorage::Float16)];
+    const NAMES: &'static [(&'static str, Self)] = &[
+        ("packed", ProbeStorage::Packed),
+        ("float16", ProbeStorage::Float16),
+        ("bc6h", ProbeStorage::Bc6h),
+    ];
 }
 
 impl Named for DebugView {

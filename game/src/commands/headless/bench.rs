@@ -166,12 +166,12 @@ fn texture_reads_estimate(scene: &Scene, size: (u32, u32)) -> serde_json::Value 
     let footprint = 8u64;
     let probes = !engine::render::scene_probes(&scene.world).is_empty();
     let reflection = if probes && settings.reflections.lc {
-        pixels * footprint * formats.radiance.bytes_per_texel() as u64
+        pixels * footprint * formats.radiance.bits_per_texel() as u64 / 8
     } else {
         0
     };
     let transmittance = if probes {
-        pixels * lc_lights * footprint * formats.transmittance.bytes_per_texel() as u64
+        pixels * lc_lights * footprint * formats.transmittance.bits_per_texel() as u64 / 8
     } else {
         0
     };
