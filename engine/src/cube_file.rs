@@ -161,8 +161,9 @@ impl TexelFormat {
         out
     }
 
-    /// One texel's bytes as linear RGBA (alpha 1 where the format has none); for the
-    /// uncompressed formats (a BC6H texel is not its own bytes: `decode_image`).
+    /// One texel's bytes as linear RGBA (alpha 1 where the format has none). A BC6H
+    /// texel has no bytes of its own: there `texel` is a whole 16-byte block and the
+    /// result its first texel (`decode_image` decodes whole images).
     pub fn decode(self, texel: &[u8]) -> [f32; 4] {
         match self {
             TexelFormat::Rgba16Float => {
@@ -184,7 +185,11 @@ impl TexelFormat {
                     1.0,
                 ]
             }
-            TexelFormat::Bc6hUfloat => self.decode_image(texel, 4)[0],
+            TexelFormat::Bc6hUfloat => {
+                let mut rgb = [0f32; 48];
+                bcdec_rs::bc6h_float(&texel[..16], &mut rgb, 12, false);
+                [rgb[0], rgb[1], rgb[2], 1.0]
+            }
         }
     }
 
@@ -198,7 +203,8 @@ impl TexelFormat {
 }
 
 /// A cube map's texels: `levels[m]` holds the six faces of mip m (+X, -X, +Y, -Y, +Z, -Z),
-/// each `size >> m` squared texels of `format`, rows from the top.
+/// each `size >> m` squared texels of `format` (whole 4x4 blocks for BC6H), rows from
+/// the top.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CubeData {
     pub size: u32,
