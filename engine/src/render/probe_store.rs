@@ -3,7 +3,8 @@
 //! buffer (`shaders/probe_store.wgsl`), and a buffer-to-texture copy puts them into the
 //! probe's slot. A copy, because WebGPU can sample `Rg11b10Ufloat` everywhere but render
 //! to it only with an optional feature and write it from a shader never. A 16-bit atlas,
-//! the scratch's own format, takes a plain texture copy.
+//! the scratch's own format, takes a plain texture copy; a BC6H atlas (`bake.format=bc6h`)
+//! a read-back, a CPU encode and an upload ([`store_bc6h`]).
 //!
 //! Inputs: the scratch cube (every level filled; as many levels as the atlas's), the
 //! atlas texture and slot. Output: every level of the slot's six layers.

@@ -11,7 +11,7 @@
 //!
 //! The atlas stores the cubes packed (`bake.format`, [`ProbeFormats`]): radiance as
 //! `Rg11b10Ufloat` (4 bytes a texel) and transmittance as `Rgba8Unorm` (4), or both as
-//! `Rgba16Float` (8). Every WebGPU adapter samples and filters both packed formats, but
+//! `Rgba16Float` (8), or radiance as BC6H (1; adapters with BC compression, native builds). Every WebGPU adapter samples and filters both packed formats, but
 //! none has to be able to render to them or write them from a shader, so a bake filters
 //! in a 16-bit scratch cube and `probe_store.rs` packs it into the atlas through a copy.
 
