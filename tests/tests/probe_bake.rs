@@ -679,8 +679,9 @@ fn packed_bakes_hold_the_float16_bake_to_the_formats_precision() {
 
 /// A BC6H bake (`bake.format=bc6h`, on an adapter that samples BC) is the 16-bit bake's
 /// radiance encoded as BC6H: its blocks decode (bcdec) to within BC6H's error of the
-/// float16 bake — the same bounds the compression trial measured, with room (mean
-/// relative error under 1%, 99th percentile under 8%) — and they are not the float16
+/// float16 bake — mean relative error under 1% and 99th percentile under 8%, above
+/// what the compression trial measured on Frost Hall (0.0037, 0.025) and on the checker
+/// mirror room (0.0049, 0.052), its worst case — and they are not the float16
 /// bake's texels rounded another way (the worst texel is off by more than Rg11b10's
 /// rounding). Transmittance is stored as in the packed format. The atlas gives back
 /// what it was given, block for block.
