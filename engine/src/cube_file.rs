@@ -3,8 +3,9 @@
 //! supercompression scheme 2; uncompressed files, as written before, still read), with
 //! the hash of what the bake saw in its key/value data. A
 //! pure codec: bytes in, texels and hash out, and back. The writer is ours (the `ktx2`
-//! crate reads only); the reader is the `ktx2` crate plus the checks a bake needs
-//! (format, size, faces, levels, byte lengths, hash).
+//! crate writes no files), with the data format descriptor the crate generates; the
+//! reader is the `ktx2` crate plus the checks a bake needs (format, size, faces, levels,
+//! byte lengths, hash).
 
 use crate::error::{EngineError, Result};
 use std::path::Path;
@@ -73,68 +74,13 @@ impl TexelFormat {
         }
     }
 
-    /// The KTX2 header's `typeSize`: the size of the unit a texel is made of.
-    const fn type_size(self) -> u32 {
-        match self {
-            TexelFormat::Rgba16Float => 2,
-            TexelFormat::Rgba8Unorm => 1,
-            TexelFormat::Rg11b10Ufloat => 4,
-            // Block-compressed: 1, as the KTX2 specification asks.
-            TexelFormat::Bc6hUfloat => 1,
-        }
-    }
-
-    /// The KTX2 header's `vkFormat`.
-    const fn vk_format(self) -> u32 {
-        match self {
-            TexelFormat::Rgba16Float => 97,    // VK_FORMAT_R16G16B16A16_SFLOAT
-            TexelFormat::Rgba8Unorm => 37,     // VK_FORMAT_R8G8B8A8_UNORM
-            TexelFormat::Rg11b10Ufloat => 122, // VK_FORMAT_B10G11R11_UFLOAT_PACK32
-            TexelFormat::Bc6hUfloat => 143,    // VK_FORMAT_BC6H_UFLOAT_BLOCK
-        }
-    }
-
+    /// The format's `vkFormat`, as the ktx2 crate names it.
     fn ktx2(self) -> ktx2::Format {
         match self {
             TexelFormat::Rgba16Float => ktx2::Format::R16G16B16A16_SFLOAT,
             TexelFormat::Rgba8Unorm => ktx2::Format::R8G8B8A8_UNORM,
             TexelFormat::Rg11b10Ufloat => ktx2::Format::B10G11R11_UFLOAT_PACK32,
             TexelFormat::Bc6hUfloat => ktx2::Format::BC6H_UFLOAT_BLOCK,
-        }
-    }
-
-    /// The data format descriptor's samples: (bit offset, bit length, channel id,
-    /// qualifier flags, lower, upper), per the KTX2 and Khronos Data Format specs.
-    fn dfd_samples(self) -> Vec<(u16, u8, u8, u8, u32, u32)> {
-        const FLOAT: u8 = 0x80;
-        const SIGNED: u8 = 0x40;
-        match self {
-            TexelFormat::Rgba16Float => [0u8, 1, 2, 15]
-                .iter()
-                .enumerate()
-                .map(|(i, c)| (16 * i as u16, 16, *c, FLOAT | SIGNED, 0xBF80_0000, 0x3F80_0000))
-                .collect(),
-            TexelFormat::Rgba8Unorm => [0u8, 1, 2, 15]
-                .iter()
-                .enumerate()
-                .map(|(i, c)| (8 * i as u16, 8, *c, 0, 0, 255))
-                .collect(),
-            TexelFormat::Rg11b10Ufloat => vec![
-                (0, 11, 0, FLOAT, 0, 0x3F80_0000),
-                (11, 11, 1, FLOAT, 0, 0x3F80_0000),
-                (22, 10, 2, FLOAT, 0, 0x3F80_0000),
-            ],
-            // One 128-bit sample over the block: the BC6H colour channel (0), float.
-            TexelFormat::Bc6hUfloat => vec![(0, 128, 0, FLOAT, 0, 0x3F80_0000)],
-        }
-    }
-
-    /// The data format descriptor's colour model: RGBSDA (1) for the uncompressed
-    /// formats, `KHR_DF_MODEL_BC6H` (133) for BC6H.
-    const fn dfd_color_model(self) -> u8 {
-        match self {
-            TexelFormat::Bc6hUfloat => 133,
-            _ => 1,
         }
     }
 
@@ -260,35 +206,17 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64, compression: Supercompression) ->
     let header_len = 12 + 9 * 4 + 4 * 4 + 2 * 8;
     let level_index_len = 24 * levels as usize;
 
-    // Data format descriptor: one basic block with the format's samples.
-    let mut dfd = Vec::new();
-    let samples = cube.format.dfd_samples();
-    let block_size = 24 + 16 * samples.len();
-    let transfer = 1; // linear
-    dfd.extend_from_slice(&((4 + block_size) as u32).to_le_bytes());
-    dfd.extend_from_slice(&0u32.to_le_bytes()); // vendor 0 (Khronos), descriptor type 0 (basic)
-    dfd.extend_from_slice(&2u16.to_le_bytes()); // version 2
-    dfd.extend_from_slice(&(block_size as u16).to_le_bytes());
-    let format = cube.format;
-    // Colour model, BT.709 primaries, linear, straight alpha; the texel block's
-    // dimensions less one (4x4 for BC6H, 1x1 otherwise).
-    dfd.extend_from_slice(&[format.dfd_color_model(), 1, transfer, 0]);
-    let block = (format.block_edge() - 1) as u8;
-    dfd.extend_from_slice(&[block, block, 0, 0]);
-    // Bytes per plane: the texel's, or 0 for supercompressed data (the KTX2 rule).
-    let bytes_plane = match compression {
-        Supercompression::None => cube.format.block_bytes() as u8,
-        Supercompression::Zstd => 0,
-    };
-    dfd.extend_from_slice(&[bytes_plane, 0, 0, 0, 0, 0, 0, 0]);
-    for (offset, bits, channel, qualifiers, lower, upper) in samples {
-        dfd.extend_from_slice(&offset.to_le_bytes());
-        dfd.push(bits - 1);
-        dfd.push(channel | qualifiers);
-        dfd.extend_from_slice(&[0, 0, 0, 0]); // sample position
-        dfd.extend_from_slice(&lower.to_le_bytes());
-        dfd.extend_from_slice(&upper.to_le_bytes());
+    // Data format descriptor: the basic block the ktx2 crate generates for the format
+    // (linear, BT.709, straight alpha), with no bytes per plane for supercompressed data
+    // (the KTX2 rule); the header's type size comes with it.
+    let (mut basic, type_size) =
+        ktx2::dfd::Basic::from_format(cube.format.ktx2()).expect("the ktx2 crate describes every TexelFormat");
+    if compression == Supercompression::Zstd {
+        basic.bytes_planes = [0; 8];
     }
+    let block = ktx2::dfd::Block::Basic(basic).to_vec();
+    let mut dfd = ((4 + block.len()) as u32).to_le_bytes().to_vec();
+    dfd.extend_from_slice(&block);
 
     // Key/value data: the writer and the content hash.
     let mut kvd = Vec::new();
@@ -326,8 +254,8 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64, compression: Supercompression) ->
     let mut out = Vec::with_capacity(data_offset);
     out.extend_from_slice(&KTX2_IDENTIFIER);
     for v in [
-        cube.format.vk_format(),
-        cube.format.type_size(),
+        cube.format.ktx2().value(),
+        type_size,
         cube.size,
         cube.size,
         0,

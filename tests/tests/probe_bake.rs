@@ -54,9 +54,10 @@ fn ktx2_round_trips_through_the_ktx2_crate() {
             assert_eq!(dfd.bytes_planes[0] as usize, plane, "{format:?} {compression:?}");
             assert_eq!(dfd.sample_information.len(), samples, "{format:?}'s samples");
             assert_eq!(reader.transfer_function(), Some(ktx2::TransferFunction::Linear));
-            // The whole descriptor against the one the ktx2 crate generates for the format
-            // (BC6H's colour model, 4x4 block and 128-bit sample included); only the
-            // bytes per plane differ for supercompressed data, which the spec sets to 0.
+            // The whole descriptor is the one the ktx2 crate generates for the format (the
+            // writer takes it from there; before, a hand-written twin matched it field for
+            // field, BC6H's colour model, 4x4 block and 128-bit sample included), with no
+            // bytes per plane for supercompressed data, as the spec asks.
             let (mut expected, expected_type_size) = ktx2::dfd::Basic::from_format(ktx_format).unwrap();
             if zstd {
                 expected.bytes_planes = [0; 8];
