@@ -81,19 +81,13 @@ fn padded(face: &Face) -> (u32, Vec<[f32; 3]>) {
     (p, texels)
 }
 
-/// BC6H blocks of a `p`-square image decoded to linear RGB.
+/// BC6H blocks of a `p`-square image decoded to linear RGB (the engine's decoder, bcdec).
 fn decode_bc6h(p: u32, blocks: &[u8]) -> Vec<[f32; 3]> {
-    let mut out = vec![[0.0; 3]; (p * p) as usize];
-    for (b, block) in blocks.chunks(16).enumerate() {
-        let (bx, by) = (b as u32 % (p / 4), b as u32 / (p / 4));
-        let mut rgb = [0f32; 48];
-        bcdec_rs::bc6h_float(block, &mut rgb, 12, false);
-        for i in 0..16u32 {
-            let at = ((by * 4 + i / 4) * p + bx * 4 + i % 4) as usize;
-            out[at] = [rgb[i as usize * 3], rgb[i as usize * 3 + 1], rgb[i as usize * 3 + 2]];
-        }
-    }
-    out
+    TexelFormat::Bc6hUfloat
+        .decode_image(blocks, p)
+        .into_iter()
+        .map(|[r, g, b, _]| [r, g, b])
+        .collect()
 }
 
 /// Encodes every face with `encode` (a padded square and its texels → blocks), decodes
