@@ -321,14 +321,16 @@ pub fn decode_ktx2(path: &Path, bytes: &[u8], size: u32, mips: u32, format: Texe
     let reader = ktx2::Reader::new(bytes).map_err(|e| ktx_err(path, format!("not a valid KTX2 file: {e:?}")))?;
     let h = reader.header();
     if h.format != Some(format.ktx2()) {
-        let found = TexelFormat::ALL.into_iter().find(|f| Some(f.ktx2()) == h.format);
-        return Err(ktx_err(
-            path,
-            match found {
-                Some(f) => format!("stored as {f:?}, expected {format:?}"),
-                None => format!("format {:?}, expected {format:?}", h.format),
+        return Err(
+            match TexelFormat::ALL.into_iter().find(|f| Some(f.ktx2()) == h.format) {
+                Some(stored) => EngineError::BakeFormat {
+                    path: path.to_path_buf(),
+                    stored: format!("{stored:?}"),
+                    expected: format!("{format:?}"),
+                },
+                None => ktx_err(path, format!("format {:?}, expected {format:?}", h.format)),
             },
-        ));
+        );
     }
     let zstd = match h.supercompression_scheme {
         None => false,

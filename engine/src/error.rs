@@ -48,6 +48,15 @@ pub enum EngineError {
     #[error("{path}: probe bake: {message}")]
     Bake { path: PathBuf, message: String },
 
+    /// A whole bake file, in another texel format than the one asked for (the formats'
+    /// names: `cube_file::TexelFormat` as Debug prints it).
+    #[error("{path}: probe bake stored as {stored}, expected {expected}")]
+    BakeFormat {
+        path: PathBuf,
+        stored: String,
+        expected: String,
+    },
+
     #[error("GPU readback failed: {0}")]
     Readback(String),
 }

@@ -60,8 +60,8 @@ impl Gpu {
             .map_err(|e| EngineError::NoAdapter(e.to_string()))?;
         let info = adapter.get_info();
         let available = adapter.features();
-        // Timestamps for per-pass GPU times; BC compression so `bake.format=bc6h` can
-        // store probes as BC6H where the adapter samples it.
+        // Timestamps for per-pass GPU times; BC compression so `bake.format` (`auto`,
+        // `bc6h`) can store probes as BC6H where the adapter samples it.
         let wanted = wgpu::Features::TIMESTAMP_QUERY
             | wgpu::Features::TIMESTAMP_QUERY_INSIDE_ENCODERS
             | wgpu::Features::TEXTURE_COMPRESSION_BC;

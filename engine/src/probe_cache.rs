@@ -2,9 +2,10 @@
 //! `<probe>.ktx2` (radiance), `<probe>.transmittance.ktx2` (LC shadows) and
 //! `<probe>.seen.ktx2` (what the bake point saw: the depths the bake key is judged
 //! against), next to the scene in `<scene>.bake/`, each holding the bake's key
-//! (`bake_key.rs`). A run loads a bake whose key, judged against its own seen depths,
-//! matches the scene's, and re-bakes (saying why) one that is missing, stale or
-//! unreadable; nothing is ever used stale. [`probe_costs`] says what each probe costs
+//! (`bake_key.rs`) and naming its texel format. A run loads a bake whose key, judged
+//! against its own seen depths, matches the scene's and whose formats are the atlas's
+//! (what `bake.format` stands for on this adapter), and re-bakes (saying why) one that
+//! is missing, stale, unreadable or in other formats; nothing is ever used stale. [`probe_costs`] says what each probe costs
 //! on the GPU and on disk (`game inspect`, `game bench`).
 
 use crate::components::ReflectionProbe;
@@ -73,10 +74,13 @@ pub struct ProbeCost {
     pub file_bytes: Option<u64>,
 }
 
-/// The costs of `scene`'s probes (in slot order) in the formats its settings pick, with
-/// the bake files in `dir`; and the atlas's GPU bytes (every probe's slot and the spare).
-pub fn probe_costs(scene: &crate::scene::Scene, dir: &std::path::Path) -> (Vec<ProbeCost>, usize) {
-    let formats = ProbeFormats::of(scene.settings.bake.format);
+/// The costs of `scene`'s probes (in slot order) stored in `formats`, with the bake
+/// files in `dir`; and the atlas's GPU bytes (every probe's slot and the spare).
+pub fn probe_costs(
+    scene: &crate::scene::Scene,
+    dir: &std::path::Path,
+    formats: ProbeFormats,
+) -> (Vec<ProbeCost>, usize) {
     let probes = crate::render::scene_probes(&scene.world);
     let costs: Vec<ProbeCost> = probes
         .iter()
@@ -135,7 +139,7 @@ pub fn load_current(
         let reason = if force {
             Some("forced".to_string())
         } else {
-            match read_current_bake(dir, probe, &judge, ProbeFormats::of(scene.settings.bake.format)) {
+            match read_current_bake(dir, probe, &judge, renderer.probes.formats) {
                 Ok((cubes, seen)) => {
                     for (which, cube) in &cubes {
                         renderer.probes.upload(gpu, slot, *which, cube);
@@ -217,14 +221,17 @@ pub fn bake_stale(
     renderer.bake_selected(gpu, &scene.world, &scene.assets, &scene.settings, &entities, progress)
 }
 
-/// Both cubes of `probe`'s bake in `dir` (stored in `formats`) and what its bake point
-/// saw, when the bake is current for the scene `judge` judges, or why not (missing,
-/// stale, unreadable).
+/// Both cubes of `probe`'s bake in `dir` and what its bake point saw, when the bake is
+/// current for the scene `judge` judges and stored in the `atlas` formats, or why not
+/// (missing, stale, unreadable, in other formats). The formats are not in the key, as
+/// the file names its own; a bake in others is re-baked rather than converted, because
+/// the atlas would then hold other texels than baking again gives (a radiance bake reads
+/// the atlas's own transmittance, and a BC6H or packed cube holds less than the bake).
 fn read_current_bake(
     dir: &Path,
     probe: &ReflectionProbe,
     judge: &BakeJudge,
-    formats: ProbeFormats,
+    atlas: ProbeFormats,
 ) -> std::result::Result<(Vec<(ProbeTexture, CubeData)>, SeenDistances), String> {
     let shapes = |which| match which {
         ProbeTexture::Radiance => probe.mips,
@@ -246,23 +253,29 @@ fn read_current_bake(
     }
     let mut cubes = Vec::new();
     for (which, file) in files {
-        match read_ktx2(&file, probe.resolution, shapes(which), formats.of_texture(which)) {
+        match read_ktx2(&file, probe.resolution, shapes(which), atlas.of_texture(which)) {
             Ok((cube, stored)) if stored == baked_key => cubes.push((which, cube)),
             Ok(_) => return Err("its files are of different bakes (keys differ)".to_string()),
+            Err(crate::error::EngineError::BakeFormat { stored, .. }) => {
+                return Err(format!(
+                    "its {which:?} is stored as {stored}, and this adapter's atlas holds {:?} (bake.format)",
+                    atlas.of_texture(which)
+                ))
+            }
             Err(e) => return Err(format!("unreadable bake: {e}")),
         }
     }
     Ok((cubes, seen))
 }
 
-/// Whether each probe of `scene` has a current bake in `dir`, by name: `None` when it
-/// does, else why not. Reads the files; needs no GPU (`game check`'s BakesCurrent).
-pub fn bake_status(scene: &crate::scene::Scene, dir: &Path) -> Vec<(String, Option<String>)> {
+/// Whether each probe of `scene` has a current bake in `dir` for an atlas of `atlas`
+/// formats (`Renderer::probes.formats`: what `bake.format` stands for on the adapter),
+/// by name: `None` when it does, else why not. Reads the files; needs no GPU.
+pub fn bake_status(scene: &crate::scene::Scene, dir: &Path, atlas: ProbeFormats) -> Vec<(String, Option<String>)> {
     let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
-    let formats = ProbeFormats::of(scene.settings.bake.format);
     crate::render::scene_probes(&scene.world)
         .iter()
-        .map(|(_, probe)| (probe.name.clone(), read_current_bake(dir, probe, &judge, formats).err()))
+        .map(|(_, probe)| (probe.name.clone(), read_current_bake(dir, probe, &judge, atlas).err()))
         .collect()
 }
 

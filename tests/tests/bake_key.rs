@@ -13,6 +13,7 @@ use engine::components::{
 };
 use engine::glam::{Quat, Vec3};
 use engine::hecs::Entity;
+use engine::render::probes::ProbeFormats;
 use engine::render::target::OffscreenTarget;
 use engine::render::{scene_probes, ProbeTexture, Renderer};
 use engine::scene::{parse_scene, Scene, SceneFile};
@@ -55,6 +56,8 @@ impl Rng {
 struct Baked {
     bytes: Vec<Vec<u8>>,
     seen: Vec<SeenDistances>,
+    /// The atlas's formats (what `bake.format` stands for on this adapter).
+    formats: ProbeFormats,
 }
 
 fn bake(gpu: &engine::gpu::Gpu, scene: &Scene) -> Baked {
@@ -66,6 +69,7 @@ fn bake(gpu: &engine::gpu::Gpu, scene: &Scene) -> Baked {
     let mut out = Baked {
         bytes: Vec::new(),
         seen: Vec::new(),
+        formats: renderer.probes.formats,
     };
     for (entity, _) in &probes {
         let slot = renderer.probes.slot(*entity).unwrap();
@@ -410,8 +414,11 @@ fn run_property(
         let edit = edit(&mut scene, &mut rng, kind);
         let after = bake(gpu, &scene);
         let keys_after = judgement(&scene, &before.seen);
+        // The loader's other half of the judgement (`probe_cache`): a bake loads only into
+        // an atlas of the formats it is stored in (a `bake.format` edit can change them).
+        let same_formats = before.formats == after.formats;
         for (p, name) in names.iter().enumerate() {
-            let stale = keys_before[p] != keys_after[p];
+            let stale = keys_before[p] != keys_after[p] || !same_formats;
             let changed = before.bytes[p] != after.bytes[p];
             out.judged += 1;
             out.changed += changed as usize;

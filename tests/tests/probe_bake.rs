@@ -606,10 +606,20 @@ fn rg11b10_texel(word: u32) -> [f32; 3] {
 }
 
 fn bake_cubes(gpu: &engine::gpu::Gpu, scene: &Scene) -> Vec<CubeData> {
+    bake_cubes_into(gpu, scene, None)
+}
+
+/// Bakes `scene` in the formats its settings stand for (and writes the bake into `dir`)
+/// and returns its first probe's cubes (radiance, transmittance) as the atlas holds them.
+fn bake_cubes_into(gpu: &engine::gpu::Gpu, scene: &Scene, dir: Option<&Path>) -> Vec<CubeData> {
     let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    if let Some(dir) = dir {
+        sync_probes(&mut renderer, gpu, scene, dir, true, |_, _, _| {}).unwrap();
+    } else {
+        renderer
+            .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+            .unwrap();
+    }
     let (entity, _) = scene_probes(&scene.world)[0].clone();
     let slot = renderer.probes.slot(entity).unwrap();
     ProbeTexture::ALL
@@ -749,4 +759,74 @@ fn bc6h_bakes_hold_the_float16_bake_within_bc6hs_error() {
         renderer.probes.download(&gpu, slot, ProbeTexture::Radiance).unwrap(),
         bc6h[0]
     );
+}
+
+/// A bake on disk loads only into an atlas of the formats it is stored in (the formats
+/// are not in the key: each file names its own), so the atlas holds what baking again
+/// would. For every atlas this adapter holds (`auto` among them) and every stored format,
+/// after a load the atlas is byte for byte its own bake: a bake in its formats loads as
+/// stored, any other (a float16 one too: the radiance bake reads the atlas's own
+/// transmittance, so its texels depend on that format) is re-baked, saying what it was
+/// stored as.
+#[test]
+fn a_bake_loads_only_into_an_atlas_of_its_own_formats() {
+    use engine::render::probes::{AdapterFormats, ProbeFormats};
+    use engine::settings::ProbeStorage;
+    let gpu = require_gpu!();
+    let dir = scene_tests::repo_root().join("target/test-bakes/formats");
+    let mut scene = Scene::load(&fixture("tests/scenes/window_room.ron")).unwrap();
+    let adapter = AdapterFormats::of(&gpu);
+    let all = [
+        ProbeStorage::Auto,
+        ProbeStorage::Float16,
+        ProbeStorage::Packed,
+        ProbeStorage::Bc6h,
+    ];
+    let held: Vec<(ProbeStorage, ProbeFormats)> = all
+        .into_iter()
+        .filter_map(|s| ProbeFormats::for_adapter(s, adapter).ok().map(|f| (s, f)))
+        .collect();
+    assert!(
+        held.len() == all.len() || std::env::var("CI").is_err(),
+        "CI's lavapipe holds every format"
+    );
+    let (mut loaded, mut rebaked) = (0, 0);
+    for (i, &(atlas_storage, atlas)) in held.iter().enumerate() {
+        if held[..i].iter().any(|(_, f)| *f == atlas) {
+            continue;
+        }
+        scene.settings.bake.format = atlas_storage;
+        let own = bake_cubes(&gpu, &scene);
+        for &(stored, stored_formats) in &held[1..] {
+            let _ = std::fs::remove_dir_all(&dir);
+            scene.settings.bake.format = stored;
+            let files = bake_cubes_into(&gpu, &scene, Some(&dir));
+            assert_eq!(
+                [files[0].format, files[1].format],
+                [stored_formats.radiance, stored_formats.transmittance]
+            );
+
+            scene.settings.bake.format = atlas_storage;
+            let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+            let report = sync_probes(&mut renderer, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
+            let case = format!("a {stored:?} bake into a {atlas_storage:?} atlas ({atlas:?})");
+            if stored_formats == atlas {
+                assert_eq!(report, vec![("probe".to_string(), ProbeStatus::Loaded)], "{case}");
+                loaded += 1;
+            } else {
+                assert!(
+                    matches!(&report[0].1, ProbeStatus::Baked(why) if why.contains("stored as")),
+                    "{case}: {report:?}"
+                );
+                rebaked += 1;
+            }
+            for (which, own) in ProbeTexture::ALL.iter().zip(&own) {
+                assert!(
+                    &renderer.probes.download(&gpu, 0, *which).unwrap() == own,
+                    "{case}: the atlas's {which:?} is not its own bake's, byte for byte"
+                );
+            }
+        }
+    }
+    eprintln!("{loaded} stored bakes loaded, {rebaked} re-baked");
 }

@@ -8,7 +8,7 @@
 use super::bake_key::SeenDistances;
 use super::context::PassContext;
 use super::probe_bake::{self, BakeInputs};
-use super::probes::ProbeFormats;
+use super::probes::{AdapterFormats, ProbeFormats};
 use super::uniforms::MAX_LIGHTS;
 use super::{scene_probes, Renderer};
 use crate::components::{Light, ReflectionProbe};
@@ -29,17 +29,12 @@ impl Renderer {
     ) -> Vec<(Entity, ReflectionProbe)> {
         let probes = scene_probes(world);
         let refs: Vec<(Entity, &ReflectionProbe)> = probes.iter().map(|(e, p)| (*e, p)).collect();
-        let mut formats = ProbeFormats::of(settings.bake.format);
-        if !formats.supported(&gpu.device) {
-            // Renderer::new refuses such settings; a scene edited to them since keeps the
-            // atlas's formats rather than make a texture the device cannot hold.
-            log::error!(
-                "bake.format {:?} cannot be stored on this adapter or build; keeping {:?}",
-                settings.bake.format,
-                self.probes.formats
-            );
-            formats = self.probes.formats;
-        }
+        // Renderer::new refuses settings the adapter cannot hold; a scene edited to them
+        // since keeps the atlas's formats rather than make a texture the device cannot hold.
+        let formats = ProbeFormats::for_adapter(settings.bake.format, AdapterFormats::of(gpu)).unwrap_or_else(|why| {
+            log::error!("{why}; keeping {:?}", self.probes.formats);
+            self.probes.formats
+        });
         self.probes.configure(&gpu.device, &refs, formats);
         probes
     }

@@ -45,8 +45,9 @@ use hecs::World;
 use std::collections::HashMap;
 
 /// Bumped whenever the bake's output for the same inputs changes in a way the hashed
-/// inputs cannot show (a new pass, another file layout).
-pub const BAKE_FORMAT_VERSION: u64 = 2;
+/// inputs cannot show (a new pass, another file layout). 3: the storage formats left
+/// the key (files name their own).
+pub const BAKE_FORMAT_VERSION: u64 = 3;
 
 /// The atlas slot the key is computed for: a bake into any slot draws the same texels,
 /// so the slot, an address, is the one uploaded value the key replaces.
@@ -442,11 +443,8 @@ impl Scope {
             h.bytes(bytemuck::bytes_of(&block));
         }
         h.u64(probe.resolution as u64).u64(probe.mips as u64);
-        // The atlas formats the bake is stored in (`probe_store.rs` packs into them).
-        let formats = crate::render::probes::ProbeFormats::of(settings.bake.format);
-        for format in [formats.radiance, formats.transmittance] {
-            h.bytes(format!("{format:?}").as_bytes());
-        }
+        // Not the formats the cubes are stored in: each file names its own, and the
+        // loader judges it against the atlas's (`probe_cache.rs`, `FileFormats`).
         for d in draws {
             h.u64(d);
         }

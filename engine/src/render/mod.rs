@@ -47,7 +47,7 @@ use hecs::{Entity, World};
 use planar_reflection::PlanarReflectionPass;
 use probe_bake::{PendingDepths, ProbeBakePass};
 pub use probes::ProbeTexture;
-use probes::{ProbeAtlas, ProbeFormats};
+use probes::{AdapterFormats, ProbeAtlas, ProbeFormats};
 use shadow_map::ShadowMapPass;
 use std::collections::HashMap;
 use tonemap::TonemapPass;
@@ -177,15 +177,8 @@ impl Renderer {
         let device = &gpu.device;
         let scene = GpuScene::new(device, &gpu.queue);
         let view = ViewBinding::new(device, &scene.layouts, "camera view");
-        let formats = ProbeFormats::of(settings.bake.format);
-        if !formats.supported(device) {
-            return Err(EngineError::Device(format!(
-                "bake.format={}: this adapter or build cannot store {:?} probes (BC6H needs \
-                 an adapter with BC texture compression and a native build); use packed",
-                crate::settings::Named::name(settings.bake.format),
-                formats.radiance
-            )));
-        }
+        let formats =
+            ProbeFormats::for_adapter(settings.bake.format, AdapterFormats::of(gpu)).map_err(EngineError::Device)?;
         let probes = ProbeAtlas::new(device, formats);
         let environment = Environment::new(device);
         let shadow_maps = ShadowMapPass::new(device, &scene)?;

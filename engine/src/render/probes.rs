@@ -9,9 +9,11 @@
 //! shaders is built in `environment.rs`. A slot's cubes go to and from the CPU (bake
 //! files) through [`ProbeAtlas::upload`] and [`ProbeAtlas::download`].
 //!
-//! The atlas stores the cubes packed (`bake.format`, [`ProbeFormats`]): radiance as
-//! `Rg11b10Ufloat` (4 bytes a texel) and transmittance as `Rgba8Unorm` (4), or both as
-//! `Rgba16Float` (8), or radiance as BC6H (1; adapters with BC compression, native builds). Every WebGPU adapter samples and filters both packed formats, but
+//! The atlas stores the cubes in the formats `bake.format` stands for on the adapter
+//! ([`ProbeFormats::for_adapter`]; `auto` takes the smallest it holds in hardware):
+//! radiance as BC6H (1 byte a texel; hardware adapters with BC compression, native
+//! builds) or `Rg11b10Ufloat` (4) and transmittance as `Rgba8Unorm` (4), or both as
+//! `Rgba16Float` (8). Every WebGPU adapter samples and filters both packed formats, but
 //! none has to be able to render to them or write them from a shader, so a bake filters
 //! in a 16-bit scratch cube and `probe_store.rs` packs it into the atlas through a copy.
 
@@ -21,6 +23,7 @@ use crate::components::ReflectionProbe;
 use crate::cube_file::{CubeData, TexelFormat};
 use crate::error::Result;
 use crate::gpu::Gpu;
+use crate::settings::ProbeStorage;
 use hecs::Entity;
 
 /// The format a bake draws and filters in before the atlas stores the result.
@@ -33,31 +36,86 @@ pub struct ProbeFormats {
     pub transmittance: TexelFormat,
 }
 
+/// What an adapter and build can hold of the probe formats (`ProbeFormats::for_adapter`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AdapterFormats {
+    /// The device samples BC formats (`TEXTURE_COMPRESSION_BC`, asked for where the
+    /// adapter has it).
+    pub samples_bc: bool,
+    /// A software rasterizer (lavapipe, SwiftShader, WARP: `DeviceType::Cpu`): it decodes
+    /// every block lookup in software and has no memory bandwidth to save.
+    pub software: bool,
+    /// The build has a BC6H encoder (native builds; the encoder has no wasm32 kernels).
+    pub encodes_bc6h: bool,
+}
+
+impl AdapterFormats {
+    pub fn of(gpu: &Gpu) -> Self {
+        AdapterFormats {
+            samples_bc: gpu.device.features().contains(wgpu::Features::TEXTURE_COMPRESSION_BC),
+            software: gpu.info.device_type == wgpu::DeviceType::Cpu,
+            encodes_bc6h: cfg!(not(target_arch = "wasm32")),
+        }
+    }
+}
+
 impl ProbeFormats {
-    /// The formats `storage` asks for. Both packed formats are core WebGPU (sampled,
-    /// filtered, copied into), so no adapter needs a fallback.
-    pub fn of(storage: crate::settings::ProbeStorage) -> Self {
+    pub const PACKED: ProbeFormats = ProbeFormats {
+        radiance: TexelFormat::Rg11b10Ufloat,
+        transmittance: TexelFormat::Rgba8Unorm,
+    };
+    pub const FLOAT16: ProbeFormats = ProbeFormats {
+        radiance: TexelFormat::Rgba16Float,
+        transmittance: TexelFormat::Rgba16Float,
+    };
+    pub const BC6H: ProbeFormats = ProbeFormats {
+        radiance: TexelFormat::Bc6hUfloat,
+        transmittance: TexelFormat::Rgba8Unorm,
+    };
+
+    /// The formats `storage` names; `None` for `auto`, which the adapter decides
+    /// ([`ProbeFormats::for_adapter`]).
+    pub fn named(storage: ProbeStorage) -> Option<Self> {
         match storage {
-            crate::settings::ProbeStorage::Packed => ProbeFormats {
-                radiance: TexelFormat::Rg11b10Ufloat,
-                transmittance: TexelFormat::Rgba8Unorm,
-            },
-            crate::settings::ProbeStorage::Float16 => ProbeFormats {
-                radiance: TexelFormat::Rgba16Float,
-                transmittance: TexelFormat::Rgba16Float,
-            },
-            crate::settings::ProbeStorage::Bc6h => ProbeFormats {
-                radiance: TexelFormat::Bc6hUfloat,
-                transmittance: TexelFormat::Rgba8Unorm,
-            },
+            ProbeStorage::Auto => None,
+            ProbeStorage::Packed => Some(Self::PACKED),
+            ProbeStorage::Float16 => Some(Self::FLOAT16),
+            ProbeStorage::Bc6h => Some(Self::BC6H),
         }
     }
 
-    /// Whether `device` can hold these formats (BC6H needs its BC feature, and an
-    /// encoder, which only native builds have).
-    pub fn supported(self, device: &wgpu::Device) -> bool {
+    /// Every set of formats `storage` can stand for, smallest first (`auto`: BC6H, then
+    /// packed): what `game inspect`, which has no adapter, prints the costs of.
+    pub fn candidates(storage: ProbeStorage) -> Vec<Self> {
+        match Self::named(storage) {
+            Some(formats) => vec![formats],
+            None => vec![Self::BC6H, Self::PACKED],
+        }
+    }
+
+    /// Whether `adapter` can hold these formats and the build can bake them (BC6H needs
+    /// BC sampling and an encoder).
+    pub fn holds(self, adapter: AdapterFormats) -> bool {
         let bc = [self.radiance, self.transmittance].contains(&TexelFormat::Bc6hUfloat);
-        !bc || (cfg!(not(target_arch = "wasm32")) && device.features().contains(wgpu::Features::TEXTURE_COMPRESSION_BC))
+        !bc || (adapter.samples_bc && adapter.encodes_bc6h)
+    }
+
+    /// The formats `storage` stands for on `adapter`, or why it cannot hold them. `auto`
+    /// takes the smallest candidate the adapter holds in hardware (every candidate keeps
+    /// the reference tests' limits): BC6H radiance (1 byte a texel) where it samples BC
+    /// and is not a software rasterizer, else packed (4), which every WebGPU adapter holds.
+    pub fn for_adapter(storage: ProbeStorage, adapter: AdapterFormats) -> std::result::Result<Self, String> {
+        match Self::named(storage) {
+            Some(formats) if formats.holds(adapter) => Ok(formats),
+            Some(formats) => Err(format!(
+                "bake.format={}: this adapter or build cannot store {:?} probes (BC6H needs an \
+                 adapter with BC texture compression and a native build); use auto or packed",
+                crate::settings::Named::name(storage),
+                formats.radiance
+            )),
+            None if Self::BC6H.holds(adapter) && !adapter.software => Ok(Self::BC6H),
+            None => Ok(Self::PACKED),
+        }
     }
 
     pub fn of_texture(self, which: ProbeTexture) -> TexelFormat {
@@ -345,5 +403,47 @@ impl ProbeAtlas {
             mip_level_count: Some(1),
             ..Default::default()
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn adapter(samples_bc: bool, software: bool, encodes_bc6h: bool) -> AdapterFormats {
+        AdapterFormats {
+            samples_bc,
+            software,
+            encodes_bc6h,
+        }
+    }
+
+    #[test]
+    fn auto_takes_bc6h_only_where_a_hardware_adapter_samples_it_and_the_build_encodes_it() {
+        let auto = |a| ProbeFormats::for_adapter(ProbeStorage::Auto, a).unwrap();
+        assert_eq!(auto(adapter(true, false, true)), ProbeFormats::BC6H);
+        // A software rasterizer decodes every block lookup in software.
+        assert_eq!(auto(adapter(true, true, true)), ProbeFormats::PACKED);
+        // No BC sampling (phones), or no encoder (the browser build).
+        assert_eq!(auto(adapter(false, false, true)), ProbeFormats::PACKED);
+        assert_eq!(auto(adapter(true, false, false)), ProbeFormats::PACKED);
+    }
+
+    #[test]
+    fn a_named_format_is_taken_as_named_or_refused() {
+        let software = adapter(true, true, true);
+        for (name, storage) in <ProbeStorage as crate::settings::Named>::NAMES {
+            let Some(formats) = ProbeFormats::named(*storage) else {
+                continue;
+            };
+            assert_eq!(ProbeFormats::for_adapter(*storage, software), Ok(formats), "{name}");
+        }
+        let browser = adapter(true, false, false);
+        let refused = ProbeFormats::for_adapter(ProbeStorage::Bc6h, browser).unwrap_err();
+        assert!(refused.contains("bake.format=bc6h"), "{refused}");
+        assert_eq!(
+            ProbeFormats::for_adapter(ProbeStorage::Packed, browser),
+            Ok(ProbeFormats::PACKED)
+        );
     }
 }

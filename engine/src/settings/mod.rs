@@ -241,9 +241,14 @@ impl Default for BakeSettings {
 /// How probe cubes are stored (`bake.format`; `render/probes.rs`, `ProbeFormats`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum ProbeStorage {
+    /// The smallest of the formats below that the adapter holds in hardware: `Bc6h`
+    /// where it samples BC formats and is not a software rasterizer (which decodes blocks
+    /// in software and has no bandwidth to save) and the build can encode them (native),
+    /// else `Packed` (`render/probes.rs`, `ProbeFormats::for_adapter`).
+    #[default]
+    Auto,
     /// Radiance `Rg11b10Ufloat`, transmittance `Rgba8Unorm`: 4 bytes a texel each, half
     /// of `Float16`, and every reference test keeps its limits.
-    #[default]
     Packed,
     /// Both `Rgba16Float` (8 bytes a texel), as before packing.
     Float16,
@@ -390,6 +395,7 @@ impl Named for PlanarMode {
 
 impl Named for ProbeStorage {
     const NAMES: &'static [(&'static str, Self)] = &[
+        ("auto", ProbeStorage::Auto),
         ("packed", ProbeStorage::Packed),
         ("float16", ProbeStorage::Float16),
         ("bc6h", ProbeStorage::Bc6h),

@@ -286,7 +286,7 @@ pub static SETTINGS: &[Setting] = &[
     Setting {
         key: "bake.format",
         values: "",
-        help: "how probe cubes are stored: packed (radiance 11-11-10-bit floats, transmittance 8-bit, 4 bytes a texel), float16 (8 bytes) or bc6h (radiance BC6H, 1 byte a texel, encoded after each bake; native builds on adapters with BC texture compression)",
+        help: "how probe cubes are stored: auto (the default: bc6h on adapters that decode BC in hardware, native builds; packed elsewhere), packed (radiance 11-11-10-bit floats, transmittance 8-bit, 4 bytes a texel), float16 (8 bytes) or bc6h (radiance BC6H, 1 byte a texel, encoded after each bake; native builds on adapters with BC texture compression)",
         label: "probe format",
         kind: choice!(ProbeStorage, |s| s.bake.format),
         shown: NOWHERE,

@@ -49,15 +49,11 @@ pub(super) fn run_file(args: &CheckArgs, file: &Path, checks: &[Check], out_dir:
     };
     let mut bake_note = String::new();
     if args.bake {
-        let stale = probe_cache::bake_status(&scene, &probe_cache::bake_dir(&scene_path))
-            .iter()
-            .filter(|(_, why)| why.is_some())
-            .count();
-        if stale > 0 {
-            match run.bake_and_write(&scene) {
-                Ok(()) => bake_note = format!("baked {stale} stale probe(s) first"),
-                Err(e) => bake_note = format!("baking failed: {e:#}"),
-            }
+        // Whether a bake is current depends on the atlas's formats, so on the adapter.
+        match run.bake_and_write(&scene) {
+            Ok(0) => {}
+            Ok(baked) => bake_note = format!("baked {baked} stale probe(s) first"),
+            Err(e) => bake_note = format!("baking failed: {e:#}"),
         }
     }
     checks
@@ -120,7 +116,10 @@ impl FileRun<'_> {
         let pass_or_fail = |ok: bool| if ok { Outcome::Pass } else { Outcome::Fail };
         Ok(match &check.check {
             Kind::BakesCurrent => {
-                let status = probe_cache::bake_status(scene, &probe_cache::bake_dir(&self.scene_path));
+                // Current for this adapter's atlas (its formats are what `bake.format`
+                // stands for here).
+                let formats = self.renders(scene)?.renderer.probes.formats;
+                let status = probe_cache::bake_status(scene, &probe_cache::bake_dir(&self.scene_path), formats);
                 let stale: Vec<String> = status
                     .iter()
                     .filter_map(|(name, why)| why.as_ref().map(|w| format!("`{name}`: {w}")))

@@ -14,7 +14,7 @@ impl FileRun<'_> {
             let gpu = Gpu::headless()?;
             let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
             let dir = probe_cache::bake_dir(&self.scene_path);
-            let current = probe_cache::bake_status(scene, &dir)
+            let current = probe_cache::bake_status(scene, &dir, renderer.probes.formats)
                 .iter()
                 .all(|(_, why)| why.is_none());
             if current {
@@ -27,11 +27,12 @@ impl FileRun<'_> {
         Ok(self.renders.as_mut().expect("made above"))
     }
 
-    /// Bakes the stale probes and writes them (`--bake`).
-    pub(super) fn bake_and_write(&mut self, scene: &Scene) -> Result<()> {
+    /// Bakes the probes whose bakes are not current for this adapter's atlas and writes
+    /// them (`--bake`). Returns how many it baked.
+    pub(super) fn bake_and_write(&mut self, scene: &Scene) -> Result<usize> {
         let gpu = Gpu::headless()?;
         let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
-        sync_bakes(
+        let report = sync_bakes(
             &mut renderer,
             &gpu,
             scene,
@@ -39,7 +40,10 @@ impl FileRun<'_> {
             false,
         )?;
         self.renders = Some(Renders { gpu, renderer });
-        Ok(())
+        Ok(report
+            .iter()
+            .filter(|(_, status)| matches!(status, probe_cache::ProbeStatus::Baked(_)))
+            .count())
     }
 
     /// Renders `view` of a fresh load of the scene (a path view advances its world).

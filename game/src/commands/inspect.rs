@@ -5,6 +5,7 @@ use crate::InspectArgs;
 use anyhow::{bail, Result};
 use engine::assets::gltf_check::Severity;
 use engine::components::{Camera, Light, Material, MeshHandle, Mobility, PlanarReflector, ReflectionProbe, Switchable};
+use engine::render::probes::ProbeFormats;
 use engine::scene::Scene;
 
 pub fn run(args: InspectArgs) -> Result<()> {
@@ -69,29 +70,60 @@ pub fn run(args: InspectArgs) -> Result<()> {
     Ok(())
 }
 
-/// What the scene's probes cost: per probe its GPU bytes (radiance, transmittance, in
-/// the formats `bake.format` picks) and its bake files' bytes on disk, then the atlas.
+/// What the scene's probes cost: per probe its GPU bytes (radiance, transmittance) in
+/// each set of formats `bake.format` can stand for (`auto`: BC6H where the adapter
+/// decodes BC in hardware, else packed; this command opens no adapter), and its bake
+/// files' bytes on disk, then the atlas.
 fn probe_costs(scene: &Scene, path: &std::path::Path) -> Vec<String> {
-    let formats = engine::render::probes::ProbeFormats::of(scene.settings.bake.format);
-    let (costs, atlas) = engine::probe_cache::probe_costs(scene, &engine::probe_cache::bake_dir(path));
-    let mut lines: Vec<String> = costs
+    let dir = engine::probe_cache::bake_dir(path);
+    let candidates = ProbeFormats::candidates(scene.settings.bake.format);
+    let costs: Vec<_> = candidates
         .iter()
-        .map(|c| {
+        .map(|formats| engine::probe_cache::probe_costs(scene, &dir, *formats))
+        .collect();
+    let Some((first, _)) = costs.first().filter(|(probes, _)| !probes.is_empty()) else {
+        return Vec::new();
+    };
+    let gpu_bytes = |i: usize| {
+        candidates
+            .iter()
+            .zip(&costs)
+            .map(|(formats, (c, _))| {
+                format!(
+                    "radiance {} ({:?}), transmittance {} ({:?})",
+                    c[i].radiance_bytes, formats.radiance, c[i].transmittance_bytes, formats.transmittance
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(" or ")
+    };
+    let mut lines: Vec<String> = first
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
             format!(
-                "probe {}: {}² x {} mips, GPU bytes: radiance {} ({:?}), transmittance {} ({:?}); file bytes: {}",
+                "probe {}: {}² x {} mips, GPU bytes: {}; file bytes: {}",
                 c.name,
                 c.resolution,
                 c.mips,
-                c.radiance_bytes,
-                formats.radiance,
-                c.transmittance_bytes,
-                formats.transmittance,
+                gpu_bytes(i),
                 c.file_bytes.map_or_else(|| "not baked".to_string(), |b| b.to_string())
             )
         })
         .collect();
-    if !costs.is_empty() {
-        lines.push(format!("probe atlas: {} slots, GPU bytes {atlas}", costs.len() + 1));
+    if !first.is_empty() {
+        let atlas: Vec<String> = costs.iter().map(|(_, atlas)| atlas.to_string()).collect();
+        lines.push(format!(
+            "probe atlas: {} slots, GPU bytes {}",
+            first.len() + 1,
+            atlas.join(" or ")
+        ));
+    }
+    if candidates.len() > 1 {
+        lines.push(format!(
+            "(bake.format={}: the first formats where the adapter decodes BC in hardware, the second elsewhere)",
+            engine::settings::Named::name(scene.settings.bake.format)
+        ));
     }
     lines
 }

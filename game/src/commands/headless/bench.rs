@@ -6,6 +6,7 @@ use super::bench_bake::{bench_judge, bench_rebake};
 use super::bench_compare::{bench_compare, bench_frame};
 use super::*;
 use engine::render::forward::ForwardPass;
+use engine::render::probes::ProbeFormats;
 use engine::render::tonemap::TonemapPass;
 
 pub(super) fn median(values: &mut [f64]) -> Option<f64> {
@@ -108,8 +109,8 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             "build_ms": variants.build_ms,
         },
         "settings": serde_json::to_value(scene.settings)?,
-        "probes": probe_report(&scene, &path),
-        "texture_bytes_read_estimate": texture_reads_estimate(&scene, size),
+        "probes": probe_report(&scene, &path, renderer.probes.formats),
+        "texture_bytes_read_estimate": texture_reads_estimate(&scene, size, renderer.probes.formats),
     });
     let text = serde_json::to_string_pretty(&report)?;
     match &args.json {
@@ -122,10 +123,10 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// Each probe's GPU and file bytes and the atlas's, in the formats of `bake.format`.
-fn probe_report(scene: &Scene, path: &std::path::Path) -> serde_json::Value {
-    let formats = engine::render::probes::ProbeFormats::of(scene.settings.bake.format);
-    let (costs, atlas) = engine::probe_cache::probe_costs(scene, &engine::probe_cache::bake_dir(path));
+/// Each probe's GPU and file bytes and the atlas's, in the atlas's `formats` (what
+/// `bake.format` stands for on this adapter).
+fn probe_report(scene: &Scene, path: &std::path::Path, formats: ProbeFormats) -> serde_json::Value {
+    let (costs, atlas) = engine::probe_cache::probe_costs(scene, &engine::probe_cache::bake_dir(path), formats);
     serde_json::json!({
         "formats": { "radiance": format!("{:?}", formats.radiance), "transmittance": format!("{:?}", formats.transmittance) },
         "atlas_gpu_bytes": atlas,
@@ -144,10 +145,9 @@ fn probe_report(scene: &Scene, path: &std::path::Path) -> serde_json::Value {
 /// a shadow map its PCF taps (4-byte depths). Tone mapping: the resolved HDR target once
 /// (8 bytes a pixel). Probes blended where influences overlap, material textures, the
 /// planar view and caches are left out.
-fn texture_reads_estimate(scene: &Scene, size: (u32, u32)) -> serde_json::Value {
+fn texture_reads_estimate(scene: &Scene, size: (u32, u32), formats: ProbeFormats) -> serde_json::Value {
     use engine::components::{Light, LightKind};
     let settings = &scene.settings;
-    let formats = engine::render::probes::ProbeFormats::of(settings.bake.format);
     let pixels = size.0 as u64 * size.1 as u64;
     let lights: Vec<Light> = scene.world.query::<&Light>().iter().cloned().collect();
     let lc_lights = if settings.shadows.lc_on() {
