@@ -5,8 +5,9 @@
 //! (`bake_key.rs`) and naming its texel format. A run loads a bake whose key, judged
 //! against its own seen depths, matches the scene's and whose formats are the atlas's
 //! (what `bake.format` stands for on this adapter), and re-bakes (saying why) one that
-//! is missing, stale, unreadable or in other formats; nothing is ever used stale. [`probe_costs`] says what each probe costs
-//! on the GPU and on disk (`game inspect`, `game bench`).
+//! is missing, stale, unreadable or in other formats; nothing is ever used stale.
+//! [`probe_costs`] says what each probe costs on the GPU and on disk (`game inspect`,
+//! `game bench`).
 
 use crate::components::ReflectionProbe;
 use crate::cube_file::{read_ktx2, write_ktx2, CubeData, TexelFormat};

@@ -444,7 +444,8 @@ impl Scope {
         }
         h.u64(probe.resolution as u64).u64(probe.mips as u64);
         // Not the formats the cubes are stored in: each file names its own, and the
-        // loader judges it against the atlas's (`probe_cache.rs`, `FileFormats`).
+        // loader takes a bake only into an atlas of those (`probe_cache.rs`,
+        // `read_current_bake`).
         for d in draws {
             h.u64(d);
         }

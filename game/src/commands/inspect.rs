@@ -111,14 +111,12 @@ fn probe_costs(scene: &Scene, path: &std::path::Path) -> Vec<String> {
             )
         })
         .collect();
-    if !first.is_empty() {
-        let atlas: Vec<String> = costs.iter().map(|(_, atlas)| atlas.to_string()).collect();
-        lines.push(format!(
-            "probe atlas: {} slots, GPU bytes {}",
-            first.len() + 1,
-            atlas.join(" or ")
-        ));
-    }
+    let atlas: Vec<String> = costs.iter().map(|(_, atlas)| atlas.to_string()).collect();
+    lines.push(format!(
+        "probe atlas: {} slots, GPU bytes {}",
+        first.len() + 1,
+        atlas.join(" or ")
+    ));
     if candidates.len() > 1 {
         lines.push(format!(
             "(bake.format={}: the first formats where the adapter decodes BC in hardware, the second elsewhere)",
