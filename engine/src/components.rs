@@ -519,3 +519,13 @@ impl Switchable {
 pub struct Collectible {
     pub radius: f32,
 }
+
+/// Whether an entity can close an opening: static (a dynamic one moves through it) and
+/// opaque (a transmissive surface is seen through). Hidden ones are not drawn at all.
+/// One rule for the room graph (`render/rooms.rs`) and the ray casts of
+/// `static_geometry.rs`, so a fitted box and the room culling agree on what is a wall.
+pub fn closes_openings(material: &Material, mobility: Option<&Mobility>) -> bool {
+    mobility.copied().unwrap_or_default() == Mobility::Static
+        && material.transmission <= 0.0
+        && material.base_color[3] >= 1.0
+}

@@ -15,11 +15,7 @@ pub mod gpu;
 pub mod hierarchy;
 pub mod lc;
 pub mod limits;
-pub mod probe_cache;
-#[cfg(not(target_arch = "wasm32"))]
-pub mod probe_fit;
 pub mod ranges;
-pub mod rebake;
 pub mod render;
 pub mod scene;
 pub mod settings;
@@ -31,6 +27,4 @@ pub mod systems;
 pub use error::{EngineError, Result};
 pub use glam;
 pub use hecs;
-/// The bake key lives with the bake it judges (`render/bake_key.rs`).
-pub use render::bake_key;
 pub use wgpu;

@@ -1,11 +1,13 @@
-//! WGSL sources, embedded at compile time from `shaders/`. WGSL has no include, so a line
-//! `//!include common/NAME.wgsl` is replaced by that file (each file at most once per
-//! composed module). [`ENTRY_SHADERS`] lists every shader a pipeline is built from; a
-//! CPU-only test validates each composed module with naga.
+//! WGSL sources, embedded at compile time: the frame's passes and the shared pieces from
+//! `shaders/`, the probe passes' from beside their Rust (`render/probes/`, named
+//! `probes/NAME.wgsl`). WGSL has no include, so a line `//!include common/NAME.wgsl` is
+//! replaced by that file (each file at most once per composed module). [`ENTRY_SHADERS`]
+//! lists every shader a pipeline is built from; a CPU-only test validates each composed
+//! module with naga.
 
 use crate::error::{EngineError, Result};
 
-/// Every WGSL file under `shaders/`, by path relative to it.
+/// Every WGSL file of the engine, by name ([`source_path`] says where each lives).
 pub const FILES: &[(&str, &str)] = &[
     ("common/frame.wgsl", include_str!("../../shaders/common/frame.wgsl")),
     ("common/brdf.wgsl", include_str!("../../shaders/common/brdf.wgsl")),
@@ -25,8 +27,8 @@ pub const FILES: &[(&str, &str)] = &[
     ),
     ("forward.wgsl", include_str!("../../shaders/forward.wgsl")),
     ("tonemap.wgsl", include_str!("../../shaders/tonemap.wgsl")),
-    ("prefilter.wgsl", include_str!("../../shaders/prefilter.wgsl")),
-    ("probe_store.wgsl", include_str!("../../shaders/probe_store.wgsl")),
+    ("probes/prefilter.wgsl", include_str!("render/probes/prefilter.wgsl")),
+    ("probes/store.wgsl", include_str!("render/probes/store.wgsl")),
     ("shadow_map.wgsl", include_str!("../../shaders/shadow_map.wgsl")),
 ];
 
@@ -34,10 +36,19 @@ pub const FILES: &[(&str, &str)] = &[
 pub const ENTRY_SHADERS: &[&str] = &[
     "forward.wgsl",
     "tonemap.wgsl",
-    "prefilter.wgsl",
-    "probe_store.wgsl",
+    "probes/prefilter.wgsl",
+    "probes/store.wgsl",
     "shadow_map.wgsl",
 ];
+
+/// Where shader `name` lives, relative to the repository root: `probes/` names beside
+/// the probe passes, the others under `shaders/`.
+pub fn source_path(name: &str) -> String {
+    match name.strip_prefix("probes/") {
+        Some(file) => format!("engine/src/render/probes/{file}"),
+        None => format!("shaders/{name}"),
+    }
+}
 
 fn file(name: &str) -> Option<&'static str> {
     FILES.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)

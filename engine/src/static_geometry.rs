@@ -1,6 +1,6 @@
 //! Ray casts against a scene's static opaque surfaces on the CPU, through a BVH
 //! (`obvhs`'s compressed wide BVH): what a probe's bake point sees, for fitting its proxy
-//! box to the room and measuring how far the box is from the room (`probe_fit.rs`).
+//! box to the room and measuring how far the box is from the room (`render/probes/fit.rs`).
 //!
 //! Input: the world (its static, opaque, shown mesh entities, as the rooms' openings
 //! take them) or plain world-space triangles. Output: the nearest surface along a ray,
@@ -43,7 +43,7 @@ impl StaticGeometry {
             .without::<&Hidden>()
             .iter()
         {
-            if skip.contains(&entity) || !crate::render::rooms::closes_openings(material, mobility) {
+            if skip.contains(&entity) || !crate::components::closes_openings(material, mobility) {
                 continue;
             }
             triangles.extend(assets.mesh(*mesh).world_triangles(&global.0));

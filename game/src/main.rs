@@ -227,7 +227,7 @@ pub struct BenchArgs {
     /// re-baking every probe; e.g. `--switch alcove_door=open`.
     #[arg(long = "switch", value_name = "NAME=STATE", value_parser = parse_switch)]
     pub switch: Option<String>,
-    /// Time the bake judgement (`engine::bake_key`) instead of frames: judging every
+    /// Time the bake judgement (`engine::render::probes::key`) instead of frames: judging every
     /// probe's bake at load (the full key) and after a switch (the geometry key, what
     /// play's re-baker computes), medians over --rounds; with --switch, of that switch.
     #[arg(long, conflicts_with_all = ["compare", "rebake"])]

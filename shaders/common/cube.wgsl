@@ -1,5 +1,5 @@
 // Cube-map face conventions (WebGPU = Vulkan = D3D: faces +X, -X, +Y, -Y, +Z, -Z; texel
-// row 0 at the top). engine/src/render/probe_bake.rs builds its face cameras from the
+// row 0 at the top). engine/src/render/probes/inputs.rs builds its face cameras from the
 // same table; the six-coloured-room test pins both.
 
 // Direction through face `face` at texture coordinate `uv` (0..1, v down).

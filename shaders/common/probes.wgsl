@@ -96,7 +96,7 @@ fn draw_probe_weights(p: vec3<f32>, n: vec3<f32>) -> vec4<f32> {
 // corrected lookup of surface point `p` is when a reflector at `eye` sees it: the
 // lookup H - C against the true direction p - C, H where the ray from the eye (or from
 // where it enters the proxy box, for an eye outside) leaves the box; blended by the
-// probes' weights at `p`. Negative where no probe applies. (engine/src/probe_fit.rs
+// probes' weights at `p`. Negative where no probe applies. (engine/src/render/probes/fit.rs
 // measures the same angle from reflectors on the room's surfaces.)
 fn proxy_error_deg(p: vec3<f32>, eye: vec3<f32>, weights: vec4<f32>) -> f32 {
     let d = p - eye;

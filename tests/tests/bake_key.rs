@@ -6,14 +6,17 @@
 //! and on generated rooms; the hand-picked field hash the engine used before fails the
 //! same test (it judges a changed bake current).
 
-use engine::bake_key::{BakeJudge, Fnv, SeenDistances};
 use engine::components::{
     Camera, GlobalTransform, Hidden, Light, LightKind, Material, MeshHandle, Mobility, ReflectionProbe, ShadowRole,
     Switchable, Transform,
 };
 use engine::glam::{Quat, Vec3};
 use engine::hecs::Entity;
-use engine::render::probes::ProbeFormats;
+use engine::render::probes::atlas::ProbeFormats;
+use engine::render::probes::{
+    key::{BakeJudge, Fnv},
+    seen::SeenDistances,
+};
 use engine::render::target::OffscreenTarget;
 use engine::render::{scene_probes, ProbeTexture, Renderer};
 use engine::scene::{parse_scene, Scene, SceneFile};
@@ -414,7 +417,7 @@ fn run_property(
         let edit = edit(&mut scene, &mut rng, kind);
         let after = bake(gpu, &scene);
         let keys_after = judgement(&scene, &before.seen);
-        // The loader's other half of the judgement (`probe_cache`): a bake loads only into
+        // The loader's other half of the judgement (`render::probes::cache`): a bake loads only into
         // an atlas of the formats it is stored in (a `bake.format` edit can change them).
         let same_formats = before.formats == after.formats;
         for (p, name) in names.iter().enumerate() {

@@ -297,8 +297,8 @@ fn culling_changes_nothing_seen_from_the_bake_points() {
         .flat_map(|(_, probe)| {
             let c = probe.bake_position;
             (0..6).map(move |face| CameraView {
-                view: engine::render::probe_bake::face_view(face, c),
-                proj: engine::render::probe_bake::face_projection(),
+                view: engine::render::probes::inputs::face_view(face, c),
+                proj: engine::render::probes::inputs::face_projection(),
                 position: c,
             })
         })

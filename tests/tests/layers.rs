@@ -1,8 +1,8 @@
-//! The engine's and the game's layers form no cycle, and the bottom layers name nothing
-//! above them (`scene_tests::layers` reads the sources). The checker itself is shown to
-//! find a cycle where there is one.
+//! The engine's and the game's layers form no cycle, nor do their files, and the bottom
+//! layers name nothing above them (`scene_tests::layers` reads the sources). The checker
+//! itself is shown to find a cycle where there is one.
 
-use scene_tests::layers::{find_cycle, module_graph, Graph};
+use scene_tests::layers::{file_graph, find_cycle, module_graph, rings, Graph};
 use scene_tests::repo_root;
 
 #[test]
@@ -65,4 +65,123 @@ fn a_cycle_is_found_and_named() {
         find_cycle(&cyclic).map(|c| c.join(" -> ")),
         Some("hierarchy -> scene -> systems -> hierarchy".to_string())
     );
+}
+
+/// Rings of files that were there when the file check came in, each to be broken by
+/// moving what both sides share into a file below them (as `render/probes/inputs.rs` and
+/// `seen.rs` broke the bake pass's ring with the bake key). The check fails on any ring
+/// not listed here, and on a listed one that is gone, so the list only shrinks.
+const KNOWN_RINGS: &[(&str, &[&str])] = &[
+    ("engine/src", &["assets/gltf_check/mod.rs", "assets/gltf_check/uris.rs"]),
+    (
+        "engine/src",
+        &[
+            "assets/gltf_import/accessors.rs",
+            "assets/gltf_import/importer.rs",
+            "assets/gltf_import/mod.rs",
+        ],
+    ),
+    ("engine/src", &["assets/mod.rs", "assets/texture.rs"]),
+    (
+        "engine/src",
+        &[
+            "render/environment.rs",
+            "render/forward.rs",
+            "render/mod.rs",
+            "render/planar_reflection.rs",
+            "render/probes/bake_pass.rs",
+            "render/rooms.rs",
+            "render/shadow_map.rs",
+            "render/visibility.rs",
+        ],
+    ),
+    (
+        "engine/src",
+        &["scene/build.rs", "scene/entity_parts.rs", "scene/mod.rs"],
+    ),
+    (
+        "engine/src",
+        &["settings/mod.rs", "settings/parse.rs", "settings/table.rs"],
+    ),
+    ("game/src", &["check/mod.rs", "check/runner.rs"]),
+    (
+        "game/src",
+        &[
+            "commands/headless/bench.rs",
+            "commands/headless/bench_bake.rs",
+            "commands/headless/bench_compare.rs",
+            "commands/headless/bench_world.rs",
+            "commands/headless/mod.rs",
+        ],
+    ),
+    (
+        "game/src",
+        &[
+            "editor/create.rs",
+            "editor/handles.rs",
+            "editor/mod.rs",
+            "editor/paths.rs",
+            "editor/side_panels.rs",
+            "editor/ui.rs",
+            "editor/viewport.rs",
+        ],
+    ),
+    ("game/src", &["editor/fields.rs", "editor/inspector.rs"]),
+];
+
+/// No files of a crate name each other, directly or around a ring, within a folder or
+/// across, beyond the rings listed in [`KNOWN_RINGS`].
+#[test]
+fn no_files_form_a_new_ring() {
+    for krate in ["engine/src", "game/src", "web/src", "tests/src"] {
+        let graph = file_graph(&repo_root().join(krate));
+        assert!(graph.len() >= 3, "{krate}: read too few files: {graph:?}");
+        let found = rings(&graph);
+        let known: Vec<Vec<String>> = KNOWN_RINGS
+            .iter()
+            .filter(|(k, _)| *k == krate)
+            .map(|(_, files)| files.iter().map(|f| f.to_string()).collect())
+            .collect();
+        let show = |rings: &[Vec<String>]| rings.iter().map(|r| r.join(" <-> ")).collect::<Vec<_>>().join("\n");
+        let new: Vec<Vec<String>> = found.iter().filter(|r| !known.contains(r)).cloned().collect();
+        let gone: Vec<Vec<String>> = known.iter().filter(|r| !found.contains(r)).cloned().collect();
+        assert!(new.is_empty(), "{krate}: files that name each other:\n{}", show(&new));
+        assert!(
+            gone.is_empty(),
+            "{krate}: rings in KNOWN_RINGS no longer there (take them out):\n{}",
+            show(&gone)
+        );
+    }
+}
+
+/// The file graph resolves `crate::`, `super::` (from an inline test module too), groups
+/// and a `use` of a child module to the files they name, and finds the ring they make.
+#[test]
+fn the_file_graph_sees_each_kind_of_path() {
+    let src = std::env::temp_dir().join(format!("layers-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&src);
+    std::fs::create_dir_all(src.join("a")).unwrap();
+    let write = |name: &str, text: &str| std::fs::write(src.join(name), text).unwrap();
+    write("lib.rs", "pub mod a;\npub mod b;\n");
+    write("a/mod.rs", "pub mod x;\npub mod y;\nuse x::X;\n");
+    write("a/x.rs", "use super::{y::{Y, Z}, self_named};\npub struct X;\n");
+    write("a/y.rs", "// crate::b::B in a comment names nothing\nlet s = \"crate::b\";\npub struct Y;\n#[cfg(test)]\nmod tests {\n    use super::*;\n}\n");
+    write("b.rs", "pub struct B;\n");
+    let graph = file_graph(&src);
+    let named = |f: &str| graph[f].iter().cloned().collect::<Vec<_>>();
+    assert_eq!(named("a/mod.rs"), ["a/x.rs"]);
+    assert_eq!(named("a/x.rs"), ["a/mod.rs", "a/y.rs"]);
+    assert!(named("a/y.rs").is_empty(), "{graph:?}");
+    assert_eq!(
+        find_cycle(&graph).map(|c| c.join(" -> ")),
+        Some("a/mod.rs -> a/x.rs -> a/mod.rs".to_string())
+    );
+    assert_eq!(rings(&graph), [["a/mod.rs", "a/x.rs"]]);
+    // Without the group's `self_named` (an item of a/mod.rs), no ring.
+    write("a/x.rs", "use super::y::{Y, Z};\nuse crate::b::B;\n");
+    let graph = file_graph(&src);
+    assert_eq!(graph["a/x.rs"].iter().cloned().collect::<Vec<_>>(), ["a/y.rs", "b.rs"]);
+    assert_eq!(find_cycle(&graph), None);
+    assert!(rings(&graph).is_empty());
+    std::fs::remove_dir_all(&src).unwrap();
 }

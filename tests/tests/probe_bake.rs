@@ -2,12 +2,12 @@
 //! for texel, the bake key tells a current bake from a stale one, damaged files are
 //! rejected, and `sync_probes` loads what is current and re-bakes what is not.
 
-use engine::bake_key::{BakeJudge, SeenDistances};
 use engine::components::{Mobility, Name, Transform};
 use engine::cube_file::{decode_ktx2, encode_ktx2, CubeData, Supercompression, TexelFormat};
 use engine::glam::Vec3;
 use engine::hecs::Entity;
-use engine::probe_cache::{probe_file, sync_probes, ProbeStatus};
+use engine::render::probes::cache::{probe_file, sync_probes, ProbeStatus};
+use engine::render::probes::{key::BakeJudge, seen::SeenDistances};
 use engine::render::target::OffscreenTarget;
 use engine::render::{scene_probes, ProbeTexture, Renderer};
 use engine::scene::Scene;
@@ -334,7 +334,7 @@ fn a_staged_rebake_keeps_the_old_bake_bound_until_it_swaps_in_the_new() {
     let sill = entity(&scene, "wall_pos_x_below");
     scene.world.get::<&mut Transform>(sill).unwrap().translation.y += 0.4;
     engine::systems::propagate_transforms(&mut scene.world);
-    let steps = engine::render::probe_bake::BAKE_STEPS;
+    let steps = engine::render::probes::bake_pass::BAKE_STEPS;
     let mut new_slot = None;
     for step in 0..steps {
         new_slot = renderer
@@ -382,7 +382,7 @@ fn a_staged_rebake_keeps_the_old_bake_bound_until_it_swaps_in_the_new() {
 #[test]
 fn switching_a_static_rebakes_its_probe_in_the_background() {
     use engine::components::{SwitchState, Switchable};
-    use engine::rebake::Rebaker;
+    use engine::render::probes::rebake::Rebaker;
     let gpu = require_gpu!();
     let mut scene = Scene::load(&fixture("tests/scenes/window_room.ron")).unwrap();
     let probe = entity(&scene, "probe");
@@ -430,7 +430,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
             .unwrap();
         radiance(&fresh)
     };
-    let steps = engine::render::probe_bake::BAKE_STEPS as usize;
+    let steps = engine::render::probes::bake_pass::BAKE_STEPS as usize;
 
     // A dynamic object's move starts nothing.
     let ball = spawn_dynamic_ball(&mut scene, Vec3::new(0.0, 1.0, 0.0));
@@ -501,7 +501,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
 #[test]
 fn frost_hall_shutters_and_door_rebake_the_probes_they_reach() {
     use engine::components::Switchable;
-    use engine::rebake::Rebaker;
+    use engine::render::probes::rebake::Rebaker;
     use scene_tests::raycast::{Ray, RayCaster};
     let gpu = require_gpu!();
     let mut scene = Scene::load(&fixture("assets/scenes/default.ron")).unwrap();
@@ -770,7 +770,7 @@ fn bc6h_bakes_hold_the_float16_bake_within_bc6hs_error() {
 /// stored as.
 #[test]
 fn a_bake_loads_only_into_an_atlas_of_its_own_formats() {
-    use engine::render::probes::{AdapterFormats, ProbeFormats};
+    use engine::render::probes::atlas::{AdapterFormats, ProbeFormats};
     use engine::settings::ProbeStorage;
     let gpu = require_gpu!();
     let dir = scene_tests::repo_root().join("target/test-bakes/formats");

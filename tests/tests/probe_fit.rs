@@ -1,4 +1,4 @@
-//! Fitting probes to rooms and measuring proxy boxes (`engine::probe_fit`), against a CPU
+//! Fitting probes to rooms and measuring proxy boxes (`engine::render::probes::fit`), against a CPU
 //! ray cast of the same triangles: Frost Hall's fitted boxes are its shipped ones (door
 //! shut and open); the error figures equal those a brute-force ray cast gives; the
 //! proxy-error debug view is zero in a room that is its own box and, for a box shrunk by
@@ -6,7 +6,7 @@
 
 use engine::components::ReflectionProbe;
 use engine::glam::{Mat4, Vec3};
-use engine::probe_fit::{
+use engine::render::probes::fit::{
     angle_deg, fit_proxy, mean_and_p95, proxy_error, sphere_directions, RoomSample, ERROR_DIRECTIONS, FIT_DIRECTIONS,
     REFLECTOR_DIRECTIONS, REFLECTOR_LIFT,
 };

@@ -402,7 +402,7 @@ fn generated_level_assets_are_current() {
 /// their influence boxes, so per-draw selection keeps every fragment to two probes.
 #[test]
 fn the_probe_bench_has_eight_probes_and_no_draw_overlaps_more_than_two() {
-    use engine::render::reach::{draw_probes, ProbeChoice, ProbeInfluence};
+    use engine::render::probes::reach::{draw_probes, ProbeChoice, ProbeInfluence};
     let scene = Scene::load(&fixture("assets/scenes/bench_probes.ron")).unwrap();
     let probes: Vec<ProbeInfluence> = engine::render::scene_probes(&scene.world)
         .iter()
@@ -431,7 +431,7 @@ fn the_probe_bench_has_eight_probes_and_no_draw_overlaps_more_than_two() {
 /// leaves it out of the draws' world, and switching back restores the key exactly.
 #[test]
 fn switchables_start_in_their_initial_state_and_their_state_moves_the_bake_hash() {
-    use engine::bake_key::{BakeJudge, SeenDistances};
+    use engine::render::probes::{key::BakeJudge, seen::SeenDistances};
     let text = r#"(entities: [
         (name: "room_probe", transform: (translation: (0.0, 1.5, 0.0), scale: (6.0, 3.0, 6.0)), probe: Some((resolution: 32))),
         (name: "floor", transform: (scale: (6.0, 1.0, 6.0)), mesh: Some(Primitive(Plane))),

@@ -1,9 +1,9 @@
 //! CPU-only shader checks: every WGSL entry shader composes and passes naga's validator,
-//! every file under `shaders/` is registered, and every uniform struct's Rust twin has
+//! every WGSL file (under `shaders/` and beside the passes) is registered, and every uniform struct's Rust twin has
 //! the size naga computes for the WGSL struct.
 
 use engine::render::uniforms::LAYOUTS;
-use engine::shaders::{compose, ENTRY_SHADERS, FILES};
+use engine::shaders::{compose, source_path, ENTRY_SHADERS, FILES};
 use engine::wgpu::naga;
 
 fn parse_and_validate(name: &str) -> naga::Module {
@@ -27,24 +27,39 @@ fn every_entry_shader_validates() {
     }
 }
 
-#[test]
-fn every_shader_file_is_registered() {
-    let root = scene_tests::repo_root().join("shaders");
-    let mut on_disk = Vec::new();
-    for dir in [root.clone(), root.join("common")] {
-        for entry in std::fs::read_dir(&dir).unwrap() {
+/// Every `.wgsl` file under `shaders/` and `engine/src` (paths from the repository root).
+fn wgsl_files_on_disk() -> Vec<String> {
+    fn walk(dir: &std::path::Path, root: &std::path::Path, out: &mut Vec<String>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
             let path = entry.unwrap().path();
-            if path.extension().is_some_and(|e| e == "wgsl") {
-                on_disk.push(path.strip_prefix(&root).unwrap().to_string_lossy().replace('\\', "/"));
+            if path.is_dir() {
+                walk(&path, root, out);
+            } else if path.extension().is_some_and(|e| e == "wgsl") {
+                out.push(path.strip_prefix(root).unwrap().to_string_lossy().replace('\\', "/"));
             }
         }
     }
-    on_disk.sort();
-    let mut registered: Vec<String> = FILES.iter().map(|(n, _)| n.to_string()).collect();
+    let root = scene_tests::repo_root();
+    let mut out = Vec::new();
+    for dir in ["shaders", "engine/src"] {
+        walk(&root.join(dir), &root, &mut out);
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn every_shader_file_is_registered() {
+    let root = scene_tests::repo_root();
+    let mut registered: Vec<String> = FILES.iter().map(|(n, _)| source_path(n)).collect();
     registered.sort();
-    assert_eq!(on_disk, registered, "shaders/ and engine::shaders::FILES disagree");
+    assert_eq!(
+        wgsl_files_on_disk(),
+        registered,
+        "the WGSL files on disk and engine::shaders::FILES disagree"
+    );
     for (name, source) in FILES {
-        let disk = std::fs::read_to_string(root.join(name)).unwrap();
+        let disk = std::fs::read_to_string(root.join(source_path(name))).unwrap();
         assert_eq!(&disk, source, "{name}: embedded copy is stale (rebuild)");
     }
 }

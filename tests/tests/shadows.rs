@@ -361,7 +361,7 @@ fn stained_glass_tints_the_lc_shadow() {
 #[test]
 fn a_closed_shutter_rebakes_and_the_patch_matches_the_new_ray_cast() {
     use engine::components::Switchable;
-    use engine::rebake::Rebaker;
+    use engine::render::probes::rebake::Rebaker;
     let gpu = require_gpu!();
     let mut file = window_file();
     let shutter = r#"(entities: [(
@@ -437,7 +437,7 @@ fn a_closed_shutter_rebakes_and_the_patch_matches_the_new_ray_cast() {
 /// Returns the number of probes it re-baked.
 fn switch_in_play(gpu: &engine::gpu::Gpu, scene: &mut Scene, renderer: &mut Renderer, name: &str, state: &str) -> u32 {
     use engine::components::Switchable;
-    use engine::rebake::Rebaker;
+    use engine::render::probes::rebake::Rebaker;
     let e = entity(scene, name);
     let to = (*scene.world.get::<&Switchable>(e).unwrap()).state(state).unwrap();
     let mut rebaker = Rebaker::new(renderer, &scene.world, &scene.assets, &scene.settings);

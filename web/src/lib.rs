@@ -139,8 +139,8 @@ async fn run() -> Result<()> {
     surface.configure(&gpu.device, &config);
 
     let mut renderer = Renderer::new(&gpu, view_format, &scene.settings)?;
-    let bake_dir = engine::probe_cache::bake_dir(&scene_path);
-    let (_, stale) = engine::probe_cache::load_current(&mut renderer, &gpu, &scene, &bake_dir, false);
+    let bake_dir = engine::render::probes::cache::bake_dir(&scene_path);
+    let (_, stale) = engine::render::probes::cache::load_current(&mut renderer, &gpu, &scene, &bake_dir, false);
     // The served bakes are for another scene state (or missing): bake here, one probe
     // at a time, letting the page draw its progress in between.
     for (i, probe) in stale.iter().enumerate() {

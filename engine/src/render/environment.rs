@@ -11,7 +11,7 @@
 
 use super::bindings::{fragment, texture, uniform, COMPARISON_SAMPLER, FILTERING_SAMPLER};
 use super::planar_reflection::PlanarView;
-use super::probes::{cube_array, ProbeBindings};
+use super::probes::atlas::{cube_array, ProbeBindings};
 use super::shadow_map::{ShadowMaps, SHADOW_FORMAT};
 use super::uniforms::{PlanarUniforms, ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
 

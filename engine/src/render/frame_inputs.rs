@@ -8,7 +8,7 @@
 use super::forward::{ForwardPass, FrameTargets};
 use super::gpu_scene::DrawItem;
 use super::planar_reflection::{self, PlanarReflectionPass};
-use super::reach::{ProbeChoice, ProbeInfluence};
+use super::probes::reach::{ProbeChoice, ProbeInfluence};
 use super::rooms;
 use super::shadow_map::{ShadowMapPass, ShadowView};
 use super::uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};

@@ -3,13 +3,13 @@
 //! Meshes and textures are uploaded on first use and kept (textures through
 //! `material_textures.rs`); material texture bind groups are cached by their texture set. Each frame, [`GpuScene::prepare`] writes one
 //! [`DrawUniforms`] per mesh entity (its material, and the probes and lights that reach
-//! it: `reach.rs`) into a dynamic-offset buffer and returns the draw list, each draw with
+//! it: `probes/reach.rs`) into a dynamic-offset buffer and returns the draw list, each draw with
 //! its material's shader features. The bind group layouts here are shared by every pass that draws scene geometry:
 //! group 0 frame/view, group 1 draw, group 2 material textures.
 
 use super::bindings;
 use super::material_textures::{create_texture, solid_texture, wgpu_sampler};
-use super::reach::{draw_probes, light_mask, ProbeChoice};
+use super::probes::reach::{draw_probes, light_mask, ProbeChoice};
 use super::uniforms::{DrawUniforms, FrameUniforms, GpuLight};
 use super::variant::MaterialFeatures;
 use crate::assets::{Assets, SamplerDesc, Vertex};
@@ -131,7 +131,7 @@ pub struct DrawCandidate {
 /// (given what culling knows of each: whether some view draws it), each
 /// with its uniforms: its material, the probes `probes` gives it and the mask of
 /// `lights` that reach it. Draws no view needs skip that work. CPU only:
-/// [`GpuScene::upload`] sends them to the GPU, and the bake key (`bake_key.rs`) hashes
+/// [`GpuScene::upload`] sends them to the GPU, and the bake key (`render/probes/key.rs`) hashes
 /// the same uniforms.
 pub fn draw_list(
     world: &World,

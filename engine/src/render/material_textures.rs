@@ -72,7 +72,7 @@ fn mip_chain(tex: &TextureData) -> Vec<u8> {
 
 pub(super) fn create_texture(device: &wgpu::Device, queue: &wgpu::Queue, tex: &TextureData) -> wgpu::TextureView {
     let mips = if tex.sampler.mipmap.is_some() {
-        super::probes::full_chain(tex.width.max(tex.height))
+        super::probes::atlas::full_chain(tex.width.max(tex.height))
     } else {
         1
     };

@@ -3,15 +3,13 @@
 //! shared through hidden frame state: the shadow pass returns its maps, the planar pass
 //! its view, and the environment bind group of the passes after them is built from what
 //! they returned (`environment.rs`). Each frame first decides its shader features
-//! (`variant.rs`: what it renders at all) and what reaches each draw (`reach.rs`: its
+//! (`variant.rs`: what it renders at all) and what reaches each draw (`probes/reach.rs`: its
 //! probes and lights); the scene-drawing passes then run only that code.
 //!
 //! Every pass is a labelled render pass with debug groups inside it. Debug groups are
 //! never pushed on the command encoder itself: Mesa's lavapipe (22.3) crashes in
 //! `vkCmdBeginDebugUtilsLabelEXT` recorded outside a render pass.
 
-mod bake;
-pub mod bake_key;
 pub mod bindings;
 pub mod context;
 pub mod environment;
@@ -20,11 +18,7 @@ mod frame_inputs;
 pub mod gpu_scene;
 mod material_textures;
 pub mod planar_reflection;
-pub mod prefilter;
-pub mod probe_bake;
-pub mod probe_store;
 pub mod probes;
-pub mod reach;
 pub mod rooms;
 pub mod shadow_map;
 pub mod target;
@@ -37,7 +31,6 @@ use crate::components::{Camera, GlobalTransform, ReflectionProbe};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::settings::RenderSettings;
-use bake_key::SeenDistances;
 use context::PassContext;
 use environment::{Environment, EnvironmentInputs};
 use forward::{ForwardPass, ForwardView, FrameTargets, Shading, VariantStats};
@@ -45,9 +38,10 @@ use glam::{Mat4, Vec3};
 use gpu_scene::{GpuScene, ViewBinding};
 use hecs::{Entity, World};
 use planar_reflection::PlanarReflectionPass;
-use probe_bake::{PendingDepths, ProbeBakePass};
-pub use probes::ProbeTexture;
-use probes::{AdapterFormats, ProbeAtlas, ProbeFormats};
+pub use probes::atlas::ProbeTexture;
+use probes::atlas::{AdapterFormats, ProbeAtlas, ProbeFormats};
+use probes::bake_pass::{PendingDepths, ProbeBakePass};
+use probes::seen::SeenDistances;
 use shadow_map::ShadowMapPass;
 use std::collections::HashMap;
 use tonemap::TonemapPass;
@@ -147,7 +141,7 @@ pub struct Renderer {
     /// dynamic objects never causes one).
     pub bakes_done: usize,
     /// What each bound probe bake's point saw (from its bake, or its bake file): what
-    /// the bake key judges it against (`bake_key.rs`).
+    /// the bake key judges it against (`render/probes/key.rs`).
     seen: HashMap<Entity, SeenDistances>,
     /// Finished bakes whose depths are still on their way back from the GPU.
     pending_seen: Vec<(Entity, PendingDepths)>,

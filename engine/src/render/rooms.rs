@@ -18,7 +18,9 @@
 //! not close an opening). Draws that touch no room (outdoors) are never skipped by it.
 
 use crate::bounds::Aabb;
-use crate::components::{DrawBounds, GlobalTransform, Hidden, Material, MeshHandle, Mobility, ReflectionProbe};
+use crate::components::{
+    closes_openings, DrawBounds, GlobalTransform, Hidden, Material, MeshHandle, Mobility, ReflectionProbe,
+};
 use glam::{Mat4, Vec3, Vec4};
 use hecs::World;
 use std::hash::{Hash, Hasher};
@@ -87,14 +89,6 @@ fn segment_hits(p: Vec3, q: Vec3, t: &Blocker) -> bool {
     }
     let along = e2.dot(qv) * inv;
     (0.0..=1.0).contains(&along)
-}
-
-/// Whether an entity can close an opening: static (a dynamic one moves through it) and
-/// opaque (a transmissive surface is seen through). Hidden ones are not drawn at all.
-pub(crate) fn closes_openings(material: &Material, mobility: Option<&Mobility>) -> bool {
-    mobility.copied().unwrap_or_default() == Mobility::Static
-        && material.transmission <= 0.0
-        && material.base_color[3] >= 1.0
 }
 
 /// The static entities that can close an opening, with their world matrix and bounds.

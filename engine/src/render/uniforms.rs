@@ -164,7 +164,7 @@ pub struct DrawUniforms {
 impl DrawUniforms {
     /// These uniforms as the pipeline of variant `key` reads them: what the variant
     /// compiles out is zero. The bake uploads its draws this way and its key hashes them
-    /// (`bake_key.rs`), so editing a value the bake's shader never reads (the IOR of a
+    /// (`render/probes/key.rs`), so editing a value the bake's shader never reads (the IOR of a
     /// surface the bake draws without refraction) leaves the bake current. A field not
     /// named here is kept: as far as the key knows, it is read.
     pub fn as_read_by(mut self, key: &super::variant::VariantKey) -> Self {
@@ -263,7 +263,7 @@ pub const LAYOUTS: &[(&str, &str, usize)] = &[
     ),
     (
         "PrefilterUniforms",
-        "prefilter.wgsl",
+        "probes/prefilter.wgsl",
         std::mem::size_of::<PrefilterUniforms>(),
     ),
 ];

@@ -217,7 +217,7 @@ pub struct RenderSettings {
     pub debug_view: DebugView,
 }
 
-/// Background re-bakes (`engine::rebake`).
+/// Background re-bakes (`engine::render::probes::rebake`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BakeSettings {
@@ -238,13 +238,13 @@ impl Default for BakeSettings {
     }
 }
 
-/// How probe cubes are stored (`bake.format`; `render/probes.rs`, `ProbeFormats`).
+/// How probe cubes are stored (`bake.format`; `render/probes/atlas.rs`, `ProbeFormats`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum ProbeStorage {
     /// The smallest of the formats below that the adapter holds in hardware: `Bc6h`
     /// where it samples BC formats and is not a software rasterizer (which decodes blocks
     /// in software and has no bandwidth to save) and the build can encode them (native),
-    /// else `Packed` (`render/probes.rs`, `ProbeFormats::for_adapter`).
+    /// else `Packed` (`render/probes/atlas.rs`, `ProbeFormats::for_adapter`).
     #[default]
     Auto,
     /// Radiance `Rg11b10Ufloat`, transmittance `Rgba8Unorm`: 4 bytes a texel each, half

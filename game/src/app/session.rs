@@ -6,8 +6,8 @@ use anyhow::{anyhow, Result};
 use engine::components::{Name, Switchable};
 use engine::gpu::Gpu;
 use engine::hecs::Entity;
-use engine::probe_cache::{self, ProbeStatus};
-use engine::rebake::Rebaker;
+use engine::render::probes::cache::{self, ProbeStatus};
+use engine::render::probes::rebake::Rebaker;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
 use std::path::Path;
@@ -49,7 +49,7 @@ pub fn switch_target(scene: &Scene, name: &str, state: &str) -> Result<(Entity, 
 }
 
 /// Makes `switches` on `scene` as play makes them: through play's background re-baker
-/// (`engine::rebake`), run to its end, which re-bakes into `renderer` (holding the bakes
+/// (`engine::render::probes::rebake`), run to its end, which re-bakes into `renderer` (holding the bakes
 /// of the scene before the switches) exactly the probes whose bakes the switches change,
 /// by the one judgement of bakes. So a switched render shows what play shows once its
 /// re-bake is done.
@@ -87,8 +87,8 @@ pub fn switch_as_play(
 /// nothing is written (`game check` without `--bake`).
 pub fn renderer_without_writing(gpu: &Gpu, scene: &Scene, format: wgpu::TextureFormat) -> Result<Renderer> {
     let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
-    let (_, stale) = probe_cache::load_current(&mut renderer, gpu, scene, &probe_cache::bake_dir(&scene.path), false);
-    probe_cache::bake_stale(&mut renderer, gpu, scene, &stale, |_, _, _| {})?;
+    let (_, stale) = cache::load_current(&mut renderer, gpu, scene, &cache::bake_dir(&scene.path), false);
+    cache::bake_stale(&mut renderer, gpu, scene, &stale, |_, _, _| {})?;
     Ok(renderer)
 }
 
@@ -142,7 +142,7 @@ pub fn switched_renderer(
     format: wgpu::TextureFormat,
 ) -> Result<Renderer> {
     let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
-    sync_bakes(&mut renderer, gpu, scene, &probe_cache::bake_dir(&scene.path), false)?;
+    sync_bakes(&mut renderer, gpu, scene, &cache::bake_dir(&scene.path), false)?;
     switch_as_play(&mut renderer, gpu, scene, switches)?;
     renderer.prepare_variants(gpu, &scene.world, &scene.assets, &scene.settings)?;
     Ok(renderer)
@@ -152,7 +152,7 @@ pub fn switched_renderer(
 /// bake files, or baked (with a progress bar) and written when missing or stale.
 pub fn scene_renderer(gpu: &Gpu, scene: &Scene, format: wgpu::TextureFormat) -> Result<Renderer> {
     let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
-    sync_bakes(&mut renderer, gpu, scene, &probe_cache::bake_dir(&scene.path), false)?;
+    sync_bakes(&mut renderer, gpu, scene, &cache::bake_dir(&scene.path), false)?;
     renderer.prepare_variants(gpu, &scene.world, &scene.assets, &scene.settings)?;
     Ok(renderer)
 }
@@ -169,7 +169,7 @@ pub fn sync_bakes(
         indicatif::ProgressStyle::with_template("baking probes {bar:30} {pos}/{len} {msg}").expect("static template"),
     );
     let start = Instant::now();
-    let report = probe_cache::sync_probes(renderer, gpu, scene, dir, force, |done, total, name| {
+    let report = cache::sync_probes(renderer, gpu, scene, dir, force, |done, total, name| {
         if total > 0 && bar.is_hidden() {
             bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
         }

@@ -20,7 +20,7 @@ use crate::app::session::sync_bakes;
 use anyhow::{anyhow, Context, Result};
 use engine::components::{Camera, GlobalTransform, ReflectionProbe, Transform};
 use engine::gpu::Gpu;
-use engine::probe_cache;
+use engine::render::probes::cache;
 use engine::render::target::OffscreenTarget;
 use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;

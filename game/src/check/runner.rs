@@ -119,7 +119,7 @@ impl FileRun<'_> {
                 // Current for this adapter's atlas (its formats are what `bake.format`
                 // stands for here).
                 let formats = self.renders(scene)?.renderer.probes.formats;
-                let status = probe_cache::bake_status(scene, &probe_cache::bake_dir(&self.scene_path), formats);
+                let status = cache::bake_status(scene, &cache::bake_dir(&self.scene_path), formats);
                 let stale: Vec<String> = status
                     .iter()
                     .filter_map(|(name, why)| why.as_ref().map(|w| format!("`{name}`: {w}")))

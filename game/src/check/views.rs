@@ -13,8 +13,8 @@ impl FileRun<'_> {
         if self.renders.is_none() {
             let gpu = Gpu::headless()?;
             let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
-            let dir = probe_cache::bake_dir(&self.scene_path);
-            let current = probe_cache::bake_status(scene, &dir, renderer.probes.formats)
+            let dir = cache::bake_dir(&self.scene_path);
+            let current = cache::bake_status(scene, &dir, renderer.probes.formats)
                 .iter()
                 .all(|(_, why)| why.is_none());
             if current {
@@ -32,17 +32,11 @@ impl FileRun<'_> {
     pub(super) fn bake_and_write(&mut self, scene: &Scene) -> Result<usize> {
         let gpu = Gpu::headless()?;
         let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
-        let report = sync_bakes(
-            &mut renderer,
-            &gpu,
-            scene,
-            &probe_cache::bake_dir(&self.scene_path),
-            false,
-        )?;
+        let report = sync_bakes(&mut renderer, &gpu, scene, &cache::bake_dir(&self.scene_path), false)?;
         self.renders = Some(Renders { gpu, renderer });
         Ok(report
             .iter()
-            .filter(|(_, status)| matches!(status, probe_cache::ProbeStatus::Baked(_)))
+            .filter(|(_, status)| matches!(status, cache::ProbeStatus::Baked(_)))
             .count())
     }
 

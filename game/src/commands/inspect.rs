@@ -5,7 +5,7 @@ use crate::InspectArgs;
 use anyhow::{bail, Result};
 use engine::assets::gltf_check::Severity;
 use engine::components::{Camera, Light, Material, MeshHandle, Mobility, PlanarReflector, ReflectionProbe, Switchable};
-use engine::render::probes::ProbeFormats;
+use engine::render::probes::atlas::ProbeFormats;
 use engine::scene::Scene;
 
 pub fn run(args: InspectArgs) -> Result<()> {
@@ -75,11 +75,11 @@ pub fn run(args: InspectArgs) -> Result<()> {
 /// decodes BC in hardware, else packed; this command opens no adapter), and its bake
 /// files' bytes on disk, then the atlas.
 fn probe_costs(scene: &Scene, path: &std::path::Path) -> Vec<String> {
-    let dir = engine::probe_cache::bake_dir(path);
+    let dir = engine::render::probes::cache::bake_dir(path);
     let candidates = ProbeFormats::candidates(scene.settings.bake.format);
     let costs: Vec<_> = candidates
         .iter()
-        .map(|formats| engine::probe_cache::probe_costs(scene, &dir, *formats))
+        .map(|formats| engine::render::probes::cache::probe_costs(scene, &dir, *formats))
         .collect();
     let Some((first, _)) = costs.first().filter(|(probes, _)| !probes.is_empty()) else {
         return Vec::new();

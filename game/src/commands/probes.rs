@@ -1,5 +1,5 @@
 //! `game probes SCENE [--fit NAME [--write]]`: for each probe of a scene, its proxy box,
-//! bake point, resolution and how far the box is from the room (`engine::probe_fit`'s
+//! bake point, resolution and how far the box is from the room (`engine::render::probes::fit`'s
 //! error figures), one line each. With `--fit`, the box fitted to the probe's room from
 //! its bake point, how far that is from the file's box, and the figures of both; with
 //! `--write` too, the fitted box stored in the scene file in place (comments and layout
@@ -9,7 +9,7 @@
 use crate::ProbesArgs;
 use anyhow::{anyhow, bail, Context, Result};
 use engine::components::ReflectionProbe;
-use engine::probe_fit::{fit_proxy, proxy_error, ProxyError, ProxyFit, RoomSample, FIT_DIRECTIONS};
+use engine::render::probes::fit::{fit_proxy, proxy_error, ProxyError, ProxyFit, RoomSample, FIT_DIRECTIONS};
 use engine::scene::{EntityDesc, Scene, SceneFile, TransformDesc};
 use engine::static_geometry::StaticGeometry;
 

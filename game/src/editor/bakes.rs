@@ -18,7 +18,7 @@ const PREVIEW_BAKE_MS: f32 = 8.0;
 /// previewed), told when the preview starts, changes or ends.
 #[derive(Default)]
 pub(super) struct PreviewBakes {
-    pub(super) rebaker: Option<engine::rebake::Rebaker>,
+    pub(super) rebaker: Option<engine::render::probes::rebake::Rebaker>,
     /// The world generation and preview the rebaker was last told of.
     generation: u64,
     preview: Option<(String, usize)>,
@@ -60,7 +60,7 @@ pub(super) fn run_preview_bakes(
     };
     if editor.preview.is_none() && previews.preview.is_none() {
         if (rebuilt || job_ended || previews.rebaker.is_none()) && idle(previews, renderer) {
-            previews.rebaker = Some(engine::rebake::Rebaker::new(
+            previews.rebaker = Some(engine::render::probes::rebake::Rebaker::new(
                 renderer,
                 &scene.world,
                 &scene.assets,
@@ -68,7 +68,7 @@ pub(super) fn run_preview_bakes(
             ));
         }
     } else if rebuilt {
-        let mut rebaker = engine::rebake::Rebaker::default();
+        let mut rebaker = engine::render::probes::rebake::Rebaker::default();
         rebaker.changed();
         previews.rebaker = Some(rebaker);
     }
@@ -125,9 +125,9 @@ pub(super) fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: 
             job.step = 0;
             gpu.wait_idle();
             renderer.poll_seen()?;
-            let judge = engine::bake_key::BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
-            let dir = engine::probe_cache::bake_dir(&scene.path);
-            engine::probe_cache::save_probe(renderer, gpu, &judge, (*entity, probe), &dir)?;
+            let judge = engine::render::probes::key::BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
+            let dir = engine::render::probes::cache::bake_dir(&scene.path);
+            engine::render::probes::cache::save_probe(renderer, gpu, &judge, (*entity, probe), &dir)?;
             if let Some(seen) = renderer.seen(*entity) {
                 editor.mark_baked(&name, seen.clone());
             }

@@ -8,7 +8,7 @@
 //! surfaces (through glass and moving objects); a new object sits on the surface it reaches within [`REACH`] (a cube or
 //! sphere on top of it, a plane or mirror flat on it), or [`AHEAD`] metres in front of
 //! the eye when it reaches none. A probe is baked from a point in the room's air before
-//! that surface and its box is fitted to the room around it (`engine::probe_fit`).
+//! that surface and its box is fitted to the room around it (`engine::render::probes::fit`).
 
 use super::document::{EditGroup, Field};
 use super::state::Editor;
@@ -256,8 +256,12 @@ pub fn describe(kind: NewObject, name: &str, scene: &Scene, gaze: &Gaze) -> Enti
                 mips,
                 hide: Vec::new(),
             });
-            let sample = engine::probe_fit::RoomSample::cast(&geometry, bake_point, engine::probe_fit::FIT_DIRECTIONS);
-            if let Some(fit) = engine::probe_fit::fit_proxy(&sample) {
+            let sample = engine::render::probes::fit::RoomSample::cast(
+                &geometry,
+                bake_point,
+                engine::render::probes::fit::FIT_DIRECTIONS,
+            );
+            if let Some(fit) = engine::render::probes::fit::fit_proxy(&sample) {
                 desc.transform = crate::commands::probes::fitted_transform(&fit);
             }
         }

@@ -146,7 +146,7 @@ impl App {
             &mut renderer,
             &win.gpu,
             scene,
-            &engine::probe_cache::bake_dir(&scene.path),
+            &engine::render::probes::cache::bake_dir(&scene.path),
             false,
         )?;
         for (entity, probe) in engine::render::scene_probes(&scene.world) {

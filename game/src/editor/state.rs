@@ -5,9 +5,9 @@
 
 use super::document::{Document, EditGroup, Field};
 use anyhow::Result;
-use engine::bake_key::{BakeJudge, SeenDistances};
 use engine::components::{Name, Parent};
 use engine::hecs::Entity;
+use engine::render::probes::{key::BakeJudge, seen::SeenDistances};
 use engine::render::scene_probes;
 use engine::scene::{EntityDesc, Scene};
 use std::collections::HashMap;
@@ -35,7 +35,7 @@ pub struct BakeJob {
 
 impl BakeJob {
     pub fn progress(&self) -> f32 {
-        let steps = engine::render::probe_bake::BAKE_STEPS as usize;
+        let steps = engine::render::probes::bake_pass::BAKE_STEPS as usize;
         let done = self.probe * steps + self.step as usize;
         done as f32 / (self.probes.len() * steps).max(1) as f32
     }
@@ -75,7 +75,7 @@ pub struct Editor {
     /// The last run of the scene's checks (the Checks panel).
     pub checks: Vec<crate::check::CheckResult>,
     /// The last proxy error measured: the world's generation, the probe, the figures.
-    proxy_error: Option<(u64, String, engine::probe_fit::ProxyError)>,
+    proxy_error: Option<(u64, String, engine::render::probes::fit::ProxyError)>,
     /// A switchable shown in another state than the file starts it in: its name and the
     /// state's index. The world holds the state; the window loop re-bakes the probes it
     /// changes in the background, as play does (not written to disk).
@@ -242,7 +242,7 @@ impl Editor {
             .flatten()
     }
 
-    /// Recomputes which probes' bakes are out of date: the bake key (`engine::bake_key`)
+    /// Recomputes which probes' bakes are out of date: the bake key (`engine::render::probes::key`)
     /// of the scene now, judged against what each bake saw, differs from its bake's.
     pub fn update_stale(&mut self) {
         // Judged for the scene as the file starts it: not while a switch state shows.
@@ -361,7 +361,7 @@ impl Editor {
 
     /// The proxy error figures of probe `name` in the world as built, measured once per
     /// world.
-    pub fn proxy_error(&mut self, name: &str) -> Option<engine::probe_fit::ProxyError> {
+    pub fn proxy_error(&mut self, name: &str) -> Option<engine::render::probes::fit::ProxyError> {
         if let Some((generation, probe, error)) = &self.proxy_error {
             if *generation == self.scene_generation && probe == name {
                 return Some(*error);

@@ -289,7 +289,7 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
         frame_ms[frame_ms.len() / 2],
         frame_ms[frame_ms.len() - 1]
     );
-    let steps = engine::render::probe_bake::BAKE_STEPS as usize;
+    let steps = engine::render::probes::bake_pass::BAKE_STEPS as usize;
     assert!(
         frames >= stale * steps / super::bakes::BAKE_STEPS_PER_FRAME as usize,
         "spread over {frames} frames"
@@ -298,7 +298,7 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
     assert_eq!(renderer.bakes_done, bakes + stale);
     assert_ne!(bake(&renderer), before, "the moved wall is in the new bake");
     // The bakes went where `play` looks for them.
-    let dir = engine::probe_cache::bake_dir(&path);
+    let dir = engine::render::probes::cache::bake_dir(&path);
     assert!(dir.join("hall_probe.ktx2").exists() && dir.join("hall_probe.transmittance.ktx2").exists());
 }
 

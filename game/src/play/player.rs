@@ -10,7 +10,7 @@ use engine::assets::Assets;
 use engine::camera_path::{CameraPath, PathEvent};
 use engine::components::{GlobalTransform, Name, Switchable, Transform};
 use engine::hecs::{Entity, World};
-use engine::rebake::Rebaker;
+use engine::render::probes::rebake::Rebaker;
 
 /// How near the player must be to a switchable for E to switch it (metres).
 pub const SWITCH_REACH: f32 = 3.0;

@@ -19,7 +19,7 @@ use engine::camera_path::{CameraPath, PathEvent};
 use engine::components::{DayCycle, Transform};
 use engine::gpu::Gpu;
 use engine::hecs::Entity;
-use engine::rebake::Rebaker;
+use engine::render::probes::rebake::Rebaker;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
 use engine::settings::RenderSettings;

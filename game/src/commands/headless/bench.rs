@@ -6,7 +6,7 @@ use super::bench_bake::{bench_judge, bench_rebake};
 use super::bench_compare::{bench_compare, bench_frame};
 use super::*;
 use engine::render::forward::ForwardPass;
-use engine::render::probes::ProbeFormats;
+use engine::render::probes::atlas::ProbeFormats;
 use engine::render::tonemap::TonemapPass;
 
 pub(super) fn median(values: &mut [f64]) -> Option<f64> {
@@ -126,7 +126,8 @@ pub fn bench(args: BenchArgs) -> Result<()> {
 /// Each probe's GPU and file bytes and the atlas's, in the atlas's `formats` (what
 /// `bake.format` stands for on this adapter).
 fn probe_report(scene: &Scene, path: &std::path::Path, formats: ProbeFormats) -> serde_json::Value {
-    let (costs, atlas) = engine::probe_cache::probe_costs(scene, &engine::probe_cache::bake_dir(path), formats);
+    let (costs, atlas) =
+        engine::render::probes::cache::probe_costs(scene, &engine::render::probes::cache::bake_dir(path), formats);
     serde_json::json!({
         "formats": { "radiance": format!("{:?}", formats.radiance), "transmittance": format!("{:?}", formats.transmittance) },
         "atlas_gpu_bytes": atlas,

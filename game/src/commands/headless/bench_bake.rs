@@ -20,7 +20,7 @@ pub(super) fn bench_toggle(scene: &Scene, arg: Option<&str>) -> Result<Option<(e
 }
 
 /// `game bench --rebake`: per round, `--frames` frames without a re-bake, then
-/// the frames a background re-bake of every probe takes (`engine::rebake`, within
+/// the frames a background re-bake of every probe takes (`engine::render::probes::rebake`, within
 /// `bake.budget_ms` a frame, its work timed with the frame's). Prints and writes the
 /// median and the largest frame of each.
 pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
@@ -37,7 +37,8 @@ pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
     let (mut plain, mut during) = (Vec::new(), Vec::new());
     let (mut rebake_frames, mut rebaked) = (Vec::new(), Vec::new());
     let toggle = bench_toggle(&scene, args.switch.as_deref())?;
-    let mut rebaker = engine::rebake::Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
+    let mut rebaker =
+        engine::render::probes::rebake::Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
     for round in 0..args.rounds {
         for _ in 0..args.frames {
             plain.push(bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?.0);
@@ -51,7 +52,7 @@ pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
             }
             // A rebaker that knows no bake as current re-bakes every probe, one at a time.
             None => {
-                rebaker = engine::rebake::Rebaker::default();
+                rebaker = engine::render::probes::rebake::Rebaker::default();
                 rebaker.changed();
             }
         }
@@ -113,14 +114,14 @@ pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// `game bench --judge`: how long the one judgement of bakes (`engine::bake_key`) takes
+/// `game bench --judge`: how long the one judgement of bakes (`engine::render::probes::key`) takes
 /// for the scene's probes, against the bakes' own seen depths (baked or loaded first):
 /// at load (`BakeJudge::new`, every probe's full key) and per switch (the geometry key
 /// of every probe, as play's re-baker judges after a switch; with `--switch`, the time
 /// from the switch to the probes it re-bakes being known). Medians of `--rounds` rounds
 /// of `--frames` judgements each.
 pub(super) fn bench_judge(args: &BenchArgs) -> Result<()> {
-    use engine::bake_key::BakeJudge;
+    use engine::render::probes::key::BakeJudge;
     let path = scene_path(&args.scene)?;
     let mut scene = load_scene(&path, &args.settings.overrides)?;
     let gpu = Gpu::headless()?;
@@ -137,7 +138,7 @@ pub(super) fn bench_judge(args: &BenchArgs) -> Result<()> {
         .collect::<Result<_>>()?;
     let toggle = bench_toggle(&scene, args.switch.as_deref())?;
     // Every probe's key, judged against its own bake's depths.
-    let keys = |judge: &BakeJudge| -> Vec<engine::bake_key::BakeKey> {
+    let keys = |judge: &BakeJudge| -> Vec<engine::render::probes::key::BakeKey> {
         probes.iter().zip(&seen).map(|((_, p), s)| judge.key(p, s)).collect()
     };
     let bound: Vec<u64> = keys(&BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings))

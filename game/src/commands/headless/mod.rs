@@ -16,7 +16,7 @@ use crate::app::session::{camera_view, load_scene, scene_renderer, sync_bakes};
 use crate::{scene_path, BakeArgs, BenchArgs, CompareArgs, RenderArgs};
 use anyhow::{anyhow, Context, Result};
 use engine::gpu::Gpu;
-use engine::probe_cache;
+use engine::render::probes::cache;
 use engine::render::target::OffscreenTarget;
 use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
@@ -73,7 +73,7 @@ pub fn render(args: RenderArgs) -> Result<()> {
 pub fn bake(args: BakeArgs) -> Result<()> {
     let path = scene_path(&args.scene)?;
     let scene = load_scene(&path, &args.settings.overrides)?;
-    let dir = args.out.clone().unwrap_or_else(|| probe_cache::bake_dir(&path));
+    let dir = args.out.clone().unwrap_or_else(|| cache::bake_dir(&path));
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
     let report = sync_bakes(&mut renderer, &gpu, &scene, &dir, true)?;
@@ -95,7 +95,7 @@ pub fn bake(args: BakeArgs) -> Result<()> {
         println!("{}: no probes to bake", path.display());
     }
     for (name, _) in report {
-        for (_, file) in probe_cache::probe_files(&dir, &name) {
+        for (_, file) in cache::probe_files(&dir, &name) {
             println!("wrote {}", file.display());
         }
     }

@@ -2,18 +2,19 @@
 //! `<probe>.ktx2` (radiance), `<probe>.transmittance.ktx2` (LC shadows) and
 //! `<probe>.seen.ktx2` (what the bake point saw: the depths the bake key is judged
 //! against), next to the scene in `<scene>.bake/`, each holding the bake's key
-//! (`bake_key.rs`) and naming its texel format. A run loads a bake whose key, judged
+//! (`key.rs`) and naming its texel format. A run loads a bake whose key, judged
 //! against its own seen depths, matches the scene's and whose formats are the atlas's
 //! (what `bake.format` stands for on this adapter), and re-bakes (saying why) one that
 //! is missing, stale, unreadable or in other formats; nothing is ever used stale.
 //! [`probe_costs`] says what each probe costs on the GPU and on disk (`game inspect`,
 //! `game bench`).
 
+use super::atlas::ProbeFormats;
+use super::key::BakeJudge;
+use super::seen::SeenDistances;
 use crate::components::ReflectionProbe;
 use crate::cube_file::{read_ktx2, write_ktx2, CubeData, TexelFormat};
 use crate::error::Result;
-use crate::render::bake_key::{BakeJudge, SeenDistances};
-use crate::render::probes::ProbeFormats;
 use crate::render::{ProbeTexture, Renderer};
 use hecs::Entity;
 use std::path::{Path, PathBuf};
@@ -87,7 +88,7 @@ pub fn probe_costs(
         .iter()
         .map(|(_, probe)| {
             let (radiance_bytes, transmittance_bytes) =
-                crate::render::probes::probe_gpu_bytes(probe.resolution, probe.mips, formats);
+                super::atlas::probe_gpu_bytes(probe.resolution, probe.mips, formats);
             let files = probe_files(dir, &probe.name)
                 .into_iter()
                 .map(|(_, f)| f)
@@ -236,7 +237,7 @@ fn read_current_bake(
 ) -> std::result::Result<(Vec<(ProbeTexture, CubeData)>, SeenDistances), String> {
     let shapes = |which| match which {
         ProbeTexture::Radiance => probe.mips,
-        ProbeTexture::Transmittance => crate::render::probes::full_chain(probe.resolution),
+        ProbeTexture::Transmittance => super::atlas::full_chain(probe.resolution),
     };
     let seen_path = seen_file(dir, &probe.name);
     let files = probe_files(dir, &probe.name);

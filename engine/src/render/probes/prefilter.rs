@@ -6,18 +6,18 @@
 //! roughness prefilter (docs/techniques.md, "LC shadows").
 //!
 //! Inputs: the baked cube (all mips allocated, level 0 filled). Outputs: the blur chain
-//! (in the input) and the prefiltered levels (in a 16-bit cube that `probe_store.rs`
+//! (in the input) and the prefiltered levels (in a 16-bit cube that `store.rs`
 //! stores into the atlas). Both run as compute
 //! dispatches, one per mip level for all six faces (a render pass per face and level
 //! cost more than the filtering itself on a tiler or a software rasteriser). Shader:
-//! `shaders/prefilter.wgsl`. Method: Karis, "Real Shading in Unreal Engine 4" (2013),
+//! `prefilter.wgsl`. Method: Karis, "Real Shading in Unreal Engine 4" (2013),
 //! split-sum prefilter; Křivánek & Colbert, "Real-time Shading with Filtered Importance
 //! Sampling" (2008).
 
-use super::bindings;
-use super::probes::SCRATCH_FORMAT;
-use super::uniforms::PrefilterUniforms;
+use super::atlas::SCRATCH_FORMAT;
 use crate::error::Result;
+use crate::render::bindings;
+use crate::render::uniforms::PrefilterUniforms;
 use crate::shaders;
 
 /// GGX samples per texel of the prefiltered levels.
@@ -49,9 +49,9 @@ fn radiance_level(source_size: u32, face_size: u32, mips: u32, mip: u32) -> Pref
 
 /// Every parameter block one probe bake of edge `size` with `mips` radiance levels
 /// writes, in dispatch order (the transmittance's blur, the baked cube's blur, the
-/// radiance levels): the bake key hashes them (`bake_key.rs`).
+/// radiance levels): the bake key hashes them (`key.rs`).
 pub fn bake_parameters(size: u32, mips: u32) -> Vec<PrefilterUniforms> {
-    let chain = super::probes::full_chain(size);
+    let chain = super::atlas::full_chain(size);
     let blur = (1..chain).map(|level| blur_level(size, level));
     blur.clone()
         .chain(blur)
@@ -80,7 +80,7 @@ struct LevelJob {
 
 impl PrefilterPass {
     pub fn new(device: &wgpu::Device) -> Result<Self> {
-        let module = shaders::create_module(device, "prefilter.wgsl")?;
+        let module = shaders::create_module(device, "probes/prefilter.wgsl")?;
         let compute = wgpu::ShaderStages::COMPUTE;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("prefilter layout"),
@@ -114,7 +114,7 @@ impl PrefilterPass {
                 cache: None,
             })
         };
-        let (downsample, prefilter) = shaders::validated(device, "prefilter.wgsl", "pipeline", || {
+        let (downsample, prefilter) = shaders::validated(device, "probes/prefilter.wgsl", "pipeline", || {
             (pipeline("cs_downsample"), pipeline("cs_prefilter"))
         })?;
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {

@@ -1,7 +1,7 @@
 //! Probe bake: renders the static scene into the six faces of a cube from the probe's
 //! bake position C, then hands the cube to the prefilter pass, which filters the probe's
 //! radiance mips into a 16-bit scratch cube, stored into the atlas slot in the atlas's
-//! format (`probe_store.rs`). Before that it renders the transmittance of the room's
+//! format (`store.rs`). Before that it renders the transmittance of the room's
 //! boundary (static `Boundary` entities) from C into another scratch cube, blurs its mip
 //! chain and stores it into the slot's transmittance cube: LC shadows at run time, and
 //! the shadows of the bake's own direct light. Runs on request only (load without a
@@ -15,52 +15,27 @@
 //! clockwise front faces. Shaders: `shaders/forward.wgsl` (`fs_transmittance`, then
 //! `fs_main` in its variant with LC shadows and local correction only, shadowed through
 //! this probe's transmittance: the bake shows direct light, LC-shadowed, and ambient),
-//! `shaders/prefilter.wgsl` and `shaders/probe_store.wgsl`.
+//! `prefilter.wgsl` and `store.wgsl`.
 
-use super::context::PassContext;
-use super::environment::{Environment, EnvironmentInputs};
-use super::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantStats, DEPTH_FORMAT};
-use super::gpu_scene::{DrawItem, GpuScene, ViewBinding};
+use super::atlas::{ProbeAtlas, ProbeBindings, SCRATCH_FORMAT};
+use super::inputs::{
+    bake_probe_uniforms, bakes, bakes_boundary, face_projection, face_uniforms, face_view, radiance_clear, FACE_FAR,
+    FACE_NEAR, RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
+};
 use super::prefilter::PrefilterPass;
-use super::probe_store::{store_bc6h, AtlasSlot, ProbeStorePass};
-use super::probes::{ProbeAtlas, ProbeBindings, SCRATCH_FORMAT};
-use super::target::PendingRead;
-use super::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
-use super::variant::{FrameFeatures, FrameVariant};
-use super::visibility::ViewDraws;
+use super::store::{store_bc6h, AtlasSlot, ProbeStorePass};
 use crate::bounds::Frustum;
-use crate::components::{Mobility, ReflectionProbe, ShadowRole};
+use crate::components::ReflectionProbe;
 use crate::cube_file::TexelFormat;
 use crate::error::Result;
-use glam::{Mat4, Vec3, Vec4};
-
-/// (right, up, forward) of each face's camera: the direction through face texel (s, t)
-/// in [-1, 1]^2 (t down) is forward + s * right - t * up. Same table as
-/// `cube_face_direction` in `shaders/common/cube.wgsl`.
-pub const FACE_BASES: [(Vec3, Vec3, Vec3); 6] = [
-    (Vec3::NEG_Z, Vec3::Y, Vec3::X),
-    (Vec3::Z, Vec3::Y, Vec3::NEG_X),
-    (Vec3::X, Vec3::NEG_Z, Vec3::Y),
-    (Vec3::X, Vec3::Z, Vec3::NEG_Y),
-    (Vec3::X, Vec3::Y, Vec3::Z),
-    (Vec3::NEG_X, Vec3::Y, Vec3::NEG_Z),
-];
-
-/// World → view matrix of face `face` seen from `c` (view space looks down -Z).
-pub fn face_view(face: usize, c: Vec3) -> Mat4 {
-    let (right, up, forward) = FACE_BASES[face];
-    let back = -forward;
-    Mat4::from_cols(
-        Vec4::new(right.x, up.x, back.x, 0.0),
-        Vec4::new(right.y, up.y, back.y, 0.0),
-        Vec4::new(right.z, up.z, back.z, 0.0),
-        Vec4::new(-right.dot(c), -up.dot(c), -back.dot(c), 1.0),
-    )
-}
-
-/// Near and far planes of the face cameras.
-pub const FACE_NEAR: f32 = 0.02;
-pub const FACE_FAR: f32 = 500.0;
+use crate::render::context::PassContext;
+use crate::render::environment::{Environment, EnvironmentInputs};
+use crate::render::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantStats, DEPTH_FORMAT};
+use crate::render::gpu_scene::{DrawItem, GpuScene, ViewBinding};
+use crate::render::target::PendingRead;
+use crate::render::uniforms::ProbeUniforms;
+use crate::render::variant::FrameVariant;
+use crate::render::visibility::ViewDraws;
 
 struct Scratch {
     size: u32,
@@ -148,7 +123,7 @@ impl ProbeBakePass {
                     view_formats: &[],
                 })
             };
-            let chain = super::probes::full_chain(size);
+            let chain = super::atlas::full_chain(size);
             let cube = cube_of("probe bake cube", chain);
             let transmittance = cube_of("probe bake transmittance", chain);
             let radiance = cube_of("probe bake radiance", mips);
@@ -177,22 +152,6 @@ impl ProbeBakePass {
         }
         self.scratch.as_ref().expect("just created")
     }
-
-    /// The radiance bake's shader features: LC shadows through the probe's own
-    /// transmittance, always locally corrected; no reflections (its radiance is what is
-    /// being baked), no shadow maps, never a debug view.
-    pub const RADIANCE_FRAME: FrameVariant = FrameVariant {
-        features: FrameFeatures::LC_SHADOWS.union(FrameFeatures::LOCAL_CORRECTION),
-        pcf_radius: 0,
-        debug_view: crate::settings::DebugView::None,
-    };
-
-    /// The transmittance bake's shader features: none (it writes the boundary's tint).
-    pub const TRANSMITTANCE_FRAME: FrameVariant = FrameVariant {
-        features: FrameFeatures::empty(),
-        pcf_radius: 0,
-        debug_view: crate::settings::DebugView::None,
-    };
 
     /// Pipelines built by the bake's two passes.
     pub fn stats(&self) -> [VariantStats; 2] {
@@ -242,13 +201,13 @@ impl ProbeBakePass {
 
         let visible = |d: &DrawItem| bakes(probe, d);
         let boundary = |d: &DrawItem| bakes_boundary(probe, d);
-        let transmittance_frame = Self::TRANSMITTANCE_FRAME;
+        let transmittance_frame = TRANSMITTANCE_FRAME;
         if step < 6 {
             self.transmittance
                 .prepare_variants(device, transmittance_frame, draws.iter().filter(|d| boundary(d)))?;
         } else if (7..13).contains(&step) {
             self.forward
-                .prepare_variants(device, Self::RADIANCE_FRAME, draws.iter().filter(|d| visible(d)))?;
+                .prepare_variants(device, RADIANCE_FRAME, draws.iter().filter(|d| visible(d)))?;
         }
 
         let size = probe.resolution;
@@ -296,7 +255,7 @@ impl ProbeBakePass {
                 &mut encoder,
                 step as usize - 7,
                 &self.forward,
-                (Self::RADIANCE_FRAME, &bake_environment),
+                (RADIANCE_FRAME, &bake_environment),
                 FaceTarget {
                     texture: &cube,
                     slot: 0,
@@ -327,7 +286,7 @@ impl ProbeBakePass {
     }
 
     /// Starts reading back the depth layers of the bake that just finished (after its
-    /// last step): what its bake point saw, for the bake key (`bake_key.rs`).
+    /// last step): what its bake point saw, for the bake key (`key.rs`).
     pub fn read_depths(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) -> Option<PendingDepths> {
         let scratch = self.scratch.as_ref()?;
         Some(PendingDepths {
@@ -350,7 +309,7 @@ pub struct PendingDepths {
 
 impl PendingDepths {
     /// The bake point's distances once every layer has arrived; None before.
-    pub fn try_finish(&mut self) -> Option<Result<crate::render::bake_key::SeenDistances>> {
+    pub fn try_finish(&mut self) -> Option<Result<super::seen::SeenDistances>> {
         for (read, layer) in self.reads.iter_mut().zip(&mut self.layers) {
             let Some(pending) = read else { continue };
             match pending.try_finish()? {
@@ -362,13 +321,13 @@ impl PendingDepths {
             }
         }
         let layers = std::mem::take(&mut self.layers);
-        Some(Ok(crate::render::bake_key::SeenDistances::from_depths(
+        Some(Ok(super::seen::SeenDistances::from_depths(
             self.size, FACE_NEAR, FACE_FAR, &layers,
         )))
     }
 
     /// Natively: waits for the layers.
-    pub fn wait(mut self, gpu: &crate::gpu::Gpu) -> Result<crate::render::bake_key::SeenDistances> {
+    pub fn wait(mut self, gpu: &crate::gpu::Gpu) -> Result<super::seen::SeenDistances> {
         gpu.wait_idle();
         self.try_finish().unwrap_or_else(|| {
             Err(crate::error::EngineError::Readback(
@@ -380,84 +339,6 @@ impl PendingDepths {
 
 /// Steps of a bake (see [`ProbeBakePass::bake_step`]).
 pub const BAKE_STEPS: u32 = 14;
-
-/// The transmittance cube's clear value: where no boundary surface is seen, light passes.
-pub const TRANSMITTANCE_CLEAR: [f32; 4] = [1.0; 4];
-
-/// The radiance cube's clear value: the ambient sky, where the bake point sees out.
-pub fn radiance_clear(settings: &crate::settings::RenderSettings) -> [f32; 4] {
-    (Vec3::from(settings.ambient.sky) * settings.ambient.intensity)
-        .extend(1.0)
-        .into()
-}
-
-/// The projection of the face cameras.
-pub fn face_projection() -> Mat4 {
-    glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR)
-}
-
-/// The uniforms of the six face views of `probe`'s bake, lit by `lights` and the
-/// settings' ambient.
-pub fn face_uniforms(
-    probe: &ReflectionProbe,
-    settings: &crate::settings::RenderSettings,
-    lights: &[GpuLight],
-) -> [FrameUniforms; 6] {
-    let c = probe.bake_position;
-    std::array::from_fn(|face| FrameUniforms::new(face_projection() * face_view(face, c), c, settings, lights))
-}
-
-/// The probe uniforms of a bake: `probe` alone, in `slot`, applying everywhere, so every
-/// baked surface is shadowed through its own transmittance.
-pub fn bake_probe_uniforms(probe: &ReflectionProbe, slot: u32, transmittance_mips: u32) -> ProbeUniforms {
-    ProbeUniforms::new([(slot, GpuProbe::new(probe, transmittance_mips).everywhere())])
-}
-
-/// Whether `probe`'s radiance bake draws `d`: static and not hidden from the probe.
-pub fn bakes(probe: &ReflectionProbe, d: &DrawItem) -> bool {
-    d.mobility == Mobility::Static && !probe.hidden.contains(&d.entity)
-}
-
-/// Whether `probe`'s transmittance bake draws `d`: the room's boundary seen from C
-/// (interior objects are left to the shadow maps).
-pub fn bakes_boundary(probe: &ReflectionProbe, d: &DrawItem) -> bool {
-    bakes(probe, d) && d.shadow_role == ShadowRole::Boundary
-}
-
-/// What the bake of one probe draws: the draws, each with the bake's slot alone as its
-/// probe, and the lights (no shadow maps in a bake). Built on the CPU: the bake uploads
-/// it, and the bake key hashes it.
-pub struct BakeInputs {
-    pub draws: Vec<DrawItem>,
-    pub lights: Vec<GpuLight>,
-}
-
-impl BakeInputs {
-    /// The bake inputs of `world` for a bake into atlas slot `slot`; with `lit` false,
-    /// without its lights (the key of the geometry alone).
-    pub fn gather(world: &hecs::World, assets: &crate::assets::Assets, slot: u32, lit: bool) -> Self {
-        let lights: Vec<GpuLight> = if lit {
-            world
-                .query::<(&crate::components::Light, &crate::components::GlobalTransform)>()
-                .iter()
-                .take(super::uniforms::MAX_LIGHTS)
-                .map(|(l, g)| GpuLight::new(l, g, None))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        // Every static draw: each face culls to its own frustum when it records.
-        let mut draws =
-            super::gpu_scene::draw_list(world, assets, super::reach::ProbeChoice::Only(slot), &lights, |_| true);
-        // Both bake passes read the same draw uniforms; the transmittance pass reads a
-        // subset of what the radiance pass reads.
-        for d in &mut draws {
-            let key = super::variant::VariantKey::new(ProbeBakePass::RADIANCE_FRAME, d.material);
-            d.uniforms = d.uniforms.as_read_by(&key);
-        }
-        BakeInputs { draws, lights }
-    }
-}
 
 /// What every face draw of a bake shares: the pass context, the six face views, the
 /// depth buffer.
@@ -495,7 +376,7 @@ impl CubeFaces<'_> {
             frustum.is_none_or(|f| f.intersects(&d.bounds))
         });
         let color = ProbeAtlas::face_view(target.texture, target.slot, face as u32, 0);
-        let depth = super::target::layer_view(self.depths, target.depth_layer, "probe bake face depth");
+        let depth = crate::render::target::layer_view(self.depths, target.depth_layer, "probe bake face depth");
         pass.record(
             self.ctx,
             encoder,

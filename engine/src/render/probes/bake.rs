@@ -2,18 +2,19 @@
 //! (all, a selection, or one step of a background re-bake into the spare slot), and keeps
 //! what each bound bake saw (its depths, for the bake key). Inputs: the world, its
 //! assets and the settings; outputs: the atlas's filled slots and the seen distances.
-//! The passes themselves are `probe_bake.rs` (faces, transmittance, prefilter) and
-//! `probe_store.rs` (packing into the atlas).
+//! The passes themselves are `bake_pass.rs` (faces, transmittance, prefilter) and
+//! `store.rs` (packing into the atlas).
 
-use super::bake_key::SeenDistances;
-use super::context::PassContext;
-use super::probe_bake::{self, BakeInputs};
-use super::probes::{AdapterFormats, ProbeFormats};
-use super::uniforms::MAX_LIGHTS;
-use super::{scene_probes, Renderer};
+use super::atlas::{AdapterFormats, ProbeFormats};
+use super::bake_pass;
+use super::inputs::BakeInputs;
+use super::seen::SeenDistances;
 use crate::components::{Light, ReflectionProbe};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
+use crate::render::context::PassContext;
+use crate::render::uniforms::MAX_LIGHTS;
+use crate::render::{scene_probes, Renderer};
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
 
@@ -76,7 +77,7 @@ impl Renderer {
             // between.
             let slot = self.probe_slot(world, *entity)?;
             let inputs = self.bake_inputs(gpu, world, assets, slot);
-            for step in 0..probe_bake::BAKE_STEPS {
+            for step in 0..bake_pass::BAKE_STEPS {
                 self.record_bake_step(gpu, world, &inputs, settings, *entity, slot, step)?;
             }
             // One probe at a time: the face views are reused by the next bake.
@@ -121,7 +122,7 @@ impl Renderer {
         self.pending_seen.iter().any(|(e, _)| *e == probe)
     }
 
-    /// Records and submits step `step` (of `probe_bake::BAKE_STEPS`) of a re-bake of the
+    /// Records and submits step `step` (of `bake_pass::BAKE_STEPS`) of a re-bake of the
     /// probe on entity `probe`, without waiting: the editor and play spread a re-bake over
     /// frames this way. The steps draw into the atlas's spare slot while frames go on
     /// sampling the probe's current bake; the last step swaps the two in one step and
@@ -145,7 +146,7 @@ impl Renderer {
             .ok_or_else(|| EngineError::Device("the probe atlas has no spare slot".into()))?;
         let inputs = self.bake_inputs(gpu, world, assets, spare);
         self.record_bake_step(gpu, world, &inputs, settings, probe, spare, step)?;
-        if step + 1 == probe_bake::BAKE_STEPS {
+        if step + 1 == bake_pass::BAKE_STEPS {
             self.probes.swap_in(probe, spare);
             return Ok(Some(spare));
         }
@@ -204,7 +205,7 @@ impl Renderer {
         };
         self.probe_bake
             .bake_step(&ctx, &self.probes, &self.environment, &desc, slot, step)?;
-        if step + 1 == probe_bake::BAKE_STEPS {
+        if step + 1 == bake_pass::BAKE_STEPS {
             self.bakes_done += 1;
             if let Some(depths) = self.probe_bake.read_depths(&gpu.device, &gpu.queue) {
                 self.pending_seen.retain(|(e, _)| *e != probe);

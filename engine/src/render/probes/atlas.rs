@@ -15,14 +15,14 @@
 //! builds) or `Rg11b10Ufloat` (4) and transmittance as `Rgba8Unorm` (4), or both as
 //! `Rgba16Float` (8). Every WebGPU adapter samples and filters both packed formats, but
 //! none has to be able to render to them or write them from a shader, so a bake filters
-//! in a 16-bit scratch cube and `probe_store.rs` packs it into the atlas through a copy.
+//! in a 16-bit scratch cube and `store.rs` packs it into the atlas through a copy.
 
 use super::reach::ProbeInfluence;
-use super::uniforms::{GpuProbe, ProbeUniforms, MAX_SCENE_PROBES};
 use crate::components::ReflectionProbe;
 use crate::cube_file::{CubeData, TexelFormat};
 use crate::error::Result;
 use crate::gpu::Gpu;
+use crate::render::uniforms::{GpuProbe, ProbeUniforms, MAX_SCENE_PROBES};
 use crate::settings::ProbeStorage;
 use hecs::Entity;
 
@@ -165,7 +165,7 @@ pub struct ProbeAtlas {
 }
 
 /// A cube array of `probes` cubes: sampled by the scene's passes, filled by copies
-/// (`probe_store.rs`, bake files) and read back (bake files).
+/// (`store.rs`, bake files) and read back (bake files).
 pub fn cube_array(
     device: &wgpu::Device,
     label: &str,
@@ -337,7 +337,7 @@ impl ProbeAtlas {
         for mip in 0..texture.mip_level_count() {
             let mut level = Vec::new();
             for face in 0..6 {
-                let bytes = super::target::read_subresource(
+                let bytes = crate::render::target::read_subresource(
                     &gpu.device,
                     &gpu.queue,
                     texture,

@@ -1,6 +1,6 @@
 //! Stores a filtered probe cube into the atlas in the atlas's texel format: a compute
 //! dispatch per mip level packs the six faces of a 16-bit float scratch cube into a
-//! buffer (`shaders/probe_store.wgsl`), and a buffer-to-texture copy puts them into the
+//! buffer (`store.wgsl`), and a buffer-to-texture copy puts them into the
 //! probe's slot. A copy, because WebGPU can sample `Rg11b10Ufloat` everywhere but render
 //! to it only with an optional feature and write it from a shader never. A 16-bit atlas,
 //! the scratch's own format, takes a plain texture copy; a BC6H atlas (`bake.format=bc6h`)
@@ -9,9 +9,9 @@
 //! Inputs: the scratch cube (every level filled; as many levels as the atlas's), the
 //! atlas texture and slot. Output: every level of the slot's six layers.
 
-use super::bindings;
 use crate::cube_file::TexelFormat;
 use crate::error::Result;
+use crate::render::bindings;
 use crate::shaders;
 use wgpu::util::DeviceExt;
 
@@ -51,7 +51,7 @@ fn padded_row_bytes(size: u32, format: TexelFormat) -> u64 {
 
 impl ProbeStorePass {
     pub fn new(device: &wgpu::Device) -> Result<Self> {
-        let module = shaders::create_module(device, "probe_store.wgsl")?;
+        let module = shaders::create_module(device, "probes/store.wgsl")?;
         let compute = wgpu::ShaderStages::COMPUTE;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("probe store layout"),
@@ -78,7 +78,7 @@ impl ProbeStorePass {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipelines = shaders::validated(device, "probe_store.wgsl", "pipeline", || {
+        let pipelines = shaders::validated(device, "probes/store.wgsl", "pipeline", || {
             [
                 (TexelFormat::Rgba8Unorm, "cs_store_rgba8unorm"),
                 (TexelFormat::Rg11b10Ufloat, "cs_store_rg11b10ufloat"),
@@ -269,7 +269,7 @@ pub fn store_bc6h(
         let size = (scratch.width() >> level).max(1);
         let mut blocks = Vec::with_capacity(6 * format.image_bytes(size));
         for face in 0..6 {
-            let texels = super::target::read_subresource(device, queue, scratch, face, level, 8)?;
+            let texels = crate::render::target::read_subresource(device, queue, scratch, face, level, 8)?;
             blocks.extend(encode_bc6h(&texels, size));
         }
         let physical = size.div_ceil(4) * 4;

@@ -3,7 +3,7 @@
 //! within a time budget per frame, one at a time, through the renderer's staged
 //! `rebake_step` (the old bake stays bound until the new one swaps in).
 //!
-//! Which probes: those whose geometry key (`bake_key.rs`: everything the bake reads but
+//! Which probes: those whose geometry key (`key.rs`: everything the bake reads but
 //! the lights, as a moving sun needs no bake) moved, judged against what each bound
 //! bake's point saw. So a switch re-bakes exactly the probes that see the switched
 //! entity, in its old state or its new one, through any opening, however far outside
@@ -12,11 +12,11 @@
 //! renderer, and the count of finished re-bakes. Dynamic objects are not in the key, so
 //! they never start one.
 
+use super::bake_pass::BAKE_STEPS;
+use super::key::BakeJudge;
 use crate::assets::Assets;
 use crate::error::Result;
 use crate::gpu::Gpu;
-use crate::render::bake_key::BakeJudge;
-use crate::render::probe_bake::BAKE_STEPS;
 use crate::render::{scene_probes, Renderer};
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};

@@ -8,9 +8,9 @@
 //! the most are kept. A point or spot light reaches a draw when its range sphere touches
 //! the bounds; a directional light reaches everything.
 
-use super::uniforms::{DrawReach, GpuLight, MAX_DRAW_PROBES, MAX_LIGHTS};
 use crate::assets::Aabb;
 use crate::components::OrientedBox;
+use crate::render::uniforms::{DrawReach, GpuLight, MAX_DRAW_PROBES, MAX_LIGHTS};
 use glam::Vec3;
 use hecs::Entity;
 
