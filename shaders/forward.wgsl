@@ -154,7 +154,8 @@ fn refracted_light(s: Surface, reflection: vec3<f32>) -> vec3<f32> {
 // room's boundary (LC shadows) and through the shadow map.
 struct DirectLight {
     radiance: vec3<f32>,
-    // LC visibility weighted by each light's share, for the LC-visibility debug view.
+    // LC visibility weighted by each LC-shadowed light's share, for the LC-visibility
+    // debug view.
     lc_visibility: vec3<f32>,
     lc_weight: f32,
 }
@@ -180,11 +181,13 @@ fn direct_light(s: Surface) -> DirectLight {
         var visibility = vec3<f32>(1.0);
         if (LC_SHADOWS && light.lc_shadows != 0u) {
             visibility = probe_light_visibility(s.position, ls.to_light, light.lc_softness, light.kind != LIGHT_DIRECTIONAL, light.position, s.probe_weights);
-        }
-        if (DEBUG_VIEW == DEBUG_VIEW_LC_VISIBILITY) {
-            let share = dot(unshadowed, vec3<f32>(0.2126, 0.7152, 0.0722));
-            out.lc_visibility += visibility * share;
-            out.lc_weight += share;
+            // The LC-visibility view averages the lights LC shadows, and only those: a
+            // lamp without LC shadows would weigh in as fully visible.
+            if (DEBUG_VIEW == DEBUG_VIEW_LC_VISIBILITY) {
+                let share = dot(unshadowed, vec3<f32>(0.2126, 0.7152, 0.0722));
+                out.lc_visibility += visibility * share;
+                out.lc_weight += share;
+            }
         }
         // The direct visibility is LC visibility x shadow-map visibility. Where the room's
         // boundary already blocks the light, the shadow map has nothing to add: skip its

@@ -184,6 +184,11 @@ pub struct ProbesArgs {
     /// With --fit: store the fitted box in the scene file (its comments and layout kept).
     #[arg(long)]
     pub write: bool,
+    /// Measure (and fit) with a switchable in a named state, e.g. `--switch
+    /// alcove_door=closed` (repeatable): the walls and doors as play shows them then.
+    /// Measuring only: a box fitted in another state is not written.
+    #[arg(long = "switch", value_name = "NAME=STATE", value_parser = parse_switch, conflicts_with = "write")]
+    pub switches: Vec<String>,
 }
 
 #[derive(Args, Debug)]
@@ -315,29 +320,79 @@ fn run(cli: Cli) -> Result<()> {
     }
 }
 
+/// Rust starts programs with SIGPIPE ignored, so printing to a closed pipe (`game inspect
+/// | head -1`) is an error that `println!` turns into a panic. Its default action ends the
+/// process quietly instead, as it ends every Unix filter.
+fn end_quietly_on_a_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: called first in `main`, before any thread starts; SIG_DFL is a valid action.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// Without `XDG_RUNTIME_DIR` (a headless machine, CI) Mesa's Vulkan drivers print "XDG_RUNTIME_DIR
+/// is invalid or not set" on every start. Give them a private folder of this user's, as a
+/// login session would: made with mode 0700, used only if it is ours and private.
+fn provide_a_runtime_dir() {
+    #[cfg(unix)]
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+        // SAFETY: getuid cannot fail and touches no memory of ours.
+        let uid = unsafe { libc::getuid() };
+        let dir = std::env::temp_dir().join(format!("game-runtime-{uid}"));
+        let _ = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+        let private = std::fs::symlink_metadata(&dir)
+            .is_ok_and(|m| m.is_dir() && m.uid() == uid && m.permissions().mode() & 0o077 == 0);
+        if private {
+            // First thing in `main`: no other thread reads the environment yet.
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
+    }
+}
+
 fn main() -> ExitCode {
+    end_quietly_on_a_closed_pipe();
+    provide_a_runtime_dir();
     log_capture::init();
     let cli = Cli::parse();
     if let Some(Command::Check(args)) = &cli.command {
         return match check::run(args) {
             Ok(true) => ExitCode::SUCCESS,
             Ok(false) => ExitCode::FAILURE,
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                // A bad checks file (or path) is 2; anything else went wrong running them.
-                if e.downcast_ref::<check::format::BadChecksFile>().is_some() {
-                    ExitCode::from(2)
-                } else {
-                    ExitCode::FAILURE
-                }
-            }
+            Err(e) => failed(&e),
         };
     }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
-        }
+        Err(e) => failed(&e),
     }
+}
+
+/// Prints the error a command ended with and gives its exit code, the one table of them:
+/// 0 all passed; 1 a check failed or the command's work failed (a GPU fault, a file that
+/// could not be read or written); 2 the input is wrong: the command line (clap's errors
+/// too), a file it names that is not there, a checks file, a scene, a glTF file, a
+/// setting, a name the scene does not have.
+fn failed(error: &anyhow::Error) -> ExitCode {
+    eprintln!("error: {error:#}");
+    let input = error.chain().any(|cause| {
+        cause.is::<app::bad_input::BadInput>()
+            || cause.is::<check::format::BadChecksFile>()
+            || matches!(
+                cause.downcast_ref::<engine::EngineError>(),
+                Some(
+                    engine::EngineError::SceneSyntax { .. }
+                        | engine::EngineError::Scene { .. }
+                        | engine::EngineError::Gltf { .. }
+                        | engine::EngineError::Setting { .. }
+                )
+            )
+            // A file named that is not there.
+            || matches!(
+                cause.downcast_ref::<engine::EngineError>(),
+                Some(engine::EngineError::Io { error, .. }) if error.kind() == std::io::ErrorKind::NotFound
+            )
+    });
+    ExitCode::from(if input { 2 } else { 1 })
 }

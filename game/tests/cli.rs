@@ -53,7 +53,7 @@ fn compare_says_once_that_a_file_is_not_a_png() {
         bad.to_str().unwrap(),
     ]);
     let err = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.matches("Invalid PNG signature").count(), 1, "{err}");
     assert!(err.contains("not_a_png.png"), "{err}");
 }
@@ -69,7 +69,7 @@ fn an_unknown_switch_lists_the_switchables() {
         out("nosuch.png").to_str().unwrap(),
     ]);
     let err = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
         err.contains("`nosuch`") && err.contains("switchables: alcove_door, shutter_e, shutter_w"),
         "{err}"
@@ -171,7 +171,7 @@ fn inspect_rejects_broken_files_cleanly() {
     for file in [&broken_gltf, &broken_ron, &missing, &unknown] {
         let o = game(&["inspect", file.to_str().unwrap()]);
         let err = text(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "{}: {err}", file.display());
+        assert_eq!(o.status.code(), Some(2), "{}: {err}", file.display());
         let name = file.file_name().unwrap().to_str().unwrap();
         assert!(
             err.starts_with("error: ") && err.contains(name),
@@ -201,7 +201,7 @@ fn inspect_lists_every_gltf_finding_with_totals() {
         serde_json::json!([{"mesh": 0, "rotation": [0.5, 0.0, 0.0, 0.8]}, {"children": [2]}, {"children": [1]}]);
     std::fs::write(&file, serde_json::to_vec_pretty(&doc).unwrap()).unwrap();
     let o = game(&["inspect", file.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
     let l = lines(&o);
     for expected in [
         "/bufferViews/1/byteStride: byteStride 32 is greater than byteLength 24 [BUFFER_VIEW_TOO_BIG_BYTE_STRIDE]",
@@ -292,7 +292,7 @@ fn play_path_events_switch_a_shutter_and_rebake_in_the_background() {
         .replace("state: \"closed\"", "state: \"ajar\"");
     std::fs::write(&bad, text_bad).unwrap();
     let o = game(&["inspect", bad.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     let err = text(&o.stderr);
     assert!(err.contains("`look`") && err.contains("`ajar`"), "{err}");
 }
@@ -377,7 +377,7 @@ fn render_default_scene_and_each_sample() {
     assert!(foreground_fraction(&img) > 0.5, "the room fills the view");
 
     let o = game(&["render", "--camera", "nosuch", "--out", png.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(
         text(&o.stderr).contains("main, overview"),
         "lists cameras: {}",
@@ -578,10 +578,10 @@ fn play_walks_the_level_in_real_time_and_rejects_a_missing_scene() {
     assert_eq!(hud["crystals"]["collected"], 0, "{hud}");
 
     let o = game(&["play", "no/such/scene.ron", "--frames", "1"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(text(&o.stderr).contains("no/such/scene.ron"));
     let o = game(&["play", "--path", "nosuch", "--frames", "1"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(
         text(&o.stderr).contains("no camera path named `nosuch` (paths: tour)"),
         "{}",
@@ -617,7 +617,7 @@ fn edit_shows_the_panels_and_matches_the_golden() {
         .unwrap_or_else(|e| panic!("{e:#}"));
     eprintln!("edit_panels FLIP: {stats:?}");
     let o = game(&["edit", "--select", "nosuch", "--frames", "1"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(
         text(&o.stderr).contains("no entity named `nosuch`"),
         "{}",
@@ -654,7 +654,7 @@ fn bake_writes_ktx2_files_and_debug_probe_writes_a_cross() {
         assert!(hi - lo > 8, "face at ({col}, {row}) is flat: {lo}..{hi}");
     }
     let o = game(&["render", "--debug-probe", "nosuch", "--out", png.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert!(
         text(&o.stderr).contains("alcove_probe, hall_probe, ice_probe"),
         "{}",
@@ -777,7 +777,7 @@ fn probes_prints_figures_and_fit_writes_the_box_in_place() {
         ),
     ] {
         let o = game_headless(&args);
-        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(text(&o.stderr).contains(message), "{args:?}: {}", text(&o.stderr));
     }
 }

@@ -42,13 +42,19 @@ pub fn gpu() -> Option<Gpu> {
     match Gpu::headless() {
         Ok(gpu) => Some(gpu),
         Err(e) => {
-            if std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false") {
+            if in_ci() {
                 panic!("CI=true but no GPU adapter is available: {e}");
             }
             eprintln!("\n!!!!!!!! SKIPPING GPU TEST: {e} !!!!!!!!\n");
             None
         }
     }
+}
+
+/// Whether the tests run under CI (`CI` set to anything but empty, `0` or `false`), where
+/// a missing GPU, browser or tool fails a test instead of skipping it: the one test of it.
+pub fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
 }
 
 /// Gets the GPU or returns from the test (failing under CI, see [`gpu`]).

@@ -163,7 +163,7 @@ fn corrected_reflection_matches_ray_tracing_centred() {
 fn corrected_reflection_matches_ray_tracing_with_bc6h_probes() {
     let gpu = require_gpu!();
     if !gpu.device.features().contains(wgpu::Features::TEXTURE_COMPRESSION_BC) {
-        assert!(std::env::var("CI").is_err(), "CI's lavapipe samples BC formats");
+        assert!(!scene_tests::in_ci(), "CI's lavapipe samples BC formats");
         eprintln!("skipping: the adapter has no BC texture compression");
         return;
     }

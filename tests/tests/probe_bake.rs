@@ -699,12 +699,7 @@ fn packed_bakes_hold_the_float16_bake_to_the_formats_precision() {
 #[test]
 fn bc6h_bakes_hold_the_float16_bake_within_bc6hs_error() {
     let gpu = require_gpu!();
-    if !gpu.device.features().contains(wgpu::Features::TEXTURE_COMPRESSION_BC) {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI's lavapipe samples BC formats; this adapter does not"
-        );
-        eprintln!("skipping: the adapter has no BC texture compression");
+    if !samples_bc(&gpu) {
         return;
     }
     let mut scene = Scene::load(&fixture("tests/scenes/window_room.ron")).unwrap();
@@ -787,7 +782,7 @@ fn a_bake_loads_only_into_an_atlas_of_its_own_formats() {
         .filter_map(|s| ProbeFormats::for_adapter(s, adapter).ok().map(|f| (s, f)))
         .collect();
     assert!(
-        held.len() == all.len() || std::env::var("CI").is_err(),
+        held.len() == all.len() || !scene_tests::in_ci(),
         "CI's lavapipe holds every format"
     );
     let (mut loaded, mut rebaked) = (0, 0);
@@ -829,4 +824,40 @@ fn a_bake_loads_only_into_an_atlas_of_its_own_formats() {
         }
     }
     eprintln!("{loaded} stored bakes loaded, {rebaked} re-baked");
+}
+
+/// A BC6H atlas on a scene without probes (issue 44, row 7): its one-texel stand-in was
+/// not a whole BC6H block, so creating the renderer raised validation errors and the
+/// frame came out black. Now the stand-in is one block: no validation error, and the
+/// frame is the packed atlas's, byte for byte (a scene without probes samples none).
+#[test]
+fn a_bc6h_atlas_without_probes_renders_as_the_packed_one() {
+    let gpu = require_gpu!();
+    if !samples_bc(&gpu) {
+        return;
+    }
+    let mut scene = Scene::load(&fixture("tests/scenes/floor_lights.ron")).unwrap();
+    assert!(scene_probes(&scene.world).is_empty());
+    let packed = scene_tests::render(&gpu, &scene, None, (160, 90)).unwrap();
+    scene.settings.bake.format = engine::settings::ProbeStorage::Bc6h;
+    let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let bc6h = scene_tests::render(&gpu, &scene, None, (160, 90)).unwrap();
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        panic!("validation error with a BC6H atlas: {e}");
+    }
+    assert!(packed.pixels().any(|p| p.0[..3] != [0, 0, 0]), "the frame is black");
+    assert_eq!(bc6h, packed);
+}
+
+/// Whether the adapter samples BC formats; CI's lavapipe does, so there a missing one fails.
+fn samples_bc(gpu: &engine::gpu::Gpu) -> bool {
+    let has = gpu.device.features().contains(wgpu::Features::TEXTURE_COMPRESSION_BC);
+    if !has {
+        assert!(
+            !scene_tests::in_ci(),
+            "CI's lavapipe samples BC formats; this adapter does not"
+        );
+        eprintln!("skipping: the adapter has no BC texture compression");
+    }
+    has
 }

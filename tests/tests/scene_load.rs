@@ -381,10 +381,7 @@ fn generated_level_assets_are_current() {
         {
             Ok(o) => o,
             Err(e) => {
-                assert!(
-                    std::env::var("CI").map_or(true, |v| v.is_empty() || v == "0" || v == "false"),
-                    "CI=true but python3 cannot run: {e}"
-                );
+                assert!(!scene_tests::in_ci(), "CI=true but python3 cannot run: {e}");
                 eprintln!("\n!!!!!!!! SKIPPING: python3 not found ({e}) !!!!!!!!\n");
                 return;
             }

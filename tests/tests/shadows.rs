@@ -551,3 +551,35 @@ fn a_switch_no_bake_point_sees_rebakes_nothing() {
         "and baking again would change nothing"
     );
 }
+
+/// The LC-visibility debug view shows what LC shadows see (issue 44): a lamp without LC
+/// shadows weighed in as fully visible, so adding one brightened the view's shadowed
+/// floor. Now the view with the lamp equals the view without it, pixel for pixel, and the
+/// view still shows the window's patch (lit and shadowed pixels both).
+#[test]
+fn the_lc_visibility_view_ignores_lights_without_lc_shadows() {
+    let gpu = require_gpu!();
+    let view_of = |file: &SceneFile| {
+        let mut scene = build(file);
+        scene.settings.debug_view = engine::settings::DebugView::LcVisibility;
+        let mut renderer = setup(&gpu, &scene);
+        draw(&gpu, &scene, &mut renderer)
+    };
+    let file = window_file();
+    let without = view_of(&file);
+    let mut with_lamp = file.clone();
+    let text = "(entities: [(name: \"lamp\", transform: (translation: (0.0, 2.0, 0.0)), light: Some((kind: Point(range: 6.0), intensity: 4.0, lc_shadows: false)))])";
+    with_lamp
+        .entities
+        .extend(parse_scene(std::path::Path::new("inline.ron"), text).unwrap().entities);
+    let with = view_of(&with_lamp);
+    without.save(out_dir().join("lc_visibility_without_lamp.png")).unwrap();
+    with.save(out_dir().join("lc_visibility_with_lamp.png")).unwrap();
+    let greys: Vec<u8> = without.pixels().map(|p| p.0[1]).collect();
+    assert!(
+        greys.iter().any(|g| *g > 200) && greys.iter().any(|g| *g < 40),
+        "the view shows no lit patch and shadow"
+    );
+    let differ = without.pixels().zip(with.pixels()).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "{differ} pixels changed with a lamp that LC does not shadow");
+}

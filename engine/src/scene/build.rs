@@ -54,6 +54,12 @@ impl Scene {
             let e = world.spawn((Name(desc.name.clone()), transform, desc.mobility));
             by_name.insert(name, e);
             if let Some(parent) = &desc.parent {
+                if parent == name {
+                    return Err(scene_err(
+                        path,
+                        format!("entity `{name}` names itself as its own parent"),
+                    ));
+                }
                 let p = *by_name.get(parent.as_str()).ok_or_else(|| {
                     scene_err(
                         path,
@@ -142,10 +148,22 @@ impl Scene {
                     format!("entity `{}`: a dynamic entity cannot be a shadow boundary", desc.name),
                 ));
             }
-            let role = ShadowRole::of(desc.mobility, desc.shadow_role);
-            for e in with_descendants(&world, by_name[desc.name.as_str()]) {
-                world.insert_one(e, role).expect("entity exists");
-            }
+        }
+        // Each file entity's own role, inherited by what a glTF instance spawned below it:
+        // one walk down the hierarchy (deep chains load in linear time), in file order.
+        let file_entities: Vec<Entity> = file.entities.iter().map(|d| by_name[d.name.as_str()]).collect();
+        let own_roles: HashMap<Entity, ShadowRole> = file
+            .entities
+            .iter()
+            .map(|desc| {
+                (
+                    by_name[desc.name.as_str()],
+                    ShadowRole::of(desc.mobility, desc.shadow_role),
+                )
+            })
+            .collect();
+        for (e, role) in crate::hierarchy::inherited(&world, &file_entities, |e| own_roles.get(&e).copied()) {
+            world.insert_one(e, role).expect("entity exists");
         }
         // Switchables start in their initial state (hidden ones with their descendants).
         let switchables: Vec<(Entity, usize)> = world
@@ -417,6 +435,8 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
         };
         world.insert_one(entity, probe).expect("entity exists");
     }
+    let mut pins: HashMap<Entity, Entity> = HashMap::new();
+    let mut pinned = Vec::new();
     for desc in &file.entities {
         let Some(pin) = &desc.probe_pin else { continue };
         let probe = lookup(&desc.name, "probe_pin", pin)?;
@@ -426,9 +446,12 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
                 format!("entity `{}`: probe_pin `{pin}` has no probe", desc.name),
             ));
         }
-        for e in with_descendants(world, by_name[desc.name.as_str()]) {
-            world.insert_one(e, PinnedProbe(probe)).expect("entity exists");
-        }
+        pins.insert(by_name[desc.name.as_str()], probe);
+        pinned.push(by_name[desc.name.as_str()]);
+    }
+    // A pin holds for the entity's descendants, down to one pinned otherwise.
+    for (e, probe) in crate::hierarchy::inherited(world, &pinned, |e| pins.get(&e).copied()) {
+        world.insert_one(e, PinnedProbe(probe)).expect("entity exists");
     }
     Ok(())
 }

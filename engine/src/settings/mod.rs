@@ -283,7 +283,8 @@ impl Default for CullingSettings {
 pub enum DebugView {
     #[default]
     None,
-    /// The LC shadow visibility of the direct lights (light-weighted; RGB shows tints).
+    /// The LC shadow visibility of the direct lights that LC shadows (light-weighted; RGB
+    /// shows tints); a lamp without LC shadows does not weigh in.
     LcVisibility,
     /// The reflection term alone (local cubemaps + planar, before Fresnel).
     Reflection,

@@ -3,7 +3,7 @@
 //! path and the new bytes; output, the file replaced, its previous version kept as
 //! `<name>.bak`.
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use std::io::Write;
 use std::path::Path;
 
@@ -27,12 +27,25 @@ pub fn write_atomically(path: &Path, bytes: &[u8], write: WriteFn) -> Result<()>
     // This process's own temporary file: two writers of one file (the editor beside
     // `game probes --write`) must not take each other's away.
     let tmp = dir.join(format!(".{name}.{}.saving", std::process::id()));
+    // A read-only file is its owner's "do not change": refuse, as an editor does.
+    let permissions = match std::fs::metadata(path) {
+        Ok(meta) if meta.permissions().readonly() => {
+            bail!("{} is read-only: nothing written", path.display())
+        }
+        Ok(meta) => Some(meta.permissions()),
+        Err(_) => None,
+    };
     let result = (|| -> Result<()> {
         let mut file = std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         write(&mut file, bytes).with_context(|| format!("writing {}", tmp.display()))?;
         file.flush().with_context(|| format!("flushing {}", tmp.display()))?;
         file.sync_all().with_context(|| format!("syncing {}", tmp.display()))?;
         drop(file);
+        // The new file keeps the old one's permissions (a private scene stays private).
+        if let Some(permissions) = &permissions {
+            std::fs::set_permissions(&tmp, permissions.clone())
+                .with_context(|| format!("keeping the permissions of {}", path.display()))?;
+        }
         if path.exists() {
             let backup = dir.join(format!("{name}.bak"));
             std::fs::copy(path, &backup)

@@ -2,6 +2,7 @@
 //! render, bench, bake, edit): the scene file with `--set` overrides, its cameras, and a
 //! renderer whose probes are loaded from their bakes or baked when stale.
 
+use super::bad_input::BadInput;
 use anyhow::{anyhow, Result};
 use engine::components::{Name, Switchable};
 use engine::gpu::Gpu;
@@ -36,7 +37,7 @@ pub fn switches_named(scene: &Scene, switches: &[String]) -> Result<Vec<(Entity,
         .map(|arg| {
             let (name, state) = arg
                 .split_once('=')
-                .ok_or_else(|| anyhow!("--switch `{arg}`: expected NAME=STATE"))?;
+                .ok_or_else(|| BadInput(format!("--switch `{arg}`: expected NAME=STATE")))?;
             switch_target(scene, name, state)
         })
         .collect()
@@ -108,7 +109,7 @@ pub fn switchable_named(scene: &Scene, name: &str) -> Result<(engine::hecs::Enti
                 .map(|(n, _)| n.0.clone())
                 .collect();
             names.sort();
-            anyhow!(
+            anyhow::Error::new(BadInput(format!(
                 "{}: no switchable entity named `{name}` (switchables: {})",
                 scene.path.display(),
                 if names.is_empty() {
@@ -116,7 +117,7 @@ pub fn switchable_named(scene: &Scene, name: &str) -> Result<(engine::hecs::Enti
                 } else {
                     names.join(", ")
                 }
-            )
+            )))
         })
 }
 
@@ -124,11 +125,11 @@ pub fn switchable_named(scene: &Scene, name: &str) -> Result<(engine::hecs::Enti
 pub fn state_named(scene: &Scene, name: &str, switchable: &Switchable, state: &str) -> Result<usize> {
     switchable.state(state).ok_or_else(|| {
         let names: Vec<&str> = switchable.states.iter().map(|s| s.name.as_str()).collect();
-        anyhow!(
+        anyhow::Error::new(BadInput(format!(
             "{}: `{name}` has no state `{state}` (states: {})",
             scene.path.display(),
             names.join(", ")
-        )
+        )))
     })
 }
 
@@ -178,10 +179,12 @@ pub fn sync_bakes(
         bar.set_message(name.to_string());
     })?;
     bar.finish_and_clear();
-    let baked = report
-        .iter()
-        .filter(|(_, s)| matches!(s, ProbeStatus::Baked(_)))
-        .count();
+    let baked = report.iter().filter(|(_, s)| s.baked()).count();
+    for (name, status) in &report {
+        if let ProbeStatus::Unsaved(_, error) = status {
+            eprintln!("warning: probe `{name}` was baked but not written ({error}); this run uses it from memory");
+        }
+    }
     if baked > 0 {
         eprintln!(
             "baked {baked} probe(s) in {:.2} s into {}",

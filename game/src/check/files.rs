@@ -59,16 +59,17 @@ pub fn add_view_check(scene: &Path, eye: engine::glam::Vec3, target: engine::gla
 /// ancestor of `path`, links resolved, must lie inside it. The checks file's parse has
 /// refused absolute references and `..` that leave; this catches a link that does.
 pub(super) fn confined(path: &Path, folder: &Path) -> Result<()> {
+    // A checks file named without a folder (`plain.checks.ron`) has the empty path as
+    // its parent: the current folder.
+    let folder = if folder.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        folder
+    };
     let root = folder
         .canonicalize()
         .with_context(|| format!("resolving {}", folder.display()))?;
-    let mut existing = path;
-    while !existing.exists() {
-        existing = existing.parent().unwrap_or(Path::new("."));
-    }
-    let resolved = existing
-        .canonicalize()
-        .with_context(|| format!("resolving {}", existing.display()))?;
+    let resolved = landing(path, 0)?;
     if !resolved.starts_with(&root) {
         return Err(BadChecksFile(format!(
             "{} leads out of {} (to {}): nothing written",
@@ -81,8 +82,54 @@ pub(super) fn confined(path: &Path, folder: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Where a write to `path` lands: its nearest ancestor that exists, links resolved, with
+/// the rest of the path after it. A link is followed by hand, so one whose target does
+/// not exist yet (a dangling link, which a write would create) still leads where it
+/// points.
+fn landing(path: &Path, hops: u32) -> Result<PathBuf> {
+    // As many links as the kernel follows before it gives up (ELOOP).
+    if hops > 40 {
+        return Err(BadChecksFile(format!("{}: too many links in a row", path.display())).into());
+    }
+    let mut existing = path.to_path_buf();
+    let mut rest: Vec<std::ffi::OsString> = Vec::new();
+    loop {
+        let here = if existing.as_os_str().is_empty() {
+            PathBuf::from(".")
+        } else {
+            existing.clone()
+        };
+        let found = match std::fs::symlink_metadata(&here) {
+            Ok(meta) if meta.file_type().is_symlink() => {
+                let target =
+                    std::fs::read_link(&here).with_context(|| format!("reading the link {}", here.display()))?;
+                let target = match target.is_absolute() {
+                    true => target,
+                    false => here.parent().unwrap_or(Path::new(".")).join(target),
+                };
+                Some(landing(&target, hops + 1)?)
+            }
+            Ok(_) => Some(
+                here.canonicalize()
+                    .with_context(|| format!("resolving {}", here.display()))?,
+            ),
+            Err(_) => None,
+        };
+        if let Some(mut out) = found {
+            out.extend(rest.iter().rev());
+            return Ok(out);
+        }
+        let name = existing
+            .file_name()
+            .ok_or_else(|| BadChecksFile(format!("{}: cannot tell where it leads", path.display())))?;
+        rest.push(name.to_os_string());
+        existing = existing.parent().map(Path::to_path_buf).unwrap_or_default();
+    }
+}
+
 /// The checks files the paths name: a checks file itself, the one beside a scene, or
-/// every checks file under a folder (sorted).
+/// every checks file under a folder (sorted). A folder's walk follows a link only to a
+/// place inside the folder and visits each folder once (a link back up would loop).
 pub(super) fn checks_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
     // No paths: the shipped scenes' folder of the checkout the command runs in.
     let defaults = match paths.is_empty() {
@@ -97,14 +144,33 @@ pub(super) fn checks_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
     for p in paths {
         let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
         if p.is_dir() {
+            let root = p.canonicalize().with_context(|| format!("resolving {}", p.display()))?;
+            let mut visited = std::collections::HashSet::from([root.clone()]);
+            let mut found = std::collections::HashSet::new();
             let mut stack = vec![p.clone()];
             while let Some(dir) = stack.pop() {
                 let entries = std::fs::read_dir(&dir).with_context(|| format!("reading {}", dir.display()))?;
                 for entry in entries {
-                    let path = entry?.path();
-                    if path.is_dir() {
-                        stack.push(path);
-                    } else if path.to_str().is_some_and(|s| s.ends_with(".checks.ron")) {
+                    let entry = entry?;
+                    let path = entry.path();
+                    let Ok(real) = path.canonicalize() else {
+                        log::warn!("{}: a dangling link, not followed", path.display());
+                        continue;
+                    };
+                    if entry.file_type()?.is_symlink() && !real.starts_with(&root) {
+                        log::warn!(
+                            "{}: not followed, the link leads out of {} (to {})",
+                            path.display(),
+                            root.display(),
+                            real.display()
+                        );
+                        continue;
+                    }
+                    if real.is_dir() {
+                        if visited.insert(real) {
+                            stack.push(path);
+                        }
+                    } else if path.to_str().is_some_and(|s| s.ends_with(".checks.ron")) && found.insert(real) {
                         out.push(path);
                     }
                 }

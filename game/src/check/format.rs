@@ -288,18 +288,24 @@ fn validate(check: &Kind) -> Result<(), String> {
         Kind::View {
             camera,
             size,
+            set,
             reference,
             mean,
             p99,
-            ..
         } => {
             check_camera(camera)?;
+            check_overrides(&[set])?;
             check_size("size", *size)?;
             limit("mean", *mean)?;
             limit("p99", *p99)?;
             reference.as_deref().map_or(Ok(()), check_reference)
         }
-        Kind::BakesCurrent | Kind::LoadsClean { .. } => Ok(()),
+        Kind::BakesCurrent => Ok(()),
+        Kind::LoadsClean { allowed } => match allowed.iter().any(|a| a.trim().is_empty()) {
+            // Every warning's text contains the empty string: it would allow them all.
+            true => Err("an empty `allowed` entry allows every warning: nothing is checked".into()),
+            false => Ok(()),
+        },
         Kind::ProbeCoverage { points, path, samples } => {
             if points.is_empty() && path.is_none() {
                 return Err("no points and no path: nothing to check".into());
@@ -323,6 +329,7 @@ fn validate(check: &Kind) -> Result<(), String> {
             if set.is_empty() {
                 return Err("no settings to change (`set` is empty): nothing to compare".into());
             }
+            check_overrides(&[&view.set, set])?;
             if at_least.is_none() && at_most.is_none() {
                 return Err("neither `at_least` nor `at_most`: nothing to compare".into());
             }
@@ -330,6 +337,10 @@ fn validate(check: &Kind) -> Result<(), String> {
                 if let Some(v) = v {
                     limit(what, *v)?;
                 }
+            }
+            if *at_least == Some(0.0) && at_most.is_none() {
+                // Every difference, none included, is at least 0.
+                return Err("`at_least: 0` alone passes on any image, an unchanged one too: nothing to compare".into());
             }
             if let (Some(lo), Some(hi)) = (at_least, at_most) {
                 if lo > hi {
@@ -362,7 +373,35 @@ fn validate(check: &Kind) -> Result<(), String> {
     }
 }
 
-/// The scene a checks file belongs to: `default.checks.ron` → `default.ron`.
+/// The scene cameras a check looks through (by name): the scene must have each, checked
+/// once it is loaded.
+pub fn cameras_used(kind: &Kind) -> Vec<&str> {
+    match kind {
+        Kind::View {
+            camera: CameraSpec::Scene(name),
+            ..
+        }
+        | Kind::Changes {
+            view: View {
+                camera: CameraSpec::Scene(name),
+                ..
+            },
+            ..
+        } => vec![name.as_str()],
+        _ => Vec::new(),
+    }
+}
+
+/// The `--set` overrides a check renders with, each a value `--set` would take: a bad
+/// one is a bad checks file, not a failed check.
+fn check_overrides(sets: &[&Vec<String>]) -> Result<(), String> {
+    let mut settings = engine::settings::RenderSettings::default();
+    for set in sets {
+        settings.apply_overrides(set).map_err(|e| format!("`set`: {e}"))?;
+    }
+    Ok(())
+}
+
 /// The camera paths a check looks along, with the time it looks at (none for a
 /// ProbeCoverage, which samples the whole path). The scene must have each, and each
 /// time must lie within its path: checked once the scene is loaded.
@@ -379,6 +418,7 @@ pub fn paths_used(kind: &Kind) -> Vec<(&str, Option<f32>)> {
     }
 }
 
+/// The scene a checks file belongs to: `default.checks.ron` → `default.ron`.
 pub fn scene_of(checks: &Path) -> Option<PathBuf> {
     let name = checks.file_name()?.to_str()?;
     let stem = name.strip_suffix(".checks.ron")?;

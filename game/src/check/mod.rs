@@ -98,7 +98,21 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
     for file in &files {
         parsed.push((file.clone(), format::load(file)?));
     }
-    let out_dir = args.report.clone().unwrap_or_else(|| PathBuf::from("target/check"));
+    let out_dir = match &args.report {
+        Some(dir) => dir.clone(),
+        None => default_out_dir(&files[0]),
+    };
+    // No output may replace what the run reads: the checks files, their scenes.
+    let inputs: Vec<PathBuf> = files
+        .iter()
+        .flat_map(|f| [Some(f.clone()), format::scene_of(f)])
+        .flatten()
+        .collect();
+    for (flag, out) in [("--junit", &args.junit), ("--report", &args.report)] {
+        if let Some(out) = out {
+            refuse_input(flag, out, &inputs)?;
+        }
+    }
     // Nothing passes without having compared something: a file without checks, a
     // filter that selects none, or an approval of a view that is not there is a mistake.
     if let Some((file, _)) = parsed.iter().find(|(_, c)| c.checks.is_empty()) {
@@ -141,7 +155,7 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
     let mut results = Vec::new();
     for (file, checks) in selected {
         if !checks.is_empty() {
-            results.extend(run_file(args, &file, &checks, &out_dir));
+            results.extend(run_file(args, &file, &checks, &out_dir)?);
         }
     }
     for r in &results {
@@ -182,8 +196,9 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
     Ok(failed == 0)
 }
 
-/// Every camera path a check names is one of the scene's, and a view's time lies within
-/// it (past the end a path has no camera to give): else a bad checks file, naming
+/// Every camera and camera path a check names is one of the scene's, and a view's time
+/// lies within its path (past the end a path has no camera to give): else a bad checks
+/// file, naming
 /// file:line:column and the check. A scene that does not load is left to `run_file`,
 /// which fails each check saying so.
 fn check_paths_used(file: &Path, checks: &[Check]) -> Result<()> {
@@ -195,12 +210,28 @@ fn check_paths_used(file: &Path, checks: &[Check]) -> Result<()> {
                 .map(move |(name, time)| (c, name, time))
         })
         .collect();
-    if uses.is_empty() {
+    let cameras: Vec<(&Check, &str)> = checks
+        .iter()
+        .flat_map(|c| format::cameras_used(&c.check).into_iter().map(move |name| (c, name)))
+        .collect();
+    if uses.is_empty() && cameras.is_empty() {
         return Ok(());
     }
     let scene_path = format::scene_of(file).unwrap_or_else(|| file.with_extension(""));
     let (loaded, _warnings) = crate::app::log_capture::capture_warnings(|| Scene::load(&scene_path));
     let Ok(scene) = loaded else { return Ok(()) };
+    for (check, name) in cameras {
+        if scene.camera(Some(name)).is_none() {
+            let (line, column) = check.at;
+            return Err(BadChecksFile(format!(
+                "{}:{line}:{column}: check `{}`: the scene has no camera `{name}` (it has: {})",
+                file.display(),
+                check.name,
+                scene.camera_names().join(", ")
+            ))
+            .into());
+        }
+    }
     for (check, name, time) in uses {
         let (line, column) = check.at;
         let at = format!("{}:{line}:{column}: check `{}`", file.display(), check.name);
@@ -228,7 +259,7 @@ fn check_paths_used(file: &Path, checks: &[Check]) -> Result<()> {
 }
 
 /// Runs every check of a scene's checks file, approving the views named in `approve`:
-/// the editor's Checks panel. Images go to `target/check/`.
+/// the editor's Checks panel. Images go where `game check`'s do ([`default_out_dir`]).
 pub fn run_scene(scene: &Path, approve: &[String]) -> Result<Vec<CheckResult>> {
     let file = checks_path(scene);
     let checks = format::load(&file)?;
@@ -236,5 +267,36 @@ pub fn run_scene(scene: &Path, approve: &[String]) -> Result<Vec<CheckResult>> {
         approve: approve.to_vec(),
         ..CheckArgs::default()
     };
-    Ok(run_file(&args, &file, &checks.checks, Path::new("target/check")))
+    run_file(&args, &file, &checks.checks, &default_out_dir(&file))
+}
+
+/// Where a run's actual and difference images go without `--report`: `target/check/` in
+/// the project of the checks file, the nearest folder above it holding a `Cargo.toml`
+/// (this repository), else beside the checks file; never the current folder by accident.
+pub fn default_out_dir(checks_file: &Path) -> PathBuf {
+    let absolute = std::path::absolute(checks_file).unwrap_or_else(|_| checks_file.to_path_buf());
+    let folder = absolute.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let project = folder
+        .ancestors()
+        .find(|dir| dir.join("Cargo.toml").is_file())
+        .unwrap_or(&folder);
+    project.join("target").join("check")
+}
+
+/// Refuses an output path (`flag`'s) that names one of the run's input files: the run
+/// would replace the scene or the checks it reads. A bad command line (exit 2).
+fn refuse_input(flag: &str, out: &Path, inputs: &[PathBuf]) -> Result<()> {
+    let Ok(out_real) = out.canonicalize() else {
+        // Not there yet: it cannot be an input.
+        return Ok(());
+    };
+    if let Some(input) = inputs.iter().find(|i| i.canonicalize().is_ok_and(|r| r == out_real)) {
+        return Err(BadChecksFile(format!(
+            "{flag} {} names an input of the run ({}): nothing written",
+            out.display(),
+            input.display()
+        ))
+        .into());
+    }
+    Ok(())
 }

@@ -22,7 +22,22 @@ pub(super) struct FileRun<'a> {
     pub(super) renders: Option<Renders>,
 }
 
-pub(super) fn run_file(args: &CheckArgs, file: &Path, checks: &[Check], out_dir: &Path) -> Vec<CheckResult> {
+/// A check that, its scene loaded, turns out to compare nothing: the run stops with it as
+/// with a bad checks file (exit 2), since a pass would say nothing.
+#[derive(Debug)]
+struct ComparesNothing(String);
+
+impl std::fmt::Display for ComparesNothing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ComparesNothing {}
+
+/// Runs the checks of one file. A check that turns out to check nothing once its scene is
+/// loaded (a ProxyFit over no directions) is a bad checks file: the error, not a result.
+pub(super) fn run_file(args: &CheckArgs, file: &Path, checks: &[Check], out_dir: &Path) -> Result<Vec<CheckResult>> {
     let scene_path = format::scene_of(file).unwrap_or_else(|| file.with_extension(""));
     let stem = scene_path
         .file_stem()
@@ -41,10 +56,10 @@ pub(super) fn run_file(args: &CheckArgs, file: &Path, checks: &[Check], out_dir:
         Ok(scene) => scene,
         Err(e) => {
             // Nothing can be checked on a scene that does not load.
-            return checks
+            return Ok(checks
                 .iter()
                 .map(|c| run.result(c, Outcome::Fail, "", format!("the scene does not load: {e}"), None, 0.0))
-                .collect();
+                .collect());
         }
     };
     let mut bake_note = String::new();
@@ -62,6 +77,9 @@ pub(super) fn run_file(args: &CheckArgs, file: &Path, checks: &[Check], out_dir:
             let start = Instant::now();
             let mut r = match run.check(check, &scene, &warnings) {
                 Ok(r) => r,
+                Err(e) if e.downcast_ref::<ComparesNothing>().is_some() => {
+                    return Err(BadChecksFile(e.to_string()).into())
+                }
                 Err(e) => run.result(check, Outcome::Fail, "", format!("{e:#}"), None, 0.0),
             };
             r.seconds = start.elapsed().as_secs_f64();
@@ -73,7 +91,7 @@ pub(super) fn run_file(args: &CheckArgs, file: &Path, checks: &[Check], out_dir:
                     .collect::<Vec<_>>()
                     .join("; ");
             }
-            r
+            Ok(r)
         })
         .collect()
 }
@@ -246,6 +264,18 @@ impl FileRun<'_> {
             } => {
                 let found = crate::commands::probes::probe_named(scene, probe)?;
                 let error = crate::commands::probes::error_of(scene, &found);
+                if error.measured == 0 {
+                    // No reflector sees a surface of the room: the figures are over
+                    // nothing, and a pass would say nothing.
+                    let (line, column) = check.at;
+                    return Err(ComparesNothing(format!(
+                        "{}:{line}:{column}: check `{}`: no reflector of the scene sees a surface around `{probe}` \
+                         (0 directions measured), so a ProxyFit has nothing to compare",
+                        self.file.display(),
+                        check.name
+                    ))
+                    .into());
+                }
                 let over: Vec<String> = [
                     ("mean", error.mean_deg, *max_mean_deg),
                     ("95th percentile", error.p95_deg, *max_p95_deg),

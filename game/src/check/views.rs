@@ -34,10 +34,14 @@ impl FileRun<'_> {
         let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
         let report = sync_bakes(&mut renderer, &gpu, scene, &cache::bake_dir(&self.scene_path), false)?;
         self.renders = Some(Renders { gpu, renderer });
-        Ok(report
+        // `--bake` writes the bakes: one that could not be written is a failure to bake.
+        if let Some((name, cache::ProbeStatus::Unsaved(_, error))) = report
             .iter()
-            .filter(|(_, status)| matches!(status, cache::ProbeStatus::Baked(_)))
-            .count())
+            .find(|(_, s)| matches!(s, cache::ProbeStatus::Unsaved(..)))
+        {
+            anyhow::bail!("probe `{name}` was baked but not written: {error}");
+        }
+        Ok(report.iter().filter(|(_, status)| status.baked()).count())
     }
 
     /// Renders `view` of a fresh load of the scene (a path view advances its world).

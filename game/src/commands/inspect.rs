@@ -1,8 +1,9 @@
 //! `game inspect FILE`: counts of what a scene or glTF file holds. For glTF, every
-//! finding of the whole-file check too, then `errors: N, warnings: M`; errors exit 1.
+//! finding of the whole-file check too, then `errors: N, warnings: M`; errors exit 2 (bad input).
 
+use crate::app::bad_input::BadInput;
 use crate::InspectArgs;
-use anyhow::{bail, Result};
+use anyhow::Result;
 use engine::assets::gltf_check::Severity;
 use engine::components::{Camera, Light, Material, MeshHandle, Mobility, PlanarReflector, ReflectionProbe, Switchable};
 use engine::render::probes::atlas::ProbeFormats;
@@ -50,14 +51,17 @@ pub fn run(args: InspectArgs) -> Result<()> {
             let errors = findings.errors().count();
             println!("errors: {errors}, warnings: {}", findings.warnings().count());
             if errors > 0 {
-                bail!("{}: {errors} glTF error(s)", args.file.display());
+                return Err(BadInput(format!("{}: {errors} glTF error(s)", args.file.display())).into());
             }
             return Ok(());
         }
-        _ => bail!(
-            "{}: unknown file type (expected .ron, .gltf or .glb)",
-            args.file.display()
-        ),
+        _ => {
+            return Err(BadInput(format!(
+                "{}: unknown file type (expected .ron, .gltf or .glb)",
+                args.file.display()
+            ))
+            .into())
+        }
     };
     for (name, count) in lines {
         println!("{name}: {count}");

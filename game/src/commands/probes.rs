@@ -6,6 +6,7 @@
 //! kept, `scene_text.rs`). The editor's "Fit to room" and the `ProxyFit` check use the
 //! same functions.
 
+use crate::app::bad_input::BadInput;
 use crate::ProbesArgs;
 use anyhow::{anyhow, bail, Context, Result};
 use engine::components::ReflectionProbe;
@@ -22,7 +23,7 @@ pub fn probe_named(scene: &Scene, name: &str) -> Result<ReflectionProbe> {
         .find(|(_, p)| p.name == name)
         .map(|(_, p)| p.clone())
         .ok_or_else(|| {
-            anyhow!(
+            anyhow::Error::new(BadInput(format!(
                 "{}: no probe named `{name}` (probes: {})",
                 scene.path.display(),
                 if names.is_empty() {
@@ -30,7 +31,7 @@ pub fn probe_named(scene: &Scene, name: &str) -> Result<ReflectionProbe> {
                 } else {
                     names.join(", ")
                 }
-            )
+            )))
         })
 }
 
@@ -83,7 +84,7 @@ pub fn with_transform(file: &SceneFile, name: &str, transform: TransformDesc) ->
         .entities
         .iter()
         .position(|e| e.name == name)
-        .ok_or_else(|| anyhow!("no entity named `{name}`"))?;
+        .ok_or_else(|| BadInput(format!("no entity named `{name}`")))?;
     let desc = &file.entities[index];
     if let Some(parent) = &desc.parent {
         bail!("entity `{name}`: the probe is placed under `{parent}`; a fitted box is in world space, so fit a probe without a parent");
@@ -102,8 +103,15 @@ fn fmt3(v: [f32; 3]) -> String {
 }
 
 fn figures(e: &ProxyError) -> String {
+    // A mean above the 95th percentile looks like a mistake; it says that fewer than one
+    // direction in twenty is off, and by far (a corner, a prop the box cuts through).
+    let skew = if e.mean_deg > e.p95_deg {
+        " (the mean is above p95: fewer than 5% of directions are off, by far)"
+    } else {
+        ""
+    };
     format!(
-        "error mean {:.2}° p95 {:.2}° (texel {:.2}°, {} directions), escaped {:.1}%, inside geometry: {}",
+        "error mean {:.2}° p95 {:.2}°{skew} (texel {:.2}°, {} directions), escaped {:.1}%, inside geometry: {}",
         e.mean_deg,
         e.p95_deg,
         e.texel_deg,
@@ -132,9 +140,14 @@ fn describe(probe: &ReflectionProbe) -> String {
 pub fn run(args: ProbesArgs) -> Result<()> {
     let path = crate::scene_path(&args.scene)?;
     if args.write && args.fit.is_none() {
-        bail!("--write stores a fitted box: say which probe with --fit NAME");
+        return Err(BadInput("--write stores a fitted box: say which probe with --fit NAME".into()).into());
     }
-    let scene = Scene::load(&path)?;
+    let mut scene = Scene::load(&path)?;
+    // Switched as play switches them: the static geometry the probes see changes with them.
+    for (entity, state) in crate::app::session::switches_named(&scene, &args.switches)? {
+        engine::systems::set_switch(&mut scene.world, entity, state);
+    }
+    engine::hierarchy::propagate_transforms(&mut scene.world);
     let Some(name) = &args.fit else {
         let probes = engine::render::scene_probes(&scene.world);
         if probes.is_empty() {
@@ -191,6 +204,22 @@ pub fn run(args: ProbesArgs) -> Result<()> {
         probe.proxy.center.distance(fitted_probe.proxy.center)
     );
     if args.write {
+        // A fit to nothing is no fit: refuse to store it.
+        if error_of(&scene, &probe).inside_geometry() {
+            bail!(
+                "{}: nothing written: `{name}`'s bake point is inside geometry (it sees mostly back faces), \
+                 so the fit is the box of what holds it; move the bake point into the room first",
+                path.display()
+            );
+        }
+        if !open.is_empty() {
+            bail!(
+                "{}: nothing written: no wall bounds `{name}`'s room on its {} side(s), so the fitted box \
+                 stops there at whatever the bake point last saw; close the room or write the box by hand",
+                path.display(),
+                open.join(" ")
+            );
+        }
         write_transform(&path, &text, &fitted_file, name, &transform)?;
         println!("wrote {}'s box to {}", name, path.display());
     }

@@ -53,7 +53,11 @@ pub fn run(args: EditArgs) -> Result<()> {
     let mut editor = Editor::open(&path)?;
     if let Some(name) = &args.select {
         if editor.index_of(name).is_none() {
-            return Err(anyhow!("{}: no entity named `{name}` to select", path.display()));
+            return Err(crate::app::bad_input::BadInput(format!(
+                "{}: no entity named `{name}` to select",
+                path.display()
+            ))
+            .into());
         }
         editor.selected = Some(name.clone());
     }

@@ -315,14 +315,20 @@ impl PlaySession {
 
 /// The camera entity named `camera` (or the first camera), or an error naming the scene
 /// and the cameras it has.
+/// Both are errors in the scene or the command line (`EngineError::Scene`, exit 2).
 pub fn find_camera(scene: &Scene, camera: Option<&str>) -> Result<Entity> {
-    scene.camera(camera).ok_or_else(|| match camera {
-        Some(name) => anyhow!(
-            "{}: no camera named `{name}` (cameras: {})",
-            scene.path.display(),
-            scene.camera_names().join(", ")
-        ),
-        None => anyhow!("{}: the scene has no camera", scene.path.display()),
+    scene.camera(camera).ok_or_else(|| {
+        let message = match camera {
+            Some(name) => format!(
+                "no camera named `{name}` (cameras: {})",
+                scene.camera_names().join(", ")
+            ),
+            None => "the scene has no camera".to_string(),
+        };
+        anyhow::Error::new(engine::EngineError::Scene {
+            path: scene.path.clone(),
+            message,
+        })
     })
 }
 

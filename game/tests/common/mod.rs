@@ -48,9 +48,7 @@ pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-pub fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
-}
+pub use scene_tests::in_ci;
 
 /// True if the GPU commands can run here; under CI a missing adapter is a failure. The
 /// probe renders a scene without probes: the shipped level's bakes are not in git, and

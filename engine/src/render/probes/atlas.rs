@@ -174,6 +174,9 @@ pub fn cube_array(
     probes: u32,
     format: TexelFormat,
 ) -> wgpu::Texture {
+    // A block-compressed texture is whole blocks wide: the one-texel stand-in of an atlas
+    // without probes is one block (its mips below a block are whole blocks in memory).
+    let size = size.max(format.block_edge());
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {

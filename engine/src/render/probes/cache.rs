@@ -47,6 +47,17 @@ pub enum ProbeStatus {
     Loaded,
     /// Baked now, because of the reason given (missing, stale, unreadable, forced).
     Baked(String),
+    /// Baked now (the reason first), but its files could not be written (the second: a
+    /// bake folder that is a file, or not writable): the bake serves this run from memory
+    /// and is made again next time.
+    Unsaved(String, String),
+}
+
+impl ProbeStatus {
+    /// Whether the probe was baked this run (saved or not).
+    pub fn baked(&self) -> bool {
+        matches!(self, ProbeStatus::Baked(_) | ProbeStatus::Unsaved(..))
+    }
 }
 
 /// The files of probe `name` in `dir`: radiance and transmittance.
@@ -194,17 +205,20 @@ pub fn sync_probes(
         if crate::files::BAKES_PERSIST {
             let desc = scene.world.get::<&ReflectionProbe>(probe.entity).map(|p| (*p).clone());
             if let Ok(desc) = desc {
-                save_probe(renderer, gpu, &judge, (probe.entity, &desc), dir)?;
+                // The bake is made and bound: a folder that cannot take it costs the next
+                // run a bake, not this run its frame.
+                if let Err(e) = save_probe(renderer, gpu, &judge, (probe.entity, &desc), dir) {
+                    log::warn!("probe `{}`: baked, but not written: {e}", probe.name);
+                    report.push((probe.name, ProbeStatus::Unsaved(probe.why, e.to_string())));
+                    continue;
+                }
             }
         }
         report.push((probe.name, ProbeStatus::Baked(probe.why)));
     }
     log::info!(
         "baked {} probe(s) in {:.1} ms on the GPU, then wrote them in {:.1} ms",
-        report
-            .iter()
-            .filter(|(_, s)| matches!(s, ProbeStatus::Baked(_)))
-            .count(),
+        report.iter().filter(|(_, s)| s.baked()).count(),
         baked.as_secs_f64() * 1e3,
         (start.elapsed() - baked).as_secs_f64() * 1e3
     );

@@ -14,7 +14,7 @@ use bench::median;
 
 use crate::app::session::{camera_view, load_scene, scene_renderer, sync_bakes};
 use crate::{scene_path, BakeArgs, BenchArgs, CompareArgs, RenderArgs};
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use engine::gpu::Gpu;
 use engine::render::probes::cache;
 use engine::render::target::OffscreenTarget;
@@ -77,6 +77,16 @@ pub fn bake(args: BakeArgs) -> Result<()> {
     let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
     let report = sync_bakes(&mut renderer, &gpu, &scene, &dir, true)?;
+    // Writing the bake is this command's work: a bake that could not be written fails it.
+    if let Some((name, cache::ProbeStatus::Unsaved(_, error))) = report
+        .iter()
+        .find(|(_, s)| matches!(s, cache::ProbeStatus::Unsaved(..)))
+    {
+        bail!(
+            "probe `{name}`: the bake could not be written to {}: {error}",
+            dir.display()
+        );
+    }
     if args.rounds > 0 {
         let mut rounds_ms = Vec::new();
         for _ in 0..args.rounds {
@@ -130,11 +140,11 @@ fn debug_probe(scene: &mut Scene, name: &str, out: &Path, switches: &[(engine::h
     let probes = renderer.configure_probes(&gpu, &scene.world, &scene.settings);
     let slot = probes.iter().position(|(_, p)| p.name == name).ok_or_else(|| {
         let names: Vec<&str> = probes.iter().map(|(_, p)| p.name.as_str()).collect();
-        anyhow!(
+        anyhow::Error::new(crate::app::bad_input::BadInput(format!(
             "{}: no probe named `{name}` (probes: {})",
             scene.path.display(),
             names.join(", ")
-        )
+        )))
     })?;
     let image = probe_cross(&renderer, &gpu, slot as u32, scene.settings.exposure)?;
     let size = renderer.probes.face_size;
@@ -180,20 +190,22 @@ pub fn compare(args: CompareArgs) -> Result<()> {
     let read = |path: &Path| -> Result<image::RgbaImage> {
         // The image error's text already holds its cause: chained, it would say it twice.
         Ok(image::open(path)
-            .map_err(|e| anyhow!("reading {}: {e}", path.display()))?
+            .map_err(|e| crate::app::bad_input::BadInput(format!("reading {}: {e}", path.display())))?
             .to_rgba8())
     };
     let (reference, test) = (read(&args.reference)?, read(&args.test)?);
-    anyhow::ensure!(
-        reference.dimensions() == test.dimensions(),
-        "{} is {}x{} but {} is {}x{}",
-        args.reference.display(),
-        reference.width(),
-        reference.height(),
-        args.test.display(),
-        test.width(),
-        test.height()
-    );
+    if reference.dimensions() != test.dimensions() {
+        return Err(crate::app::bad_input::BadInput(format!(
+            "{} is {}x{} but {} is {}x{}",
+            args.reference.display(),
+            reference.width(),
+            reference.height(),
+            args.test.display(),
+            test.width(),
+            test.height()
+        ))
+        .into());
+    }
     let (stats, map) = engine::flip::flip(&reference, &test, 0.99);
     println!("FLIP mean {:.4}, p99 {:.4}", stats.mean, stats.percentile_value);
     if let Some(out) = &args.out {
