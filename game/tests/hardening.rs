@@ -106,7 +106,8 @@ fn checks_that_pass_on_anything_are_bad_checks_files() {
 }
 
 /// Row 3: `--junit` (or `--report`) naming the scene or the checks file replaced it;
-/// now refused, exit 2, the file untouched.
+/// now refused, exit 2, the file untouched; so are `render --out`, `bench --json` and
+/// `compare --out` naming their inputs.
 #[test]
 fn outputs_may_not_name_an_input() {
     let dir = folder(
@@ -123,6 +124,20 @@ fn outputs_may_not_name_an_input() {
         let err = text(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{flag} {target}: {err}");
         assert!(err.contains("names an input of the run"), "{err}");
+        assert_eq!(std::fs::read(dir.join(target)).unwrap(), before, "{target} changed");
+    }
+    // The other commands' outputs keep the same rule.
+    std::fs::copy(root().join("docs/default.png"), dir.join("ref.png")).unwrap();
+    for (args, target) in [
+        (vec!["render", "plain.ron", "--out", "plain.ron"], "plain.ron"),
+        (vec!["bench", "plain.ron", "--json", "plain.ron"], "plain.ron"),
+        (vec!["compare", "ref.png", "ref.png", "--out", "ref.png"], "ref.png"),
+    ] {
+        let before = std::fs::read(dir.join(target)).unwrap();
+        let o = game_in(&dir, &args);
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("names an input of the run"), "{args:?}: {err}");
         assert_eq!(std::fs::read(dir.join(target)).unwrap(), before, "{target} changed");
     }
     // An output elsewhere is written.

@@ -110,7 +110,8 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
         .collect();
     for (flag, out) in [("--junit", &args.junit), ("--report", &args.report)] {
         if let Some(out) = out {
-            refuse_input(flag, out, &inputs)?;
+            let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+            crate::app::outputs::refuse_input(flag, out, &inputs)?;
         }
     }
     // Nothing passes without having compared something: a file without checks, a
@@ -281,22 +282,4 @@ pub fn default_out_dir(checks_file: &Path) -> PathBuf {
         .find(|dir| dir.join("Cargo.toml").is_file())
         .unwrap_or(&folder);
     project.join("target").join("check")
-}
-
-/// Refuses an output path (`flag`'s) that names one of the run's input files: the run
-/// would replace the scene or the checks it reads. A bad command line (exit 2).
-fn refuse_input(flag: &str, out: &Path, inputs: &[PathBuf]) -> Result<()> {
-    let Ok(out_real) = out.canonicalize() else {
-        // Not there yet: it cannot be an input.
-        return Ok(());
-    };
-    if let Some(input) = inputs.iter().find(|i| i.canonicalize().is_ok_and(|r| r == out_real)) {
-        return Err(BadChecksFile(format!(
-            "{flag} {} names an input of the run ({}): nothing written",
-            out.display(),
-            input.display()
-        ))
-        .into());
-    }
-    Ok(())
 }

@@ -23,6 +23,9 @@ pub(super) fn median(values: &mut [f64]) -> Option<f64> {
 }
 
 pub fn bench(args: BenchArgs) -> Result<()> {
+    if let Some(json) = &args.json {
+        crate::app::outputs::refuse_input("--json", json, &[&scene_path(&args.scene)?])?;
+    }
     anyhow::ensure!(
         args.switch.is_none() || args.rebake || args.judge,
         "--switch goes with --rebake or --judge"

@@ -38,9 +38,14 @@ pub fn render_image(
 }
 
 pub fn render(args: RenderArgs) -> Result<()> {
+    let input = match &args.gltf {
+        Some(gltf) => gltf.clone(),
+        None => scene_path(&args.scene)?,
+    };
+    crate::app::outputs::refuse_input("--out", &args.out, &[&input])?;
     let mut scene = match &args.gltf {
         Some(gltf) => Scene::from_gltf(gltf)?,
-        None => Scene::load(&scene_path(&args.scene)?)?,
+        None => Scene::load(&input)?,
     };
     scene.settings.apply_overrides(&args.settings.overrides)?;
     let switches = crate::app::session::switches_named(&scene, &args.switches)?;
@@ -187,6 +192,9 @@ pub fn probe_cross(renderer: &Renderer, gpu: &Gpu, slot: u32, exposure: f32) -> 
 /// `game compare`: FLIP between two images (e.g. the web build's frame and the native
 /// one, in `tests/web/run`).
 pub fn compare(args: CompareArgs) -> Result<()> {
+    if let Some(out) = &args.out {
+        crate::app::outputs::refuse_input("--out", out, &[&args.reference, &args.test])?;
+    }
     let read = |path: &Path| -> Result<image::RgbaImage> {
         // The image error's text already holds its cause: chained, it would say it twice.
         Ok(image::open(path)
