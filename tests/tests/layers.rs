@@ -126,7 +126,6 @@ const KNOWN_RINGS: &[(&str, &[&str])] = &[
             "editor/viewport.rs",
         ],
     ),
-    ("game/src", &["editor/fields.rs", "editor/inspector.rs"]),
 ];
 
 /// No files of a crate name each other, directly or around a ring, within a folder or

@@ -5,8 +5,8 @@
 //! undoable edit of the document, as in the other sections.
 
 use super::document::Field;
-use super::inspector::{commit, number, vec3};
 use super::state::Editor;
+use super::widgets::{commit, number, vec3};
 use engine::components::{Bob, Collectible, Mobility, PathFollow, ShadowRole, Spin};
 use engine::scene::EntityDesc;
 

@@ -1,48 +1,14 @@
 //! The editor's inspector: the sections of the selected entity (transform, mobility,
 //! material, light, probe with its fitted box, planar reflector, switch states; the rest
-//! are `fields.rs`) and the labelled widgets every panel builds from. Input: the
+//! are `fields.rs`), built from the labelled widgets of `widgets.rs`. Input: the
 //! selection's description in the document; output: one undoable edit per change
-//! (`commit`), named by its field so a drag is one undo step.
+//! (`widgets::commit`), named by its field so a drag is one undo step.
 
 use super::document::Field;
 use super::state::Editor;
+use super::widgets::{commit, number, slider, vec3};
 use engine::components::{LightKind, Mobility, ShadowRole};
 use engine::scene::{EntityDesc, MaterialDesc};
-
-/// A labelled number; `name` names it for screen readers and tests.
-pub(super) fn number(ui: &mut egui::Ui, name: &str, value: &mut f32, speed: f64, range: std::ops::RangeInclusive<f32>) {
-    ui.horizontal(|ui| {
-        let label = ui.label(name);
-        ui.add(egui::DragValue::new(value).speed(speed).range(range).max_decimals(3))
-            .labelled_by(label.id);
-    });
-}
-
-/// Three numbers in a row, named "`name` x", "`name` y", "`name` z".
-pub(super) fn vec3(ui: &mut egui::Ui, name: &str, v: &mut [f32; 3], speed: f64) {
-    ui.horizontal(|ui| {
-        ui.label(name);
-        for (c, axis) in v.iter_mut().zip(["x", "y", "z"]) {
-            ui.add(
-                egui::DragValue::new(c)
-                    .speed(speed)
-                    .max_decimals(3)
-                    .prefix(format!("{axis} ")),
-            )
-            .accessible_name(format!("{name} {axis}"));
-        }
-    });
-}
-
-/// A labelled slider; true when the user changed it (a slider clamps what it shows, so
-/// only a change by the user may write back).
-fn slider(ui: &mut egui::Ui, name: &str, value: &mut f32, range: std::ops::RangeInclusive<f32>) -> bool {
-    ui.horizontal(|ui| {
-        let label = ui.label(name);
-        ui.add(egui::Slider::new(value, range)).labelled_by(label.id).changed()
-    })
-    .inner
-}
 
 pub(super) fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
     ui.heading("Inspector");
@@ -121,12 +87,6 @@ pub(super) fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
             }
         });
     commit(ed, index, Field::Planar, &desc);
-}
-
-pub(super) fn commit(ed: &mut Editor, index: usize, field: Field, desc: &EntityDesc) {
-    if *desc != ed.doc.file.entities[index] {
-        ed.edit_entity(index, field, desc.clone());
-    }
 }
 
 fn material_section(ui: &mut egui::Ui, ed: &Editor, desc: &mut EntityDesc) {

@@ -24,6 +24,7 @@ mod state;
 mod tests;
 mod ui;
 mod viewport;
+mod widgets;
 
 pub use state::{DebugImage, Editor};
 pub use ui::editor_ui;

@@ -112,8 +112,8 @@ pub fn camera_paths_panel(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Vie
                             remove = Some(k);
                         }
                     });
-                    super::inspector::vec3(ui, &format!("key {k} position"), &mut key.position, 0.05);
-                    super::inspector::vec3(ui, &format!("key {k} looks at"), &mut key.look_at, 0.05);
+                    super::widgets::vec3(ui, &format!("key {k} position"), &mut key.position, 0.05);
+                    super::widgets::vec3(ui, &format!("key {k} looks at"), &mut key.look_at, 0.05);
                 });
             }
             if let Some(k) = to_view {

@@ -4,9 +4,9 @@
 //! output: edits of the document's settings block, the viewport's debug view, check runs.
 
 use super::document::EditGroup;
-use super::inspector::{number, vec3};
 use super::state::{DebugImage, Editor};
 use super::viewport::Viewport;
+use super::widgets::{number, vec3};
 use engine::settings::{DebugView, Kind, RenderSettings, Setting, SETTINGS};
 
 /// The settings the table marks for the editor (`engine::settings::SETTINGS`), each as
