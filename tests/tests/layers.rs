@@ -103,7 +103,6 @@ const KNOWN_RINGS: &[(&str, &[&str])] = &[
         "engine/src",
         &["settings/mod.rs", "settings/parse.rs", "settings/table.rs"],
     ),
-    ("game/src", &["check/mod.rs", "check/runner.rs"]),
     (
         "game/src",
         &[

@@ -3,7 +3,7 @@
 //! HTML report that works offline: a summary table, and for each View check the
 //! approved image, the actual one and FLIP's error map side by side.
 
-use super::{CheckResult, Outcome};
+use super::results::{CheckResult, Outcome};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 

@@ -4,7 +4,16 @@
 //! parsed checks; output: one `CheckResult` per check.
 
 use super::files::confined;
-use super::*;
+use super::format::{self, BadChecksFile, Check, Kind, View};
+use super::results::{CheckArgs, CheckResult, Outcome, ViewImages};
+use anyhow::{Context, Result};
+use engine::components::ReflectionProbe;
+use engine::gpu::Gpu;
+use engine::render::probes::cache;
+use engine::render::Renderer;
+use engine::scene::Scene;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// The GPU side of a file's checks, made on first need: the adapter and a renderer with
 /// the scene's probes (loaded when current, else baked in memory).

@@ -3,8 +3,18 @@
 //! world and switch events advanced as play does), and the frame-time bench. Input: a
 //! view or a size; output: images and median frame times.
 
+use super::format::{CameraSpec, View};
 use super::runner::{FileRun, Renders};
-use super::*;
+use crate::app::session::sync_bakes;
+use anyhow::{anyhow, Result};
+use engine::components::{Camera, GlobalTransform, Transform};
+use engine::gpu::Gpu;
+use engine::render::probes::cache;
+use engine::render::target::OffscreenTarget;
+use engine::render::{CameraView, FrameOutput, Renderer};
+use engine::scene::Scene;
+use engine::settings::RenderSettings;
+use std::time::Instant;
 
 impl FileRun<'_> {
     /// The adapter and renderer, made on first use. The probes come from their bakes when
