@@ -34,7 +34,7 @@ fn a_lost_device_stops_frames_and_bakes_with_a_clear_error() {
 #[test]
 fn paths_that_are_no_regular_file_are_refused_before_reading() {
     for path in ["/dev/zero", "tests/scenes"] {
-        let err = engine::assets::read_asset_file(&fixture(path)).unwrap_err().to_string();
+        let err = engine::files::read_asset_file(&fixture(path)).unwrap_err().to_string();
         assert!(err.contains("not a regular file"), "{path}: {err}");
         let err = Scene::load(&fixture(path)).err().expect("no scene").to_string();
         assert!(err.contains("not a regular file"), "{path}: {err}");

@@ -81,7 +81,6 @@ const KNOWN_RINGS: &[(&str, &[&str])] = &[
             "assets/gltf_import/mod.rs",
         ],
     ),
-    ("engine/src", &["assets/mod.rs", "assets/texture.rs"]),
     (
         "engine/src",
         &[

@@ -171,5 +171,3 @@ impl Assets {
         &self.textures[h.0 as usize]
     }
 }
-
-pub use crate::files::{read_asset_file, MAX_FILE_BYTES};

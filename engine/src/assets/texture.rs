@@ -88,7 +88,7 @@ impl TextureData {
     }
 
     pub fn load(path: &Path, srgb: bool, sampler: SamplerDesc) -> Result<Self> {
-        let bytes = super::read_asset_file(path)?;
+        let bytes = crate::files::read_asset_file(path)?;
         Self::decode(&path.display().to_string(), &bytes, srgb, sampler)
     }
 

@@ -66,7 +66,7 @@ pub(crate) fn scene_err(path: &Path, message: impl Into<String>) -> EngineError 
 
 impl Scene {
     pub fn load(path: &Path) -> Result<Scene> {
-        Scene::from_bytes(path, &crate::assets::read_asset_file(path)?)
+        Scene::from_bytes(path, &crate::files::read_asset_file(path)?)
     }
 
     /// Parses and builds a scene from the bytes of a scene file; `path` names it in
@@ -85,7 +85,7 @@ impl Scene {
     /// A scene holding one glTF file, framed by an automatic camera ("auto") and lit by a
     /// default directional light from above-front-left: for `game render --gltf`.
     pub fn from_gltf(path: &Path) -> Result<Scene> {
-        Scene::from_gltf_bytes(path, &crate::assets::read_asset_file(path)?)
+        Scene::from_gltf_bytes(path, &crate::files::read_asset_file(path)?)
     }
 
     /// [`Scene::from_gltf`] from the bytes of a glTF or GLB file (the glTF fuzz target's

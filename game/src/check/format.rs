@@ -156,7 +156,7 @@ impl std::error::Error for BadChecksFile {}
 
 /// Reads and parses a checks file; names repeated within it are an error too.
 pub fn load(path: &Path) -> Result<ChecksFile, BadChecksFile> {
-    let bytes = engine::assets::read_asset_file(path).map_err(|e| BadChecksFile(e.to_string()))?;
+    let bytes = engine::files::read_asset_file(path).map_err(|e| BadChecksFile(e.to_string()))?;
     let text = String::from_utf8(bytes).map_err(|_| BadChecksFile(format!("{}: not UTF-8 text", path.display())))?;
     parse(path, &text)
 }

@@ -19,7 +19,7 @@ pub fn run(args: InspectArgs) -> Result<()> {
     let lines: Vec<(&str, usize)> = match ext.as_str() {
         "ron" => scene_summary(&Scene::load(&args.file)?),
         "gltf" | "glb" => {
-            let bytes = engine::assets::read_asset_file(&args.file)?;
+            let bytes = engine::files::read_asset_file(&args.file)?;
             let mut assets = engine::assets::Assets::default();
             let import = engine::assets::gltf_import::import_gltf(&args.file, &bytes, &mut assets);
             if let Some(gltf) = &import.scene {

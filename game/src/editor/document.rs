@@ -66,7 +66,7 @@ pub struct Document {
 
 impl Document {
     pub fn open(path: &Path) -> Result<Document> {
-        let bytes = engine::assets::read_asset_file(path)?;
+        let bytes = engine::files::read_asset_file(path)?;
         let text = String::from_utf8(bytes).with_context(|| format!("{}: not UTF-8 text", path.display()))?;
         let file = parse_scene(path, &text)?;
         Ok(Document::new(path, file))

@@ -4,7 +4,7 @@
 //! buffers' bytes for the importer.
 
 use super::Findings;
-use crate::assets::read_asset_file;
+use crate::files::read_asset_file;
 use gltf::json;
 use std::path::Path;
 

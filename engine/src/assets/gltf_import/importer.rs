@@ -270,7 +270,7 @@ impl Importer<'_> {
                 let decoded = gltf_check::percent_decode(uri);
                 crate::files::inside_project(self.base, Path::new(&decoded))
                     .map_err(|e| e.to_string())
-                    .and_then(|file| crate::assets::read_asset_file(&file).map_err(|e| e.to_string()))
+                    .and_then(|file| crate::files::read_asset_file(&file).map_err(|e| e.to_string()))
                     .map_err(|e| ("IO_ERROR", at, format!("{e}; drawn with the fallback texture")))
             }
         }

@@ -87,7 +87,7 @@ fn err(path: &Path, message: impl Into<String>) -> EngineError {
 
 /// Loads a `.gltf` or `.glb` file, adding its meshes and textures to `assets`.
 pub fn load_gltf(path: &Path, assets: &mut Assets) -> Result<GltfScene> {
-    let bytes = super::read_asset_file(path)?;
+    let bytes = crate::files::read_asset_file(path)?;
     load_gltf_from_slice(path, &bytes, assets)
 }
 
