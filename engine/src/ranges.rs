@@ -1,7 +1,7 @@
 //! The range every number of a scene file must lie in, and why. Input: a value read from
-//! a scene; output: whether it is allowed, and the range written as the README's fault
-//! table writes it. `build.rs` checks each field against the range named here, so the
-//! table below is the whole rule (a test holds the README to it). Below the scene loader
+//! a scene; output: whether it is allowed, and the range written as the scene manual's
+//! table (`docs/scenes.md`) writes it. `build.rs` checks each field against the range named here, so the
+//! table below is the whole rule (a test holds docs/scenes.md to it). Below the scene loader
 //! and the camera paths, which both check against it.
 
 /// An interval of allowed values; NaN and infinities are in none.
@@ -100,14 +100,14 @@ pub const FOV_Y_DEG: Range = Range::above(0.0, 179.0);
 /// A planar reflector's resolution relative to the view's.
 pub const PLANAR_SCALE: Range = Range::above(0.0, 2.0);
 
-/// One row of the README table: the fields, their range, the unit or the reason.
+/// One row of the scene values table (`docs/scenes.md`): the fields, their range, the unit or the reason.
 pub struct FieldRange {
     pub fields: &'static str,
     pub range: Range,
     pub note: &'static str,
 }
 
-/// Every number a scene takes, with its range (the README's "Scene values" table).
+/// Every number a scene takes, with its range (the "Scene values" table of `docs/scenes.md`).
 pub const FIELDS: &[FieldRange] = &[
     FieldRange {
         fields: "`translation`, `look_at`, `bake_point`, influence `center`, path `points`, camera path `position` and `look_at`, spin `axis`",
@@ -231,7 +231,7 @@ pub const FIELDS: &[FieldRange] = &[
     },
 ];
 
-/// The table as the README writes it.
+/// The table as `docs/scenes.md` writes it.
 pub fn markdown_table() -> String {
     let mut out = String::from("| field | allowed | note |\n| --- | --- | --- |\n");
     for f in FIELDS {

@@ -1,4 +1,4 @@
-//! Inputs kept from fuzzing (tests/data/fuzz/; see the README's "Fuzzing"): each goes
+//! Inputs kept from fuzzing (tests/data/fuzz/; see docs/testing.md, "Fuzzing"): each goes
 //! through the same entry point as its fuzz target and must come back as a value or an
 //! error naming the file, never a panic, a hang or an allocation failure.
 

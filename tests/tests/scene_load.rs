@@ -660,13 +660,13 @@ fn paths_a_scene_names_stay_inside_its_project() {
     );
 }
 
-/// The README's table of scene values is the one the loader checks.
+/// The scene manual's table of scene values is the one the loader checks.
 #[test]
-fn the_readme_lists_the_ranges_the_loader_checks() {
-    let readme = std::fs::read_to_string(fixture("README.md")).unwrap();
+fn the_scene_manual_lists_the_ranges_the_loader_checks() {
+    let manual = std::fs::read_to_string(fixture("docs/scenes.md")).unwrap();
     let table = engine::scene::ranges::markdown_table();
     assert!(
-        readme.contains(&table),
-        "README.md should hold this table (from engine/src/ranges.rs):\n{table}"
+        manual.contains(&table),
+        "docs/scenes.md should hold this table (from engine/src/ranges.rs):\n{table}"
     );
 }

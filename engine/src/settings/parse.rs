@@ -272,13 +272,19 @@ mod tests {
         assert!(!s.reflections.lc);
     }
 
-    /// The README lists every key, and the HUD's number keys as many as the table has.
+    /// The command-line manual lists every key, and the README's keys table the HUD's
+    /// number keys, as many as the table has.
     #[test]
-    fn the_readme_lists_every_key() {
-        let readme = include_str!("../../../README.md");
+    fn the_docs_list_every_key() {
+        let manual = include_str!("../../../docs/cli.md");
         for s in SETTINGS {
-            assert!(readme.contains(&format!("`{}`", s.key)), "README lacks `{}`", s.key);
+            assert!(
+                manual.contains(&format!("`{}`", s.key)),
+                "docs/cli.md lacks `{}`",
+                s.key
+            );
         }
+        let readme = include_str!("../../../README.md");
         let hud_rows = RenderSettings::hud_settings().count();
         assert!(
             readme.contains(&format!("| 1 – {hud_rows} | the HUD's rows")),

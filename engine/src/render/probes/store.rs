@@ -255,7 +255,7 @@ impl ProbeStorePass {
 /// Stores `scratch` (a six-layer 16-bit float cube, every level filled and finished on
 /// the GPU) into a BC6H atlas slot: each level read back, each face encoded on the CPU
 /// (Intel's ISPC encoder, its basic profile: the packed format's mean error, see the
-/// README's "Probe formats"), then written into the slot. Blocks until the GPU is done;
+/// `docs/probes.md`, "Probe formats"), then written into the slot. Blocks until the GPU is done;
 /// native builds only (the encoder has no wasm32 kernels).
 #[cfg(not(target_arch = "wasm32"))]
 pub fn store_bc6h(
