@@ -70,4 +70,18 @@ impl EngineError {
             error,
         }
     }
+
+    /// Whether the error is in what the user gave (a scene, a glTF file, a setting, a file
+    /// named that is not there) rather than in doing the work: the command line's exit
+    /// code 2 against 1.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            EngineError::SceneSyntax { .. }
+            | EngineError::Scene { .. }
+            | EngineError::Gltf { .. }
+            | EngineError::Setting { .. } => true,
+            EngineError::Io { error, .. } => error.kind() == std::io::ErrorKind::NotFound,
+            _ => false,
+        }
+    }
 }

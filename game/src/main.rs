@@ -379,20 +379,9 @@ fn failed(error: &anyhow::Error) -> ExitCode {
     let input = error.chain().any(|cause| {
         cause.is::<app::bad_input::BadInput>()
             || cause.is::<check::format::BadChecksFile>()
-            || matches!(
-                cause.downcast_ref::<engine::EngineError>(),
-                Some(
-                    engine::EngineError::SceneSyntax { .. }
-                        | engine::EngineError::Scene { .. }
-                        | engine::EngineError::Gltf { .. }
-                        | engine::EngineError::Setting { .. }
-                )
-            )
-            // A file named that is not there.
-            || matches!(
-                cause.downcast_ref::<engine::EngineError>(),
-                Some(engine::EngineError::Io { error, .. }) if error.kind() == std::io::ErrorKind::NotFound
-            )
+            || cause
+                .downcast_ref::<engine::EngineError>()
+                .is_some_and(engine::EngineError::is_bad_input)
     });
     ExitCode::from(if input { 2 } else { 1 })
 }

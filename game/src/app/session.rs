@@ -158,6 +158,21 @@ pub fn scene_renderer(gpu: &Gpu, scene: &Scene, format: wgpu::TextureFormat) -> 
     Ok(renderer)
 }
 
+/// For the commands whose work is the bake files (`bake`, `check --bake`): an error when
+/// a probe of `report` was baked but could not be written to `dir`.
+pub fn require_written(report: &[(String, ProbeStatus)], dir: &Path) -> Result<()> {
+    match report.iter().find_map(|(name, s)| match s {
+        ProbeStatus::Unsaved(_, error) => Some((name, error)),
+        _ => None,
+    }) {
+        Some((name, error)) => Err(anyhow!(
+            "probe `{name}`: the bake could not be written to {}: {error}",
+            dir.display()
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Brings the probes up to date with a progress bar; says what was baked and why.
 pub fn sync_bakes(
     renderer: &mut Renderer,

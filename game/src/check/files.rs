@@ -71,13 +71,14 @@ pub(super) fn confined(path: &Path, folder: &Path) -> Result<()> {
         .with_context(|| format!("resolving {}", folder.display()))?;
     let resolved = landing(path, 0)?;
     if !resolved.starts_with(&root) {
-        return Err(BadChecksFile(format!(
+        // A failed write (that view fails), not a bad checks file: the file names a path
+        // inside its folder, and a link on disk leads it out.
+        anyhow::bail!(
             "{} leads out of {} (to {}): nothing written",
             path.display(),
             root.display(),
             resolved.display()
-        ))
-        .into());
+        );
     }
     Ok(())
 }
@@ -89,7 +90,7 @@ pub(super) fn confined(path: &Path, folder: &Path) -> Result<()> {
 fn landing(path: &Path, hops: u32) -> Result<PathBuf> {
     // As many links as the kernel follows before it gives up (ELOOP).
     if hops > 40 {
-        return Err(BadChecksFile(format!("{}: too many links in a row", path.display())).into());
+        anyhow::bail!("{}: too many links in a row", path.display());
     }
     let mut existing = path.to_path_buf();
     let mut rest: Vec<std::ffi::OsString> = Vec::new();
@@ -121,7 +122,7 @@ fn landing(path: &Path, hops: u32) -> Result<PathBuf> {
         }
         let name = existing
             .file_name()
-            .ok_or_else(|| BadChecksFile(format!("{}: cannot tell where it leads", path.display())))?;
+            .ok_or_else(|| anyhow::anyhow!("{}: cannot tell where it leads", path.display()))?;
         rest.push(name.to_os_string());
         existing = existing.parent().map(Path::to_path_buf).unwrap_or_default();
     }

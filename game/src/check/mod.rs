@@ -40,14 +40,10 @@ pub fn run(args: &CheckArgs) -> Result<bool> {
         None => default_out_dir(&files[0]),
     };
     // No output may replace what the run reads: the checks files, their scenes.
-    let inputs: Vec<PathBuf> = files
-        .iter()
-        .flat_map(|f| [Some(f.clone()), format::scene_of(f)])
-        .flatten()
-        .collect();
+    let scenes: Vec<PathBuf> = files.iter().filter_map(|f| format::scene_of(f)).collect();
+    let inputs: Vec<&Path> = files.iter().chain(&scenes).map(PathBuf::as_path).collect();
     for (flag, out) in [("--junit", &args.junit), ("--report", &args.report)] {
         if let Some(out) = out {
-            let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
             crate::app::outputs::refuse_input(flag, out, &inputs)?;
         }
     }

@@ -31,19 +31,6 @@ pub(super) struct FileRun<'a> {
     pub(super) renders: Option<Renders>,
 }
 
-/// A check that, its scene loaded, turns out to compare nothing: the run stops with it as
-/// with a bad checks file (exit 2), since a pass would say nothing.
-#[derive(Debug)]
-struct ComparesNothing(String);
-
-impl std::fmt::Display for ComparesNothing {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ComparesNothing {}
-
 /// Runs the checks of one file. A check that turns out to check nothing once its scene is
 /// loaded (a ProxyFit over no directions) is a bad checks file: the error, not a result.
 pub(super) fn run_file(args: &CheckArgs, file: &Path, checks: &[Check], out_dir: &Path) -> Result<Vec<CheckResult>> {
@@ -86,9 +73,9 @@ pub(super) fn run_file(args: &CheckArgs, file: &Path, checks: &[Check], out_dir:
             let start = Instant::now();
             let mut r = match run.check(check, &scene, &warnings) {
                 Ok(r) => r,
-                Err(e) if e.downcast_ref::<ComparesNothing>().is_some() => {
-                    return Err(BadChecksFile(e.to_string()).into())
-                }
+                // A check that turns out, its scene loaded, to compare nothing is a bad checks
+                // file: the run stops with it (exit 2), since a pass would say nothing.
+                Err(e) if e.downcast_ref::<BadChecksFile>().is_some() => return Err(e),
                 Err(e) => run.result(check, Outcome::Fail, "", format!("{e:#}"), None, 0.0),
             };
             r.seconds = start.elapsed().as_secs_f64();
@@ -277,7 +264,7 @@ impl FileRun<'_> {
                     // No reflector sees a surface of the room: the figures are over
                     // nothing, and a pass would say nothing.
                     let (line, column) = check.at;
-                    return Err(ComparesNothing(format!(
+                    return Err(BadChecksFile(format!(
                         "{}:{line}:{column}: check `{}`: no reflector of the scene sees a surface around `{probe}` \
                          (0 directions measured), so a ProxyFit has nothing to compare",
                         self.file.display(),

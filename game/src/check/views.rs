@@ -42,15 +42,11 @@ impl FileRun<'_> {
     pub(super) fn bake_and_write(&mut self, scene: &Scene) -> Result<usize> {
         let gpu = Gpu::headless()?;
         let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
-        let report = sync_bakes(&mut renderer, &gpu, scene, &cache::bake_dir(&self.scene_path), false)?;
+        let dir = cache::bake_dir(&self.scene_path);
+        let report = sync_bakes(&mut renderer, &gpu, scene, &dir, false)?;
         self.renders = Some(Renders { gpu, renderer });
         // `--bake` writes the bakes: one that could not be written is a failure to bake.
-        if let Some((name, cache::ProbeStatus::Unsaved(_, error))) = report
-            .iter()
-            .find(|(_, s)| matches!(s, cache::ProbeStatus::Unsaved(..)))
-        {
-            anyhow::bail!("probe `{name}` was baked but not written: {error}");
-        }
+        crate::app::session::require_written(&report, &dir)?;
         Ok(report.iter().filter(|(_, status)| status.baked()).count())
     }
 

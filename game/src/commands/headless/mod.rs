@@ -14,7 +14,7 @@ use bench::median;
 
 use crate::app::session::{camera_view, load_scene, scene_renderer, sync_bakes};
 use crate::{scene_path, BakeArgs, BenchArgs, CompareArgs, RenderArgs};
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{anyhow, Context, Result};
 use engine::gpu::Gpu;
 use engine::render::probes::cache;
 use engine::render::target::OffscreenTarget;
@@ -83,15 +83,7 @@ pub fn bake(args: BakeArgs) -> Result<()> {
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
     let report = sync_bakes(&mut renderer, &gpu, &scene, &dir, true)?;
     // Writing the bake is this command's work: a bake that could not be written fails it.
-    if let Some((name, cache::ProbeStatus::Unsaved(_, error))) = report
-        .iter()
-        .find(|(_, s)| matches!(s, cache::ProbeStatus::Unsaved(..)))
-    {
-        bail!(
-            "probe `{name}`: the bake could not be written to {}: {error}",
-            dir.display()
-        );
-    }
+    crate::app::session::require_written(&report, &dir)?;
     if args.rounds > 0 {
         let mut rounds_ms = Vec::new();
         for _ in 0..args.rounds {
