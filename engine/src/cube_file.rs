@@ -29,6 +29,9 @@ pub enum TexelFormat {
     /// BC6H, unsigned: 4x4 texels of RGB half floats in 16 bytes (1 byte a texel),
     /// radiance on adapters that sample BC formats (encoded on the CPU after a bake).
     Bc6hUfloat,
+    /// Two 32-bit floats: the surface bake's distance from the bake point and
+    /// transmission (`render/probes/surface.rs`).
+    Rg32Float,
 }
 
 impl TexelFormat {
@@ -43,7 +46,7 @@ impl TexelFormat {
     /// Bytes of one block (of one texel, for the uncompressed formats).
     pub const fn block_bytes(self) -> usize {
         match self {
-            TexelFormat::Rgba16Float => 8,
+            TexelFormat::Rgba16Float | TexelFormat::Rg32Float => 8,
             TexelFormat::Rgba8Unorm | TexelFormat::Rg11b10Ufloat => 4,
             TexelFormat::Bc6hUfloat => 16,
         }
@@ -71,6 +74,7 @@ impl TexelFormat {
             TexelFormat::Rgba8Unorm => wgpu::TextureFormat::Rgba8Unorm,
             TexelFormat::Rg11b10Ufloat => wgpu::TextureFormat::Rg11b10Ufloat,
             TexelFormat::Bc6hUfloat => wgpu::TextureFormat::Bc6hRgbUfloat,
+            TexelFormat::Rg32Float => wgpu::TextureFormat::Rg32Float,
         }
     }
 
@@ -81,6 +85,7 @@ impl TexelFormat {
             TexelFormat::Rgba8Unorm => ktx2::Format::R8G8B8A8_UNORM,
             TexelFormat::Rg11b10Ufloat => ktx2::Format::B10G11R11_UFLOAT_PACK32,
             TexelFormat::Bc6hUfloat => ktx2::Format::BC6H_UFLOAT_BLOCK,
+            TexelFormat::Rg32Float => ktx2::Format::R32G32_SFLOAT,
         }
     }
 
@@ -136,15 +141,20 @@ impl TexelFormat {
                 bcdec_rs::bc6h_float(&texel[..16], &mut rgb, 12, false);
                 [rgb[0], rgb[1], rgb[2], 1.0]
             }
+            TexelFormat::Rg32Float => {
+                let c = |i: usize| f32::from_le_bytes(texel[4 * i..4 * i + 4].try_into().expect("4 bytes"));
+                [c(0), c(1), 0.0, 1.0]
+            }
         }
     }
 
     /// Every format, for lookups by another name of it.
-    pub const ALL: [TexelFormat; 4] = [
+    pub const ALL: [TexelFormat; 5] = [
         TexelFormat::Rgba16Float,
         TexelFormat::Rgba8Unorm,
         TexelFormat::Rg11b10Ufloat,
         TexelFormat::Bc6hUfloat,
+        TexelFormat::Rg32Float,
     ];
 }
 

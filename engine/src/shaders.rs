@@ -20,6 +20,7 @@ pub const FILES: &[(&str, &str)] = &[
     ("common/probes.wgsl", include_str!("../../shaders/common/probes.wgsl")),
     ("common/draw.wgsl", include_str!("../../shaders/common/draw.wgsl")),
     ("common/shadows.wgsl", include_str!("../../shaders/common/shadows.wgsl")),
+    ("common/shading.wgsl", include_str!("../../shaders/common/shading.wgsl")),
     ("common/variant.wgsl", include_str!("../../shaders/common/variant.wgsl")),
     (
         "common/environment.wgsl",
@@ -29,6 +30,7 @@ pub const FILES: &[(&str, &str)] = &[
     ("tonemap.wgsl", include_str!("../../shaders/tonemap.wgsl")),
     ("probes/prefilter.wgsl", include_str!("render/probes/prefilter.wgsl")),
     ("probes/store.wgsl", include_str!("render/probes/store.wgsl")),
+    ("probes/relight.wgsl", include_str!("render/probes/relight.wgsl")),
     ("shadow_map.wgsl", include_str!("../../shaders/shadow_map.wgsl")),
 ];
 
@@ -38,6 +40,7 @@ pub const ENTRY_SHADERS: &[&str] = &[
     "tonemap.wgsl",
     "probes/prefilter.wgsl",
     "probes/store.wgsl",
+    "probes/relight.wgsl",
     "shadow_map.wgsl",
 ];
 

@@ -404,11 +404,13 @@ fn frost_hall_copy(dir: &Path, softness: &str) -> PathBuf {
     scene
 }
 
-/// Only the sun's softness changes (0.6 to 3.0): the bake lights the walls through LC
-/// visibility, which reads it, so all three bakes are stale. BakesCurrent fails naming
-/// each, and `game play` re-bakes all three at load.
+/// Only the sun's softness changes (0.6 to 3.0): a light edit, which changes no surface
+/// a bake stores, so BakesCurrent still passes; the radiance, lit through LC visibility
+/// that reads the softness, is relit at load (`game render` and `game play` relight the
+/// three probes and bake none). The frame from the kept bake equals, pixel for pixel, the
+/// frame after deleting the bake folder (a fresh bake under the new softness).
 #[test]
-fn the_suns_softness_makes_bakes_current_fail_and_play_rebake() {
+fn a_light_edit_keeps_bakes_current_and_relights_at_load() {
     if !have_gpu() {
         return;
     }
@@ -425,34 +427,61 @@ fn the_suns_softness_makes_bakes_current_fail_and_play_rebake() {
     frost_hall_copy(&dir, "3.0");
     let o = game(&["check", scene.to_str().unwrap()]);
     let out = text(&o.stdout);
-    assert_eq!(o.status.code(), Some(1), "{out} {}", text(&o.stderr));
-    let bakes = out
-        .lines()
-        .find(|l| l.contains(" bakes ("))
-        .unwrap_or_else(|| panic!("{out}"));
-    assert!(bakes.starts_with("FAIL") && bakes.contains("0/3 current"), "{bakes}");
-    for probe in ["`hall_probe`", "`alcove_probe`", "`ice_probe`"] {
-        assert!(bakes.contains(probe), "names {probe}: {bakes}");
-    }
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "a light edit stales no bake: {out} {}",
+        text(&o.stderr)
+    );
+    assert!(out.contains("3/3 current"), "{out}");
+
+    let render = |name: &str| {
+        let png = dir.join(name);
+        let o = game(&[
+            "render",
+            scene.to_str().unwrap(),
+            "--out",
+            png.to_str().unwrap(),
+            "--width",
+            "160",
+            "--height",
+            "90",
+        ]);
+        let err = text(&o.stderr);
+        assert!(o.status.success(), "{err}");
+        (image::open(&png).unwrap().to_rgba8(), err)
+    };
+    let (kept, err) = render("kept.png");
+    assert!(
+        err.contains("relit 3 probe(s) at load"),
+        "the three are relit at load: {err}"
+    );
+    assert!(!err.contains("baked "), "nothing is re-baked for a light: {err}");
+    // The relit radiance was written back: the next load takes it as stored.
+    let (again, err) = render("again.png");
+    assert!(!err.contains("relit") && !err.contains("baked "), "{err}");
+    assert!(kept == again);
+    std::fs::remove_dir_all(engine::render::probes::cache::bake_dir(&scene)).unwrap();
+    let (fresh, err) = render("fresh.png");
+    assert!(err.contains("baked 3 probe(s)"), "{err}");
+    let differing = kept.pixels().zip(fresh.pixels()).filter(|(a, b)| a != b).count();
+    assert_eq!(differing, 0, "the frame from the kept bake is the fresh bake's");
 
     if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
         assert!(!in_ci(), "CI=true but no DISPLAY: run the tests under xvfb-run");
         return;
     }
+    frost_hall_copy(&dir, "0.6");
     let o = game(&["play", scene.to_str().unwrap(), "--frames", "2", "--size", "160x90"]);
     let err = text(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(
-        err.contains("baked 3 probe(s)"),
-        "play re-bakes the three at load: {err}"
+        err.contains("relit 3 probe(s) at load"),
+        "play relights the three at load: {err}"
     );
+    assert!(!err.contains("baked 3 probe(s)"), "and bakes none: {err}");
     let o = game(&["check", scene.to_str().unwrap()]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "current after play's bake: {}",
-        text(&o.stdout)
-    );
+    assert_eq!(o.status.code(), Some(0), "still current: {}", text(&o.stdout));
 }
 
 /// Every file under `dir` with its bytes, skipping `skip` (the scene's own folder).

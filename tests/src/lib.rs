@@ -5,6 +5,7 @@
 pub mod golden;
 pub mod layers;
 pub mod raycast;
+pub mod rooms;
 pub mod shading;
 
 use anyhow::{anyhow, Result};

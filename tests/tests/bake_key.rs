@@ -10,7 +10,7 @@ use engine::components::{
     Camera, GlobalTransform, Hidden, Light, LightKind, Material, MeshHandle, Mobility, ReflectionProbe, ShadowRole,
     Switchable, Transform,
 };
-use engine::glam::{Quat, Vec3};
+use engine::glam::Quat;
 use engine::hecs::Entity;
 use engine::render::probes::atlas::ProbeFormats;
 use engine::render::probes::{
@@ -19,45 +19,17 @@ use engine::render::probes::{
 };
 use engine::render::target::OffscreenTarget;
 use engine::render::{scene_probes, ProbeTexture, Renderer};
-use engine::scene::{parse_scene, Scene, SceneFile};
+use engine::scene::Scene;
 use engine::settings::{Kind, SETTINGS};
 use scene_tests::require_gpu;
-
-/// A small deterministic generator (xorshift64*): the edits are the same every run.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-    fn unit(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32
-    }
-    fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.unit()
-    }
-    /// A factor away from 1 (0.5–0.8 or 1.25–2): an edit large enough to show.
-    fn factor(&mut self) -> f32 {
-        if self.below(2) == 0 {
-            self.range(0.5, 0.8)
-        } else {
-            self.range(1.25, 2.0)
-        }
-    }
-    fn offset(&mut self, size: f32) -> Vec3 {
-        Vec3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0)).normalize_or_zero() * size
-    }
-}
+use scene_tests::rooms::{frost_hall, generated, Rng};
 
 /// Each probe's bake: its cubes' bytes and what its bake point saw.
 struct Baked {
+    /// All of it: radiance, transmittance, surface bake.
     bytes: Vec<Vec<u8>>,
+    /// What the surface key judges: the transmittance and the surface bake.
+    surface_bytes: Vec<Vec<u8>>,
     seen: Vec<SeenDistances>,
     /// The atlas's formats (what `bake.format` stands for on this adapter).
     formats: ProbeFormats,
@@ -71,33 +43,66 @@ fn bake(gpu: &engine::gpu::Gpu, scene: &Scene) -> Baked {
         .unwrap();
     let mut out = Baked {
         bytes: Vec::new(),
+        surface_bytes: Vec::new(),
         seen: Vec::new(),
         formats: renderer.probes.formats,
     };
     for (entity, _) in &probes {
         let slot = renderer.probes.slot(*entity).unwrap();
-        let mut bytes = Vec::new();
-        for which in ProbeTexture::ALL {
-            for level in renderer.probes.download(gpu, slot, which).unwrap().levels {
-                bytes.extend_from_slice(&level);
+        let mut surface = Vec::new();
+        let transmittance = renderer
+            .probes
+            .download(gpu, slot, ProbeTexture::Transmittance)
+            .unwrap();
+        for cube in std::iter::once(transmittance).chain(renderer.probes.surface.download(gpu, slot).unwrap()) {
+            for level in cube.levels {
+                surface.extend_from_slice(&level);
             }
         }
+        let mut bytes = Vec::new();
+        for level in renderer
+            .probes
+            .download(gpu, slot, ProbeTexture::Radiance)
+            .unwrap()
+            .levels
+        {
+            bytes.extend_from_slice(&level);
+        }
+        bytes.extend_from_slice(&surface);
         out.bytes.push(bytes);
+        out.surface_bytes.push(surface);
         out.seen.push(renderer.seen(*entity).unwrap().clone());
     }
     out
 }
 
-/// A way of judging bakes: the key of each probe of `scene` judged against `seen`.
+/// A way of judging bakes: the key of each probe of `scene` judged against `seen`, and
+/// what of the bake it judges.
 type Judgement = fn(&Scene, &[SeenDistances]) -> Vec<u64>;
 
-fn engine_judgement(scene: &Scene, seen: &[SeenDistances]) -> Vec<u64> {
+/// What a key judges: the surface key the transmittance and surface bake, the light key
+/// (and the hand-picked hash) everything, the radiance included.
+#[derive(Clone, Copy, Debug)]
+enum Judged {
+    Surface,
+    Everything,
+}
+
+fn engine_keys(scene: &Scene, seen: &[SeenDistances]) -> Vec<engine::render::probes::key::BakeKey> {
     let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
     scene_probes(&scene.world)
         .iter()
         .zip(seen)
-        .map(|((_, p), s)| judge.key(p, s).full)
+        .map(|((_, p), s)| judge.key(p, s))
         .collect()
+}
+
+fn engine_surface_judgement(scene: &Scene, seen: &[SeenDistances]) -> Vec<u64> {
+    engine_keys(scene, seen).iter().map(|k| k.surface).collect()
+}
+
+fn engine_light_judgement(scene: &Scene, seen: &[SeenDistances]) -> Vec<u64> {
+    engine_keys(scene, seen).iter().map(|k| k.light).collect()
 }
 
 /// What the edit did, for the report.
@@ -401,7 +406,7 @@ impl Findings {
 fn run_property(
     gpu: &engine::gpu::Gpu,
     load: &dyn Fn() -> Scene,
-    judgement: Judgement,
+    (judgement, judged): (Judgement, Judged),
     seed: u64,
     edits: usize,
 ) -> Findings {
@@ -422,7 +427,10 @@ fn run_property(
         let same_formats = before.formats == after.formats;
         for (p, name) in names.iter().enumerate() {
             let stale = keys_before[p] != keys_after[p] || !same_formats;
-            let changed = before.bytes[p] != after.bytes[p];
+            let changed = match judged {
+                Judged::Surface => before.surface_bytes[p] != after.surface_bytes[p],
+                Judged::Everything => before.bytes[p] != after.bytes[p],
+            };
             out.judged += 1;
             out.changed += changed as usize;
             out.stale += stale as usize;
@@ -435,155 +443,6 @@ fn run_property(
         }
     }
     out
-}
-
-/// Frost Hall with small probes (the bake's cost, not its logic, scales with them).
-fn frost_hall() -> Scene {
-    let path = "assets/scenes/default.ron";
-    let mut file = scene_tests::scene_file(path);
-    for e in &mut file.entities {
-        if let Some(p) = e.probe.as_mut() {
-            p.resolution = 32;
-            p.mips = None;
-        }
-    }
-    scene_tests::build_scene(path, &file)
-}
-
-/// A generated room: walls with openings, boxes inside and out, a switchable shutter,
-/// a sun and a point light, one or two probes. `seed` picks the layout.
-fn generated_file(seed: u64) -> SceneFile {
-    let mut rng = Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
-    let mut entities = Vec::new();
-    let wall = |name: &str, t: (f32, f32, f32), rot: (f32, f32, f32), s: (f32, f32, f32), c: f32| {
-        format!(
-            "(name: \"{name}\", transform: (translation: ({}, {}, {}), rotation_deg: ({}, {}, {}), scale: ({}, {}, {})), mesh: Some(Primitive(Plane)), material: Some((base_color: Some(({c}, {c}, {c}, 1.0)), roughness: Some(0.9))))",
-            t.0, t.1, t.2, rot.0, rot.1, rot.2, s.0, s.1, s.2
-        )
-    };
-    entities.push(wall("floor", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (8.0, 1.0, 8.0), 0.6));
-    entities.push(wall(
-        "ceiling",
-        (0.0, 3.0, 0.0),
-        (180.0, 0.0, 0.0),
-        (8.0, 1.0, 8.0),
-        0.8,
-    ));
-    entities.push(wall(
-        "wall_neg_z",
-        (0.0, 1.5, -4.0),
-        (90.0, 0.0, 0.0),
-        (8.0, 1.0, 3.0),
-        0.7,
-    ));
-    entities.push(wall(
-        "wall_pos_z",
-        (0.0, 1.5, 4.0),
-        (-90.0, 0.0, 0.0),
-        (8.0, 1.0, 3.0),
-        0.7,
-    ));
-    entities.push(wall(
-        "wall_neg_x",
-        (-4.0, 1.5, 0.0),
-        (0.0, 0.0, -90.0),
-        (3.0, 1.0, 8.0),
-        0.7,
-    ));
-    // The +X wall with a window whose position the seed picks.
-    let z0 = rng.range(-2.5, 1.0);
-    let z1 = z0 + rng.range(1.0, 2.0);
-    entities.push(wall(
-        "wall_pos_x_below",
-        (4.0, 0.5, 0.0),
-        (0.0, 0.0, 90.0),
-        (1.0, 1.0, 8.0),
-        0.7,
-    ));
-    entities.push(wall(
-        "wall_pos_x_above",
-        (4.0, 2.6, 0.0),
-        (0.0, 0.0, 90.0),
-        (0.8, 1.0, 8.0),
-        0.7,
-    ));
-    entities.push(wall(
-        "wall_pos_x_a",
-        (4.0, 1.6, (z0 - 4.0) * 0.5),
-        (0.0, 0.0, 90.0),
-        (1.2, 1.0, z0 + 4.0),
-        0.7,
-    ));
-    entities.push(wall(
-        "wall_pos_x_b",
-        (4.0, 1.6, (z1 + 4.0) * 0.5),
-        (0.0, 0.0, 90.0),
-        (1.2, 1.0, 4.0 - z1),
-        0.7,
-    ));
-    // Boxes inside (static and dynamic) and one outside, beyond the window.
-    for i in 0..3 + rng.below(3) {
-        let (x, z) = (rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
-        let s = rng.range(0.3, 0.8);
-        let mobility = if i % 3 == 2 { "Dynamic" } else { "Static" };
-        let role = if i % 2 == 0 { "Interior" } else { "Boundary" };
-        entities.push(format!(
-            "(name: \"box_{i}\", mobility: {mobility}, shadow_role: Some({role}), transform: (translation: ({x}, {}, {z}), scale: ({s}, {s}, {s})), mesh: Some(Primitive(Cube)), material: Some((base_color: Some(({}, {}, {}, 1.0)), metallic: Some({}), roughness: Some({}))))",
-            s * 0.5,
-            rng.range(0.2, 0.9),
-            rng.range(0.2, 0.9),
-            rng.range(0.2, 0.9),
-            rng.range(0.0, 1.0),
-            rng.range(0.1, 0.9)
-        ));
-    }
-    entities.push(format!(
-        "(name: \"outside\", transform: (translation: ({}, 1.5, {}), scale: (1.0, 3.0, 1.0)), mesh: Some(Primitive(Cube)), material: Some((base_color: Some((0.9, 0.5, 0.2, 1.0)))))",
-        rng.range(7.0, 10.0),
-        (z0 + z1) * 0.5 + rng.range(-1.0, 1.0)
-    ));
-    entities.push(format!(
-        "(name: \"shutter\", transform: (translation: (4.05, 1.6, {})), mesh: Some(Primitive(Cube)), material: Some((base_color: Some((0.5, 0.4, 0.3, 1.0)))), switch: Some((states: [(name: \"open\", transform: Some((translation: (4.05, 1.6, {}), scale: (0.05, 1.2, {})))), (name: \"closed\", transform: Some((translation: (4.05, 1.6, {}), scale: (0.05, 1.2, {}))))], initial: \"open\")))",
-        (z0 + z1) * 0.5,
-        z1 + 0.6,
-        z1 - z0,
-        (z0 + z1) * 0.5,
-        z1 - z0
-    ));
-    entities.push(format!(
-        "(name: \"sun\", transform: (translation: (6.0, 4.0, {}), look_at: Some((0.0, 0.0, 0.0))), light: Some((kind: Directional, color: (1.0, 0.95, 0.9), intensity: 3.0, softness: {})))",
-        rng.range(-2.0, 2.0),
-        rng.range(0.0, 1.0)
-    ));
-    entities.push(format!(
-        "(name: \"lamp\", transform: (translation: ({}, 2.5, {})), light: Some((kind: Point(range: 5.0), color: (1.0, 0.8, 0.6), intensity: 4.0)))",
-        rng.range(-3.0, 0.0),
-        rng.range(-3.0, 3.0)
-    ));
-    let probes = 1 + rng.below(2);
-    for i in 0..probes {
-        let x = if probes == 1 { 0.0 } else { -2.0 + 4.0 * i as f32 };
-        let w = 8.0 / probes as f32;
-        entities.push(format!(
-            "(name: \"probe_{i}\", transform: (translation: ({x}, 1.5, 0.0), scale: ({w}, 3.0, 8.0)), probe: Some((resolution: 32, bake_point: Some(({x}, 1.4, 0.3)))))"
-        ));
-    }
-    entities.push(
-        "(name: \"camera\", transform: (translation: (0.0, 1.6, 3.0), look_at: Some((0.0, 1.0, 0.0))), camera: Some((fov_y_deg: 60.0, near: 0.05, far: 50.0)))".to_string(),
-    );
-    let text = format!(
-        "(settings: (ambient: (sky: (0.3, 0.35, 0.4), ground: (0.1, 0.1, 0.1), intensity: 0.5)), entities: [{}])",
-        entities.join(",\n")
-    );
-    parse_scene(std::path::Path::new("generated.ron"), &text).unwrap_or_else(|e| panic!("{e}\n{text}"))
-}
-
-fn generated(seed: u64) -> Scene {
-    Scene::from_file(
-        &scene_tests::fixture("tests/scenes/generated.ron"),
-        &generated_file(seed),
-    )
-    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn report(what: &str, f: &Findings) {
@@ -608,20 +467,29 @@ const EDITS: usize = 42;
 #[test]
 fn frost_hall_bakes_are_stale_exactly_when_baking_again_changes_them() {
     let gpu = require_gpu!();
-    let f = run_property(&gpu, &frost_hall, engine_judgement, 0x5eed_0001, EDITS);
-    report("Frost Hall", &f);
-    assert!(f.changed > EDITS / 3, "the edits should change bakes: {}", f.changed);
-    f.assert_holds("Frost Hall");
+    for (judgement, judged) in [
+        (engine_surface_judgement as Judgement, Judged::Surface),
+        (engine_light_judgement, Judged::Everything),
+    ] {
+        let f = run_property(&gpu, &frost_hall, (judgement, judged), 0x5eed_0001, EDITS);
+        report(&format!("Frost Hall, {judged:?}"), &f);
+        assert!(f.changed > EDITS / 4, "the edits should change bakes: {}", f.changed);
+        f.assert_holds("Frost Hall");
+    }
 }
 
 #[test]
 fn generated_rooms_bakes_are_stale_exactly_when_baking_again_changes_them() {
     let gpu = require_gpu!();
     let mut all = Findings::default();
-    for seed in 1..=4u64 {
+    for (seed, judged) in (1..=4u64).flat_map(|seed| [(seed, Judged::Surface), (seed, Judged::Everything)]) {
         let load = move || generated(seed);
-        let f = run_property(&gpu, &load, engine_judgement, 0xabcd_0000 + seed, 21);
-        report(&format!("generated room {seed}"), &f);
+        let judgement: Judgement = match judged {
+            Judged::Surface => engine_surface_judgement,
+            Judged::Everything => engine_light_judgement,
+        };
+        let f = run_property(&gpu, &load, (judgement, judged), 0xabcd_0000 + seed, 21);
+        report(&format!("generated room {seed}, {judged:?}"), &f);
         all.stale_judged_current.extend(f.stale_judged_current);
         all.needless.extend(f.needless);
         all.judged += f.judged;
@@ -714,7 +582,13 @@ fn hand_picked_judgement(scene: &Scene, _seen: &[SeenDistances]) -> Vec<u64> {
 #[test]
 fn the_hand_picked_hash_fails_the_property() {
     let gpu = require_gpu!();
-    let f = run_property(&gpu, &frost_hall, hand_picked_judgement, 0x5eed_0001, EDITS);
+    let f = run_property(
+        &gpu,
+        &frost_hall,
+        (hand_picked_judgement, Judged::Everything),
+        0x5eed_0001,
+        EDITS,
+    );
     report("Frost Hall, hand-picked hash", &f);
     // It re-bakes for edits the bake cannot see. (That it misses the light's softness, a
     // stale bake judged current, is shown edit by edit in
@@ -745,8 +619,8 @@ fn edit_light(gpu: &engine::gpu::Gpu, name: &str, edit: impl FnOnce(&mut Light))
     edit(&mut edited.world.get::<&mut Light>(light).unwrap());
     let after = bake(gpu, &edited);
     let (old, new) = (
-        engine_judgement(&base, &before.seen),
-        engine_judgement(&edited, &before.seen),
+        engine_light_judgement(&base, &before.seen),
+        engine_light_judgement(&edited, &before.seen),
     );
     LightEdit {
         base,

@@ -24,11 +24,12 @@ fn test_cube(size: u32, mips: usize, format: TexelFormat) -> CubeData {
     CubeData { size, format, levels }
 }
 
-const FORMATS: [(TexelFormat, ktx2::Format, u32, usize); 4] = [
+const FORMATS: [(TexelFormat, ktx2::Format, u32, usize); 5] = [
     (TexelFormat::Rgba16Float, ktx2::Format::R16G16B16A16_SFLOAT, 2, 4),
     (TexelFormat::Rgba8Unorm, ktx2::Format::R8G8B8A8_UNORM, 1, 4),
     (TexelFormat::Rg11b10Ufloat, ktx2::Format::B10G11R11_UFLOAT_PACK32, 4, 3),
     (TexelFormat::Bc6hUfloat, ktx2::Format::BC6H_UFLOAT_BLOCK, 1, 1),
+    (TexelFormat::Rg32Float, ktx2::Format::R32G32_SFLOAT, 4, 2),
 ];
 
 #[test]
@@ -243,8 +244,8 @@ fn the_key_follows_static_content_only() {
     scene.world.get::<&mut Transform>(wall).unwrap().translation.x -= 0.1;
     engine::systems::propagate_transforms(&mut scene.world);
     let moved = key(&scene, &probe);
-    assert_ne!(base.full, moved.full);
-    assert_ne!(base.geometry, moved.geometry);
+    assert_ne!(base.light, moved.light);
+    assert_ne!(base.surface, moved.surface);
     let mut other = probe.clone();
     other.bake_position.x += 0.1;
     assert_ne!(moved, key(&scene, &other));
@@ -295,15 +296,32 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
     );
     assert_ne!(fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap(), baked);
 
-    // A truncated file is not trusted.
-    let file = probe_file(&dir, "probe");
-    let bytes = std::fs::read(&file).unwrap();
-    std::fs::write(&file, &bytes[..bytes.len() / 2]).unwrap();
+    // A truncated file is not trusted: a radiance file is relit from the surface bake
+    // (and written again), any other file re-baked.
+    let current = fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap();
+    let truncate = |file: &Path| {
+        let bytes = std::fs::read(file).unwrap();
+        std::fs::write(file, &bytes[..bytes.len() / 2]).unwrap();
+    };
+    truncate(&probe_file(&dir, "probe"));
     let report = sync_probes(&mut fresh, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
     assert!(
-        matches!(&report[0].1, ProbeStatus::Baked(why) if why.contains("unreadable")),
+        matches!(&report[0].1, ProbeStatus::Relit(why) if why.contains("unreadable")),
         "{report:?}"
     );
+    assert_eq!(fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap(), current);
+    let report = sync_probes(&mut fresh, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
+    assert_eq!(report, vec![("probe".to_string(), ProbeStatus::Loaded)], "written back");
+    for file in engine::render::probes::cache::all_files(&dir, "probe").iter().skip(1) {
+        truncate(file);
+        let report = sync_probes(&mut fresh, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
+        assert!(
+            matches!(&report[0].1, ProbeStatus::Baked(why) if why.contains("unreadable")),
+            "{}: {report:?}",
+            file.display()
+        );
+        assert_eq!(fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap(), current);
+    }
 }
 
 /// A re-bake spread over frames draws into the atlas's spare slot: until its last step
@@ -785,7 +803,7 @@ fn a_bake_loads_only_into_an_atlas_of_its_own_formats() {
         held.len() == all.len() || !scene_tests::in_ci(),
         "CI's lavapipe holds every format"
     );
-    let (mut loaded, mut rebaked) = (0, 0);
+    let (mut loaded, mut relit, mut rebaked) = (0, 0, 0);
     for (i, &(atlas_storage, atlas)) in held.iter().enumerate() {
         if held[..i].iter().any(|(_, f)| *f == atlas) {
             continue;
@@ -808,6 +826,13 @@ fn a_bake_loads_only_into_an_atlas_of_its_own_formats() {
             if stored_formats == atlas {
                 assert_eq!(report, vec![("probe".to_string(), ProbeStatus::Loaded)], "{case}");
                 loaded += 1;
+            } else if stored_formats.transmittance == atlas.transmittance {
+                // The surface bake holds: only the radiance is made again, by a relight.
+                assert!(
+                    matches!(&report[0].1, ProbeStatus::Relit(why) if why.contains("stored as")),
+                    "{case}: {report:?}"
+                );
+                relit += 1;
             } else {
                 assert!(
                     matches!(&report[0].1, ProbeStatus::Baked(why) if why.contains("stored as")),
@@ -823,7 +848,7 @@ fn a_bake_loads_only_into_an_atlas_of_its_own_formats() {
             }
         }
     }
-    eprintln!("{loaded} stored bakes loaded, {rebaked} re-baked");
+    eprintln!("{loaded} stored bakes loaded, {relit} relit, {rebaked} re-baked");
 }
 
 /// A BC6H atlas on a scene without probes (issue 44, row 7): its one-texel stand-in was

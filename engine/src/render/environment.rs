@@ -9,7 +9,7 @@
 //! Bakes bind [`Environment::empty`] (no probes, shadow maps or planar reflection) and the
 //! planar pass a group without its own target, so no pass samples what it is writing.
 
-use super::bindings::{fragment, texture, uniform, COMPARISON_SAMPLER, FILTERING_SAMPLER};
+use super::bindings::{entry, texture, uniform, COMPARISON_SAMPLER, FILTERING_SAMPLER};
 use super::planar_reflection::PlanarView;
 use super::probes::atlas::{cube_array, ProbeBindings};
 use super::shadow_map::{ShadowMaps, SHADOW_FORMAT};
@@ -43,6 +43,8 @@ pub struct Environment {
 
 impl Environment {
     pub fn new(device: &wgpu::Device) -> Self {
+        // Compute too: the probe relight shades with the environment.
+        let fragment = |binding, ty| entry(binding, wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE, ty);
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("environment layout"),
             entries: &[

@@ -21,6 +21,7 @@
 
 use super::context::PassContext;
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
+use super::probes::surface::SURFACE_TARGETS;
 use super::target::{color_attachment, multisampled_2d, resolved_color_attachment, texture_2d};
 use super::variant::{FrameVariant, VariantKey};
 use super::visibility::ViewDraws;
@@ -51,6 +52,9 @@ pub struct ForwardTarget<'a> {
     pub resolve: Option<&'a wgpu::TextureView>,
     pub depth: &'a wgpu::TextureView,
     pub clear: [f32; 4],
+    /// The targets after `color` of an entry that writes several (the surface bake's),
+    /// cleared to `clear` too; single-sampled.
+    pub more_colors: &'a [wgpu::TextureView],
     /// Whether the depth is kept after the pass (a bake reads it back: what its point
     /// saw); views discard it, which spares a tiled GPU writing it out.
     pub keep_depth: bool,
@@ -72,6 +76,27 @@ pub enum Shading {
     Lit,
     /// `fs_transmittance`: the boundary's transmittance (the LC shadow bake).
     Transmittance,
+    /// `fs_surface`: what the surface is, into the surface bake's four targets
+    /// (`probes/surface.rs`), for the relight.
+    Surface,
+}
+
+impl Shading {
+    fn fragment_entry(self) -> &'static str {
+        match self {
+            Shading::Lit => "fs_main",
+            Shading::Transmittance => "fs_transmittance",
+            Shading::Surface => "fs_surface",
+        }
+    }
+
+    /// The formats of the colour targets the entry writes.
+    fn target_formats(self) -> Vec<wgpu::TextureFormat> {
+        match self {
+            Shading::Lit | Shading::Transmittance => vec![HDR_FORMAT],
+            Shading::Surface => SURFACE_TARGETS.iter().map(|t| t.format.wgpu()).collect(),
+        }
+    }
 }
 
 /// Pipelines built so far (by a pass, or summed over passes) and the time it took.
@@ -154,6 +179,7 @@ impl ForwardPass {
                     cull,
                     depth: LAY_DOWN_DEPTH,
                     fragment_entry: "fs_depth_only",
+                    targets: self.shading.target_formats(),
                     constants: &[],
                     color_writes: wgpu::ColorWrites::empty(),
                     samples: self.samples,
@@ -182,7 +208,7 @@ impl ForwardPass {
     /// The variant that draws `draw` in a frame of `frame` features.
     pub fn key(&self, frame: FrameVariant, draw: &DrawItem) -> VariantKey {
         match self.shading {
-            Shading::Lit => VariantKey::new(frame, draw.material),
+            Shading::Lit | Shading::Surface => VariantKey::new(frame, draw.material),
             Shading::Transmittance => VariantKey::transmittance(draw.material),
         }
     }
@@ -232,10 +258,8 @@ impl ForwardPass {
             } else {
                 LAY_DOWN_DEPTH
             },
-            fragment_entry: match self.shading {
-                Shading::Lit => "fs_main",
-                Shading::Transmittance => "fs_transmittance",
-            },
+            fragment_entry: self.shading.fragment_entry(),
+            targets: self.shading.target_formats(),
             constants: &constants,
             color_writes: wgpu::ColorWrites::ALL,
             samples: self.samples,
@@ -276,10 +300,12 @@ impl ForwardPass {
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some(self.label),
-                color_attachments: &[Some(match target.resolve {
+                color_attachments: &std::iter::once(Some(match target.resolve {
                     Some(resolve) => resolved_color_attachment(target.color, resolve, load),
                     None => color_attachment(target.color, load),
-                })],
+                }))
+                .chain(target.more_colors.iter().map(|view| Some(color_attachment(view, load))))
+                .collect::<Vec<_>>(),
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: target.depth,
                     depth_ops: Some(wgpu::Operations {
@@ -347,6 +373,8 @@ struct PipelineShape<'a> {
     /// Depth write, depth test.
     depth: (bool, wgpu::CompareFunction),
     fragment_entry: &'a str,
+    /// The colour targets' formats.
+    targets: Vec<wgpu::TextureFormat>,
     /// Pipeline-overridable constants (both stages).
     constants: &'a [(&'a str, f64)],
     color_writes: wgpu::ColorWrites,
@@ -396,11 +424,17 @@ fn scene_pipeline(
             module,
             entry_point: Some(shape.fragment_entry),
             compilation_options,
-            targets: &[Some(wgpu::ColorTargetState {
-                format: HDR_FORMAT,
-                blend: None,
-                write_mask: shape.color_writes,
-            })],
+            targets: &shape
+                .targets
+                .iter()
+                .map(|format| {
+                    Some(wgpu::ColorTargetState {
+                        format: *format,
+                        blend: None,
+                        write_mask: shape.color_writes,
+                    })
+                })
+                .collect::<Vec<_>>(),
         }),
         multiview_mask: None,
         cache: None,
@@ -471,6 +505,7 @@ impl FrameTargets {
             resolve: self.hdr_samples.as_ref().map(|_| &self.hdr),
             depth: &self.depth,
             clear,
+            more_colors: &[],
         }
     }
 }

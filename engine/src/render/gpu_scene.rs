@@ -198,7 +198,8 @@ impl GpuScene {
     }
 
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
-        let vs_fs = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
+        // Compute too: the probe relight shades with the frame's and a draw's uniforms.
+        let vs_fs = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
         let layouts = SceneLayouts {
             frame: device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("frame layout"),

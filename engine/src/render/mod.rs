@@ -140,6 +140,8 @@ pub struct Renderer {
     /// Probe bakes performed by this renderer (tests check that moving lights or
     /// dynamic objects never causes one).
     pub bakes_done: usize,
+    /// Probes relit since creation (`relight_probes`, `relight_probe`).
+    pub relights_done: usize,
     /// What each bound probe bake's point saw (from its bake, or its bake file): what
     /// the bake key judges it against (`render/probes/key.rs`).
     seen: HashMap<Entity, SeenDistances>,
@@ -219,6 +221,7 @@ impl Renderer {
                 .filter(|n| forward::supports_samples(gpu, *n))
                 .collect(),
             bakes_done: 0,
+            relights_done: 0,
             seen: HashMap::new(),
             pending_seen: Vec::new(),
             rooms: None,
@@ -268,18 +271,13 @@ impl Renderer {
     /// Pipelines of the scene shader built so far (camera view, planar reflection, bakes)
     /// and the time their builds took.
     pub fn shader_variant_stats(&self) -> VariantStats {
-        let [transmittance, radiance] = self.probe_bake.stats();
-        [
-            self.forward.stats(),
-            self.planar.forward().stats(),
-            transmittance,
-            radiance,
-        ]
-        .into_iter()
-        .fold(VariantStats::default(), |sum, p| VariantStats {
-            pipelines: sum.pipelines + p.pipelines,
-            build_ms: sum.build_ms + p.build_ms,
-        })
+        [self.forward.stats(), self.planar.forward().stats()]
+            .into_iter()
+            .chain(self.probe_bake.stats())
+            .fold(VariantStats::default(), |sum, p| VariantStats {
+                pipelines: sum.pipelines + p.pipelines,
+                build_ms: sum.build_ms + p.build_ms,
+            })
     }
 
     /// Renders one frame of `world` from `camera` into `output`. This function is the

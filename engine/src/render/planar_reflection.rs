@@ -238,6 +238,7 @@ impl PlanarReflectionPass {
                 resolve: None,
                 depth: &target.depth,
                 clear: [0.0; 4],
+                more_colors: &[],
                 keep_depth: false,
             },
             ForwardView {

@@ -226,6 +226,9 @@ pub struct BakeSettings {
     pub budget_ms: f32,
     /// How probe cubes are stored on the GPU and in bake files.
     pub format: ProbeStorage,
+    /// Probes relit a frame at most while lights change (the sun's day cycle, a moving
+    /// lamp); 0: the radiance keeps the light it was baked or loaded with.
+    pub relights_per_frame: u32,
 }
 
 impl Default for BakeSettings {
@@ -234,6 +237,8 @@ impl Default for BakeSettings {
             // A quarter of a 60 Hz frame.
             budget_ms: 4.0,
             format: ProbeStorage::default(),
+            // One dispatch and a prefilter: well under a millisecond on a GPU at 128².
+            relights_per_frame: 1,
         }
     }
 }

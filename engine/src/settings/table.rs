@@ -284,6 +284,19 @@ pub static SETTINGS: &[Setting] = &[
         shown: NOWHERE,
     },
     Setting {
+        key: "bake.relights_per_frame",
+        values: "whole number in 0..=41",
+        help: "probes relit per frame at most while lights change (the sun's day cycle, a moving lamp), the longest unlit first; 0: reflections keep the light of the bake",
+        label: "relights per frame",
+        kind: Kind::Whole {
+            valid: |v| v as usize <= crate::limits::MAX_SCENE_PROBES,
+            offered: &[0, 1, 2, 4],
+            get: |s| s.bake.relights_per_frame,
+            set: |s, v| s.bake.relights_per_frame = v,
+        },
+        shown: NOWHERE,
+    },
+    Setting {
         key: "bake.format",
         values: "",
         help: "how probe cubes are stored: auto (the default: bc6h on adapters that decode BC in hardware, native builds; packed elsewhere), packed (radiance 11-11-10-bit floats, transmittance 8-bit, 4 bytes a texel), float16 (8 bytes) or bc6h (radiance BC6H, 1 byte a texel, encoded after each bake; native builds on adapters with BC texture compression)",

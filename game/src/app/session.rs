@@ -200,6 +200,16 @@ pub fn sync_bakes(
             eprintln!("warning: probe `{name}` was baked but not written ({error}); this run uses it from memory");
         }
     }
+    let relit: Vec<String> = report
+        .iter()
+        .filter_map(|(name, s)| match s {
+            ProbeStatus::Relit(why) => Some(format!("`{name}` ({why})")),
+            _ => None,
+        })
+        .collect();
+    if !relit.is_empty() {
+        eprintln!("relit {} probe(s) at load: {}", relit.len(), relit.join(", "));
+    }
     if baked > 0 {
         eprintln!(
             "baked {baked} probe(s) in {:.2} s into {}",

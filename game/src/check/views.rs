@@ -28,7 +28,8 @@ impl FileRun<'_> {
                 .iter()
                 .all(|(_, why)| why.is_none());
             if current {
-                sync_bakes(&mut renderer, &gpu, scene, &dir, false)?;
+                // Loaded, and relit in memory where a light changed: nothing written.
+                cache::load_current(&mut renderer, &gpu, scene, &dir, false);
             } else {
                 renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
             }

@@ -94,8 +94,12 @@ fn probe_costs(scene: &Scene, path: &std::path::Path) -> Vec<String> {
             .zip(&costs)
             .map(|(formats, (c, _))| {
                 format!(
-                    "radiance {} ({:?}), transmittance {} ({:?})",
-                    c[i].radiance_bytes, formats.radiance, c[i].transmittance_bytes, formats.transmittance
+                    "radiance {} ({:?}), transmittance {} ({:?}), surface {}",
+                    c[i].radiance_bytes,
+                    formats.radiance,
+                    c[i].transmittance_bytes,
+                    formats.transmittance,
+                    c[i].surface_bytes
                 )
             })
             .collect::<Vec<_>>()
@@ -111,7 +115,10 @@ fn probe_costs(scene: &Scene, path: &std::path::Path) -> Vec<String> {
                 c.resolution,
                 c.mips,
                 gpu_bytes(i),
-                c.file_bytes.map_or_else(|| "not baked".to_string(), |b| b.to_string())
+                match (c.file_bytes, c.surface_file_bytes) {
+                    (Some(all), Some(surface)) => format!("{all} (surface {surface})"),
+                    _ => "not baked".to_string(),
+                }
             )
         })
         .collect();

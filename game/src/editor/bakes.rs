@@ -1,5 +1,5 @@
 //! The editor's bakes: its re-bake job (a few steps a frame, each finished probe written
-//! where `play` finds it), the background re-bakes of a previewed switch state (as play
+//! where `play` finds it), the relights of probes whose lights changed (at once), the background re-bakes of a previewed switch state (as play
 //! makes them), and following a rebuilt world (the atlas's slots, and the bakes lost when
 //! its shape changed). Input: the editor's state and the renderer; output: bakes in the
 //! atlas and on disk, and the editor's record of which are current.
@@ -89,6 +89,28 @@ pub(super) fn run_preview_bakes(
                 PREVIEW_BAKE_MS,
             )?;
         }
+    }
+    Ok(())
+}
+
+/// Relights the probes whose lights changed (`Editor::relight_due`), all of them this
+/// frame: a relight draws nothing and costs one dispatch a probe, so dragging a light's
+/// colour or direction shows in every reflection at once. Not while a bake job runs
+/// (its probes are relit when they finish) or a switch state is previewed.
+pub(super) fn run_relights(editor: &mut Editor, renderer: &mut Renderer, gpu: &engine::gpu::Gpu) -> Result<()> {
+    if editor.relight_due.is_empty() || editor.bake_job.is_some() || editor.preview.is_some() {
+        return Ok(());
+    }
+    let probes = engine::render::scene_probes(&editor.scene.world);
+    let due: Vec<engine::hecs::Entity> = probes
+        .iter()
+        .filter(|(e, p)| editor.relight_due.contains(&p.name) && renderer.probes.slot(*e).is_some())
+        .map(|(e, _)| *e)
+        .collect();
+    let scene = &editor.scene;
+    renderer.relight_probes(gpu, &scene.world, &scene.settings, &due)?;
+    for name in std::mem::take(&mut editor.relight_due) {
+        editor.mark_relit(&name);
     }
     Ok(())
 }

@@ -34,7 +34,7 @@ use crate::app::egui_layer::EguiLayer;
 use crate::app::window::WindowGpu;
 use crate::{scene_path, EditArgs};
 use anyhow::{anyhow, Context, Result};
-use bakes::{follow_rebuild, run_bake_steps, run_preview_bakes, PreviewBakes};
+use bakes::{follow_rebuild, run_bake_steps, run_preview_bakes, run_relights, PreviewBakes};
 use engine::components::Transform;
 use engine::render::{CameraView, FrameOutput, Renderer};
 use game::play::controller::CameraController;
@@ -207,7 +207,9 @@ impl App {
             follow_rebuild(&mut ew.renderer, gpu, &mut self.editor);
         }
 
-        // 3. A few steps of the re-bake, or of a previewed switch state's re-bakes.
+        // 3. Relights for edited lights, a few steps of the re-bake, or of a previewed
+        //    switch state's re-bakes.
+        run_relights(&mut self.editor, &mut ew.renderer, gpu)?;
         run_bake_steps(&mut self.editor, &mut ew.renderer, gpu)?;
         run_preview_bakes(&mut ew.previews, &self.editor, &mut ew.renderer, gpu)?;
 

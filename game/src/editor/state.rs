@@ -61,6 +61,12 @@ pub struct Editor {
     pub baked: HashMap<String, (u64, SeenDistances)>,
     /// Probes whose bake no longer matches the scene.
     pub stale: Vec<String>,
+    /// Per probe name: the light key of the radiance the atlas holds for it (its bake's,
+    /// or its last relight's).
+    pub lit: HashMap<String, u64>,
+    /// Current probes whose lights changed since: the window loop relights them at once
+    /// (no re-bake: a light edit changes no surface).
+    pub relight_due: Vec<String>,
     pub bake_job: Option<BakeJob>,
     /// The last thing done or gone wrong, for the status bar.
     pub status: String,
@@ -105,6 +111,8 @@ impl Editor {
             debug_image: DebugImage::None,
             baked: HashMap::new(),
             stale: Vec::new(),
+            lit: HashMap::new(),
+            relight_due: Vec::new(),
             bake_job: None,
             status: String::new(),
             confirm_quit: false,
@@ -242,8 +250,10 @@ impl Editor {
             .flatten()
     }
 
-    /// Recomputes which probes' bakes are out of date: the bake key (`engine::render::probes::key`)
-    /// of the scene now, judged against what each bake saw, differs from its bake's.
+    /// Recomputes which probes' bakes are out of date: the surface key
+    /// (`engine::render::probes::key`) of the scene now, judged against what each bake
+    /// saw, differs from its bake's; and which current ones are to be relit: their light
+    /// key differs from the one their radiance in the atlas was lit with.
     pub fn update_stale(&mut self) {
         // Judged for the scene as the file starts it: not while a switch state shows.
         if self.preview.is_some() {
@@ -251,14 +261,36 @@ impl Editor {
         }
         let scene = &self.scene;
         let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
-        self.stale = scene_probes(&scene.world)
+        self.stale.clear();
+        self.relight_due.clear();
+        for (_, p) in scene_probes(&scene.world) {
+            match self.baked.get(&p.name) {
+                Some((key, seen)) => {
+                    let now = judge.key(&p, seen);
+                    if now.surface != *key {
+                        self.stale.push(p.name);
+                    } else if self.lit.get(&p.name) != Some(&now.light) {
+                        self.relight_due.push(p.name);
+                    }
+                }
+                None => self.stale.push(p.name),
+            }
+        }
+    }
+
+    /// Records that `probe`'s radiance in the atlas was relit under the scene's lights now.
+    pub fn mark_relit(&mut self, probe: &str) {
+        if let Some((_, p)) = scene_probes(&self.scene.world)
             .into_iter()
-            .filter(|(_, p)| match self.baked.get(&p.name) {
-                Some((key, seen)) => judge.key(p, seen).full != *key,
-                None => true,
-            })
-            .map(|(_, p)| p.name)
-            .collect();
+            .find(|(_, p)| p.name == probe)
+        {
+            if let Some((_, seen)) = self.baked.get(probe) {
+                let judge = BakeJudge::new(&self.scene.world, &self.scene.assets, &self.scene.settings);
+                let light = judge.key(&p, seen).light;
+                self.lit.insert(p.name, light);
+            }
+        }
+        self.relight_due.retain(|n| n != probe);
     }
 
     /// Records that `probe`'s bake, whose point saw `seen`, now matches the scene.
@@ -268,8 +300,9 @@ impl Editor {
             .find(|(_, p)| p.name == probe)
         {
             let judge = BakeJudge::new(&self.scene.world, &self.scene.assets, &self.scene.settings);
-            let key = judge.key(&p, &seen).full;
-            self.baked.insert(p.name, (key, seen));
+            let key = judge.key(&p, &seen);
+            self.lit.insert(p.name.clone(), key.light);
+            self.baked.insert(p.name, (key.surface, seen));
         }
         self.update_stale();
     }

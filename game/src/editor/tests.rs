@@ -302,6 +302,46 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
     assert!(dir.join("hall_probe.ktx2").exists() && dir.join("hall_probe.transmittance.ktx2").exists());
 }
 
+/// A light edit stales no bake and starts no re-bake: the window loop relights the
+/// probes it reaches within the frame, and each relit radiance is what baking the
+/// edited scene afresh gives, byte for byte.
+#[test]
+fn a_light_edit_relights_the_probes_without_a_rebake() {
+    let Some(gpu) = scene_tests::gpu() else { return };
+    let (_, mut ed, mut renderer) = baked_scratch_level(&gpu, "editor-relight");
+    let before = radiance(&gpu, &renderer, probe_entity(&ed, "hall_probe"));
+    let (bakes, relights) = (renderer.bakes_done, renderer.relights_done);
+    let i = ed.index_of("sun").unwrap();
+    let mut desc = ed.doc.file.entities[i].clone();
+    let light = desc.light.as_mut().unwrap();
+    light.color = [1.0, 0.4, 0.2];
+    light.intensity *= 1.5;
+    ed.edit_entity(i, Field::Light, desc);
+    ed.doc.seal();
+    ed.sync();
+    super::bakes::follow_rebuild(&mut renderer, &gpu, &mut ed);
+    assert!(ed.stale.is_empty(), "a light edit stales no bake: {:?}", ed.stale);
+    assert!(
+        ed.relight_due.contains(&"hall_probe".to_string()),
+        "{:?}",
+        ed.relight_due
+    );
+    super::bakes::run_relights(&mut ed, &mut renderer, &gpu).unwrap();
+    assert!(ed.relight_due.is_empty());
+    assert_eq!(renderer.bakes_done, bakes, "relit, not re-baked");
+    assert!(renderer.relights_done > relights);
+    let relit = radiance(&gpu, &renderer, probe_entity(&ed, "hall_probe"));
+    assert_ne!(relit, before, "the sun's new colour is in the reflections");
+    let fresh = baked_renderer(&gpu, &mut ed);
+    assert!(
+        relit == radiance(&gpu, &fresh, probe_entity(&ed, "hall_probe")),
+        "the relit probe is the fresh bake's bytes"
+    );
+    // Nothing further to do until the next edit.
+    ed.update_stale();
+    assert!(ed.relight_due.is_empty() && ed.stale.is_empty());
+}
+
 #[test]
 fn scratch_paths_are_relative_to_the_scene() {
     // The scratch copy resolves its assets through the links (a sanity check of the

@@ -20,6 +20,7 @@ use engine::components::{DayCycle, Transform};
 use engine::gpu::Gpu;
 use engine::hecs::Entity;
 use engine::render::probes::rebake::Rebaker;
+use engine::render::probes::relight_schedule::RelightSchedule;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
 use engine::settings::RenderSettings;
@@ -116,6 +117,8 @@ pub struct PlaySession {
     events: Vec<PathEvent>,
     /// Background re-bakes after a switch; made once the renderer's bakes are current.
     rebaker: Option<Rebaker>,
+    /// Relights while the lights change (the day cycle); made with the rebaker.
+    relights: Option<RelightSchedule>,
     /// Frames advanced (the scripted clock is `frames * PATH_DT`).
     frames: u64,
     /// -1, 0 or +1 while [ or ] is held.
@@ -162,17 +165,19 @@ impl PlaySession {
             camera,
             scene,
             rebaker: None,
+            relights: None,
             frames: 0,
             scrub: 0.0,
             rebake_frame_ms_max: 0.0,
         })
     }
 
-    /// From now on switches re-bake in the background; call once `renderer`'s bakes are
-    /// current.
+    /// From now on switches re-bake in the background and light changes relight the
+    /// probes; call once `renderer`'s bakes are current.
     pub fn start_rebaker(&mut self, renderer: &Renderer) {
         let scene = &self.scene;
         self.rebaker = Some(Rebaker::new(renderer, &scene.world, &scene.assets, &scene.settings));
+        self.relights = Some(RelightSchedule::new(renderer, &scene.world, &scene.settings));
     }
 
     pub fn scripted(&self) -> bool {
@@ -265,8 +270,10 @@ impl PlaySession {
     }
 
     /// Spends this frame's bake budget on re-bakes that switches made due, and keeps the
-    /// longest frame (`wall_dt`) that one ran in.
+    /// longest frame (`wall_dt`) that one ran in; then relights the probes the lights'
+    /// changes left out of date, within `bake.relights_per_frame`.
     pub fn rebake(&mut self, renderer: &mut Renderer, gpu: &Gpu, wall_dt: f32) -> Result<()> {
+        let camera = self.camera_transform().translation;
         let Some(rebaker) = self.rebaker.as_mut() else {
             return Ok(());
         };
@@ -275,6 +282,9 @@ impl PlaySession {
             self.rebake_frame_ms_max = self.rebake_frame_ms_max.max(wall_dt as f64 * 1e3);
         }
         rebaker.run(renderer, gpu, world, assets, settings, settings.bake.budget_ms)?;
+        if let Some(relights) = self.relights.as_mut() {
+            relights.run(renderer, gpu, world, settings, camera)?;
+        }
         Ok(())
     }
 

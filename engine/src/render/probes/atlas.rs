@@ -153,6 +153,8 @@ pub struct ProbeAtlas {
     /// RGB: tinted transmittance of the room's boundary; A: scalar transmittance
     /// (1 = light passes, 0 = opaque). Mip k + 1 is a blur (4x4 tent) of mip k.
     pub transmittance: wgpu::Texture,
+    /// Each slot's surface bake, which its radiance is relit from (`surface.rs`).
+    pub surface: super::surface::SurfaceAtlas,
     pub uniforms: wgpu::Buffer,
     pub sampler: wgpu::Sampler,
     /// Probe entity of each atlas slot (slot i = layers 6i..6i+6); one slot is spare
@@ -223,6 +225,7 @@ impl ProbeAtlas {
         ProbeAtlas {
             radiance: cube_array(device, "probe radiance", 1, 1, 1, formats.radiance),
             transmittance: cube_array(device, "probe transmittance", 1, 1, 1, formats.transmittance),
+            surface: super::surface::SurfaceAtlas::new(device, 1, 1),
             uniforms,
             sampler,
             slots: Vec::new(),
@@ -268,6 +271,7 @@ impl ProbeAtlas {
             count,
             formats.transmittance,
         );
+        self.surface = super::surface::SurfaceAtlas::new(device, size, count);
         true
     }
 
@@ -334,78 +338,14 @@ impl ProbeAtlas {
 
     /// Copies one of a probe's baked cubes (all mips) to the CPU.
     pub fn download(&self, gpu: &Gpu, slot: u32, which: ProbeTexture) -> Result<CubeData> {
-        let texture = self.texture(which);
-        let format = self.formats.of_texture(which);
-        let mut levels = Vec::with_capacity(texture.mip_level_count() as usize);
-        for mip in 0..texture.mip_level_count() {
-            let mut level = Vec::new();
-            for face in 0..6 {
-                let bytes = crate::render::target::read_subresource(
-                    &gpu.device,
-                    &gpu.queue,
-                    texture,
-                    slot * 6 + face,
-                    mip,
-                    format.block_bytes() as u32,
-                )?;
-                level.extend_from_slice(&bytes);
-            }
-            levels.push(level);
-        }
-        Ok(CubeData {
-            size: texture.width(),
-            format,
-            levels,
-        })
+        super::cube_io::download_cube(gpu, self.texture(which), self.formats.of_texture(which), slot)
     }
 
     /// Uploads one of a probe's cubes (as read from a bake file, in the atlas's format)
     /// into its atlas slot.
     pub fn upload(&self, gpu: &Gpu, slot: u32, which: ProbeTexture, cube: &CubeData) {
-        let texture = self.texture(which);
         debug_assert_eq!(cube.format, self.formats.of_texture(which));
-        let format = cube.format;
-        for (mip, level) in cube.levels.iter().enumerate() {
-            let s = cube.level_size(mip);
-            // Whole blocks for a compressed format: the level rounded up to them.
-            let physical = s.div_ceil(format.block_edge()) * format.block_edge();
-            gpu.queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture,
-                    mip_level: mip as u32,
-                    origin: wgpu::Origin3d {
-                        x: 0,
-                        y: 0,
-                        z: slot * 6,
-                    },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                level,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(format.row_bytes(s) as u32),
-                    rows_per_image: Some(s.div_ceil(format.block_edge())),
-                },
-                wgpu::Extent3d {
-                    width: physical,
-                    height: physical,
-                    depth_or_array_layers: 6,
-                },
-            );
-        }
-    }
-
-    /// A 2D view of one face and mip of slot `slot` of an atlas texture, for writing.
-    pub fn face_view(texture: &wgpu::Texture, slot: u32, face: u32, mip: u32) -> wgpu::TextureView {
-        texture.create_view(&wgpu::TextureViewDescriptor {
-            label: Some("probe face"),
-            dimension: Some(wgpu::TextureViewDimension::D2),
-            base_array_layer: slot * 6 + face,
-            array_layer_count: Some(1),
-            base_mip_level: mip,
-            mip_level_count: Some(1),
-            ..Default::default()
-        })
+        super::cube_io::upload_cube(gpu, self.texture(which), slot, cube);
     }
 }
 

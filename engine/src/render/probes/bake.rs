@@ -7,7 +7,7 @@
 
 use super::atlas::{AdapterFormats, ProbeFormats};
 use super::bake_pass;
-use super::inputs::BakeInputs;
+use super::inputs::{bake_lights, BakeInputs};
 use super::seen::SeenDistances;
 use crate::components::{Light, ReflectionProbe};
 use crate::error::{EngineError, Result};
@@ -85,6 +85,60 @@ impl Renderer {
         }
         self.poll_seen()?;
         progress(which.len(), which.len(), "");
+        Ok(())
+    }
+
+    /// Relights the probes `which` (baked, relit bakes or loaded with their surface
+    /// bake) under `world`'s lights and the settings' ambient, each in one submission,
+    /// without drawing the scene. Blocks until the GPU is done. Counts each in
+    /// `relights_done`.
+    pub fn relight_probes(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        settings: &RenderSettings,
+        which: &[Entity],
+    ) -> Result<()> {
+        gpu.check_lost()?;
+        let lights = bake_lights(world);
+        for entity in which {
+            self.relight_probe(gpu, world, settings, &lights, *entity)?;
+        }
+        gpu.wait_idle();
+        Ok(())
+    }
+
+    /// Records and submits the relight of `probe` under `lights` without waiting (play
+    /// relights a few probes a frame this way).
+    pub fn relight_probe(
+        &mut self,
+        gpu: &Gpu,
+        world: &World,
+        settings: &RenderSettings,
+        lights: &[crate::render::uniforms::GpuLight],
+        probe: Entity,
+    ) -> Result<()> {
+        let slot = self.probe_slot(world, probe)?;
+        let desc = probe_of(world, probe, "relight")?;
+        let ctx = bake_context(gpu, &self.scene, (&[], lights), settings);
+        self.probe_bake
+            .relight(&ctx, &self.probes, &self.environment, &desc, slot)?;
+        self.relights_done += 1;
+        Ok(())
+    }
+
+    /// How bakes make their radiance: relit from their surface bake (always, but for
+    /// the tests that prove it equal to the forward bake, the plain path).
+    pub fn set_radiance_bake(&mut self, how: bake_pass::RadianceBake) {
+        self.probe_bake.radiance_bake = how;
+    }
+
+    /// Relights in shader variant `frame` instead of the bake's: only for the tests that
+    /// show a relight that ignores the LC shadow, or shades otherwise, is caught.
+    pub fn use_relight_variant(&mut self, gpu: &Gpu, frame: crate::render::variant::FrameVariant) -> Result<()> {
+        let pass =
+            super::relight::RelightPass::with_frame(&gpu.device, &self.scene.layouts, &self.environment.layout, frame)?;
+        self.probe_bake.set_relight(pass);
         Ok(())
     }
 
@@ -190,19 +244,8 @@ impl Renderer {
         slot: u32,
         step: u32,
     ) -> Result<()> {
-        let desc = world
-            .get::<&ReflectionProbe>(probe)
-            .map(|p| (*p).clone())
-            .map_err(|_| EngineError::Device("bake of an entity without a probe".into()))?;
-        let ctx = PassContext {
-            device: &gpu.device,
-            queue: &gpu.queue,
-            profiler: None,
-            scene: &self.scene,
-            draws: &inputs.draws,
-            lights: &inputs.lights,
-            settings,
-        };
+        let desc = probe_of(world, probe, "bake")?;
+        let ctx = bake_context(gpu, &self.scene, (&inputs.draws, &inputs.lights), settings);
         self.probe_bake
             .bake_step(&ctx, &self.probes, &self.environment, &desc, slot, step)?;
         if step + 1 == bake_pass::BAKE_STEPS {
@@ -213,5 +256,35 @@ impl Renderer {
             }
         }
         Ok(())
+    }
+}
+
+/// The probe on entity `probe`, for a `what` (bake or relight) of it.
+fn probe_of(world: &World, probe: Entity, what: &str) -> Result<ReflectionProbe> {
+    world
+        .get::<&ReflectionProbe>(probe)
+        .map(|p| (*p).clone())
+        .map_err(|_| EngineError::Device(format!("{what} of an entity without a probe")))
+}
+
+/// The context a bake's or a relight's passes record in: no profiler (bakes are not
+/// frame work), these draws and lights.
+fn bake_context<'a>(
+    gpu: &'a Gpu,
+    scene: &'a crate::render::gpu_scene::GpuScene,
+    (draws, lights): (
+        &'a [crate::render::gpu_scene::DrawItem],
+        &'a [crate::render::uniforms::GpuLight],
+    ),
+    settings: &'a RenderSettings,
+) -> PassContext<'a> {
+    PassContext {
+        device: &gpu.device,
+        queue: &gpu.queue,
+        profiler: None,
+        scene,
+        draws,
+        lights,
+        settings,
     }
 }

@@ -23,7 +23,9 @@ use super::inputs::{
     FACE_NEAR, RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
 };
 use super::prefilter::PrefilterPass;
+use super::relight::RelightPass;
 use super::store::{store_bc6h, AtlasSlot, ProbeStorePass};
+use super::surface::SURFACE_CLEAR;
 use crate::bounds::Frustum;
 use crate::components::ReflectionProbe;
 use crate::cube_file::TexelFormat;
@@ -55,8 +57,25 @@ struct Scratch {
 /// Depth layers of a bake: six transmittance faces, then six radiance faces.
 pub const DEPTH_LAYERS: u32 = 12;
 
+/// How a bake computes its radiance faces.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RadianceBake {
+    /// Draws the faces' surfaces (`fs_surface`) into the probe's surface bake, then
+    /// relights them (`relight.rs`): the bake every command makes, after which a light
+    /// edit is a relight.
+    Relit,
+    /// Draws the faces shaded (`fs_main`), as a camera view does: the plain path the
+    /// relit bake is proven equal to (`tests/tests/relight.rs`). It leaves the slot's
+    /// surface bake as it was.
+    Forward,
+}
+
 pub struct ProbeBakePass {
     forward: ForwardPass,
+    surface: ForwardPass,
+    relight: RelightPass,
+    /// How steps 7-13 make the radiance.
+    pub radiance_bake: RadianceBake,
     bake_probe_uniforms: wgpu::Buffer,
     transmittance: ForwardPass,
     faces: Vec<ViewBinding>,
@@ -83,6 +102,17 @@ impl ProbeBakePass {
                 false,
                 "probe bake",
             )?,
+            surface: ForwardPass::new(
+                device,
+                scene,
+                &environment.layout,
+                wgpu::FrontFace::Cw,
+                Shading::Surface,
+                false,
+                "surface bake",
+            )?,
+            relight: RelightPass::new(device, &scene.layouts, &environment.layout)?,
+            radiance_bake: RadianceBake::Relit,
             transmittance: ForwardPass::new(
                 device,
                 scene,
@@ -153,9 +183,15 @@ impl ProbeBakePass {
         self.scratch.as_ref().expect("just created")
     }
 
-    /// Pipelines built by the bake's two passes.
-    pub fn stats(&self) -> [VariantStats; 2] {
-        [self.transmittance.stats(), self.forward.stats()]
+    /// Pipelines built by the bake's passes that draw.
+    pub fn stats(&self) -> [VariantStats; 3] {
+        [self.transmittance.stats(), self.surface.stats(), self.forward.stats()]
+    }
+
+    /// The relight pass a relit bake's step 13 runs (tests swap in a wrong one to show
+    /// the comparison with a forward bake catches it).
+    pub fn set_relight(&mut self, relight: RelightPass) {
+        self.relight = relight;
     }
 
     /// One step of the bake of `probe` into atlas slot `slot` (`step` in `0..BAKE_STEPS`),
@@ -163,8 +199,9 @@ impl ProbeBakePass {
     /// re-bake keeps the UI live). First the boundary's transmittance: steps 0-5 draw its
     /// faces, 6 blurs its chain; then the radiance, whose direct light is shadowed
     /// through that transmittance (exactly right for the boundary's own surfaces, which
-    /// the radiance cube mostly shows): 7-12 draw its faces, 13 prefilters them into the
-    /// atlas. Steps must run in order. `draws` were prepared with this probe as every
+    /// the radiance cube mostly shows): 7-12 draw its faces (a relit bake: their
+    /// surfaces, into the slot's surface bake), 13 (a relit bake: relights them and)
+    /// prefilters them into the atlas. Steps must run in order. `draws` were prepared with this probe as every
     /// draw's only probe.
     pub fn bake_step(
         &mut self,
@@ -184,20 +221,9 @@ impl ProbeBakePass {
             0,
             bytemuck::bytes_of(&bake_probe_uniforms(probe, slot, atlas.transmittance_mips())),
         );
-        // The atlas with this probe's uniforms, for the radiance faces that read its
-        // transmittance (steps 7-12) while writing a separate cube.
-        let bake_environment = environment.make(
-            device,
-            &EnvironmentInputs {
-                probes: ProbeBindings {
-                    uniforms: self.bake_probe_uniforms.clone(),
-                    ..atlas.bindings()
-                },
-                shadow_maps: None,
-                planar: None,
-            },
-            "bake environment",
-        );
+        // The atlas with this probe's uniforms, for the radiance faces (or the relight)
+        // that read its transmittance while writing a separate cube.
+        let bake_environment = self.bake_environment(device, atlas, environment);
 
         let visible = |d: &DrawItem| bakes(probe, d);
         let boundary = |d: &DrawItem| bakes_boundary(probe, d);
@@ -206,8 +232,11 @@ impl ProbeBakePass {
             self.transmittance
                 .prepare_variants(device, transmittance_frame, draws.iter().filter(|d| boundary(d)))?;
         } else if (7..13).contains(&step) {
-            self.forward
-                .prepare_variants(device, RADIANCE_FRAME, draws.iter().filter(|d| visible(d)))?;
+            let pass = match self.radiance_bake {
+                RadianceBake::Relit => &mut self.surface,
+                RadianceBake::Forward => &mut self.forward,
+            };
+            pass.prepare_variants(device, RADIANCE_FRAME, draws.iter().filter(|d| visible(d)))?;
         }
 
         let size = probe.resolution;
@@ -233,8 +262,7 @@ impl ProbeBakePass {
                 &self.transmittance,
                 (transmittance_frame, environment.empty()),
                 FaceTarget {
-                    texture: &transmittance,
-                    slot: 0,
+                    colors: vec![super::cube_io::face_view(&transmittance, 0, step, 0)],
                     clear: TRANSMITTANCE_CLEAR,
                     depth_layer: step,
                 },
@@ -250,39 +278,130 @@ impl ProbeBakePass {
                 };
                 self.store.record(device, &mut encoder, &transmittance, target);
             }
-            // Radiance of the static scene seen from C, then its prefiltered mips.
-            7..13 => faces.record(
-                &mut encoder,
-                step as usize - 7,
-                &self.forward,
-                (RADIANCE_FRAME, &bake_environment),
-                FaceTarget {
-                    texture: &cube,
-                    slot: 0,
-                    clear: radiance_clear(settings),
-                    depth_layer: step - 1,
-                },
-                visible,
-            ),
-            13 => {
-                self.prefilter
-                    .record_radiance(device, queue, &mut encoder, &cube, &radiance);
-                let target = AtlasSlot {
-                    texture: &atlas.radiance,
-                    format: atlas.formats.radiance,
-                    slot,
+            // What the static scene seen from C is (a relit bake) or its radiance (a
+            // forward one).
+            7..13 => {
+                let face = step - 7;
+                let (pass, frame, target) = match self.radiance_bake {
+                    RadianceBake::Relit => (
+                        &self.surface,
+                        (RADIANCE_FRAME, environment.empty()),
+                        FaceTarget {
+                            colors: atlas.surface.face_views(slot, face).to_vec(),
+                            clear: SURFACE_CLEAR,
+                            depth_layer: step - 1,
+                        },
+                    ),
+                    RadianceBake::Forward => (
+                        &self.forward,
+                        (RADIANCE_FRAME, &bake_environment),
+                        FaceTarget {
+                            colors: vec![super::cube_io::face_view(&cube, 0, face, 0)],
+                            clear: radiance_clear(settings),
+                            depth_layer: step - 1,
+                        },
+                    ),
                 };
-                if target.format == TexelFormat::Bc6hUfloat {
-                    // Encoded on the CPU once the filtered levels are done.
-                    queue.submit([encoder.finish()]);
-                    return store_bc6h(device, queue, &radiance, target);
-                }
-                self.store.record(device, &mut encoder, &radiance, target);
+                faces.record(&mut encoder, face as usize, pass, frame, target, visible);
+            }
+            13 => {
+                return match self.radiance_bake {
+                    RadianceBake::Relit => self.relight(ctx, atlas, environment, probe, slot),
+                    RadianceBake::Forward => self.store_radiance(device, queue, encoder, atlas, &cube, &radiance, slot),
+                };
             }
             _ => return Ok(()),
         }
         queue.submit([encoder.finish()]);
         Ok(())
+    }
+
+    /// Prefilters level 0 of `cube` into `radiance` and stores it into `slot` of the
+    /// atlas, submitting `encoder` with it.
+    #[allow(clippy::too_many_arguments)]
+    fn store_radiance(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        mut encoder: wgpu::CommandEncoder,
+        atlas: &ProbeAtlas,
+        cube: &wgpu::Texture,
+        radiance: &wgpu::Texture,
+        slot: u32,
+    ) -> Result<()> {
+        self.prefilter
+            .record_radiance(device, queue, &mut encoder, cube, radiance);
+        let target = AtlasSlot {
+            texture: &atlas.radiance,
+            format: atlas.formats.radiance,
+            slot,
+        };
+        if target.format == TexelFormat::Bc6hUfloat {
+            // Encoded on the CPU once the filtered levels are done.
+            queue.submit([encoder.finish()]);
+            return store_bc6h(device, queue, radiance, target);
+        }
+        self.store.record(device, &mut encoder, radiance, target);
+        queue.submit([encoder.finish()]);
+        Ok(())
+    }
+
+    /// Relights the radiance of `probe` in atlas slot `slot` from its surface bake and
+    /// transmittance under `ctx.lights` and the settings' ambient, in one submission: the
+    /// frame before sees the old radiance, the frame after the new, never a mix. Draws
+    /// nothing (`ctx.draws` is not read).
+    pub fn relight(
+        &mut self,
+        ctx: &PassContext,
+        atlas: &ProbeAtlas,
+        environment: &Environment,
+        probe: &ReflectionProbe,
+        slot: u32,
+    ) -> Result<()> {
+        let (device, queue) = (ctx.device, ctx.queue);
+        queue.write_buffer(
+            &self.bake_probe_uniforms,
+            0,
+            bytemuck::bytes_of(&bake_probe_uniforms(probe, slot, atlas.transmittance_mips())),
+        );
+        let bake_environment = self.bake_environment(device, atlas, environment);
+        let scratch = self.scratch(device, probe.resolution, probe.mips);
+        let (cube, radiance) = (scratch.cube.clone(), scratch.radiance.clone());
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("probe relight"),
+        });
+        self.relight.record(
+            device,
+            queue,
+            &mut encoder,
+            (atlas, &bake_environment),
+            (probe, slot),
+            (ctx.settings, ctx.lights),
+            &cube,
+        );
+        self.store_radiance(device, queue, encoder, atlas, &cube, &radiance, slot)
+    }
+
+    /// The atlas bound with the bake's probe uniforms (this probe alone, everywhere): what
+    /// the radiance faces and the relight shade with, reading its transmittance.
+    fn bake_environment(
+        &self,
+        device: &wgpu::Device,
+        atlas: &ProbeAtlas,
+        environment: &Environment,
+    ) -> wgpu::BindGroup {
+        environment.make(
+            device,
+            &EnvironmentInputs {
+                probes: ProbeBindings {
+                    uniforms: self.bake_probe_uniforms.clone(),
+                    ..atlas.bindings()
+                },
+                shadow_maps: None,
+                planar: None,
+            },
+            "bake environment",
+        )
     }
 
     /// Starts reading back the depth layers of the bake that just finished (after its
@@ -350,11 +469,10 @@ struct CubeFaces<'a> {
     depths: &'a wgpu::Texture,
 }
 
-/// Mip 0 of cube `slot` of `texture`, cleared to `clear`, with its depth in layer
-/// `depth_layer` of the bake's depths.
-struct FaceTarget<'a> {
-    texture: &'a wgpu::Texture,
-    slot: u32,
+/// The face views a face draw writes (one, or the surface bake's four), cleared to
+/// `clear`, with its depth in layer `depth_layer` of the bake's depths.
+struct FaceTarget {
+    colors: Vec<wgpu::TextureView>,
     clear: [f32; 4],
     depth_layer: u32,
 }
@@ -368,23 +486,23 @@ impl CubeFaces<'_> {
         face: usize,
         pass: &ForwardPass,
         (frame, environment): (FrameVariant, &wgpu::BindGroup),
-        target: FaceTarget<'_>,
+        target: FaceTarget,
         select: impl Fn(&DrawItem) -> bool,
     ) {
         let frustum = self.frusta.as_ref().map(|f| &f[face]);
         let view_draws = ViewDraws::new(self.ctx.draws, select, |d| {
             frustum.is_none_or(|f| f.intersects(&d.bounds))
         });
-        let color = ProbeAtlas::face_view(target.texture, target.slot, face as u32, 0);
         let depth = crate::render::target::layer_view(self.depths, target.depth_layer, "probe bake face depth");
         pass.record(
             self.ctx,
             encoder,
             ForwardTarget {
-                color: &color,
+                color: &target.colors[0],
                 resolve: None,
                 depth: &depth,
                 clear: target.clear,
+                more_colors: &target.colors[1..],
                 keep_depth: true,
             },
             ForwardView {

@@ -1,17 +1,22 @@
-//! Baked probes on disk, load or re-bake: three cube files per probe (`cube_file.rs`),
-//! `<probe>.ktx2` (radiance), `<probe>.transmittance.ktx2` (LC shadows) and
-//! `<probe>.seen.ktx2` (what the bake point saw: the depths the bake key is judged
-//! against), next to the scene in `<scene>.bake/`, each holding the bake's key
-//! (`key.rs`) and naming its texel format. A run loads a bake whose key, judged
-//! against its own seen depths, matches the scene's and whose formats are the atlas's
-//! (what `bake.format` stands for on this adapter), and re-bakes (saying why) one that
-//! is missing, stale, unreadable or in other formats; nothing is ever used stale.
+//! Baked probes on disk, load, relight or re-bake: seven cube files per probe
+//! (`cube_file.rs`) next to the scene in `<scene>.bake/`, each naming its texel format
+//! and holding one of the bake's keys (`key.rs`): `<probe>.transmittance.ktx2` (LC
+//! shadows), `<probe>.seen.ktx2` (what the bake point saw: the depths the key is judged
+//! against) and the surface bake's four targets, `<probe>.<target>.ktx2`
+//! (`surface.rs`), hold the surface key; `<probe>.ktx2`, the radiance, holds the light
+//! key. A run loads a bake whose surface key, judged against its own seen depths,
+//! matches the scene's and whose formats are the atlas's (what `bake.format` stands for
+//! on this adapter), and re-bakes (saying why) one that is missing, stale, unreadable or
+//! in other formats; nothing is ever used stale. Of a current bake, a radiance file
+//! whose light key differs (a light was edited) or that is missing or unreadable is not
+//! re-baked but relit from the surface bake (`relight.rs`), and written again.
 //! [`probe_costs`] says what each probe costs on the GPU and on disk (`game inspect`,
 //! `game bench`).
 
 use super::atlas::ProbeFormats;
 use super::key::BakeJudge;
 use super::seen::SeenDistances;
+use super::surface::SURFACE_TARGETS;
 use crate::components::ReflectionProbe;
 use crate::cube_file::{read_ktx2, write_ktx2, CubeData, TexelFormat};
 use crate::error::Result;
@@ -45,6 +50,9 @@ pub fn probe_file(dir: &Path, name: &str) -> PathBuf {
 pub enum ProbeStatus {
     /// A current bake was read from disk.
     Loaded,
+    /// A current bake was read from disk and its radiance relit, because of the reason
+    /// given (a light changed; the radiance file missing or unreadable).
+    Relit(String),
     /// Baked now, because of the reason given (missing, stale, unreadable, forced).
     Baked(String),
     /// Baked now (the reason first), but its files could not be written (the second: a
@@ -75,8 +83,27 @@ pub fn seen_file(dir: &Path, name: &str) -> PathBuf {
     probe_file(dir, name).with_extension("seen.ktx2")
 }
 
-/// What one probe costs: its GPU bytes (radiance, transmittance) and its bake files'
-/// bytes on disk (radiance, transmittance, seen distances; `None` when not baked).
+/// The files of probe `name`'s surface bake in `dir`, in target order.
+pub fn surface_files(dir: &Path, name: &str) -> Vec<PathBuf> {
+    let file = probe_file(dir, name);
+    SURFACE_TARGETS
+        .iter()
+        .map(|t| file.with_extension(format!("{}.ktx2", t.name)))
+        .collect()
+}
+
+/// Every file of probe `name`'s bake in `dir`.
+pub fn all_files(dir: &Path, name: &str) -> Vec<PathBuf> {
+    probe_files(dir, name)
+        .into_iter()
+        .map(|(_, f)| f)
+        .chain([seen_file(dir, name)])
+        .chain(surface_files(dir, name))
+        .collect()
+}
+
+/// What one probe costs: its GPU bytes (radiance, transmittance, surface bake) and its
+/// bake files' bytes on disk (all seven; `None` when not baked).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProbeCost {
     pub name: String,
@@ -84,7 +111,10 @@ pub struct ProbeCost {
     pub mips: u32,
     pub radiance_bytes: usize,
     pub transmittance_bytes: usize,
+    pub surface_bytes: usize,
     pub file_bytes: Option<u64>,
+    /// The surface bake's files alone.
+    pub surface_file_bytes: Option<u64>,
 }
 
 /// The costs of `scene`'s probes (in slot order) stored in `formats`, with the bake
@@ -100,24 +130,25 @@ pub fn probe_costs(
         .map(|(_, probe)| {
             let (radiance_bytes, transmittance_bytes) =
                 super::atlas::probe_gpu_bytes(probe.resolution, probe.mips, formats);
-            let files = probe_files(dir, &probe.name)
-                .into_iter()
-                .map(|(_, f)| f)
-                .chain([seen_file(dir, &probe.name)]);
+            let bytes = |files: Vec<PathBuf>| -> Option<u64> {
+                files.iter().map(|f| std::fs::metadata(f).ok().map(|m| m.len())).sum()
+            };
             ProbeCost {
                 name: probe.name.clone(),
                 resolution: probe.resolution,
                 mips: probe.mips,
                 radiance_bytes,
                 transmittance_bytes,
-                file_bytes: files.map(|f| std::fs::metadata(f).ok().map(|m| m.len())).sum(),
+                surface_bytes: super::surface::surface_gpu_bytes(probe.resolution),
+                file_bytes: bytes(all_files(dir, &probe.name)),
+                surface_file_bytes: bytes(surface_files(dir, &probe.name)),
             }
         })
         .collect();
     // One face size and mip count for all (the loader checks), one spare slot.
-    let atlas = costs
-        .first()
-        .map_or(0, |c| (c.radiance_bytes + c.transmittance_bytes) * (costs.len() + 1));
+    let atlas = costs.first().map_or(0, |c| {
+        (c.radiance_bytes + c.transmittance_bytes + c.surface_bytes) * (costs.len() + 1)
+    });
     (costs, atlas)
 }
 
@@ -131,8 +162,9 @@ pub struct StaleProbe {
 }
 
 /// Sizes the renderer's probe atlas for `scene` and loads each probe's bakes from `dir`
-/// when they are current (none with `force`). Returns the probes loaded and the ones
-/// still to bake.
+/// when they are current (none with `force`), relighting those whose stored radiance is
+/// not (it writes nothing: [`sync_probes`] does). Returns the probes loaded (or relit)
+/// and the ones still to bake.
 pub fn load_current(
     renderer: &mut Renderer,
     gpu: &crate::gpu::Gpu,
@@ -144,6 +176,7 @@ pub fn load_current(
     let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
     let mut loaded = Vec::new();
     let mut stale = Vec::new();
+    let mut to_relight = Vec::new();
     for (entity, probe) in &probes {
         // configure_probes gave every probe a slot (the loader refuses more than fit).
         let Some(slot) = renderer.probes.slot(*entity) else {
@@ -153,18 +186,30 @@ pub fn load_current(
             Some("forced".to_string())
         } else {
             match read_current_bake(dir, probe, &judge, renderer.probes.formats) {
-                Ok((cubes, seen)) => {
-                    for (which, cube) in &cubes {
-                        renderer.probes.upload(gpu, slot, *which, cube);
+                Ok(bake) => {
+                    renderer
+                        .probes
+                        .upload(gpu, slot, ProbeTexture::Transmittance, &bake.transmittance);
+                    renderer.probes.surface.upload(gpu, slot, &bake.surface);
+                    match bake.radiance {
+                        Ok(radiance) => {
+                            renderer.probes.upload(gpu, slot, ProbeTexture::Radiance, &radiance);
+                            loaded.push((probe.name.clone(), ProbeStatus::Loaded));
+                        }
+                        Err(why) => {
+                            log::info!("probe `{}`: {why}; relighting", probe.name);
+                            to_relight.push(*entity);
+                            loaded.push((probe.name.clone(), ProbeStatus::Relit(why)));
+                        }
                     }
-                    renderer.set_seen(*entity, seen);
+                    renderer.set_seen(*entity, bake.seen);
                     None
                 }
                 Err(why) => Some(why),
             }
         };
         match reason {
-            None => loaded.push((probe.name.clone(), ProbeStatus::Loaded)),
+            None => {}
             Some(why) => {
                 if !force {
                     log::warn!("probe `{}`: {why}; re-baking", probe.name);
@@ -174,6 +219,25 @@ pub fn load_current(
                     slot,
                     name: probe.name.clone(),
                     why,
+                });
+            }
+        }
+    }
+    if let Err(e) = renderer.relight_probes(gpu, &scene.world, &scene.settings, &to_relight) {
+        // A device lost now fails the first frame with its own error; the probes are
+        // re-baked rather than shown with another light's radiance.
+        log::error!("relighting loaded probes failed: {e}; re-baking them");
+        loaded.retain(|(_, status)| !matches!(status, ProbeStatus::Relit(_)));
+        for entity in to_relight {
+            if let (Some(slot), Ok(p)) = (
+                renderer.probes.slot(entity),
+                scene.world.get::<&ReflectionProbe>(entity),
+            ) {
+                stale.push(StaleProbe {
+                    entity,
+                    slot,
+                    name: p.name.clone(),
+                    why: format!("its relight failed: {e}"),
                 });
             }
         }
@@ -194,6 +258,7 @@ pub fn sync_probes(
     mut progress: impl FnMut(usize, usize, &str),
 ) -> Result<Vec<(String, ProbeStatus)>> {
     let (mut report, to_bake) = load_current(renderer, gpu, scene, dir, force);
+    save_relit(renderer, gpu, scene, dir, &mut report);
     if to_bake.is_empty() {
         return Ok(report);
     }
@@ -225,6 +290,37 @@ pub fn sync_probes(
     Ok(report)
 }
 
+/// Writes the radiance of the probes `report` says were relit, with its light key, so the
+/// next load takes it as stored; one that cannot be written is relit again next time.
+fn save_relit(
+    renderer: &Renderer,
+    gpu: &crate::gpu::Gpu,
+    scene: &crate::scene::Scene,
+    dir: &Path,
+    report: &mut [(String, ProbeStatus)],
+) {
+    if !crate::files::BAKES_PERSIST || !report.iter().any(|(_, s)| matches!(s, ProbeStatus::Relit(_))) {
+        return;
+    }
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
+    for (entity, probe) in crate::render::scene_probes(&scene.world) {
+        let Some((_, ProbeStatus::Relit(why))) = report.iter_mut().find(|(n, _)| *n == probe.name) else {
+            continue;
+        };
+        let written = match (renderer.probes.slot(entity), renderer.seen(entity)) {
+            (Some(slot), Some(seen)) => renderer
+                .probes
+                .download(gpu, slot, ProbeTexture::Radiance)
+                .and_then(|cube| write_ktx2(&probe_file(dir, &probe.name), &cube, judge.key(&probe, seen).light)),
+            _ => continue,
+        };
+        if let Err(e) = written {
+            log::warn!("probe `{}`: relit, but its radiance not written: {e}", probe.name);
+            *why = format!("{why}; not written: {e}");
+        }
+    }
+}
+
 /// Bakes the probes [`load_current`] found stale (in memory: nothing is written).
 pub fn bake_stale(
     renderer: &mut Renderer,
@@ -237,26 +333,33 @@ pub fn bake_stale(
     renderer.bake_selected(gpu, &scene.world, &scene.assets, &scene.settings, &entities, progress)
 }
 
-/// Both cubes of `probe`'s bake in `dir` and what its bake point saw, when the bake is
-/// current for the scene `judge` judges and stored in the `atlas` formats, or why not
-/// (missing, stale, unreadable, in other formats). The formats are not in the key, as
-/// the file names its own; a bake in others is re-baked rather than converted, because
-/// the atlas would then hold other texels than baking again gives (a radiance bake reads
-/// the atlas's own transmittance, and a BC6H or packed cube holds less than the bake).
+/// A current bake read from its files: what the surface key judges, and the radiance,
+/// or why it is to be relit.
+struct StoredBake {
+    transmittance: CubeData,
+    surface: Vec<CubeData>,
+    seen: SeenDistances,
+    radiance: std::result::Result<CubeData, String>,
+}
+
+/// `probe`'s bake in `dir`, when it is current for the scene `judge` judges and stored
+/// in the `atlas` formats, or why not (missing, stale, unreadable, in other formats).
+/// The formats are not in the key, as the file names its own; a bake in others is
+/// re-baked rather than converted, because the atlas would then hold other texels than
+/// baking again gives (a BC6H or packed cube holds less than the bake). Its radiance is
+/// taken when its light key matches and it is readable; else the reason to relight it.
 fn read_current_bake(
     dir: &Path,
     probe: &ReflectionProbe,
     judge: &BakeJudge,
     atlas: ProbeFormats,
-) -> std::result::Result<(Vec<(ProbeTexture, CubeData)>, SeenDistances), String> {
-    let shapes = |which| match which {
-        ProbeTexture::Radiance => probe.mips,
-        ProbeTexture::Transmittance => super::atlas::full_chain(probe.resolution),
-    };
+) -> std::result::Result<StoredBake, String> {
     let seen_path = seen_file(dir, &probe.name);
-    let files = probe_files(dir, &probe.name);
+    let [(_, radiance_path), (_, transmittance_path)] = probe_files(dir, &probe.name);
+    let surface_paths = surface_files(dir, &probe.name);
     if std::iter::once(&seen_path)
-        .chain(files.iter().map(|(_, f)| f))
+        .chain([&transmittance_path])
+        .chain(&surface_paths)
         .any(|f| !crate::files::exists(f))
     {
         return Err("no bake on disk".to_string());
@@ -264,24 +367,55 @@ fn read_current_bake(
     let (seen, baked_key) = read_ktx2(&seen_path, probe.resolution, 1, TexelFormat::Rgba16Float)
         .map_err(|e| format!("unreadable bake: {e}"))?;
     let seen = SeenDistances::from_cube(&seen);
-    if judge.key(probe, &seen).full != baked_key {
+    let key = judge.key(probe, &seen);
+    if key.surface != baked_key {
         return Err("the scene changed since the bake (its key differs)".to_string());
     }
-    let mut cubes = Vec::new();
-    for (which, file) in files {
-        match read_ktx2(&file, probe.resolution, shapes(which), atlas.of_texture(which)) {
-            Ok((cube, stored)) if stored == baked_key => cubes.push((which, cube)),
-            Ok(_) => return Err("its files are of different bakes (keys differ)".to_string()),
-            Err(crate::error::EngineError::BakeFormat { stored, .. }) => {
-                return Err(format!(
-                    "its {which:?} is stored as {stored}, and this adapter's atlas holds {:?} (bake.format)",
-                    atlas.of_texture(which)
-                ))
-            }
-            Err(e) => return Err(format!("unreadable bake: {e}")),
+    // One of the bake's files, of `mips` levels in `format`, holding `want` as its key.
+    let read = |file: &Path, mips: u32, format: TexelFormat, want: u64| match read_ktx2(
+        file,
+        probe.resolution,
+        mips,
+        format,
+    ) {
+        Ok((cube, stored)) if stored == want => Ok(cube),
+        Ok(_) => Err("its files are of different bakes (keys differ)".to_string()),
+        Err(crate::error::EngineError::BakeFormat { stored, .. }) => Err(format!(
+            "its {} is stored as {stored}, and this adapter's atlas holds {format:?} (bake.format)",
+            file.display()
+        )),
+        Err(e) => Err(format!("unreadable bake: {e}")),
+    };
+    let transmittance = read(
+        &transmittance_path,
+        super::atlas::full_chain(probe.resolution),
+        atlas.transmittance,
+        baked_key,
+    )?;
+    let surface = surface_paths
+        .iter()
+        .zip(SURFACE_TARGETS)
+        .map(|(file, target)| read(file, 1, target.format, baked_key))
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let radiance = if !crate::files::exists(&radiance_path) {
+        Err("its radiance is not on disk".to_string())
+    } else {
+        match read_ktx2(&radiance_path, probe.resolution, probe.mips, atlas.radiance) {
+            Ok((cube, stored)) if stored == key.light => Ok(cube),
+            Ok(_) => Err("the lights changed since its radiance was stored".to_string()),
+            Err(crate::error::EngineError::BakeFormat { stored, .. }) => Err(format!(
+                "its radiance is stored as {stored}, and this adapter's atlas holds {:?}",
+                atlas.radiance
+            )),
+            Err(e) => Err(format!("its radiance is unreadable: {e}")),
         }
-    }
-    Ok((cubes, seen))
+    };
+    Ok(StoredBake {
+        transmittance,
+        surface,
+        seen,
+        radiance,
+    })
 }
 
 /// Whether each probe of `scene` has a current bake in `dir` for an atlas of `atlas`
@@ -295,7 +429,8 @@ pub fn bake_status(scene: &crate::scene::Scene, dir: &Path, atlas: ProbeFormats)
         .collect()
 }
 
-/// Writes the bound bake of probe entity `entity` (both cubes and what it saw) to `dir`
+/// Writes the bound bake of probe entity `entity` (its cubes, its surface bake and what
+/// it saw) to `dir`
 /// with its key for the scene `judge` judges, so the next load finds it current.
 pub fn save_probe(
     renderer: &Renderer,
@@ -311,10 +446,21 @@ pub fn save_probe(
             desc.name
         )));
     };
-    let key = judge.key(desc, seen).full;
+    let key = judge.key(desc, seen);
     for (which, file) in probe_files(dir, &desc.name) {
         let cube = renderer.probes.download(gpu, slot, which)?;
-        write_ktx2(&file, &cube, key)?;
+        let holds = match which {
+            ProbeTexture::Radiance => key.light,
+            ProbeTexture::Transmittance => key.surface,
+        };
+        write_ktx2(&file, &cube, holds)?;
     }
-    write_ktx2(&seen_file(dir, &desc.name), &seen.to_cube(), key)
+    for (file, cube) in surface_files(dir, &desc.name)
+        .iter()
+        .zip(renderer.probes.surface.download(gpu, slot)?)
+    {
+        write_ktx2(file, &cube, key.surface)?;
+    }
+    // Last: a bake whose seen file is missing reads as not on disk.
+    write_ktx2(&seen_file(dir, &desc.name), &seen.to_cube(), key.surface)
 }

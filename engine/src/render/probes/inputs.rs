@@ -100,6 +100,17 @@ pub fn bakes_boundary(probe: &ReflectionProbe, d: &DrawItem) -> bool {
     bakes(probe, d) && d.shadow_role == ShadowRole::Boundary
 }
 
+/// The lights a bake (or a relight) shades with: the world's first
+/// [`MAX_LIGHTS`](crate::render::uniforms::MAX_LIGHTS), without shadow maps.
+pub fn bake_lights(world: &hecs::World) -> Vec<GpuLight> {
+    world
+        .query::<(&crate::components::Light, &crate::components::GlobalTransform)>()
+        .iter()
+        .take(crate::render::uniforms::MAX_LIGHTS)
+        .map(|(l, g)| GpuLight::new(l, g, None))
+        .collect()
+}
+
 /// What the bake of one probe draws: the draws, each with the bake's slot alone as its
 /// probe, and the lights (no shadow maps in a bake). Built on the CPU: the bake uploads
 /// it, and the bake key hashes it.
@@ -112,16 +123,7 @@ impl BakeInputs {
     /// The bake inputs of `world` for a bake into atlas slot `slot`; with `lit` false,
     /// without its lights (the key of the geometry alone).
     pub fn gather(world: &hecs::World, assets: &crate::assets::Assets, slot: u32, lit: bool) -> Self {
-        let lights: Vec<GpuLight> = if lit {
-            world
-                .query::<(&crate::components::Light, &crate::components::GlobalTransform)>()
-                .iter()
-                .take(crate::render::uniforms::MAX_LIGHTS)
-                .map(|(l, g)| GpuLight::new(l, g, None))
-                .collect()
-        } else {
-            Vec::new()
-        };
+        let lights = if lit { bake_lights(world) } else { Vec::new() };
         // Every static draw: each face culls to its own frustum when it records.
         let mut draws =
             crate::render::gpu_scene::draw_list(world, assets, super::reach::ProbeChoice::Only(slot), &lights, |_| {

@@ -21,19 +21,25 @@
 //! conservative (a box for a mesh, depths rounded away from the bake point), so a bake
 //! is never judged current when baking again would change it.
 //!
+//! The key comes in two parts, as the bake does (a surface bake, then a relight,
+//! `relight.rs`): the *surface key* hashes what the transmittance and surface passes
+//! read, and judges whether the stored bake is current; the *light key* adds what the
+//! relight reads (the lights, the ambient, the probe's box), and says whether the stored
+//! radiance is, or the probe is to be relit. A light edit changes the light key only.
+//!
 //! Inputs: the world, its assets and settings, a probe and its bake's seen distances.
-//! Output: a [`BakeKey`], with the full key (`game check`, load, the editor, the web
-//! build's served bakes) and the key of the geometry alone, without the lights (play's
-//! background re-bakes: the sun moves every frame, and LC shadows follow it without a
-//! bake).
+//! Output: a [`BakeKey`] (both keys: load, `game check`, the editor, the web build's
+//! served bakes; or the surface key alone: play's background re-bakes).
 
 use super::atlas::full_chain;
 use super::inputs::{
-    bake_probe_uniforms, bakes, bakes_boundary, face_uniforms, radiance_clear, BakeInputs, RADIANCE_FRAME,
-    TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
+    bake_probe_uniforms, bakes, bakes_boundary, face_projection, face_uniforms, face_view, radiance_clear, BakeInputs,
+    RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
 };
 use super::prefilter::bake_parameters;
+use super::relight::relight_draw;
 use super::seen::SeenDistances;
+use super::surface::SURFACE_CLEAR;
 use crate::assets::{Aabb, Assets};
 use crate::components::{MeshHandle, ReflectionProbe, TextureHandle};
 use crate::render::gpu_scene::DrawItem;
@@ -46,8 +52,9 @@ use std::collections::HashMap;
 
 /// Bumped whenever the bake's output for the same inputs changes in a way the hashed
 /// inputs cannot show (a new pass, another file layout). 3: the storage formats left
-/// the key (files name their own).
-pub const BAKE_FORMAT_VERSION: u64 = 3;
+/// the key (files name their own). 4: the radiance is relit from a surface bake, stored
+/// beside it, and the key split in two.
+pub const BAKE_FORMAT_VERSION: u64 = 4;
 
 /// The atlas slot the key is computed for: a bake into any slot draws the same texels,
 /// so the slot, an address, is the one uploaded value the key replaces.
@@ -85,11 +92,16 @@ impl Fnv {
     }
 }
 
-/// A bake's key: everything it read, and the same without the lights.
+/// A bake's two keys.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct BakeKey {
-    pub full: u64,
-    pub geometry: u64,
+    /// What its surfaces are: everything the transmittance and surface passes read (the
+    /// draws it may see, its camera, its shape). Judges the stored bake: load, `game
+    /// check`, the editor's stale list, play's re-baker. No light is in it.
+    pub surface: u64,
+    /// The surface key and what the relight reads: the lights as read, the ambient, the
+    /// probe's box. Its radiance is current exactly when this matches; else it is relit.
+    pub light: u64,
 }
 
 /// One draw's share of the key: its uniforms, mesh, textures and pipeline constants.
@@ -184,9 +196,8 @@ impl Scope {
             .collect()
     }
 
-    /// The key of `probe`'s bake, with `seen_draws` (of [`Scope::seen_draws`]: the lit and
-    /// unlit scopes hold the same draws in the same order) the draws it may see.
-    fn key(&self, shaders: u64, settings: &RenderSettings, probe: &ReflectionProbe, seen_draws: &[bool]) -> u64 {
+    /// The draws `probe`'s bake may see, by hash (sorted), and the lights they read.
+    fn seen(&self, probe: &ReflectionProbe, seen_draws: &[bool]) -> (Vec<u64>, Vec<GpuLight>) {
         let mut draws = Vec::new();
         let mut lights_read = 0u32;
         let mut sees_boundary = false;
@@ -199,7 +210,7 @@ impl Scope {
         }
         draws.sort_unstable();
         // A light no drawn surface is lit by is never read (the shader walks the mask).
-        let lights: Vec<GpuLight> = self
+        let lights = self
             .inputs
             .lights
             .iter()
@@ -212,17 +223,22 @@ impl Scope {
                 }
             })
             .collect();
+        (draws, lights)
+    }
+
+    /// The surface key of `probe`'s bake (of the unlit scope): what the transmittance and
+    /// surface passes read. Of the face uniforms those read the camera only (`fs_surface`
+    /// writes no light, `fs_transmittance` none either), so the ambient is not in it.
+    fn surface_key(&self, shaders: u64, probe: &ReflectionProbe, seen_draws: &[bool]) -> u64 {
+        let (draws, _) = self.seen(probe, seen_draws);
         let mut h = Fnv::default();
         h.u64(BAKE_FORMAT_VERSION).u64(shaders);
-        for face in face_uniforms(probe, settings, &lights) {
-            h.bytes(bytemuck::bytes_of(&face));
+        for face in 0..6 {
+            let view_proj = face_projection() * face_view(face, probe.bake_position);
+            h.f32s(&view_proj.to_cols_array());
         }
-        h.bytes(bytemuck::bytes_of(&bake_probe_uniforms(
-            probe,
-            KEY_SLOT,
-            full_chain(probe.resolution),
-        )));
-        h.f32s(&radiance_clear(settings)).f32s(&TRANSMITTANCE_CLEAR);
+        h.f32s(&probe.bake_position.to_array());
+        h.f32s(&TRANSMITTANCE_CLEAR).f32s(&SURFACE_CLEAR);
         for block in bake_parameters(probe.resolution, probe.mips) {
             h.bytes(bytemuck::bytes_of(&block));
         }
@@ -233,6 +249,27 @@ impl Scope {
         for d in draws {
             h.u64(d);
         }
+        h.finish()
+    }
+
+    /// The light key of `probe`'s bake (of the lit scope), over its `surface` key: what
+    /// the relight reads besides the surface bake — the face uniforms (C, the lights as
+    /// read, the ambient), the probe uniforms (its box, for the LC lookups), the sky
+    /// where no surface is seen, the relight's draw.
+    fn light_key(&self, surface: u64, settings: &RenderSettings, probe: &ReflectionProbe, seen_draws: &[bool]) -> u64 {
+        let (_, lights) = self.seen(probe, seen_draws);
+        let mut h = Fnv::default();
+        h.u64(surface);
+        for face in face_uniforms(probe, settings, &lights) {
+            h.bytes(bytemuck::bytes_of(&face));
+        }
+        h.bytes(bytemuck::bytes_of(&bake_probe_uniforms(
+            probe,
+            KEY_SLOT,
+            full_chain(probe.resolution),
+        )));
+        h.bytes(bytemuck::bytes_of(&relight_draw(KEY_SLOT, lights.len())));
+        h.f32s(&radiance_clear(settings));
         h.finish()
     }
 }
@@ -262,7 +299,7 @@ fn lc_shadow_as_read(mut light: GpuLight, probe: &ReflectionProbe, sees_boundary
 /// Judges the bakes of one world: its bake inputs gathered once, then a key per probe.
 pub struct BakeJudge<'a> {
     settings: &'a RenderSettings,
-    shaders: u64,
+    surface_shaders: u64,
     lit: Option<Scope>,
     unlit: Scope,
 }
@@ -272,40 +309,48 @@ impl<'a> BakeJudge<'a> {
     pub fn new(world: &World, assets: &Assets, settings: &'a RenderSettings) -> Self {
         BakeJudge {
             settings,
-            shaders: shaders_hash(),
+            surface_shaders: shaders_hash(SURFACE_SHADERS),
             lit: Some(Scope::new(world, assets, true)),
             unlit: Scope::new(world, assets, false),
         }
     }
 
-    /// The geometry key only (play's background re-bakes), at half the cost.
-    pub fn geometry_only(world: &World, assets: &Assets, settings: &'a RenderSettings) -> Self {
+    /// The surface key only (play's background re-bakes), at half the cost.
+    pub fn surface_only(world: &World, assets: &Assets, settings: &'a RenderSettings) -> Self {
         BakeJudge {
             settings,
-            shaders: shaders_hash(),
+            surface_shaders: shaders_hash(SURFACE_SHADERS),
             lit: None,
             unlit: Scope::new(world, assets, false),
         }
     }
 
     /// The key of `probe`'s bake for this world, judged against what its bake saw
-    /// (`full` is 0 for a judge made with [`BakeJudge::geometry_only`]).
+    /// (`light` is 0 for a judge made with [`BakeJudge::surface_only`]).
     pub fn key(&self, probe: &ReflectionProbe, seen: &SeenDistances) -> BakeKey {
         let seen_draws = self.unlit.seen_draws(probe, seen);
+        let surface = self.unlit.surface_key(self.surface_shaders, probe, &seen_draws);
         BakeKey {
-            full: self
-                .lit
-                .as_ref()
-                .map_or(0, |s| s.key(self.shaders, self.settings, probe, &seen_draws)),
-            geometry: self.unlit.key(self.shaders, self.settings, probe, &seen_draws),
+            surface,
+            light: self.lit.as_ref().map_or(0, |s| {
+                let relit_by = Fnv::default().u64(surface).u64(shaders_hash(LIGHT_SHADERS)).finish();
+                s.light_key(relit_by, self.settings, probe, &seen_draws)
+            }),
         }
     }
 }
 
-/// The composed sources of the bake's shaders: editing them makes every bake stale.
-fn shaders_hash() -> u64 {
+/// What the surface key's shaders are: the passes that draw the transmittance and the
+/// surface bake and store them (`forward.wgsl` composes the shading too, so an edit of
+/// it re-bakes; the relight alone is in [`LIGHT_SHADERS`]).
+const SURFACE_SHADERS: &[&str] = &["forward.wgsl", "probes/prefilter.wgsl", "probes/store.wgsl"];
+/// What the light key adds: the relight (which composes the shading function).
+const LIGHT_SHADERS: &[&str] = &["probes/relight.wgsl"];
+
+/// The composed sources of `shaders`: editing them makes every bake stale.
+fn shaders_hash(shaders: &[&str]) -> u64 {
     let mut h = Fnv::default();
-    for shader in ["forward.wgsl", "probes/prefilter.wgsl", "probes/store.wgsl"] {
+    for shader in shaders {
         h.bytes(crate::shaders::compose(shader).unwrap_or_default().as_bytes());
     }
     h.finish()

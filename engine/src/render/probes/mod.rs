@@ -4,11 +4,13 @@
 //! passes (`prefilter.rs`, `store.rs`, each beside its WGSL), what a bake point saw
 //! (`seen.rs`) and the bake key judged against it (`key.rs`), the Renderer's bake API
 //! (`bake.rs`), bakes on disk (`cache.rs`), background re-bakes during play
-//! (`rebake.rs`) and fitting a probe's box to its room (`fit.rs`, CPU only).
+//! (`rebake.rs`), the surface bake (`surface.rs`) a probe is relit from when a light
+//! changes (`relight.rs` beside its WGSL) and when play relights
+//! (`relight_schedule.rs`), and fitting a probe's box to its room (`fit.rs`, CPU only).
 //!
 //! Inputs: the world's `ReflectionProbe`s, its static draws and lights. Outputs: each
-//! probe's atlas slot (prefiltered radiance and transmittance cubes), its bake files, and
-//! the judgement of whether a stored bake is current. The folder sits inside `render`
+//! probe's atlas slot (prefiltered radiance, transmittance and surface bake), its bake
+//! files, and the judgement of whether a stored bake is current or only its light. The folder sits inside `render`
 //! because the bake draws with the frame's forward pass while the Renderer owns the
 //! atlas: as a top-level module it would form a ring with `render`.
 
@@ -16,6 +18,7 @@ pub mod atlas;
 mod bake;
 pub mod bake_pass;
 pub mod cache;
+pub mod cube_io;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod fit;
 pub mod inputs;
@@ -23,5 +26,8 @@ pub mod key;
 pub mod prefilter;
 pub mod reach;
 pub mod rebake;
+pub mod relight;
+pub mod relight_schedule;
 pub mod seen;
 pub mod store;
+pub mod surface;

@@ -54,10 +54,10 @@ pub struct Rebaker {
 impl Rebaker {
     /// Starts from the renderer's bound bakes, current for `world` as it is.
     pub fn new(renderer: &Renderer, world: &World, assets: &Assets, settings: &RenderSettings) -> Rebaker {
-        let judge = BakeJudge::geometry_only(world, assets, settings);
+        let judge = BakeJudge::surface_only(world, assets, settings);
         let bound = scene_probes(world)
             .iter()
-            .filter_map(|(e, p)| renderer.seen(*e).map(|seen| (*e, judge.key(p, seen).geometry)))
+            .filter_map(|(e, p)| renderer.seen(*e).map(|seen| (*e, judge.key(p, seen).surface)))
             .collect();
         Rebaker {
             bound,
@@ -94,7 +94,7 @@ impl Rebaker {
         if !std::mem::take(&mut self.changed) {
             return;
         }
-        let judge = BakeJudge::geometry_only(world, assets, settings);
+        let judge = BakeJudge::surface_only(world, assets, settings);
         let probes = scene_probes(world);
         for (entity, probe) in &probes {
             let entity = *entity;
@@ -102,7 +102,7 @@ impl Rebaker {
             let Some(seen) = renderer.seen(entity) else {
                 continue;
             };
-            let now = judge.key(probe, seen).geometry;
+            let now = judge.key(probe, seen).surface;
             let running = self.job.filter(|j| j.probe == entity);
             let queued = self.queue.iter().position(|(e, _)| *e == entity);
             if self.bound.get(&entity) == Some(&now) {
@@ -147,10 +147,10 @@ impl Rebaker {
         if self.finishing.is_empty() || !renderer.poll_seen()? {
             return Ok(());
         }
-        let judge = BakeJudge::geometry_only(world, assets, settings);
+        let judge = BakeJudge::surface_only(world, assets, settings);
         for (entity, probe) in scene_probes(world) {
             if let (true, Some(seen)) = (self.finishing.contains(&entity), renderer.seen(entity)) {
-                self.bound.insert(entity, judge.key(&probe, seen).geometry);
+                self.bound.insert(entity, judge.key(&probe, seen).surface);
             }
         }
         // Only the finished probes' own keys depend on their new depths, and they are

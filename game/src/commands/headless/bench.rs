@@ -136,8 +136,9 @@ fn probe_report(scene: &Scene, path: &std::path::Path, formats: ProbeFormats) ->
         "atlas_gpu_bytes": atlas,
         "per_probe": costs.iter().map(|c| serde_json::json!({
             "name": c.name,
-            "gpu_bytes": { "radiance": c.radiance_bytes, "transmittance": c.transmittance_bytes },
+            "gpu_bytes": { "radiance": c.radiance_bytes, "transmittance": c.transmittance_bytes, "surface": c.surface_bytes },
             "file_bytes": c.file_bytes,
+            "surface_file_bytes": c.surface_file_bytes,
         })).collect::<Vec<_>>(),
     })
 }

@@ -141,9 +141,9 @@ pub(super) fn bench_judge(args: &BenchArgs) -> Result<()> {
     let keys = |judge: &BakeJudge| -> Vec<engine::render::probes::key::BakeKey> {
         probes.iter().zip(&seen).map(|((_, p), s)| judge.key(p, s)).collect()
     };
-    let bound: Vec<u64> = keys(&BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings))
+    let bound: Vec<u64> = keys(&BakeJudge::surface_only(&scene.world, &scene.assets, &scene.settings))
         .iter()
-        .map(|k| k.geometry)
+        .map(|k| k.surface)
         .collect();
     let (mut load_ms, mut switch_ms, mut stale) = (Vec::new(), Vec::new(), 0);
     for round in 0..args.rounds {
@@ -162,9 +162,9 @@ pub(super) fn bench_judge(args: &BenchArgs) -> Result<()> {
             }
             let start = Instant::now();
             engine::systems::propagate_transforms(&mut scene.world);
-            let now = keys(&BakeJudge::geometry_only(&scene.world, &scene.assets, &scene.settings));
+            let now = keys(&BakeJudge::surface_only(&scene.world, &scene.assets, &scene.settings));
             switch_ms.push(start.elapsed().as_secs_f64() * 1e3);
-            stale = stale.max(now.iter().zip(&bound).filter(|(k, b)| k.geometry != **b).count());
+            stale = stale.max(now.iter().zip(&bound).filter(|(k, b)| k.surface != **b).count());
         }
     }
     let (load, switch) = (

@@ -102,7 +102,7 @@ pub fn bake(args: BakeArgs) -> Result<()> {
         println!("{}: no probes to bake", path.display());
     }
     for (name, _) in report {
-        for (_, file) in cache::probe_files(&dir, &name) {
+        for file in cache::all_files(&dir, &name) {
             println!("wrote {}", file.display());
         }
     }
