@@ -233,10 +233,15 @@ pub struct BenchArgs {
     #[arg(long = "switch", value_name = "NAME=STATE", value_parser = parse_switch)]
     pub switch: Option<String>,
     /// Time the bake judgement (`engine::render::probes::key`) instead of frames: judging every
-    /// probe's bake at load (the full key) and after a switch (the geometry key, what
+    /// probe's bake at load (both keys) and after a switch (the surface key, what
     /// play's re-baker computes), medians over --rounds; with --switch, of that switch.
     #[arg(long, conflicts_with_all = ["compare", "rebake"])]
     pub judge: bool,
+    /// Time relights against full re-bakes instead of frames: per probe at 64, 128 and
+    /// 256 texels a face (medians over --rounds), then --frames frames while the sun moves
+    /// at the level's speed with relighting on (`bake.relights_per_frame`) and off.
+    #[arg(long, conflicts_with_all = ["compare", "rebake", "judge"])]
+    pub relight: bool,
     /// Rounds of the interleaved comparison (each config renders --frames per round).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub rounds: u32,

@@ -6,7 +6,9 @@
 //! random light edits (colour, intensity, direction, position, kind, a light added or
 //! removed, ambient) that are relit, not re-baked. A relight after an edit also equals a
 //! fresh relit bake under the new lights byte for byte. A relight that ignores the LC
-//! shadow, or shades with another function, fails the same comparison.
+//! shadow, or shades with another function, fails the same comparison. And a scripted
+//! run whose sun moves three hours, relit by play's schedule, ends on the frame a bake
+//! at the end hour gives (`tests/scenes/sunlit_mirror.ron`).
 
 use engine::components::{GlobalTransform, Light, LightKind, Transform};
 use engine::cube_file::{CubeData, TexelFormat};
@@ -14,6 +16,7 @@ use engine::glam::{Quat, Vec3};
 use engine::gpu::Gpu;
 use engine::hecs::Entity;
 use engine::render::probes::bake_pass::RadianceBake;
+use engine::render::probes::relight_schedule::RelightSchedule;
 use engine::render::target::OffscreenTarget;
 use engine::render::variant::{FrameFeatures, FrameVariant};
 use engine::render::{scene_probes, ProbeTexture, Renderer};
@@ -281,4 +284,81 @@ fn a_wrong_relight_fails_the_comparison() {
         report(&format!("relight {what}"), &c);
         assert!(c.outside > 100, "a relight {what} passed: {c:?}");
     }
+}
+
+/// Pixels of `a` and `b` whose channels differ by more than `step` (of 255).
+fn pixels_off(a: &image::RgbaImage, b: &image::RgbaImage, step: u8) -> f32 {
+    let off = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(x, y)| x.abs_diff(y) > step))
+        .count();
+    off as f32 / (a.width() * a.height()) as f32
+}
+
+/// The moving sun: a scripted run moves the sun three hours over 90 frames while play's
+/// relight schedule relights one probe a frame (the default); its last frame against a
+/// run baked at the end hour with the sun still. The camera looks into a mirror that
+/// sees the floor's sunlit patch through the probe. With relighting it matches: under
+/// 0.5% of the pixels off by more than 12/255 (measured: none). Without it, the reflected
+/// patch stays where the bake hour put it (about 2% of the frame off).
+#[test]
+fn reflections_follow_the_moving_sun() {
+    let gpu = require_gpu!();
+    let path = scene_tests::fixture("tests/scenes/sunlit_mirror.ron");
+    let size = (320, 180);
+    const FRAMES: usize = 90;
+    const HOURS: f32 = 3.0;
+    let run = |relights_per_frame: u32| {
+        let mut scene = Scene::load(&path).unwrap();
+        scene.settings.bake.relights_per_frame = relights_per_frame;
+        let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+        renderer
+            .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+            .unwrap();
+        let mut schedule = RelightSchedule::new(&renderer, &scene.world, &scene.settings);
+        for _ in 0..FRAMES {
+            engine::systems::scrub_day(&mut scene.world, HOURS / FRAMES as f32);
+            engine::systems::propagate_transforms(&mut scene.world);
+            schedule
+                .run(
+                    &mut renderer,
+                    &gpu,
+                    &scene.world,
+                    &scene.settings,
+                    Vec3::new(-1.2, 1.6, 0.0),
+                )
+                .unwrap();
+        }
+        let view = scene_tests::camera_view(&scene, None, size).unwrap();
+        let image = renderer
+            .render_image(&gpu, &scene.world, &scene.assets, &scene.settings, &view, size)
+            .unwrap();
+        (image, schedule.relights_done, renderer.bakes_done)
+    };
+    let (relit, relights, bakes) = run(1);
+    let (frozen, none, _) = run(0);
+    let mut end = Scene::load(&path).unwrap();
+    engine::systems::scrub_day(&mut end.world, HOURS);
+    engine::systems::propagate_transforms(&mut end.world);
+    let baked = scene_tests::render(&gpu, &end, None, size).unwrap();
+    let out = scene_tests::out_dir();
+    for (name, image) in [("relit", &relit), ("frozen", &frozen), ("baked_at_end", &baked)] {
+        image.save(out.join(format!("sunlit_mirror_{name}.png"))).unwrap();
+    }
+    let (relit_off, frozen_off) = (pixels_off(&relit, &baked, 12), pixels_off(&frozen, &baked, 12));
+    eprintln!(
+        "sun moved {HOURS} h over {FRAMES} frames: {relights} relights, {bakes} bake(s); off by > 12/255 against a bake at the end hour: relit {:.2}%, not relit {:.2}%",
+        100.0 * relit_off,
+        100.0 * frozen_off
+    );
+    assert_eq!((bakes, none), (1, 0), "one bake at load; no relight when off");
+    assert!(
+        relights as usize >= FRAMES,
+        "a relight every frame while the sun moves: {relights}"
+    );
+    assert!(relit_off < 0.005, "the relit mirror matches: {relit_off}");
+    // The moved patch covers about 2% of the frame (measured 1.9%): the frozen mirror
+    // shows it where it was.
+    assert!(frozen_off > 0.01, "the test sees the bake hour's light: {frozen_off}");
 }

@@ -2,7 +2,7 @@
 //! and the bake's benchmarks are sent on to their modules. Input: the bench's arguments;
 //! output: JSON on stdout or in `--out`.
 
-use super::bench_bake::{bench_judge, bench_rebake};
+use super::bench_bake::{bench_judge, bench_rebake, bench_relight};
 use super::bench_compare::{bench_compare, bench_frame};
 use super::*;
 use engine::render::forward::ForwardPass;
@@ -35,6 +35,9 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     }
     if args.rebake {
         return bench_rebake(&args);
+    }
+    if args.relight {
+        return bench_relight(&args);
     }
     if let Some(kind) = args.compare {
         return bench_compare(&args, kind);

@@ -1,5 +1,7 @@
 //! The bake's benchmarks: `game bench --rebake` (frames while a background re-bake runs
-//! against frames without) and `--judge` (the time to judge every probe's bake key),
+//! against frames without), `--relight` (a probe's relight against its full re-bake, and
+//! frames while the sun moves with relighting on and off) and `--judge` (the time to
+//! judge every probe's bake key),
 //! each optionally after `--switch NAME=STATE`. Input: the bench's arguments; output:
 //! medians and maxima as text and JSON.
 
@@ -114,9 +116,131 @@ pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// `game bench --relight`: per face size (64, 128, 256), every probe relit and every
+/// probe re-baked, `--rounds` times each, alternated; medians per probe. Then `--frames`
+/// frames while the sun moves at the scene's day-cycle speed (60 frames a second), with
+/// play's relight schedule on (`bake.relights_per_frame`, at least 1) and off, alternated
+/// round by round: frame medians and maxima, the relight's work timed with the frame's.
+pub(super) fn bench_relight(args: &BenchArgs) -> Result<()> {
+    use engine::components::ReflectionProbe;
+    use engine::render::probes::relight_schedule::RelightSchedule;
+    let path = scene_path(&args.scene)?;
+    let base = load_scene(&path, &args.settings.overrides)?;
+    let gpu = Gpu::headless()?;
+    let probes = engine::render::scene_probes(&base.world);
+    anyhow::ensure!(!probes.is_empty(), "{}: no probes to relight", path.display());
+    let mut sizes = Vec::new();
+    for size in [64u32, 128, 256] {
+        let mut scene = load_scene(&path, &args.settings.overrides)?;
+        for p in scene.world.query_mut::<&mut ReflectionProbe>() {
+            p.resolution = size;
+            p.mips = p.mips.min(engine::limits::full_chain(size));
+        }
+        let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
+        renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+        let all: Vec<_> = engine::render::scene_probes(&scene.world)
+            .iter()
+            .map(|(e, _)| *e)
+            .collect();
+        let (mut relight_ms, mut bake_ms) = (Vec::new(), Vec::new());
+        for _ in 0..args.rounds {
+            let start = Instant::now();
+            renderer.relight_probes(&gpu, &scene.world, &scene.settings, &all)?;
+            relight_ms.push(start.elapsed().as_secs_f64() * 1e3 / all.len() as f64);
+            let start = Instant::now();
+            renderer.bake_selected(&gpu, &scene.world, &scene.assets, &scene.settings, &all, |_, _, _| {})?;
+            bake_ms.push(start.elapsed().as_secs_f64() * 1e3 / all.len() as f64);
+        }
+        let (relight, bake) = (
+            median(&mut relight_ms).unwrap_or(f64::NAN),
+            median(&mut bake_ms).unwrap_or(f64::NAN),
+        );
+        println!(
+            "{size}² a face: relight {relight:.2} ms a probe, re-bake {bake:.2} ms a probe ({:.1}x), medians of {} rounds",
+            bake / relight,
+            args.rounds
+        );
+        sizes.push(serde_json::json!({"size": size, "relight_ms": relight, "rebake_ms": bake}));
+    }
+
+    let mut scene = base;
+    let budget = scene.settings.bake.relights_per_frame.max(1);
+    let size = (args.width, args.height);
+    let target = OffscreenTarget::new(&gpu.device, size);
+    let mut renderer = scene_renderer(&gpu, &scene, target.format)?;
+    for _ in 0..args.warmup.max(1) {
+        bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
+    }
+    let camera = |scene: &Scene| {
+        camera_view(scene, args.camera.as_deref(), 1.0)
+            .map(|v| v.position)
+            .unwrap_or_default()
+    };
+    let mut schedule = RelightSchedule::new(&renderer, &scene.world, &scene.settings);
+    let moving = scene
+        .world
+        .query::<&engine::components::DayCycle>()
+        .iter()
+        .next()
+        .is_some();
+    if !moving {
+        println!(
+            "{}: no day cycle, the sun stands still (nothing to relight)",
+            path.display()
+        );
+    }
+    let (mut on, mut off) = (Vec::new(), Vec::new());
+    for round in 0..args.rounds * 2 {
+        let relighting = round % 2 == 0;
+        scene.settings.bake.relights_per_frame = if relighting { budget } else { 0 };
+        for _ in 0..args.frames {
+            // bench_frame advances the day by a 60 Hz frame, as play does.
+            let start = Instant::now();
+            schedule.run(&mut renderer, &gpu, &scene.world, &scene.settings, camera(&scene))?;
+            bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            if relighting {
+                on.push(ms)
+            } else {
+                off.push(ms)
+            }
+        }
+    }
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let (on_max, off_max) = (max(&on), max(&off));
+    let (on_median, off_median) = (
+        median(&mut on).unwrap_or(f64::NAN),
+        median(&mut off).unwrap_or(f64::NAN),
+    );
+    println!(
+        "sun moving, relighting on ({budget} a frame): frame median {on_median:.2} ms, largest {on_max:.2} ms ({} frames, {} relights)",
+        on.len(),
+        schedule.relights_done
+    );
+    println!(
+        "sun moving, relighting off:            frame median {off_median:.2} ms, largest {off_max:.2} ms ({} frames)",
+        off.len()
+    );
+    let report = serde_json::json!({
+        "scene": path.display().to_string(),
+        "adapter": gpu.info.name,
+        "width": size.0, "height": size.1, "probes": probes.len(),
+        "per_probe": sizes,
+        "relights_per_frame": budget, "relights": schedule.relights_done, "day_cycle": moving,
+        "relighting": {"frame_ms_median": on_median, "frame_ms_max": on_max, "frames": on.len()},
+        "not_relighting": {"frame_ms_median": off_median, "frame_ms_max": off_max, "frames": off.len()},
+    });
+    if let Some(out) = &args.json {
+        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
+            .with_context(|| format!("writing {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
 /// `game bench --judge`: how long the one judgement of bakes (`engine::render::probes::key`) takes
 /// for the scene's probes, against the bakes' own seen depths (baked or loaded first):
-/// at load (`BakeJudge::new`, every probe's full key) and per switch (the geometry key
+/// at load (`BakeJudge::new`, every probe's both keys) and per switch (the surface key
 /// of every probe, as play's re-baker judges after a switch; with `--switch`, the time
 /// from the switch to the probes it re-bakes being known). Medians of `--rounds` rounds
 /// of `--frames` judgements each.
