@@ -4,13 +4,15 @@ PyPI package, launched with executable_path, so nothing is downloaded).
     browser_test.py BASE_URL OUT_DIR
 
 Checks, each failing the run (exit 1) with what it saw:
-1. `?path=tour&frames=60`: 60 frames, no console errors, a sane `window.lcReport`, and
+1. `?path=tour&frames=60&set=bake.relights_per_frame=0`: 60 frames, no console errors, a sane `window.lcReport`, and
    `window.lcFramePng` (written to OUT_DIR/web-frame.png; tests/web/run compares it with
    the native frame).
 2. Touch, in free play: a drag on the right half turns the view; one on the virtual
    stick (left half) walks the player.
-3. A scene state the served bakes do not match (`set=ambient.intensity=0.5`, which is in
-   the bake hash): the page says it bakes in the browser, with a progress bar, and runs.
+3. Lights the served bakes were not lit with (`set=ambient.intensity=0.5`, in the light
+   key): the page relights the three probes and bakes none. A scene with no served bake
+   (`scene=bench_world_1`): the page says it bakes in the browser, with a progress bar,
+   and runs.
 4. Without --enable-unsafe-webgpu the page says in words that WebGPU is needed.
 5. A start-up error (`scene=nosuch`) shows on the page, naming the file.
 6. The canvas's drawing buffer follows the device pixel ratio and a resize to portrait
@@ -59,7 +61,11 @@ def scripted_run(p):
     page = browser.new_page(viewport={"width": 640, "height": 360}, device_scale_factor=1)
     messages = console_of(page)
     started = time.time()
-    page.goto(f"{BASE}/?path=tour&frames=60")
+    # Relights off, on both sides of the comparison (tests/web/run): the frame is then drawn
+    # from the native bakes, which is what the comparison holds. A radiance relit (or
+    # baked) in the browser is SwiftShader's prefilter's, whose filtering moves the frame's
+    # FLIP mean from 0.011 to 0.048 (relit) or 0.053 (baked there) against native.
+    page.goto(f"{BASE}/?path=tour&frames=60&set=bake.relights_per_frame=0")
     page.wait_for_function("window.lcReport !== undefined", timeout=600_000)
     report = page.evaluate("window.lcReport")
     png = page.evaluate("window.lcFramePng || null")
@@ -178,10 +184,18 @@ def bake_in_browser(p):
     page.goto(f"{BASE}/?set=ambient.intensity=0.5&frames=3")
     page.wait_for_function("window.lcReport !== undefined", timeout=600_000)
     report = page.evaluate("window.lcReport")
+    check(report.get("frames") == 3 and report.get("relit_in_browser") == 3 and report.get("baked_in_browser") == 0,
+          f"another light: the 3 served probes relit, none baked ({report.get('frames')} frames, "
+          f"{report.get('relit_in_browser')} relit, {report.get('baked_in_browser')} baked)")
+    check(not any("in the browser" in t for t in seen), f"and the page says no bake ({seen[-3:]})")
+    seen.clear()
+    page.goto(f"{BASE}/?scene=bench_world_1&frames=3")
+    page.wait_for_function("window.lcReport !== undefined", timeout=600_000)
+    report = page.evaluate("window.lcReport")
     browser.close()
     baking = [t for t in seen if "in the browser" in t]
-    check(report.get("frames") == 3 and report.get("baked_in_browser") == 3,
-          f"stale served bakes: 3 probes baked in the browser, then it runs ({report.get('frames')} frames, "
+    check(report.get("frames") == 3 and report.get("baked_in_browser") == 1,
+          f"no served bake: its probe baked in the browser, then it runs ({report.get('frames')} frames, "
           f"{report.get('baked_in_browser')} baked)")
     check(bool(baking), f"the page says it bakes in the browser ({baking[:1] or seen[-3:]})")
     errors = [m for m in messages if m[0] in ("error", "pageerror")]

@@ -140,9 +140,14 @@ async fn run() -> Result<()> {
 
     let mut renderer = Renderer::new(&gpu, view_format, &scene.settings)?;
     let bake_dir = engine::render::probes::cache::bake_dir(&scene_path);
-    let (_, stale) = engine::render::probes::cache::load_current(&mut renderer, &gpu, &scene, &bake_dir, false);
-    // The served bakes are for another scene state (or missing): bake here, one probe
-    // at a time, letting the page draw its progress in between.
+    let (loaded, stale) = engine::render::probes::cache::load_current(&mut renderer, &gpu, &scene, &bake_dir, false);
+    // Served bakes of other lights were relit as they loaded (no bake for a light).
+    let relit_in_browser = loaded
+        .iter()
+        .filter(|(_, s)| matches!(s, engine::render::probes::cache::ProbeStatus::Relit(_)))
+        .count();
+    // The served bakes are for another scene's surfaces (or missing): bake here, one
+    // probe at a time, letting the page draw its progress in between.
     for (i, probe) in stale.iter().enumerate() {
         page::status(
             &format!(
@@ -183,6 +188,7 @@ async fn run() -> Result<()> {
         hud,
         input: input::Input::install(&canvas)?,
         baked_in_browser: stale.len(),
+        relit_in_browser,
         canvas,
         surface,
         config: config.clone(),
@@ -209,6 +215,9 @@ struct App {
     input: input::Input,
     /// Probes baked in the browser at start-up (0 when the served bakes were current).
     baked_in_browser: usize,
+    /// Probes whose served radiance was relit at start-up (the lights differ from the
+    /// served bake's, its surfaces do not).
+    relit_in_browser: usize,
     target_frames: Option<u64>,
     last: Instant,
     /// The last frame on its way back from the GPU (scripted runs).
@@ -400,6 +409,7 @@ impl App {
             ("backend", serde_json::json!(format!("{:?}", self.gpu.info.backend))),
             ("errors", serde_json::json!(page::errors())),
             ("baked_in_browser", serde_json::json!(self.baked_in_browser)),
+            ("relit_in_browser", serde_json::json!(self.relit_in_browser)),
             ("size", serde_json::json!([self.config.width, self.config.height])),
         ] {
             report[key] = value;
