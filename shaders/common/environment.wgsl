@@ -7,6 +7,8 @@
 // most MAX_DRAW_PROBES of them.
 const MAX_PROBES: u32 = 42u;
 const MAX_SHADOW_MAPS: u32 = 4u;
+// Six layers (one a cube face) per point light with a shadow map.
+const POINT_SHADOW_LAYERS: u32 = 12u;
 
 struct GpuProbe {
     // World -> proxy box, the box being [-1, 1]^3.
@@ -32,13 +34,20 @@ struct ProbeUniforms {
 
 struct ShadowUniforms {
     light_view_proj: array<mat4x4<f32>, MAX_SHADOW_MAPS>,
+    // Point map k's face f: layer 6k + f of `point_shadow_maps` (faces as the cube's).
+    point_view_proj: array<mat4x4<f32>, POINT_SHADOW_LAYERS>,
     // 1 / the map's edge in texels.
     texel_size: f32,
     // How far (m) the lookup point is pushed along the normal: about one and a half
     // texels, against acne without a detaching depth bias.
     normal_offset: f32,
     depth_bias: f32,
-    _pad: f32,
+    // The same two for the point maps' faces.
+    point_texel_size: f32,
+    point_normal_offset: f32,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
 }
 
 struct PlanarUniforms {
@@ -58,3 +67,5 @@ struct PlanarUniforms {
 // The mirrored view; alpha marks where it drew something.
 @group(3) @binding(7) var planar_texture: texture_2d<f32>;
 @group(3) @binding(8) var<uniform> planar_data: PlanarUniforms;
+// Point lights' cube shadow maps, six layers each (POINT_SHADOW_LAYERS).
+@group(3) @binding(9) var point_shadow_maps: texture_depth_2d_array;

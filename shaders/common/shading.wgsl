@@ -130,7 +130,11 @@ fn direct_light(s: Surface) -> DirectLight {
         // boundary already blocks the light, the shadow map has nothing to add: skip its
         // taps.
         if (SHADOW_MAPS && light.shadow_layer != NO_SHADOW_MAP && any(visibility > vec3<f32>(0.0))) {
-            visibility *= shadow_map_visibility(u32(light.shadow_layer), s.position, s.normal);
+            if (light.kind == LIGHT_POINT) {
+                visibility *= point_shadow_visibility(u32(light.shadow_layer), light.position, s.position, s.normal);
+            } else {
+                visibility *= shadow_map_visibility(u32(light.shadow_layer), s.position, s.normal);
+            }
         }
         out.radiance += unshadowed * visibility;
     }

@@ -1,7 +1,8 @@
 //! The environment bind group (group 3) of scene-drawing passes, built from what the
 //! passes before them hand over: the probe atlas ([`ProbeBindings`]: radiance and
-//! transmittance cube arrays, probe list), the shadow pass's [`ShadowMaps`] (depth array,
-//! comparison sampler, light matrices) and the planar pass's [`PlanarView`] (target,
+//! transmittance cube arrays, probe list), the shadow pass's [`ShadowMaps`] (depth arrays of
+//! the directional and spot maps and of the point lights' cube faces, comparison sampler,
+//! light matrices) and the planar pass's [`PlanarView`] (target,
 //! uniforms). What a frame does not draw is bound as a stand-in (1x1 textures, zeroed
 //! uniforms), so a feature that is off binds nothing of its pass. A group is rebuilt only
 //! when what it is built from changes: the handed-over resources themselves are the key
@@ -13,7 +14,7 @@ use super::bindings::{entry, texture, uniform, COMPARISON_SAMPLER, FILTERING_SAM
 use super::planar_reflection::PlanarView;
 use super::probes::atlas::{cube_array, ProbeBindings};
 use super::shadow_map::{ShadowMaps, SHADOW_FORMAT};
-use super::uniforms::{PlanarUniforms, ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
+use super::uniforms::{PlanarUniforms, ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS, POINT_SHADOW_LAYERS};
 
 /// What one environment bind group is built from: each part as its producer handed it
 /// over, `None` where the frame does not draw it.
@@ -64,6 +65,14 @@ impl Environment {
                 fragment(6, uniform::<ShadowUniforms>(false)),
                 fragment(7, texture(wgpu::TextureViewDimension::D2, true)),
                 fragment(8, uniform::<PlanarUniforms>(false)),
+                fragment(
+                    9,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                ),
             ],
         });
         // Stand-ins: zeroed uniforms (no probes, no maps, no reflection), 1x1 textures.
@@ -103,6 +112,7 @@ impl Environment {
         };
         let no_shadow_maps = ShadowMaps {
             depth: texture_1x1("no shadow maps", MAX_SHADOW_MAPS as u32, SHADOW_FORMAT),
+            point_depth: texture_1x1("no point shadow maps", POINT_SHADOW_LAYERS as u32, SHADOW_FORMAT),
             sampler: device.create_sampler(&wgpu::SamplerDescriptor {
                 label: Some("stand-in comparison sampler"),
                 compare: Some(wgpu::CompareFunction::LessEqual),
@@ -177,11 +187,14 @@ fn build(
         })
     };
     let (radiance, transmittance) = (cube_view(&probes.radiance), cube_view(&probes.transmittance));
-    let depth = shadow_maps.depth.create_view(&wgpu::TextureViewDescriptor {
-        label: Some(label),
-        dimension: Some(wgpu::TextureViewDimension::D2Array),
-        ..Default::default()
-    });
+    let array_view = |t: &wgpu::Texture| {
+        t.create_view(&wgpu::TextureViewDescriptor {
+            label: Some(label),
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        })
+    };
+    let (depth, point_depth) = (array_view(&shadow_maps.depth), array_view(&shadow_maps.point_depth));
     let planar_color = planar.color.create_view(&Default::default());
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some(label),
@@ -222,6 +235,10 @@ fn build(
             wgpu::BindGroupEntry {
                 binding: 8,
                 resource: planar.uniforms.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 9,
+                resource: wgpu::BindingResource::TextureView(&point_depth),
             },
         ],
     })

@@ -204,6 +204,8 @@ impl Renderer {
             },
         };
         let casts = shadow_casters(settings);
+        // A point light's faces take every caster (LC cannot shadow a lamp in its room).
+        let point_maps = planned.iter().any(|v| v.point);
         let mirror_selects = PlanarReflectionPass::selects(settings);
         // Whether anything casts at all (culled or not): a frame whose casters are all
         // out of sight keeps its shadow maps, so its variants do not change.
@@ -217,7 +219,7 @@ impl Renderer {
             ProbeChoice::Overlapping(&probes),
             &unshadowed,
             |d| {
-                let caster = casts(d.shadow_role);
+                let caster = casts(d.shadow_role) || point_maps;
                 any_caster |= caster;
                 let needed = views.needs(&d.bounds, caster && !planned.is_empty());
                 if !needed {
@@ -236,8 +238,7 @@ impl Renderer {
             .map(|(i, (l, g))| {
                 let layer = shadow_plan
                     .get(i)
-                    .copied()
-                    .flatten()
+                    .and_then(|views| views.first())
                     .filter(|_| maps_on)
                     .map(|v| v.layer);
                 GpuLight::new(l, g, layer)
@@ -246,9 +247,10 @@ impl Renderer {
         let shadow_views = if maps_on { planned } else { Vec::new() };
         let shadow_draws = (0..shadow_views.len())
             .map(|i| {
+                let point = shadow_views[i].point;
                 let mut casters = ViewDraws::new(
                     &draws,
-                    |d| casts(d.shadow_role),
+                    |d| point || casts(d.shadow_role),
                     |d| views.shadows.get(i).is_none_or(|s| views.shadow_needs(s, &d.bounds)),
                 );
                 casters.add_culled(unneeded.casters);

@@ -1,6 +1,9 @@
 //! Shadow maps: each frame, renders the depth of the shadow casters from each directional
-//! or spot light (up to four, in light order) into one layer of a depth-texture array.
-//! Point lights get no shadow map (their shadows come from LC only).
+//! or spot light (up to four, in light order) into one layer of a depth-texture array,
+//! and from each point light (up to `shadows.point_lights`, in light order) into the six
+//! faces of a cube, six layers of a second array (`shadows.point_map_size` texels a face).
+//! A point light's faces take every caster, the room's boundary included: LC shadows
+//! cannot shadow a light inside a probe's box, which is where a lamp usually stands.
 //!
 //! Inputs: the prepared draws and, per map, the casters it submits (interior objects, or
 //! everything in `shadows.mode = shadowmap`, culled by `visibility.rs` to those whose
@@ -12,7 +15,7 @@
 
 use super::context::PassContext;
 use super::gpu_scene::{vertex_layout, GpuScene, ViewBinding};
-use super::uniforms::{FrameUniforms, ShadowUniforms, MAX_SHADOW_MAPS};
+use super::uniforms::{FrameUniforms, ShadowUniforms, MAX_POINT_SHADOWS, MAX_SHADOW_MAPS, POINT_SHADOW_LAYERS};
 use super::visibility::{ShadowCulling, ShadowReach, ViewDraws};
 use crate::assets::Aabb;
 use crate::bounds::Frustum;
@@ -29,6 +32,8 @@ pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float
 #[derive(Clone, PartialEq)]
 pub struct ShadowMaps {
     pub depth: wgpu::Texture,
+    /// The point lights' cube faces (`POINT_SHADOW_LAYERS` layers).
+    pub point_depth: wgpu::Texture,
     pub sampler: wgpu::Sampler,
     pub uniforms: wgpu::Buffer,
 }
@@ -36,7 +41,10 @@ pub struct ShadowMaps {
 /// A light that gets a shadow map this frame: its layer and view-projection.
 #[derive(Clone, Copy, Debug)]
 pub struct ShadowView {
+    /// Its layer: of the directional and spot maps, or of the point faces (`point`).
     pub layer: u32,
+    /// A face of a point light's cube map.
+    pub point: bool,
     pub view_proj: Mat4,
     /// World size of one shadow-map texel (at the light's range midpoint for spots).
     pub texel_world: f32,
@@ -89,6 +97,7 @@ pub fn light_view_proj(
             let texel_world = (max.x - min.x).max(max.y - min.y) / map_size as f32;
             Some(ShadowView {
                 layer: 0,
+                point: false,
                 view_proj: proj * view,
                 texel_world,
                 reach: ShadowReach::Directional {
@@ -106,6 +115,7 @@ pub fn light_view_proj(
             let texel_world = 2.0 * (fov * 0.5).tan() * range * 0.5 / map_size as f32;
             Some(ShadowView {
                 layer: 0,
+                point: false,
                 view_proj: proj * view,
                 texel_world,
                 reach: ShadowReach::Spot { position: eye, range },
@@ -113,6 +123,27 @@ pub fn light_view_proj(
         }
         LightKind::Point { .. } => None,
     }
+}
+
+/// The six face views of a point light at `position` reaching `range`, on faces of
+/// `face_size` texels whose lookups reach `pcf_radius` taps: the cube's faces (the bake's
+/// face cameras, `probes/inputs.rs`), each a little wider than 90 degrees so a kernel
+/// near a face's edge stays on the face. Layers `6 * index..`.
+pub fn point_face_views(position: Vec3, range: f32, face_size: u32, pcf_radius: u32, index: u32) -> [ShadowView; 6] {
+    // The kernel, bilinear filtering, the normal offset's texel and a spare one.
+    let margin_texels = pcf_radius as f32 + 3.0;
+    let half_extent = 1.0 + 2.0 * margin_texels / face_size as f32;
+    let fov = 2.0 * half_extent.atan();
+    let near = (range * 0.002).max(0.01);
+    let proj = glam::camera::rh::proj::directx::perspective(fov, 1.0, near, range);
+    let texel_world = 2.0 * half_extent * range * 0.5 / face_size as f32;
+    std::array::from_fn(|face| ShadowView {
+        layer: 6 * index + face as u32,
+        point: true,
+        view_proj: proj * super::probes::inputs::face_view(face, position),
+        texel_world,
+        reach: ShadowReach::Spot { position, range },
+    })
 }
 
 /// The light-space box of a map fitted to the receivers `r` (light space, `scene` the
@@ -136,20 +167,24 @@ fn fitted_box(r: &Aabb, scene: &Aabb, map_size: u32) -> (Vec3, Vec3) {
 pub struct ShadowMapPass {
     pipeline: wgpu::RenderPipeline,
     views: Vec<ViewBinding>,
+    point_views: Vec<ViewBinding>,
     pub uniforms: wgpu::Buffer,
     pub sampler: wgpu::Sampler,
     /// The depth array, `MAX_SHADOW_MAPS` layers of `size` squared.
     pub texture: wgpu::Texture,
     pub size: u32,
+    /// The point lights' faces, `POINT_SHADOW_LAYERS` layers of `point_size` squared.
+    point_texture: wgpu::Texture,
+    point_size: u32,
 }
 
-fn depth_array(device: &wgpu::Device, size: u32) -> wgpu::Texture {
+fn depth_array(device: &wgpu::Device, size: u32, layers: usize) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some("shadow maps"),
         size: wgpu::Extent3d {
             width: size,
             height: size,
-            depth_or_array_layers: MAX_SHADOW_MAPS as u32,
+            depth_or_array_layers: layers as u32,
         },
         mip_level_count: 1,
         sample_count: 1,
@@ -226,42 +261,67 @@ impl ShadowMapPass {
             views: (0..MAX_SHADOW_MAPS)
                 .map(|i| ViewBinding::new(device, &scene.layouts, &format!("shadow view {i}")))
                 .collect(),
+            point_views: (0..POINT_SHADOW_LAYERS)
+                .map(|i| ViewBinding::new(device, &scene.layouts, &format!("point shadow face {i}")))
+                .collect(),
             uniforms,
             sampler,
-            texture: depth_array(device, size),
+            texture: depth_array(device, size, MAX_SHADOW_MAPS),
             size,
+            point_texture: depth_array(device, size, POINT_SHADOW_LAYERS),
+            point_size: size,
         })
     }
 
     /// Picks the shadowed lights (directional and spot, first four) and their matrices
     /// (directional ones fitted to `receivers` when given). Returns, per light in order,
     /// its shadow view if it has one.
+    /// Which lights get maps this frame, per light (in light order): one view for a
+    /// directional or spot light (up to `MAX_SHADOW_MAPS`), six for a point light (up to
+    /// `shadows.point_lights`), none for the others.
     pub fn plan(
         &self,
         lights: &[(Light, GlobalTransform)],
         bounds: &Aabb,
         receivers: Option<&Aabb>,
         settings: &RenderSettings,
-    ) -> Vec<Option<ShadowView>> {
-        let mut next = 0u32;
+    ) -> Vec<Vec<ShadowView>> {
+        let (mut maps, mut points) = (0u32, 0u32);
+        let point_budget = settings.shadows.point_lights.min(MAX_POINT_SHADOWS as u32);
         lights
             .iter()
-            .map(|(light, global)| {
-                if next as usize >= MAX_SHADOW_MAPS {
-                    return None;
+            .map(|(light, global)| match light.kind {
+                LightKind::Point { range } => {
+                    if points >= point_budget {
+                        return Vec::new();
+                    }
+                    points += 1;
+                    let size = settings.shadows.point_map_size;
+                    point_face_views(
+                        global.translation(),
+                        range,
+                        size,
+                        settings.shadows.pcf_radius(),
+                        points - 1,
+                    )
+                    .to_vec()
                 }
-                let mut view = light_view_proj(light, global, bounds, receivers, settings.shadows.map_size)?;
-                view.layer = next;
-                next += 1;
-                Some(view)
+                _ => {
+                    if maps as usize >= MAX_SHADOW_MAPS {
+                        return Vec::new();
+                    }
+                    let Some(mut view) = light_view_proj(light, global, bounds, receivers, settings.shadows.map_size)
+                    else {
+                        return Vec::new();
+                    };
+                    view.layer = maps;
+                    maps += 1;
+                    vec![view]
+                }
             })
             .collect()
     }
 
-    /// Records the depth of each planned light's casters (`casters[i]` for `views[i]`).
-    /// Reallocates the array when `shadows.map_size` changed. Returns the maps for the
-    /// passes that sample them (none, and nothing recorded, when no light has a map this
-    /// frame), and the bytes of depth written.
     pub fn record(
         &mut self,
         ctx: &PassContext,
@@ -275,27 +335,46 @@ impl ShadowMapPass {
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
         let size = settings.shadows.map_size;
         if size != self.size {
-            self.texture = depth_array(device, size);
+            self.texture = depth_array(device, size, MAX_SHADOW_MAPS);
             self.size = size;
         }
+        let point_size = settings.shadows.point_map_size;
+        if point_size != self.point_size {
+            self.point_texture = depth_array(device, point_size, POINT_SHADOW_LAYERS);
+            self.point_size = point_size;
+        }
         let mut uniforms: ShadowUniforms = bytemuck::Zeroable::zeroed();
-        let mut texel_world: f32 = 0.0;
+        let (mut texel_world, mut point_texel_world): (f32, f32) = (0.0, 0.0);
         for view in views {
-            uniforms.light_view_proj[view.layer as usize] = view.view_proj.to_cols_array_2d();
-            texel_world = texel_world.max(view.texel_world);
+            let matrix = view.view_proj.to_cols_array_2d();
+            if view.point {
+                uniforms.point_view_proj[view.layer as usize] = matrix;
+                point_texel_world = point_texel_world.max(view.texel_world);
+            } else {
+                uniforms.light_view_proj[view.layer as usize] = matrix;
+                texel_world = texel_world.max(view.texel_world);
+            }
         }
         let radius = settings.shadows.pcf_radius() as f32;
         // One and a half texels of normal offset (more with a wider PCF kernel, which
         // reaches further from the shaded point); the raster state carries the slope bias.
         uniforms.texel_size = 1.0 / size as f32;
         uniforms.normal_offset = texel_world * (1.5 + radius);
+        uniforms.point_texel_size = 1.0 / point_size as f32;
+        uniforms.point_normal_offset = point_texel_world * (1.5 + radius);
         uniforms.depth_bias = 0.0005;
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        let mut bytes_written = 0u64;
+        let texel_bytes = SHADOW_FORMAT.block_copy_size(None).unwrap_or(4) as u64;
         for (view, casters) in views.iter().zip(casters) {
-            let binding = &self.views[view.layer as usize];
+            let (binding, texture, edge) = match view.point {
+                true => (&self.point_views[view.layer as usize], &self.point_texture, point_size),
+                false => (&self.views[view.layer as usize], &self.texture, size),
+            };
+            bytes_written += edge as u64 * edge as u64 * texel_bytes;
             let frame = FrameUniforms::new(view.view_proj, Vec3::ZERO, settings, &[]);
             binding.write(queue, &frame);
-            let layer = super::target::layer_view(&self.texture, view.layer, "shadow map layer");
+            let layer = super::target::layer_view(texture, view.layer, "shadow map layer");
             let query = ctx.begin_query(Self::NAME, encoder);
             {
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -321,11 +400,10 @@ impl ShadowMapPass {
         }
         let maps = ShadowMaps {
             depth: self.texture.clone(),
+            point_depth: self.point_texture.clone(),
             sampler: self.sampler.clone(),
             uniforms: self.uniforms.clone(),
         };
-        let bytes_written =
-            views.len() as u64 * size as u64 * size as u64 * SHADOW_FORMAT.block_copy_size(None).unwrap_or(4) as u64;
         (Some(maps), bytes_written)
     }
 }

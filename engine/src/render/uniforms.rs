@@ -347,17 +347,26 @@ pub struct PrefilterUniforms {
 }
 
 pub const MAX_SHADOW_MAPS: usize = 4;
+pub use crate::limits::MAX_POINT_SHADOWS;
+/// Layers of the point-shadow array.
+pub const POINT_SHADOW_LAYERS: usize = 6 * MAX_POINT_SHADOWS;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct ShadowUniforms {
     pub light_view_proj: [[[f32; 4]; 4]; MAX_SHADOW_MAPS],
+    /// Each point-shadow face's view-projection (`6 * k + face` for point map k).
+    pub point_view_proj: [[[f32; 4]; 4]; POINT_SHADOW_LAYERS],
     /// 1 / the map's edge in texels.
     pub texel_size: f32,
     /// Metres the lookup point moves along the normal (about 1.5 texels plus the kernel).
     pub normal_offset: f32,
     pub depth_bias: f32,
-    pub _pad: f32,
+    /// 1 / a point-shadow face's edge in texels.
+    pub point_texel_size: f32,
+    /// The point maps' normal offset, from their own texel size.
+    pub point_normal_offset: f32,
+    pub _pad: [f32; 3],
 }
 
 /// How the forward pass finds the planar reflection (group 3, binding 8).

@@ -92,6 +92,10 @@ pub struct ShadowSettings {
     pub mode: ShadowMode,
     /// Shadow map edge in texels.
     pub map_size: u32,
+    /// Point lights with a cube shadow map at most (in light order).
+    pub point_lights: u32,
+    /// A point light's cube face edge in texels.
+    pub point_map_size: u32,
     /// PCF kernel edge in taps (1 = a single comparison).
     pub pcf: u32,
     /// A directional light's map covers what the camera and the mirror see (with the
@@ -105,6 +109,8 @@ impl Default for ShadowSettings {
         ShadowSettings {
             mode: ShadowMode::Lc,
             map_size: 1024,
+            point_lights: 2,
+            point_map_size: 512,
             pcf: 3,
             fit_view: true,
         }

@@ -209,6 +209,32 @@ pub static SETTINGS: &[Setting] = &[
         shown: EDITOR,
     },
     Setting {
+        key: "shadows.point_lights",
+        values: "whole number in 0..=2",
+        help: "point lights with a cube shadow map at most, in light order (each draws six faces a frame; the room's walls cast into them)",
+        label: "point shadows",
+        kind: Kind::Whole {
+            valid: |v| v as usize <= crate::limits::MAX_POINT_SHADOWS,
+            offered: &[0, 1, 2],
+            get: |s| s.shadows.point_lights,
+            set: |s, v| s.shadows.point_lights = v,
+        },
+        shown: EDITOR,
+    },
+    Setting {
+        key: "shadows.point_map_size",
+        values: "power of two in 64..=2048",
+        help: "a point light's cube shadow face edge in texels",
+        label: "point map size",
+        kind: Kind::Whole {
+            valid: |v| (64..=2048).contains(&v) && v.is_power_of_two(),
+            offered: &[256, 512, 1024],
+            get: |s| s.shadows.point_map_size,
+            set: |s, v| s.shadows.point_map_size = v,
+        },
+        shown: EDITOR,
+    },
+    Setting {
         key: "shadows.fit_view",
         values: "true | false",
         help: "a directional light's shadow map covers what the view sees, not the whole scene",
