@@ -166,8 +166,26 @@ fn missing_paths(spans: &[(String, String)], root: &Path) -> Vec<String> {
         // `*.ron`) is no file.
         .filter(|(_, p)| !p.contains('*') && !p.contains("NAME") && !p.contains('<') && !p.contains("_N."))
         .filter(|(_, p)| !BASES.iter().any(|base| root.join(base).join(p).exists()))
+        // What a run makes (`tests/web/.venv`, `tests/oracle/node_modules`) is ignored by
+        // git and absent from a fresh clone: the docs may name it.
+        .filter(|(_, p)| !git_ignores(root, p))
         .map(|(doc, p)| format!("{doc}: {p}"))
         .collect()
+}
+
+/// Whether git ignores `path` in the repository at `root` (a file or folder a run makes;
+/// a folder pattern such as `.venv/` matches a path that is not there only with its
+/// slash).
+fn git_ignores(root: &Path, path: &str) -> bool {
+    [path.to_string(), format!("{}/", path.trim_end_matches('/'))]
+        .iter()
+        .any(|p| {
+            std::process::Command::new("git")
+                .args(["check-ignore", "-q", "--no-index", p])
+                .current_dir(root)
+                .status()
+                .is_ok_and(|s| s.success())
+        })
 }
 
 #[test]

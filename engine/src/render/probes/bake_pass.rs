@@ -307,7 +307,9 @@ impl ProbeBakePass {
             13 => {
                 return match self.radiance_bake {
                     RadianceBake::Relit => self.relight(ctx, atlas, environment, probe, slot),
-                    RadianceBake::Forward => self.store_radiance(device, queue, encoder, atlas, &cube, &radiance, slot),
+                    RadianceBake::Forward => {
+                        self.store_radiance((device, queue), encoder, (atlas, slot), (&cube, &radiance))
+                    }
                 };
             }
             _ => return Ok(()),
@@ -316,18 +318,14 @@ impl ProbeBakePass {
         Ok(())
     }
 
-    /// Prefilters level 0 of `cube` into `radiance` and stores it into `slot` of the
-    /// atlas, submitting `encoder` with it.
-    #[allow(clippy::too_many_arguments)]
+    /// Prefilters level 0 of `cube` into `radiance` (the scratch cubes) and stores it into
+    /// `slot` of the atlas, submitting `encoder` with it.
     fn store_radiance(
         &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
+        (device, queue): (&wgpu::Device, &wgpu::Queue),
         mut encoder: wgpu::CommandEncoder,
-        atlas: &ProbeAtlas,
-        cube: &wgpu::Texture,
-        radiance: &wgpu::Texture,
-        slot: u32,
+        (atlas, slot): (&ProbeAtlas, u32),
+        (cube, radiance): (&wgpu::Texture, &wgpu::Texture),
     ) -> Result<()> {
         self.prefilter
             .record_radiance(device, queue, &mut encoder, cube, radiance);
@@ -370,16 +368,9 @@ impl ProbeBakePass {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("probe relight"),
         });
-        self.relight.record(
-            device,
-            queue,
-            &mut encoder,
-            (atlas, &bake_environment),
-            (probe, slot),
-            (ctx.settings, ctx.lights),
-            &cube,
-        );
-        self.store_radiance(device, queue, encoder, atlas, &cube, &radiance, slot)
+        self.relight
+            .record(ctx, &mut encoder, (atlas, &bake_environment), (probe, slot), &cube);
+        self.store_radiance((device, queue), encoder, (atlas, slot), (&cube, &radiance))
     }
 
     /// The atlas bound with the bake's probe uniforms (this probe alone, everywhere): what

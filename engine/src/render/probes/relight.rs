@@ -16,10 +16,10 @@ use super::surface::SURFACE_TARGETS;
 use crate::components::ReflectionProbe;
 use crate::error::Result;
 use crate::render::bindings;
+use crate::render::context::PassContext;
 use crate::render::gpu_scene::{SceneLayouts, ViewBinding};
-use crate::render::uniforms::{DrawUniforms, GpuLight};
+use crate::render::uniforms::DrawUniforms;
 use crate::render::variant::{MaterialFeatures, VariantKey};
-use crate::settings::RenderSettings;
 use crate::shaders;
 use bytemuck::Zeroable;
 
@@ -136,20 +136,19 @@ impl RelightPass {
         })
     }
 
-    /// Records the relight of `probe` in atlas slot `slot` under `lights` into level 0 of
-    /// `target` (the scratch cube). `environment`: the atlas bound with the bake's probe
-    /// uniforms (the probe alone, everywhere).
-    #[allow(clippy::too_many_arguments)]
+    /// Records the relight of `probe` in atlas slot `slot` under `ctx.lights` and
+    /// `ctx.settings`' ambient into level 0 of `target` (the scratch cube).
+    /// `environment`: the atlas bound with the bake's probe uniforms (the probe alone,
+    /// everywhere).
     pub fn record(
         &self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
+        ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
         (atlas, environment): (&ProbeAtlas, &wgpu::BindGroup),
         (probe, slot): (&ReflectionProbe, u32),
-        (settings, lights): (&RenderSettings, &[GpuLight]),
         target: &wgpu::Texture,
     ) {
+        let (device, queue, settings, lights) = (ctx.device, ctx.queue, ctx.settings, ctx.lights);
         // Face 0's uniforms: the relight reads their C, lights and ambient, which every
         // face shares, and not their projection.
         let [uniforms, ..] = face_uniforms(probe, settings, lights);
