@@ -216,11 +216,7 @@ impl ProbeBakePass {
         for (view, uniforms) in self.faces.iter().zip(face_uniforms(probe, settings, ctx.lights)) {
             view.write(queue, &uniforms);
         }
-        queue.write_buffer(
-            &self.bake_probe_uniforms,
-            0,
-            bytemuck::bytes_of(&bake_probe_uniforms(probe, slot, atlas.transmittance_mips())),
-        );
+        self.write_bake_probe(queue, atlas, probe, slot);
         // The atlas with this probe's uniforms, for the radiance faces (or the relight)
         // that read its transmittance while writing a separate cube.
         let bake_environment = self.bake_environment(device, atlas, environment);
@@ -357,11 +353,7 @@ impl ProbeBakePass {
         slot: u32,
     ) -> Result<()> {
         let (device, queue) = (ctx.device, ctx.queue);
-        queue.write_buffer(
-            &self.bake_probe_uniforms,
-            0,
-            bytemuck::bytes_of(&bake_probe_uniforms(probe, slot, atlas.transmittance_mips())),
-        );
+        self.write_bake_probe(queue, atlas, probe, slot);
         let bake_environment = self.bake_environment(device, atlas, environment);
         let scratch = self.scratch(device, probe.resolution, probe.mips);
         let (cube, radiance) = (scratch.cube.clone(), scratch.radiance.clone());
@@ -371,6 +363,15 @@ impl ProbeBakePass {
         self.relight
             .record(ctx, &mut encoder, (atlas, &bake_environment), (probe, slot), &cube);
         self.store_radiance((device, queue), encoder, (atlas, slot), (&cube, &radiance))
+    }
+
+    /// Writes the bake's probe uniforms: `probe` alone in `slot`, applying everywhere.
+    fn write_bake_probe(&self, queue: &wgpu::Queue, atlas: &ProbeAtlas, probe: &ReflectionProbe, slot: u32) {
+        queue.write_buffer(
+            &self.bake_probe_uniforms,
+            0,
+            bytemuck::bytes_of(&bake_probe_uniforms(probe, slot, atlas.transmittance_mips())),
+        );
     }
 
     /// The atlas bound with the bake's probe uniforms (this probe alone, everywhere): what
