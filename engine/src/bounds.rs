@@ -105,16 +105,29 @@ impl Frustum {
     /// The bounds of the volume `view_proj` sees: its eight clip-volume corners brought
     /// back to world space.
     pub fn bounds_of(view_proj: &Mat4) -> Aabb {
-        let inverse = view_proj.inverse();
         let mut out = Aabb::EMPTY;
-        for x in [-1.0, 1.0] {
-            for y in [-1.0, 1.0] {
-                for z in [0.0, 1.0] {
-                    out.grow(inverse.project_point3(Vec3::new(x, y, z)));
-                }
-            }
+        for corner in Self::corners_of(view_proj) {
+            out.grow(corner);
         }
         out
+    }
+
+    /// The eight corners of the clip volume `view_proj` sees, in world space (its convex
+    /// hull, for [`Frustum::intersects_hull`]).
+    pub fn corners_of(view_proj: &Mat4) -> [Vec3; 8] {
+        let inverse = view_proj.inverse();
+        std::array::from_fn(|i| {
+            let (x, y, z) = ([-1.0, 1.0][i & 1], [-1.0, 1.0][(i >> 1) & 1], [0.0, 1.0][i >> 2]);
+            inverse.project_point3(Vec3::new(x, y, z))
+        })
+    }
+
+    /// This frustum with every plane moved `margin` outward: it keeps every point within
+    /// `margin` of what this one keeps.
+    pub fn grown(&self, margin: f32) -> Frustum {
+        Frustum {
+            planes: self.planes.map(|p| p + Vec4::new(0.0, 0.0, 0.0, margin)),
+        }
     }
 
     /// The frustum of `view_proj` (any projection: perspective, orthographic, or oblique

@@ -691,15 +691,26 @@ fn bench_compare_shadows_reports_every_mode_and_ratio() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
     let configs = v["configs"].as_array().unwrap();
-    assert_eq!(configs.len(), 9, "3 modes x 3 subdivisions");
+    assert_eq!(configs.len(), 13, "3 modes x 3 subdivisions, 4 lamp configurations");
     for c in configs {
         assert!(c["frame_ms_median"].as_f64().unwrap() > 0.0, "{c}");
         let bytes = c["shadow_bytes_per_frame"].as_u64().unwrap();
+        let (drawn, kept) = (
+            c["shadow_layers"]["rendered"].as_u64().unwrap(),
+            c["shadow_layers"]["kept"].as_u64().unwrap(),
+        );
+        let face = 512 * 512 * 4;
         match c["mode"].as_str().unwrap() {
             // The whole shell goes into a 2048² depth map every frame...
-            "shadowmap" => assert_eq!(bytes, 2048 * 2048 * 4, "{c}"),
-            // ...while LC shadows write nothing per frame (no dynamic casters here).
-            _ => assert_eq!(bytes, 0, "{c}"),
+            "shadowmap" => assert_eq!((bytes, drawn), (2048 * 2048 * 4, 1), "{c}"),
+            // ...as do four lamps' 24 faces when none is kept...
+            "lamps 4 redrawn" => assert_eq!((bytes, drawn, kept), (24 * face, 24, 0), "{c}"),
+            // ...while lamps that do not move, with nothing moving in range, keep their
+            // faces after the first frame,
+            "lamps 1" => assert_eq!((bytes, drawn, kept), (0, 0, 6), "{c}"),
+            "lamps 4" => assert_eq!((bytes, drawn, kept), (0, 0, 24), "{c}"),
+            // and LC shadows write nothing per frame (no dynamic casters here).
+            _ => assert_eq!((bytes, drawn, kept), (0, 0, 0), "{c}"),
         }
     }
     let tris: Vec<u64> = configs
@@ -708,7 +719,14 @@ fn bench_compare_shadows_reports_every_mode_and_ratio() {
         .collect();
     assert_eq!(tris[3], 4 * tris[0]);
     assert_eq!(tris[6], 16 * tris[0]);
-    for key in ["shadowmap/lc x1", "lc/none x1", "shadowmap/lc x16", "lc x16 / lc x1"] {
+    for key in [
+        "shadowmap/lc x1",
+        "lc/none x1",
+        "shadowmap/lc x16",
+        "lc x16 / lc x1",
+        "lamps 4 / lamps 0",
+        "lamps 4 redrawn / lamps 4",
+    ] {
         assert!(v["ratios"][key].as_f64().is_some_and(|r| r > 0.0), "{key}");
     }
 }

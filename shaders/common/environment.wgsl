@@ -8,7 +8,7 @@
 const MAX_PROBES: u32 = 42u;
 const MAX_SHADOW_MAPS: u32 = 4u;
 // Six layers (one a cube face) per point light with a shadow map.
-const POINT_SHADOW_LAYERS: u32 = 12u;
+const POINT_SHADOW_LAYERS: u32 = 24u;
 
 struct GpuProbe {
     // World -> proxy box, the box being [-1, 1]^3.

@@ -231,7 +231,7 @@ fn relit_probes_follow_light_edits_as_a_fresh_bake_would() {
             let edit = edit_lights(&mut scene, &mut rng);
             let probes: Vec<Entity> = scene_probes(&scene.world).iter().map(|(e, _)| *e).collect();
             renderer
-                .relight_probes(&gpu, &scene.world, &scene.settings, &probes)
+                .relight_probes(&gpu, &scene.world, &scene.assets, &scene.settings, &probes)
                 .unwrap();
             assert_eq!(renderer.bakes_done, bakes, "a relight draws no bake");
             let relit = radiance(&gpu, &renderer, &scene);
@@ -324,7 +324,7 @@ fn reflections_follow_the_moving_sun() {
                 .run(
                     &mut renderer,
                     &gpu,
-                    &scene.world,
+                    (&scene.world, &scene.assets),
                     &scene.settings,
                     Vec3::new(-1.2, 1.6, 0.0),
                 )

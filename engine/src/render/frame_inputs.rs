@@ -10,7 +10,8 @@ use super::gpu_scene::DrawItem;
 use super::planar_reflection::{self, PlanarReflectionPass};
 use super::probes::reach::{ProbeChoice, ProbeInfluence};
 use super::rooms;
-use super::shadow_map::{ShadowMapPass, ShadowView};
+use super::shadow_map::ShadowMapPass;
+use super::shadow_views::ShadowView;
 use super::uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
 use super::variant::{FrameFeatures, FrameVariant};
 use super::visibility::{self, DrawCounts, FrameViews, RoomFilter, ViewDraws};
@@ -175,16 +176,21 @@ impl Renderer {
             Some(camera) => RoomFilter::new(self.room_graph(world, assets), camera.position, &camera.view_proj()),
             None => RoomFilter::default(),
         };
-        let shadow_plan = if settings.shadows.maps_on() {
-            // Directional maps cover what the views see.
+        // What the camera and the mirror see of the scene, when shadow maps are on.
+        let seen = camera.filter(|_| settings.shadows.maps_on()).map(|c| {
+            let views: Vec<Mat4> = std::iter::once(c.view_proj())
+                .chain(mirrored.map(|m| m.view_proj()))
+                .collect();
             let scene = crate::scene::world_bounds(world, assets);
-            let receivers = camera.filter(|_| settings.shadows.fit_view).map(|c| {
-                let views: Vec<Mat4> = std::iter::once(c.view_proj())
-                    .chain(mirrored.map(|m| m.view_proj()))
-                    .collect();
-                visibility::seen_part(&scene, &views)
-            });
-            self.shadow_maps.plan(&lights, &scene, receivers.as_ref(), settings)
+            (visibility::seen_part(&scene, &views), c.position)
+        });
+        let shadow_plan = if settings.shadows.maps_on() {
+            // Directional maps cover what the views see; lamps that light none of it
+            // get no map.
+            let scene = crate::scene::world_bounds(world, assets);
+            let receivers = seen.as_ref().filter(|_| settings.shadows.fit_view).map(|(r, _)| r);
+            let seen = seen.as_ref().map(|(r, at)| (r, *at));
+            self.shadow_maps.plan(&lights, &scene, receivers, seen, settings)
         } else {
             Vec::new()
         };
@@ -232,22 +238,10 @@ impl Renderer {
         );
         // Shadow maps only for lights that have something to cast a shadow.
         let maps_on = !planned.is_empty() && any_caster;
-        let lights: Vec<GpuLight> = lights
-            .iter()
-            .enumerate()
-            .map(|(i, (l, g))| {
-                let layer = shadow_plan
-                    .get(i)
-                    .and_then(|views| views.first())
-                    .filter(|_| maps_on)
-                    .map(|v| v.layer);
-                GpuLight::new(l, g, layer)
-            })
-            .collect();
-        let shadow_views = if maps_on { planned } else { Vec::new() };
-        let shadow_draws = (0..shadow_views.len())
+        let planned = if maps_on { planned } else { Vec::new() };
+        let planned_draws: Vec<ViewDraws> = (0..planned.len())
             .map(|i| {
-                let point = shadow_views[i].point;
+                let point = planned[i].point;
                 let mut casters = ViewDraws::new(
                     &draws,
                     |d| point || casts(d.shadow_role),
@@ -257,6 +251,44 @@ impl Renderer {
                 casters
             })
             .collect();
+        // A directional or spot map with no caster to draw is left out, its light given
+        // no layer: an empty map is lit everywhere, as no lookup is. (A lamp's cube keeps
+        // its empty faces: the others may hold casters.)
+        let drawn = |v: &ShadowView, d: &ViewDraws| v.point || d.counts().submitted > 0;
+        let lights: Vec<GpuLight> = lights
+            .iter()
+            .enumerate()
+            .map(|(i, (l, g))| {
+                let first = shadow_plan.get(i).and_then(|views| views.first());
+                let layer = first
+                    .filter(|v| {
+                        let at = planned.iter().position(|p| p.layer == v.layer && p.point == v.point);
+                        at.is_some_and(|k| drawn(&planned[k], &planned_draws[k]))
+                    })
+                    .map(|v| v.layer);
+                GpuLight::new(l, g, layer)
+            })
+            .collect();
+        // A lamp's face that looks at nothing the views see is not drawn: no lookup
+        // lands on it (it keeps what it held, and is kept again if that is still right).
+        // The views are grown by the lookups' reach past a receiver (normal offset,
+        // kernel); the face's volume is the hull of its corners.
+        let seeing: Vec<bounds::Frustum> = views.camera.iter().chain(&views.mirror).copied().collect();
+        let face_seen = |v: &ShadowView| {
+            if culling.is_none() || !v.point {
+                return true;
+            }
+            let margin = v.culling(settings.shadows.pcf_radius()).margin;
+            let face = bounds::Frustum::from_view_proj(&v.view_proj);
+            let corners = bounds::Frustum::corners_of(&v.view_proj);
+            let in_scene = seen.as_ref().is_none_or(|(b, _)| face.intersects(&b.grown(margin)));
+            in_scene && seeing.iter().any(|f| f.grown(margin).intersects_hull(&corners))
+        };
+        let (shadow_views, shadow_draws): (Vec<ShadowView>, Vec<ViewDraws>) = planned
+            .into_iter()
+            .zip(planned_draws)
+            .filter(|(v, d)| drawn(v, d) && face_seen(v))
+            .unzip();
         let mut camera_draws = ViewDraws::new(&draws, |_| true, |d| views.camera_sees(&d.bounds));
         camera_draws.add_culled(unneeded.all);
         // A mirrored view exists only with a camera and a reflector.

@@ -100,6 +100,8 @@ impl ViewBinding {
 pub struct GpuScene {
     pub layouts: SceneLayouts,
     meshes: HashMap<MeshHandle, GpuMesh>,
+    /// Counts [`GpuScene::forget_assets`]: a handle names the same mesh while it stays.
+    assets_generation: u64,
     textures: HashMap<TextureHandle, wgpu::TextureView>,
     texture_samplers: HashMap<TextureHandle, SamplerDesc>,
     samplers: HashMap<SamplerDesc, wgpu::Sampler>,
@@ -188,9 +190,15 @@ pub fn draw_list(
 }
 
 impl GpuScene {
+    /// Which `Assets` the handles of the uploaded meshes number (see `forget_assets`).
+    pub fn assets_generation(&self) -> u64 {
+        self.assets_generation
+    }
+
     /// Drops the uploaded meshes, textures and material bind groups: for a world rebuilt
     /// with new `Assets`, whose handles number other meshes and textures.
     pub fn forget_assets(&mut self) {
+        self.assets_generation += 1;
         self.meshes.clear();
         self.textures.clear();
         self.texture_samplers.clear();
@@ -229,6 +237,7 @@ impl GpuScene {
             flat_normal: solid_texture(device, queue, "flat normal", [128, 128, 255, 255], false),
             layouts,
             meshes: HashMap::new(),
+            assets_generation: 0,
             textures: HashMap::new(),
             texture_samplers: HashMap::new(),
             samplers: HashMap::new(),

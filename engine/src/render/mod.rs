@@ -21,6 +21,7 @@ pub mod planar_reflection;
 pub mod probes;
 pub mod rooms;
 pub mod shadow_map;
+pub mod shadow_views;
 pub mod target;
 pub mod tonemap;
 pub mod uniforms;
@@ -84,8 +85,8 @@ impl CameraView {
 #[derive(Clone, Debug, Default)]
 pub struct FrameCpuTimes {
     pub passes: Vec<(&'static str, f64)>,
-    /// Bytes the shadow passes wrote this frame (depth texels of every map rendered).
-    pub shadow_bytes: u64,
+    /// What the shadow pass drew this frame: depth bytes written, layers drawn and kept.
+    pub shadow: crate::render::shadow_map::ShadowWork,
     /// Distinct shader variants (pipelines) the frame's scene-drawing passes used.
     pub variants_in_use: usize,
     /// Draws each scene-drawing pass submitted and culled (a pass that draws several
@@ -316,11 +317,17 @@ impl Renderer {
         // 2. Shadow maps of the casters the shadow mode asks for: interior objects (LC
         //    shadows take the room's shell), or everything in `shadowmap` mode.
         //    Each map draws the casters whose shadow can be seen.
-        let (shadow_maps, shadow_bytes) = cpu.time(ShadowMapPass::NAME, || {
-            self.shadow_maps
-                .record(&ctx, &mut encoder, &inputs.shadow_views, &inputs.shadow_draws)
+        //    A layer whose view and casters did not change is kept from the frame before.
+        let (shadow_maps, shadow_work) = cpu.time(ShadowMapPass::NAME, || {
+            self.shadow_maps.record(
+                &ctx,
+                &mut encoder,
+                &inputs.shadow_views,
+                &inputs.shadow_draws,
+                settings.shadows.pcf_radius(),
+            )
         });
-        cpu.shadow_bytes = shadow_bytes;
+        cpu.shadow = shadow_work;
 
         // 3. Planar reflection: the mirrored view of the first reflector, if any, lit by
         //    the probes and the shadow maps.

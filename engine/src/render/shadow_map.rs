@@ -1,29 +1,33 @@
-//! Shadow maps: each frame, renders the depth of the shadow casters from each directional
-//! or spot light (up to four, in light order) into one layer of a depth-texture array,
-//! and from each point light (up to `shadows.point_lights`, in light order) into the six
-//! faces of a cube, six layers of a second array (`shadows.point_map_size` texels a face).
-//! A point light's faces take every caster, the room's boundary included: LC shadows
-//! cannot shadow a light inside a probe's box, which is where a lamp usually stands.
+//! Shadow maps: renders the depth of the shadow casters from each directional or spot
+//! light (up to four, in light order) into one layer of a depth-texture array, and from
+//! each point light (up to `shadows.point_lights`, brightest at the camera first) into
+//! the six faces of a cube, six layers of a second array (`shadows.point_map_size`
+//! texels a face). A point light's faces take every caster, the room's boundary
+//! included: LC shadows cannot shadow a light inside a probe's box, which is where a lamp
+//! usually stands. A layer whose view and casters are those it already holds is kept
+//! (`shadows.keep_unchanged`): a lamp that does not move, with nothing moving in its
+//! range, draws its faces once. The bake draws its lamps' maps with an instance of this
+//! pass of its own (`probes/bake_shadows.rs`).
 //!
 //! Inputs: the prepared draws and, per map, the casters it submits (interior objects, or
 //! everything in `shadows.mode = shadowmap`, culled by `visibility.rs` to those whose
-//! shadow can be seen), the lights, the bounds of the scene and of what the views see (a
-//! directional light's orthographic frustum is fitted to the seen receivers and the
-//! casters toward the light, or to the scene with `shadows.fit_view` off). Output: the depth array and the uniforms the
-//! forward pass samples it with (PCF, normal offset, slope-scaled raster bias). Shader:
-//! `shaders/shadow_map.wgsl`; lookups in `shaders/common/shadows.wgsl`.
+//! shadow can be seen), the views (`shadow_views.rs`: a directional light's box fitted to
+//! the seen receivers, a spot's frustum, a lamp's faces). Output: the depth arrays and the
+//! uniforms the forward pass samples them with (PCF, normal offset, slope-scaled raster
+//! bias), and what it drew ([`ShadowWork`]). Shader: `shaders/shadow_map.wgsl`; lookups
+//! in `shaders/common/shadows.wgsl`.
 
 use super::context::PassContext;
-use super::gpu_scene::{vertex_layout, GpuScene, ViewBinding};
+use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
+use super::shadow_views::{light_view_proj, point_face_views, shadow_uniforms, ShadowView};
 use super::uniforms::{FrameUniforms, ShadowUniforms, MAX_POINT_SHADOWS, MAX_SHADOW_MAPS, POINT_SHADOW_LAYERS};
-use super::visibility::{ShadowCulling, ShadowReach, ViewDraws};
+use super::visibility::ViewDraws;
 use crate::assets::Aabb;
-use crate::bounds::Frustum;
 use crate::components::{GlobalTransform, Light, LightKind};
 use crate::error::Result;
 use crate::settings::RenderSettings;
 use crate::shaders;
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 
 pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -38,132 +42,6 @@ pub struct ShadowMaps {
     pub uniforms: wgpu::Buffer,
 }
 
-/// A light that gets a shadow map this frame: its layer and view-projection.
-#[derive(Clone, Copy, Debug)]
-pub struct ShadowView {
-    /// Its layer: of the directional and spot maps, or of the point faces (`point`).
-    pub layer: u32,
-    /// A face of a point light's cube map.
-    pub point: bool,
-    pub view_proj: Mat4,
-    /// World size of one shadow-map texel (at the light's range midpoint for spots).
-    pub texel_world: f32,
-    /// Where the light's shadows go (which casters can cast a seen shadow).
-    pub reach: ShadowReach,
-}
-
-impl ShadowView {
-    /// The map's view as culling sees it, with lookups of PCF radius `pcf_radius` taps.
-    pub fn culling(&self, pcf_radius: u32) -> ShadowCulling {
-        // Normal offset (1.5 + r texels), the kernel (r), bilinear (1) and a texel to
-        // spare, doubled: a spot's `texel_world` is its size at half its range.
-        let texels = 2.0 * (2.0 * pcf_radius as f32 + 3.5);
-        ShadowCulling {
-            frustum: Frustum::from_view_proj(&self.view_proj),
-            reach: self.reach,
-            margin: self.texel_world * texels,
-        }
-    }
-}
-
-/// The view-projection of a shadow-casting light, or None for point lights. A
-/// directional light's orthographic box covers `receivers` (what the views see, when
-/// given and not empty) and every caster between them and the light, else the scene.
-pub fn light_view_proj(
-    light: &Light,
-    global: &GlobalTransform,
-    scene_bounds: &Aabb,
-    receivers: Option<&Aabb>,
-    map_size: u32,
-) -> Option<ShadowView> {
-    let dir = global.forward();
-    let up = if dir.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y };
-    match light.kind {
-        LightKind::Directional => {
-            if scene_bounds.is_empty() {
-                return None;
-            }
-            let center = scene_bounds.center();
-            let radius = (scene_bounds.max - scene_bounds.min).length() * 0.5;
-            let eye = center - dir * (radius * 2.0);
-            let view = glam::camera::rh::view::look_to_mat4(eye, dir, up);
-            // Fit the orthographic box to the bounds as the light sees them.
-            let scene = scene_bounds.transformed(&view);
-            let (min, max) = match receivers.filter(|r| !r.is_empty()) {
-                Some(r) => fitted_box(&r.transformed(&view), &scene, map_size),
-                None => (scene.min, scene.max),
-            };
-            let proj = glam::camera::rh::proj::directx::orthographic(min.x, max.x, min.y, max.y, -max.z, -min.z);
-            let texel_world = (max.x - min.x).max(max.y - min.y) / map_size as f32;
-            Some(ShadowView {
-                layer: 0,
-                point: false,
-                view_proj: proj * view,
-                texel_world,
-                reach: ShadowReach::Directional {
-                    direction: dir,
-                    length: radius * 2.0,
-                },
-            })
-        }
-        LightKind::Spot { range, outer_deg, .. } => {
-            let eye = global.translation();
-            let view = glam::camera::rh::view::look_to_mat4(eye, dir, up);
-            let fov = (outer_deg * 2.0 + 2.0).to_radians().min(std::f32::consts::PI * 0.95);
-            let near = (range * 0.002).max(0.01);
-            let proj = glam::camera::rh::proj::directx::perspective(fov, 1.0, near, range);
-            let texel_world = 2.0 * (fov * 0.5).tan() * range * 0.5 / map_size as f32;
-            Some(ShadowView {
-                layer: 0,
-                point: false,
-                view_proj: proj * view,
-                texel_world,
-                reach: ShadowReach::Spot { position: eye, range },
-            })
-        }
-        LightKind::Point { .. } => None,
-    }
-}
-
-/// The six face views of a point light at `position` reaching `range`, on faces of
-/// `face_size` texels whose lookups reach `pcf_radius` taps: the cube's faces (the bake's
-/// face cameras, `probes/inputs.rs`), each a little wider than 90 degrees so a kernel
-/// near a face's edge stays on the face. Layers `6 * index..`.
-pub fn point_face_views(position: Vec3, range: f32, face_size: u32, pcf_radius: u32, index: u32) -> [ShadowView; 6] {
-    // The kernel, bilinear filtering, the normal offset's texel and a spare one.
-    let margin_texels = pcf_radius as f32 + 3.0;
-    let half_extent = 1.0 + 2.0 * margin_texels / face_size as f32;
-    let fov = 2.0 * half_extent.atan();
-    let near = (range * 0.002).max(0.01);
-    let proj = glam::camera::rh::proj::directx::perspective(fov, 1.0, near, range);
-    let texel_world = 2.0 * half_extent * range * 0.5 / face_size as f32;
-    std::array::from_fn(|face| ShadowView {
-        layer: 6 * index + face as u32,
-        point: true,
-        view_proj: proj * super::probes::inputs::face_view(face, position),
-        texel_world,
-        reach: ShadowReach::Spot { position, range },
-    })
-}
-
-/// The light-space box of a map fitted to the receivers `r` (light space, `scene` the
-/// scene's): across the light, `r`'s footprint and a texel, its size rounded up to an
-/// eighth of an octave and its centre snapped to whole texels (the map keeps still while the camera
-/// moves a little: no shimmering edges); along the light, from the scene's side nearest
-/// the light (every caster that can shadow `r`) to `r`'s far side.
-fn fitted_box(r: &Aabb, scene: &Aabb, map_size: u32) -> (Vec3, Vec3) {
-    let half = ((r.max.x - r.min.x).max(r.max.y - r.min.y) * 0.5).max(1e-3);
-    let step = 2f32.powf(half.log2().floor()) / 8.0;
-    // A texel more on each side: snapping the centre moves it by at most half of one.
-    let half = (half / step).ceil() * step * map_size as f32 / (map_size as f32 - 2.0);
-    let texel = 2.0 * half / map_size as f32;
-    let centre = ((r.min + r.max) * 0.5 / texel).round() * texel;
-    (
-        Vec3::new(centre.x - half, centre.y - half, r.min.z),
-        Vec3::new(centre.x + half, centre.y + half, scene.max.z),
-    )
-}
-
 pub struct ShadowMapPass {
     pipeline: wgpu::RenderPipeline,
     views: Vec<ViewBinding>,
@@ -173,9 +51,14 @@ pub struct ShadowMapPass {
     /// The depth array, `MAX_SHADOW_MAPS` layers of `size` squared.
     pub texture: wgpu::Texture,
     pub size: u32,
-    /// The point lights' faces, `POINT_SHADOW_LAYERS` layers of `point_size` squared.
+    /// The point lights' faces, `point_layers` (six a light of the budget, at most
+    /// `POINT_SHADOW_LAYERS`) of `point_size` squared.
     point_texture: wgpu::Texture,
     point_size: u32,
+    point_layers: usize,
+    /// What each layer of the two arrays holds ([`layer_content`]), once drawn.
+    held: [Option<u64>; MAX_SHADOW_MAPS],
+    point_held: [Option<u64>; POINT_SHADOW_LAYERS],
 }
 
 fn depth_array(device: &wgpu::Device, size: u32, layers: usize) -> wgpu::Texture {
@@ -268,44 +151,68 @@ impl ShadowMapPass {
             sampler,
             texture: depth_array(device, size, MAX_SHADOW_MAPS),
             size,
-            point_texture: depth_array(device, size, POINT_SHADOW_LAYERS),
+            point_texture: depth_array(device, size, 6),
             point_size: size,
+            point_layers: 6,
+            held: [None; MAX_SHADOW_MAPS],
+            point_held: [None; POINT_SHADOW_LAYERS],
         })
     }
 
-    /// Picks the shadowed lights (directional and spot, first four) and their matrices
-    /// (directional ones fitted to `receivers` when given). Returns, per light in order,
-    /// its shadow view if it has one.
     /// Which lights get maps this frame, per light (in light order): one view for a
-    /// directional or spot light (up to `MAX_SHADOW_MAPS`), six for a point light (up to
-    /// `shadows.point_lights`), none for the others.
+    /// directional or spot light (the first `MAX_SHADOW_MAPS`, directional ones fitted to
+    /// `receivers` when given), six for a point light (up to `shadows.point_lights`),
+    /// none for the others. `seen`: what the views see and the camera's position, when
+    /// there is a camera; then a point light whose range reaches nothing seen gets no
+    /// map, and the budget goes to the lamps brightest at the camera (intensity over
+    /// squared distance: nearest and brightest first), else in light order.
     pub fn plan(
         &self,
         lights: &[(Light, GlobalTransform)],
         bounds: &Aabb,
         receivers: Option<&Aabb>,
+        seen: Option<(&Aabb, Vec3)>,
         settings: &RenderSettings,
     ) -> Vec<Vec<ShadowView>> {
-        let (mut maps, mut points) = (0u32, 0u32);
-        let point_budget = settings.shadows.point_lights.min(MAX_POINT_SHADOWS as u32);
+        let point_budget = (settings.shadows.point_lights as usize).min(MAX_POINT_SHADOWS);
+        let mut lamps: Vec<(usize, f32)> = lights
+            .iter()
+            .enumerate()
+            .filter_map(|(i, (light, global))| {
+                let LightKind::Point { range } = light.kind else {
+                    return None;
+                };
+                let at = global.translation();
+                let brightness = light.intensity * Vec3::from(light.color).max_element();
+                match seen {
+                    Some((seen, camera)) => {
+                        let nearest = at.clamp(seen.min, seen.max);
+                        (!seen.is_empty() && nearest.distance_squared(at) < range * range)
+                            .then(|| (i, brightness / at.distance_squared(camera).max(1e-4)))
+                    }
+                    None => Some((i, 0.0)),
+                }
+            })
+            .collect();
+        // Stable: equal scores keep light order.
+        lamps.sort_by(|a, b| b.1.total_cmp(&a.1));
+        lamps.truncate(point_budget);
+        let mut maps = 0u32;
         lights
             .iter()
-            .map(|(light, global)| match light.kind {
-                LightKind::Point { range } => {
-                    if points >= point_budget {
-                        return Vec::new();
-                    }
-                    points += 1;
-                    let size = settings.shadows.point_map_size;
-                    point_face_views(
+            .enumerate()
+            .map(|(i, (light, global))| match light.kind {
+                LightKind::Point { range } => match lamps.iter().position(|(lamp, _)| *lamp == i) {
+                    Some(k) => point_face_views(
                         global.translation(),
                         range,
-                        size,
+                        settings.shadows.point_map_size,
                         settings.shadows.pcf_radius(),
-                        points - 1,
+                        k as u32,
                     )
-                    .to_vec()
-                }
+                    .to_vec(),
+                    None => Vec::new(),
+                },
                 _ => {
                     if maps as usize >= MAX_SHADOW_MAPS {
                         return Vec::new();
@@ -322,56 +229,66 @@ impl ShadowMapPass {
             .collect()
     }
 
+    /// Renders the maps of `views` (each drawing its `casters`), looked up with a PCF
+    /// kernel of `pcf_radius` taps. A layer whose view and casters (each one's mesh and
+    /// world matrix) are those it already holds is kept, not drawn again: a lamp that
+    /// does not move, with nothing moving in its range, renders its faces once.
     pub fn record(
         &mut self,
         ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
         views: &[ShadowView],
         casters: &[ViewDraws],
-    ) -> (Option<ShadowMaps>, u64) {
+        pcf_radius: u32,
+    ) -> (Option<ShadowMaps>, ShadowWork) {
+        let mut work = ShadowWork::default();
         if views.is_empty() {
-            return (None, 0);
+            return (None, work);
         }
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
+        // Only the arrays this frame draws into grow to their size: a bake, which draws
+        // point faces alone, keeps a 1x1 directional array.
         let size = settings.shadows.map_size;
-        if size != self.size {
+        if size != self.size && views.iter().any(|v| !v.point) {
             self.texture = depth_array(device, size, MAX_SHADOW_MAPS);
             self.size = size;
+            self.held.iter_mut().for_each(|h| *h = None);
         }
+        // Six layers a point light the budget allows, not the most any budget allows.
         let point_size = settings.shadows.point_map_size;
-        if point_size != self.point_size {
-            self.point_texture = depth_array(device, point_size, POINT_SHADOW_LAYERS);
-            self.point_size = point_size;
-        }
-        let mut uniforms: ShadowUniforms = bytemuck::Zeroable::zeroed();
-        let (mut texel_world, mut point_texel_world): (f32, f32) = (0.0, 0.0);
-        for view in views {
-            let matrix = view.view_proj.to_cols_array_2d();
-            if view.point {
-                uniforms.point_view_proj[view.layer as usize] = matrix;
-                point_texel_world = point_texel_world.max(view.texel_world);
-            } else {
-                uniforms.light_view_proj[view.layer as usize] = matrix;
-                texel_world = texel_world.max(view.texel_world);
+        let point_layers = views.iter().filter(|v| v.point).map(|v| v.layer as usize / 6 + 1).max();
+        if let Some(lights) = point_layers {
+            let layers = 6 * lights
+                .max(settings.shadows.point_lights as usize)
+                .min(MAX_POINT_SHADOWS);
+            if point_size != self.point_size || layers != self.point_layers {
+                self.point_texture = depth_array(device, point_size, layers);
+                (self.point_size, self.point_layers) = (point_size, layers);
+                self.point_held.iter_mut().for_each(|h| *h = None);
             }
         }
-        let radius = settings.shadows.pcf_radius() as f32;
-        // One and a half texels of normal offset (more with a wider PCF kernel, which
-        // reaches further from the shaded point); the raster state carries the slope bias.
-        uniforms.texel_size = 1.0 / size as f32;
-        uniforms.normal_offset = texel_world * (1.5 + radius);
-        uniforms.point_texel_size = 1.0 / point_size as f32;
-        uniforms.point_normal_offset = point_texel_world * (1.5 + radius);
-        uniforms.depth_bias = 0.0005;
+        let uniforms = shadow_uniforms(views, (self.size, self.point_size), pcf_radius);
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
-        let mut bytes_written = 0u64;
         let texel_bytes = SHADOW_FORMAT.block_copy_size(None).unwrap_or(4) as u64;
         for (view, casters) in views.iter().zip(casters) {
-            let (binding, texture, edge) = match view.point {
-                true => (&self.point_views[view.layer as usize], &self.point_texture, point_size),
-                false => (&self.views[view.layer as usize], &self.texture, size),
+            let layer = view.layer as usize;
+            let (binding, texture, edge, held) = match view.point {
+                true => (
+                    &self.point_views[layer],
+                    &self.point_texture,
+                    self.point_size,
+                    &mut self.point_held[layer],
+                ),
+                false => (&self.views[layer], &self.texture, self.size, &mut self.held[layer]),
             };
-            bytes_written += edge as u64 * edge as u64 * texel_bytes;
+            let content = layer_content(view, edge, casters.iter(ctx.draws), ctx.scene.assets_generation());
+            if settings.shadows.keep_unchanged && *held == Some(content) {
+                work.layers_kept += 1;
+                continue;
+            }
+            *held = Some(content);
+            work.layers_rendered += 1;
+            work.bytes_written += edge as u64 * edge as u64 * texel_bytes;
             let frame = FrameUniforms::new(view.view_proj, Vec3::ZERO, settings, &[]);
             binding.write(queue, &frame);
             let layer = super::target::layer_view(texture, view.layer, "shadow map layer");
@@ -404,46 +321,37 @@ impl ShadowMapPass {
             sampler: self.sampler.clone(),
             uniforms: self.uniforms.clone(),
         };
-        (Some(maps), bytes_written)
+        (Some(maps), work)
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// What one run of the shadow pass did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ShadowWork {
+    /// Depth bytes written (every texel of every layer drawn).
+    pub bytes_written: u64,
+    /// Layers (a directional or spot map, a point light's face) drawn.
+    pub layers_rendered: u32,
+    /// Layers kept as the frame before drew them (the same view, the same casters).
+    pub layers_kept: u32,
+}
 
-    #[test]
-    fn a_fitted_map_covers_its_receivers_and_moves_by_whole_texels() {
-        let scene = Aabb {
-            min: Vec3::new(-50.0, -50.0, -100.0),
-            max: Vec3::new(50.0, 50.0, -1.0),
-        };
-        let receivers = Aabb {
-            min: Vec3::new(1.0, 2.0, -30.0),
-            max: Vec3::new(5.0, 4.5, -20.0),
-        };
-        let (min, max) = fitted_box(&receivers, &scene, 1024);
-        assert!(min.x <= receivers.min.x && min.y <= receivers.min.y);
-        assert!(max.x >= receivers.max.x && max.y >= receivers.max.y);
-        // From the receivers' far side to the scene's side nearest the light.
-        assert_eq!((min.z, max.z), (receivers.min.z, scene.max.z));
-        // Far tighter than the scene's 100 m.
-        assert!(max.x - min.x < 6.0, "{min} {max}");
-        let texel = (max.x - min.x) / 1024.0;
-        for k in 1..20 {
-            let shift = Vec3::X * (k as f32 * 0.13 * texel);
-            let moved = Aabb {
-                min: receivers.min + shift,
-                max: receivers.max + shift,
-            };
-            let (min2, max2) = fitted_box(&moved, &scene, 1024);
-            assert!(
-                ((max2.x - min2.x) - (max.x - min.x)).abs() < 1e-5,
-                "the size keeps still"
-            );
-            let texels = (min2.x - min.x) / texel;
-            assert!((texels - texels.round()).abs() < 1e-2, "moved by {texels} texels");
-            assert!(min2.x <= moved.min.x && max2.x >= moved.max.x);
-        }
+/// What a layer drawn for `view` on an `edge`-texel map holds: the view, and each
+/// caster's mesh and world matrix (`generation`: the scene's assets, whose handles a
+/// reload renumbers). Equal hashes, equal depths; in memory only, never stored.
+fn layer_content<'a>(
+    view: &ShadowView,
+    edge: u32,
+    casters: impl Iterator<Item = &'a DrawItem>,
+    generation: u64,
+) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    (edge, generation).hash(&mut h);
+    bytemuck::bytes_of(&view.view_proj.to_cols_array()).hash(&mut h);
+    for d in casters {
+        d.mesh.0.hash(&mut h);
+        bytemuck::bytes_of(&d.uniforms.model).hash(&mut h);
     }
+    h.finish()
 }

@@ -13,6 +13,7 @@
 
 use super::gpu_scene::DrawItem;
 use super::rooms::RoomGraph;
+use super::shadow_views::ShadowCulling;
 use crate::bounds::{Aabb, Frustum};
 use glam::{Mat4, Vec3};
 
@@ -75,49 +76,6 @@ impl ViewDraws {
     }
 }
 
-/// Where a shadow-casting light's shadows go, for testing which casters can cast a seen
-/// shadow.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ShadowReach {
-    /// Parallel light along `direction` (unit); no shadow is longer than `length` (the
-    /// scene's diagonal).
-    Directional { direction: Vec3, length: f32 },
-    /// Light from `position`; nothing beyond `range` is lit by it.
-    Spot { position: Vec3, range: f32 },
-}
-
-impl ShadowReach {
-    /// Whether the shadow of a caster bounded by `b` can fall inside the view `seen`: the
-    /// box swept away from the light (to the shadow's furthest reach) meets the frustum.
-    /// For a spot, every shadow point lies on a ray from the light through a box point,
-    /// at most `range` from the light, so within the hull of the box and its copy scaled
-    /// about the light by `range / (nearest box distance)`.
-    pub fn may_shadow(&self, b: &Aabb, seen: &Frustum) -> bool {
-        let corners = b.corners();
-        let mut hull = [Vec3::ZERO; 16];
-        hull[..8].copy_from_slice(&corners);
-        match *self {
-            ShadowReach::Directional { direction, length } => {
-                for (i, c) in corners.iter().enumerate() {
-                    hull[8 + i] = *c + direction * length;
-                }
-            }
-            ShadowReach::Spot { position, range } => {
-                let nearest = b.min.max(position.min(b.max)).distance(position);
-                if nearest <= 1e-4 {
-                    // The light is inside the caster: its shadow goes everywhere.
-                    return true;
-                }
-                let scale = (range / nearest).max(1.0);
-                for (i, c) in corners.iter().enumerate() {
-                    hull[8 + i] = position + (*c - position) * scale;
-                }
-            }
-        }
-        seen.intersects_hull(&hull)
-    }
-}
-
 /// The rooms one view may see, from a walk through the rooms' openings (`rooms.rs`).
 /// The default keeps everything.
 #[derive(Clone, Debug, Default)]
@@ -157,17 +115,6 @@ pub fn seen_part(scene: &Aabb, view_projs: &[Mat4]) -> Aabb {
         .map(|vp| scene.intersection(&Frustum::bounds_of(vp)))
         .filter(|b| !b.is_empty())
         .fold(Aabb::EMPTY, |out, b| out.union(&b))
-}
-
-/// One shadow map's view for culling: its own frustum and where its shadows go.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ShadowCulling {
-    pub frustum: Frustum,
-    pub reach: ShadowReach,
-    /// How far (world units) a seen receiver's lookup reaches past its own point: the
-    /// normal offset, the PCF kernel and the bilinear footprint. Casters are grown by it,
-    /// so no texel a visible receiver samples loses its caster.
-    pub margin: f32,
 }
 
 /// The frame's views as culling sees them. No camera frustum keeps everything (culling
@@ -218,6 +165,7 @@ impl FrameViews {
 mod tests {
     use super::*;
     use crate::bounds::test_views::unit_box_at;
+    use crate::render::shadow_views::ShadowReach;
 
     fn camera() -> Frustum {
         crate::bounds::test_views::camera(20.0)

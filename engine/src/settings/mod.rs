@@ -102,6 +102,9 @@ pub struct ShadowSettings {
     /// casters between them and the light), not the whole scene: its texel density
     /// follows the view.
     pub fit_view: bool,
+    /// A layer (a map, a lamp's face) whose view and casters are those it holds is not
+    /// drawn again: off, every map is drawn every frame (to measure what keeping saves).
+    pub keep_unchanged: bool,
 }
 
 impl Default for ShadowSettings {
@@ -113,6 +116,7 @@ impl Default for ShadowSettings {
             point_map_size: 512,
             pcf: 3,
             fit_view: true,
+            keep_unchanged: true,
         }
     }
 }

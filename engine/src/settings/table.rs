@@ -243,6 +243,14 @@ pub static SETTINGS: &[Setting] = &[
         shown: NOWHERE,
     },
     Setting {
+        key: "shadows.keep_unchanged",
+        values: "true | false",
+        help: "a shadow map layer whose view and casters did not move is kept from the frame before, not drawn again",
+        label: "keep unchanged shadow maps",
+        kind: flag!(|s| s.shadows.keep_unchanged),
+        shown: NOWHERE,
+    },
+    Setting {
         key: "shadows.pcf",
         values: "odd number in 1..=9",
         help: "PCF kernel edge in taps (1: a single comparison)",

@@ -108,7 +108,7 @@ pub(super) fn run_relights(editor: &mut Editor, renderer: &mut Renderer, gpu: &e
         .map(|(e, _)| *e)
         .collect();
     let scene = &editor.scene;
-    renderer.relight_probes(gpu, &scene.world, &scene.settings, &due)?;
+    renderer.relight_probes(gpu, &scene.world, &scene.assets, &scene.settings, &due)?;
     for name in std::mem::take(&mut editor.relight_due) {
         editor.mark_relit(&name);
     }

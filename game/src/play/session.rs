@@ -283,7 +283,7 @@ impl PlaySession {
         }
         rebaker.run(renderer, gpu, world, assets, settings, settings.bake.budget_ms)?;
         if let Some(relights) = self.relights.as_mut() {
-            relights.run(renderer, gpu, world, settings, camera)?;
+            relights.run(renderer, gpu, (world, assets), settings, camera)?;
         }
         Ok(())
     }

@@ -7,13 +7,14 @@
 
 use super::atlas::{AdapterFormats, ProbeFormats};
 use super::bake_pass;
+use super::bake_shadows::shadowed_lights;
 use super::inputs::{bake_lights, BakeInputs};
 use super::seen::SeenDistances;
 use crate::components::{Light, ReflectionProbe};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::render::context::PassContext;
-use crate::render::uniforms::MAX_LIGHTS;
+use crate::render::uniforms::{MAX_LIGHTS, NO_SHADOW_MAP};
 use crate::render::{scene_probes, Renderer};
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
@@ -90,19 +91,20 @@ impl Renderer {
 
     /// Relights the probes `which` (baked, relit bakes or loaded with their surface
     /// bake) under `world`'s lights and the settings' ambient, each in one submission,
-    /// without drawing the scene. Blocks until the GPU is done. Counts each in
-    /// `relights_done`.
+    /// drawing only the shadow maps of the lamps it shadows (`bake_shadows.rs`) where
+    /// they changed. Blocks until the GPU is done. Counts each in `relights_done`.
     pub fn relight_probes(
         &mut self,
         gpu: &Gpu,
         world: &World,
+        assets: &crate::assets::Assets,
         settings: &RenderSettings,
         which: &[Entity],
     ) -> Result<()> {
         gpu.check_lost()?;
         let lights = bake_lights(world);
         for entity in which {
-            self.relight_probe(gpu, world, settings, &lights, *entity)?;
+            self.relight_probe(gpu, (world, assets), settings, &lights, *entity)?;
         }
         gpu.wait_idle();
         Ok(())
@@ -113,14 +115,20 @@ impl Renderer {
     pub fn relight_probe(
         &mut self,
         gpu: &Gpu,
-        world: &World,
+        (world, assets): (&World, &crate::assets::Assets),
         settings: &RenderSettings,
         lights: &[crate::render::uniforms::GpuLight],
         probe: Entity,
     ) -> Result<()> {
         let slot = self.probe_slot(world, probe)?;
         let desc = probe_of(world, probe, "relight")?;
-        let ctx = bake_context(gpu, &self.scene, (&[], lights), settings);
+        // The static draws, for the maps of the lamps it shadows (if any).
+        let shadows_lamps = shadowed_lights(&desc, lights, settings)
+            .iter()
+            .any(|l| l.shadow_layer != NO_SHADOW_MAP);
+        let inputs = shadows_lamps.then(|| self.bake_inputs(gpu, world, assets, slot));
+        let draws = inputs.as_ref().map_or(&[][..], |i| &i.draws);
+        let ctx = bake_context(gpu, &self.scene, (draws, lights), settings);
         self.probe_bake
             .relight(&ctx, &self.probes, &self.environment, &desc, slot)?;
         self.relights_done += 1;

@@ -18,6 +18,7 @@
 //! `prefilter.wgsl` and `store.wgsl`.
 
 use super::atlas::{ProbeAtlas, ProbeBindings, SCRATCH_FORMAT};
+use super::bake_shadows::{self, shadowed_lights};
 use super::inputs::{
     bake_probe_uniforms, bakes, bakes_boundary, face_projection, face_uniforms, face_view, radiance_clear, FACE_FAR,
     FACE_NEAR, RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
@@ -34,6 +35,7 @@ use crate::render::context::PassContext;
 use crate::render::environment::{Environment, EnvironmentInputs};
 use crate::render::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantStats, DEPTH_FORMAT};
 use crate::render::gpu_scene::{DrawItem, GpuScene, ViewBinding};
+use crate::render::shadow_map::ShadowMapPass;
 use crate::render::target::PendingRead;
 use crate::render::uniforms::ProbeUniforms;
 use crate::render::variant::FrameVariant;
@@ -82,6 +84,11 @@ pub struct ProbeBakePass {
     prefilter: PrefilterPass,
     store: ProbeStorePass,
     scratch: Option<Scratch>,
+    /// The lamps' cube shadow maps of the static scene (`bake_shadows.rs`), drawn by the
+    /// frame's shadow pass in an instance of their own. It keeps a face whose lamp and
+    /// casters did not change, so the probes of one room, relit one after another, draw
+    /// their lamps' faces once.
+    shadows: ShadowMapPass,
 }
 
 impl ProbeBakePass {
@@ -128,6 +135,7 @@ impl ProbeBakePass {
             prefilter: PrefilterPass::new(device)?,
             store: ProbeStorePass::new(device)?,
             scratch: None,
+            shadows: ShadowMapPass::new(device, scene)?,
         })
     }
 
@@ -213,13 +221,16 @@ impl ProbeBakePass {
         step: u32,
     ) -> Result<()> {
         let (device, queue, draws, settings) = (ctx.device, ctx.queue, ctx.draws, ctx.settings);
+        // The lamps this probe's bake shadows get their maps' layers.
+        let lights = shadowed_lights(probe, ctx.lights, settings);
+        let ctx = &PassContext {
+            lights: &lights,
+            ..*ctx
+        };
         for (view, uniforms) in self.faces.iter().zip(face_uniforms(probe, settings, ctx.lights)) {
             view.write(queue, &uniforms);
         }
         self.write_bake_probe(queue, atlas, probe, slot);
-        // The atlas with this probe's uniforms, for the radiance faces (or the relight)
-        // that read its transmittance while writing a separate cube.
-        let bake_environment = self.bake_environment(device, atlas, environment);
 
         let visible = |d: &DrawItem| bakes(probe, d);
         let boundary = |d: &DrawItem| bakes_boundary(probe, d);
@@ -239,6 +250,12 @@ impl ProbeBakePass {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("probe bake"),
         });
+        // The atlas with this probe's uniforms and the lamps' maps, for the forward
+        // radiance faces that read its transmittance while writing a separate cube.
+        let bake_environment = match (step, self.radiance_bake) {
+            (7..13, RadianceBake::Forward) => Some(self.bake_environment(ctx, &mut encoder, atlas, environment)),
+            _ => None,
+        };
         let scratch = self.scratch(device, size, probe.mips);
         let (cube, depths) = (scratch.cube.clone(), scratch.depths.clone());
         let (transmittance, radiance) = (scratch.transmittance.clone(), scratch.radiance.clone());
@@ -290,7 +307,10 @@ impl ProbeBakePass {
                     ),
                     RadianceBake::Forward => (
                         &self.forward,
-                        (RADIANCE_FRAME, &bake_environment),
+                        (
+                            RADIANCE_FRAME,
+                            bake_environment.as_ref().expect("made for forward faces"),
+                        ),
                         FaceTarget {
                             colors: vec![super::cube_io::face_view(&cube, 0, face, 0)],
                             clear: radiance_clear(settings),
@@ -353,13 +373,18 @@ impl ProbeBakePass {
         slot: u32,
     ) -> Result<()> {
         let (device, queue) = (ctx.device, ctx.queue);
+        let lights = shadowed_lights(probe, ctx.lights, ctx.settings);
+        let ctx = &PassContext {
+            lights: &lights,
+            ..*ctx
+        };
         self.write_bake_probe(queue, atlas, probe, slot);
-        let bake_environment = self.bake_environment(device, atlas, environment);
         let scratch = self.scratch(device, probe.resolution, probe.mips);
         let (cube, radiance) = (scratch.cube.clone(), scratch.radiance.clone());
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("probe relight"),
         });
+        let bake_environment = self.bake_environment(ctx, &mut encoder, atlas, environment);
         self.relight
             .record(ctx, &mut encoder, (atlas, &bake_environment), (probe, slot), &cube);
         self.store_radiance((device, queue), encoder, (atlas, slot), (&cube, &radiance))
@@ -374,22 +399,36 @@ impl ProbeBakePass {
         );
     }
 
-    /// The atlas bound with the bake's probe uniforms (this probe alone, everywhere): what
-    /// the radiance faces and the relight shade with, reading its transmittance.
+    /// The atlas bound with the bake's probe uniforms (this probe alone, everywhere) and
+    /// the maps of the lamps `ctx.lights` gives layers (drawn into `encoder` first, from
+    /// the static draws of `ctx.draws`, where they changed): what the radiance faces and
+    /// the relight shade with, reading the probe's transmittance.
     fn bake_environment(
-        &self,
-        device: &wgpu::Device,
+        &mut self,
+        ctx: &PassContext,
+        encoder: &mut wgpu::CommandEncoder,
         atlas: &ProbeAtlas,
         environment: &Environment,
     ) -> wgpu::BindGroup {
+        let views = bake_shadows::shadow_views(ctx.lights, ctx.settings);
+        let casters: Vec<ViewDraws> = views
+            .iter()
+            .map(|v| {
+                let frustum = Frustum::from_view_proj(&v.view_proj);
+                ViewDraws::new(ctx.draws, |d| bake_shadows::casts(d, &frustum), |_| true)
+            })
+            .collect();
+        let (shadow_maps, _) = self
+            .shadows
+            .record(ctx, encoder, &views, &casters, RADIANCE_FRAME.pcf_radius);
         environment.make(
-            device,
+            ctx.device,
             &EnvironmentInputs {
                 probes: ProbeBindings {
                     uniforms: self.bake_probe_uniforms.clone(),
                     ..atlas.bindings()
                 },
-                shadow_maps: None,
+                shadow_maps,
                 planar: None,
             },
             "bake environment",

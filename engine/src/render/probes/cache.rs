@@ -223,7 +223,7 @@ pub fn load_current(
             }
         }
     }
-    if let Err(e) = renderer.relight_probes(gpu, &scene.world, &scene.settings, &to_relight) {
+    if let Err(e) = renderer.relight_probes(gpu, &scene.world, &scene.assets, &scene.settings, &to_relight) {
         // A device lost now fails the first frame with its own error; the probes are
         // re-baked rather than shown with another light's radiance.
         log::error!("relighting loaded probes failed: {e}; re-baking them");

@@ -24,7 +24,8 @@
 //! The key comes in two parts, as the bake does (a surface bake, then a relight,
 //! `relight.rs`): the *surface key* hashes what the transmittance and surface passes
 //! read, and judges whether the stored bake is current; the *light key* adds what the
-//! relight reads (the lights, the ambient, the probe's box), and says whether the stored
+//! relight reads (the lights, the ambient, the probe's box, the lamps' shadow maps and
+//! every static draw that casts into them), and says whether the stored
 //! radiance is, or the probe is to be relit. A light edit changes the light key only.
 //!
 //! Inputs: the world, its assets and settings, a probe and its bake's seen distances.
@@ -32,6 +33,7 @@
 //! served bakes; or the surface key alone: play's background re-bakes).
 
 use super::atlas::full_chain;
+use super::bake_shadows::{self, shadowed_lights};
 use super::inputs::{
     bake_probe_uniforms, bakes, bakes_boundary, face_projection, face_uniforms, face_view, radiance_clear, BakeInputs,
     RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
@@ -41,9 +43,10 @@ use super::relight::relight_draw;
 use super::seen::SeenDistances;
 use super::surface::SURFACE_CLEAR;
 use crate::assets::{Aabb, Assets};
+use crate::bounds::Frustum;
 use crate::components::{MeshHandle, ReflectionProbe, TextureHandle};
 use crate::render::gpu_scene::DrawItem;
-use crate::render::uniforms::{GpuLight, LIGHT_DIRECTIONAL};
+use crate::render::uniforms::{GpuLight, LIGHT_DIRECTIONAL, NO_SHADOW_MAP};
 use crate::render::variant::{FrameVariant, VariantKey};
 use crate::settings::RenderSettings;
 use glam::{Mat4, Vec3};
@@ -53,8 +56,9 @@ use std::collections::HashMap;
 /// Bumped whenever the bake's output for the same inputs changes in a way the hashed
 /// inputs cannot show (a new pass, another file layout). 3: the storage formats left
 /// the key (files name their own). 4: the radiance is relit from a surface bake, stored
-/// beside it, and the key split in two.
-pub const BAKE_FORMAT_VERSION: u64 = 4;
+/// beside it, and the key split in two. 5: the radiance shades lamps through cube shadow
+/// maps of the static scene (`bake_shadows.rs`).
+pub const BAKE_FORMAT_VERSION: u64 = 5;
 
 /// The atlas slot the key is computed for: a bake into any slot draws the same texels,
 /// so the slot, an address, is the one uploaded value the key replaces.
@@ -104,6 +108,26 @@ pub struct BakeKey {
     pub light: u64,
 }
 
+/// The bytes of a draw's mesh, hashed once per mesh.
+fn mesh_hash(assets: &Assets, d: &DrawItem, meshes: &mut HashMap<MeshHandle, u64>) -> u64 {
+    *meshes.entry(d.mesh).or_insert_with(|| {
+        let data = assets.mesh(d.mesh);
+        Fnv::default()
+            .bytes(bytemuck::cast_slice(&data.vertices))
+            .bytes(bytemuck::cast_slice(&data.indices))
+            .finish()
+    })
+}
+
+/// What a shadow map reads of a draw: its mesh and where the draw puts it (the depth
+/// pass reads no material).
+fn caster_hash(assets: &Assets, d: &DrawItem, meshes: &mut HashMap<MeshHandle, u64>) -> u64 {
+    Fnv::default()
+        .u64(mesh_hash(assets, d, meshes))
+        .bytes(bytemuck::bytes_of(&d.uniforms.model))
+        .finish()
+}
+
 /// One draw's share of the key: its uniforms, mesh, textures and pipeline constants.
 fn draw_hash(
     assets: &Assets,
@@ -113,14 +137,7 @@ fn draw_hash(
 ) -> u64 {
     let mut h = Fnv::default();
     h.bytes(bytemuck::bytes_of(&d.uniforms));
-    let mesh = *meshes.entry(d.mesh).or_insert_with(|| {
-        let data = assets.mesh(d.mesh);
-        Fnv::default()
-            .bytes(bytemuck::cast_slice(&data.vertices))
-            .bytes(bytemuck::cast_slice(&data.indices))
-            .finish()
-    });
-    h.u64(mesh);
+    h.u64(mesh_hash(assets, d, meshes));
     for t in [d.textures.base_color, d.textures.normal, d.textures.emissive] {
         let texture = t.map_or(0, |t| *textures.entry(t).or_insert_with(|| texture_hash(assets, t)));
         h.u64(texture);
@@ -159,6 +176,8 @@ fn texture_hash(assets: &Assets, t: TextureHandle) -> u64 {
 struct Scope {
     inputs: BakeInputs,
     draw_hashes: Vec<u64>,
+    /// Per draw: what a shadow map reads of it ([`caster_hash`]).
+    caster_hashes: Vec<u64>,
     /// Per draw: its mesh's bounds and where the draw puts them.
     shapes: Vec<(Aabb, Mat4)>,
 }
@@ -172,6 +191,11 @@ impl Scope {
             .iter()
             .map(|d| draw_hash(assets, d, &mut meshes, &mut textures))
             .collect();
+        let caster_hashes = inputs
+            .draws
+            .iter()
+            .map(|d| caster_hash(assets, d, &mut meshes))
+            .collect();
         let shapes = inputs
             .draws
             .iter()
@@ -180,6 +204,7 @@ impl Scope {
         Scope {
             inputs,
             draw_hashes,
+            caster_hashes,
             shapes,
         }
     }
@@ -196,8 +221,10 @@ impl Scope {
             .collect()
     }
 
-    /// The draws `probe`'s bake may see, by hash (sorted), and the lights they read.
-    fn seen(&self, probe: &ReflectionProbe, seen_draws: &[bool]) -> (Vec<u64>, Vec<GpuLight>) {
+    /// The draws `probe`'s bake may see, by hash (sorted), and which of `lights` (the
+    /// scope's, as the bake shadows them) they read; a light none reads is zeroed, with
+    /// no shadow map.
+    fn seen(&self, probe: &ReflectionProbe, seen_draws: &[bool], lights: &[GpuLight]) -> (Vec<u64>, Vec<GpuLight>) {
         let mut draws = Vec::new();
         let mut lights_read = 0u32;
         let mut sees_boundary = false;
@@ -210,16 +237,17 @@ impl Scope {
         }
         draws.sort_unstable();
         // A light no drawn surface is lit by is never read (the shader walks the mask).
-        let lights = self
-            .inputs
-            .lights
+        let lights = lights
             .iter()
             .enumerate()
             .map(|(i, l)| {
                 if lights_read & (1 << i) != 0 {
                     lc_shadow_as_read(*l, probe, sees_boundary)
                 } else {
-                    GpuLight::default()
+                    GpuLight {
+                        shadow_layer: NO_SHADOW_MAP,
+                        ..GpuLight::default()
+                    }
                 }
             })
             .collect();
@@ -230,7 +258,7 @@ impl Scope {
     /// surface passes read. Of the face uniforms those read the camera only (`fs_surface`
     /// writes no light, `fs_transmittance` none either), so the ambient is not in it.
     fn surface_key(&self, shaders: u64, probe: &ReflectionProbe, seen_draws: &[bool]) -> u64 {
-        let (draws, _) = self.seen(probe, seen_draws);
+        let (draws, _) = self.seen(probe, seen_draws, &self.inputs.lights);
         let mut h = Fnv::default();
         h.u64(BAKE_FORMAT_VERSION).u64(shaders);
         for face in 0..6 {
@@ -257,9 +285,28 @@ impl Scope {
     /// read, the ambient), the probe uniforms (its box, for the LC lookups), the sky
     /// where no surface is seen, the relight's draw.
     fn light_key(&self, surface: u64, settings: &RenderSettings, probe: &ReflectionProbe, seen_draws: &[bool]) -> u64 {
-        let (_, lights) = self.seen(probe, seen_draws);
+        let shadowed = shadowed_lights(probe, &self.inputs.lights, settings);
+        let (_, lights) = self.seen(probe, seen_draws, &shadowed);
         let mut h = Fnv::default();
         h.u64(surface);
+        // The maps of the lamps it shadows: how they are looked up, and per face every
+        // static draw it draws, seen from the bake point or not (a wall's shadow falls
+        // where the wall itself is out of sight).
+        let views = bake_shadows::shadow_views(&lights, settings);
+        h.bytes(bytemuck::bytes_of(&bake_shadows::uniforms(&views, settings)));
+        for view in &views {
+            let frustum = Frustum::from_view_proj(&view.view_proj);
+            let mut casters: Vec<u64> = (self.inputs.draws.iter().zip(&self.caster_hashes))
+                .filter(|(d, _)| bake_shadows::casts(d, &frustum))
+                .map(|(_, hash)| *hash)
+                .collect();
+            // A depth map is the nearest of its casters, whatever their order.
+            casters.sort_unstable();
+            h.u64(casters.len() as u64);
+            for c in casters {
+                h.u64(c);
+            }
+        }
         for face in face_uniforms(probe, settings, &lights) {
             h.bytes(bytemuck::bytes_of(&face));
         }
@@ -344,8 +391,9 @@ impl<'a> BakeJudge<'a> {
 /// surface bake and store them (`forward.wgsl` composes the shading too, so an edit of
 /// it re-bakes; the relight alone is in [`LIGHT_SHADERS`]).
 const SURFACE_SHADERS: &[&str] = &["forward.wgsl", "probes/prefilter.wgsl", "probes/store.wgsl"];
-/// What the light key adds: the relight (which composes the shading function).
-const LIGHT_SHADERS: &[&str] = &["probes/relight.wgsl"];
+/// What the light key adds: the relight (which composes the shading function) and the
+/// lamps' shadow maps it samples.
+const LIGHT_SHADERS: &[&str] = &["probes/relight.wgsl", "shadow_map.wgsl"];
 
 /// The composed sources of `shaders`: editing them makes every bake stale.
 fn shaders_hash(shaders: &[&str]) -> u64 {

@@ -1,6 +1,6 @@
 //! Local cubemaps, the engine's headline technique, in one place: the probe atlas and its
 //! storage formats (`atlas.rs`), which probes reach each draw (`reach.rs`), what a bake
-//! draws (`inputs.rs`), the bake pass (`bake_pass.rs`) with its prefilter and store
+//! draws (`inputs.rs`) and the lamp shadows it shades with (`bake_shadows.rs`), the bake pass (`bake_pass.rs`) with its prefilter and store
 //! passes (`prefilter.rs`, `store.rs`, each beside its WGSL), what a bake point saw
 //! (`seen.rs`) and the bake key judged against it (`key.rs`), the Renderer's bake API
 //! (`bake.rs`), bakes on disk (`cache.rs`), background re-bakes during play
@@ -17,6 +17,7 @@
 pub mod atlas;
 mod bake;
 pub mod bake_pass;
+pub mod bake_shadows;
 pub mod cache;
 pub mod cube_io;
 #[cfg(not(target_arch = "wasm32"))]

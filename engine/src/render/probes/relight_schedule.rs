@@ -93,7 +93,7 @@ impl RelightSchedule {
         &mut self,
         renderer: &mut Renderer,
         gpu: &Gpu,
-        world: &World,
+        (world, assets): (&World, &crate::assets::Assets),
         settings: &RenderSettings,
         camera: Vec3,
     ) -> Result<usize> {
@@ -110,7 +110,7 @@ impl RelightSchedule {
         let lights = bake_lights(world);
         let mut done = 0;
         for (entity, slot) in due.into_iter().take(budget) {
-            renderer.relight_probe(gpu, world, settings, &lights, entity)?;
+            renderer.relight_probe(gpu, (world, assets), settings, &lights, entity)?;
             self.lit.insert(
                 entity,
                 Lit {

@@ -145,7 +145,7 @@ pub(super) fn bench_relight(args: &BenchArgs) -> Result<()> {
         let (mut relight_ms, mut bake_ms) = (Vec::new(), Vec::new());
         for _ in 0..args.rounds {
             let start = Instant::now();
-            renderer.relight_probes(&gpu, &scene.world, &scene.settings, &all)?;
+            renderer.relight_probes(&gpu, &scene.world, &scene.assets, &scene.settings, &all)?;
             relight_ms.push(start.elapsed().as_secs_f64() * 1e3 / all.len() as f64);
             let start = Instant::now();
             renderer.bake_selected(&gpu, &scene.world, &scene.assets, &scene.settings, &all, |_, _, _| {})?;
@@ -196,7 +196,13 @@ pub(super) fn bench_relight(args: &BenchArgs) -> Result<()> {
         for _ in 0..args.frames {
             // bench_frame advances the day by a 60 Hz frame, as play does.
             let start = Instant::now();
-            schedule.run(&mut renderer, &gpu, &scene.world, &scene.settings, camera(&scene))?;
+            schedule.run(
+                &mut renderer,
+                &gpu,
+                (&scene.world, &scene.assets),
+                &scene.settings,
+                camera(&scene),
+            )?;
             bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
             let ms = start.elapsed().as_secs_f64() * 1e3;
             if relighting {

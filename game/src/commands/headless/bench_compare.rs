@@ -62,7 +62,7 @@ pub(super) fn run_rounds<C: RoundConfig>(
                 let (ms, cpu) = bench_frame(gpu, renderer, scene, args.camera.as_deref(), target)?;
                 if timed {
                     samples.frame_ms.push(ms);
-                    samples.shadow_bytes.push(cpu.shadow_bytes);
+                    samples.shadow_bytes.push(cpu.shadow.bytes_written);
                     for (pass, t) in &cpu.passes {
                         samples.cpu_ms.entry(pass).or_default().push(*t);
                     }
@@ -96,6 +96,41 @@ pub(super) enum BenchMode {
     TwoProbes,
     /// The camera view at 1, 2 or 4 samples per pixel.
     Msaa(u32),
+    /// Four lamps added to the room ([`add_lamps`]), `shadowed` of them with cube shadow
+    /// maps; `kept`: unchanged faces kept from the frame before (`shadows.keep_unchanged`).
+    Lamps {
+        shadowed: u32,
+        kept: bool,
+    },
+}
+
+/// Lamps [`BenchMode::Lamps`] adds: four, under the ceiling of the bench room (10 x 4 x
+/// 10 m), each reaching most of it.
+const BENCH_LAMPS: [[f32; 3]; 4] = [[-2.5, 3.2, -2.5], [2.5, 3.2, -2.5], [-2.5, 3.2, 2.5], [2.5, 3.2, 2.5]];
+
+/// Spawns [`BENCH_LAMPS`] into `scene`: point lights of range 8 m without LC shadows
+/// (they stand inside the room's probe box).
+fn add_lamps(scene: &mut Scene) {
+    use engine::components::{GlobalTransform, Light, LightKind, Name, Transform};
+    for (i, at) in BENCH_LAMPS.iter().enumerate() {
+        let transform = Transform {
+            translation: (*at).into(),
+            ..Default::default()
+        };
+        let light = Light {
+            kind: LightKind::Point { range: 8.0 },
+            color: [1.0, 0.85, 0.7],
+            intensity: 3.0,
+            softness: 0.0,
+            lc_shadows: false,
+        };
+        scene.world.spawn((
+            Name(format!("bench_lamp_{i}")),
+            transform,
+            GlobalTransform(transform.matrix()),
+            light,
+        ));
+    }
 }
 
 impl BenchMode {
@@ -112,6 +147,10 @@ impl BenchMode {
             BenchMode::Msaa(1) => "msaa 1",
             BenchMode::Msaa(2) => "msaa 2",
             BenchMode::Msaa(_) => "msaa 4",
+            BenchMode::Lamps { shadowed: 0, .. } => "lamps 0",
+            BenchMode::Lamps { shadowed: 1, .. } => "lamps 1",
+            BenchMode::Lamps { kept: true, .. } => "lamps 4",
+            BenchMode::Lamps { kept: false, .. } => "lamps 4 redrawn",
         }
     }
 
@@ -129,6 +168,11 @@ impl BenchMode {
             BenchMode::AuthoredProbes => {}
             BenchMode::TwoProbes => merge_probes(scene, 2),
             BenchMode::Msaa(samples) => s.msaa = samples,
+            BenchMode::Lamps { shadowed, kept } => {
+                s.shadows.point_lights = shadowed;
+                s.shadows.keep_unchanged = kept;
+                add_lamps(scene);
+            }
         }
     }
 }
@@ -136,7 +180,9 @@ impl BenchMode {
 /// `game bench --compare KIND`, configurations interleaved round by round so machine
 /// noise hits them alike; animations (the sun's `spin`) advance every frame.
 /// - `shadows`: LC shadows against a shadow map of the whole static shell re-rendered
-///   every frame, and against no shadows, with the shell at 1x, 4x and 16x its triangles.
+///   every frame, and against no shadows, with the shell at 1x, 4x and 16x its triangles;
+///   then four lamps added, 0, 1 and 4 of them with cube shadow maps (kept while nothing
+///   in them moves), and 4 drawn every frame.
 /// - `lc`: probes with local correction, without it (infinite lookups), and no probes.
 pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
     let (default_scene, modes): (&str, &[BenchMode]) = match kind {
@@ -185,8 +231,19 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
         crate::Compare::Lc => &[(0, 1), (1, 4)],
         crate::Compare::Probes | crate::Compare::World | crate::Compare::Msaa => &[(0, 1)],
     };
-    for &(level, subdivision) in subdivisions {
-        for &mode in modes {
+    let mut plan: Vec<((u32, u32), BenchMode)> = subdivisions
+        .iter()
+        .flat_map(|&level| modes.iter().map(move |&mode| (level, mode)))
+        .collect();
+    if kind == crate::Compare::Shadows {
+        // Lamps at the shell's own triangles: 0, 1 and 4 with cube maps, and 4 drawn
+        // every frame.
+        for (shadowed, kept) in [(0, true), (1, true), (4, true), (4, false)] {
+            plan.push(((0, 1), BenchMode::Lamps { shadowed, kept }));
+        }
+    }
+    for ((level, subdivision), mode) in plan {
+        {
             let mut scene = load_scene(&path, &args.settings.overrides)?;
             scene.settings.profiling = true;
             mode.apply(&mut scene);
@@ -231,17 +288,30 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             .iter()
             .count();
         let variants = c.renderer.shader_variant_stats();
+        let last = &c.samples.last;
+        let shadow_draws = last
+            .draws
+            .iter()
+            .find(|(pass, _)| *pass == engine::render::shadow_map::ShadowMapPass::NAME)
+            .map(|(_, d)| *d)
+            .unwrap_or_default();
         println!(
-            "{:<14} {:>8} tris  frame {:>8.2} ms  shadow writes {:>6.1} MB/frame  gpu {:?}",
+            "{:<20} {:>8} tris  frame {:>8.2} ms  shadow writes {:>6.1} MB/frame  layers drawn {} kept {}  shadow draws {} culled {}  gpu {:?}",
             c.label,
             c.triangles,
             frame,
             bytes as f64 / 1e6,
+            last.shadow.layers_rendered,
+            last.shadow.layers_kept,
+            shadow_draws.submitted,
+            shadow_draws.culled,
             passes
         );
         rows.push(serde_json::json!({
             "config": c.label, "mode": c.mode, "subdivision": c.subdivision, "static_triangles": c.triangles,
             "frame_ms_median": frame, "frames": c.samples.frame_ms.len(), "shadow_bytes_per_frame": bytes,
+            "shadow_layers": { "rendered": last.shadow.layers_rendered, "kept": last.shadow.layers_kept },
+            "shadow_draws": { "submitted": shadow_draws.submitted, "culled": shadow_draws.culled },
             "gpu_ms_median": passes, "probes": probes,
             "shader_variants": { "in_use": c.samples.last.variants_in_use, "pipelines_built": variants.pipelines, "build_ms": variants.build_ms },
         }));
@@ -261,6 +331,12 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             put(
                 "shadowmap x16 / shadowmap x1".into(),
                 ratio(("shadowmap", 16), ("shadowmap", 1)),
+            );
+            put("lamps 1 / lamps 0".into(), ratio(("lamps 1", 1), ("lamps 0", 1)));
+            put("lamps 4 / lamps 0".into(), ratio(("lamps 4", 1), ("lamps 0", 1)));
+            put(
+                "lamps 4 redrawn / lamps 4".into(),
+                ratio(("lamps 4 redrawn", 1), ("lamps 4", 1)),
             );
         }
         crate::Compare::Lc => {
