@@ -699,6 +699,12 @@ fn bench_compare_shadows_reports_every_mode_and_ratio() {
             c["shadow_layers"]["rendered"].as_u64().unwrap(),
             c["shadow_layers"]["kept"].as_u64().unwrap(),
         );
+        // Kept layers draw none of the casters their views list.
+        let (listed, drawn_casters) = (
+            c["shadow_draws"]["listed"].as_u64().unwrap(),
+            c["shadow_draws"]["drawn"].as_u64().unwrap(),
+        );
+        assert!(drawn_casters <= listed && (drawn > 0 || drawn_casters == 0), "{c}");
         let face = 512 * 512 * 4;
         match c["mode"].as_str().unwrap() {
             // The whole shell goes into a 2048² depth map every frame...

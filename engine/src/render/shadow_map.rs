@@ -288,6 +288,7 @@ impl ShadowMapPass {
             }
             *held = Some(content);
             work.layers_rendered += 1;
+            work.draws_submitted += casters.counts().submitted;
             work.bytes_written += edge as u64 * edge as u64 * texel_bytes;
             let frame = FrameUniforms::new(view.view_proj, Vec3::ZERO, settings, &[]);
             binding.write(queue, &frame);
@@ -334,6 +335,8 @@ pub struct ShadowWork {
     pub layers_rendered: u32,
     /// Layers kept as the frame before drew them (the same view, the same casters).
     pub layers_kept: u32,
+    /// Casters submitted into the layers drawn (a kept layer's casters are not drawn).
+    pub draws_submitted: u32,
 }
 
 /// What a layer drawn for `view` on an `edge`-texel map holds: the view, and each

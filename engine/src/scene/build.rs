@@ -468,7 +468,7 @@ fn warn_lights_inside_probes(path: &Path, world: &World) {
         let at = global.translation();
         for probe in probes.iter().filter(|p| p.proxy.contains(at)) {
             log::warn!(
-                "{}: light `{}` at {at:?} is inside probe `{}`'s proxy box; LC shadows assume lights outside the boundary, so that probe does not shadow it (a point light's cube shadow map does, within `shadows.point_lights`; a spot light's map shadows interior objects only); say `lc_shadows: false` on the light if that is meant",
+                "{}: light `{}` at {at:?} is inside probe `{}`'s proxy box; LC shadows assume lights outside the boundary, so that probe does not shadow it (a point light's cube shadow map does, in the frame and in the probe's bake, within `shadows.point_lights`; a spot light's map shadows interior objects only, and its bake not at all); say `lc_shadows: false` on the light if that is meant",
                 path.display(),
                 name.0,
                 probe.name

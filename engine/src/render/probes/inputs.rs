@@ -43,13 +43,14 @@ pub const FACE_FAR: f32 = 500.0;
 
 /// The radiance bake's shader features: LC shadows through the probe's own
 /// transmittance, always locally corrected, and the lamps' cube shadow maps of the
-/// static scene (`bake_shadows.rs`) with a 3x3 PCF kernel; no reflections (its radiance
-/// is what is being baked), never a debug view.
+/// static scene (`bake_shadows.rs`), one bilinear comparison a lookup (the prefilter
+/// blurs the radiance anyway, and a 3x3 kernel made a 256² relight 1.7x slower); no
+/// reflections (its radiance is what is being baked), never a debug view.
 pub const RADIANCE_FRAME: FrameVariant = FrameVariant {
     features: FrameFeatures::LC_SHADOWS
         .union(FrameFeatures::LOCAL_CORRECTION)
         .union(FrameFeatures::SHADOW_MAPS),
-    pcf_radius: 1,
+    pcf_radius: 0,
     debug_view: crate::settings::DebugView::None,
 };
 

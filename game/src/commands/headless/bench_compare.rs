@@ -296,7 +296,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             .map(|(_, d)| *d)
             .unwrap_or_default();
         println!(
-            "{:<20} {:>8} tris  frame {:>8.2} ms  shadow writes {:>6.1} MB/frame  layers drawn {} kept {}  shadow draws {} culled {}  gpu {:?}",
+            "{:<20} {:>8} tris  frame {:>8.2} ms  shadow writes {:>6.1} MB/frame  layers drawn {} kept {}  shadow casters listed {} culled {} drawn {}  gpu {:?}",
             c.label,
             c.triangles,
             frame,
@@ -305,13 +305,14 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             last.shadow.layers_kept,
             shadow_draws.submitted,
             shadow_draws.culled,
+            last.shadow.draws_submitted,
             passes
         );
         rows.push(serde_json::json!({
             "config": c.label, "mode": c.mode, "subdivision": c.subdivision, "static_triangles": c.triangles,
             "frame_ms_median": frame, "frames": c.samples.frame_ms.len(), "shadow_bytes_per_frame": bytes,
             "shadow_layers": { "rendered": last.shadow.layers_rendered, "kept": last.shadow.layers_kept },
-            "shadow_draws": { "submitted": shadow_draws.submitted, "culled": shadow_draws.culled },
+            "shadow_draws": { "listed": shadow_draws.submitted, "culled": shadow_draws.culled, "drawn": last.shadow.draws_submitted },
             "gpu_ms_median": passes, "probes": probes,
             "shader_variants": { "in_use": c.samples.last.variants_in_use, "pipelines_built": variants.pipelines, "build_ms": variants.build_ms },
         }));
