@@ -292,14 +292,183 @@ impl Default for CameraDesc {
     }
 }
 
-/// Parses scene text; `path` names the file in errors.
+/// Parses scene text; `path` names the file in errors. `Some(…)` is never needed and
+/// always accepted (RON's `implicit_some`): an optional field takes its value plain. An
+/// error gives the line and column, the field it is in (`entity "floor" › material ›
+/// base_color`) and, for the usual mistakes, what to write instead.
 pub fn parse_scene(path: &Path, text: &str) -> Result<SceneFile> {
-    ron::Options::default()
-        .from_str::<SceneFile>(text)
-        .map_err(|e| EngineError::SceneSyntax {
+    let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let syntax = |e: ron::error::SpannedError, field: String| {
+        let hint = hint(&e.code, text_at(text, e.span.start));
+        EngineError::SceneSyntax {
             path: path.to_path_buf(),
             line: e.span.start.line,
             column: e.span.start.col,
-            message: e.code.to_string(),
-        })
+            message: format!("{field}{}{hint}", e.code),
+        }
+    };
+    let mut de = ron::Deserializer::from_str_with_options(text, &options).map_err(|e| syntax(e, String::new()))?;
+    let file: SceneFile = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let field = field_path(text, &options, e.path());
+        let spanned = de.span_error(e.into_inner());
+        syntax(spanned, field)
+    })?;
+    de.end().map_err(|e| syntax(de.span_error(e), String::new()))?;
+    Ok(file)
+}
+
+/// The text from `at` (a 1-based line and column) on.
+fn text_at(text: &str, at: ron::error::Position) -> &str {
+    let line_start: usize = text
+        .split_inclusive('\n')
+        .take(at.line.saturating_sub(1))
+        .map(str::len)
+        .sum();
+    let rest = &text[line_start.min(text.len())..];
+    let column = rest
+        .char_indices()
+        .nth(at.col.saturating_sub(1))
+        .map_or(rest.len(), |(i, _)| i);
+    &rest[column..]
+}
+
+/// `field › field: ` for the error's field path, entities named by their `name` (by
+/// their place in the list when the names cannot be read).
+fn field_path(text: &str, options: &ron::Options, path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    /// Only the entities' names: every other field is skipped, so a file with a
+    /// mistake inside an entity still gives them.
+    #[derive(Deserialize)]
+    struct Names {
+        #[serde(default)]
+        entities: Vec<NameOnly>,
+    }
+    #[derive(Deserialize)]
+    struct NameOnly {
+        #[serde(default)]
+        name: String,
+    }
+    let names = options.from_str::<Names>(text).map(|n| n.entities).unwrap_or_default();
+    let mut parts: Vec<String> = Vec::new();
+    let mut segments = path.iter().peekable();
+    while let Some(segment) = segments.next() {
+        match segment {
+            Segment::Map { key } if key == "entities" => {
+                if let Some(Segment::Seq { index }) = segments.peek() {
+                    parts.push(match names.get(*index).filter(|n| !n.name.is_empty()) {
+                        Some(n) => format!("entity \"{}\"", n.name),
+                        None => format!("entity #{}", index + 1),
+                    });
+                    segments.next();
+                } else {
+                    parts.push(key.clone());
+                }
+            }
+            Segment::Map { key } => parts.push(key.clone()),
+            Segment::Seq { index } => parts.push(format!("[{index}]")),
+            Segment::Enum { variant } => parts.push(variant.clone()),
+            Segment::Unknown => {}
+        }
+    }
+    match parts.is_empty() {
+        true => String::new(),
+        false => format!("{}: ", parts.join(" › ")),
+    }
+}
+
+/// What to write instead, for the mistakes a hand-written scene makes: `rest` is the
+/// text where the parser stopped.
+fn hint(code: &ron::error::Error, rest: &str) -> &'static str {
+    use ron::error::Error as E;
+    let word = rest.trim_start();
+    if word.starts_with("Some") && !matches!(code, E::NoSuchEnumVariant { .. }) {
+        return " (this field is not optional: write its value without `Some(…)`)";
+    }
+    let number = word.starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '.');
+    match code {
+        E::SuggestRawIdentifier(_) | E::ExpectedIdentifier | E::ExpectedNamedStructLike(_) if number => {
+            " (fields are written by name, `(name: value, …)`: e.g. `Point(range: 8.0)`, not `Point(8.0)`)"
+        }
+        E::ExpectedStructLike | E::ExpectedArray if number => {
+            " (a tuple is needed here, e.g. `(1.0, 2.0, 3.0)` for a vector, not a single number)"
+        }
+        E::ExpectedStructLike | E::ExpectedNamedStructLike(_) => {
+            " (a description is needed here: `(field: value, …)`; see docs/scenes.md)"
+        }
+        E::NoSuchStructField { .. } => " (docs/scenes.md lists every field)",
+        _ => "",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<SceneFile> {
+        parse_scene(Path::new("level.ron"), text)
+    }
+
+    /// The message of the error `text` gives.
+    fn error(text: &str) -> String {
+        match parse(text) {
+            Ok(_) => panic!("loads: {text}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn some_is_never_needed_and_still_accepted() {
+        let plain = r#"(entities: [
+            (name: "floor", mesh: Primitive(Plane), material: (base_color: (0.5, 0.5, 0.5, 1.0), roughness: 0.8)),
+            (name: "lamp", light: (kind: Point(range: 6.0), intensity: 2.0)),
+            (name: "probe", probe: (resolution: 64, mips: 5)),
+        ])"#;
+        let wrapped = r#"(entities: [
+            (name: "floor", mesh: Some(Primitive(Plane)), material: Some((base_color: Some((0.5, 0.5, 0.5, 1.0)), roughness: Some(0.8)))),
+            (name: "lamp", light: Some((kind: Point(range: 6.0), intensity: 2.0))),
+            (name: "probe", probe: Some((resolution: 64, mips: Some(5)))),
+        ])"#;
+        assert_eq!(parse(plain).unwrap(), parse(wrapped).unwrap());
+        let file = parse(plain).unwrap();
+        assert_eq!(file.entities[2].probe.as_ref().unwrap().mips, Some(5));
+        assert_eq!(file.entities[0].material.as_ref().unwrap().roughness, Some(0.8));
+    }
+
+    #[test]
+    fn a_positional_value_where_fields_are_named_names_the_field_and_the_fix() {
+        let e = error(r#"(entities: [(name: "a"), (name: "lamp", light: (kind: Point(8.0)))])"#);
+        assert!(e.starts_with("level.ron:1:"), "{e}");
+        assert!(e.contains(r#"entity "lamp" › light › kind"#), "{e}");
+        assert!(e.contains("by name") && e.contains("Point(range: 8.0)"), "{e}");
+    }
+
+    #[test]
+    fn some_on_a_field_that_is_not_optional_says_to_drop_it() {
+        let e = error(r#"(entities: [(name: "hall_probe", probe: (resolution: Some(64)))])"#);
+        assert!(e.contains(r#"entity "hall_probe" › probe › resolution"#), "{e}");
+        assert!(e.contains("without `Some(…)`"), "{e}");
+    }
+
+    #[test]
+    fn a_wrong_variant_names_the_field_and_the_variants() {
+        let e = error(r#"(entities: [(name: "cone", mesh: Primitive(Cone))])"#);
+        assert!(e.contains(r#"entity "cone" › mesh"#), "{e}");
+        assert!(e.contains("Cube") && e.contains("Sphere") && e.contains("Plane"), "{e}");
+    }
+
+    #[test]
+    fn a_number_where_a_tuple_is_needed_says_so() {
+        let e = error(r#"(entities: [(name: "wall", transform: (translation: 2.0))])"#);
+        assert!(e.contains(r#"entity "wall" › transform › translation"#), "{e}");
+        assert!(e.contains("a tuple is needed"), "{e}");
+    }
+
+    #[test]
+    fn an_unknown_field_names_the_entity_even_past_the_first() {
+        let e = error(r#"(entities: [(name: "a"), (name: "b"), (name: "c", colour: (1.0, 0.0, 0.0))])"#);
+        assert!(e.contains(r#"entity "c""#) && e.contains("colour"), "{e}");
+        // A syntax error the names cannot be read past: the entity's place instead.
+        let e = error(r#"(entities: [(name: "a"), (name: "b", transform: (translation: (1.0, 2.0, 3.0))"#);
+        assert!(e.starts_with("level.ron:"), "{e}");
+    }
 }

@@ -163,7 +163,9 @@ pub fn load(path: &Path) -> Result<ChecksFile, BadChecksFile> {
 
 /// Parses the text of a checks file; `path` names it in errors.
 pub fn parse(path: &Path, text: &str) -> Result<ChecksFile, BadChecksFile> {
-    let mut file: ChecksFile = ron::Options::default().from_str(text).map_err(|e| {
+    // As scene files: `Some(…)` is never needed.
+    let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let mut file: ChecksFile = options.from_str(text).map_err(|e| {
         BadChecksFile(format!(
             "{}:{}:{}: {}",
             path.display(),

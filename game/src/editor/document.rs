@@ -145,10 +145,12 @@ impl Document {
 
     /// The document as RON text, in the layout the shipped scenes use.
     pub fn to_ron(&self) -> Result<String> {
+        // Optional fields plain, without `Some(…)`, as the loader takes them.
         let config = ron::ser::PrettyConfig::new()
             .indentor("    ".to_string())
             .struct_names(false)
-            .separate_tuple_members(false);
+            .separate_tuple_members(false)
+            .extensions(ron::extensions::Extensions::IMPLICIT_SOME);
         let body = ron::ser::to_string_pretty(&self.file, config).context("serialising the scene")?;
         Ok(format!(
             "// Saved by `game edit` (comments are not kept by the editor).\n{body}\n"
