@@ -37,17 +37,25 @@ impl Rng {
     }
 }
 
-/// Frost Hall with small probes (the bake's cost, not its logic, scales with them).
-pub fn frost_hall() -> Scene {
-    let path = "assets/scenes/default.ron";
-    let mut file = crate::scene_file(path);
+/// Frost Hall's file.
+pub const FROST_HALL: &str = "assets/scenes/default.ron";
+
+/// Frost Hall's file with small probes (the bake's cost, not its logic, scales with
+/// them), for tests that edit it before building.
+pub fn frost_hall_file() -> SceneFile {
+    let mut file = crate::scene_file(FROST_HALL);
     for e in &mut file.entities {
         if let Some(p) = e.probe.as_mut() {
             p.resolution = 32;
             p.mips = None;
         }
     }
-    crate::build_scene(path, &file)
+    file
+}
+
+/// Frost Hall with small probes.
+pub fn frost_hall() -> Scene {
+    crate::build_scene(FROST_HALL, &frost_hall_file())
 }
 
 /// A generated room: walls with openings, boxes inside and out, a switchable shutter,

@@ -707,3 +707,47 @@ fn a_lamp_inside_a_probes_box_does_not_stale_it_through_its_lc_shadows() {
         }
     }
 }
+
+/// Frost Hall with small probes and its shutters shut, its named material `material`
+/// edited by `edit`.
+fn frost_hall_shut(material: &str, edit: impl Fn(&mut engine::scene::MaterialDesc)) -> Scene {
+    let mut file = scene_tests::rooms::frost_hall_file();
+    for e in &mut file.entities {
+        if let Some(s) = e.switch.as_mut().filter(|_| e.name.starts_with("shutter")) {
+            s.initial = "closed".into();
+        }
+    }
+    edit(file.materials.get_mut(material).expect("Frost Hall names it"));
+    scene_tests::build_scene(scene_tests::rooms::FROST_HALL, &file)
+}
+
+/// An edit of a named material (`materials:` of Frost Hall) reaches every entity that
+/// takes it, and re-bakes exactly the probes whose bakes it changes: the shut shutters'
+/// wood is seen by the hall's and the ice sculpture's bake points, not the alcove's.
+#[test]
+fn a_named_material_edit_rebakes_exactly_the_probes_it_changes() {
+    let gpu = require_gpu!();
+    let base = frost_hall_shut("shutter_wood", |_| {});
+    let before = bake(&gpu, &base);
+    let keys_before = engine_surface_judgement(&base, &before.seen);
+    let edited = frost_hall_shut("shutter_wood", |m| m.base_color = Some([0.2, 0.5, 0.3, 1.0]));
+    let after = bake(&gpu, &edited);
+    let keys_after = engine_surface_judgement(&edited, &before.seen);
+    let names: Vec<String> = scene_probes(&base.world).into_iter().map(|(_, p)| p.name).collect();
+    let mut stale = Vec::new();
+    for (p, name) in names.iter().enumerate() {
+        let (is_stale, changed) = (
+            keys_before[p] != keys_after[p],
+            before.surface_bytes[p] != after.surface_bytes[p],
+        );
+        eprintln!("{name}: judged stale {is_stale}, bake changed {changed}");
+        assert_eq!(is_stale, changed, "{name}: the judgement and the bake disagree");
+        if is_stale {
+            stale.push(name.as_str());
+        }
+    }
+    assert!(
+        !stale.is_empty() && stale.len() < names.len(),
+        "the edit reaches some probes and not others: {stale:?}"
+    );
+}

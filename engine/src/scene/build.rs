@@ -40,6 +40,15 @@ impl Scene {
         let mut texture_files: HashMap<PathBuf, TextureHandle> = HashMap::new();
         let mut gltf_files: HashMap<PathBuf, crate::assets::gltf_import::GltfScene> = HashMap::new();
 
+        // Every named material is checked, used or not: its numbers in range, its
+        // textures inside the project, and no `of` of its own.
+        for (name, m) in &file.materials {
+            let at = At::material(path, name);
+            if let Some(inner) = &m.of {
+                return Err(at.err(format!("says `of: \"{inner}\"`, but a named material stands alone")));
+            }
+            m.apply(&at, &mut primitive_material(), &mut assets, &mut texture_files)?;
+        }
         for desc in &file.entities {
             let name = desc.name.as_str();
             let at = At::new(path, name);
@@ -69,9 +78,14 @@ impl Scene {
                 world.insert_one(e, Parent(p)).expect("entity just spawned");
             }
 
+            let material = desc
+                .material
+                .as_ref()
+                .map(|m| resolve_material(path, name, m, &file.materials))
+                .transpose()?;
             let mut override_material = |base_material: &Material, assets: &mut Assets| -> Result<Material> {
                 let mut m = base_material.clone();
-                if let Some(o) = &desc.material {
+                if let Some(o) = &material {
                     o.apply(&at, &mut m, assets, &mut texture_files)?;
                 }
                 Ok(m)
@@ -454,6 +468,31 @@ fn add_probes(path: &Path, file: &SceneFile, world: &mut World, by_name: &HashMa
         world.insert_one(e, PinnedProbe(probe)).expect("entity exists");
     }
     Ok(())
+}
+
+/// Entity `name`'s material `m` with the named material it is `of` under its own fields.
+fn resolve_material(
+    path: &Path,
+    name: &str,
+    m: &MaterialDesc,
+    named: &std::collections::BTreeMap<String, MaterialDesc>,
+) -> Result<MaterialDesc> {
+    let Some(of) = &m.of else { return Ok(m.clone()) };
+    let base = named.get(of).ok_or_else(|| {
+        let known: Vec<&str> = named.keys().map(String::as_str).collect();
+        scene_err(
+            path,
+            format!(
+                "entity `{name}`: material `of: \"{of}\"` names no material of `materials:` (it has: {})",
+                if known.is_empty() {
+                    "none".to_string()
+                } else {
+                    known.join(", ")
+                }
+            ),
+        )
+    })?;
+    Ok(m.over(base))
 }
 
 /// LC shadows treat the room's boundary as lying between the light and the room; a point

@@ -20,6 +20,8 @@ pub(super) struct At<'a> {
     pub(super) path: &'a Path,
     pub(super) entity: &'a str,
     pub(super) state: Option<&'a str>,
+    /// What `entity` names: an entity, or a named material of `materials:`.
+    pub(super) kind: &'static str,
 }
 
 impl<'a> At<'a> {
@@ -28,6 +30,15 @@ impl<'a> At<'a> {
             path,
             entity,
             state: None,
+            kind: "entity",
+        }
+    }
+
+    /// The named material `name` of the scene's `materials:`.
+    pub(super) fn material(path: &'a Path, name: &'a str) -> At<'a> {
+        At {
+            kind: "named material",
+            ..At::new(path, name)
         }
     }
 
@@ -41,7 +52,7 @@ impl<'a> At<'a> {
 
     pub(super) fn err(&self, message: String) -> crate::error::EngineError {
         let state = self.state.map(|s| format!(", switch state `{s}`")).unwrap_or_default();
-        scene_err(self.path, format!("entity `{}`{state}: {message}", self.entity))
+        scene_err(self.path, format!("{} `{}`{state}: {message}", self.kind, self.entity))
     }
 
     /// Every one of `values` within `range` (NaN is within none).

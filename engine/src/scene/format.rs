@@ -11,6 +11,7 @@ use crate::error::{EngineError, Result};
 use crate::settings::RenderSettings;
 use glam::{EulerRot, Quat, Vec3};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -23,6 +24,10 @@ pub struct SceneFile {
     /// Scripted camera paths (`game play --path NAME`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub camera_paths: Vec<CameraPath>,
+    /// Named materials, which an entity's `material: (of: "name", …)` takes and
+    /// overrides field by field: a material written once for every entity that uses it.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub materials: BTreeMap<String, MaterialDesc>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -217,6 +222,10 @@ impl TransformDesc {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MaterialDesc {
+    /// The named material (of the scene's `materials`) these fields override; the
+    /// fields left out are its.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub of: Option<String>,
     /// Linear RGBA.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub base_color: Option<[f32; 4]>,
@@ -245,6 +254,30 @@ pub struct MaterialDesc {
     /// the texture keeps its size whatever the entity's scale).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub world_uv: Option<f32>,
+}
+
+impl MaterialDesc {
+    /// These fields over `base`'s: each one this leaves out is `base`'s (`of` is
+    /// `base`'s too, none for a named material).
+    pub fn over(&self, base: &MaterialDesc) -> MaterialDesc {
+        MaterialDesc {
+            of: base.of.clone(),
+            base_color: self.base_color.or(base.base_color),
+            base_color_texture: self
+                .base_color_texture
+                .clone()
+                .or_else(|| base.base_color_texture.clone()),
+            metallic: self.metallic.or(base.metallic),
+            roughness: self.roughness.or(base.roughness),
+            emissive: self.emissive.or(base.emissive),
+            emissive_texture: self.emissive_texture.clone().or_else(|| base.emissive_texture.clone()),
+            transmission: self.transmission.or(base.transmission),
+            ior: self.ior.or(base.ior),
+            dispersion: self.dispersion.or(base.dispersion),
+            double_sided: self.double_sided.or(base.double_sided),
+            world_uv: self.world_uv.or(base.world_uv),
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
