@@ -43,8 +43,13 @@ pub struct EntityDesc {
     pub mobility: Mobility,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<MeshSource>,
-    /// Overrides applied field by field on top of the mesh's own material(s).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Overrides applied field by field on top of the mesh's own material(s); a name
+    /// alone (`material: "stone"`) is short for `(of: "stone")`.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "named_or_described"
+    )]
     pub material: Option<MaterialDesc>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub light: Option<LightDesc>,
@@ -256,6 +261,34 @@ pub struct MaterialDesc {
     pub world_uv: Option<f32>,
 }
 
+/// An entity's `material`: a named material's name alone, short for `(of: "name")`, or
+/// a description; `Some(…)` around either, or `None`.
+fn named_or_described<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Option<MaterialDesc>, D::Error> {
+    struct Material;
+    impl<'de> serde::de::Visitor<'de> for Material {
+        type Value = Option<MaterialDesc>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a material `(field: value, …)` or a named material's name")
+        }
+        fn visit_str<E: serde::de::Error>(self, name: &str) -> std::result::Result<Self::Value, E> {
+            Ok(Some(MaterialDesc {
+                of: Some(name.to_string()),
+                ..MaterialDesc::default()
+            }))
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> std::result::Result<Self::Value, A::Error> {
+            MaterialDesc::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(Some)
+        }
+        fn visit_some<D2: serde::Deserializer<'de>>(self, d: D2) -> std::result::Result<Self::Value, D2::Error> {
+            d.deserialize_any(Material)
+        }
+        fn visit_none<E: serde::de::Error>(self) -> std::result::Result<Self::Value, E> {
+            Ok(None)
+        }
+    }
+    d.deserialize_any(Material)
+}
+
 impl MaterialDesc {
     /// These fields over `base`'s: each one this leaves out is `base`'s (`of` is
     /// `base`'s too, none for a named material).
@@ -465,6 +498,23 @@ mod tests {
         let file = parse(plain).unwrap();
         assert_eq!(file.entities[2].probe.as_ref().unwrap().mips, Some(5));
         assert_eq!(file.entities[0].material.as_ref().unwrap().roughness, Some(0.8));
+    }
+
+    #[test]
+    fn a_named_materials_name_alone_is_short_for_of() {
+        let short =
+            parse(r#"(entities: [(name: "a", material: "stone"), (name: "b", material: Some("stone"))])"#).unwrap();
+        let long = parse(r#"(entities: [(name: "a", material: (of: "stone")), (name: "b", material: (of: "stone"))])"#)
+            .unwrap();
+        assert_eq!(short, long);
+        // Inside a description, errors still name the field.
+        let e = error(r#"(entities: [(name: "floor", material: (base_color: (1.0, 0.5)))])"#);
+        assert!(e.contains(r#"entity "floor" › material › base_color"#), "{e}");
+        let e = error(r#"(entities: [(name: "floor", material: 0.5)])"#);
+        assert!(
+            e.contains(r#"entity "floor" › material"#) && e.contains("named material's name"),
+            "{e}"
+        );
     }
 
     #[test]
