@@ -174,3 +174,12 @@ pub fn scene_file(path: &str) -> engine::scene::SceneFile {
 pub fn build_scene(path: &str, file: &engine::scene::SceneFile) -> Scene {
     Scene::from_file(&fixture(path), file).unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// A renderer for `scene` with every probe baked (panics on failure: tests only).
+pub fn baked_renderer(gpu: &Gpu, scene: &Scene) -> Renderer {
+    let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
+    renderer
+        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
+        .unwrap();
+    renderer
+}

@@ -208,14 +208,6 @@ fn read_faces(gpu: &engine::gpu::Gpu, renderer: &Renderer) -> Vec<(u32, Vec<[f32
         .collect()
 }
 
-fn baked_renderer(gpu: &engine::gpu::Gpu, scene: &Scene) -> Renderer {
-    let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
-    renderer
-}
-
 #[test]
 fn cube_faces_follow_the_webgpu_convention() {
     let gpu = require_gpu!();
@@ -228,7 +220,7 @@ fn cube_faces_follow_the_webgpu_convention() {
         ..Default::default()
     });
     let scene = build(&file);
-    let renderer = baked_renderer(&gpu, &scene);
+    let renderer = scene_tests::baked_renderer(&gpu, &scene);
     let faces = read_faces(&gpu, &renderer);
     // WebGPU face order: +X, -X, +Y, -Y, +Z, -Z. The probe sits at the room centre, so
     // each face's centre texel sees the middle of one wall.
@@ -297,8 +289,8 @@ fn the_bake_excludes_dynamic_entities() {
     let extra = parse_scene(std::path::Path::new("inline.ron"), text).unwrap();
     with_dynamic.entities.extend(extra.entities.clone());
     let dynamic_scene = build(&with_dynamic);
-    let a = read_faces(&gpu, &baked_renderer(&gpu, &base));
-    let b = read_faces(&gpu, &baked_renderer(&gpu, &dynamic_scene));
+    let a = read_faces(&gpu, &scene_tests::baked_renderer(&gpu, &base));
+    let b = read_faces(&gpu, &scene_tests::baked_renderer(&gpu, &dynamic_scene));
     assert_eq!(a, b, "a dynamic entity changed the bake");
 
     // And the comparison can fail: the same ball made static shows up in the bake.
@@ -306,7 +298,7 @@ fn the_bake_excludes_dynamic_entities() {
     let mut ball = extra.entities[0].clone();
     ball.mobility = engine::components::Mobility::Static;
     with_static.entities.push(ball);
-    let c = read_faces(&gpu, &baked_renderer(&gpu, &build(&with_static)));
+    let c = read_faces(&gpu, &scene_tests::baked_renderer(&gpu, &build(&with_static)));
     assert_ne!(a, c, "a static ball should appear in the bake");
 }
 

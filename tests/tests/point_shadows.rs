@@ -26,20 +26,11 @@ fn load(point_lights: u32) -> Scene {
 }
 
 fn render(gpu: &engine::gpu::Gpu, scene: &Scene, camera: &str) -> image::RgbaImage {
-    let mut renderer = baked_renderer(gpu, scene);
+    let mut renderer = scene_tests::baked_renderer(gpu, scene);
     let view = scene_tests::camera_view(scene, Some(camera), SIZE).unwrap();
     renderer
         .render_image(gpu, &scene.world, &scene.assets, &scene.settings, &view, SIZE)
         .unwrap()
-}
-
-/// A renderer for `scene` with its probes baked.
-fn baked_renderer(gpu: &engine::gpu::Gpu, scene: &Scene) -> Renderer {
-    let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
-    renderer
 }
 
 /// One frame of `scene` from `view` into `target`: what the shadow pass did, and the image.
@@ -334,7 +325,7 @@ fn kept_lamp_faces_are_the_faces_drawn_again() {
     for keep in [true, false] {
         let mut scene = load(2);
         scene.settings.shadows.keep_unchanged = keep;
-        let mut renderer = baked_renderer(&gpu, &scene);
+        let mut renderer = scene_tests::baked_renderer(&gpu, &scene);
         let view = scene_tests::camera_view(&scene, Some("west_camera"), SIZE).unwrap();
         let target = OffscreenTarget::new(&gpu.device, SIZE);
         let crate_entity = scene_tests::entity_named(&scene, "crate");
@@ -384,7 +375,7 @@ fn faces_no_view_sees_are_skipped() {
     for culling in [true, false] {
         let mut scene = load(2);
         scene.settings.culling.frustum = culling;
-        let mut renderer = baked_renderer(&gpu, &scene);
+        let mut renderer = scene_tests::baked_renderer(&gpu, &scene);
         let view = scene_tests::camera_view(&scene, Some("floor_camera"), SIZE).unwrap();
         let target = OffscreenTarget::new(&gpu.device, SIZE);
         frames.push(render_frame(&gpu, &mut renderer, &scene, &view, &target));
