@@ -177,22 +177,27 @@ impl Renderer {
             None => RoomFilter::default(),
         };
         // What the camera and the mirror see of the scene, when shadow maps are on.
-        let seen = camera.filter(|_| settings.shadows.maps_on()).map(|c| {
+        // The scene's bounds and what the camera and the mirror see of them, when shadow
+        // maps are on (the bounds once a frame: the plan and the face culling share them).
+        let scene = settings
+            .shadows
+            .maps_on()
+            .then(|| crate::scene::world_bounds(world, assets));
+        let seen = camera.zip(scene.as_ref()).map(|(c, scene)| {
             let views: Vec<Mat4> = std::iter::once(c.view_proj())
                 .chain(mirrored.map(|m| m.view_proj()))
                 .collect();
-            let scene = crate::scene::world_bounds(world, assets);
-            (visibility::seen_part(&scene, &views), c.position)
+            (visibility::seen_part(scene, &views), c.position)
         });
-        let shadow_plan = if settings.shadows.maps_on() {
+        let shadow_plan = match &scene {
             // Directional maps cover what the views see; lamps that light none of it
             // get no map.
-            let scene = crate::scene::world_bounds(world, assets);
-            let receivers = seen.as_ref().filter(|_| settings.shadows.fit_view).map(|(r, _)| r);
-            let seen = seen.as_ref().map(|(r, at)| (r, *at));
-            self.shadow_maps.plan(&lights, &scene, receivers, seen, settings)
-        } else {
-            Vec::new()
+            Some(scene) => {
+                let receivers = seen.as_ref().filter(|_| settings.shadows.fit_view).map(|(r, _)| r);
+                let seen = seen.as_ref().map(|(r, at)| (r, *at));
+                self.shadow_maps.plan(&lights, scene, receivers, seen, settings)
+            }
+            None => Vec::new(),
         };
         let planned: Vec<ShadowView> = shadow_plan.iter().flatten().copied().collect();
         let views = FrameViews {
@@ -273,7 +278,6 @@ impl Renderer {
         // lands on it (it keeps what it held, and is kept again if that is still right).
         // The views are grown by the lookups' reach past a receiver (normal offset,
         // kernel); the face's volume is the hull of its corners.
-        let seeing: Vec<bounds::Frustum> = views.camera.iter().chain(&views.mirror).copied().collect();
         let face_seen = |v: &ShadowView| {
             if culling.is_none() || !v.point {
                 return true;
@@ -282,7 +286,7 @@ impl Renderer {
             let face = bounds::Frustum::from_view_proj(&v.view_proj);
             let corners = bounds::Frustum::corners_of(&v.view_proj);
             let in_scene = seen.as_ref().is_none_or(|(b, _)| face.intersects(&b.grown(margin)));
-            in_scene && seeing.iter().any(|f| f.grown(margin).intersects_hull(&corners))
+            in_scene && (views.camera.iter().chain(&views.mirror)).any(|f| f.grown(margin).intersects_hull(&corners))
         };
         let (shadow_views, shadow_draws): (Vec<ShadowView>, Vec<ViewDraws>) = planned
             .into_iter()
