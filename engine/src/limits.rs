@@ -11,6 +11,9 @@ pub const MAX_SCENE_PROBES: usize = MAX_PROBES - 1;
 /// Point lights with a cube shadow map at most (`shadows.point_lights`); each takes six
 /// layers of the point-shadow array, one a cube face.
 pub const MAX_POINT_SHADOWS: usize = 4;
+/// Planar views a frame renders at most (`reflections.planar_views`): each is a layer of
+/// the planar target, and a re-render of what its mirror shows.
+pub const MAX_PLANAR_VIEWS: usize = 4;
 
 /// Mips of a full chain down to 1x1 from an edge of `size` texels (the one place this is
 /// computed: material textures, probe cubes, the bake's scratch cube, the loader's check).

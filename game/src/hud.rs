@@ -60,7 +60,7 @@ impl Hud {
     /// a page knows), so tests check the same numbers: frames drawn, frame time mean and
     /// median over the last 120 frames (the first left out), the last frame's CPU pass
     /// times, the last GPU pass times (`null` unless profiling is on, which `profiling`
-    /// says), the crystals, the clock and the background re-bakes.
+    /// says), the planar views the last frame rendered, the crystals, the clock and the background re-bakes.
     pub fn report(&self, frames: u64, status: &GameStatus) -> serde_json::Value {
         let mut sorted: Vec<f64> = self.frame_ms.iter().copied().collect();
         sorted.sort_by(f64::total_cmp);
@@ -84,6 +84,7 @@ impl Hud {
             "frame_ms_median": median,
             "cpu_ms": cpu,
             "gpu_ms": gpu,
+            "planar_views": self.cpu.planar_views.len(),
             "profiling": status.settings.profiling,
             "crystals": { "collected": status.hunt.collected.len(), "total": status.hunt.total },
             "won": status.hunt.won(),
@@ -125,6 +126,16 @@ impl Hud {
                             ui.end_row();
                         }
                     });
+                    if !cpu.planar_views.is_empty() {
+                        let texels: Vec<String> =
+                            cpu.planar_views.iter().map(|v| format!("{}x{}", v.texels.0, v.texels.1)).collect();
+                        ui.label(format!(
+                            "planar views {} of {} ({})",
+                            cpu.planar_views.len(),
+                            settings.reflections.planar_views,
+                            texels.join(", ")
+                        ));
+                    }
                     // Number keys switch these rows (engine::settings::SETTINGS).
                     let rows: Vec<String> = RenderSettings::hud_settings()
                         .enumerate()

@@ -30,7 +30,9 @@ struct DrawUniforms {
     probe_slots: vec4<u32>,
     // Bit i set: light i of the frame can reach the draw's bounds.
     light_mask: u32,
-    _pad0: u32,
+    // A planar receiver's view this frame: its layer of the planar target plus one; 0:
+    // none (the probes' reflection shows alone).
+    planar_view: u32,
     _pad1: u32,
     _pad2: u32,
 }

@@ -50,10 +50,24 @@ struct ShadowUniforms {
     _pad2: f32,
 }
 
+// Planar views a frame renders at most (crate::limits::MAX_PLANAR_VIEWS).
+const MAX_PLANAR_VIEWS: u32 = 4u;
+
+// How a camera fragment finds its texel in one planar view's layer:
+// uv = screen_position * screen_to_uv_scale + screen_to_uv_offset.
+struct PlanarViewUniforms {
+    screen_to_uv_scale: vec2<f32>,
+    screen_to_uv_offset: vec2<f32>,
+    // How much of the view shows over the probes' reflection (it fades in and out).
+    weight: f32,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
+}
+
 struct PlanarUniforms {
-    // 1 / the view's size in pixels: a fragment's screen uv.
-    inv_view_size: vec2<f32>,
-    _pad: vec2<f32>,
+    // One per layer of the planar target.
+    views: array<PlanarViewUniforms, MAX_PLANAR_VIEWS>,
 }
 
 @group(3) @binding(0) var<uniform> probe_data: ProbeUniforms;
@@ -64,8 +78,8 @@ struct PlanarUniforms {
 @group(3) @binding(4) var shadow_maps: texture_depth_2d_array;
 @group(3) @binding(5) var shadow_sampler: sampler_comparison;
 @group(3) @binding(6) var<uniform> shadow_data: ShadowUniforms;
-// The mirrored view; alpha marks where it drew something.
-@group(3) @binding(7) var planar_texture: texture_2d<f32>;
+// The mirrored views, a layer each; alpha marks where a view drew something.
+@group(3) @binding(7) var planar_texture: texture_2d_array<f32>;
 @group(3) @binding(8) var<uniform> planar_data: PlanarUniforms;
 // Point lights' cube shadow maps, six layers each (POINT_SHADOW_LAYERS).
 @group(3) @binding(9) var point_shadow_maps: texture_depth_2d_array;

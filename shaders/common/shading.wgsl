@@ -49,16 +49,19 @@ fn probe_radiance_or_ambient(s: Surface, d: vec3<f32>) -> vec3<f32> {
 }
 
 // Indirect specular light: the LC reflection (or the ambient), with the planar
-// reflection over it on a receiver, masked by the mirrored view's alpha and faded out
-// as the surface gets rough.
+// reflection over it on a receiver that has a view this frame, masked by the mirrored
+// view's alpha, weighted by the view's fade and faded out as the surface gets rough.
 fn reflected_light(s: Surface, screen_position: vec2<f32>) -> vec3<f32> {
     var reflection = s.ambient;
     if (LC_REFLECTIONS) {
         reflection = probe_radiance_or_ambient(s, reflect(-s.to_view, s.normal));
     }
-    if (PLANAR_REFLECTION && PLANAR_RECEIVER) {
-        let planar = textureSampleLevel(planar_texture, probe_sampler, screen_position * planar_data.inv_view_size, 0.0);
-        let w = planar.a * clamp(1.0 - s.roughness / PLANAR_MAX_ROUGHNESS, 0.0, 1.0);
+    if (PLANAR_REFLECTION && PLANAR_RECEIVER && draw.planar_view > 0u) {
+        let layer = draw.planar_view - 1u;
+        let view = planar_data.views[layer];
+        let uv = screen_position * view.screen_to_uv_scale + view.screen_to_uv_offset;
+        let planar = textureSampleLevel(planar_texture, probe_sampler, uv, layer, 0.0);
+        let w = view.weight * planar.a * clamp(1.0 - s.roughness / PLANAR_MAX_ROUGHNESS, 0.0, 1.0);
         reflection = mix(reflection, planar.rgb, w);
     }
     return reflection;

@@ -183,3 +183,23 @@ pub fn baked_renderer(gpu: &Gpu, scene: &Scene) -> Renderer {
         .unwrap();
     renderer
 }
+
+/// One frame of `scene` with `settings` from `camera` at `size`, through `renderer` (which
+/// keeps what carries between frames): the image and the frame's figures.
+pub fn render_frame(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    scene: &Scene,
+    settings: &engine::settings::RenderSettings,
+    camera: &CameraView,
+    size: (u32, u32),
+) -> Result<(image::RgbaImage, engine::render::FrameCpuTimes)> {
+    let target = OffscreenTarget::new(&gpu.device, size);
+    let output = engine::render::FrameOutput {
+        view: &target.view,
+        format: target.format,
+        size,
+    };
+    let times = renderer.render(gpu, &scene.world, &scene.assets, settings, camera, output)?;
+    Ok((target.read_rgba8(&gpu.device, &gpu.queue)?, times))
+}

@@ -9,7 +9,7 @@
 
 use engine::glam::Vec3;
 use engine::render::target::OffscreenTarget;
-use engine::render::{CameraView, FrameCpuTimes, FrameOutput, Renderer};
+use engine::render::{CameraView, FrameCpuTimes, Renderer};
 use engine::scene::Scene;
 use scene_tests::{fixture, out_dir, require_gpu};
 
@@ -61,16 +61,7 @@ fn frame(
 ) -> (image::RgbaImage, FrameCpuTimes) {
     let mut settings = scene.settings;
     (settings.culling.frustum, settings.culling.rooms) = culling;
-    let target = OffscreenTarget::new(&gpu.device, SIZE);
-    let output = FrameOutput {
-        view: &target.view,
-        format: target.format,
-        size: SIZE,
-    };
-    let counts = renderer
-        .render(gpu, &scene.world, &scene.assets, &settings, camera, output)
-        .unwrap();
-    (target.read_rgba8(&gpu.device, &gpu.queue).unwrap(), counts)
+    scene_tests::render_frame(gpu, renderer, scene, &settings, camera, SIZE).unwrap()
 }
 
 /// Culling as the scene has it (all on), none, and the frustum alone.
@@ -218,8 +209,8 @@ fn the_mirror_view_keeps_a_draw_seen_only_in_the_mirror() {
     let bounds = scene.world.get::<&engine::components::DrawBounds>(ball).unwrap().world;
     let frustum = engine::bounds::Frustum::from_view_proj(&camera.view_proj());
     assert!(!frustum.intersects(&bounds), "the ball is in the camera's view");
-    let plane = engine::render::planar_reflection::Plane::from_point_normal(Vec3::ZERO, Vec3::Y);
-    let mirrored = engine::render::planar_reflection::mirrored_view(&camera, &plane);
+    let plane = engine::render::planar::Plane::from_point_normal(Vec3::ZERO, Vec3::Y);
+    let mirrored = engine::render::planar::mirrored_view(&camera, &plane);
     assert!(engine::bounds::Frustum::from_view_proj(&mirrored.view_proj()).intersects(&bounds));
 
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();

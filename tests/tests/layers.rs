@@ -87,7 +87,7 @@ const KNOWN_RINGS: &[(&str, &[&str])] = &[
             "render/environment.rs",
             "render/forward.rs",
             "render/mod.rs",
-            "render/planar_reflection.rs",
+            "render/planar/pass.rs",
             "render/probes/bake_pass.rs",
             "render/rooms.rs",
             "render/shadow_map.rs",

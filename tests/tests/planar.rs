@@ -1,30 +1,49 @@
 //! Planar reflections: a dynamic ball's reflection in a mirror floor lands where a CPU ray
 //! trace of the mirrored ray says, nothing below the plane ever shows, the planar image
 //! composes with the local-cubemap reflection of the room, and a golden of the result.
+//! With several mirrors: each one in view reflects the ball where the ray trace says,
+//! within the budget of views (the largest mirrors get them, the rest show the probes),
+//! one out of view costs no view and changes nothing, and the choice holds steady along
+//! a slow camera path.
 
+use engine::glam::Vec3;
+use engine::hecs::Entity;
+use engine::render::CameraView;
 use engine::scene::{Scene, SceneFile};
 use scene_tests::golden::{check, Thresholds};
 use scene_tests::raycast::{Pinhole, Ray, RayCaster};
-use scene_tests::{entity_named, out_dir, render, require_gpu};
+use scene_tests::{baked_renderer, camera_view, entity_named, out_dir, render, render_frame, require_gpu};
 
 const SIZE: (u32, u32) = (192, 128);
 const FIXTURE: &str = "tests/scenes/planar_room.ron";
+/// The planar room with a second mirror on its far wall and a third behind the camera.
+const MIRRORS: &str = "tests/scenes/mirrors_room.ron";
 
 fn file() -> SceneFile {
     scene_tests::scene_file(FIXTURE)
 }
 
-fn with(mut file: SceneFile, overrides: &[&str]) -> Scene {
+fn with(file: SceneFile, overrides: &[&str]) -> Scene {
+    built(FIXTURE, file, overrides)
+}
+
+fn built(path: &str, mut file: SceneFile, overrides: &[&str]) -> Scene {
     file.settings.apply_overrides(overrides).unwrap();
-    scene_tests::build_scene(FIXTURE, &file)
+    scene_tests::build_scene(path, &file)
 }
 
 /// Per pixel: whether the mirror floor shows the ball there (a CPU trace of the reflected
 /// ray), or None off the floor.
 fn cpu_ball_in_mirror(scene: &Scene) -> Vec<Option<bool>> {
+    cpu_ball_in(scene, "floor")
+}
+
+/// Per pixel: whether the mirror `mirror` shows the ball there (a CPU trace of the
+/// reflected ray), or None off that mirror.
+fn cpu_ball_in(scene: &Scene, mirror: &str) -> Vec<Option<bool>> {
     let caster = RayCaster::new(scene);
     let camera = Pinhole::new(scene, scene.camera(None).unwrap(), SIZE);
-    let (floor, ball) = (entity_named(scene, "floor"), entity_named(scene, "ball"));
+    let (floor, ball) = (entity_named(scene, mirror), entity_named(scene, "ball"));
     (0..SIZE.1)
         .flat_map(|y| (0..SIZE.0).map(move |x| (x, y)))
         .map(|(x, y)| {
@@ -61,7 +80,13 @@ fn the_ball_reflects_where_the_mirrored_ray_says() {
     let scene = with(file(), &[]);
     let image = render(&gpu, &scene, None, SIZE).unwrap();
     image.save(out_dir().join("planar_ball.png")).unwrap();
-    let reference = cpu_ball_in_mirror(&scene);
+    assert_reflection(&image, &cpu_ball_in_mirror(&scene), "floor");
+}
+
+/// Asserts that `image` shows the ball in a mirror where `reference` (of
+/// [`cpu_ball_in`]) says: the reflection's bounds within 2 px of the ray trace's, and
+/// 99.5% of the mirror's pixels away from the reflection's edge agreeing.
+fn assert_reflection(image: &image::RgbaImage, reference: &[Option<bool>], mirror: &str) {
     let at = |i: usize| ((i as u32) % SIZE.0, (i as u32) / SIZE.0);
     let expected = bounds(
         reference
@@ -70,9 +95,9 @@ fn the_ball_reflects_where_the_mirrored_ray_says() {
             .filter(|(_, r)| **r == Some(true))
             .map(|(i, _)| at(i)),
     );
-    // Floor pixels away from the floor's own silhouette edges: an anti-aliased pixel on
-    // the real ball's outline is partly ball, white, though its centre sees the floor.
-    let inner_floor = |i: usize| {
+    // Mirror pixels away from the mirror's own silhouette edges: an anti-aliased pixel on
+    // the real ball's outline is partly ball, white, though its centre sees the mirror.
+    let inner_mirror = |i: usize| {
         let (x, y) = at(i);
         x > 0
             && y > 0
@@ -86,21 +111,33 @@ fn the_ball_reflects_where_the_mirrored_ray_says() {
         reference
             .iter()
             .enumerate()
-            .filter(|(i, r)| r.is_some() && inner_floor(*i) && white(image.get_pixel(at(*i).0, at(*i).1)))
+            .filter(|(i, r)| r.is_some() && inner_mirror(*i) && white(image.get_pixel(at(*i).0, at(*i).1)))
             .map(|(i, _)| at(i)),
     );
-    eprintln!("ball reflection bounds (x0, y0, x1, y1): GPU {got:?}, ray trace {expected:?}");
+    eprintln!("{mirror}: ball reflection bounds (x0, y0, x1, y1): GPU {got:?}, ray trace {expected:?}");
     let (e, g) = (
-        expected.expect("the fixture's ball is in the mirror"),
-        got.expect("no reflection of the ball"),
+        expected.unwrap_or_else(|| panic!("{mirror}: the fixture's ball is not in the mirror")),
+        got.unwrap_or_else(|| panic!("{mirror}: no reflection of the ball")),
     );
     for (a, b) in [(e.0, g.0), (e.1, g.1), (e.2, g.2), (e.3, g.3)] {
         assert!(
             (a as i32 - b as i32).abs() <= 2,
-            "bounds differ by more than 2 px: {e:?} vs {g:?}"
+            "{mirror}: bounds differ by more than 2 px: {e:?} vs {g:?}"
         );
     }
-    // Pixel agreement inside the floor, away from the reflection's edge.
+    // Pixel agreement inside the mirror, away from the reflection's edge.
+    let (agree, n) = agreement(image, reference, white);
+    eprintln!("{mirror}: {agree} of {n} mirror pixels agree with the ray trace");
+    assert!(agree as f32 / n as f32 > 0.995, "{mirror}: {agree} of {n}");
+}
+
+/// Of the pixels of `reference`'s mirror away from the reflection's edge, how many
+/// `shows_ball` judges as the ray trace does, and how many there are.
+fn agreement(
+    image: &image::RgbaImage,
+    reference: &[Option<bool>],
+    shows_ball: impl Fn(&image::Rgba<u8>) -> bool,
+) -> (usize, usize) {
     let w = SIZE.0 as i32;
     let (mut agree, mut n) = (0, 0);
     for (i, r) in reference.iter().enumerate() {
@@ -114,11 +151,10 @@ fn the_ball_reflects_where_the_mirrored_ray_says() {
         });
         if !edge {
             n += 1;
-            agree += (white(image.get_pixel(x as u32, y as u32)) == r) as usize;
+            agree += (shows_ball(image.get_pixel(x as u32, y as u32)) == r) as usize;
         }
     }
-    eprintln!("ball reflection: {agree} of {n} floor pixels agree with the ray trace");
-    assert!(agree as f32 / n as f32 > 0.995);
+    (agree, n)
 }
 
 /// Floor pixels of the cyan colour of the box under the floor.
@@ -222,4 +258,171 @@ fn golden_lc_plus_planar() {
     let gpu = require_gpu!();
     let image = render(&gpu, &with(file(), &[]), None, (256, 192)).unwrap();
     check("planar_room", &image, Thresholds::default()).unwrap();
+}
+
+/// The mirrors room with `overrides`, a baked renderer for it, and its camera.
+fn mirrors_room(
+    gpu: &engine::gpu::Gpu,
+    file: SceneFile,
+    overrides: &[&str],
+) -> (Scene, engine::render::Renderer, CameraView) {
+    let scene = built(MIRRORS, file, overrides);
+    let renderer = baked_renderer(gpu, &scene);
+    let camera = camera_view(&scene, None, SIZE).unwrap();
+    (scene, renderer, camera)
+}
+
+fn sorted(mut e: Vec<Entity>) -> Vec<Entity> {
+    e.sort();
+    e
+}
+
+#[test]
+fn every_mirror_in_view_reflects_the_ball_where_the_mirrored_ray_says() {
+    let gpu = require_gpu!();
+    let (scene, mut renderer, camera) = mirrors_room(&gpu, scene_tests::scene_file(MIRRORS), &[]);
+    let (image, times) = render_frame(&gpu, &mut renderer, &scene, &scene.settings, &camera, SIZE).unwrap();
+    image.save(out_dir().join("planar_two_mirrors.png")).unwrap();
+    for mirror in ["floor", "wall_mirror"] {
+        assert_reflection(&image, &cpu_ball_in(&scene, mirror), mirror);
+    }
+    let viewed = times.planar_views.iter().map(|v| v.reflector).collect();
+    assert_eq!(
+        sorted(viewed),
+        sorted(vec![entity_named(&scene, "floor"), entity_named(&scene, "wall_mirror")]),
+        "the two mirrors in view have views, the one behind the camera none"
+    );
+    for v in &times.planar_views {
+        eprintln!(
+            "view in layer {}: {}x{} texels, {} draws ({} culled)",
+            v.layer, v.texels.0, v.texels.1, v.draws.submitted, v.draws.culled
+        );
+        assert_eq!(v.weight, 1.0, "the first frame shows its views whole");
+    }
+    // Each view renders only its mirror's rect: the wall mirror's is a fraction of the
+    // view (at scale 1, the view is 192 x 128).
+    let wall = entity_named(&scene, "wall_mirror");
+    let wall_view = times.planar_views.iter().find(|v| v.reflector == wall).unwrap();
+    assert!(
+        wall_view.texels.0 * wall_view.texels.1 < SIZE.0 * SIZE.1 / 4,
+        "{:?}",
+        wall_view.texels
+    );
+}
+
+#[test]
+fn over_the_budget_the_largest_mirror_has_the_view_and_the_other_shows_the_probes() {
+    let gpu = require_gpu!();
+    let file = scene_tests::scene_file(MIRRORS);
+    let (scene, mut renderer, camera) = mirrors_room(&gpu, file.clone(), &["reflections.planar_views=1"]);
+    let (image, times) = render_frame(&gpu, &mut renderer, &scene, &scene.settings, &camera, SIZE).unwrap();
+    image.save(out_dir().join("planar_budget_1.png")).unwrap();
+    let viewed: Vec<Entity> = times.planar_views.iter().map(|v| v.reflector).collect();
+    assert_eq!(viewed, vec![entity_named(&scene, "floor")], "the floor covers the most");
+    assert_reflection(&image, &cpu_ball_in(&scene, "floor"), "floor");
+    // The wall mirror shows what it shows without planar reflections: the probes.
+    let (off, mut off_renderer, _) = mirrors_room(&gpu, file, &["reflections.planar=off"]);
+    let (probes_only, _) = render_frame(&gpu, &mut off_renderer, &off, &off.settings, &camera, SIZE).unwrap();
+    let wall = cpu_ball_in(&scene, "wall_mirror");
+    let mut differ = 0;
+    let mut pixels = 0;
+    for (i, r) in wall.iter().enumerate() {
+        if r.is_some() {
+            let (x, y) = (i as u32 % SIZE.0, i as u32 / SIZE.0);
+            let (a, b) = (image.get_pixel(x, y), probes_only.get_pixel(x, y));
+            pixels += 1;
+            differ += usize::from((0..3).any(|c| a[c].abs_diff(b[c]) > 1));
+        }
+    }
+    eprintln!("wall mirror without a view: {differ} of {pixels} pixels differ from planar off");
+    assert!(
+        pixels > 500 && wall.contains(&Some(true)),
+        "the fixture's wall mirror shows the ball"
+    );
+    assert_eq!(differ, 0, "the wall mirror shows the probes' reflection alone");
+}
+
+#[test]
+fn a_mirror_out_of_view_renders_no_view_and_changes_nothing() {
+    let gpu = require_gpu!();
+    let file = scene_tests::scene_file(MIRRORS);
+    let mut plain = file.clone();
+    plain
+        .entities
+        .iter_mut()
+        .find(|e| e.name == "back_mirror")
+        .unwrap()
+        .planar_reflector = None;
+    let budget = ["reflections.planar_views=4"];
+    let (scene, mut renderer, camera) = mirrors_room(&gpu, file, &budget);
+    let (image, times) = render_frame(&gpu, &mut renderer, &scene, &scene.settings, &camera, SIZE).unwrap();
+    let (without, mut plain_renderer, _) = mirrors_room(&gpu, plain, &budget);
+    let (reference, plain_times) =
+        render_frame(&gpu, &mut plain_renderer, &without, &without.settings, &camera, SIZE).unwrap();
+    let back = entity_named(&scene, "back_mirror");
+    assert_eq!(times.planar_views.len(), 2, "the back mirror got a view");
+    assert!(times.planar_views.iter().all(|v| v.reflector != back));
+    let draws =
+        |t: &engine::render::FrameCpuTimes| t.draws.iter().find(|(p, _)| *p == "planar_reflection").map(|(_, d)| *d);
+    assert_eq!(draws(&times), draws(&plain_times), "the same mirror draws");
+    assert!(image == reference, "a mirror out of view changed the image");
+    // The check can fail: turned round, the camera sees the back mirror, which gets a view.
+    let turned = CameraView {
+        view: engine::glam::camera::rh::view::look_at_mat4(
+            Vec3::new(0.0, 1.6, -1.0),
+            Vec3::new(0.0, 1.4, 4.0),
+            Vec3::Y,
+        ),
+        ..camera
+    };
+    let (_, times) = render_frame(&gpu, &mut renderer, &scene, &scene.settings, &turned, SIZE).unwrap();
+    assert!(
+        times.planar_views.iter().any(|v| v.reflector == back),
+        "turned round, the back mirror has no view"
+    );
+}
+
+/// A camera walking slowly from the floor's middle towards the wall mirror, looking
+/// from the floor up to the mirror with a head's sway: with one view, it passes from the
+/// floor to the wall mirror once, fading, and never back and forth.
+#[test]
+fn the_choice_holds_steady_as_the_camera_moves_slowly() {
+    let gpu = require_gpu!();
+    let (scene, mut renderer, _) =
+        mirrors_room(&gpu, scene_tests::scene_file(MIRRORS), &["reflections.planar_views=1"]);
+    let small = (96, 64);
+    let frames = 90;
+    let (mut holders, mut changes, mut last) = (Vec::new(), 0, None);
+    for f in 0..frames {
+        let t = f as f32 / (frames - 1) as f32;
+        let sway = 0.08 * (f as f32 * 0.9).sin();
+        let eye = Vec3::new(sway, 1.6, 1.5 - 3.0 * t);
+        let target = Vec3::new(0.0, 0.2 + 1.3 * t + sway, -4.0);
+        let view = CameraView {
+            view: engine::glam::camera::rh::view::look_at_mat4(eye, target, Vec3::Y),
+            proj: engine::glam::camera::rh::proj::directx::perspective(1.0, 1.5, 0.05, 30.0),
+            position: eye,
+        };
+        let (_, times) = render_frame(&gpu, &mut renderer, &scene, &scene.settings, &view, small).unwrap();
+        assert!(times.planar_views.len() <= 1, "frame {f}: over the budget");
+        let whole = times.planar_views.iter().find(|v| v.weight >= 1.0).map(|v| v.reflector);
+        holders.push(times.planar_views.first().map(|v| (v.reflector, v.weight)));
+        if whole.is_some() && whole != last {
+            changes += 1;
+            last = whole;
+        }
+    }
+    // Frame by frame, shown as runs: (view's reflector and weight, frames).
+    let mut runs: Vec<(Option<(Entity, f32)>, usize)> = Vec::new();
+    for h in &holders {
+        match runs.last_mut() {
+            Some((last, n)) if last == h => *n += 1,
+            _ => runs.push((*h, 1)),
+        }
+    }
+    eprintln!("views frame by frame (view, frames): {runs:?}");
+    let (floor, wall) = (entity_named(&scene, "floor"), entity_named(&scene, "wall_mirror"));
+    assert_eq!(holders.first().copied().flatten().map(|h| h.0), Some(floor));
+    assert_eq!(holders.last().copied().flatten().map(|h| h.0), Some(wall));
+    assert_eq!(changes, 2, "the floor's view, then the wall mirror's, once");
 }

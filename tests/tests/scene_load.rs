@@ -670,3 +670,46 @@ fn the_scene_manual_lists_the_ranges_the_loader_checks() {
         "docs/scenes.md should hold this table (from engine/src/ranges.rs):\n{table}"
     );
 }
+
+#[test]
+fn a_planar_reflector_is_a_flat_surface_with_area_and_its_budget_is_in_range() {
+    let msg = load_err(
+        "mirror_cube.ron",
+        "(entities: [(name: \"box\", mesh: Primitive(Cube), planar_reflector: ())])",
+    );
+    assert!(
+        msg.contains(
+            "entity `box`: planar_reflector: its mesh is not flat in its local XZ plane (it spans y -0.500 to 0.500)"
+        ),
+        "{msg}"
+    );
+    let msg = load_err(
+        "mirror_nomesh.ron",
+        "(entities: [(name: \"glass\", planar_reflector: ())])",
+    );
+    assert!(
+        msg.contains("entity `glass`: planar_reflector: the entity has no mesh of its own"),
+        "{msg}"
+    );
+    let msg = load_err(
+        "mirror_tiny.ron",
+        "(entities: [(name: \"speck\", mesh: Primitive(Plane), planar_reflector: (), transform: (scale: (0.0001, 1.0, 0.0001)))])",
+    );
+    assert!(
+        msg.contains("entity `speck`: planar_reflector: its surface has no area"),
+        "{msg}"
+    );
+    for bad in ["0", "5"] {
+        let msg = load_err(
+            "mirror_budget.ron",
+            &format!("(settings: (reflections: (planar_views: {bad})), entities: [])"),
+        );
+        assert!(msg.contains("`reflections.planar_views`"), "{msg}");
+    }
+    // The same mirror as a plane loads.
+    let path = write_scene(
+        "mirror_plane.ron",
+        "(entities: [(name: \"glass\", mesh: Primitive(Plane), planar_reflector: ())])",
+    );
+    Scene::load(&path).unwrap();
+}

@@ -216,6 +216,8 @@ fn mirrored_values() -> Vec<(&'static str, f64)> {
         ("MAX_DRAW_PROBES", u::MAX_DRAW_PROBES as f64),
         ("MAX_PROBES", u::MAX_PROBES as f64),
         ("MAX_SHADOW_MAPS", u::MAX_SHADOW_MAPS as f64),
+        ("POINT_SHADOW_LAYERS", u::POINT_SHADOW_LAYERS as f64),
+        ("MAX_PLANAR_VIEWS", u::MAX_PLANAR_VIEWS as f64),
         ("DEBUG_VIEW_NONE", s::DEBUG_VIEW_NONE as f64),
         ("DEBUG_VIEW_LC_VISIBILITY", s::DEBUG_VIEW_LC_VISIBILITY as f64),
         ("DEBUG_VIEW_REFLECTION", s::DEBUG_VIEW_REFLECTION as f64),

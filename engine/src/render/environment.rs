@@ -11,7 +11,7 @@
 //! planar pass a group without its own target, so no pass samples what it is writing.
 
 use super::bindings::{entry, texture, uniform, COMPARISON_SAMPLER, FILTERING_SAMPLER};
-use super::planar_reflection::PlanarView;
+use super::planar::PlanarView;
 use super::probes::atlas::{cube_array, ProbeBindings};
 use super::shadow_map::{ShadowMaps, SHADOW_FORMAT};
 use super::uniforms::{PlanarUniforms, ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS, POINT_SHADOW_LAYERS};
@@ -63,7 +63,7 @@ impl Environment {
                 ),
                 fragment(5, COMPARISON_SAMPLER),
                 fragment(6, uniform::<ShadowUniforms>(false)),
-                fragment(7, texture(wgpu::TextureViewDimension::D2, true)),
+                fragment(7, texture(wgpu::TextureViewDimension::D2Array, true)),
                 fragment(8, uniform::<PlanarUniforms>(false)),
                 fragment(
                     9,
@@ -195,7 +195,7 @@ fn build(
         })
     };
     let (depth, point_depth) = (array_view(&shadow_maps.depth), array_view(&shadow_maps.point_depth));
-    let planar_color = planar.color.create_view(&Default::default());
+    let planar_color = array_view(&planar.color);
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some(label),
         layout,

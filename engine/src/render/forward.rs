@@ -58,6 +58,9 @@ pub struct ForwardTarget<'a> {
     /// Whether the depth is kept after the pass (a bake reads it back: what its point
     /// saw); views discard it, which spares a tiled GPU writing it out.
     pub keep_depth: bool,
+    /// Draws only into the top-left `(width, height)` texels (a planar view's rect);
+    /// None: the whole target.
+    pub viewport: Option<(u32, u32)>,
 }
 
 /// What the pass shades with: the view (group 0), the environment (group 3) and the
@@ -322,6 +325,9 @@ impl ForwardPass {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
+            if let Some((width, height)) = target.viewport {
+                pass.set_viewport(0.0, 0.0, width as f32, height as f32, 0.0, 1.0);
+            }
             pass.set_bind_group(0, &shading.view.bind_group, &[]);
             pass.set_bind_group(3, shading.environment, &[]);
             if let Some(depth_only) = &self.depth_prepass {
@@ -501,6 +507,7 @@ impl FrameTargets {
     pub fn target(&self, clear: [f32; 4]) -> ForwardTarget<'_> {
         ForwardTarget {
             keep_depth: false,
+            viewport: None,
             color: self.hdr_samples.as_ref().unwrap_or(&self.hdr),
             resolve: self.hdr_samples.as_ref().map(|_| &self.hdr),
             depth: &self.depth,

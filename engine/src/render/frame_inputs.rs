@@ -1,13 +1,15 @@
 //! Step 1 of a frame: what it draws, gathered from the world once. The lights (with
-//! their shadow-map layers), the probes the frame shades with, the reflector and its
-//! mirrored view, the rooms a view can see, the draws every view needs with the probes
+//! their shadow-map layers), the probes the frame shades with, the reflectors that get a
+//! planar view and their mirrored views, the rooms a view can see, the draws every view needs with the probes
 //! and lights that reach each (their uniforms written), what each view submits of them,
 //! and the frame's shader features. Inputs: the world, its assets, the settings and the
 //! camera; output: [`FrameInputs`], which the passes of `Renderer::render` take.
 
 use super::forward::{ForwardPass, FrameTargets};
-use super::gpu_scene::DrawItem;
-use super::planar_reflection::{self, PlanarReflectionPass};
+use super::gpu_scene::{self, DrawItem};
+use super::planar::choice::Candidate;
+use super::planar::mirror::{self, Footprint, ViewRect};
+use super::planar::{self, MirrorView, PlanarReflectionPass, Plane};
 use super::probes::reach::{ProbeChoice, ProbeInfluence};
 use super::rooms;
 use super::shadow_map::ShadowMapPass;
@@ -15,13 +17,15 @@ use super::shadow_views::ShadowView;
 use super::uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
 use super::variant::{FrameFeatures, FrameVariant};
 use super::visibility::{self, DrawCounts, FrameViews, RoomFilter, ViewDraws};
-use super::{elapsed_ms, CameraView, Renderer};
+use super::{elapsed_ms, CameraView, PlanarViewStats, Renderer};
 use crate::bounds;
-use crate::components::{GlobalTransform, Light, PlanarReflector, ReflectionProbe, ShadowRole};
+use crate::components::{
+    DrawBounds, GlobalTransform, Hidden, Light, Material, PlanarReflector, ReflectionProbe, ShadowRole,
+};
 use crate::error::Result;
 use crate::gpu::Gpu;
 use crate::settings::{PlanarMode, RenderSettings, ShadowMode};
-use glam::Mat4;
+use glam::{Mat4, UVec2, Vec3};
 use hecs::{Entity, World};
 use web_time::Instant;
 
@@ -35,14 +39,15 @@ pub(super) struct FrameInputs {
     pub(super) camera_draws: ViewDraws,
     /// What each shadow map submits of `draws` (in `shadow_views` order).
     pub(super) shadow_draws: Vec<ViewDraws>,
-    /// The mirrored view of the planar reflection and what it submits.
-    pub(super) mirror: Option<(CameraView, ViewDraws)>,
+    /// The planar views of the reflectors chosen this frame, with what each submits.
+    pub(super) mirrors: Vec<MirrorView>,
+    /// The size of a layer of the planar target: the whole view at the largest
+    /// reflector scale in the scene.
+    pub(super) planar_layer_size: UVec2,
     /// The scene's lights, each with its shadow-map layer if it has one.
     pub(super) lights: Vec<GpuLight>,
     /// The shadow maps to render this frame (none when they are off or nothing casts).
     pub(super) shadow_views: Vec<ShadowView>,
-    /// The planar reflector and its plane, when a planar reflection is drawn.
-    pub(super) reflector: Option<(PlanarReflector, planar_reflection::Plane)>,
     /// The frame's shader features.
     pub(super) frame: FrameVariant,
 }
@@ -54,7 +59,7 @@ struct Unneeded {
     all: u32,
     /// Of them, shadow casters (each shadow map would have drawn them).
     casters: u32,
-    /// Of them, draws the mirror's pass would have drawn.
+    /// Of them, draws each mirror's view would have drawn.
     mirrored: u32,
 }
 
@@ -65,12 +70,48 @@ impl FrameInputs {
         for d in &self.shadow_draws {
             shadow += d.counts();
         }
-        let mirror = self.mirror.as_ref().map(|(_, d)| d.counts()).unwrap_or_default();
+        let mut mirror = DrawCounts::default();
+        for m in &self.mirrors {
+            mirror += m.draws.counts();
+        }
         vec![
             (ShadowMapPass::NAME, shadow),
             (PlanarReflectionPass::NAME, mirror),
             (ForwardPass::NAME, self.camera_draws.counts()),
         ]
+    }
+
+    /// The planar views rendered, in layer order.
+    pub(super) fn planar_view_stats(&self) -> Vec<PlanarViewStats> {
+        self.mirrors
+            .iter()
+            .map(|m| PlanarViewStats {
+                reflector: m.reflector,
+                layer: m.layer,
+                weight: m.weight,
+                texels: (m.rect.size.x, m.rect.size.y),
+                draws: m.draws.counts(),
+            })
+            .collect()
+    }
+}
+
+/// A planar reflector of the scene, as the frame sees it.
+struct SceneReflector {
+    entity: Entity,
+    reflector: PlanarReflector,
+    plane: Plane,
+    /// Its surface: the mesh's flat local bounds placed in the world (a convex quad).
+    outline: [Vec3; 4],
+    bounds: bounds::Aabb,
+    /// Seen from both sides (a double-sided material); else only from its +Y side.
+    double_sided: bool,
+}
+
+impl SceneReflector {
+    /// Whether its reflecting face turns towards a camera at `eye`.
+    fn faces(&self, eye: Vec3) -> bool {
+        self.double_sided || self.plane.signed_distance(eye) > 0.0
     }
 }
 
@@ -136,23 +177,97 @@ impl Renderer {
         }
     }
 
-    /// The first planar reflector and its plane, if any.
-    fn reflector(world: &World) -> Option<(PlanarReflector, planar_reflection::Plane)> {
-        world
-            .query::<(&PlanarReflector, &GlobalTransform)>()
+    /// The scene's planar reflectors (hidden ones excepted): the plane through each one's
+    /// position with its +Y axis for normal, and its surface's outline.
+    fn reflectors(world: &World) -> Vec<SceneReflector> {
+        let mut query = world.query::<(
+            Entity,
+            &PlanarReflector,
+            &GlobalTransform,
+            &DrawBounds,
+            Option<&Material>,
+            Option<&Hidden>,
+        )>();
+        query
             .iter()
-            .next()
-            .map(|(r, g)| {
-                (
-                    *r,
-                    planar_reflection::Plane::from_point_normal(g.translation(), g.0.y_axis.truncate()),
-                )
+            .filter(|(.., hidden)| hidden.is_none())
+            .map(|(entity, r, g, b, material, _)| {
+                let (lo, hi) = (b.local.min, b.local.max);
+                let outline = [
+                    Vec3::new(lo.x, 0.0, lo.z),
+                    Vec3::new(hi.x, 0.0, lo.z),
+                    Vec3::new(hi.x, 0.0, hi.z),
+                    Vec3::new(lo.x, 0.0, hi.z),
+                ]
+                .map(|p| g.0.transform_point3(p));
+                SceneReflector {
+                    entity,
+                    reflector: *r,
+                    plane: Plane::from_point_normal(g.translation(), g.0.y_axis.truncate()),
+                    outline,
+                    bounds: b.world,
+                    double_sided: material.is_some_and(|m| m.double_sided),
+                }
             })
+            .collect()
     }
 
-    /// Step 1 of a frame: what it draws, gathered from the world once. Plans the shadow
-    /// maps, culls the draws to each view from `camera` (`visibility.rs`; no camera:
-    /// every draw, to build every variant), uploads what the needed draws need on first
+    /// The planar views of this frame from `camera` (a view of `size` pixels): the
+    /// reflectors it can see (facing it, on screen, in a room it may see), chosen
+    /// within the budget (`planar/choice.rs`), each with its mirrored camera cropped to
+    /// the rect its footprint covers. In layer order; the draws are filled in later.
+    fn planar_views(
+        &mut self,
+        reflectors: &[SceneReflector],
+        camera: &CameraView,
+        size: (u32, u32),
+        rooms: &RoomFilter,
+        budget: u32,
+    ) -> Vec<(usize, MirrorView, CameraView)> {
+        let seen: Vec<(usize, Footprint)> = reflectors
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.faces(camera.position) && rooms.keeps(&r.bounds))
+            .filter_map(|(i, r)| mirror::footprint(&r.outline, &camera.view_proj(), size).map(|f| (i, f)))
+            .filter(|(_, f)| f.area > 0.0)
+            .collect();
+        let candidates: Vec<Candidate> = seen
+            .iter()
+            .map(|(i, f)| Candidate {
+                entity: reflectors[*i].entity,
+                coverage: f.area,
+                distance: reflectors[*i].bounds.center().distance(camera.position),
+            })
+            .collect();
+        let chosen = self.planar.choice_mut().choose(&candidates, budget as usize);
+        chosen
+            .into_iter()
+            .filter_map(|v| {
+                let (i, footprint) = seen.iter().find(|(i, _)| reflectors[*i].entity == v.entity)?;
+                let r = &reflectors[*i];
+                let whole = planar::mirrored_view(camera, &r.plane);
+                let rect = ViewRect::around(footprint, size, r.reflector.resolution_scale);
+                let cropped = CameraView {
+                    proj: rect.crop() * whole.proj,
+                    ..whole
+                };
+                let view = MirrorView {
+                    reflector: r.entity,
+                    layer: v.layer,
+                    weight: v.weight,
+                    camera: cropped,
+                    rect,
+                    draws: ViewDraws::default(),
+                };
+                Some((*i, view, whole))
+            })
+            .collect()
+    }
+
+    /// Step 1 of a frame: what it draws, gathered from the world once. Chooses the planar
+    /// views, plans the shadow maps, culls the draws to each view from `camera` (a view
+    /// of its size in pixels; `visibility.rs`; no camera: every draw, to build every
+    /// variant), uploads what the needed draws need on first
     /// use, writes their uniforms (with the probes and lights that reach each) and the
     /// probes', and builds the pipelines the frame's variants need that are not built yet.
     pub(super) fn extract(
@@ -161,31 +276,48 @@ impl Renderer {
         world: &World,
         assets: &crate::assets::Assets,
         settings: &RenderSettings,
-        camera: Option<&CameraView>,
+        view: Option<(&CameraView, (u32, u32))>,
     ) -> Result<FrameInputs> {
+        let camera = view.map(|(c, _)| c);
         let (device, queue) = (&gpu.device, &gpu.queue);
         let lights = self.scene_lights(world);
         let unshadowed: Vec<GpuLight> = lights.iter().map(|(l, g)| GpuLight::new(l, g, None)).collect();
         let probes = self.frame_probes(queue, world, settings);
-        let reflector = Self::reflector(world).filter(|_| settings.reflections.planar != PlanarMode::Off);
-        let mirrored = camera
-            .zip(reflector.as_ref())
-            .map(|(c, (_, plane))| planar_reflection::mirrored_view(c, plane));
+        let reflectors = match settings.reflections.planar {
+            PlanarMode::Off => Vec::new(),
+            _ => Self::reflectors(world),
+        };
         let culling = settings.culling.frustum.then_some(camera).flatten();
         let rooms = match culling.filter(|_| Self::culls_rooms(settings)) {
             Some(camera) => RoomFilter::new(self.room_graph(world, assets), camera.position, &camera.view_proj()),
             None => RoomFilter::default(),
         };
-        // What the camera and the mirror see of the scene, when shadow maps are on.
-        // The scene's bounds and what the camera and the mirror see of them, when shadow
+        // The planar views: each chosen reflector's index, its view (draws filled in
+        // below) and its uncropped mirrored camera.
+        let mut planar_views = match view {
+            Some((camera, size)) if !reflectors.is_empty() => {
+                self.planar_views(&reflectors, camera, size, &rooms, settings.reflections.planar_views)
+            }
+            _ => Vec::new(),
+        };
+        let planar_layer_size = match view {
+            Some((_, size)) => reflectors
+                .iter()
+                .map(|r| ViewRect::grid(size, r.reflector.resolution_scale))
+                .fold(UVec2::ONE, UVec2::max),
+            None => UVec2::ONE,
+        };
+        // The scene's bounds and what the camera and the mirrors see of them, when shadow
         // maps are on (the bounds once a frame: the plan and the face culling share them).
+        // A map fitted to the views covers each mirror's whole mirrored view, not its
+        // crop, so the map does not move as a mirror's outline moves on screen.
         let scene = settings
             .shadows
             .maps_on()
             .then(|| crate::scene::world_bounds(world, assets));
         let seen = camera.zip(scene.as_ref()).map(|(c, scene)| {
             let views: Vec<Mat4> = std::iter::once(c.view_proj())
-                .chain(mirrored.map(|m| m.view_proj()))
+                .chain(planar_views.iter().map(|(_, _, whole)| whole.view_proj()))
                 .collect();
             (visibility::seen_part(scene, &views), c.position)
         });
@@ -203,9 +335,13 @@ impl Renderer {
         let views = FrameViews {
             camera: culling.map(|c| bounds::Frustum::from_view_proj(&c.view_proj())),
             rooms,
-            mirror: mirrored
-                .filter(|_| culling.is_some())
-                .map(|m| bounds::Frustum::from_view_proj(&m.view_proj())),
+            mirrors: match culling {
+                Some(_) => planar_views
+                    .iter()
+                    .map(|(_, m, _)| bounds::Frustum::from_view_proj(&m.camera.view_proj()))
+                    .collect(),
+                None => Vec::new(),
+            },
             shadows: match culling {
                 Some(_) => planned
                     .iter()
@@ -222,25 +358,25 @@ impl Renderer {
         // out of sight keeps its shadow maps, so its variants do not change.
         let mut any_caster = false;
         let mut unneeded = Unneeded::default();
-        let draws = self.scene.prepare(
-            device,
-            queue,
-            world,
-            assets,
-            ProbeChoice::Overlapping(&probes),
-            &unshadowed,
-            |d| {
-                let caster = casts(d.shadow_role) || point_maps;
-                any_caster |= caster;
-                let needed = views.needs(&d.bounds, caster && !planned.is_empty());
-                if !needed {
-                    unneeded.all += 1;
-                    unneeded.casters += u32::from(caster);
-                    unneeded.mirrored += u32::from(mirrored.is_some() && mirror_selects(d.planar, d.mobility));
-                }
-                needed
-            },
-        );
+        let any_mirror = !planar_views.is_empty();
+        let mut draws = gpu_scene::draw_list(world, assets, ProbeChoice::Overlapping(&probes), &unshadowed, |d| {
+            let caster = casts(d.shadow_role) || point_maps;
+            any_caster |= caster;
+            let needed = views.needs(&d.bounds, caster && !planned.is_empty());
+            if !needed {
+                unneeded.all += 1;
+                unneeded.casters += u32::from(caster);
+                unneeded.mirrored += u32::from(any_mirror && mirror_selects(d.planar, d.mobility));
+            }
+            needed
+        });
+        // Each reflector shows its own view (a receiver without one, the probes alone).
+        for d in draws.iter_mut().filter(|d| d.planar) {
+            if let Some((_, m, _)) = planar_views.iter().find(|(_, m, _)| m.reflector == d.entity) {
+                d.uniforms.planar_view = m.layer + 1;
+            }
+        }
+        self.scene.upload(device, queue, assets, &mut draws);
         // Shadow maps only for lights that have something to cast a shadow.
         let maps_on = !planned.is_empty() && any_caster;
         let planned = if maps_on { planned } else { Vec::new() };
@@ -286,7 +422,7 @@ impl Renderer {
             let face = bounds::Frustum::from_view_proj(&v.view_proj);
             let corners = bounds::Frustum::corners_of(&v.view_proj);
             let in_scene = seen.as_ref().is_none_or(|(b, _)| face.intersects(&b.grown(margin)));
-            in_scene && (views.camera.iter().chain(&views.mirror)).any(|f| f.grown(margin).intersects_hull(&corners))
+            in_scene && (views.camera.iter().chain(&views.mirrors)).any(|f| f.grown(margin).intersects_hull(&corners))
         };
         let (shadow_views, shadow_draws): (Vec<ShadowView>, Vec<ViewDraws>) = planned
             .into_iter()
@@ -295,30 +431,28 @@ impl Renderer {
             .unzip();
         let mut camera_draws = ViewDraws::new(&draws, |_| true, |d| views.camera_sees(&d.bounds));
         camera_draws.add_culled(unneeded.all);
-        // A mirrored view exists only with a camera and a reflector.
-        let mirror = camera
-            .zip(mirrored)
-            .zip(reflector.as_ref())
-            .map(|((c, m), (_, plane))| {
-                let in_view = |d: &DrawItem| {
-                    PlanarReflectionPass::in_front(plane, c.position, &d.bounds)
-                        && views.mirror.as_ref().is_none_or(|f| f.intersects(&d.bounds))
-                };
-                let mut mirror_draws = ViewDraws::new(&draws, |d| mirror_selects(d.planar, d.mobility), in_view);
-                mirror_draws.add_culled(unneeded.mirrored);
-                (m, mirror_draws)
-            });
-        let frame = Self::frame_variant(settings, !probes.is_empty(), maps_on, reflector.is_some());
+        // What each mirror's view submits: the draws its reflector's plane does not hide
+        // from it, in its cropped view.
+        for (k, (i, m, _)) in planar_views.iter_mut().enumerate() {
+            let (plane, eye) = (&reflectors[*i].plane, camera.map_or(Vec3::ZERO, |c| c.position));
+            let in_view = |d: &DrawItem| {
+                PlanarReflectionPass::in_front(plane, eye, &d.bounds)
+                    && views.mirrors.get(k).is_none_or(|f| f.intersects(&d.bounds))
+            };
+            m.draws = ViewDraws::new(&draws, |d| mirror_selects(d.planar, d.mobility), in_view);
+            m.draws.add_culled(unneeded.mirrored);
+        }
+        let frame = Self::frame_variant(settings, !probes.is_empty(), maps_on, !reflectors.is_empty());
         self.forward.prepare_variants(device, frame, &draws)?;
         Ok(FrameInputs {
             draws,
             unneeded: unneeded.all,
             camera_draws,
             shadow_draws,
-            mirror,
+            mirrors: planar_views.into_iter().map(|(_, m, _)| m).collect(),
+            planar_layer_size,
             lights,
             shadow_views,
-            reflector,
             frame,
         })
     }
@@ -371,7 +505,7 @@ impl Renderer {
             );
         }
         self.forward.set_samples(&gpu.device, samples)?;
-        let inputs = self.extract(gpu, world, assets, settings, Some(camera))?;
+        let inputs = self.extract(gpu, world, assets, settings, Some((camera, size)))?;
         self.view.write(
             &gpu.queue,
             &FrameUniforms::new(camera.view_proj(), camera.position, settings, &inputs.lights),

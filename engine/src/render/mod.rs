@@ -17,7 +17,7 @@ pub mod forward;
 mod frame_inputs;
 pub mod gpu_scene;
 mod material_textures;
-pub mod planar_reflection;
+pub mod planar;
 pub mod probes;
 pub mod rooms;
 pub mod shadow_map;
@@ -38,7 +38,7 @@ use forward::{ForwardPass, ForwardView, FrameTargets, Shading, VariantStats};
 use glam::{Mat4, Vec3};
 use gpu_scene::{GpuScene, ViewBinding};
 use hecs::{Entity, World};
-use planar_reflection::PlanarReflectionPass;
+use planar::PlanarReflectionPass;
 pub use probes::atlas::ProbeTexture;
 use probes::atlas::{AdapterFormats, ProbeAtlas, ProbeFormats};
 use probes::bake_pass::{PendingDepths, ProbeBakePass};
@@ -46,6 +46,7 @@ use probes::seen::SeenDistances;
 use shadow_map::ShadowMapPass;
 use std::collections::HashMap;
 use tonemap::TonemapPass;
+use variant::FrameFeatures;
 use visibility::DrawCounts;
 use web_time::Instant;
 use wgpu_profiler::{GpuProfiler, GpuProfilerSettings};
@@ -94,6 +95,21 @@ pub struct FrameCpuTimes {
     pub draws: Vec<(&'static str, DrawCounts)>,
     /// Draws no view needed: culled everywhere, they got no uniforms this frame.
     pub draws_unneeded: u32,
+    /// The planar views rendered this frame, in layer order.
+    pub planar_views: Vec<PlanarViewStats>,
+}
+
+/// One planar view of a frame: whose it is, how big, how strongly it shows, what it drew.
+#[derive(Clone, Debug)]
+pub struct PlanarViewStats {
+    pub reflector: Entity,
+    /// Its layer of the planar target.
+    pub layer: u32,
+    /// Its fade weight (1: whole).
+    pub weight: f32,
+    /// The texels it rendered (its rect of the reflector's scaled view).
+    pub texels: (u32, u32),
+    pub draws: DrawCounts,
 }
 
 /// The name of a frame's first step (extraction, uniforms, targets) in its timings; the
@@ -258,7 +274,7 @@ impl Renderer {
         if Self::culls_rooms(settings) {
             self.room_graph(world, assets);
         }
-        if inputs.reflector.is_some() {
+        if inputs.frame.features.contains(FrameFeatures::PLANAR_REFLECTION) {
             let mirrored = PlanarReflectionPass::frame_variant(inputs.frame);
             self.planar.forward_mut().prepare_variants(
                 &gpu.device,
@@ -329,25 +345,29 @@ impl Renderer {
         });
         cpu.shadow = shadow_work;
 
-        // 3. Planar reflection: the mirrored view of the first reflector, if any, lit by
-        //    the probes and the shadow maps.
+        // 3. Planar reflections: the mirrored view of each reflector chosen this frame,
+        //    each into its layer, lit by the probes and the shadow maps.
         let lit_by = EnvironmentInputs {
             probes: self.probes.bindings(),
             shadow_maps,
             planar: None,
         };
         let (planar, mirrored_variants) = cpu.time(PlanarReflectionPass::NAME, || {
-            match (inputs.reflector, &inputs.mirror) {
-                (Some((r, _)), Some((mirrored, mirror_draws))) => {
-                    self.planar.prepare(device, output.size, r.resolution_scale);
-                    let environment = self.environment.bind_group(device, lit_by.clone());
-                    let (view, variants) =
-                        self.planar
-                            .record(&ctx, &mut encoder, environment, inputs.frame, mirrored, mirror_draws)?;
-                    Ok::<_, EngineError>((Some(view), variants))
-                }
-                _ => Ok((None, 0)),
+            if inputs.mirrors.is_empty() {
+                return Ok::<_, EngineError>((None, 0));
             }
+            self.planar
+                .prepare(device, inputs.planar_layer_size, settings.reflections.planar_views);
+            let environment = self.environment.bind_group(device, lit_by.clone());
+            let (view, variants) = self.planar.record(
+                &ctx,
+                &mut encoder,
+                environment,
+                inputs.frame,
+                &inputs.mirrors,
+                output.size,
+            )?;
+            Ok((Some(view), variants))
         })?;
 
         // 4. Forward shading into HDR, with probes, shadow maps and the planar reflection.
@@ -367,6 +387,7 @@ impl Renderer {
         });
         cpu.variants_in_use = camera_variants + mirrored_variants;
         cpu.draws = inputs.draw_counts();
+        cpu.planar_views = inputs.planar_view_stats();
         cpu.draws_unneeded = inputs.unneeded;
 
         // 5. Tone mapping into the output.

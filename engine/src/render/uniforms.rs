@@ -158,7 +158,11 @@ pub struct DrawUniforms {
     pub pinned_probe: u32,
     pub probe_slots: [u32; 4],
     pub light_mask: u32,
-    pub _pad: [u32; 3],
+    /// A planar reflector's view this frame: its layer of the planar target plus one; 0
+    /// when it has none (the probes' reflection shows alone). Set per frame by
+    /// `frame_inputs.rs`; 0 on every other draw.
+    pub planar_view: u32,
+    pub _pad: [u32; 2],
 }
 
 impl DrawUniforms {
@@ -190,6 +194,10 @@ impl DrawUniforms {
         if !material.contains(M::PINNED_PROBE) {
             self.pinned_probe = 0;
         }
+        // Which planar view a receiver shows: only where planar reflections are drawn.
+        if !(frame.contains(F::PLANAR_REFLECTION) && material.contains(M::PLANAR_RECEIVER)) {
+            self.planar_view = 0;
+        }
         self
     }
 
@@ -213,7 +221,8 @@ impl DrawUniforms {
             pinned_probe: reach.pinned_probe.unwrap_or(0),
             probe_slots: reach.probe_slots,
             light_mask: reach.light_mask,
-            _pad: [0; 3],
+            planar_view: 0,
+            _pad: [0; 2],
         }
     }
 }
@@ -347,7 +356,7 @@ pub struct PrefilterUniforms {
 }
 
 pub const MAX_SHADOW_MAPS: usize = 4;
-pub use crate::limits::MAX_POINT_SHADOWS;
+pub use crate::limits::{MAX_PLANAR_VIEWS, MAX_POINT_SHADOWS};
 /// Layers of the point-shadow array.
 pub const POINT_SHADOW_LAYERS: usize = 6 * MAX_POINT_SHADOWS;
 
@@ -369,11 +378,23 @@ pub struct ShadowUniforms {
     pub _pad: [f32; 3],
 }
 
-/// How the forward pass finds the planar reflection (group 3, binding 8).
+/// How a fragment of the camera view finds its texel in one planar view's layer:
+/// `uv = screen_position * screen_to_uv_scale + screen_to_uv_offset`.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct PlanarViewUniforms {
+    pub screen_to_uv_scale: [f32; 2],
+    pub screen_to_uv_offset: [f32; 2],
+    /// How much of the view shows over the probes' reflection (0..1: it fades in and out
+    /// as the view is gained or lost).
+    pub weight: f32,
+    pub _pad: [f32; 3],
+}
+
+/// How the forward pass finds the planar reflections (group 3, binding 8): one entry
+/// per layer of the planar target; a receiver draw names its layer (`planar_view`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct PlanarUniforms {
-    /// 1 / (the view's size in pixels): screen uv of a fragment.
-    pub inv_view_size: [f32; 2],
-    pub _pad: [f32; 2],
+    pub views: [PlanarViewUniforms; crate::limits::MAX_PLANAR_VIEWS],
 }

@@ -124,8 +124,8 @@ pub struct FrameViews {
     pub camera: Option<Frustum>,
     /// The rooms the camera may see (`rooms.rs`; everything without room culling).
     pub rooms: RoomFilter,
-    /// The planar mirror's view, when a planar reflection is drawn.
-    pub mirror: Option<Frustum>,
+    /// The planar views of the frame, cropped to their mirrors' rects.
+    pub mirrors: Vec<Frustum>,
     pub shadows: Vec<ShadowCulling>,
 }
 
@@ -136,13 +136,13 @@ impl FrameViews {
         self.camera.as_ref().is_none_or(|f| f.intersects(b)) && self.rooms.keeps(b)
     }
 
-    /// Whether the mirror's view sees `b` (false when there is no mirror view).
+    /// Whether some mirror's view sees `b` (false when there is no mirror view).
     pub fn mirror_sees(&self, b: &Aabb) -> bool {
-        self.mirror.as_ref().is_some_and(|f| f.intersects(b))
+        self.mirrors.iter().any(|f| f.intersects(b))
     }
 
     /// Whether a caster bounded by `b` goes into shadow map `shadow`: inside the light's
-    /// frustum, and its shadow may fall where the camera or the mirror looks.
+    /// frustum, and its shadow may fall where the camera or a mirror looks.
     pub fn shadow_needs(&self, shadow: &ShadowCulling, b: &Aabb) -> bool {
         let Some(camera) = &self.camera else { return true };
         let b = &b.grown(shadow.margin);
@@ -151,7 +151,7 @@ impl FrameViews {
         shadow.frustum.intersects(b)
             && (camera.intersects(b)
                 || shadow.reach.may_shadow(b, camera)
-                || self.mirror.as_ref().is_some_and(|m| shadow.reach.may_shadow(b, m)))
+                || self.mirrors.iter().any(|m| shadow.reach.may_shadow(b, m)))
     }
 
     /// Whether any view draws a draw bounded by `b` (`casts`: whether it is a shadow
@@ -217,9 +217,9 @@ mod tests {
         assert!(!views.needs(&behind, false));
         // A mirror view looking back (+z) sees it.
         let back = Mat4::from_rotation_y(std::f32::consts::PI);
-        views.mirror = Some(Frustum::from_view_proj(
+        views.mirrors = vec![Frustum::from_view_proj(
             &(glam::camera::rh::proj::directx::perspective(1.5, 1.0, 0.1, 20.0) * back),
-        ));
+        )];
         assert!(views.needs(&behind, false));
     }
 }

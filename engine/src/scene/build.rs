@@ -195,6 +195,7 @@ impl Scene {
                 .map_err(|e| scene_err(path, format!("settings: `{}` {e}", setting.key)))?;
         }
         add_probes(path, file, &mut world, &by_name)?;
+        check_reflectors(path, file, &world, &by_name)?;
         warn_lights_inside_probes(path, &world);
         check_limits(path, &world, &assets)?;
         let mut names = std::collections::HashSet::new();
@@ -498,6 +499,40 @@ fn resolve_material(
 /// LC shadows treat the room's boundary as lying between the light and the room; a point
 /// or spot light inside a probe's proxy box is not shadowed by that probe. Say so once
 /// per light at load.
+/// A planar reflector reflects in its entity's local XZ plane (normal: its +Y axis), so
+/// its mesh must lie flat in that plane, as a `Plane` does, and cover some area once
+/// placed; the renderer takes the mesh's bounds in that plane for the mirror's outline.
+fn check_reflectors(path: &Path, file: &SceneFile, world: &World, by_name: &HashMap<&str, Entity>) -> Result<()> {
+    for desc in file.entities.iter().filter(|d| d.planar_reflector.is_some()) {
+        let err = |what: String| scene_err(path, format!("entity `{}`: planar_reflector: {what}", desc.name));
+        let e = by_name[desc.name.as_str()];
+        let (Ok(bounds), Ok(global)) = (world.get::<&DrawBounds>(e), world.get::<&GlobalTransform>(e)) else {
+            return Err(err(
+                "the entity has no mesh of its own to reflect in (give it `mesh: Primitive(Plane)`)".into(),
+            ));
+        };
+        let (lo, hi) = (bounds.local.min, bounds.local.max);
+        let extent = (hi.x - lo.x).max(hi.z - lo.z);
+        let off_plane = lo.y.abs().max(hi.y.abs());
+        if off_plane > 1e-4 * extent.max(1e-6) {
+            return Err(err(format!(
+                "its mesh is not flat in its local XZ plane (it spans y {:.3} to {:.3}); a mirror's mesh lies at y = 0, as a Plane does",
+                lo.y, hi.y
+            )));
+        }
+        let at = |x: f32, z: f32| global.0.transform_point3(Vec3::new(x, 0.0, z));
+        let area = (at(hi.x, lo.z) - at(lo.x, lo.z))
+            .cross(at(lo.x, hi.z) - at(lo.x, lo.z))
+            .length();
+        if area < 1e-6 {
+            return Err(err(format!(
+                "its surface has no area ({area:.2e} m², its mesh and scale placed): it could never be seen"
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn warn_lights_inside_probes(path: &Path, world: &World) {
     let probes: Vec<ReflectionProbe> = world.query::<&ReflectionProbe>().iter().cloned().collect();
     for (name, light, global) in world.query::<(&Name, &Light, &GlobalTransform)>().iter() {

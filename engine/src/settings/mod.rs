@@ -154,6 +154,9 @@ pub enum PlanarMode {
 #[serde(deny_unknown_fields, default)]
 pub struct ReflectionSettings {
     pub planar: PlanarMode,
+    /// Planar views a frame renders at most (1..=`MAX_PLANAR_VIEWS`): the reflectors
+    /// covering the most of the screen get them; the others show the probes' reflection.
+    pub planar_views: u32,
     /// Local-cubemap reflections (off: the hemisphere ambient, or the planar view alone).
     pub lc: bool,
 }
@@ -162,6 +165,8 @@ impl Default for ReflectionSettings {
     fn default() -> Self {
         ReflectionSettings {
             planar: PlanarMode::Dynamic,
+            // Each view re-renders what its mirror shows: two suit a phone.
+            planar_views: 2,
             lc: true,
         }
     }

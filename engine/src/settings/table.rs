@@ -188,6 +188,19 @@ pub static SETTINGS: &[Setting] = &[
         shown: HUD_AND_EDITOR,
     },
     Setting {
+        key: "reflections.planar_views",
+        values: "whole number in 1..=4",
+        help: "planar views a frame renders at most: the reflectors covering the most of the screen get them, the others show the probes' reflection",
+        label: "planar views",
+        kind: Kind::Whole {
+            valid: |v| (1..=crate::limits::MAX_PLANAR_VIEWS).contains(&(v as usize)),
+            offered: &[1, 2, 4],
+            get: |s| s.reflections.planar_views,
+            set: |s, v| s.reflections.planar_views = v,
+        },
+        shown: EDITOR,
+    },
+    Setting {
         key: "lc.refraction",
         values: "true | false",
         help: "refraction through transmissive materials from the probes (off: the ambient shows through)",
@@ -210,8 +223,8 @@ pub static SETTINGS: &[Setting] = &[
     },
     Setting {
         key: "shadows.point_lights",
-        values: "whole number in 0..=2",
-        help: "point lights with a cube shadow map at most, in light order (each draws six faces a frame; the room's walls cast into them)",
+        values: "whole number in 0..=4",
+        help: "point lights with a cube shadow map at most, the brightest at the camera first (each draws the faces that look at what is seen; the room's walls cast into them)",
         label: "point shadows",
         kind: Kind::Whole {
             valid: |v| v as usize <= crate::limits::MAX_POINT_SHADOWS,

@@ -82,11 +82,30 @@ pub(super) fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
                     if slider(ui, "resolution scale", &mut v, 0.1..=2.0) {
                         r.resolution_scale = v;
                     }
+                    ui.label(planar_view_line(ed, &original.name));
                 }
                 (false, None) => {}
             }
         });
     commit(ed, index, Field::Planar, &desc);
+}
+
+/// What the viewport's last frame did for the mirror `name`: its planar view (layer,
+/// texels, fade, draws), or why it had none.
+fn planar_view_line(ed: &Editor, name: &str) -> String {
+    let view = ed
+        .entity_named(name)
+        .and_then(|e| ed.planar_views.iter().find(|v| v.reflector == e));
+    match view {
+        Some(v) => format!(
+            "view in the viewport: layer {}, {}x{} texels, weight {:.2}, {} draws",
+            v.layer, v.texels.0, v.texels.1, v.weight, v.draws.submitted
+        ),
+        None => format!(
+            "no view in the viewport: out of sight, facing away, or the {} view(s) of reflections.planar_views went to larger mirrors (it shows the probes' reflection)",
+            ed.scene.settings.reflections.planar_views
+        ),
+    }
 }
 
 fn material_section(ui: &mut egui::Ui, ed: &Editor, desc: &mut EntityDesc) {

@@ -230,7 +230,7 @@ impl App {
                 let scene = &self.editor.scene;
                 let mut settings = scene.settings;
                 settings.debug_view = self.editor.debug_view;
-                ew.renderer.render(
+                let times = ew.renderer.render(
                     &ew.win.gpu,
                     &scene.world,
                     &scene.assets,
@@ -242,6 +242,7 @@ impl App {
                         size,
                     },
                 )?;
+                self.editor.planar_views = times.planar_views;
                 self.viewport.texture = Some(target.0);
                 self.viewport.view = Some(view);
             }

@@ -89,6 +89,9 @@ pub struct Editor {
     /// The camera path the Camera paths panel edits, and its scrubbed time.
     pub path_selected: Option<String>,
     pub path_time: f32,
+    /// The planar views of the viewport's last frame (the Planar reflector section says
+    /// whether the selected mirror has one).
+    pub planar_views: Vec<engine::render::PlanarViewStats>,
 }
 
 impl Editor {
@@ -116,6 +119,7 @@ impl Editor {
             bake_job: None,
             status: String::new(),
             confirm_quit: false,
+            planar_views: Vec::new(),
             quit: false,
             gltf_to_add: String::new(),
             gltf_folder: None,

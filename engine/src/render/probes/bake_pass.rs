@@ -535,6 +535,7 @@ impl CubeFaces<'_> {
                 clear: target.clear,
                 more_colors: &target.colors[1..],
                 keep_depth: true,
+                viewport: None,
             },
             ForwardView {
                 view: &self.views[face],
