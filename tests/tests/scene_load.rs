@@ -53,7 +53,7 @@ fn gallery_scene_loads() {
 }
 
 /// The demo level holds what its issue asks for: two blending probes plus the ice
-/// sculpture's own, a planar floor, a refractive object pinned to its probe, a tinted
+/// sculpture's own, a planar floor and the alcove's mirror, a refractive object pinned to its probe, a tinted
 /// pane, static interior casters, dynamic movers, six collectible crystals, a sun on a
 /// day cycle and a scripted path.
 #[test]
@@ -61,7 +61,7 @@ fn demo_level_has_every_ingredient() {
     let scene = Scene::load(&engine::scene::default_scene_path().unwrap()).unwrap();
     let s = summary(&scene);
     assert_eq!(s["probes"], 3);
-    assert_eq!(s["planar_reflectors"], 1);
+    assert_eq!(s["planar_reflectors"], 2);
     let w = &scene.world;
     assert_eq!(w.query::<&Collectible>().iter().count(), 6);
     assert_eq!(w.query::<&PathFollow>().iter().count(), 3);

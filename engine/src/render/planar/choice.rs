@@ -234,8 +234,10 @@ mod tests {
             changes
         };
         // The first view, then one hand-over.
-        assert_eq!(swaps(HYSTERESIS), 2);
-        assert!(swaps(1.0) > 4, "without hysteresis the view flickers: {}", swaps(1.0));
+        let (held, unheld) = (swaps(HYSTERESIS), swaps(1.0));
+        eprintln!("whole views changed hands {held} times with hysteresis, {unheld} without");
+        assert_eq!(held, 2);
+        assert!(unheld > 4, "without hysteresis the view flickers: {unheld}");
     }
 
     #[test]

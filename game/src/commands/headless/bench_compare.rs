@@ -102,6 +102,59 @@ pub(super) enum BenchMode {
         shadowed: u32,
         kept: bool,
     },
+    /// The reflection room's mirror floor and the wall mirrors of [`BENCH_MIRRORS`] at
+    /// indices `walls` as further reflectors, with `budget` planar views
+    /// (`reflections.planar_views`).
+    Mirrors {
+        walls: &'static [usize],
+        budget: u32,
+    },
+}
+
+/// Wall mirrors [`BenchMode::Mirrors`] adds to the reflection room (10 x 4 x 10 m, the
+/// camera at its south end looking north): (name, centre, rotation in degrees). The
+/// north and side ones face the camera's view; the south one hangs behind the camera.
+const BENCH_MIRRORS: [(&str, [f32; 3], [f32; 3]); 4] = [
+    ("mirror_north", [0.0, 1.8, -4.99], [90.0, 0.0, 0.0]),
+    ("mirror_east", [4.99, 1.8, -2.0], [0.0, 0.0, 90.0]),
+    ("mirror_west", [-4.99, 1.8, -2.0], [0.0, 0.0, -90.0]),
+    ("mirror_south", [0.0, 1.8, 4.99], [-90.0, 0.0, 0.0]),
+];
+
+/// Adds the wall mirrors of [`BENCH_MIRRORS`] at indices `walls` to the reflection
+/// room's file: 3 x 2 m polished metal panels, planar reflectors at the floor's scale.
+fn add_mirrors(file: &mut engine::scene::SceneFile, walls: &[usize]) {
+    use engine::assets::primitives::Primitive;
+    use engine::scene::{EntityDesc, MaterialDesc, MeshSource};
+    for (name, at, rotation) in walls.iter().map(|i| BENCH_MIRRORS[*i]) {
+        let mut mirror = EntityDesc::new(name);
+        mirror.transform.translation = at;
+        mirror.transform.rotation_deg = rotation;
+        mirror.transform.scale = [3.0, 1.0, 2.0];
+        mirror.mesh = Some(MeshSource::Primitive(Primitive::Plane));
+        mirror.material = Some(MaterialDesc {
+            base_color: Some([0.9, 0.9, 0.92, 1.0]),
+            metallic: Some(1.0),
+            roughness: Some(0.02),
+            ..Default::default()
+        });
+        mirror.planar_reflector = Some(engine::components::PlanarReflector { resolution_scale: 0.5 });
+        file.entities.push(mirror);
+    }
+}
+
+/// The scene of one configuration: the file at `path` (with the mirrors a
+/// [`BenchMode::Mirrors`] adds), with `overrides`.
+fn load_config_scene(path: &Path, overrides: &[String], mode: BenchMode) -> Result<Scene> {
+    let BenchMode::Mirrors { walls, .. } = mode else {
+        return load_scene(path, overrides);
+    };
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut file = engine::scene::parse_scene(path, &text)?;
+    add_mirrors(&mut file, walls);
+    let mut scene = Scene::from_file(path, &file)?;
+    scene.settings.apply_overrides(overrides)?;
+    Ok(scene)
 }
 
 /// Lamps [`BenchMode::Lamps`] adds: four, under the ceiling of the bench room (10 x 4 x
@@ -151,6 +204,11 @@ impl BenchMode {
             BenchMode::Lamps { shadowed: 1, .. } => "lamps 1",
             BenchMode::Lamps { kept: true, .. } => "lamps 4",
             BenchMode::Lamps { kept: false, .. } => "lamps 4 redrawn",
+            BenchMode::Mirrors { walls: [], .. } => "mirrors 1",
+            BenchMode::Mirrors { walls: [0], .. } => "mirrors 2",
+            BenchMode::Mirrors { walls: [_, _, _], budget: 2 } => "mirrors 4 budget 2",
+            BenchMode::Mirrors { walls: [_, _, _], .. } => "mirrors 4 budget 4",
+            BenchMode::Mirrors { .. } => "mirrors 2 + 1 behind",
         }
     }
 
@@ -173,6 +231,8 @@ impl BenchMode {
                 s.shadows.keep_unchanged = kept;
                 add_lamps(scene);
             }
+            // The mirrors were added to the file (`load_config_scene`).
+            BenchMode::Mirrors { budget, .. } => s.reflections.planar_views = budget,
         }
     }
 }
@@ -242,9 +302,18 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             plan.push(((0, 1), BenchMode::Lamps { shadowed, kept }));
         }
     }
+    if kind == crate::Compare::Reflections {
+        // 1, 2 and 4 mirrors in view, at the default budget of 2 views and above it, and
+        // a mirror behind the camera (it must cost nothing), at the shell's triangles.
+        let walls: [(&'static [usize], u32); 5] =
+            [(&[], 2), (&[0], 2), (&[0, 1, 2], 2), (&[0, 1, 2], 4), (&[0, 3], 4)];
+        for (walls, budget) in walls {
+            plan.push(((0, 1), BenchMode::Mirrors { walls, budget }));
+        }
+    }
     for ((level, subdivision), mode) in plan {
         {
-            let mut scene = load_scene(&path, &args.settings.overrides)?;
+            let mut scene = load_config_scene(&path, &args.settings.overrides, mode)?;
             scene.settings.profiling = true;
             mode.apply(&mut scene);
             let triangles = subdivide_static_meshes(&mut scene, level);
@@ -308,7 +377,38 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             last.shadow.draws_submitted,
             passes
         );
+        // The planar views: each one's texels and draws, and the pass's medians per view.
+        let planar = &last.planar_views;
+        let planar_name = engine::render::planar::PlanarReflectionPass::NAME;
+        let cpu_planar = c.samples.cpu_ms.get_mut(planar_name).and_then(|v| median(v));
+        let gpu_planar = c.gpu_median.get(planar_name).copied();
+        let per_view = |ms: Option<f64>| ms.map(|ms| ms / planar.len().max(1) as f64);
+        if !planar.is_empty() {
+            let views: Vec<String> = planar
+                .iter()
+                .map(|v| format!("{}x{} texels {} draws", v.texels.0, v.texels.1, v.draws.submitted))
+                .collect();
+            println!(
+                "{:<20} planar views {}: {}; per view CPU {:.3} ms GPU {}",
+                "",
+                planar.len(),
+                views.join(", "),
+                per_view(cpu_planar).unwrap_or(f64::NAN),
+                per_view(gpu_planar).map_or("-".to_string(), |ms| format!("{ms:.3} ms"))
+            );
+        }
+        let planar_views: Vec<serde_json::Value> = planar
+            .iter()
+            .map(|v| {
+                serde_json::json!({
+                    "layer": v.layer, "texels": [v.texels.0, v.texels.1], "weight": v.weight,
+                    "draws": { "submitted": v.draws.submitted, "culled": v.draws.culled },
+                })
+            })
+            .collect();
         rows.push(serde_json::json!({
+            "planar_views": planar_views,
+            "planar_ms_per_view": { "cpu": per_view(cpu_planar), "gpu": per_view(gpu_planar) },
             "config": c.label, "mode": c.mode, "subdivision": c.subdivision, "static_triangles": c.triangles,
             "frame_ms_median": frame, "frames": c.samples.frame_ms.len(), "shadow_bytes_per_frame": bytes,
             "shadow_layers": { "rendered": last.shadow.layers_rendered, "kept": last.shadow.layers_kept },
@@ -369,6 +469,14 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
                 ratio(("planar-all", 16), ("planar-all", 1)),
             );
             put("lc+planar x16 / x1".into(), ratio(("lc+planar", 16), ("lc+planar", 1)));
+            for (a, b) in [
+                ("mirrors 2", "mirrors 1"),
+                ("mirrors 4 budget 2", "mirrors 2"),
+                ("mirrors 4 budget 4", "mirrors 4 budget 2"),
+                ("mirrors 2 + 1 behind", "mirrors 2"),
+            ] {
+                put(format!("{a} / {b}"), ratio((a, 1), (b, 1)));
+            }
         }
         crate::Compare::World => {}
         crate::Compare::Msaa => {
