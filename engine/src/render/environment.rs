@@ -11,7 +11,7 @@
 //! planar pass a group without its own target, so no pass samples what it is writing.
 
 use super::bindings::{entry, texture, uniform, COMPARISON_SAMPLER, FILTERING_SAMPLER};
-use super::planar::PlanarView;
+use super::planar::pass::PlanarView;
 use super::probes::atlas::{cube_array, ProbeBindings};
 use super::shadow_map::{ShadowMaps, SHADOW_FORMAT};
 use super::uniforms::{PlanarUniforms, ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS, POINT_SHADOW_LAYERS};

@@ -11,6 +11,7 @@
 //! `vkCmdBeginDebugUtilsLabelEXT` recorded outside a render pass.
 
 pub mod bindings;
+pub mod camera;
 pub mod context;
 pub mod environment;
 pub mod forward;
@@ -28,17 +29,18 @@ pub mod uniforms;
 pub mod variant;
 pub mod visibility;
 
-use crate::components::{Camera, GlobalTransform, ReflectionProbe};
+use crate::components::ReflectionProbe;
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::settings::RenderSettings;
+pub use camera::CameraView;
 use context::PassContext;
 use environment::{Environment, EnvironmentInputs};
 use forward::{ForwardPass, ForwardView, FrameTargets, Shading, VariantStats};
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use gpu_scene::{GpuScene, ViewBinding};
 use hecs::{Entity, World};
-use planar::PlanarReflectionPass;
+use planar::pass::PlanarReflectionPass;
 pub use probes::atlas::ProbeTexture;
 use probes::atlas::{AdapterFormats, ProbeAtlas, ProbeFormats};
 use probes::bake_pass::{PendingDepths, ProbeBakePass};
@@ -50,37 +52,6 @@ use variant::FrameFeatures;
 use visibility::DrawCounts;
 use web_time::Instant;
 use wgpu_profiler::{GpuProfiler, GpuProfilerSettings};
-
-/// Where a frame is seen from.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CameraView {
-    pub view: Mat4,
-    pub proj: Mat4,
-    pub position: Vec3,
-}
-
-impl CameraView {
-    pub fn new(camera: &Camera, global: &GlobalTransform, aspect: f32) -> Self {
-        // Cameras are not scaled: take rotation and translation only.
-        let (_, rotation, position) = global.0.to_scale_rotation_translation();
-        let view = Mat4::from_rotation_translation(rotation, position).inverse();
-        CameraView {
-            view,
-            proj: camera.projection(aspect),
-            position,
-        }
-    }
-
-    /// The view of camera entity `entity` in `world`.
-    pub fn of_entity(world: &World, entity: Entity, aspect: f32) -> Option<Self> {
-        let mut q = world.query_one::<(&Camera, &GlobalTransform)>(entity);
-        q.get().ok().map(|(c, g)| CameraView::new(c, g, aspect))
-    }
-
-    pub fn view_proj(&self) -> Mat4 {
-        self.proj * self.view
-    }
-}
 
 /// CPU time spent recording each pass this frame, in milliseconds.
 #[derive(Clone, Debug, Default)]

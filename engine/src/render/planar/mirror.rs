@@ -7,7 +7,7 @@
 //! size and the reflector's `resolution_scale`. Outputs: [`Plane`], [`mirrored_view`],
 //! [`Footprint`], [`ViewRect`]. CPU only.
 
-use crate::render::CameraView;
+use crate::render::camera::CameraView;
 use glam::{Mat4, UVec2, Vec2, Vec3, Vec4};
 
 /// A reflector's plane in world space: points `p` with `normal·p = offset`.

@@ -25,13 +25,13 @@ use super::mirror::{Plane, ViewRect};
 use crate::components::Mobility;
 use crate::error::Result;
 use crate::limits::MAX_PLANAR_VIEWS;
+use crate::render::camera::CameraView;
 use crate::render::context::PassContext;
 use crate::render::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, DEPTH_FORMAT, HDR_FORMAT};
 use crate::render::gpu_scene::{GpuScene, ViewBinding};
 use crate::render::uniforms::{FrameUniforms, PlanarUniforms, PlanarViewUniforms};
 use crate::render::variant::{FrameFeatures, FrameVariant};
 use crate::render::visibility::ViewDraws;
-use crate::render::CameraView;
 use crate::settings::{PlanarMode, RenderSettings};
 use glam::{UVec2, Vec3};
 

@@ -206,7 +206,10 @@ impl BenchMode {
             BenchMode::Lamps { kept: false, .. } => "lamps 4 redrawn",
             BenchMode::Mirrors { walls: [], .. } => "mirrors 1",
             BenchMode::Mirrors { walls: [0], .. } => "mirrors 2",
-            BenchMode::Mirrors { walls: [_, _, _], budget: 2 } => "mirrors 4 budget 2",
+            BenchMode::Mirrors {
+                walls: [_, _, _],
+                budget: 2,
+            } => "mirrors 4 budget 2",
             BenchMode::Mirrors { walls: [_, _, _], .. } => "mirrors 4 budget 4",
             BenchMode::Mirrors { .. } => "mirrors 2 + 1 behind",
         }
@@ -305,8 +308,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
     if kind == crate::Compare::Reflections {
         // 1, 2 and 4 mirrors in view, at the default budget of 2 views and above it, and
         // a mirror behind the camera (it must cost nothing), at the shell's triangles.
-        let walls: [(&'static [usize], u32); 5] =
-            [(&[], 2), (&[0], 2), (&[0, 1, 2], 2), (&[0, 1, 2], 4), (&[0, 3], 4)];
+        let walls: [(&'static [usize], u32); 5] = [(&[], 2), (&[0], 2), (&[0, 1, 2], 2), (&[0, 1, 2], 4), (&[0, 3], 4)];
         for (walls, budget) in walls {
             plan.push(((0, 1), BenchMode::Mirrors { walls, budget }));
         }
