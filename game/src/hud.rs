@@ -1,13 +1,15 @@
 //! The play-mode HUD (egui), drawn over the tone-mapped frame, natively and in the
 //! browser (the caller runs the egui pass with its platform's input and paints it with
 //! `egui_paint.rs`):
-//! - always: the game's status (crystals found, time of day, walk/fly) and, once every
-//!   crystal is found, the win message;
+//! - always: the game's status (crystals found, time of day, walk/fly, what a switch
+//!   within reach does) in words for the input in use (keys, or touch gestures and
+//!   buttons), the touch screen's walking stick, and, once every crystal is found, the
+//!   win message;
 //! - F1 (or `--hud`): the engine panel, frame time and per-pass CPU/GPU times, and the
 //!   technique switches.
 
 use crate::play::controller::Mode;
-use crate::play::session::GameStatus;
+use crate::play::session::{GameStatus, InputMode, StickView};
 use engine::render::{FrameCpuTimes, GpuPassTimes};
 use engine::settings::RenderSettings;
 use std::collections::VecDeque;
@@ -27,16 +29,22 @@ pub struct Hud {
     frame_ms: VecDeque<f64>,
     cpu: FrameCpuTimes,
     gpu: Option<GpuPassTimes>,
+    /// The render scale of the last frames, oldest first (as many as `frame_ms`).
+    scales: VecDeque<f32>,
 }
 
 impl Hud {
-    pub fn record(&mut self, frame_ms: f64, cpu: FrameCpuTimes, gpu: Option<GpuPassTimes>) {
+    /// Keeps a frame's figures: its time, its passes' CPU (and GPU) times, and the
+    /// render scale it was drawn at.
+    pub fn record(&mut self, frame_ms: f64, cpu: FrameCpuTimes, gpu: Option<GpuPassTimes>, scale: f32) {
         self.recorded += 1;
         // The first frame builds the pipelines the scene uses: not a frame time.
         if self.recorded > 1 {
             self.frame_ms.push_back(frame_ms);
+            self.scales.push_back(scale);
             if self.frame_ms.len() > 120 {
                 self.frame_ms.pop_front();
+                self.scales.pop_front();
             }
         }
         self.cpu = cpu;
@@ -60,7 +68,9 @@ impl Hud {
     /// a page knows), so tests check the same numbers: frames drawn, frame time mean and
     /// median over the last 120 frames (the first left out), the last frame's CPU pass
     /// times, the last GPU pass times (`null` unless profiling is on, which `profiling`
-    /// says), the planar views the last frame rendered, the crystals, the clock and the background re-bakes.
+    /// says), the planar views the last frame rendered, the render scale (the last
+    /// frame's, its size, and each of the last frames'), the input mode and the
+    /// game lines the HUD shows for it, the touch stick and the action button, the crystals, the clock and the background re-bakes.
     pub fn report(&self, frames: u64, status: &GameStatus) -> serde_json::Value {
         let mut sorted: Vec<f64> = self.frame_ms.iter().copied().collect();
         sorted.sort_by(f64::total_cmp);
@@ -85,6 +95,16 @@ impl Hud {
             "cpu_ms": cpu,
             "gpu_ms": gpu,
             "planar_views": self.cpu.planar_views.len(),
+            "render_scale": status.render_scale,
+            "render_dynamic": status.settings.render.dynamic,
+            "render_size": [self.cpu.render_size.0, self.cpu.render_size.1],
+            "render_scales": self.scales.iter().collect::<Vec<_>>(),
+            "input": status.input.mode.name(),
+            "hud_lines": [mode_line(status), hint_line(status)],
+            "stick": status.input.stick.map(|s| serde_json::json!({
+                "centre": s.centre, "knob": s.knob, "radius": s.radius, "held": s.held,
+            })),
+            "action": action_label(status),
             "profiling": status.settings.profiling,
             "crystals": { "collected": status.hunt.collected.len(), "total": status.hunt.total },
             "won": status.hunt.won(),
@@ -102,6 +122,9 @@ impl Hud {
         let mean = self.mean_frame_ms();
         let (cpu, gpu_times) = (&self.cpu, &self.gpu);
         game_overlay(ctx, status);
+        if let Some(stick) = status.input.stick {
+            draw_stick(ctx, &stick);
+        }
         if !self.visible {
             return;
         }
@@ -126,6 +149,15 @@ impl Hud {
                             ui.end_row();
                         }
                     });
+                    let mode = if settings.render.dynamic {
+                        format!(", dynamic {:.2}-{:.2} for {:.1} ms", settings.render.min_scale.min(settings.render.scale), settings.render.scale, settings.render.target_ms)
+                    } else {
+                        String::new()
+                    };
+                    ui.label(format!(
+                        "render scale {:.2} ({}x{}{mode})",
+                        status.render_scale, cpu.render_size.0, cpu.render_size.1
+                    ));
                     if !cpu.planar_views.is_empty() {
                         let texels: Vec<String> =
                             cpu.planar_views.iter().map(|v| format!("{}x{}", v.texels.0, v.texels.1)).collect();
@@ -151,6 +183,54 @@ impl Hud {
                     ui.label("T pause the sun · [ ] time of day · F1 HUD · F2 GPU timing · Esc quit");
                 });
     }
+}
+
+/// The HUD's line for how the player moves, in words for the input in use: gestures on
+/// a touch screen, never a click or a key.
+fn mode_line(status: &GameStatus) -> &'static str {
+    match (status.scripted, status.input.mode, status.mode) {
+        (true, ..) => "scripted path",
+        (false, InputMode::Touch, Mode::Walk) => "walking: left thumb walks, drag to look",
+        (false, InputMode::Touch, Mode::Fly) => "flying: left thumb moves, drag to look",
+        (false, InputMode::Keyboard, Mode::Walk) if status.input.grabbed => "walking",
+        (false, InputMode::Keyboard, Mode::Walk) => "walking (click to look around)",
+        (false, InputMode::Keyboard, Mode::Fly) => "flying",
+    }
+}
+
+/// The HUD's line for the switch within reach: what E does, or on a touch screen, the
+/// button to tap.
+fn hint_line(status: &GameStatus) -> Option<String> {
+    let reachable = status.reachable.as_ref()?;
+    Some(match status.input.mode {
+        InputMode::Keyboard => reachable.hint(),
+        InputMode::Touch => format!("tap \"{}\"", reachable.action()),
+    })
+}
+
+/// The touch screen's action button's label: what it does to the switch within reach
+/// (none: the button is hidden).
+pub fn action_label(status: &GameStatus) -> Option<String> {
+    match status.input.mode {
+        InputMode::Touch => status.reachable.as_ref().map(|r| r.action()),
+        InputMode::Keyboard => None,
+    }
+}
+
+/// The walking stick: a ring where the thumb went down (at rest, where it should go)
+/// and a knob that follows the thumb; faint at rest, so a new player sees where to put
+/// the thumb without it hiding the view.
+fn draw_stick(ctx: &egui::Context, stick: &StickView) {
+    let painter = ctx.layer_painter(egui::LayerId::new(egui::Order::Background, egui::Id::unique("stick")));
+    let alpha = if stick.held { 170 } else { 70 };
+    let colour = egui::Color32::from_rgba_unmultiplied(190, 235, 255, alpha);
+    let centre = egui::pos2(stick.centre[0], stick.centre[1]);
+    painter.circle_stroke(centre, stick.radius, egui::Stroke::new(3.0, colour));
+    painter.circle_filled(
+        egui::pos2(stick.knob[0], stick.knob[1]),
+        stick.radius * 0.42,
+        egui::Color32::from_rgba_unmultiplied(190, 235, 255, alpha / 2 + 20),
+    );
 }
 
 /// The game's own corner of the screen: crystals, clock, mode; the win message.
@@ -180,18 +260,12 @@ fn game_overlay(ctx: &egui::Context, status: &GameStatus) {
                             .color(egui::Color32::from_rgb(255, 225, 170)),
                     );
                 }
-                let mode = match (status.scripted, status.mode) {
-                    (true, _) => "scripted path",
-                    (false, Mode::Walk) if status.grabbed => "walking",
-                    (false, Mode::Walk) => "walking (click to look around)",
-                    (false, Mode::Fly) => "flying",
-                };
                 ui.label(
-                    egui::RichText::new(mode)
+                    egui::RichText::new(mode_line(status))
                         .size(13.0)
                         .color(egui::Color32::from_gray(200)),
                 );
-                if let Some(hint) = &status.hint {
+                if let Some(hint) = hint_line(status) {
                     ui.label(
                         egui::RichText::new(hint)
                             .size(15.0)
@@ -232,7 +306,7 @@ mod tests {
             ..Default::default()
         };
         for ms in [900.0, 10.0, 20.0, 30.0] {
-            hud.record(ms, cpu.clone(), None);
+            hud.record(ms, cpu.clone(), None, 1.0);
         }
         let world = engine::hecs::World::new();
         let hunt = crate::play::gameplay::CrystalHunt::new(&world);
@@ -243,8 +317,9 @@ mod tests {
             day: None,
             mode: Mode::Walk,
             scripted: true,
-            grabbed: false,
-            hint: None,
+            input: Default::default(),
+            reachable: None,
+            render_scale: 1.0,
             rebakes_done: 2,
             rebake_frame_ms_max: 12.5,
         };

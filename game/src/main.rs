@@ -265,6 +265,9 @@ pub enum Compare {
     World,
     /// The camera view at msaa = 1, 2 and 4 (default scene: Frost Hall).
     Msaa,
+    /// The scene drawn at render.scale = 1, 0.75 and 0.5 of the output, scaled up in tone
+    /// mapping (default scene: Frost Hall).
+    Scale,
 }
 
 /// `--help` for `--set`: every key from the settings table.

@@ -589,6 +589,53 @@ fn play_walks_the_level_in_real_time_and_rejects_a_missing_scene() {
     );
 }
 
+/// The dynamic render scale on a scripted run with a target no frame can meet: it steps
+/// down, never up, to the bottom of its range and stays there (the unit tests of
+/// `engine/src/render/scale.rs` show it settling on reachable targets without pumping).
+#[test]
+fn play_with_a_dynamic_render_scale_comes_down_to_its_floor_and_stays() {
+    if !have_display() {
+        return;
+    }
+    let o = game(&[
+        "play",
+        "--path",
+        "tour",
+        "--frames",
+        "100",
+        "--size",
+        "320x180",
+        "--set",
+        "render.dynamic=true",
+        "--set",
+        "render.target_ms=0.5",
+        "--set",
+        "render.min_scale=0.5",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let hud = hud_report(&o);
+    let scales: Vec<f64> = hud["render_scales"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    eprintln!("render scale frame by frame: {scales:?}");
+    assert_eq!(scales.len(), 99, "every frame but the first: {hud}");
+    assert_eq!(scales[0], 1.0, "it starts at the top of its range");
+    assert!(
+        scales.windows(2).all(|w| w[1] <= w[0]),
+        "it only comes down: {scales:?}"
+    );
+    assert!(
+        scales[60..].iter().all(|s| *s == 0.5),
+        "it rests at its floor: {scales:?}"
+    );
+    assert_eq!(hud["render_scale"], 0.5, "{hud}");
+    assert_eq!(hud["render_size"], serde_json::json!([160, 90]), "{hud}");
+    assert_eq!(hud["input"], "keyboard", "{hud}");
+}
+
 /// The editor opens on the level with its panels around the viewport (a probe selected:
 /// its inspector and highlighted gizmo) and matches its golden; a bad selection is a
 /// clean error.

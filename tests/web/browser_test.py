@@ -17,6 +17,13 @@ Checks, each failing the run (exit 1) with what it saw:
 5. A start-up error (`scene=nosuch`) shows on the page, naming the file.
 6. The canvas's drawing buffer follows the device pixel ratio and a resize to portrait
    (an orientation change).
+7. A phone (Chromium's emulation: 412x915 CSS pixels, device pixel ratio 2.625, touch,
+   mobile, portrait): the HUD is in touch mode and words its hints as gestures and
+   buttons (never "click" or a key); the walking stick is drawn faint at rest and, under
+   a thumb, where it went down (the HUD's report, and the pixels of the ring against
+   the same view without it); by the door the action button names what it will do and
+   switches the door; the render scale is dynamic by default there, follows
+   `set=render.scale=0.5`, and a scale out of range is an error on the page naming it.
 
 Chromium runs headed on the X display (tests/web/run starts Xvfb): in headless mode this
 chromium (156) loses the WebGPU device at the first present to a canvas, even for a
@@ -102,20 +109,24 @@ def touch(cdp, kind, points):
     })
 
 
-def next_frame_player(page, timeout_ms=120_000):
-    """window.lcPlayer of a frame not read before: the page publishes a new object every
+def next_frame_global(page, name, timeout_ms=120_000):
+    """window[name] of a frame not read before: the page publishes a new object every
     frame, so each one read is tagged and an untagged one is a new frame's."""
     waited = 0
     while waited < timeout_ms:
-        player = page.evaluate(
-            "(() => { const p = window.lcPlayer; if (!p || p.__read) return null; p.__read = true;"
-            " return {position: p.position, yaw: p.yaw, pitch: p.pitch}; })()"
+        value = page.evaluate(
+            f"(() => {{ const v = window.{name}; if (!v || v.__read) return null; v.__read = true; return v; }})()"
         )
-        if player is not None:
-            return player
+        if value is not None:
+            return value
         page.wait_for_timeout(50)
         waited += 50
     raise RuntimeError(f"no new frame in {timeout_ms} ms")
+
+
+def next_frame_player(page):
+    """window.lcPlayer of a new frame: position, yaw, pitch."""
+    return next_frame_global(page, "lcPlayer")
 
 
 def touch_controls(p):
@@ -256,8 +267,152 @@ def without_webgpu(p):
           f"without WebGPU the page says so and how to get it ({text!r})")
 
 
+def next_hud(page):
+    """window.lcHud of a new frame (the HUD's report)."""
+    return next_frame_global(page, "lcHud", timeout_ms=300_000)
+
+
+def hud_until(page, ok, frames=200):
+    """The first new lcHud that `ok` accepts within `frames` frames, else the last one."""
+    hud = next_hud(page)
+    for _ in range(frames):
+        if ok(hud):
+            break
+        hud = next_hud(page)
+    return hud
+
+
+def png_rgb(data):
+    """(width, height, rows of RGB tuples) of an 8-bit RGB or RGBA PNG (a screenshot), with
+    the standard library alone."""
+    import struct
+    import zlib
+    pos, chunks, width, height, channels = 8, [], 0, 0, 0
+    while pos < len(data):
+        length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + length]
+        if kind == b"IHDR":
+            width, height, depth, colour = struct.unpack(">IIBB", body[:10])
+            assert depth == 8 and colour in (2, 6), f"PNG depth {depth} colour type {colour}"
+            channels = 3 if colour == 2 else 4
+        elif kind == b"IDAT":
+            chunks.append(body)
+        pos += 12 + length
+    raw = zlib.decompress(b"".join(chunks))
+    stride = width * channels
+    rows, prev = [], bytearray(stride)
+    for y in range(height):
+        kind, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - channels] if i >= channels else 0
+            b = prev[i]
+            c = prev[i - channels] if i >= channels else 0
+            if kind == 1:
+                line[i] = (line[i] + a) & 255
+            elif kind == 2:
+                line[i] = (line[i] + b) & 255
+            elif kind == 3:
+                line[i] = (line[i] + (a + b) // 2) & 255
+            elif kind == 4:
+                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append([tuple(line[x * channels:x * channels + 3]) for x in range(width)])
+        prev = line
+    return width, height, rows
+
+
+def ring_pixels(page, stick):
+    """RGB of 16 points on the stick's ring (each the brightest within 3 px of the ring
+    across it: the stroke is 3 px wide), from a screenshot of the square around it."""
+    cx, cy, r = stick["centre"][0], stick["centre"][1], stick["radius"]
+    box = {"x": cx - r - 8, "y": cy - r - 8, "width": 2 * r + 16, "height": 2 * r + 16}
+    width, height, rows = png_rgb(page.screenshot(clip=box))
+    scale = width / box["width"]
+    out = []
+    for a in [i * math.pi / 8 for i in range(16)]:
+        across = [(round((r + 8 + (r + d) * math.cos(a)) * scale), round((r + 8 + (r + d) * math.sin(a)) * scale))
+                  for d in (-3, -2, -1, 0, 1, 2, 3)]
+        out.append(max((rows[min(y, height - 1)][min(x, width - 1)] for x, y in across), key=sum))
+    return out
+
+
+def phone(p):
+    browser = launch(p)
+    context = browser.new_context(viewport={"width": 412, "height": 915}, device_scale_factor=2.625,
+                                  is_mobile=True, has_touch=True)
+    page = context.new_page()
+    messages = console_of(page)
+    # The page as a phone opens it, but 4x MSAA off and at the bottom of the dynamic
+    # range from the start: SwiftShader draws a full 1082x2402 frame in seconds, and the
+    # controls under test do not depend on what the frame costs.
+    page.goto(f"{BASE}/?camera=door_view&set=msaa=1&set=render.scale=0.5")
+    page.wait_for_function("window.lcHud !== undefined", timeout=600_000)
+    page.set_default_timeout(120_000)
+    cdp = context.new_cdp_session(page)
+    # By the door once the player has settled onto the floor.
+    hud = hud_until(page, lambda h: h.get("action") == "Switch alcove_door to open")
+    lines = [line for line in hud.get("hud_lines", []) if line]
+    print(f"phone: input {hud.get('input')}, lines {lines}, action {hud.get('action')!r}, "
+          f"scale {hud.get('render_scale')} of {hud.get('render_size')} dynamic {hud.get('render_dynamic')}")
+    check(hud.get("input") == "touch", f"the HUD is in touch mode on a phone ({hud.get('input')})")
+    words = " ".join(lines)
+    check("drag to look" in words and "thumb" in words and "click" not in words.lower()
+          and "E:" not in words and "WASD" not in words,
+          f"its hints name gestures and buttons, never a click or a key ({lines})")
+    check(any("tap" in line and "Switch alcove_door to open" in line for line in lines),
+          f"by the door the HUD names the button to tap ({lines})")
+    stick = hud.get("stick") or {}
+    check(bool(stick) and not stick.get("held"), f"the stick is shown at rest, unheld ({stick})")
+    check(hud.get("render_dynamic") is True,
+          f"the render scale is dynamic by default on a phone (dynamic {hud.get('render_dynamic')})")
+    button = page.evaluate("(() => { const b = document.getElementById('lc-action');"
+                           " return [getComputedStyle(b).display, b.innerText]; })()")
+    check(button == ["block", "Switch alcove_door to open"], f"the action button shows what it does ({button})")
+    # A thumb down on the left half, still (inside the dead zone: it does not walk).
+    at = (100, 560)
+    held_there = {"centre": list(at), "radius": stick.get("radius", 56)}
+    page.wait_for_timeout(500)
+    bare = ring_pixels(page, held_there)
+    touch(cdp, "touchStart", [at])
+    held = hud_until(page, lambda h: (h.get("stick") or {}).get("held"))
+    page.wait_for_timeout(500)
+    page.screenshot(path=f"{OUT}/web-phone.png")
+    stick = held.get("stick") or {}
+    check(stick.get("held") and stick.get("centre") == list(at),
+          f"the stick's ring is drawn where the thumb went down ({stick})")
+    ring = ring_pixels(page, stick)
+    brighter = sum(1 for a, b in zip(ring, bare) if sum(a) > sum(b) + 30)
+    check(brighter >= 12, f"the ring shows in the picture ({brighter} of 16 ring points brighter than without it)")
+    touch(cdp, "touchMove", [(at[0], at[1] - 40)])
+    moved = hud_until(page, lambda h: (h.get("stick") or {}).get("knob", [0, 0])[1] < at[1] - 30)
+    knob = (moved.get("stick") or {}).get("knob")
+    check(knob is not None and knob[1] < at[1] - 30, f"the knob follows the thumb ({knob})")
+    touch(cdp, "touchEnd", [])
+    # The action button switches the door.
+    page.tap("#lc-action")
+    after = hud_until(page, lambda h: h.get("action") == "Switch alcove_door to closed")
+    check(after.get("action") == "Switch alcove_door to closed",
+          f"the action button opened the door ({after.get('action')!r})")
+    errors = [m for m in messages if m[0] in ("error", "pageerror")]
+    check(not errors, f"no console errors on the phone ({errors})")
+    # A fixed render scale.
+    page.goto(f"{BASE}/?camera=door_view&set=msaa=1&set=render.scale=0.5")
+    page.wait_for_function("window.lcHud !== undefined", timeout=600_000)
+    hud = hud_until(page, lambda h: h.get("render_size", [0])[0] > 0 and h.get("frames", 0) > 3)
+    canvas = page.evaluate("[document.getElementById('lc-canvas').width, document.getElementById('lc-canvas').height]")
+    half = [round(canvas[0] * 0.5), round(canvas[1] * 0.5)]
+    check(hud.get("render_scale") == 0.5 and hud.get("render_size") == half,
+          f"set=render.scale=0.5 draws half the canvas ({hud.get('render_scale')}, {hud.get('render_size')} of {canvas})")
+    page.goto(f"{BASE}/?set=render.scale=7")
+    page.wait_for_function("window.lcReport !== undefined", timeout=120_000)
+    text = page.evaluate("document.getElementById('lc-error').innerText")
+    check("render.scale" in text, f"a render scale out of range is an error on the page naming it ({text!r})")
+    browser.close()
+
+
 with sync_playwright() as p:
     scripted_run(p)
+    phone(p)
     touch_controls(p)
     bake_in_browser(p)
     startup_error(p)

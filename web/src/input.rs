@@ -3,11 +3,13 @@
 //! every key native play reads works here too), mouse look under pointer lock (a click
 //! on the canvas takes it, Esc gives it back), and on touch screens a virtual stick on
 //! the left half (walks: its direction presses W/A/S/D), a drag on the right half
-//! (looks) and the `#lc-jump` button (Space). Listeners record into a queue that
-//! [`Input::apply`] drains once a frame.
+//! (looks), the `#lc-jump` button (Space) and the `#lc-action` button (E: the switch
+//! within reach). Listeners record into a queue that [`Input::apply`] drains once a
+//! frame; [`Input::shell_input`] says which input the HUD's words are for (touch on a
+//! coarse pointer or after a touch) and where the stick is drawn.
 
 use anyhow::Result;
-use game::play::session::{key_from_code, PlaySession, ShellAction};
+use game::play::session::{key_from_code, InputMode, PlaySession, ShellAction, ShellInput, StickView};
 use glam::Vec2;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -19,6 +21,8 @@ use winit::keyboard::KeyCode;
 const STICK_DEAD_ZONE: f32 = 12.0;
 /// A look drag turns this many times faster than the mouse (a finger moves less).
 const TOUCH_LOOK_GAIN: f32 = 2.0;
+/// The drawn stick's ring, in CSS pixels: the knob stops at its edge.
+const STICK_RADIUS: f32 = 56.0;
 
 #[derive(Default)]
 struct State {
@@ -33,10 +37,15 @@ struct State {
     pointer_locked: bool,
     /// A touch has been seen: this is a touch screen.
     touched: bool,
+    /// The page's pointer is coarse (a finger), before any touch.
+    coarse: bool,
+    /// The action button was tapped since the last frame.
+    action: bool,
 }
 
 pub struct Input {
     state: Rc<RefCell<State>>,
+    canvas: web_sys::HtmlCanvasElement,
 }
 
 fn listen<E: JsCast + 'static>(target: &web_sys::EventTarget, kind: &str, mut f: impl FnMut(E) + 'static) {
@@ -58,7 +67,10 @@ fn listen<E: JsCast + 'static>(target: &web_sys::EventTarget, kind: &str, mut f:
 
 impl Input {
     pub fn install(canvas: &web_sys::HtmlCanvasElement) -> Result<Input> {
-        let state = Rc::new(RefCell::new(State::default()));
+        let state = Rc::new(RefCell::new(State {
+            coarse: crate::page::coarse_pointer(),
+            ..State::default()
+        }));
         let window = crate::page::window()?;
         let document = window.document().ok_or_else(|| anyhow::anyhow!("no document"))?;
 
@@ -175,7 +187,21 @@ impl Input {
                 s.keys.push((KeyCode::Space, false, false));
             });
         }
-        Ok(Input { state })
+        if let Some(action) = document.get_element_by_id("lc-action") {
+            let s = state.clone();
+            listen(&action, "touchstart", move |e: web_sys::TouchEvent| {
+                e.prevent_default();
+                s.borrow_mut().action = true;
+            });
+            let s = state.clone();
+            listen(&action, "click", move |_: web_sys::MouseEvent| {
+                s.borrow_mut().action = true;
+            });
+        }
+        Ok(Input {
+            state,
+            canvas: canvas.clone(),
+        })
     }
 
     /// Feeds this frame's input to the session; returns what the keys ask of the page.
@@ -186,6 +212,9 @@ impl Input {
             .map(|(k, pressed, repeat)| session.key(k, pressed, repeat))
             .filter(|a| *a != ShellAction::None)
             .collect();
+        if std::mem::take(&mut s.action) {
+            session.use_switch();
+        }
         let controller = &mut session.player.controller;
         // The stick's direction holds the matching movement keys.
         let wanted: Vec<KeyCode> = match s.stick {
@@ -227,10 +256,42 @@ impl Input {
         actions
     }
 
-    /// Whether moving looks around now: under pointer lock, or on a touch screen (a
-    /// drag on the right half), so the HUD does not say "click to look around".
-    pub fn looking(&self) -> bool {
+    /// The input as the HUD words it: touch on a coarse pointer or once a touch came
+    /// (then dragging looks, so nothing says "click to look around"), with the stick
+    /// where it is drawn: under the thumb, or at rest low on the left, where a thumb
+    /// should go.
+    pub fn shell_input(&self) -> ShellInput {
         let s = self.state.borrow();
-        s.pointer_locked || s.touched
+        let mode = if s.touched || s.coarse {
+            InputMode::Touch
+        } else {
+            InputMode::Keyboard
+        };
+        let (w, h) = (
+            self.canvas.client_width().max(1) as f32,
+            self.canvas.client_height().max(1) as f32,
+        );
+        let stick = (mode == InputMode::Touch).then(|| match s.stick {
+            Some((_, start, now)) => StickView {
+                centre: start.into(),
+                knob: (start + (now - start).clamp_length_max(STICK_RADIUS)).into(),
+                radius: STICK_RADIUS,
+                held: true,
+            },
+            None => {
+                let rest = Vec2::new((0.2 * w).min(140.0), h - (0.22 * h).min(170.0));
+                StickView {
+                    centre: rest.into(),
+                    knob: rest.into(),
+                    radius: STICK_RADIUS,
+                    held: false,
+                }
+            }
+        });
+        ShellInput {
+            grabbed: s.pointer_locked || mode == InputMode::Touch,
+            mode,
+            stick,
+        }
     }
 }

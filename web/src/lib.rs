@@ -6,11 +6,14 @@
 //! hash matches or else bakes in the browser probe by probe (saying so), then runs the
 //! frame loop on `requestAnimationFrame`.
 //!
-//! Input: URL parameters (`scene`, `path`, `frames`, `set`, repeatable), keyboard, mouse
-//! (pointer lock) and touch (`input.rs`). Output: frames on the canvas; with `frames=N`,
-//! after N frames `window.lcReport` (frame times, adapter, errors, crystals, per-pass
-//! CPU times) and `window.lcFramePng`, the last frame read back from the GPU as a PNG
-//! data URL. Natively this crate is empty.
+//! Input: URL parameters (`scene`, `camera`, `path`, `frames`, `set`, repeatable),
+//! keyboard, mouse (pointer lock) and touch (`input.rs`). On a touch screen the render
+//! scale is dynamic by default (`render.dynamic`, holding 33 ms), which `set=` overrides.
+//! Output: frames on the canvas; `window.lcHud` every frame (what the HUD shows, for
+//! which input, the stick, the action button, the render scale); with `frames=N`, after
+//! N frames `window.lcReport` (frame times, adapter, errors, crystals, per-pass CPU
+//! times) and `window.lcFramePng`, the last frame read back from the GPU as a PNG data
+//! URL. Natively this crate is empty.
 #![cfg(target_arch = "wasm32")]
 
 mod input;
@@ -22,7 +25,7 @@ use engine::render::target::{OffscreenTarget, PendingRead};
 use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
 use game::egui_paint::EguiPainter;
-use game::hud::Hud;
+use game::hud::{action_label, Hud};
 use game::play::session::{PlaySession, ShellAction};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
@@ -44,6 +47,8 @@ pub fn start() {
 /// What the URL asks for.
 struct Params {
     scene: String,
+    /// The camera play starts at (the scene's first when absent).
+    camera: Option<String>,
     path: Option<String>,
     frames: Option<u64>,
     set: Vec<String>,
@@ -67,6 +72,7 @@ impl Params {
         let set = q.get_all("set").iter().filter_map(|v| v.as_string()).collect();
         Ok(Params {
             scene: q.get("scene").unwrap_or_else(|| "default".into()),
+            camera: q.get("camera"),
             path: q.get("path"),
             frames,
             set,
@@ -100,10 +106,16 @@ async fn run() -> Result<()> {
 
     let scene_path = PathBuf::from(format!("assets/scenes/{}.ron", params.scene));
     let mut scene = Scene::load(&scene_path)?;
+    if page::coarse_pointer() {
+        // A phone's GPU cannot shade its display's every pixel at 30 frames a second
+        // with this frame: below it, scaled up, holding 33 ms (`set=` overrides).
+        scene.settings.render.dynamic = true;
+        scene.settings.render.target_ms = 33.3;
+    }
     scene.settings.apply_overrides(&params.set)?;
     // The same session as native play: camera, player (walking where there is ground),
     // path and its events, crystals, re-bakes.
-    let mut session = PlaySession::new(scene, None, params.path.as_deref(), false)?;
+    let mut session = PlaySession::new(scene, params.camera.as_deref(), params.path.as_deref(), false)?;
     let scene = &session.scene;
 
     let canvas = page::canvas()?;
@@ -140,7 +152,7 @@ async fn run() -> Result<()> {
 
     let mut renderer = Renderer::new(&gpu, view_format, &scene.settings)?;
     let bake_dir = engine::render::probes::cache::bake_dir(&scene_path);
-    let (loaded, stale) = engine::render::probes::cache::load_current(&mut renderer, &gpu, &scene, &bake_dir, false);
+    let (loaded, stale) = engine::render::probes::cache::load_current(&mut renderer, &gpu, scene, &bake_dir, false);
     // Served bakes of other lights were relit as they loaded (no bake for a light).
     let relit_in_browser = loaded
         .iter()
@@ -313,7 +325,8 @@ impl App {
             ..Default::default()
         });
         let cpu = self.render_into(&view, &target, self.config.view_formats[0], size)?;
-        self.hud.record(wall_dt as f64 * 1e3, cpu, None);
+        let scale = self.session.render_settings().render.scale;
+        self.hud.record(wall_dt as f64 * 1e3, cpu, None, scale);
         let frames = self.session.frames();
         let last = self.target_frames.is_some_and(|n| frames >= n);
         // The HUD: one egui pass, painted over the canvas (and, on a scripted run's last
@@ -370,7 +383,8 @@ impl App {
         size: (u32, u32),
     ) -> Result<engine::render::FrameCpuTimes> {
         let scene = &self.session.scene;
-        let (world, assets, settings) = (&scene.world, &scene.assets, &scene.settings);
+        let settings = &self.session.render_settings();
+        let (world, assets) = (&scene.world, &scene.assets);
         let output = FrameOutput {
             view: target,
             format,
@@ -394,7 +408,13 @@ impl App {
             .entry(egui::ViewportId::ROOT)
             .or_default()
             .native_pixels_per_point = Some(pixels_per_point);
-        let status = self.session.status(self.input.looking());
+        let status = self.session.status(self.input.shell_input());
+        // The page's own button says what the switch in reach does; the test reads the
+        // HUD's report as it plays.
+        page::show_action(action_label(&status).as_deref());
+        if let Err(e) = page::publish_hud(&self.hud.report(self.session.frames(), &status)) {
+            log::warn!("lcHud: {e}");
+        }
         let hud = &self.hud;
         self.egui.run_pass(input, |ctx| hud.ui(ctx, &status))
     }
@@ -402,7 +422,7 @@ impl App {
     /// `window.lcReport`: the HUD's report, the one native `play --frames` prints as its
     /// `hud:` line, and what only the page knows (adapter, errors, bakes, canvas size).
     fn report(&self) -> serde_json::Value {
-        let status = self.session.status(false);
+        let status = self.session.status(self.input.shell_input());
         let mut report = self.hud.report(self.session.frames(), &status);
         for (key, value) in [
             ("adapter", serde_json::json!(page::adapter_name(&self.gpu.info))),

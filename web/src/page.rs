@@ -168,6 +168,37 @@ fn set_global(name: &str, value: &JsValue) -> Result<()> {
     set_global_on(&window()?, name, value)
 }
 
+/// Whether the page's main pointer is coarse (a finger): a touch screen, known before
+/// its first touch.
+pub fn coarse_pointer() -> bool {
+    web_sys::window()
+        .and_then(|w| w.match_media("(pointer: coarse)").ok().flatten())
+        .is_some_and(|m| m.matches())
+}
+
+/// Shows the touch screen's action button (`#lc-action`) labelled `label`, or hides it.
+pub fn show_action(label: Option<&str>) {
+    let Some(button) = element("lc-action") else { return };
+    match label {
+        Some(label) => {
+            if button.inner_text() != label {
+                button.set_inner_text(label);
+            }
+            let _ = button.style().set_property("display", "block");
+        }
+        None => {
+            let _ = button.style().set_property("display", "none");
+        }
+    }
+}
+
+/// `window.lcHud`: this frame's HUD report (what the HUD shows and for which input), new
+/// every frame, for a test that plays the page.
+pub fn publish_hud(report: &serde_json::Value) -> Result<()> {
+    let value = js_sys::JSON::parse(&report.to_string()).map_err(js_error)?;
+    set_global("lcHud", &value)
+}
+
 pub fn publish_report(report: &serde_json::Value) -> Result<()> {
     let value = js_sys::JSON::parse(&report.to_string()).map_err(js_error)?;
     set_global("lcReport", &value)

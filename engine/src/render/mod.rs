@@ -21,6 +21,7 @@ mod material_textures;
 pub mod planar;
 pub mod probes;
 pub mod rooms;
+pub mod scale;
 pub mod shadow_map;
 pub mod shadow_views;
 pub mod target;
@@ -47,6 +48,7 @@ use probes::bake_pass::{PendingDepths, ProbeBakePass};
 use probes::seen::SeenDistances;
 use shadow_map::ShadowMapPass;
 use std::collections::HashMap;
+pub use target::FrameOutput;
 use tonemap::TonemapPass;
 use variant::FrameFeatures;
 use visibility::DrawCounts;
@@ -68,6 +70,8 @@ pub struct FrameCpuTimes {
     pub draws_unneeded: u32,
     /// The planar views rendered this frame, in layer order.
     pub planar_views: Vec<PlanarViewStats>,
+    /// The size the scene was drawn at (`render.scale` of the output's).
+    pub render_size: (u32, u32),
 }
 
 /// One planar view of a frame: whose it is, how big, how strongly it shows, what it drew.
@@ -99,14 +103,6 @@ impl FrameCpuTimes {
 
 /// GPU time of each pass in one finished frame, in milliseconds.
 pub type GpuPassTimes = Vec<(String, f64)>;
-
-/// Where a frame ends up: a texture view of `format`, `size` pixels.
-#[derive(Clone, Copy, Debug)]
-pub struct FrameOutput<'a> {
-    pub view: &'a wgpu::TextureView,
-    pub format: wgpu::TextureFormat,
-    pub size: (u32, u32),
-}
 
 pub struct Renderer {
     pub scene: GpuScene,
@@ -285,9 +281,11 @@ impl Renderer {
         self.tonemap.prepare_format(device, output.format)?;
 
         // 1. What the frame draws: the draws with their probes and lights, the lights
-        //    with their shadow maps, the reflector, the shader features; the camera.
+        //    with their shadow maps, the reflectors, the shader features; the camera.
+        //    The scene is drawn at `render.scale` of the output's size.
+        let render_size = scale::render_size(output.size, settings.render.scale);
         let inputs = cpu.time(PREPARE, || {
-            self.prepare(gpu, world, assets, settings, camera, output.size)
+            self.prepare(gpu, world, assets, settings, camera, render_size)
         })?;
         let targets = self.targets.as_ref().expect("made by prepare");
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
@@ -336,7 +334,7 @@ impl Renderer {
                 environment,
                 inputs.frame,
                 &inputs.mirrors,
-                output.size,
+                render_size,
             )?;
             Ok((Some(view), variants))
         })?;
@@ -359,12 +357,14 @@ impl Renderer {
         cpu.variants_in_use = camera_variants + mirrored_variants;
         cpu.draws = inputs.draw_counts();
         cpu.planar_views = inputs.planar_view_stats();
+        cpu.render_size = render_size;
         cpu.draws_unneeded = inputs.unneeded;
 
-        // 5. Tone mapping into the output.
+        // 5. Tone mapping into the output, scaled up to its size (Catmull-Rom) when the
+        //    scene was drawn below it.
         cpu.time(TonemapPass::NAME, || {
             self.tonemap
-                .record(&ctx, &mut encoder, &targets.hdr, output.view, output.format)
+                .record(&ctx, &mut encoder, &targets.hdr, render_size, output)
         });
 
         self.profiler.resolve_queries(&mut encoder);

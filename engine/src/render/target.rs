@@ -1,10 +1,19 @@
-//! Offscreen colour targets and GPU → CPU readback (headless rendering, screenshots).
+//! Offscreen colour targets, where a frame ends up ([`FrameOutput`]), and GPU → CPU readback
+//! (headless rendering, screenshots).
 
 use crate::error::{EngineError, Result};
 
 pub struct OffscreenTarget {
     pub texture: wgpu::Texture,
     pub view: wgpu::TextureView,
+    pub format: wgpu::TextureFormat,
+    pub size: (u32, u32),
+}
+
+/// Where a frame ends up: a texture view of `format`, `size` pixels.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameOutput<'a> {
+    pub view: &'a wgpu::TextureView,
     pub format: wgpu::TextureFormat,
     pub size: (u32, u32),
 }

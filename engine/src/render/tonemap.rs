@@ -1,14 +1,15 @@
 //! Tone mapping: maps the forward pass's HDR colour to the display target, with exposure
-//! and a selectable curve (ACES fit, Reinhard, clamp).
+//! and a selectable curve (ACES fit, Reinhard, clamp), scaling the HDR target up to the
+//! output's size (Catmull-Rom) when the scene was drawn below it (`render.scale`).
 //!
-//! Input: the HDR target. Output: the caller's colour target (a window surface or an
-//! offscreen texture, any 8-bit RGBA/BGRA format; non-sRGB formats are encoded in the
-//! shader). Shader: `shaders/tonemap.wgsl`. Curve: Narkowicz 2015, "ACES Filmic Tone
-//! Mapping Curve".
+//! Input: the HDR target, at the output's size or below it. Output: the caller's colour
+//! target (a window surface or an offscreen texture, any 8-bit RGBA/BGRA format; non-sRGB
+//! formats are encoded in the shader). Shader: `shaders/tonemap.wgsl`. Curve: Narkowicz
+//! 2015, "ACES Filmic Tone Mapping Curve".
 
 use super::bindings;
 use super::context::PassContext;
-use super::target::color_attachment;
+use super::target::{color_attachment, FrameOutput};
 use super::uniforms::TonemapUniforms;
 use crate::error::Result;
 use crate::shaders;
@@ -20,6 +21,8 @@ pub struct TonemapPass {
     pipeline_layout: wgpu::PipelineLayout,
     pipelines: HashMap<wgpu::TextureFormat, wgpu::RenderPipeline>,
     uniforms: wgpu::Buffer,
+    /// Bilinear and clamped: the upscale's taps.
+    sampler: wgpu::Sampler,
     /// The bind group for the last HDR input, rebuilt only when the input changes.
     bind_group: Option<(wgpu::TextureView, wgpu::BindGroup)>,
 }
@@ -34,7 +37,8 @@ impl TonemapPass {
             label: Some("tonemap layout"),
             entries: &[
                 bindings::fragment(0, bindings::uniform::<TonemapUniforms>(false)),
-                bindings::fragment(1, bindings::texture(wgpu::TextureViewDimension::D2, false)),
+                bindings::fragment(1, bindings::texture(wgpu::TextureViewDimension::D2, true)),
+                bindings::fragment(2, wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering)),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -48,12 +52,19 @@ impl TonemapPass {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("tonemap upscale"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
         Ok(TonemapPass {
             module,
             layout,
             pipeline_layout,
             pipelines: HashMap::new(),
             uniforms,
+            sampler,
             bind_group: None,
         })
     }
@@ -94,21 +105,19 @@ impl TonemapPass {
         Ok(())
     }
 
-    /// Records the pass from `hdr` into `output` (of `format`, prepared beforehand).
+    /// Records the pass from `hdr` (of `hdr_size` texels) into `output` (its format
+    /// prepared beforehand), scaling up when the output is larger.
     pub fn record(
         &mut self,
         ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
         hdr: &wgpu::TextureView,
-        output: &wgpu::TextureView,
-        format: wgpu::TextureFormat,
+        hdr_size: (u32, u32),
+        output: FrameOutput<'_>,
     ) {
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
-        queue.write_buffer(
-            &self.uniforms,
-            0,
-            bytemuck::bytes_of(&TonemapUniforms::new(settings, format.is_srgb())),
-        );
+        let uniforms = TonemapUniforms::new(settings, output.format.is_srgb(), hdr_size, output.size);
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         if self.bind_group.as_ref().is_none_or(|(view, _)| view != hdr) {
             let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("tonemap inputs"),
@@ -122,19 +131,26 @@ impl TonemapPass {
                         binding: 1,
                         resource: wgpu::BindingResource::TextureView(hdr),
                     },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::Sampler(&self.sampler),
+                    },
                 ],
             });
             self.bind_group = Some((hdr.clone(), group));
         }
         let pipeline = self
             .pipelines
-            .get(&format)
+            .get(&output.format)
             .expect("TonemapPass::prepare_format must be called for the output format");
         let query = ctx.begin_query(Self::NAME, encoder);
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("tonemap"),
-                color_attachments: &[Some(color_attachment(output, wgpu::LoadOp::Clear(wgpu::Color::BLACK)))],
+                color_attachments: &[Some(color_attachment(
+                    output.view,
+                    wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                ))],
                 depth_stencil_attachment: None,
                 timestamp_writes: query.as_ref().and_then(|q| q.render_pass_timestamp_writes()),
                 occlusion_query_set: None,

@@ -226,6 +226,8 @@ pub struct RenderSettings {
     /// Which draws each view skips (all on; off only to measure what they save, or to
     /// compare images).
     pub culling: CullingSettings,
+    /// The 3D view's resolution against the output's.
+    pub render: RenderScaleSettings,
     /// What the forward pass outputs: the shaded image, or one term of it (editor views).
     /// A view setting, not part of a scene file.
     #[serde(skip)]
@@ -345,7 +347,37 @@ impl Default for RenderSettings {
             profiling: false,
             bake: BakeSettings::default(),
             culling: CullingSettings::default(),
+            render: RenderScaleSettings::default(),
             debug_view: DebugView::None,
+        }
+    }
+}
+
+/// The 3D view's resolution against the output's (`render.*`, `render/scale.rs`): drawn
+/// at a fixed fraction of the output's size and scaled up in tone mapping, or at one the
+/// dynamic mode moves to hold a frame-time target. The HUD is drawn at the output's.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderScaleSettings {
+    /// The fraction of the output's width and height the 3D view is drawn at: fixed, or
+    /// the top of the dynamic range.
+    pub scale: f32,
+    /// Move the fraction between `min_scale` and `scale` to hold `target_ms`.
+    pub dynamic: bool,
+    /// The bottom of the dynamic range.
+    pub min_scale: f32,
+    /// The frame time, in milliseconds, the dynamic mode holds.
+    pub target_ms: f32,
+}
+
+impl Default for RenderScaleSettings {
+    fn default() -> Self {
+        RenderScaleSettings {
+            scale: 1.0,
+            dynamic: false,
+            min_scale: 0.5,
+            // 30 frames a second: a phone's budget (the web build's default there).
+            target_ms: 33.3,
         }
     }
 }

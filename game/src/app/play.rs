@@ -17,7 +17,7 @@ use engine::render::{CameraView, FrameOutput, Renderer};
 use engine::scene::Scene;
 use game::hud::Hud;
 use game::play::controller::Mode;
-use game::play::session::{PlaySession, ShellAction};
+use game::play::session::{PlaySession, ShellAction, ShellInput};
 use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::{DeviceEvent, ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -105,11 +105,12 @@ impl App {
         let extent = ws.win.extent();
         let view = self.session.view(extent.0 as f32 / extent.1 as f32)?;
         let scene = &self.session.scene;
+        let settings = self.session.render_settings();
         let cpu = ws.renderer.render(
             gpu,
             &scene.world,
             &scene.assets,
-            &scene.settings,
+            &settings,
             &view,
             FrameOutput {
                 view: &target,
@@ -118,8 +119,12 @@ impl App {
             },
         )?;
         let gpu_times = ws.renderer.take_gpu_times(gpu);
-        ws.hud.record(wall_dt as f64 * 1e3, cpu, gpu_times);
-        let status = self.session.status(self.grabbed);
+        ws.hud
+            .record(wall_dt as f64 * 1e3, cpu, gpu_times, settings.render.scale);
+        let status = self.session.status(ShellInput {
+            grabbed: self.grabbed,
+            ..Default::default()
+        });
         let mut encoder = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hud") });

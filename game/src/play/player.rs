@@ -34,7 +34,12 @@ pub struct Reachable {
 }
 
 impl Reachable {
-    /// The HUD's line for it: what E does, not the state it is in.
+    /// What switching does, not the state it is in: the touch screen's action button.
+    pub fn action(&self) -> String {
+        format!("Switch {} to {}", self.name, self.next_name)
+    }
+
+    /// The HUD's line for it with keys: what E does.
     pub fn hint(&self) -> String {
         format!("E: switch {} to {}", self.name, self.next_name)
     }

@@ -13,7 +13,7 @@
 
 use crate::play::controller::{Mode, EYE_HEIGHT};
 use crate::play::gameplay::CrystalHunt;
-use crate::play::player::Player;
+use crate::play::player::{Player, Reachable};
 use anyhow::{anyhow, Result};
 use engine::camera_path::{CameraPath, PathEvent};
 use engine::components::{DayCycle, Transform};
@@ -21,10 +21,52 @@ use engine::gpu::Gpu;
 use engine::hecs::Entity;
 use engine::render::probes::rebake::Rebaker;
 use engine::render::probes::relight_schedule::RelightSchedule;
+use engine::render::scale::DynamicScale;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
 use engine::settings::RenderSettings;
 use winit::keyboard::KeyCode;
+
+/// How the player plays, as the shell knows it: what the HUD's hints name.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum InputMode {
+    /// Keys and a mouse.
+    #[default]
+    Keyboard,
+    /// A touch screen: the left thumb's stick, a drag to look, the page's buttons.
+    Touch,
+}
+
+impl InputMode {
+    /// The name in the HUD's report.
+    pub fn name(self) -> &'static str {
+        match self {
+            InputMode::Keyboard => "keyboard",
+            InputMode::Touch => "touch",
+        }
+    }
+}
+
+/// The touch screen's walking stick as the HUD draws it, in the HUD's points (CSS
+/// pixels): its ring's centre and radius, the knob's centre, and whether a thumb holds
+/// it (at rest it is drawn faint where a thumb should go).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StickView {
+    pub centre: [f32; 2],
+    pub knob: [f32; 2],
+    pub radius: f32,
+    pub held: bool,
+}
+
+/// What the shell tells the session about its input, for the HUD.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ShellInput {
+    /// The cursor is grabbed for mouse look (or a touch screen looks by dragging).
+    pub grabbed: bool,
+    pub mode: InputMode,
+    /// The touch stick, on a touch screen.
+    pub stick: Option<StickView>,
+}
 
 /// The session's state as the HUD shows it (`hud.rs`), besides the timings: the game's
 /// state and the render settings.
@@ -36,10 +78,14 @@ pub struct GameStatus<'a> {
     pub mode: Mode,
     /// Following a scripted camera path (no player input).
     pub scripted: bool,
-    /// The cursor is grabbed for mouse look.
-    pub grabbed: bool,
-    /// What a key does here (a switchable within reach: "E: switch shutter_w to open").
-    pub hint: Option<String>,
+    /// The shell's input: grabbed cursor, keyboard or touch, the touch stick.
+    pub input: ShellInput,
+    /// A switchable within reach (not on a scripted run): what E, or the touch screen's
+    /// action button, does to it.
+    pub reachable: Option<Reachable>,
+    /// The fraction of the output's size the scene is drawn at now (`render.scale`, or
+    /// the dynamic mode's).
+    pub render_scale: f32,
     /// Background re-bakes finished, and the longest frame while one ran.
     pub rebakes_done: u32,
     pub rebake_frame_ms_max: f64,
@@ -125,6 +171,8 @@ pub struct PlaySession {
     scrub: f32,
     /// The longest frame while a re-bake ran.
     rebake_frame_ms_max: f64,
+    /// The render scale the frames are drawn at (moved by `render.dynamic`).
+    render_scale: DynamicScale,
 }
 
 impl PlaySession {
@@ -157,6 +205,7 @@ impl PlaySession {
         if has_ground && !fly {
             player.controller.set_mode(Mode::Walk);
         }
+        let render_scale = DynamicScale::new(&scene.settings.render);
         Ok(PlaySession {
             hunt: CrystalHunt::new(&scene.world),
             events: path.as_ref().map(|p| p.events.clone()).unwrap_or_default(),
@@ -169,6 +218,7 @@ impl PlaySession {
             frames: 0,
             scrub: 0.0,
             rebake_frame_ms_max: 0.0,
+            render_scale,
         })
     }
 
@@ -207,15 +257,7 @@ impl PlaySession {
                 }
             }
             // E switches when walking within reach; flying, it is the controller's "up".
-            KeyCode::KeyE
-                if first_press
-                    && !self.scripted()
-                    && self.player.controller.mode == Mode::Walk
-                    && self.player.switch_in_reach(&self.scene.world).is_some() =>
-            {
-                let (world, assets) = (&mut self.scene.world, &self.scene.assets);
-                self.player.switch_nearest(world, assets, self.rebaker.as_mut());
-            }
+            KeyCode::KeyE if first_press && self.use_switch() => {}
             KeyCode::KeyT if first_press => {
                 for day in self.scene.world.query_mut::<&mut DayCycle>() {
                     day.paused = !day.paused;
@@ -238,6 +280,27 @@ impl PlaySession {
         ShellAction::None
     }
 
+    /// E, or the touch screen's action button: switches the switchable within reach, when
+    /// walking on one's own (a scripted run does not take it). Returns whether it did.
+    pub fn use_switch(&mut self) -> bool {
+        if self.scripted()
+            || self.player.controller.mode != Mode::Walk
+            || self.player.switch_in_reach(&self.scene.world).is_none()
+        {
+            return false;
+        }
+        let (world, assets) = (&mut self.scene.world, &self.scene.assets);
+        self.player.switch_nearest(world, assets, self.rebaker.as_mut());
+        true
+    }
+
+    /// The settings a frame is drawn with: the scene's, at the render scale in use.
+    pub fn render_settings(&self) -> RenderSettings {
+        let mut settings = self.scene.settings;
+        settings.render.scale = self.render_scale.scale();
+        settings
+    }
+
     /// Focus lost: nothing stays held.
     pub fn release_all(&mut self) {
         self.player.controller.release_all();
@@ -247,6 +310,12 @@ impl PlaySession {
     /// One frame of the world, `wall_dt` seconds after the last (scripted runs step by
     /// [`PATH_DT`] whatever the wall clock says). Returns the crystals collected.
     pub fn advance(&mut self, wall_dt: f32) -> Vec<String> {
+        // The frame just shown took `wall_dt` at the scale in use: the dynamic mode's
+        // measure (the first frames, with their pipeline builds, are one window's
+        // outliers, which the median leaves out).
+        if self.frames > 0 {
+            self.render_scale.update(wall_dt * 1e3, &self.scene.settings.render);
+        }
         let dt = if self.scripted() {
             PATH_DT
         } else {
@@ -302,21 +371,23 @@ impl PlaySession {
             .unwrap_or_default()
     }
 
-    /// What the HUD shows; `grabbed`: the shell holds the cursor (or a touch screen
-    /// looks), so the HUD does not say "click to look around". E's hint is for the
-    /// player only: a scripted run does not take E.
-    pub fn status(&self, grabbed: bool) -> GameStatus<'_> {
+    /// What the HUD shows, with the shell's `input` (whether it holds the cursor, so
+    /// the HUD does not say "click to look around"; keys or touch, so its hints name
+    /// the right ones). The switch in reach is the player's only: a scripted run does
+    /// not take E.
+    pub fn status(&self, input: ShellInput) -> GameStatus<'_> {
         GameStatus {
             settings: &self.scene.settings,
             hunt: &self.hunt,
             day: self.scene.world.query::<&DayCycle>().iter().next().copied(),
             mode: self.player.controller.mode,
             scripted: self.scripted(),
-            grabbed,
-            hint: match self.scripted() {
+            input,
+            reachable: match self.scripted() {
                 true => None,
-                false => self.player.switch_in_reach(&self.scene.world).map(|r| r.hint()),
+                false => self.player.switch_in_reach(&self.scene.world),
             },
+            render_scale: self.render_scale.scale(),
             rebakes_done: self.rebaker.as_ref().map_or(0, |r| r.rebakes_done),
             rebake_frame_ms_max: self.rebake_frame_ms_max,
         }
@@ -360,6 +431,13 @@ mod tests {
         Scene::load(&engine::scene::default_scene_path().unwrap()).unwrap()
     }
 
+    /// A shell that holds the cursor (keys and mouse).
+    const GRABBED: ShellInput = ShellInput {
+        grabbed: true,
+        mode: InputMode::Keyboard,
+        stick: None,
+    };
+
     /// Everything a frame of play decides, to compare two sessions by.
     fn state(s: &PlaySession) -> String {
         let t = s.camera_transform();
@@ -370,7 +448,7 @@ mod tests {
             .iter()
             .map(|sw| sw.current)
             .collect();
-        let status = s.status(true);
+        let status = s.status(GRABBED);
         format!(
             "frame {} camera {:?} {:?} mode {:?} crystals {} hour {:?} switches {switches:?} hint {:?} settings {:?}",
             s.frames(),
@@ -379,7 +457,7 @@ mod tests {
             s.player.controller.mode,
             s.hunt.collected.len(),
             status.day.map(|d| d.hour),
-            status.hint,
+            status.reachable.map(|r| r.hint()),
             s.scene.settings,
         )
     }
@@ -508,7 +586,7 @@ mod tests {
                 (s.camera_transform().translation - expected.translation).length() < 1e-5,
                 "frame {frame}"
             );
-            assert_eq!(s.status(true).hint, None, "no E hint on a scripted run");
+            assert!(s.status(GRABBED).reachable.is_none(), "no E hint on a scripted run");
         }
         // E does nothing on a scripted run.
         let before = state(&s);

@@ -96,6 +96,8 @@ pub(super) enum BenchMode {
     TwoProbes,
     /// The camera view at 1, 2 or 4 samples per pixel.
     Msaa(u32),
+    /// The scene drawn at this fraction of the output's size (`render.scale`).
+    Scale(f32),
     /// Four lamps added to the room ([`add_lamps`]), `shadowed` of them with cube shadow
     /// maps; `kept`: unchanged faces kept from the frame before (`shadows.keep_unchanged`).
     Lamps {
@@ -200,6 +202,9 @@ impl BenchMode {
             BenchMode::Msaa(1) => "msaa 1",
             BenchMode::Msaa(2) => "msaa 2",
             BenchMode::Msaa(_) => "msaa 4",
+            BenchMode::Scale(s) if s >= 1.0 => "scale 1.0",
+            BenchMode::Scale(s) if s >= 0.75 => "scale 0.75",
+            BenchMode::Scale(_) => "scale 0.5",
             BenchMode::Lamps { shadowed: 0, .. } => "lamps 0",
             BenchMode::Lamps { shadowed: 1, .. } => "lamps 1",
             BenchMode::Lamps { kept: true, .. } => "lamps 4",
@@ -229,6 +234,7 @@ impl BenchMode {
             BenchMode::AuthoredProbes => {}
             BenchMode::TwoProbes => merge_probes(scene, 2),
             BenchMode::Msaa(samples) => s.msaa = samples,
+            BenchMode::Scale(scale) => s.render.scale = scale,
             BenchMode::Lamps { shadowed, kept } => {
                 s.shadows.point_lights = shadowed;
                 s.shadows.keep_unchanged = kept;
@@ -278,6 +284,10 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             "default.ron",
             &[BenchMode::Msaa(1), BenchMode::Msaa(2), BenchMode::Msaa(4)],
         ),
+        crate::Compare::Scale => (
+            "default.ron",
+            &[BenchMode::Scale(1.0), BenchMode::Scale(0.75), BenchMode::Scale(0.5)],
+        ),
         // Several scenes, not several configurations of one: its own module.
         crate::Compare::World => return super::bench_world::bench_world(args),
     };
@@ -292,7 +302,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
     let subdivisions: &[(u32, u32)] = match kind {
         crate::Compare::Shadows | crate::Compare::Reflections => &[(0, 1), (1, 4), (2, 16)],
         crate::Compare::Lc => &[(0, 1), (1, 4)],
-        crate::Compare::Probes | crate::Compare::World | crate::Compare::Msaa => &[(0, 1)],
+        crate::Compare::Probes | crate::Compare::World | crate::Compare::Msaa | crate::Compare::Scale => &[(0, 1)],
     };
     let mut plan: Vec<((u32, u32), BenchMode)> = subdivisions
         .iter()
@@ -481,14 +491,14 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             }
         }
         crate::Compare::World => {}
-        crate::Compare::Msaa => {
+        crate::Compare::Msaa | crate::Compare::Scale => {
+            // Each configuration against the first: the frame, and the forward pass alone.
             let forward = |mode: &str| forward_median(&configs, mode);
-            for samples in ["msaa 2", "msaa 4"] {
-                put(format!("{samples} / msaa 1"), ratio((samples, 1), ("msaa 1", 1)));
-                put(
-                    format!("forward: {samples} / msaa 1"),
-                    forward(samples) / forward("msaa 1"),
-                );
+            let (base, others) = modes.split_first().expect("a comparison has configurations");
+            for other in others {
+                let (a, b) = (other.name(), base.name());
+                put(format!("{a} / {b}"), ratio((a, 1), (b, 1)));
+                put(format!("forward: {a} / {b}"), forward(a) / forward(b));
             }
         }
         crate::Compare::Probes => {
