@@ -10,19 +10,22 @@ const TONE_CURVE_ACES: u32 = 0u;
 const TONE_CURVE_REINHARD: u32 = 1u;
 const TONE_CURVE_CLAMP: u32 = 2u;
 
+// The HDR target is smaller than the output and is filtered up; false: the same size,
+// fetched texel for texel. A pipeline constant, so a frame at full scale pays nothing
+// for the filter (a branch on a uniform would cost it on a CPU rasterizer).
+override UPSCALE: bool = false;
+
 struct TonemapUniforms {
     exposure: f32,
     // One of TONE_CURVE_*.
     curve: u32,
     // 1 when the output format is not sRGB and the shader must encode.
     encode_srgb: u32,
-    // 1 when the HDR target is smaller than the output (filtered up); 0: same size,
-    // fetched texel for texel.
-    upscale: u32,
+    _pad0: u32,
     // 1 / the output's size in pixels: a fragment's uv in the HDR target.
     inv_output_size: vec2<f32>,
-    _pad0: f32,
     _pad1: f32,
+    _pad2: f32,
 }
 
 @group(0) @binding(0) var<uniform> tonemap: TonemapUniforms;
@@ -86,7 +89,7 @@ fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
 @fragment
 fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
     var scene: vec3<f32>;
-    if (tonemap.upscale != 0u) {
+    if (UPSCALE) {
         scene = catmull_rom(in.clip.xy * tonemap.inv_output_size);
     } else {
         // Same size as the output: fetch texel-exact, no filtering.

@@ -19,7 +19,8 @@ pub struct TonemapPass {
     module: wgpu::ShaderModule,
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
-    pipelines: HashMap<wgpu::TextureFormat, wgpu::RenderPipeline>,
+    /// Per output format: the pipeline reading texel for texel, and the one scaling up.
+    pipelines: HashMap<wgpu::TextureFormat, [wgpu::RenderPipeline; 2]>,
     uniforms: wgpu::Buffer,
     /// Bilinear and clamped: the upscale's taps.
     sampler: wgpu::Sampler,
@@ -69,39 +70,49 @@ impl TonemapPass {
         })
     }
 
-    /// Builds (once per output format) the pipeline writing `format`.
+    /// Builds (once per output format) the pipelines writing `format`: one reading the
+    /// HDR target texel for texel, one scaling it up (`UPSCALE`).
     pub fn prepare_format(&mut self, device: &wgpu::Device, format: wgpu::TextureFormat) -> Result<()> {
         if self.pipelines.contains_key(&format) {
             return Ok(());
         }
-        let pipeline = shaders::validated(device, "tonemap.wgsl", &format!("pipeline for {format:?}"), || {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("tonemap"),
-                layout: Some(&self.pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &self.module,
-                    entry_point: Some("vs_fullscreen"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &self.module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
+        let build = |upscale: bool| {
+            let constants = [("UPSCALE", f64::from(u8::from(upscale)))];
+            let what = format!("pipeline for {format:?}{}", if upscale { ", scaling up" } else { "" });
+            shaders::validated(device, "tonemap.wgsl", &what, || {
+                let compilation_options = wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                };
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("tonemap"),
+                    layout: Some(&self.pipeline_layout),
+                    vertex: wgpu::VertexState {
+                        module: &self.module,
+                        entry_point: Some("vs_fullscreen"),
+                        compilation_options: compilation_options.clone(),
+                        buffers: &[],
+                    },
+                    primitive: Default::default(),
+                    depth_stencil: None,
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &self.module,
+                        entry_point: Some("fs_main"),
+                        compilation_options,
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        })],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
             })
-        })?;
-        self.pipelines.insert(format, pipeline);
+        };
+        let pipelines = [build(false)?, build(true)?];
+        self.pipelines.insert(format, pipelines);
         Ok(())
     }
 
@@ -116,7 +127,7 @@ impl TonemapPass {
         output: FrameOutput<'_>,
     ) {
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
-        let uniforms = TonemapUniforms::new(settings, output.format.is_srgb(), hdr_size, output.size);
+        let uniforms = TonemapUniforms::new(settings, output.format.is_srgb(), output.size);
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         if self.bind_group.as_ref().is_none_or(|(view, _)| view != hdr) {
             let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -139,10 +150,11 @@ impl TonemapPass {
             });
             self.bind_group = Some((hdr.clone(), group));
         }
-        let pipeline = self
+        let pipelines = self
             .pipelines
             .get(&output.format)
             .expect("TonemapPass::prepare_format must be called for the output format");
+        let pipeline = &pipelines[usize::from(hdr_size != output.size)];
         let query = ctx.begin_query(Self::NAME, encoder);
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {

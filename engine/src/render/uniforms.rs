@@ -233,9 +233,7 @@ pub struct TonemapUniforms {
     pub exposure: f32,
     pub curve: u32,
     pub encode_srgb: u32,
-    /// 1: the HDR target is smaller than the output and is filtered up (Catmull-Rom);
-    /// 0: the same size, read texel for texel.
-    pub upscale: u32,
+    pub _pad0: u32,
     /// 1 / the output's size in pixels.
     pub inv_output_size: [f32; 2],
     pub _pad: [f32; 2],
@@ -247,9 +245,8 @@ pub const TONE_CURVE_REINHARD: u32 = 1;
 pub const TONE_CURVE_CLAMP: u32 = 2;
 
 impl TonemapUniforms {
-    /// The uniforms of a pass writing an output of `output_size` (sRGB or not) from an
-    /// HDR target of `hdr_size`.
-    pub fn new(settings: &RenderSettings, output_is_srgb: bool, hdr_size: (u32, u32), output_size: (u32, u32)) -> Self {
+    /// The uniforms of a pass writing an output of `output_size` (sRGB or not).
+    pub fn new(settings: &RenderSettings, output_is_srgb: bool, output_size: (u32, u32)) -> Self {
         TonemapUniforms {
             exposure: settings.exposure,
             curve: match settings.tonemap {
@@ -258,7 +255,7 @@ impl TonemapUniforms {
                 Tonemap::Clamp => TONE_CURVE_CLAMP,
             },
             encode_srgb: (!output_is_srgb) as u32,
-            upscale: u32::from(hdr_size != output_size),
+            _pad0: 0,
             inv_output_size: [1.0 / output_size.0.max(1) as f32, 1.0 / output_size.1.max(1) as f32],
             _pad: [0.0; 2],
         }
