@@ -232,6 +232,34 @@ mod tests {
         }
     }
 
+    /// The render scale's numbers: out of range, not a number or a zero target, each an
+    /// error naming the key, and the settings left as they were.
+    #[test]
+    fn render_scale_values_out_of_range_are_errors_naming_the_setting() {
+        for (key, value) in [
+            ("render.scale", "0.1"),
+            ("render.scale", "1.5"),
+            ("render.scale", "NaN"),
+            ("render.min_scale", "0"),
+            ("render.target_ms", "0"),
+            ("render.target_ms", "nan"),
+            ("render.target_ms", "-5"),
+        ] {
+            let mut settings = RenderSettings::default();
+            let err = settings.set(key, value).expect_err(&format!("{key}={value} was taken"));
+            assert!(err.to_string().contains(key), "{key}={value}: {err}");
+            assert_eq!(
+                settings,
+                RenderSettings::default(),
+                "{key}={value} changed the settings"
+            );
+        }
+        let mut settings = RenderSettings::default();
+        settings.set("render.scale", "0.5").unwrap();
+        settings.set("render.target_ms", "16.7").unwrap();
+        assert_eq!((settings.render.scale, settings.render.target_ms), (0.5, 16.7));
+    }
+
     #[test]
     fn deprecated_keys_map_onto_the_merged_ones() {
         let mut s = RenderSettings::default();
