@@ -432,15 +432,17 @@ impl Renderer {
         let mut camera_draws = ViewDraws::new(&draws, |_| true, |d| views.camera_sees(&d.bounds));
         camera_draws.add_culled(unneeded.all);
         // What each mirror's view submits: the draws its reflector's plane does not hide
-        // from it, in its cropped view.
-        for (k, (i, m, _)) in planar_views.iter_mut().enumerate() {
-            let (plane, eye) = (&reflectors[*i].plane, camera.map_or(Vec3::ZERO, |c| c.position));
-            let in_view = |d: &DrawItem| {
-                PlanarReflectionPass::in_front(plane, eye, &d.bounds)
-                    && views.mirrors.get(k).is_none_or(|f| f.intersects(&d.bounds))
-            };
-            m.draws = ViewDraws::new(&draws, |d| mirror_selects(d.planar, d.mobility), in_view);
-            m.draws.add_culled(unneeded.mirrored);
+        // from the camera, in its cropped view (planar views exist only with a camera).
+        if let Some(camera) = camera {
+            for (k, (i, m, _)) in planar_views.iter_mut().enumerate() {
+                let plane = &reflectors[*i].plane;
+                let in_view = |d: &DrawItem| {
+                    PlanarReflectionPass::in_front(plane, camera.position, &d.bounds)
+                        && views.mirrors.get(k).is_none_or(|f| f.intersects(&d.bounds))
+                };
+                m.draws = ViewDraws::new(&draws, |d| mirror_selects(d.planar, d.mobility), in_view);
+                m.draws.add_culled(unneeded.mirrored);
+            }
         }
         let frame = Self::frame_variant(settings, !probes.is_empty(), maps_on, !reflectors.is_empty());
         self.forward.prepare_variants(device, frame, &draws)?;
