@@ -174,13 +174,23 @@ impl Hud {
                         .map(|(i, s)| format!("{} {} {}", i + 1, s.label, s.value(settings)))
                         .collect();
                     ui.label(rows.join(" · "));
-                    ui.label(match status.mode {
-                        Mode::Walk => {
-                            "WASD walk · Shift run · Space jump · mouse look (click grabs, Esc lets go) · E door or shutter (near) · F fly"
+                    match status.input.mode {
+                        // A touch screen has no keys: the gestures and the page's buttons.
+                        InputMode::Touch => {
+                            ui.label(
+                                "left thumb walks · drag on the right looks · Jump jumps · the button by a door or shutter switches it",
+                            );
                         }
-                        Mode::Fly => "WASD/QE fly · Shift faster · RMB look · LMB orbit · wheel dolly · F walk",
-                    });
-                    ui.label("T pause the sun · [ ] time of day · F1 HUD · F2 GPU timing · Esc quit");
+                        InputMode::Keyboard => {
+                            ui.label(match status.mode {
+                                Mode::Walk => {
+                                    "WASD walk · Shift run · Space jump · mouse look (click grabs, Esc lets go) · E door or shutter (near) · F fly"
+                                }
+                                Mode::Fly => "WASD/QE fly · Shift faster · RMB look · LMB orbit · wheel dolly · F walk",
+                            });
+                            ui.label("T pause the sun · [ ] time of day · F1 HUD · F2 GPU timing · Esc quit");
+                        }
+                    }
                 });
     }
 }
