@@ -19,10 +19,10 @@
 
 use crate::settings::RenderScaleSettings;
 
-/// The render target's size for an output of `size` at `scale`: each side rounded, at
-/// least one pixel.
+/// A view's size for an output of `size` at `scale` (the frame's `render.scale`, a
+/// mirror's `resolution_scale`): each side rounded, at least one pixel.
 pub fn render_size(size: (u32, u32), scale: f32) -> (u32, u32) {
-    let side = |n: u32| ((n as f32 * scale).round() as u32).clamp(1, n.max(1));
+    let side = |n: u32| ((n as f32 * scale).round() as u32).max(1);
     (side(size.0), side(size.1))
 }
 

@@ -148,10 +148,7 @@ impl ViewRect {
     /// The whole view of `view_size` pixels at `scale`: the grid the reflection target
     /// had before views were cropped.
     pub fn grid(view_size: (u32, u32), scale: f32) -> UVec2 {
-        UVec2::new(
-            ((view_size.0 as f32 * scale).round() as u32).max(1),
-            ((view_size.1 as f32 * scale).round() as u32).max(1),
-        )
+        crate::render::scale::render_size(view_size, scale).into()
     }
 
     /// The rect of the `scale` grid that holds `footprint` (in `view_size` pixels), with
