@@ -852,3 +852,125 @@ fn probes_prints_figures_and_fit_writes_the_box_in_place() {
         assert!(text(&o.stderr).contains(message), "{args:?}: {}", text(&o.stderr));
     }
 }
+
+/// A room turned 30° as a group, its walls and its probe children of it: `game probes
+/// --fit --write` fits the probe in world space and writes the box in the room's space.
+/// The written box lies on the room's inner surfaces within 1 cm, the entity keeps its
+/// parent, and `game probes` then reports the fitted figures. A parent scaled unevenly,
+/// with the room's walls turned against its axes, is refused, saying why.
+#[test]
+fn probes_fit_writes_a_childs_box_in_its_parents_space() {
+    use engine::glam::{Quat, Vec3};
+    let dir = out("probes_fit_child");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // The room's inner box: x ±4, y 0..3, z ±3 in the room's space.
+    let room = |parent_transform: &str, walls_turn: f32| {
+        let wall = |name: &str, t: (f32, f32, f32), s: (f32, f32, f32)| {
+            format!(
+                "(name: \"{name}\", parent: \"room\", transform: (translation: ({}, {}, {}), rotation_deg: (0.0, {walls_turn}, 0.0), scale: ({}, {}, {})), mesh: Primitive(Cube)),",
+                t.0, t.1, t.2, s.0, s.1, s.2
+            )
+        };
+        [
+            "(entities: [".to_string(),
+            format!("(name: \"room\", transform: {parent_transform}),"),
+            wall("floor", (0.0, -0.1, 0.0), (8.4, 0.2, 6.4)),
+            wall("ceiling", (0.0, 3.1, 0.0), (8.4, 0.2, 6.4)),
+            wall("north", (0.0, 1.5, -3.1), (8.4, 3.0, 0.2)),
+            wall("south", (0.0, 1.5, 3.1), (8.4, 3.0, 0.2)),
+            wall("west", (-4.1, 1.5, 0.0), (0.2, 3.0, 6.4)),
+            wall("east", (4.1, 1.5, 0.0), (0.2, 3.0, 6.4)),
+            // Off its walls: smaller, and shifted.
+            "(name: \"room_probe\", parent: \"room\", transform: (translation: (0.3, 1.4, 0.2), scale: (6.0, 2.5, 5.0)), probe: (resolution: 32)),".into(),
+            "])".into(),
+        ]
+        .join("\n")
+    };
+    let scene = dir.join("turned_room.ron");
+    let turned = "(translation: (3.0, 0.0, -2.0), rotation_deg: (0.0, 30.0, 0.0))";
+    std::fs::write(&scene, room(turned, 0.0)).unwrap();
+    let path = scene.to_str().unwrap();
+    let o = game_headless(&["probes", "--fit", "room_probe", "--write", path]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let report = text(&o.stdout);
+    assert!(report.contains("wrote room_probe's box"), "{report}");
+    let mean = |line: &str| -> f32 {
+        let at = line.find("error mean ").expect("figures") + "error mean ".len();
+        line[at..].split('°').next().unwrap().parse().unwrap()
+    };
+    let line_of = |report: &str, start: &str| report.lines().find(|l| l.starts_with(start)).unwrap().to_string();
+    let (before, fitted) = (
+        mean(&line_of(&report, "room_probe in the file:")),
+        mean(&line_of(&report, "room_probe fitted:")),
+    );
+    assert!(
+        fitted < before * 0.5,
+        "the fit halves the error at least: {before}° -> {fitted}°"
+    );
+
+    // Written under the room, and in the world on its inner surfaces.
+    let loaded = engine::scene::Scene::load(&scene).unwrap();
+    let file = engine::scene::parse_scene(&scene, &std::fs::read_to_string(&scene).unwrap()).unwrap();
+    let desc = file.entities.iter().find(|e| e.name == "room_probe").unwrap();
+    assert_eq!(desc.parent.as_deref(), Some("room"), "the probe keeps its parent");
+    let probe = engine::components::scene_probes(&loaded.world)
+        .into_iter()
+        .find(|(_, p)| p.name == "room_probe")
+        .unwrap()
+        .1;
+    let rotation = Quat::from_rotation_y(30f32.to_radians());
+    let expected: Vec<Vec3> = (0..8)
+        .map(|i| {
+            let local = Vec3::new(
+                if i & 1 == 0 { -4.0 } else { 4.0 },
+                if i & 2 == 0 { 0.0 } else { 3.0 },
+                if i & 4 == 0 { -3.0 } else { 3.0 },
+            );
+            Vec3::new(3.0, 0.0, -2.0) + rotation * local
+        })
+        .collect();
+    let p = &probe.proxy;
+    for i in 0..8 {
+        let unit = Vec3::new(
+            if i & 1 == 0 { -0.5 } else { 0.5 },
+            if i & 2 == 0 { -0.5 } else { 0.5 },
+            if i & 4 == 0 { -0.5 } else { 0.5 },
+        );
+        let corner = p.center + p.rotation * (unit * p.size);
+        let off = expected
+            .iter()
+            .map(|e| e.distance(corner))
+            .fold(f32::INFINITY, f32::min);
+        assert!(
+            off < 0.01,
+            "corner {corner} is {:.1} mm off the room's inner surfaces",
+            off * 1e3
+        );
+    }
+    let o = game_headless(&["probes", path]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let now = mean(&line_of(&text(&o.stdout), "room_probe:"));
+    assert!(
+        (now - fitted).abs() < 0.01,
+        "the written box measures as fitted: {now}° vs {fitted}°"
+    );
+
+    // A parent scaled unevenly whose walls (and so the fitted box) are turned against it.
+    let sheared = dir.join("sheared_room.ron");
+    std::fs::write(
+        &sheared,
+        room("(translation: (3.0, 0.0, -2.0), scale: (1.5, 1.0, 1.0))", 20.0),
+    )
+    .unwrap();
+    let o = game_headless(&["probes", "--fit", "room_probe", "--write", sheared.to_str().unwrap()]);
+    let err = text(&o.stderr);
+    assert!(!o.status.success(), "refused");
+    assert!(
+        err.contains("`room_probe`")
+            && err.contains("`room`")
+            && err.contains("scaled unevenly")
+            && err.contains("sheared"),
+        "{err}"
+    );
+}

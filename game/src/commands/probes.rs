@@ -4,7 +4,9 @@
 //! its bake point, how far that is from the file's box, and the figures of both; with
 //! `--write` too, the fitted box stored in the scene file in place (comments and layout
 //! kept, `scene_text.rs`). The editor's "Fit to room" and the `ProxyFit` check use the
-//! same functions.
+//! same functions. A probe placed under a parent (a room's group) is fitted in world
+//! space and written in the parent's space: translation, rotation and scale relative to
+//! it, so the box follows the room when the room is moved or turned.
 
 use crate::app::bad_input::BadInput;
 use crate::ProbesArgs;
@@ -16,7 +18,7 @@ use engine::static_geometry::StaticGeometry;
 
 /// The probe named `name` in `scene`.
 pub fn probe_named(scene: &Scene, name: &str) -> Result<ReflectionProbe> {
-    let probes = engine::render::scene_probes(&scene.world);
+    let probes = engine::components::scene_probes(&scene.world);
     let names: Vec<&str> = probes.iter().map(|(_, p)| p.name.as_str()).collect();
     probes
         .iter()
@@ -66,8 +68,8 @@ fn millimetres(v: f32) -> f32 {
     (v * 1000.0).round() / 1000.0 + 0.0
 }
 
-/// The entity's transform for a fitted box: its centre and size to the millimetre, its
-/// yaw to a hundredth of a degree (what the file stores).
+/// The entity's transform for a fitted box with no parent: its centre and size to the
+/// millimetre, its yaw to a hundredth of a degree (what the file stores).
 pub fn fitted_transform(fit: &ProxyFit) -> TransformDesc {
     TransformDesc {
         translation: fit.proxy.center.to_array().map(millimetres),
@@ -77,23 +79,97 @@ pub fn fitted_transform(fit: &ProxyFit) -> TransformDesc {
     }
 }
 
-/// `file` with entity `name`'s transform set to `transform`; a probe placed under a
-/// parent is refused (a fit is in world space).
+/// How far (metres) a placed box may stray from the fitted one once written: the file's
+/// millimetres and hundredths of a degree, with room for a scaled parent.
+const PLACED_TOLERANCE: f32 = 0.005;
+
+/// The transform that puts entity `name` of `scene` (its file `file`) on the fitted box:
+/// [`fitted_transform`] without a parent; under one, the box in the parent's space (its
+/// world matrix undone), rotation as the file's angles. Refused when the parent cannot
+/// hold the box: a parent scaled unevenly with the box turned against its axes would
+/// shear it, and a mirroring or zero scale has no box; the message says which.
+pub fn placed_transform(scene: &Scene, file: &SceneFile, name: &str, fit: &ProxyFit) -> Result<TransformDesc> {
+    use engine::glam::{EulerRot, Mat4, Quat, Vec3};
+    let desc = file
+        .entities
+        .iter()
+        .find(|e| e.name == name)
+        .ok_or_else(|| BadInput(format!("no entity named `{name}`")))?;
+    let Some(parent) = &desc.parent else {
+        return Ok(fitted_transform(fit));
+    };
+    let parent_entity = scene
+        .world
+        .query::<(engine::hecs::Entity, &engine::components::Name)>()
+        .iter()
+        .find(|(_, n)| n.0 == *parent)
+        .map(|(e, _)| e)
+        .ok_or_else(|| anyhow!("entity `{name}`: its parent `{parent}` is not in the scene"))?;
+    let parent_world = scene
+        .world
+        .get::<&engine::components::GlobalTransform>(parent_entity)
+        .map(|g| g.0)
+        .map_err(|_| anyhow!("entity `{name}`: its parent `{parent}` has no place in the world"))?;
+    let (parent_scale, parent_rotation, _) = parent_world.to_scale_rotation_translation();
+    if parent_world.determinant() <= 1e-12 || parent_scale.min_element() <= 0.0 {
+        bail!(
+            "entity `{name}`: its parent `{parent}` has scale {}, which mirrors or flattens a box under it; \
+             fit a probe under a parent with positive scale",
+            fmt3(parent_scale.to_array())
+        );
+    }
+    let world_box = Mat4::from_scale_rotation_translation(fit.proxy.size, fit.proxy.rotation, fit.proxy.center);
+    let local = parent_world.inverse() * world_box;
+    let (scale, rotation, translation) = local.to_scale_rotation_translation();
+    let (y, x, z) = rotation.to_euler(EulerRot::YXZ);
+    let hundredths = |radians: f32| (radians.to_degrees() * 100.0).round() / 100.0 + 0.0;
+    let transform = TransformDesc {
+        translation: translation.to_array().map(millimetres),
+        rotation_deg: [hundredths(x), hundredths(y), hundredths(z)],
+        scale: scale.to_array().map(millimetres),
+        look_at: None,
+    };
+    // Where the written box lands: each corner within the tolerance of the fitted one's.
+    let written = parent_world * transform.to_transform().matrix();
+    let stray = (0..8)
+        .map(|i| {
+            let corner = Vec3::new(
+                if i & 1 == 0 { -0.5 } else { 0.5 },
+                if i & 2 == 0 { -0.5 } else { 0.5 },
+                if i & 4 == 0 { -0.5 } else { 0.5 },
+            );
+            written
+                .transform_point3(corner)
+                .distance(world_box.transform_point3(corner))
+        })
+        .fold(0.0f32, f32::max);
+    if stray > PLACED_TOLERANCE {
+        let turned = (parent_rotation.inverse() * fit.proxy.rotation)
+            .angle_between(Quat::IDENTITY)
+            .to_degrees();
+        bail!(
+            "entity `{name}`: its parent `{parent}` is scaled unevenly ({}) and the fitted box is turned {turned:.2}° \
+             against it, so a box under it would be sheared ({:.0} mm off at a corner); turn the parent with the \
+             room, give it an even scale, or fit a probe without a parent",
+            fmt3(parent_scale.to_array()),
+            stray * 1e3
+        );
+    }
+    Ok(transform)
+}
+
+/// `file` with entity `name`'s transform set to `transform`.
 pub fn with_transform(file: &SceneFile, name: &str, transform: TransformDesc) -> Result<(usize, EntityDesc)> {
     let index = file
         .entities
         .iter()
         .position(|e| e.name == name)
         .ok_or_else(|| BadInput(format!("no entity named `{name}`")))?;
-    let desc = &file.entities[index];
-    if let Some(parent) = &desc.parent {
-        bail!("entity `{name}`: the probe is placed under `{parent}`; a fitted box is in world space, so fit a probe without a parent");
-    }
     Ok((
         index,
         EntityDesc {
             transform,
-            ..desc.clone()
+            ..file.entities[index].clone()
         },
     ))
 }
@@ -149,7 +225,7 @@ pub fn run(args: ProbesArgs) -> Result<()> {
     }
     engine::hierarchy::propagate_transforms(&mut scene.world);
     let Some(name) = &args.fit else {
-        let probes = engine::render::scene_probes(&scene.world);
+        let probes = engine::components::scene_probes(&scene.world);
         if probes.is_empty() {
             println!("{}: no probes", path.display());
         }
@@ -165,9 +241,9 @@ pub fn run(args: ProbesArgs) -> Result<()> {
     };
     let probe = probe_named(&scene, name)?;
     let fit = fit_of(&scene, &probe)?;
-    let transform = fitted_transform(&fit);
     let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let file = engine::scene::parse_scene(&path, &text)?;
+    let transform = placed_transform(&scene, &file, name, &fit).with_context(|| format!("{}", path.display()))?;
     let (index, desc) = with_transform(&file, name, transform).with_context(|| format!("{}", path.display()))?;
     let mut fitted_file = file.clone();
     fitted_file.entities[index] = desc;
