@@ -7,7 +7,9 @@ A row of N rooms along +X, each 8 x 3 x 6 m inside, joined by doorways (1.2 x 2.
 the walls between them. Each room has its own floor, ceiling and walls (so a room's
 draws are its own), a window in its north wall, two pillars, a crate and a mirror sphere
 (4k triangles, most of a room's ~4.2k), and its own probe whose boxes are the room's
-inner surfaces (the walls between rooms stand across the boundaries, 0.2 m thick). A
+inner surfaces (the walls between rooms stand across the boundaries, 0.2 m thick). The
+first room's window has a shutter, open (swung out against the wall outside) at the
+start: `--switch r0_shutter=closed` shuts the window, for the judgement's timings. A
 sun lights them all, its light leaning toward +X so that no room's shadows fall into the
 rooms before it. The camera `main` stands in the first room looking at its end wall
 (x = 0): it sees one room of N, and a frame that costs more with N pays for rooms
@@ -56,6 +58,25 @@ def cross_wall(name, x, door, colour):
     ]
 
 
+def shutter(w0, w1):
+    """The first room's window shutter: closed, it fills the opening from `w0` to `w1`;
+    open, it stands outside, turned against the wall at the opening's east side."""
+    y = (WINDOW_LOW + WINDOW_HIGH) / 2
+    size = f"scale: ({w1 - w0:.2f}, {WINDOW_HIGH - WINDOW_LOW:.2f}, {WALL:.2f})"
+    closed = f"(translation: ({(w0 + w1) / 2:.2f}, {y:.2f}, {-WALL / 2:.2f}), {size})"
+    half = (w1 - w0) / 2
+    opened = (
+        f"(translation: ({w1 + WALL / 2:.2f}, {y:.2f}, {-WALL - half:.2f}), "
+        f"rotation_deg: (0.0, 90.0, 0.0), {size})"
+    )
+    return (
+        f'        (name: "r0_shutter", transform: {opened}, mesh: Some(Primitive(Cube)), '
+        "material: Some((base_color: Some((0.50, 0.35, 0.20, 1.0)), roughness: Some(0.80))), "
+        f'switch: Some((states: [(name: "open", transform: {opened}), (name: "closed", transform: {closed})], '
+        'initial: "open"))),'
+    )
+
+
 def room(i, n):
     x0 = i * LENGTH
     x1 = x0 + LENGTH
@@ -81,6 +102,8 @@ def room(i, n):
     out += cross_wall(f"{r}_west", x0, i > 0, tint)
     if i == n - 1:
         out += cross_wall(f"{r}_east", x1, False, tint)
+    if i == 0:
+        out.append(shutter(w0, w1))
     out += [
         cube(f"{r}_pillar_a", (x0 + 2.3, 0.0, 1.3), (x0 + 2.7, HEIGHT, 1.7), stone, interior=True),
         cube(f"{r}_pillar_b", (x0 + 5.3, 0.0, 4.3), (x0 + 5.7, HEIGHT, 4.7), stone, interior=True),

@@ -529,3 +529,15 @@ pub fn closes_openings(material: &Material, mobility: Option<&Mobility>) -> bool
         && material.transmission <= 0.0
         && material.base_color[3] >= 1.0
 }
+
+/// The world's probes in a stable order (by name, then entity): the atlas's slot order,
+/// and the rooms' order in the room graph.
+pub fn scene_probes(world: &hecs::World) -> Vec<(hecs::Entity, ReflectionProbe)> {
+    let mut probes: Vec<(hecs::Entity, ReflectionProbe)> = world
+        .query::<(hecs::Entity, &ReflectionProbe)>()
+        .iter()
+        .map(|(e, p)| (e, p.clone()))
+        .collect();
+    probes.sort_by(|a, b| a.1.name.cmp(&b.1.name).then(a.0.cmp(&b.0)));
+    probes
+}

@@ -43,7 +43,11 @@ pub const FROST_HALL: &str = "assets/scenes/default.ron";
 /// Frost Hall's file with small probes (the bake's cost, not its logic, scales with
 /// them), for tests that edit it before building.
 pub fn frost_hall_file() -> SceneFile {
-    let mut file = crate::scene_file(FROST_HALL);
+    small_probes(crate::scene_file(FROST_HALL))
+}
+
+/// `file` with every probe at 32² faces and its default mips.
+fn small_probes(mut file: SceneFile) -> SceneFile {
     for e in &mut file.entities {
         if let Some(p) = e.probe.as_mut() {
             p.resolution = 32;
@@ -189,4 +193,14 @@ pub fn generated_file(seed: u64) -> SceneFile {
 pub fn generated(seed: u64) -> Scene {
     Scene::from_file(&crate::fixture("tests/scenes/generated.ron"), &generated_file(seed))
         .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The culling benchmark's row of eight rooms joined by doorways
+/// (`assets/scenes/bench_world_8.ron`), each with its probe, at small probes: where
+/// bake faces skip rooms (a face that does not look down the row sees its own room and
+/// the next at most).
+pub const ROW_OF_ROOMS: &str = "assets/scenes/bench_world_8.ron";
+
+pub fn row_of_rooms() -> Scene {
+    crate::build_scene(ROW_OF_ROOMS, &small_probes(crate::scene_file(ROW_OF_ROOMS)))
 }

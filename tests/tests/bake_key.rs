@@ -6,6 +6,7 @@
 //! and on generated rooms; the hand-picked field hash the engine used before fails the
 //! same test (it judges a changed bake current).
 
+use engine::components::scene_probes;
 use engine::components::{
     Camera, GlobalTransform, Hidden, Light, LightKind, Material, MeshHandle, Mobility, ReflectionProbe, ShadowRole,
     Switchable, Transform,
@@ -17,12 +18,13 @@ use engine::render::probes::{
     key::{BakeJudge, Fnv},
     seen::SeenDistances,
 };
+use engine::render::rooms::RoomGraph;
 use engine::render::target::OffscreenTarget;
-use engine::render::{scene_probes, ProbeTexture, Renderer};
+use engine::render::{ProbeTexture, Renderer};
 use engine::scene::Scene;
 use engine::settings::{Kind, SETTINGS};
 use scene_tests::require_gpu;
-use scene_tests::rooms::{frost_hall, generated, Rng};
+use scene_tests::rooms::{frost_hall, generated, row_of_rooms, Rng};
 
 /// Each probe's bake: its cubes' bytes and what its bake point saw.
 struct Baked {
@@ -89,7 +91,8 @@ enum Judged {
 }
 
 fn engine_keys(scene: &Scene, seen: &[SeenDistances]) -> Vec<engine::render::probes::key::BakeKey> {
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
+    let rooms = RoomGraph::for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
     scene_probes(&scene.world)
         .iter()
         .zip(seen)
@@ -348,6 +351,34 @@ fn edit(scene: &mut Scene, rng: &mut Rng, kind: usize) -> Edit {
             }
             format!("setting {}", s.key)
         }
+        // An opening closed (or narrowed): a static mesh entity moved and scaled so its
+        // box covers one of the rooms' openings.
+        7 => {
+            let graph = RoomGraph::build(&scene.world, &scene.assets);
+            let statics: Vec<Entity> = mesh_entities(scene)
+                .into_iter()
+                .filter(|(_, m)| *m == Mobility::Static)
+                .map(|(e, _)| e)
+                .collect();
+            if graph.openings.is_empty() || statics.is_empty() {
+                return edit(scene, rng, 2);
+            }
+            let opening = graph.openings[rng.below(graph.openings.len())];
+            let e = statics[rng.below(statics.len())];
+            let name = name_of(scene, e);
+            let local = scene.assets.mesh(*scene.world.get::<&MeshHandle>(e).unwrap()).bounds;
+            let size = (local.max - local.min).max(engine::glam::Vec3::splat(1e-3));
+            // The opening's box is a cell deep past the face: a slab across it.
+            let target = opening.bounds;
+            let mut t = scene.world.get::<&mut Transform>(e).unwrap();
+            t.rotation = Quat::IDENTITY;
+            t.scale = (target.max - target.min).max(engine::glam::Vec3::splat(0.05)) / size;
+            t.translation = target.center() - t.scale * (local.min + local.max) * 0.5;
+            format!(
+                "{name} moved into an opening of room {} toward {:?}",
+                opening.room, opening.to
+            )
+        }
         // A camera.
         _ => {
             let cameras = sorted::<&Camera>(scene);
@@ -422,7 +453,7 @@ fn run_property(
     load: &dyn Fn() -> Scene,
     (judgement, judged): (Judgement, Judged),
     seed: u64,
-    edits: usize,
+    (edits, kinds): (usize, usize),
 ) -> Findings {
     let base = load();
     let before = bake(gpu, &base);
@@ -433,7 +464,7 @@ fn run_property(
     let mut out = Findings::default();
     for i in 0..edits {
         let mut scene = load();
-        let kind = i % 7;
+        let kind = i % kinds;
         let edit = edit(&mut scene, &mut rng, kind);
         let after = bake(gpu, &scene);
         let keys_after = judgement(&scene, &before.seen);
@@ -492,7 +523,7 @@ fn frost_hall_bakes_are_stale_exactly_when_baking_again_changes_them() {
         (engine_surface_judgement as Judgement, Judged::Surface),
         (engine_light_judgement, Judged::Everything),
     ] {
-        let f = run_property(&gpu, &frost_hall, (judgement, judged), 0x5eed_0001, EDITS);
+        let f = run_property(&gpu, &frost_hall, (judgement, judged), 0x5eed_0001, (EDITS, 7));
         report(&format!("Frost Hall, {judged:?}"), &f);
         assert!(f.changed > EDITS / 4, "the edits should change bakes: {}", f.changed);
         f.assert_holds("Frost Hall");
@@ -509,7 +540,7 @@ fn generated_rooms_bakes_are_stale_exactly_when_baking_again_changes_them() {
             Judged::Surface => engine_surface_judgement,
             Judged::Everything => engine_light_judgement,
         };
-        let f = run_property(&gpu, &load, (judgement, judged), 0xabcd_0000 + seed, 21);
+        let f = run_property(&gpu, &load, (judgement, judged), 0xabcd_0000 + seed, (21, 7));
         report(&format!("generated room {seed}, {judged:?}"), &f);
         all.stale_judged_current.extend(f.stale_judged_current);
         all.needless.extend(f.needless);
@@ -526,6 +557,140 @@ fn generated_rooms_bakes_are_stale_exactly_when_baking_again_changes_them() {
         all.judged
     );
     all.assert_holds("generated rooms");
+}
+
+/// A row of rooms, where bake faces skip rooms: with every kind of edit and the ones that
+/// change which rooms a face reaches (a probe's box moved, an opening closed), no changed
+/// bake is judged current.
+#[test]
+fn row_of_rooms_bakes_are_stale_exactly_when_baking_again_changes_them() {
+    let gpu = require_gpu!();
+    for (judgement, judged) in [
+        (engine_surface_judgement as Judgement, Judged::Surface),
+        (engine_light_judgement, Judged::Everything),
+    ] {
+        let f = run_property(&gpu, &row_of_rooms, (judgement, judged), 0x0f_0ca1, (24, 8));
+        report(&format!("row of rooms, {judged:?}"), &f);
+        assert!(f.changed > 0, "the edits should change bakes");
+        f.assert_holds("row of rooms");
+    }
+}
+
+/// How many (face, draw) pairs of `scene`'s bakes room culling skips: drawn by the
+/// face's frustum, not by its rooms.
+fn room_culled_pairs(scene: &Scene) -> usize {
+    use engine::render::probes::inputs::{drawing_faces, face_frusta, face_rooms, BakeInputs};
+    use engine::render::rooms::{RoomFilter, RoomSet};
+    let graph = RoomGraph::build(&scene.world, &scene.assets);
+    let inputs = BakeInputs::gather(&scene.world, &scene.assets, 0, false);
+    let all: [RoomFilter; 6] = Default::default();
+    let mut skipped = 0;
+    for (_, probe) in scene_probes(&scene.world) {
+        let c = probe.bake_position;
+        let (frusta, rooms) = (face_frusta(c), face_rooms(&graph, c, &scene.settings.culling));
+        for d in &inputs.draws {
+            let touching = RoomSet::touching(&graph.rooms, &d.bounds);
+            let culled = drawing_faces(&frusta, &rooms, &d.bounds, touching);
+            let unculled = drawing_faces(&frusta, &all, &d.bounds, touching);
+            skipped += (unculled & !culled).count_ones() as usize;
+        }
+    }
+    skipped
+}
+
+/// Room culling in bake faces skips only what the bake point cannot see: every bake with
+/// it equals the bake without it, byte for byte (its cubes, its surface bake and what its
+/// point saw), on Frost Hall, the generated rooms and the row of rooms, and it does skip
+/// draws there (else the comparison would show nothing).
+#[test]
+fn room_culled_bakes_equal_unculled_ones() {
+    let gpu = require_gpu!();
+    let scenes: Vec<(String, Scene)> = [
+        ("Frost Hall".to_string(), frost_hall()),
+        ("row of rooms".into(), row_of_rooms()),
+    ]
+    .into_iter()
+    .chain((1..=4u64).map(|seed| (format!("generated room {seed}"), generated(seed))))
+    .collect();
+    let mut skipped_somewhere = 0;
+    for (name, scene) in scenes {
+        assert!(
+            scene.settings.culling.culls_rooms(),
+            "{name}: room culling is on by default"
+        );
+        let skipped = room_culled_pairs(&scene);
+        eprintln!("{name}: room culling skips {skipped} (face, draw) pairs of its bakes");
+        skipped_somewhere += skipped;
+        let culled = bake(&gpu, &scene);
+        let mut unculled_scene = scene;
+        unculled_scene.settings.culling.rooms = false;
+        assert_eq!(room_culled_pairs(&unculled_scene), 0, "{name}: no room culling");
+        let unculled = bake(&gpu, &unculled_scene);
+        for p in 0..culled.bytes.len() {
+            assert!(
+                culled.bytes[p] == unculled.bytes[p],
+                "{name}: probe {p}'s bake changed with room culling"
+            );
+            assert!(
+                culled.seen[p] == unculled.seen[p],
+                "{name}: probe {p}'s seen depths changed"
+            );
+        }
+    }
+    assert!(
+        skipped_somewhere > 100,
+        "room culling skipped {skipped_somewhere} pairs"
+    );
+}
+
+/// The judgement that keeps its visibility results between edits (play's re-baker, the
+/// editor) gives the keys the judgement from nothing gives, over random edits of every
+/// kind, while testing only what the edits moved: fewer draws than judging from nothing.
+#[test]
+fn judging_with_kept_results_equals_judging_from_nothing() {
+    use engine::render::probes::key::SeenMemo;
+    let gpu = require_gpu!();
+    for (name, load) in [
+        ("row of rooms", row_of_rooms as fn() -> Scene),
+        ("Frost Hall", frost_hall),
+    ] {
+        let base = load();
+        let baked = bake(&gpu, &base);
+        let probes = scene_probes(&base.world);
+        let mut memo = SeenMemo::default();
+        let mut rng = Rng(0x6e_e0);
+        let (mut tested, mut tested_from_nothing) = (0, 0);
+        // One scene edited again and again, as in the editor.
+        let mut scene = load();
+        for i in 0..40 {
+            let edit = edit(&mut scene, &mut rng, i % 8);
+            let rooms = RoomGraph::for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+            let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+            let before = memo.tested;
+            let mut from_nothing = SeenMemo::default();
+            for ((entity, _), seen) in probes.iter().zip(&baked.seen) {
+                // The probe as the scene now has it (an edit may move it).
+                let probe = (*scene.world.get::<&ReflectionProbe>(*entity).unwrap()).clone();
+                let kept = judge.key_remembering((*entity, &probe), seen, &mut memo);
+                assert_eq!(
+                    kept,
+                    judge.key(&probe, seen),
+                    "{name}, edit {i} ({}): keys differ",
+                    edit.what
+                );
+                judge.key_remembering((*entity, &probe), seen, &mut from_nothing);
+            }
+            if i > 0 {
+                tested += memo.tested - before;
+                tested_from_nothing += from_nothing.tested;
+            }
+        }
+        eprintln!("{name}: {tested} draws tested with kept results, {tested_from_nothing} from nothing");
+        assert!(
+            tested * 4 < tested_from_nothing,
+            "{name}: kept results should spare most tests"
+        );
+    }
 }
 
 /// The hash this engine used before (`bake_hash.rs` until this test): a hand-picked list
@@ -609,7 +774,7 @@ fn the_hand_picked_hash_fails_the_property() {
         &frost_hall,
         (hand_picked_judgement, Judged::Everything),
         0x5eed_0001,
-        EDITS,
+        (EDITS, 7),
     );
     report("Frost Hall, hand-picked hash", &f);
     // It re-bakes for edits the bake cannot see. (That it misses the light's softness, a

@@ -283,7 +283,7 @@ fn a_room_behind_a_shut_door_is_culled_and_comes_back_when_it_opens() {
 #[test]
 fn culling_changes_nothing_seen_from_the_bake_points() {
     let scene = Scene::load(&fixture("assets/scenes/default.ron")).unwrap();
-    let views: Vec<CameraView> = engine::render::scene_probes(&scene.world)
+    let views: Vec<CameraView> = engine::components::scene_probes(&scene.world)
         .iter()
         .flat_map(|(_, probe)| {
             let c = probe.bake_position;

@@ -83,19 +83,6 @@ const KNOWN_RINGS: &[(&str, &[&str])] = &[
     ),
     (
         "engine/src",
-        &[
-            "render/environment.rs",
-            "render/forward.rs",
-            "render/mod.rs",
-            "render/planar/pass.rs",
-            "render/probes/bake_pass.rs",
-            "render/rooms.rs",
-            "render/shadow_map.rs",
-            "render/visibility.rs",
-        ],
-    ),
-    (
-        "engine/src",
         &["scene/build.rs", "scene/entity_parts.rs", "scene/mod.rs"],
     ),
     (

@@ -2,6 +2,7 @@
 //! for texel, the bake key tells a current bake from a stale one, damaged files are
 //! rejected, and `sync_probes` loads what is current and re-bakes what is not.
 
+use engine::components::scene_probes;
 use engine::components::{Mobility, Name, Transform};
 use engine::cube_file::{decode_ktx2, encode_ktx2, CubeData, Supercompression, TexelFormat};
 use engine::glam::Vec3;
@@ -9,7 +10,7 @@ use engine::hecs::Entity;
 use engine::render::probes::cache::{probe_file, sync_probes, ProbeStatus};
 use engine::render::probes::{key::BakeJudge, seen::SeenDistances};
 use engine::render::target::OffscreenTarget;
-use engine::render::{scene_probes, ProbeTexture, Renderer};
+use engine::render::{ProbeTexture, Renderer};
 use engine::scene::Scene;
 use scene_tests::{fixture, require_gpu};
 use std::path::Path;
@@ -223,7 +224,8 @@ fn the_key_follows_static_content_only() {
     let probe = scene_probes(&scene.world)[0].1.clone();
     let seen = SeenDistances::unobstructed(probe.resolution);
     let key = |scene: &Scene, probe: &engine::components::ReflectionProbe| {
-        BakeJudge::new(&scene.world, &scene.assets, &scene.settings).key(probe, &seen)
+        let rooms = engine::render::rooms::RoomGraph::for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+        BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms).key(probe, &seen)
     };
     let base = key(&scene, &probe);
     assert_eq!(base, key(&scene, &probe), "deterministic");
@@ -425,7 +427,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     renderer
         .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
         .unwrap();
-    let mut rebaker = Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
+    let mut rebaker = Rebaker::new(&mut renderer, &scene.world, &scene.assets, &scene.settings);
     let switch = |scene: &mut Scene, rebaker: &mut Rebaker, state: usize| {
         rebaker.switch(&mut scene.world, sill, state);
     };
@@ -457,7 +459,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     engine::systems::propagate_transforms(&mut scene.world);
     rebaker.changed();
     assert!(
-        !rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings),
+        !rebaker.busy(&mut renderer, &scene.world, &scene.assets, &scene.settings),
         "a dynamic move re-bakes nothing"
     );
     // Nor does a moving sun: LC shadows follow it without a bake.
@@ -466,7 +468,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     engine::systems::propagate_transforms(&mut scene.world);
     rebaker.changed();
     assert!(
-        !rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings),
+        !rebaker.busy(&mut renderer, &scene.world, &scene.assets, &scene.settings),
         "a moving sun re-bakes nothing"
     );
     let bakes = renderer.bakes_done;
@@ -484,7 +486,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     );
     frames(&scene, &mut renderer, &mut rebaker, 1);
     assert_eq!(rebaker.rebakes_done, 1);
-    assert!(!rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings));
+    assert!(!rebaker.busy(&mut renderer, &scene.world, &scene.assets, &scene.settings));
     assert!(
         radiance(&renderer) == full_bake(&scene),
         "the re-bake equals a full bake of the new state"
@@ -507,7 +509,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     switch(&mut scene, &mut rebaker, 0);
     frames(&scene, &mut renderer, &mut rebaker, steps);
     assert_eq!(rebaker.rebakes_done, 2, "nothing to re-bake after switching back");
-    assert!(!rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings));
+    assert!(!rebaker.busy(&mut renderer, &scene.world, &scene.assets, &scene.settings));
 }
 
 /// Frost Hall's shutters and door. Closing the east shutter re-bakes the hall's and the
@@ -557,7 +559,7 @@ fn frost_hall_shutters_and_door_rebake_the_probes_they_reach() {
         ProbeTexture::ALL.map(|which| r.probes.download(&gpu, r.probes.slot(probe).unwrap(), which).unwrap())
     };
     let alcove_before = both(&renderer, alcove);
-    let mut rebaker = Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
+    let mut rebaker = Rebaker::new(&mut renderer, &scene.world, &scene.assets, &scene.settings);
     let run_to_end = |scene: &Scene, renderer: &mut Renderer, rebaker: &mut Rebaker| {
         let (bakes, done) = (renderer.bakes_done, rebaker.rebakes_done);
         let mut frames = 0;

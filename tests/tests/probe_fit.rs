@@ -16,7 +16,7 @@ use scene_tests::raycast::{Pinhole, Ray, RayCaster};
 use scene_tests::{out_dir, require_gpu, srgb_to_linear};
 
 fn probes(scene: &Scene) -> Vec<ReflectionProbe> {
-    engine::render::scene_probes(&scene.world)
+    engine::components::scene_probes(&scene.world)
         .into_iter()
         .map(|(_, p)| p)
         .collect()

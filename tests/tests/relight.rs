@@ -10,6 +10,7 @@
 //! run whose sun moves three hours, relit by play's schedule, ends on the frame a bake
 //! at the end hour gives (`tests/scenes/sunlit_mirror.ron`).
 
+use engine::components::scene_probes;
 use engine::components::{GlobalTransform, Light, LightKind, Transform};
 use engine::cube_file::{CubeData, TexelFormat};
 use engine::glam::{Quat, Vec3};
@@ -19,7 +20,7 @@ use engine::render::probes::bake_pass::RadianceBake;
 use engine::render::probes::relight_schedule::RelightSchedule;
 use engine::render::target::OffscreenTarget;
 use engine::render::variant::{FrameFeatures, FrameVariant};
-use engine::render::{scene_probes, ProbeTexture, Renderer};
+use engine::render::{ProbeTexture, Renderer};
 use engine::scene::Scene;
 use engine::settings::ProbeStorage;
 use scene_tests::require_gpu;

@@ -401,7 +401,7 @@ fn generated_level_assets_are_current() {
 fn the_probe_bench_has_eight_probes_and_no_draw_overlaps_more_than_two() {
     use engine::render::probes::reach::{draw_probes, ProbeChoice, ProbeInfluence};
     let scene = Scene::load(&fixture("assets/scenes/bench_probes.ron")).unwrap();
-    let probes: Vec<ProbeInfluence> = engine::render::scene_probes(&scene.world)
+    let probes: Vec<ProbeInfluence> = engine::components::scene_probes(&scene.world)
         .iter()
         .enumerate()
         .map(|(slot, (entity, probe))| ProbeInfluence::new(*entity, slot as u32, &probe.influence))
@@ -448,10 +448,13 @@ fn switchables_start_in_their_initial_state_and_their_state_moves_the_bake_hash(
         scene.world.get::<&Hidden>(shutter).is_ok(),
         "the open state hides the shutter"
     );
-    let probe = engine::render::scene_probes(&scene.world)[0].1.clone();
+    let probe = engine::components::scene_probes(&scene.world)[0].1.clone();
     // Judged against a bake that saw everything around it.
     let seen = SeenDistances::unobstructed(probe.resolution);
-    let hash = |scene: &Scene| BakeJudge::new(&scene.world, &scene.assets, &scene.settings).key(&probe, &seen);
+    let hash = |scene: &Scene| {
+        let rooms = engine::render::rooms::RoomGraph::for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+        BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms).key(&probe, &seen)
+    };
     let open = hash(&scene);
 
     let switch = |scene: &mut Scene, state: &str| {

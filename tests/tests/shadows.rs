@@ -384,7 +384,7 @@ fn a_closed_shutter_rebakes_and_the_patch_matches_the_new_ray_cast() {
 
     let e = entity(&scene, "shutter");
     let closed = (*scene.world.get::<&Switchable>(e).unwrap()).state("closed").unwrap();
-    let mut rebaker = Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
+    let mut rebaker = Rebaker::new(&mut renderer, &scene.world, &scene.assets, &scene.settings);
     engine::systems::set_switch(&mut scene.world, e, closed);
     engine::systems::propagate_transforms(&mut scene.world);
     rebaker.changed();
@@ -455,7 +455,7 @@ fn switch_in_play(gpu: &engine::gpu::Gpu, scene: &mut Scene, renderer: &mut Rend
 
 /// Both cubes of every probe, bound to `renderer`'s atlas, in probe order.
 fn atlas_bytes(gpu: &engine::gpu::Gpu, scene: &Scene, renderer: &Renderer) -> Vec<Vec<u8>> {
-    engine::render::scene_probes(&scene.world)
+    engine::components::scene_probes(&scene.world)
         .iter()
         .map(|(e, _)| {
             let slot = renderer.probes.slot(*e).unwrap();

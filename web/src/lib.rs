@@ -188,7 +188,7 @@ async fn run() -> Result<()> {
     renderer.prepare_variants(&gpu, &scene.world, &scene.assets, &scene.settings)?;
     gpu.check_lost().context("after the bake")?;
     page::status("", None);
-    session.start_rebaker(&renderer);
+    session.start_rebaker(&mut renderer);
     let mut hud = Hud::default();
     hud.visible = params.hud;
     let app = Rc::new(RefCell::new(App {

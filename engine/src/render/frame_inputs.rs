@@ -12,12 +12,13 @@ use super::planar::mirror::{self, Footprint, ViewRect};
 use super::planar::{self, MirrorView, PlanarReflectionPass, Plane};
 use super::probes::reach::{ProbeChoice, ProbeInfluence};
 use super::rooms;
+use super::rooms::RoomFilter;
 use super::shadow_map::ShadowMapPass;
 use super::shadow_views::ShadowView;
 use super::uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
 use super::variant::{FrameFeatures, FrameVariant};
-use super::visibility::{self, DrawCounts, FrameViews, RoomFilter, ViewDraws};
-use super::{elapsed_ms, CameraView, PlanarViewStats, Renderer};
+use super::visibility::{self, DrawCounts, FrameViews, ViewDraws};
+use super::{CameraView, PlanarViewStats, Renderer};
 use crate::bounds;
 use crate::components::{
     DrawBounds, GlobalTransform, Hidden, Light, Material, PlanarReflector, ReflectionProbe, ShadowRole,
@@ -27,7 +28,6 @@ use crate::gpu::Gpu;
 use crate::settings::{PlanarMode, RenderSettings, ShadowMode};
 use glam::{Mat4, UVec2, Vec3};
 use hecs::{Entity, World};
-use web_time::Instant;
 
 /// What one frame draws, gathered from the world once by `Renderer::extract`.
 pub(super) struct FrameInputs {
@@ -288,7 +288,7 @@ impl Renderer {
             _ => Self::reflectors(world),
         };
         let culling = settings.culling.frustum.then_some(camera).flatten();
-        let rooms = match culling.filter(|_| Self::culls_rooms(settings)) {
+        let rooms = match culling.filter(|_| settings.culling.culls_rooms()) {
             Some(camera) => RoomFilter::new(self.room_graph(world, assets), camera.position, &camera.view_proj()),
             None => RoomFilter::default(),
         };
@@ -459,27 +459,10 @@ impl Renderer {
         })
     }
 
-    /// Whether views skip the rooms no opening in view leads to.
-    pub(super) fn culls_rooms(settings: &RenderSettings) -> bool {
-        settings.culling.frustum && settings.culling.rooms
-    }
-
     /// The level's rooms and their openings, rebuilt when the static geometry or the
     /// probes changed (a switched door).
-    pub(super) fn room_graph(&mut self, world: &World, assets: &crate::assets::Assets) -> &rooms::RoomGraph {
-        let key = rooms::graph_key(world);
-        if self.rooms.as_ref().is_none_or(|(k, _)| *k != key) {
-            let start = Instant::now();
-            let graph = rooms::RoomGraph::build(world, assets);
-            log::info!(
-                "rooms: {} rooms, {} openings, found in {:.1} ms",
-                graph.rooms.len(),
-                graph.openings.len(),
-                elapsed_ms(start)
-            );
-            self.rooms = Some((key, graph));
-        }
-        &self.rooms.as_ref().expect("built above").1
+    pub fn room_graph(&mut self, world: &World, assets: &crate::assets::Assets) -> &rooms::RoomGraph {
+        self.rooms.get(world, assets)
     }
 
     /// Step 1 of a frame: extracts what it draws, writes the camera's uniforms and makes

@@ -30,7 +30,6 @@ pub mod uniforms;
 pub mod variant;
 pub mod visibility;
 
-use crate::components::ReflectionProbe;
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::settings::RenderSettings;
@@ -131,19 +130,8 @@ pub struct Renderer {
     seen: HashMap<Entity, SeenDistances>,
     /// Finished bakes whose depths are still on their way back from the GPU.
     pending_seen: Vec<(Entity, PendingDepths)>,
-    /// The level's rooms and openings, with the key of what they were built from.
-    rooms: Option<(u64, rooms::RoomGraph)>,
-}
-
-/// The scene's probes in a stable order (by name, then entity).
-pub fn scene_probes(world: &World) -> Vec<(Entity, ReflectionProbe)> {
-    let mut probes: Vec<(Entity, ReflectionProbe)> = world
-        .query::<(Entity, &ReflectionProbe)>()
-        .iter()
-        .map(|(e, p)| (e, p.clone()))
-        .collect();
-    probes.sort_by(|a, b| a.1.name.cmp(&b.1.name).then(a.0.cmp(&b.0)));
-    probes
+    /// The level's rooms and openings, rebuilt when what they are built from changes.
+    rooms: rooms::KeptRoomGraph,
 }
 
 fn elapsed_ms(t: Instant) -> f64 {
@@ -208,7 +196,7 @@ impl Renderer {
             relights_done: 0,
             seen: HashMap::new(),
             pending_seen: Vec::new(),
-            rooms: None,
+            rooms: rooms::KeptRoomGraph::default(),
         })
     }
 
@@ -238,7 +226,7 @@ impl Renderer {
         // draw the mirror could show from some camera.
         let inputs = self.extract(gpu, world, assets, settings, None)?;
         // The rooms' openings too, so the first frame does not pay for finding them.
-        if Self::culls_rooms(settings) {
+        if settings.culling.culls_rooms() {
             self.room_graph(world, assets);
         }
         if inputs.frame.features.contains(FrameFeatures::PLANAR_REFLECTION) {

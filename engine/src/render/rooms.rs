@@ -11,8 +11,8 @@
 //! screen rectangle as it goes (portal culling).
 //!
 //! Inputs: the world (probes, static mesh entities with their bounds and materials), the
-//! assets (triangles), the camera. Output: the openings; per frame, which rooms may be
-//! seen. Conservative: a room is skipped only when no chain of openings in view reaches
+//! assets (triangles), the camera. Output: the openings; per view (the camera, each
+//! bake face), which rooms may be seen ([`RoomFilter`], over [`RoomSet`]s). Conservative: a room is skipped only when no chain of openings in view reaches
 //! it. What it may miss: an opening narrower than the grid (a crack under a shut door is
 //! treated as shut), and what is seen through a transmissive surface is kept (glass does
 //! not close an opening). Draws that touch no room (outdoors) are never skipped by it.
@@ -128,10 +128,74 @@ pub fn graph_key(world: &World) -> u64 {
         .fold(hash_of(rooms), u64::wrapping_add)
 }
 
+/// A level's room graph kept built: rebuilt only when what it is built from changed
+/// ([`graph_key`]: a switched door, a moved probe), as finding openings casts thousands
+/// of segments. The renderer keeps one for its frames and bakes, the editor one for its
+/// judgements.
+#[derive(Clone, Debug, Default)]
+pub struct KeptRoomGraph {
+    built: Option<(u64, RoomGraph)>,
+}
+
+impl KeptRoomGraph {
+    /// The rooms of `world` and their openings.
+    pub fn get(&mut self, world: &World, assets: &crate::assets::Assets) -> &RoomGraph {
+        let key = graph_key(world);
+        if self.built.as_ref().is_none_or(|(k, _)| *k != key) {
+            let start = web_time::Instant::now();
+            let graph = RoomGraph::build(world, assets);
+            log::info!(
+                "rooms: {} rooms, {} openings, found in {:.1} ms",
+                graph.rooms.len(),
+                graph.openings.len(),
+                start.elapsed().as_secs_f64() * 1e3
+            );
+            self.built = Some((key, graph));
+        }
+        &self.built.as_ref().expect("built above").1
+    }
+
+    /// The rooms bake faces cull to under `culling`: the level's, or none without room
+    /// culling (what a `BakeJudge` of the world's bakes takes).
+    pub fn for_bakes(
+        &mut self,
+        world: &World,
+        assets: &crate::assets::Assets,
+        culling: &crate::settings::CullingSettings,
+    ) -> &RoomGraph {
+        static NO_ROOMS: RoomGraph = RoomGraph::NONE;
+        if culling.culls_rooms() {
+            self.get(world, assets)
+        } else {
+            &NO_ROOMS
+        }
+    }
+}
+
 impl RoomGraph {
+    /// No rooms: no view skips anything for rooms.
+    pub const NONE: RoomGraph = RoomGraph {
+        rooms: Vec::new(),
+        openings: Vec::new(),
+    };
+
+    /// The rooms bake faces cull to under `culling`, built anew (where no
+    /// [`KeptRoomGraph`] is kept): the level's graph, or none without room culling.
+    pub fn for_bakes(
+        world: &World,
+        assets: &crate::assets::Assets,
+        culling: &crate::settings::CullingSettings,
+    ) -> RoomGraph {
+        if culling.culls_rooms() {
+            RoomGraph::build(world, assets)
+        } else {
+            RoomGraph::NONE
+        }
+    }
+
     /// The rooms of `world` (its probes, in name order) and their openings.
     pub fn build(world: &World, assets: &crate::assets::Assets) -> RoomGraph {
-        let rooms: Vec<Aabb> = super::scene_probes(world)
+        let rooms: Vec<Aabb> = crate::components::scene_probes(world)
             .iter()
             .map(|(_, p)| p.proxy.bounds())
             .collect();
@@ -166,6 +230,17 @@ impl RoomGraph {
             Side::Room(r) => r,
             Side::Outdoors => outdoors,
         };
+        // Per node, its openings and the node each leads to; per opening, its screen
+        // rectangle once found (a walk visits a node again as its rectangle grows).
+        let mut adjacent: Vec<Vec<(usize, usize)>> = vec![Vec::new(); outdoors + 1];
+        for (i, o) in self.openings.iter().enumerate() {
+            let (a, b) = (o.room, node(o.to));
+            adjacent[a].push((i, b));
+            if b != a {
+                adjacent[b].push((i, a));
+            }
+        }
+        let mut rects: Vec<Option<Option<Rect>>> = vec![None; self.openings.len()];
         // Rectangles only grow, so this ends; the cap guards against slow creep.
         let mut steps = 0;
         while let Some(n) = queue.pop() {
@@ -174,16 +249,9 @@ impl RoomGraph {
                 return None;
             }
             let through = seen[n].expect("queued nodes are seen");
-            for o in &self.openings {
-                let (a, b) = (o.room, node(o.to));
-                let next = if a == n {
-                    b
-                } else if b == n {
-                    a
-                } else {
-                    continue;
-                };
-                let Some(rect) = Rect::of_box(&o.bounds, view_proj).and_then(|r| r.intersect(&through)) else {
+            for &(i, next) in &adjacent[n] {
+                let opening = *rects[i].get_or_insert_with(|| Rect::of_box(&self.openings[i].bounds, view_proj));
+                let Some(rect) = opening.and_then(|r| r.intersect(&through)) else {
                     continue;
                 };
                 let grown = match seen[next] {
@@ -335,6 +403,76 @@ fn neighbour(near: &[(usize, Aabb)], p: Vec3, axis: usize, face: f32, outward: f
         }
     }
     best.map_or((Side::Outdoors, 0.0), |(o, gap)| (Side::Room(o), gap))
+}
+
+/// The rooms one view may see, from a walk through the rooms' openings (`rooms.rs`).
+/// The default keeps everything.
+#[derive(Clone, Debug, Default)]
+pub struct RoomFilter {
+    /// The rooms' boxes, in the graph's order (what [`RoomSet`]s index).
+    rooms: Vec<Aabb>,
+    seen: RoomSet,
+    unseen: RoomSet,
+}
+
+impl RoomFilter {
+    /// The rooms of `graph` a view from `eye` through `view_proj` may see; everything
+    /// when the eye stands in no room.
+    pub fn new(graph: &RoomGraph, eye: Vec3, view_proj: &Mat4) -> Self {
+        let Some(visible) = graph.visible(eye, view_proj) else {
+            return RoomFilter::default();
+        };
+        let mut filter = RoomFilter {
+            rooms: graph.rooms.clone(),
+            ..RoomFilter::default()
+        };
+        for (room, visible) in visible.into_iter().enumerate() {
+            if visible { &mut filter.seen } else { &mut filter.unseen }.insert(room);
+        }
+        filter
+    }
+
+    /// Whether a draw bounded by `b` may be seen: it touches a room the view may see, or
+    /// none it cannot (outdoors, or in no room).
+    pub fn keeps(&self, b: &Aabb) -> bool {
+        self.keeps_touching(RoomSet::touching(&self.rooms, b))
+    }
+
+    /// [`RoomFilter::keeps`] for a draw that touches the rooms `touching` (of the same
+    /// graph): where many views test one draw, its rooms are found once.
+    pub fn keeps_touching(&self, touching: RoomSet) -> bool {
+        touching.intersects(self.seen) || !touching.intersects(self.unseen)
+    }
+}
+
+/// A set of a room graph's rooms (by index): a level has at most
+/// [`MAX_SCENE_PROBES`](crate::limits::MAX_SCENE_PROBES) probes, and so rooms.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct RoomSet(u64);
+
+const _: () = assert!(crate::limits::MAX_SCENE_PROBES <= 64, "a RoomSet holds 64 rooms");
+
+impl RoomSet {
+    /// The rooms of `rooms` (boxes) that `b` intersects.
+    pub fn touching(rooms: &[Aabb], b: &Aabb) -> RoomSet {
+        let mut set = RoomSet::default();
+        for (i, room) in rooms.iter().enumerate().take(64) {
+            if room.intersects(b) {
+                set.insert(i);
+            }
+        }
+        set
+    }
+
+    fn insert(&mut self, room: usize) {
+        if room < 64 {
+            self.0 |= 1 << room;
+        }
+    }
+
+    pub fn intersects(self, other: RoomSet) -> bool {
+        self.0 & other.0 != 0
+    }
 }
 
 /// A rectangle of normalised device coordinates, x and y in [−1, 1].

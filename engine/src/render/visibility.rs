@@ -12,10 +12,10 @@
 //! it lies wholly outside one plane.
 
 use super::gpu_scene::DrawItem;
-use super::rooms::RoomGraph;
+use super::rooms::RoomFilter;
 use super::shadow_views::ShadowCulling;
 use crate::bounds::{Aabb, Frustum};
-use glam::{Mat4, Vec3};
+use glam::Mat4;
 
 /// How many draws a view submitted and how many its culling skipped (draws that its pass
 /// leaves out by choice, like the mirror itself in the mirror's view, are in neither).
@@ -73,35 +73,6 @@ impl ViewDraws {
     /// needed, left out of the frame's list before this view was made.
     pub fn add_culled(&mut self, n: u32) {
         self.culled += n;
-    }
-}
-
-/// The rooms one view may see, from a walk through the rooms' openings (`rooms.rs`).
-/// The default keeps everything.
-#[derive(Clone, Debug, Default)]
-pub struct RoomFilter {
-    seen: Vec<Aabb>,
-    unseen: Vec<Aabb>,
-}
-
-impl RoomFilter {
-    /// The rooms of `graph` a view from `eye` through `view_proj` may see; everything
-    /// when the eye stands in no room.
-    pub fn new(graph: &RoomGraph, eye: Vec3, view_proj: &Mat4) -> Self {
-        let Some(visible) = graph.visible(eye, view_proj) else {
-            return RoomFilter::default();
-        };
-        let mut filter = RoomFilter::default();
-        for (room, visible) in graph.rooms.iter().zip(visible) {
-            if visible { &mut filter.seen } else { &mut filter.unseen }.push(*room);
-        }
-        filter
-    }
-
-    /// Whether a draw bounded by `b` may be seen: it touches a room the view may see, or
-    /// none it cannot (outdoors, or in no room).
-    pub fn keeps(&self, b: &Aabb) -> bool {
-        self.seen.iter().any(|r| r.intersects(b)) || !self.unseen.iter().any(|r| r.intersects(b))
     }
 }
 
@@ -166,6 +137,7 @@ mod tests {
     use super::*;
     use crate::bounds::test_views::unit_box_at;
     use crate::render::shadow_views::ShadowReach;
+    use glam::Vec3;
 
     fn camera() -> Frustum {
         crate::bounds::test_views::camera(20.0)

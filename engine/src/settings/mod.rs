@@ -286,9 +286,17 @@ pub struct CullingSettings {
     /// Each view (camera, mirror, shadow map, bake face) skips the draws outside its
     /// frustum, and a shadow map the casters whose shadow cannot reach a seen receiver.
     pub frustum: bool,
-    /// The camera's view also skips the draws of rooms (probe proxy boxes) that no
-    /// chain of openings in view reaches (`render/rooms.rs`). Only with `frustum`.
+    /// The camera's view and each bake face also skip the draws of rooms (probe proxy
+    /// boxes) that no chain of openings in view reaches (`render/rooms.rs`). Only with
+    /// `frustum`.
     pub rooms: bool,
+}
+
+impl CullingSettings {
+    /// Whether views skip the rooms no opening in view leads to.
+    pub fn culls_rooms(&self) -> bool {
+        self.frustum && self.rooms
+    }
 }
 
 impl Default for CullingSettings {

@@ -71,10 +71,10 @@ impl App {
         let scene = &self.session.scene;
         let title = format!("game — {}", scene.path.display());
         let win = WindowGpu::create(event_loop, &title, self.args.size)?;
-        let renderer = crate::app::session::scene_renderer(&win.gpu, scene, win.config.format)?;
+        let mut renderer = crate::app::session::scene_renderer(&win.gpu, scene, win.config.format)?;
         let profiling = scene.settings.profiling;
         // The bakes are current now: re-bake what later switches change.
-        self.session.start_rebaker(&renderer);
+        self.session.start_rebaker(&mut renderer);
         let mut hud = Hud::default();
         hud.visible = self.args.hud;
         Ok(WindowState {

@@ -53,7 +53,7 @@ pub(super) fn run_preview_bakes(
     let job_ended = previews.baking && editor.bake_job.is_none();
     previews.baking = editor.bake_job.is_some();
     previews.generation = editor.scene_generation;
-    let idle = |p: &mut PreviewBakes, renderer: &Renderer| {
+    let idle = |p: &mut PreviewBakes, renderer: &mut Renderer| {
         p.rebaker
             .as_mut()
             .is_none_or(|r| !r.busy(renderer, &scene.world, &scene.assets, &scene.settings))
@@ -101,7 +101,7 @@ pub(super) fn run_relights(editor: &mut Editor, renderer: &mut Renderer, gpu: &e
     if editor.relight_due.is_empty() || editor.bake_job.is_some() || editor.preview.is_some() {
         return Ok(());
     }
-    let probes = engine::render::scene_probes(&editor.scene.world);
+    let probes = engine::components::scene_probes(&editor.scene.world);
     let due: Vec<engine::hecs::Entity> = probes
         .iter()
         .filter(|(e, p)| editor.relight_due.contains(&p.name) && renderer.probes.slot(*e).is_some())
@@ -127,7 +127,7 @@ pub(super) fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: 
             editor.bake_job = None;
             return Ok(());
         };
-        let probes = engine::render::scene_probes(&editor.scene.world);
+        let probes = engine::components::scene_probes(&editor.scene.world);
         // Deleted since the bake began, or not in the atlas: skip it.
         let Some((entity, probe)) = probes
             .iter()
@@ -147,7 +147,11 @@ pub(super) fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: 
             job.step = 0;
             gpu.wait_idle();
             renderer.poll_seen()?;
-            let judge = engine::render::probes::key::BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
+            let rooms = renderer
+                .bake_rooms(&scene.world, &scene.assets, &scene.settings)
+                .clone();
+            let judge =
+                engine::render::probes::key::BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
             let dir = engine::render::probes::cache::bake_dir(&scene.path);
             engine::render::probes::cache::save_probe(renderer, gpu, &judge, (*entity, probe), &dir)?;
             if let Some(seen) = renderer.seen(*entity) {

@@ -244,7 +244,7 @@ pub fn describe(kind: NewObject, name: &str, scene: &Scene, gaze: &Gaze) -> Enti
                 None => ahead,
             };
             desc.transform = place(bake_point, Quat::IDENTITY, 4.0);
-            let existing = engine::render::scene_probes(&scene.world);
+            let existing = engine::components::scene_probes(&scene.world);
             let (resolution, mips) = existing
                 .first()
                 .map_or((128, None), |(_, p)| (p.resolution, Some(p.mips)));

@@ -67,7 +67,7 @@ pub fn run(args: EditArgs) -> Result<()> {
         None => DebugImage::None,
         Some("shadow-map") => DebugImage::ShadowMap,
         Some(probe) => {
-            let names: Vec<String> = engine::render::scene_probes(&editor.scene.world)
+            let names: Vec<String> = engine::components::scene_probes(&editor.scene.world)
                 .into_iter()
                 .map(|(_, p)| p.name)
                 .collect();
@@ -154,7 +154,7 @@ impl App {
             &engine::render::probes::cache::bake_dir(&scene.path),
             false,
         )?;
-        for (entity, probe) in engine::render::scene_probes(&scene.world) {
+        for (entity, probe) in engine::components::scene_probes(&scene.world) {
             if let Some(seen) = renderer.seen(entity) {
                 self.editor.mark_baked(&probe.name, seen.clone());
             }
@@ -331,7 +331,7 @@ fn update_debug_image(ew: &mut EditorWindow, editor: &Editor, viewport: &mut Vie
         let gpu = &ew.win.gpu;
         let image = match &wanted {
             DebugImage::ProbeFaces(name) => {
-                let probes = engine::render::scene_probes(&editor.scene.world);
+                let probes = engine::components::scene_probes(&editor.scene.world);
                 let Some(slot) = probes.iter().position(|(_, p)| &p.name == name) else {
                     viewport.debug_texture = None;
                     return Ok(());

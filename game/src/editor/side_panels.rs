@@ -168,7 +168,7 @@ pub(super) fn debug_views(ui: &mut egui::Ui, ed: &mut Editor, viewport: &Viewpor
                 ui.label("image");
                 ui.radio_value(&mut ed.debug_image, DebugImage::None, "none");
                 ui.radio_value(&mut ed.debug_image, DebugImage::ShadowMap, "shadow map");
-                for (_, p) in engine::render::scene_probes(&ed.scene.world) {
+                for (_, p) in engine::components::scene_probes(&ed.scene.world) {
                     let name = p.name.clone();
                     ui.radio_value(
                         &mut ed.debug_image,

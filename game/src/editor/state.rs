@@ -5,10 +5,13 @@
 
 use super::document::{Document, EditGroup, Field};
 use anyhow::Result;
+use engine::components::scene_probes;
+use engine::components::ReflectionProbe;
 use engine::components::{Name, Parent};
 use engine::hecs::Entity;
-use engine::render::probes::{key::BakeJudge, seen::SeenDistances};
-use engine::render::scene_probes;
+use engine::render::probes::key::{BakeJudge, BakeKey, SeenMemo};
+use engine::render::probes::seen::SeenDistances;
+use engine::render::rooms::KeptRoomGraph;
 use engine::scene::{EntityDesc, Scene};
 use std::collections::HashMap;
 use std::path::Path;
@@ -67,6 +70,9 @@ pub struct Editor {
     /// Current probes whose lights changed since: the window loop relights them at once
     /// (no re-bake: a light edit changes no surface).
     pub relight_due: Vec<String>,
+    /// The rooms the bake faces cull to, and what each bake's point was found to see:
+    /// kept between judgements, so judging after an edit tests only what it changed.
+    judging: (KeptRoomGraph, SeenMemo),
     pub bake_job: Option<BakeJob>,
     /// The last thing done or gone wrong, for the status bar.
     pub status: String,
@@ -116,6 +122,7 @@ impl Editor {
             stale: Vec::new(),
             lit: HashMap::new(),
             relight_due: Vec::new(),
+            judging: Default::default(),
             bake_job: None,
             status: String::new(),
             confirm_quit: false,
@@ -264,13 +271,19 @@ impl Editor {
             return;
         }
         let scene = &self.scene;
-        let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
+        let (rooms, memo) = &mut self.judging;
+        let judge = BakeJudge::new(
+            &scene.world,
+            &scene.assets,
+            &scene.settings,
+            rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling),
+        );
         self.stale.clear();
         self.relight_due.clear();
-        for (_, p) in scene_probes(&scene.world) {
+        for (e, p) in scene_probes(&scene.world) {
             match self.baked.get(&p.name) {
                 Some((key, seen)) => {
-                    let now = judge.key(&p, seen);
+                    let now = judge.key_remembering((e, &p), seen, memo);
                     if now.surface != *key {
                         self.stale.push(p.name);
                     } else if self.lit.get(&p.name) != Some(&now.light) {
@@ -282,15 +295,22 @@ impl Editor {
         }
     }
 
+    /// The key of the bake of `probe` (on its entity) that saw `seen`, for the scene now.
+    fn judge_key(&mut self, probe: (Entity, &ReflectionProbe), seen: &SeenDistances) -> BakeKey {
+        let scene = &self.scene;
+        let (rooms, memo) = &mut self.judging;
+        let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+        BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms).key_remembering(probe, seen, memo)
+    }
+
     /// Records that `probe`'s radiance in the atlas was relit under the scene's lights now.
     pub fn mark_relit(&mut self, probe: &str) {
-        if let Some((_, p)) = scene_probes(&self.scene.world)
+        if let Some((e, p)) = scene_probes(&self.scene.world)
             .into_iter()
             .find(|(_, p)| p.name == probe)
         {
-            if let Some((_, seen)) = self.baked.get(probe) {
-                let judge = BakeJudge::new(&self.scene.world, &self.scene.assets, &self.scene.settings);
-                let light = judge.key(&p, seen).light;
+            if let Some((_, seen)) = self.baked.get(probe).cloned() {
+                let light = self.judge_key((e, &p), &seen).light;
                 self.lit.insert(p.name, light);
             }
         }
@@ -299,12 +319,11 @@ impl Editor {
 
     /// Records that `probe`'s bake, whose point saw `seen`, now matches the scene.
     pub fn mark_baked(&mut self, probe: &str, seen: SeenDistances) {
-        if let Some((_, p)) = scene_probes(&self.scene.world)
+        if let Some((e, p)) = scene_probes(&self.scene.world)
             .into_iter()
             .find(|(_, p)| p.name == probe)
         {
-            let judge = BakeJudge::new(&self.scene.world, &self.scene.assets, &self.scene.settings);
-            let key = judge.key(&p, &seen);
+            let key = self.judge_key((e, &p), &seen);
             self.lit.insert(p.name.clone(), key.light);
             self.baked.insert(p.name, (key.surface, seen));
         }
@@ -377,7 +396,7 @@ impl Editor {
         let name = self.doc.file.entities[i].name.clone();
         let fitted = crate::commands::probes::probe_named(&self.scene, &name).and_then(|probe| {
             let fit = crate::commands::probes::fit_of(&self.scene, &probe)?;
-            let transform = crate::commands::probes::fitted_transform(&fit);
+            let transform = crate::commands::probes::placed_transform(&self.scene, &self.doc.file, &name, &fit)?;
             let (_, desc) = crate::commands::probes::with_transform(&self.doc.file, &name, transform)?;
             Ok((probe, desc))
         });
@@ -422,7 +441,7 @@ mod tests {
     #[test]
     fn moving_a_static_wall_makes_bakes_stale_and_a_dynamic_object_does_not() {
         let mut ed = level();
-        // Bakes that saw everything: every static draw is in their keys.
+        // Bakes that saw everything: every static draw their faces draw is in their keys.
         for name in ["hall_probe", "alcove_probe", "ice_probe"] {
             ed.mark_baked(name, SeenDistances::unobstructed(32));
         }
@@ -438,9 +457,11 @@ mod tests {
         desc.transform.translation[2] += 0.5;
         ed.edit_entity(wall, Field::Transform, desc);
         ed.sync();
-        assert_eq!(ed.stale, ["alcove_probe", "hall_probe", "ice_probe"]);
+        // Not the alcove's: its bake faces skip the hall behind the shut door (room
+        // culling), so its bake never draws the hall's north wall.
+        assert_eq!(ed.stale, ["hall_probe", "ice_probe"]);
         ed.request_rebake();
-        assert_eq!(ed.bake_job.as_ref().unwrap().probes.len(), 3);
+        assert_eq!(ed.bake_job.as_ref().unwrap().probes.len(), 2);
     }
 
     #[test]

@@ -215,14 +215,14 @@ fn baked_renderer(gpu: &engine::gpu::Gpu, ed: &mut Editor) -> engine::render::Re
     renderer
         .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
         .unwrap();
-    for (e, p) in engine::render::scene_probes(&ed.scene.world) {
+    for (e, p) in engine::components::scene_probes(&ed.scene.world) {
         ed.mark_baked(&p.name, renderer.seen(e).expect("baked").clone());
     }
     renderer
 }
 
 fn probe_entity(ed: &Editor, name: &str) -> engine::hecs::Entity {
-    engine::render::scene_probes(&ed.scene.world)
+    engine::components::scene_probes(&ed.scene.world)
         .into_iter()
         .find(|(_, p)| p.name == name)
         .unwrap()

@@ -224,7 +224,7 @@ impl PlaySession {
 
     /// From now on switches re-bake in the background and light changes relight the
     /// probes; call once `renderer`'s bakes are current.
-    pub fn start_rebaker(&mut self, renderer: &Renderer) {
+    pub fn start_rebaker(&mut self, renderer: &mut Renderer) {
         let scene = &self.scene;
         self.rebaker = Some(Rebaker::new(renderer, &scene.world, &scene.assets, &scene.settings));
         self.relights = Some(RelightSchedule::new(renderer, &scene.world, &scene.settings));

@@ -8,14 +8,15 @@
 use super::atlas::{AdapterFormats, ProbeFormats};
 use super::bake_pass;
 use super::bake_shadows::shadowed_lights;
-use super::inputs::{bake_lights, BakeInputs};
+use super::inputs::{bake_lights, face_rooms, BakeInputs};
 use super::seen::SeenDistances;
+use crate::components::scene_probes;
 use crate::components::{Light, ReflectionProbe};
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
 use crate::render::context::PassContext;
 use crate::render::uniforms::{MAX_LIGHTS, NO_SHADOW_MAP};
-use crate::render::{scene_probes, Renderer};
+use crate::render::Renderer;
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
 
@@ -79,7 +80,7 @@ impl Renderer {
             let slot = self.probe_slot(world, *entity)?;
             let inputs = self.bake_inputs(gpu, world, assets, slot);
             for step in 0..bake_pass::BAKE_STEPS {
-                self.record_bake_step(gpu, world, &inputs, settings, *entity, slot, step)?;
+                self.record_bake_step(gpu, (world, assets), &inputs, settings, *entity, slot, step)?;
             }
             // One probe at a time: the face views are reused by the next bake.
             gpu.wait_idle();
@@ -207,7 +208,7 @@ impl Renderer {
             .spare_slot()
             .ok_or_else(|| EngineError::Device("the probe atlas has no spare slot".into()))?;
         let inputs = self.bake_inputs(gpu, world, assets, spare);
-        self.record_bake_step(gpu, world, &inputs, settings, probe, spare, step)?;
+        self.record_bake_step(gpu, (world, assets), &inputs, settings, probe, spare, step)?;
         if step + 1 == bake_pass::BAKE_STEPS {
             self.probes.swap_in(probe, spare);
             return Ok(Some(spare));
@@ -216,9 +217,8 @@ impl Renderer {
     }
 
     /// What a bake into atlas slot `slot` draws (`BakeInputs::gather`, which the bake
-    /// key hashes too), uploaded. (Its faces cull by their frustums only: which rooms a
-    /// face skips would depend on other probes' proxy boxes, which its bake key does not
-    /// hash.)
+    /// key hashes too), uploaded. (Each face culls it to its frustum and rooms as it
+    /// records: `inputs::face_rooms`.)
     fn bake_inputs(&mut self, gpu: &Gpu, world: &World, assets: &crate::assets::Assets, slot: u32) -> BakeInputs {
         if world.query::<&Light>().iter().count() > MAX_LIGHTS && !self.warned_lights {
             log::warn!("more than {MAX_LIGHTS} lights in the scene; only the first {MAX_LIGHTS} are used");
@@ -227,6 +227,18 @@ impl Renderer {
         let mut inputs = BakeInputs::gather(world, assets, slot, true);
         self.scene.upload(&gpu.device, &gpu.queue, assets, &mut inputs.draws);
         inputs
+    }
+
+    /// The rooms bake faces cull to (`inputs::face_rooms`) under `settings`: the level's
+    /// graph, kept built for the frames too, or none without room culling. What a
+    /// [`BakeJudge`](super::key::BakeJudge) of this world's bakes takes.
+    pub fn bake_rooms(
+        &mut self,
+        world: &World,
+        assets: &crate::assets::Assets,
+        settings: &RenderSettings,
+    ) -> &crate::render::rooms::RoomGraph {
+        self.rooms.for_bakes(world, assets, &settings.culling)
     }
 
     /// The atlas slot of the probe on entity `probe`.
@@ -245,7 +257,7 @@ impl Renderer {
     fn record_bake_step(
         &mut self,
         gpu: &Gpu,
-        world: &World,
+        (world, assets): (&World, &crate::assets::Assets),
         inputs: &BakeInputs,
         settings: &RenderSettings,
         probe: Entity,
@@ -253,9 +265,14 @@ impl Renderer {
         step: u32,
     ) -> Result<()> {
         let desc = probe_of(world, probe, "bake")?;
+        let rooms = face_rooms(
+            self.bake_rooms(world, assets, settings),
+            desc.bake_position,
+            &settings.culling,
+        );
         let ctx = bake_context(gpu, &self.scene, (&inputs.draws, &inputs.lights), settings);
         self.probe_bake
-            .bake_step(&ctx, &self.probes, &self.environment, &desc, slot, step)?;
+            .bake_step(&ctx, &self.probes, &self.environment, (&desc, &rooms), slot, step)?;
         if step + 1 == bake_pass::BAKE_STEPS {
             self.bakes_done += 1;
             if let Some(depths) = self.probe_bake.read_depths(&gpu.device, &gpu.queue) {

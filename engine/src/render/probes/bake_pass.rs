@@ -8,8 +8,8 @@
 //! current bake, the editor, `game bake`), never per frame.
 //!
 //! Inputs: the draws prepared with this probe alone as their probe (only `Static` ones
-//! not hidden from this probe are drawn, each face culling them to its frustum), the
-//! lights, the probe. Output: the probe's atlas slot. Faces follow WebGPU's cube
+//! not hidden from this probe are drawn, each face culling them to its frustum and, with
+//! room culling, to the rooms it may see: `inputs::face_rooms`), the lights, the probe. Output: the probe's atlas slot. Faces follow WebGPU's cube
 //! convention (+X, -X, +Y, -Y, +Z, -Z; see `shaders/common/cube.wgsl`); seen from inside,
 //! a face is a mirror image of an ordinary camera view, so the faces are drawn with
 //! clockwise front faces. Shaders: `shaders/forward.wgsl` (`fs_transmittance`, then
@@ -20,8 +20,8 @@
 use super::atlas::{ProbeAtlas, ProbeBindings, SCRATCH_FORMAT};
 use super::bake_shadows::{self, shadowed_lights};
 use super::inputs::{
-    bake_probe_uniforms, bakes, bakes_boundary, face_projection, face_uniforms, face_view, radiance_clear, FACE_FAR,
-    FACE_NEAR, RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
+    bake_probe_uniforms, bakes, bakes_boundary, face_frusta, face_uniforms, radiance_clear, FACE_FAR, FACE_NEAR,
+    RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
 };
 use super::prefilter::PrefilterPass;
 use super::relight::RelightPass;
@@ -35,6 +35,7 @@ use crate::render::context::PassContext;
 use crate::render::environment::{Environment, EnvironmentInputs};
 use crate::render::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantStats, DEPTH_FORMAT};
 use crate::render::gpu_scene::{DrawItem, GpuScene, ViewBinding};
+use crate::render::rooms::RoomFilter;
 use crate::render::shadow_map::ShadowMapPass;
 use crate::render::target::PendingRead;
 use crate::render::uniforms::ProbeUniforms;
@@ -216,7 +217,7 @@ impl ProbeBakePass {
         ctx: &PassContext,
         atlas: &ProbeAtlas,
         environment: &Environment,
-        probe: &ReflectionProbe,
+        (probe, rooms): (&ReflectionProbe, &[RoomFilter; 6]),
         slot: u32,
         step: u32,
     ) -> Result<()> {
@@ -259,13 +260,11 @@ impl ProbeBakePass {
         let scratch = self.scratch(device, size, probe.mips);
         let (cube, depths) = (scratch.cube.clone(), scratch.depths.clone());
         let (transmittance, radiance) = (scratch.transmittance.clone(), scratch.radiance.clone());
-        let c = probe.bake_position;
         let faces = CubeFaces {
             ctx,
             views: &self.faces,
-            frusta: settings.culling.frustum.then(|| {
-                std::array::from_fn(|face| Frustum::from_view_proj(&(face_projection() * face_view(face, c))))
-            }),
+            frusta: settings.culling.frustum.then(|| face_frusta(probe.bake_position)),
+            rooms,
             depths: &depths,
         };
         match step {
@@ -497,6 +496,8 @@ struct CubeFaces<'a> {
     views: &'a [ViewBinding],
     /// Each face's frustum, when `culling.frustum` is on.
     frusta: Option<[Frustum; 6]>,
+    /// The rooms each face may see (`inputs::face_rooms`: all without room culling).
+    rooms: &'a [RoomFilter; 6],
     depths: &'a wgpu::Texture,
 }
 
@@ -510,7 +511,7 @@ struct FaceTarget {
 
 impl CubeFaces<'_> {
     /// Records `pass` (in its frame variant, with its environment) into face `face` of
-    /// `target`, drawing what `select` picks and the face's frustum keeps.
+    /// `target`, drawing what `select` picks and the face's frustum and rooms keep.
     fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -521,8 +522,9 @@ impl CubeFaces<'_> {
         select: impl Fn(&DrawItem) -> bool,
     ) {
         let frustum = self.frusta.as_ref().map(|f| &f[face]);
+        let rooms = &self.rooms[face];
         let view_draws = ViewDraws::new(self.ctx.draws, select, |d| {
-            frustum.is_none_or(|f| f.intersects(&d.bounds))
+            frustum.is_none_or(|f| f.intersects(&d.bounds)) && rooms.keeps(&d.bounds)
         });
         let depth = crate::render::target::layer_view(self.depths, target.depth_layer, "probe bake face depth");
         pass.record(

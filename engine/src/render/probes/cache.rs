@@ -20,6 +20,7 @@ use super::surface::SURFACE_TARGETS;
 use crate::components::ReflectionProbe;
 use crate::cube_file::{read_ktx2, write_ktx2, CubeData, TexelFormat};
 use crate::error::Result;
+use crate::render::rooms::RoomGraph;
 use crate::render::{ProbeTexture, Renderer};
 use hecs::Entity;
 use std::path::{Path, PathBuf};
@@ -124,7 +125,7 @@ pub fn probe_costs(
     dir: &std::path::Path,
     formats: ProbeFormats,
 ) -> (Vec<ProbeCost>, usize) {
-    let probes = crate::render::scene_probes(&scene.world);
+    let probes = crate::components::scene_probes(&scene.world);
     let costs: Vec<ProbeCost> = probes
         .iter()
         .map(|(_, probe)| {
@@ -173,7 +174,10 @@ pub fn load_current(
     force: bool,
 ) -> (Vec<(String, ProbeStatus)>, Vec<StaleProbe>) {
     let probes = renderer.configure_probes(gpu, &scene.world, &scene.settings);
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
+    let rooms = renderer
+        .bake_rooms(&scene.world, &scene.assets, &scene.settings)
+        .clone();
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
     let mut loaded = Vec::new();
     let mut stale = Vec::new();
     let mut to_relight = Vec::new();
@@ -265,7 +269,10 @@ pub fn sync_probes(
     let start = web_time::Instant::now();
     bake_stale(renderer, gpu, scene, &to_bake, &mut progress)?;
     let baked = start.elapsed();
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
+    let rooms = renderer
+        .bake_rooms(&scene.world, &scene.assets, &scene.settings)
+        .clone();
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
     for probe in to_bake {
         if crate::files::BAKES_PERSIST {
             let desc = scene.world.get::<&ReflectionProbe>(probe.entity).map(|p| (*p).clone());
@@ -293,7 +300,7 @@ pub fn sync_probes(
 /// Writes the radiance of the probes `report` says were relit, with its light key, so the
 /// next load takes it as stored; one that cannot be written is relit again next time.
 fn save_relit(
-    renderer: &Renderer,
+    renderer: &mut Renderer,
     gpu: &crate::gpu::Gpu,
     scene: &crate::scene::Scene,
     dir: &Path,
@@ -302,8 +309,11 @@ fn save_relit(
     if !crate::files::BAKES_PERSIST || !report.iter().any(|(_, s)| matches!(s, ProbeStatus::Relit(_))) {
         return;
     }
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
-    for (entity, probe) in crate::render::scene_probes(&scene.world) {
+    let rooms = renderer
+        .bake_rooms(&scene.world, &scene.assets, &scene.settings)
+        .clone();
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+    for (entity, probe) in crate::components::scene_probes(&scene.world) {
         let Some((_, ProbeStatus::Relit(why))) = report.iter_mut().find(|(n, _)| *n == probe.name) else {
             continue;
         };
@@ -422,8 +432,9 @@ fn read_current_bake(
 /// formats (`Renderer::probes.formats`: what `bake.format` stands for on the adapter),
 /// by name: `None` when it does, else why not. Reads the files; needs no GPU.
 pub fn bake_status(scene: &crate::scene::Scene, dir: &Path, atlas: ProbeFormats) -> Vec<(String, Option<String>)> {
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings);
-    crate::render::scene_probes(&scene.world)
+    let rooms = RoomGraph::for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+    crate::components::scene_probes(&scene.world)
         .iter()
         .map(|(_, probe)| (probe.name.clone(), read_current_bake(dir, probe, &judge, atlas).err()))
         .collect()

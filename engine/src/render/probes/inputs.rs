@@ -4,11 +4,21 @@
 //! (`bake_pass.rs`) uploads these and the bake key (`key.rs`) hashes the same values, so
 //! both sit above this file and neither imports the other.
 //!
-//! Inputs: a probe, the world, its assets and settings. Outputs: [`BakeInputs`], the face
-//! views' [`FrameUniforms`], the bake's [`ProbeUniforms`] and its two [`FrameVariant`]s.
+//! Each face culls as the camera's view does: to its frustum, and (with room culling)
+//! to the rooms a walk through the openings from the bake point reaches
+//! ([`face_rooms`]). The key hashes, per draw, which faces keep it, so a face that starts
+//! or stops skipping a room it may see (another probe's box moved, a door closed)
+//! changes the key, and an edit in a room no face reaches leaves it.
+//!
+//! Inputs: a probe, the world, its assets and settings, the level's rooms. Outputs:
+//! [`BakeInputs`], the face views' [`FrameUniforms`], their frusta and rooms, the bake's
+//! [`ProbeUniforms`] and its two [`FrameVariant`]s.
 
+use crate::bounds::Frustum;
 use crate::components::{Mobility, ReflectionProbe, ShadowRole};
 use crate::render::gpu_scene::DrawItem;
+use crate::render::rooms::RoomGraph;
+use crate::render::rooms::{RoomFilter, RoomSet};
 use crate::render::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
 use crate::render::variant::{FrameFeatures, FrameVariant};
 use glam::{Mat4, Vec3, Vec4};
@@ -74,6 +84,39 @@ pub fn radiance_clear(settings: &crate::settings::RenderSettings) -> [f32; 4] {
 /// The projection of the face cameras.
 pub fn face_projection() -> Mat4 {
     glam::camera::rh::proj::directx::perspective(std::f32::consts::FRAC_PI_2, 1.0, FACE_NEAR, FACE_FAR)
+}
+
+/// The frusta of the six face cameras at `c`.
+pub fn face_frusta(c: Vec3) -> [Frustum; 6] {
+    std::array::from_fn(|face| Frustum::from_view_proj(&(face_projection() * face_view(face, c))))
+}
+
+/// The rooms of `graph` each face of a bake from `c` may see: the walk through the
+/// openings the camera's view makes, from the bake point through the face's frustum;
+/// every room without room culling (`culling.rooms`, with `culling.frustum`), or when
+/// the bake point stands in no room.
+pub fn face_rooms(graph: &RoomGraph, c: Vec3, culling: &crate::settings::CullingSettings) -> [RoomFilter; 6] {
+    std::array::from_fn(|face| {
+        if culling.culls_rooms() {
+            RoomFilter::new(graph, c, &(face_projection() * face_view(face, c)))
+        } else {
+            RoomFilter::default()
+        }
+    })
+}
+
+/// The faces (bit i: face i) that draw a draw bounded by `bounds`, touching the rooms
+/// `touching`, where it can show: inside the face's frustum (exact: outside it, no
+/// fragment) and kept by the face's rooms (`rooms`, from [`face_rooms`]).
+pub fn drawing_faces(
+    frusta: &[Frustum; 6],
+    rooms: &[RoomFilter; 6],
+    bounds: &crate::assets::Aabb,
+    touching: RoomSet,
+) -> u8 {
+    (0..6)
+        .filter(|&f| rooms[f].keeps_touching(touching) && frusta[f].intersects(bounds))
+        .fold(0, |mask, f| mask | 1 << f)
 }
 
 /// The uniforms of the six face views of `probe`'s bake, lit by `lights` and the

@@ -11,9 +11,11 @@
 //! its textures' texels and samplers. A field added to a light, a material or a setting
 //! reaches the GPU through one of these, so it is in the key without this file changing.
 //!
-//! Only what the bake can see counts: a draw enters the key when its world bounds may be
-//! seen from the bake point past the depths the bake recorded ([`SeenDistances`]), in
-//! the radiance pass (every static draw) or the transmittance pass (the boundary), and a
+//! Only what the bake can see counts: a draw enters the key when a face draws it (its
+//! frustum and, with room culling, the rooms it may see keep it: `inputs.rs`) and its
+//! world bounds may be seen from the bake point past the depths the bake recorded
+//! ([`SeenDistances`]), in the radiance pass (every static draw) or the transmittance
+//! pass (the boundary), with the faces that draw it; and a
 //! light only when it reaches one of those draws (the shader skips the others), its
 //! LC-shadow fields only where the bake's shading reads them ([`lc_shadow_as_read`]).
 //! An occluded draw changes no texel of the bake, so editing it leaves the bake current;
@@ -28,15 +30,22 @@
 //! every static draw that casts into them), and says whether the stored
 //! radiance is, or the probe is to be relit. A light edit changes the light key only.
 //!
-//! Inputs: the world, its assets and settings, a probe and its bake's seen distances.
-//! Output: a [`BakeKey`] (both keys: load, `game check`, the editor, the web build's
-//! served bakes; or the surface key alone: play's background re-bakes).
+//! The visibility tests are most of a judgement's cost, and an edit changes few draws: a
+//! [`SeenMemo`] keeps each probe's results between judgements, so the next judges only
+//! the draws that moved, changed mesh or came into a face's rooms (play's re-baker and
+//! the editor judge after every switch or edit this way). The results are the same as
+//! a judgement from nothing (a test compares both over random edits).
+//!
+//! Inputs: the world, its assets and settings, the level's rooms (`rooms.rs`), a probe
+//! and its bake's seen distances. Output: a [`BakeKey`] (both keys: load, `game check`,
+//! the editor, the web build's served bakes; or the surface key alone: play's
+//! background re-bakes).
 
 use super::atlas::full_chain;
 use super::bake_shadows::{self, shadowed_lights};
 use super::inputs::{
-    bake_probe_uniforms, bakes, bakes_boundary, face_projection, face_uniforms, face_view, radiance_clear, BakeInputs,
-    RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
+    bake_probe_uniforms, bakes, bakes_boundary, drawing_faces, face_frusta, face_projection, face_rooms, face_uniforms,
+    face_view, radiance_clear, BakeInputs, RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
 };
 use super::prefilter::bake_parameters;
 use super::relight::relight_draw;
@@ -46,19 +55,22 @@ use crate::assets::{Aabb, Assets};
 use crate::bounds::Frustum;
 use crate::components::{MeshHandle, ReflectionProbe, TextureHandle};
 use crate::render::gpu_scene::DrawItem;
+use crate::render::rooms::RoomGraph;
+use crate::render::rooms::RoomSet;
 use crate::render::uniforms::{GpuLight, LIGHT_DIRECTIONAL, NO_SHADOW_MAP};
 use crate::render::variant::{FrameVariant, VariantKey};
 use crate::settings::RenderSettings;
 use glam::{Mat4, Vec3};
-use hecs::World;
+use hecs::{Entity, World};
 use std::collections::HashMap;
 
 /// Bumped whenever the bake's output for the same inputs changes in a way the hashed
 /// inputs cannot show (a new pass, another file layout). 3: the storage formats left
 /// the key (files name their own). 4: the radiance is relit from a surface bake, stored
 /// beside it, and the key split in two. 5: the radiance shades lamps through cube shadow
-/// maps of the static scene (`bake_shadows.rs`).
-pub const BAKE_FORMAT_VERSION: u64 = 5;
+/// maps of the static scene (`bake_shadows.rs`). 6: each seen draw with the faces that
+/// draw it (room culling in bake faces).
+pub const BAKE_FORMAT_VERSION: u64 = 6;
 
 /// The atlas slot the key is computed for: a bake into any slot draws the same texels,
 /// so the slot, an address, is the one uploaded value the key replaces.
@@ -209,28 +221,49 @@ impl Scope {
         }
     }
 
-    /// Per draw: whether `probe`'s bake draws it where its bake point may see it.
-    fn seen_draws(&self, probe: &ReflectionProbe, seen: &SeenDistances) -> Vec<bool> {
-        self.inputs
-            .draws
-            .iter()
-            .zip(&self.shapes)
-            .map(|(d, (local, model))| {
-                bakes(probe, d) && seen.may_see(probe.bake_position, local, model, bakes_boundary(probe, d))
+    /// Per draw: the faces of `probe`'s bake that draw it where its bake point may see
+    /// it (bit i: face i; 0: it is not in the key). Only the faces that draw it are
+    /// tested against the depths; with `memo`, only those not tested before with the
+    /// draw in the same place against the same bake.
+    fn seen_draws(
+        &self,
+        probe: &ReflectionProbe,
+        seen: &SeenDistances,
+        rooms: &BakeRooms,
+        mut memo: Option<&mut ProbeMemo>,
+    ) -> Vec<u8> {
+        let c = probe.bake_position;
+        let (frusta, face_rooms) = (face_frusta(c), face_rooms(rooms.graph, c, &rooms.culling));
+        if let Some(memo) = memo.as_deref_mut() {
+            memo.start(seen, c);
+        }
+        (self.inputs.draws.iter().zip(&self.shapes).zip(&rooms.touching))
+            .map(|((d, (local, model)), touching)| {
+                if !bakes(probe, d) {
+                    return 0;
+                }
+                let faces = drawing_faces(&frusta, &face_rooms, &d.bounds, *touching);
+                let boundary = bakes_boundary(probe, d);
+                match memo.as_deref_mut() {
+                    Some(memo) => memo.seen_faces(d, (local, model), boundary, faces, |faces| {
+                        seen.seen_faces(c, local, model, boundary, faces)
+                    }),
+                    None => seen.seen_faces(c, local, model, boundary, faces),
+                }
             })
             .collect()
     }
 
-    /// The draws `probe`'s bake may see, by hash (sorted), and which of `lights` (the
-    /// scope's, as the bake shadows them) they read; a light none reads is zeroed, with
-    /// no shadow map.
-    fn seen(&self, probe: &ReflectionProbe, seen_draws: &[bool], lights: &[GpuLight]) -> (Vec<u64>, Vec<GpuLight>) {
+    /// The draws `probe`'s bake may see (`seen_draws`: the faces that draw each), by
+    /// hash with those faces (sorted), and which of `lights` (the scope's, as the bake
+    /// shadows them) they read; a light none reads is zeroed, with no shadow map.
+    fn seen(&self, probe: &ReflectionProbe, seen_draws: &[u8], lights: &[GpuLight]) -> (Vec<u64>, Vec<GpuLight>) {
         let mut draws = Vec::new();
         let mut lights_read = 0u32;
         let mut sees_boundary = false;
-        for ((d, hash), seen) in self.inputs.draws.iter().zip(&self.draw_hashes).zip(seen_draws) {
-            if *seen {
-                draws.push(*hash);
+        for ((d, hash), faces) in self.inputs.draws.iter().zip(&self.draw_hashes).zip(seen_draws) {
+            if *faces != 0 {
+                draws.push(Fnv::default().u64(*hash).u64(*faces as u64).finish());
                 lights_read |= d.uniforms.light_mask;
                 sees_boundary |= bakes_boundary(probe, d);
             }
@@ -257,7 +290,7 @@ impl Scope {
     /// The surface key of `probe`'s bake (of the unlit scope): what the transmittance and
     /// surface passes read. Of the face uniforms those read the camera only (`fs_surface`
     /// writes no light, `fs_transmittance` none either), so the ambient is not in it.
-    fn surface_key(&self, shaders: u64, probe: &ReflectionProbe, seen_draws: &[bool]) -> u64 {
+    fn surface_key(&self, shaders: u64, probe: &ReflectionProbe, seen_draws: &[u8]) -> u64 {
         let (draws, _) = self.seen(probe, seen_draws, &self.inputs.lights);
         let mut h = Fnv::default();
         h.u64(BAKE_FORMAT_VERSION).u64(shaders);
@@ -284,7 +317,7 @@ impl Scope {
     /// the relight reads besides the surface bake — the face uniforms (C, the lights as
     /// read, the ambient), the probe uniforms (its box, for the LC lookups), the sky
     /// where no surface is seen, the relight's draw.
-    fn light_key(&self, surface: u64, settings: &RenderSettings, probe: &ReflectionProbe, seen_draws: &[bool]) -> u64 {
+    fn light_key(&self, surface: u64, settings: &RenderSettings, probe: &ReflectionProbe, seen_draws: &[u8]) -> u64 {
         let shadowed = shadowed_lights(probe, &self.inputs.lights, settings);
         let (_, lights) = self.seen(probe, seen_draws, &shadowed);
         let mut h = Fnv::default();
@@ -343,47 +376,195 @@ fn lc_shadow_as_read(mut light: GpuLight, probe: &ReflectionProbe, sees_boundary
     light
 }
 
+/// What the bake faces cull to of the level's rooms: the graph, the culling settings,
+/// and per draw (of the judge's scopes) the rooms it touches.
+struct BakeRooms<'a> {
+    graph: &'a RoomGraph,
+    culling: crate::settings::CullingSettings,
+    touching: Vec<RoomSet>,
+}
+
 /// Judges the bakes of one world: its bake inputs gathered once, then a key per probe.
 pub struct BakeJudge<'a> {
     settings: &'a RenderSettings,
     surface_shaders: u64,
     lit: Option<Scope>,
     unlit: Scope,
+    rooms: BakeRooms<'a>,
 }
 
 impl<'a> BakeJudge<'a> {
-    /// Both keys (load, `game check`, the editor, the web build).
-    pub fn new(world: &World, assets: &Assets, settings: &'a RenderSettings) -> Self {
-        BakeJudge {
-            settings,
-            surface_shaders: shaders_hash(SURFACE_SHADERS),
-            lit: Some(Scope::new(world, assets, true)),
-            unlit: Scope::new(world, assets, false),
-        }
+    /// Both keys (load, `game check`, the editor, the web build), for bakes whose faces
+    /// cull to `rooms` (the world's room graph: `RoomGraph::for_bakes`).
+    pub fn new(world: &World, assets: &Assets, settings: &'a RenderSettings, rooms: &'a RoomGraph) -> Self {
+        Self::with_scopes(world, assets, settings, rooms, true)
     }
 
     /// The surface key only (play's background re-bakes), at half the cost.
-    pub fn surface_only(world: &World, assets: &Assets, settings: &'a RenderSettings) -> Self {
+    pub fn surface_only(world: &World, assets: &Assets, settings: &'a RenderSettings, rooms: &'a RoomGraph) -> Self {
+        Self::with_scopes(world, assets, settings, rooms, false)
+    }
+
+    fn with_scopes(
+        world: &World,
+        assets: &Assets,
+        settings: &'a RenderSettings,
+        graph: &'a RoomGraph,
+        lit: bool,
+    ) -> Self {
+        let unlit = Scope::new(world, assets, false);
+        let touching = unlit
+            .inputs
+            .draws
+            .iter()
+            .map(|d| RoomSet::touching(&graph.rooms, &d.bounds))
+            .collect();
         BakeJudge {
             settings,
-            surface_shaders: shaders_hash(SURFACE_SHADERS),
-            lit: None,
-            unlit: Scope::new(world, assets, false),
+            surface_shaders: shaders_hash(SURFACE_SHADERS, &SURFACE_SHADERS_HASH),
+            lit: lit.then(|| Scope::new(world, assets, true)),
+            unlit,
+            rooms: BakeRooms {
+                graph,
+                culling: settings.culling,
+                touching,
+            },
         }
     }
 
     /// The key of `probe`'s bake for this world, judged against what its bake saw
     /// (`light` is 0 for a judge made with [`BakeJudge::surface_only`]).
     pub fn key(&self, probe: &ReflectionProbe, seen: &SeenDistances) -> BakeKey {
-        let seen_draws = self.unlit.seen_draws(probe, seen);
+        self.key_of(probe, self.unlit.seen_draws(probe, seen, &self.rooms, None))
+    }
+
+    /// [`BakeJudge::key`] of the probe on entity `entity`, testing against its bake's
+    /// depths only the draws `memo` holds no result for (the first judgement of a bake
+    /// tests every draw its faces keep), and keeping the new results in `memo`.
+    pub fn key_remembering(
+        &self,
+        (entity, probe): (Entity, &ReflectionProbe),
+        seen: &SeenDistances,
+        memo: &mut SeenMemo,
+    ) -> BakeKey {
+        let probe_memo = memo.probes.entry(entity).or_default();
+        let seen_draws = self.unlit.seen_draws(probe, seen, &self.rooms, Some(probe_memo));
+        memo.tested += probe_memo.tested;
+        probe_memo.tested = 0;
+        self.key_of(probe, seen_draws)
+    }
+
+    fn key_of(&self, probe: &ReflectionProbe, seen_draws: Vec<u8>) -> BakeKey {
         let surface = self.unlit.surface_key(self.surface_shaders, probe, &seen_draws);
         BakeKey {
             surface,
             light: self.lit.as_ref().map_or(0, |s| {
-                let relit_by = Fnv::default().u64(surface).u64(shaders_hash(LIGHT_SHADERS)).finish();
+                let relit_by = Fnv::default()
+                    .u64(surface)
+                    .u64(shaders_hash(LIGHT_SHADERS, &LIGHT_SHADERS_HASH))
+                    .finish();
                 s.light_key(relit_by, self.settings, probe, &seen_draws)
             }),
         }
+    }
+}
+
+/// Where a draw's mesh box was, as bits: a visibility result holds for this place only.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct Placement {
+    local: [u32; 6],
+    model: [u32; 16],
+    boundary: bool,
+}
+
+impl Placement {
+    fn of(local: &Aabb, model: &Mat4, boundary: bool) -> Self {
+        let (min, max) = (local.min.to_array(), local.max.to_array());
+        Placement {
+            local: std::array::from_fn(|i| if i < 3 { min[i] } else { max[i - 3] }.to_bits()),
+            model: model.to_cols_array().map(f32::to_bits),
+            boundary,
+        }
+    }
+}
+
+/// One probe's visibility results: for its bake's depths from its bake point, per draw
+/// (entity and mesh), where the draw was, the faces tested there and those of them that
+/// may see it.
+#[derive(Default)]
+struct ProbeMemo {
+    /// The bake the results are of ([`SeenDistances::id`]) and its bake point's bits.
+    bake: Option<(u64, [u32; 3])>,
+    results: HashMap<(Entity, MeshHandle), FaceResults>,
+    /// Draws tested against the depths in the judgement running.
+    tested: usize,
+}
+
+/// A draw's visibility results in one place.
+#[derive(Clone, Copy)]
+struct FaceResults {
+    at: Placement,
+    tested: u8,
+    seen: u8,
+}
+
+impl ProbeMemo {
+    /// Before a judgement against `seen` from `c`: results of another bake are void.
+    fn start(&mut self, seen: &SeenDistances, c: Vec3) {
+        let bake = Some((seen.id(), c.to_array().map(f32::to_bits)));
+        if self.bake != bake {
+            self.results.clear();
+            self.bake = bake;
+        }
+    }
+
+    /// Of `faces`, those where the bake point may see draw `d` at `shape`: kept results
+    /// for faces tested with the draw there, `test`'s (of the faces it asks) for the rest.
+    fn seen_faces(
+        &mut self,
+        d: &DrawItem,
+        (local, model): (&Aabb, &Mat4),
+        boundary: bool,
+        faces: u8,
+        test: impl FnOnce(u8) -> u8,
+    ) -> u8 {
+        let at = Placement::of(local, model, boundary);
+        let kept = self
+            .results
+            .get(&(d.entity, d.mesh))
+            .filter(|r| r.at == at)
+            .copied()
+            .unwrap_or(FaceResults { at, tested: 0, seen: 0 });
+        let untested = faces & !kept.tested;
+        if untested == 0 {
+            return kept.seen & faces;
+        }
+        self.tested += 1;
+        let results = FaceResults {
+            at,
+            tested: kept.tested | untested,
+            seen: kept.seen | test(untested),
+        };
+        self.results.insert((d.entity, d.mesh), results);
+        results.seen & faces
+    }
+}
+
+/// Each probe's visibility results between judgements ([`BakeJudge::key_remembering`]):
+/// what play's re-baker and the editor keep, so a judgement after a switch or an edit
+/// tests only what changed.
+#[derive(Default)]
+pub struct SeenMemo {
+    probes: HashMap<Entity, ProbeMemo>,
+    /// Draws tested against a bake's depths so far (judgements' work, for the bench and
+    /// the tests that show an edit is judged by testing only what it changed).
+    pub tested: usize,
+}
+
+impl SeenMemo {
+    /// Forgets the results of probes not in `probes` (deleted ones).
+    pub fn keep_only(&mut self, probes: &[Entity]) {
+        self.probes.retain(|e, _| probes.contains(e));
     }
 }
 
@@ -395,11 +576,16 @@ const SURFACE_SHADERS: &[&str] = &["forward.wgsl", "probes/prefilter.wgsl", "pro
 /// lamps' shadow maps it samples.
 const LIGHT_SHADERS: &[&str] = &["probes/relight.wgsl", "shadow_map.wgsl"];
 
-/// The composed sources of `shaders`: editing them makes every bake stale.
-fn shaders_hash(shaders: &[&str]) -> u64 {
-    let mut h = Fnv::default();
-    for shader in shaders {
-        h.bytes(crate::shaders::compose(shader).unwrap_or_default().as_bytes());
-    }
-    h.finish()
+/// The composed sources of `shaders`: editing them makes every bake stale. They are
+/// embedded in the binary, so each list is hashed once (`kept`).
+fn shaders_hash(shaders: &[&str], kept: &std::sync::OnceLock<u64>) -> u64 {
+    *kept.get_or_init(|| {
+        let mut h = Fnv::default();
+        for shader in shaders {
+            h.bytes(crate::shaders::compose(shader).unwrap_or_default().as_bytes());
+        }
+        h.finish()
+    })
 }
+static SURFACE_SHADERS_HASH: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+static LIGHT_SHADERS_HASH: std::sync::OnceLock<u64> = std::sync::OnceLock::new();

@@ -7,17 +7,20 @@
 //! the lights, as a moving sun needs no bake) moved, judged against what each bound
 //! bake's point saw. So a switch re-bakes exactly the probes that see the switched
 //! entity, in its old state or its new one, through any opening, however far outside
-//! their boxes; a switch no bake point sees re-bakes nothing. Input: the world, the
+//! their boxes; a switch no bake point sees re-bakes nothing. Each judgement keeps its
+//! visibility results (`key.rs`, `SeenMemo`), so the one after a switch tests only the
+//! draws the switch moved, hid or showed. Input: the world, the
 //! renderer's bound bakes and what they saw; output: bake steps recorded into the
 //! renderer, and the count of finished re-bakes. Dynamic objects are not in the key, so
 //! they never start one.
 
 use super::bake_pass::BAKE_STEPS;
-use super::key::BakeJudge;
+use super::key::{BakeJudge, SeenMemo};
 use crate::assets::Assets;
+use crate::components::scene_probes;
 use crate::error::Result;
 use crate::gpu::Gpu;
-use crate::render::{scene_probes, Renderer};
+use crate::render::Renderer;
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
 use std::collections::HashMap;
@@ -31,7 +34,7 @@ struct Job {
     step: u32,
 }
 
-#[derive(Debug, Default)]
+#[derive(Default)]
 pub struct Rebaker {
     /// Per probe, the geometry key of its bound bake (or of the scene it was last judged
     /// current for), judged against what that bake saw.
@@ -45,6 +48,8 @@ pub struct Rebaker {
     /// Judging every probe costs a pass over the static draws, so probes are compared
     /// with their bakes only after a change.
     changed: bool,
+    /// What each bound bake's point was found to see, kept between judgements.
+    memo: SeenMemo,
     /// Re-bakes finished (swapped in) so far.
     pub rebakes_done: u32,
     /// Re-bakes restarted because the scene changed again while they ran.
@@ -53,16 +58,22 @@ pub struct Rebaker {
 
 impl Rebaker {
     /// Starts from the renderer's bound bakes, current for `world` as it is.
-    pub fn new(renderer: &Renderer, world: &World, assets: &Assets, settings: &RenderSettings) -> Rebaker {
-        let judge = BakeJudge::surface_only(world, assets, settings);
-        let bound = scene_probes(world)
-            .iter()
-            .filter_map(|(e, p)| renderer.seen(*e).map(|seen| (*e, judge.key(p, seen).surface)))
-            .collect();
-        Rebaker {
-            bound,
-            ..Rebaker::default()
+    pub fn new(renderer: &mut Renderer, world: &World, assets: &Assets, settings: &RenderSettings) -> Rebaker {
+        let mut rebaker = Rebaker::default();
+        let rooms = renderer.bake_rooms(world, assets, settings).clone();
+        let judge = BakeJudge::surface_only(world, assets, settings, &rooms);
+        for (e, p) in scene_probes(world) {
+            if let Some(seen) = renderer.seen(e) {
+                let key = judge.key_remembering((e, &p), seen, &mut rebaker.memo).surface;
+                rebaker.bound.insert(e, key);
+            }
         }
+        rebaker
+    }
+
+    /// Draws tested against bakes' depths by this re-baker's judgements so far.
+    pub fn draws_tested(&self) -> usize {
+        self.memo.tested
     }
 
     /// The static scene may have changed: compare every probe with its bake.
@@ -82,7 +93,7 @@ impl Rebaker {
     }
 
     /// Whether a re-bake is running or due.
-    pub fn busy(&mut self, renderer: &Renderer, world: &World, assets: &Assets, settings: &RenderSettings) -> bool {
+    pub fn busy(&mut self, renderer: &mut Renderer, world: &World, assets: &Assets, settings: &RenderSettings) -> bool {
         self.compare(renderer, world, assets, settings);
         self.job.is_some() || !self.queue.is_empty() || !self.finishing.is_empty()
     }
@@ -90,11 +101,12 @@ impl Rebaker {
     /// After a change: queues the probes whose bake no longer matches the scene,
     /// restarts a running re-bake whose target moved, and drops one whose probe is
     /// current again.
-    fn compare(&mut self, renderer: &Renderer, world: &World, assets: &Assets, settings: &RenderSettings) {
+    fn compare(&mut self, renderer: &mut Renderer, world: &World, assets: &Assets, settings: &RenderSettings) {
         if !std::mem::take(&mut self.changed) {
             return;
         }
-        let judge = BakeJudge::surface_only(world, assets, settings);
+        let rooms = renderer.bake_rooms(world, assets, settings).clone();
+        let judge = BakeJudge::surface_only(world, assets, settings, &rooms);
         let probes = scene_probes(world);
         for (entity, probe) in &probes {
             let entity = *entity;
@@ -102,7 +114,7 @@ impl Rebaker {
             let Some(seen) = renderer.seen(entity) else {
                 continue;
             };
-            let now = judge.key(probe, seen).surface;
+            let now = judge.key_remembering((entity, probe), seen, &mut self.memo).surface;
             let running = self.job.filter(|j| j.probe == entity);
             let queued = self.queue.iter().position(|(e, _)| *e == entity);
             if self.bound.get(&entity) == Some(&now) {
@@ -130,6 +142,7 @@ impl Rebaker {
         }
         // Probes no longer in the scene.
         let present = |e: &Entity| probes.iter().any(|(p, _)| p == e);
+        self.memo.keep_only(&probes.iter().map(|(e, _)| *e).collect::<Vec<_>>());
         self.queue.retain(|(e, _)| present(e));
         if self.job.is_some_and(|j| !present(&j.probe)) {
             self.job = None;
@@ -147,10 +160,12 @@ impl Rebaker {
         if self.finishing.is_empty() || !renderer.poll_seen()? {
             return Ok(());
         }
-        let judge = BakeJudge::surface_only(world, assets, settings);
+        let rooms = renderer.bake_rooms(world, assets, settings).clone();
+        let judge = BakeJudge::surface_only(world, assets, settings, &rooms);
         for (entity, probe) in scene_probes(world) {
             if let (true, Some(seen)) = (self.finishing.contains(&entity), renderer.seen(entity)) {
-                self.bound.insert(entity, judge.key(&probe, seen).surface);
+                let key = judge.key_remembering((entity, &probe), seen, &mut self.memo).surface;
+                self.bound.insert(entity, key);
             }
         }
         // Only the finished probes' own keys depend on their new depths, and they are

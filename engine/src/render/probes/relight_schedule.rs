@@ -17,9 +17,10 @@
 
 use super::inputs::bake_lights;
 use super::key::Fnv;
+use crate::components::scene_probes;
 use crate::error::Result;
 use crate::gpu::Gpu;
-use crate::render::{scene_probes, Renderer};
+use crate::render::Renderer;
 use crate::settings::RenderSettings;
 use glam::Vec3;
 use hecs::{Entity, World};

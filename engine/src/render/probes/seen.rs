@@ -28,8 +28,11 @@ fn f16_at_or_above(x: f32) -> f32 {
 /// pass (every static draw) and in the transmittance pass (the boundary alone); the far
 /// plane where it saw nothing. Faces in cube order, rows from the top. Values are
 /// f16-representable, rounded up, so the file holds them exactly.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct SeenDistances {
+    /// Which depths these are: unique to each made (a clone is the same depths), so a
+    /// judgement's kept results (`key.rs`, `SeenMemo`) know they are of this bake.
+    id: u64,
     size: u32,
     radiance: Vec<f32>,
     boundary: Vec<f32>,
@@ -38,6 +41,16 @@ pub struct SeenDistances {
     radiance_tiles: Vec<f32>,
     boundary_tiles: Vec<f32>,
 }
+
+impl PartialEq for SeenDistances {
+    /// The same depths, whichever bake made them.
+    fn eq(&self, other: &Self) -> bool {
+        (self.size, &self.radiance, &self.boundary) == (other.size, &other.radiance, &other.boundary)
+    }
+}
+
+/// Every face of a cube, as a set of faces (bit i: face i).
+pub const ALL_FACES: u8 = 0b11_1111;
 
 /// Edge in texels of the tiles whose farthest depth [`SeenDistances`] keeps.
 const TILE: usize = 8;
@@ -57,14 +70,21 @@ fn tile_maxima(size: usize, depths: &[f32]) -> Vec<f32> {
 impl SeenDistances {
     /// From each face texel's view depth in the radiance and transmittance passes.
     pub fn new(size: u32, radiance: Vec<f32>, boundary: Vec<f32>) -> Self {
+        static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         let n = size as usize;
         SeenDistances {
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             radiance_tiles: tile_maxima(n, &radiance),
             boundary_tiles: tile_maxima(n, &boundary),
             size,
             radiance,
             boundary,
         }
+    }
+
+    /// Which depths these are (unique per bake, or per bake file read).
+    pub fn id(&self) -> u64 {
+        self.id
     }
 
     /// Face edge in texels.
@@ -118,24 +138,25 @@ impl SeenDistances {
         )
     }
 
-    /// Whether something inside the box `local` (a mesh's bounds, placed in the world by
-    /// `model`) may show in the bake from `c`: at some face texel centre the ray from `c`
-    /// enters the box no farther than the surface the bake drew there (`boundary`: in the
-    /// transmittance pass, whose depths lie at or beyond the radiance pass's, so it
-    /// covers both). Exact for the box; conservative for the mesh it holds. The box is
-    /// tested where the mesh is (oriented), not as its world-axis bounds: a tilted wall's
-    /// world bounds are a room's worth of space.
-    pub fn may_see(&self, c: Vec3, local: &Aabb, model: &Mat4, boundary: bool) -> bool {
-        if local.is_empty() {
-            return false;
+    /// Of the faces `faces` (bit i: face i), those where something inside the box
+    /// `local` (a mesh's bounds, placed in the world by `model`) may show in the bake from
+    /// `c`: at some face texel centre the ray from `c` enters the box no farther than the
+    /// surface the bake drew there (`boundary`: in the transmittance pass, whose depths
+    /// lie at or beyond the radiance pass's, so it covers both). Exact for the box;
+    /// conservative for the mesh it holds. The box is tested where the mesh is
+    /// (oriented), not as its world-axis bounds: a tilted wall's world bounds are a
+    /// room's worth of space. A box holding `c` may show in every face.
+    pub fn seen_faces(&self, c: Vec3, local: &Aabb, model: &Mat4, boundary: bool, faces: u8) -> u8 {
+        if local.is_empty() || faces == 0 {
+            return 0;
         }
         let inverse = model.inverse();
         if !inverse.is_finite() {
-            return true;
+            return faces;
         }
         let c_local = inverse.transform_point3(c);
         if (local.min.cmple(c_local) & c_local.cmple(local.max)).all() {
-            return true;
+            return faces;
         }
         let (depths, tile_depths) = if boundary {
             (&self.boundary, &self.boundary_tiles)
@@ -145,7 +166,7 @@ impl SeenDistances {
         let tiles = (self.size as usize).div_ceil(TILE);
         let n = self.size as usize;
         if depths.len() != 6 * n * n {
-            return true;
+            return faces;
         }
         let (near, far) = (FACE_NEAR, FACE_FAR);
         let corners: [Vec3; 8] = std::array::from_fn(|i| {
@@ -161,28 +182,36 @@ impl SeenDistances {
             let last = (((hi + 1.0) * n as f32 - 1.0) * 0.5).floor().min(n as f32 - 1.0);
             (first <= last).then_some((first as usize, last as usize))
         };
+        let mut seen = 0u8;
         for (face, (right, up, forward)) in FACE_BASES.iter().enumerate() {
+            if faces & (1 << face) == 0 {
+                continue;
+            }
             let view: [Vec3; 8] = corners.map(|v| Vec3::new(v.dot(*right), v.dot(*up), v.dot(*forward)));
             if view.iter().all(|v| v.z <= near) {
                 continue;
             }
-            // A box across the near plane may cover any texel.
-            let (s_range, t_range) = if view.iter().any(|v| v.z <= near) {
-                ((-1.0f32, 1.0f32), (-1.0f32, 1.0f32))
-            } else {
-                let s = view.iter().map(|v| v.x / v.z);
-                let t = view.iter().map(|v| -v.y / v.z);
-                (
-                    (
-                        s.clone().fold(f32::INFINITY, f32::min),
-                        s.fold(f32::NEG_INFINITY, f32::max),
-                    ),
-                    (
-                        t.clone().fold(f32::INFINITY, f32::min),
-                        t.fold(f32::NEG_INFINITY, f32::max),
-                    ),
-                )
+            // What can show is the box's part past the near plane: its corners there
+            // and where its edges cross the plane (corner i's neighbours differ from it
+            // in one bit). The face sees the part's projection, which its points bound.
+            let mut s_range = (f32::INFINITY, f32::NEG_INFINITY);
+            let mut t_range = s_range;
+            let mut take = |v: Vec3| {
+                let (s, t) = (v.x / v.z, -v.y / v.z);
+                s_range = (s_range.0.min(s), s_range.1.max(s));
+                t_range = (t_range.0.min(t), t_range.1.max(t));
             };
+            for (i, v) in view.iter().enumerate() {
+                if v.z >= near {
+                    take(*v);
+                }
+                for bit in [1usize, 2, 4] {
+                    let w = view[i | bit];
+                    if i & bit == 0 && (v.z < near) != (w.z < near) {
+                        take(v.lerp(w, (near - v.z) / (w.z - v.z)).with_z(near));
+                    }
+                }
+            }
             let (Some((i0, i1)), Some((j0, j1))) = (
                 texel_range(s_range.0.max(-1.0), s_range.1.min(1.0)),
                 texel_range(t_range.0.max(-1.0), t_range.1.min(1.0)),
@@ -196,6 +225,12 @@ impl SeenDistances {
             // A millimetre and a thousandth: depth-buffer precision at the far end.
             let in_front = |depth: f32, enter: f32| enter <= depth * 1.001 + 1e-3;
             let hit = |i: usize, j: usize| {
+                let depth = face_depths[j * n + i];
+                // The box enters no nearer than its nearest point: a surface in front of
+                // that hides it here without casting the ray.
+                if !in_front(depth, nearest) {
+                    return false;
+                }
                 let s = (2 * i + 1) as f32 / n as f32 - 1.0;
                 let t = (2 * j + 1) as f32 / n as f32 - 1.0;
                 // An affine map keeps the ray's parameter (the view depth, d's forward
@@ -206,24 +241,25 @@ impl SeenDistances {
                 let b = (local.max - c_local) * inv;
                 let enter = a.min(b).max_element().max(near);
                 let exit = a.max(b).min_element().min(far);
-                enter <= exit && in_front(face_depths[j * n + i], enter)
+                enter <= exit && in_front(depth, enter)
             };
             // Only tiles holding a surface beyond the box's nearest point can show it.
-            for tj in j0 / TILE..=j1 / TILE {
-                for ti in i0 / TILE..=i1 / TILE {
-                    if !in_front(face_tiles[tj * tiles + ti], nearest) {
-                        continue;
-                    }
-                    for j in (tj * TILE).max(j0)..=(tj * TILE + TILE - 1).min(j1) {
-                        for i in (ti * TILE).max(i0)..=(ti * TILE + TILE - 1).min(i1) {
-                            if hit(i, j) {
-                                return true;
-                            }
-                        }
-                    }
-                }
+            let shows = (j0 / TILE..=j1 / TILE).any(|tj| {
+                (i0 / TILE..=i1 / TILE).any(|ti| {
+                    in_front(face_tiles[tj * tiles + ti], nearest)
+                        && ((tj * TILE).max(j0)..=(tj * TILE + TILE - 1).min(j1))
+                            .any(|j| ((ti * TILE).max(i0)..=(ti * TILE + TILE - 1).min(i1)).any(|i| hit(i, j)))
+                })
+            });
+            if shows {
+                seen |= 1 << face;
             }
         }
-        false
+        seen
+    }
+
+    /// Whether the box may show in any face ([`SeenDistances::seen_faces`] of all six).
+    pub fn may_see(&self, c: Vec3, local: &Aabb, model: &Mat4, boundary: bool) -> bool {
+        self.seen_faces(c, local, model, boundary, ALL_FACES) != 0
     }
 }

@@ -172,7 +172,7 @@ fn texture_reads_estimate(scene: &Scene, size: (u32, u32), formats: ProbeFormats
         0
     };
     let footprint = 8u64;
-    let probes = !engine::render::scene_probes(&scene.world).is_empty();
+    let probes = !engine::components::scene_probes(&scene.world).is_empty();
     let reflection = if probes && settings.reflections.lc {
         pixels * footprint * formats.radiance.bits_per_texel() as u64 / 8
     } else {

@@ -40,7 +40,7 @@ pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
     let (mut rebake_frames, mut rebaked) = (Vec::new(), Vec::new());
     let toggle = bench_toggle(&scene, args.switch.as_deref())?;
     let mut rebaker =
-        engine::render::probes::rebake::Rebaker::new(&renderer, &scene.world, &scene.assets, &scene.settings);
+        engine::render::probes::rebake::Rebaker::new(&mut renderer, &scene.world, &scene.assets, &scene.settings);
     for round in 0..args.rounds {
         for _ in 0..args.frames {
             plain.push(bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?.0);
@@ -60,7 +60,7 @@ pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
         }
         let done_before = rebaker.rebakes_done;
         let mut frames = 0;
-        while rebaker.busy(&renderer, &scene.world, &scene.assets, &scene.settings) {
+        while rebaker.busy(&mut renderer, &scene.world, &scene.assets, &scene.settings) {
             let start = Instant::now();
             rebaker.run(
                 &mut renderer,
@@ -84,7 +84,7 @@ pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
         median(&mut plain).unwrap_or(f64::NAN),
         median(&mut during).unwrap_or(f64::NAN),
     );
-    let probes = engine::render::scene_probes(&scene.world).len();
+    let probes = engine::components::scene_probes(&scene.world).len();
     let what = match &args.switch {
         Some(s) => format!("--switch {s} and back"),
         None => "every probe".to_string(),
@@ -127,7 +127,7 @@ pub(super) fn bench_relight(args: &BenchArgs) -> Result<()> {
     let path = scene_path(&args.scene)?;
     let base = load_scene(&path, &args.settings.overrides)?;
     let gpu = Gpu::headless()?;
-    let probes = engine::render::scene_probes(&base.world);
+    let probes = engine::components::scene_probes(&base.world);
     anyhow::ensure!(!probes.is_empty(), "{}: no probes to relight", path.display());
     let mut sizes = Vec::new();
     for size in [64u32, 128, 256] {
@@ -138,7 +138,7 @@ pub(super) fn bench_relight(args: &BenchArgs) -> Result<()> {
         }
         let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
         renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
-        let all: Vec<_> = engine::render::scene_probes(&scene.world)
+        let all: Vec<_> = engine::components::scene_probes(&scene.world)
             .iter()
             .map(|(e, _)| *e)
             .collect();
@@ -244,19 +244,38 @@ pub(super) fn bench_relight(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// `game bench --judge`: how long the one judgement of bakes (`engine::render::probes::key`) takes
-/// for the scene's probes, against the bakes' own seen depths (baked or loaded first):
-/// at load (`BakeJudge::new`, every probe's both keys) and per switch (the surface key
-/// of every probe, as play's re-baker judges after a switch; with `--switch`, the time
-/// from the switch to the probes it re-bakes being known). Medians of `--rounds` rounds
-/// of `--frames` judgements each.
-pub(super) fn bench_judge(args: &BenchArgs) -> Result<()> {
-    use engine::render::probes::key::BakeJudge;
-    let path = scene_path(&args.scene)?;
-    let mut scene = load_scene(&path, &args.settings.overrides)?;
-    let gpu = Gpu::headless()?;
-    let renderer = scene_renderer(&gpu, &scene, OffscreenTarget::FORMAT)?;
-    let probes = engine::render::scene_probes(&scene.world);
+/// What judging a scene's bakes costs (`engine::render::probes::key`): medians in ms.
+pub(super) struct JudgeTimes {
+    /// Every probe's both keys judged from nothing (`BakeJudge::new`), as at load, the
+    /// rooms already found (the frames need them anyway).
+    pub load_ms: f64,
+    /// Every probe's surface key after a switch, judged with the results kept from the
+    /// judgement before (as play's re-baker and the editor judge).
+    pub switch_ms: f64,
+    /// The same from nothing: what the judgement after a switch cost before results were
+    /// kept.
+    pub switch_unkept_ms: f64,
+    /// Finding the rooms' openings again after the switch (the frame needs them too).
+    pub rooms_ms: f64,
+    /// Draws tested against a bake's depths per judgement after a switch (median), of
+    /// the static draws times the probes.
+    pub tested_per_switch: usize,
+    /// The most probes a switch made stale.
+    pub stale: usize,
+    pub judgements: usize,
+}
+
+/// Times `judgements` judgements of `scene`'s bakes (bound in `renderer`, with their
+/// depths) at load and after each switch of `toggle` (to its state and back, in turn;
+/// without one, the judgement after no change).
+pub(super) fn judge_times(
+    renderer: &mut Renderer,
+    scene: &mut Scene,
+    toggle: Option<(engine::hecs::Entity, usize, usize)>,
+    judgements: usize,
+) -> Result<JudgeTimes> {
+    use engine::render::probes::key::{BakeJudge, BakeKey, SeenMemo};
+    let probes = engine::components::scene_probes(&scene.world);
     let seen: Vec<_> = probes
         .iter()
         .map(|(e, p)| {
@@ -266,41 +285,109 @@ pub(super) fn bench_judge(args: &BenchArgs) -> Result<()> {
                 .ok_or_else(|| anyhow!("probe `{}` has no finished bake", p.name))
         })
         .collect::<Result<_>>()?;
-    let toggle = bench_toggle(&scene, args.switch.as_deref())?;
-    // Every probe's key, judged against its own bake's depths.
-    let keys = |judge: &BakeJudge| -> Vec<engine::render::probes::key::BakeKey> {
-        probes.iter().zip(&seen).map(|((_, p), s)| judge.key(p, s)).collect()
-    };
-    let bound: Vec<u64> = keys(&BakeJudge::surface_only(&scene.world, &scene.assets, &scene.settings))
-        .iter()
-        .map(|k| k.surface)
-        .collect();
-    let (mut load_ms, mut switch_ms, mut stale) = (Vec::new(), Vec::new(), 0);
-    for round in 0..args.rounds {
-        for i in 0..args.frames {
-            let start = Instant::now();
-            std::hint::black_box(keys(&BakeJudge::new(&scene.world, &scene.assets, &scene.settings)));
-            load_ms.push(start.elapsed().as_secs_f64() * 1e3);
-
-            if let Some((entity, to, back)) = toggle {
-                let state = if (round * args.frames + i).is_multiple_of(2) {
-                    to
-                } else {
-                    back
-                };
-                engine::systems::set_switch(&mut scene.world, entity, state);
-            }
-            let start = Instant::now();
-            engine::systems::propagate_transforms(&mut scene.world);
-            let now = keys(&BakeJudge::surface_only(&scene.world, &scene.assets, &scene.settings));
-            switch_ms.push(start.elapsed().as_secs_f64() * 1e3);
-            stale = stale.max(now.iter().zip(&bound).filter(|(k, b)| k.surface != **b).count());
+    let mut memo = SeenMemo::default();
+    let keys = |judge: &BakeJudge, memo: Option<&mut SeenMemo>| -> Vec<BakeKey> {
+        match memo {
+            Some(memo) => (probes.iter().zip(&seen))
+                .map(|((e, p), s)| judge.key_remembering((*e, p), s, memo))
+                .collect(),
+            None => probes.iter().zip(&seen).map(|((_, p), s)| judge.key(p, s)).collect(),
         }
+    };
+    let rooms = renderer
+        .bake_rooms(&scene.world, &scene.assets, &scene.settings)
+        .clone();
+    let bound: Vec<u64> = keys(
+        &BakeJudge::surface_only(&scene.world, &scene.assets, &scene.settings, &rooms),
+        Some(&mut memo),
+    )
+    .iter()
+    .map(|k| k.surface)
+    .collect();
+    let (mut load_ms, mut switch_ms, mut unkept_ms, mut rooms_ms, mut tested) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut stale = 0;
+    for i in 0..judgements {
+        let rooms = renderer
+            .bake_rooms(&scene.world, &scene.assets, &scene.settings)
+            .clone();
+        let start = Instant::now();
+        std::hint::black_box(keys(
+            &BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms),
+            None,
+        ));
+        load_ms.push(start.elapsed().as_secs_f64() * 1e3);
+
+        if let Some((entity, to, back)) = toggle {
+            engine::systems::set_switch(&mut scene.world, entity, if i % 2 == 0 { to } else { back });
+        }
+        engine::systems::propagate_transforms(&mut scene.world);
+        let start = Instant::now();
+        let rooms = renderer
+            .bake_rooms(&scene.world, &scene.assets, &scene.settings)
+            .clone();
+        rooms_ms.push(start.elapsed().as_secs_f64() * 1e3);
+        let before = memo.tested;
+        let start = Instant::now();
+        let judge = BakeJudge::surface_only(&scene.world, &scene.assets, &scene.settings, &rooms);
+        let now = keys(&judge, Some(&mut memo));
+        switch_ms.push(start.elapsed().as_secs_f64() * 1e3);
+        tested.push((memo.tested - before) as f64);
+        let start = Instant::now();
+        let unkept = keys(
+            &BakeJudge::surface_only(&scene.world, &scene.assets, &scene.settings, &rooms),
+            None,
+        );
+        unkept_ms.push(start.elapsed().as_secs_f64() * 1e3);
+        anyhow::ensure!(
+            now == unkept,
+            "the judgement with kept results differs from one from nothing"
+        );
+        stale = stale.max(now.iter().zip(&bound).filter(|(k, b)| k.surface != **b).count());
     }
-    let (load, switch) = (
-        median(&mut load_ms).unwrap_or(f64::NAN),
-        median(&mut switch_ms).unwrap_or(f64::NAN),
-    );
+    let med = |v: &mut Vec<f64>| median(v).unwrap_or(f64::NAN);
+    Ok(JudgeTimes {
+        load_ms: med(&mut load_ms),
+        switch_ms: med(&mut switch_ms),
+        switch_unkept_ms: med(&mut unkept_ms),
+        rooms_ms: med(&mut rooms_ms),
+        tested_per_switch: med(&mut tested) as usize,
+        stale,
+        judgements,
+    })
+}
+
+impl JudgeTimes {
+    pub(super) fn json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "judge_at_load_ms_median": self.load_ms,
+            "judge_after_switch_ms_median": self.switch_ms,
+            "judge_after_switch_from_nothing_ms_median": self.switch_unkept_ms,
+            "rooms_after_switch_ms_median": self.rooms_ms,
+            "draws_tested_after_switch_median": self.tested_per_switch,
+            "stale_after_switch": self.stale,
+            "judgements": self.judgements,
+        })
+    }
+}
+
+/// `game bench --judge`: how long the one judgement of bakes (`engine::render::probes::key`)
+/// takes for the scene's probes, against the bakes' own seen depths (baked or loaded
+/// first): at load and after a switch (`JudgeTimes`; with `--switch`, that switch to its
+/// state and back in turn). Medians of `--rounds` x `--frames` judgements.
+pub(super) fn bench_judge(args: &BenchArgs) -> Result<()> {
+    let path = scene_path(&args.scene)?;
+    let mut scene = load_scene(&path, &args.settings.overrides)?;
+    let gpu = Gpu::headless()?;
+    let mut renderer = scene_renderer(&gpu, &scene, OffscreenTarget::FORMAT)?;
+    let toggle = bench_toggle(&scene, args.switch.as_deref())?;
+    let times = judge_times(
+        &mut renderer,
+        &mut scene,
+        toggle,
+        (args.rounds * args.frames).max(1) as usize,
+    )?;
+    let probes = engine::components::scene_probes(&scene.world).len();
     let statics = scene
         .world
         .query::<(&engine::components::MeshHandle, Option<&engine::components::Mobility>)>()
@@ -308,25 +395,29 @@ pub(super) fn bench_judge(args: &BenchArgs) -> Result<()> {
         .filter(|(_, m)| m.copied().unwrap_or_default() == engine::components::Mobility::Static)
         .count();
     println!(
-        "{}: {} probes, {statics} static draws: judging every bake at load {load:.2} ms, after a switch {switch:.2} ms (medians of {} judgements){}",
+        "{}: {probes} probes, {statics} static draws: judging every bake at load {:.2} ms, after a switch {:.2} ms \
+         ({} draws tested; {:.2} ms from nothing; finding the rooms again {:.2} ms) (medians of {} judgements){}",
         path.display(),
-        probes.len(),
-        load_ms.len(),
+        times.load_ms,
+        times.switch_ms,
+        times.tested_per_switch,
+        times.switch_unkept_ms,
+        times.rooms_ms,
+        times.judgements,
         match &args.switch {
-            Some(s) => format!("; --switch {s} makes {stale} of {} probes stale", probes.len()),
+            Some(s) => format!("; --switch {s} makes {} of {probes} probes stale", times.stale),
             None => String::new(),
         }
     );
-    let report = serde_json::json!({
+    let mut report = serde_json::json!({
         "scene": path.display().to_string(),
-        "probes": probes.len(),
+        "probes": probes,
         "static_draws": statics,
-        "judge_at_load_ms_median": load,
-        "judge_after_switch_ms_median": switch,
-        "judgements": load_ms.len(),
         "switch": args.switch,
-        "stale_after_switch": stale,
     });
+    if let (Some(report), serde_json::Value::Object(times)) = (report.as_object_mut(), times.json()) {
+        report.extend(times);
+    }
     if let Some(out) = &args.json {
         std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
             .with_context(|| format!("writing {}", out.display()))?;

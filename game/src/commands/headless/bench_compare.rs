@@ -559,7 +559,7 @@ pub(super) fn write_report(
 pub(super) fn merge_probes(scene: &mut Scene, groups: usize) {
     use engine::components::{OrientedBox, ReflectionProbe};
     use engine::glam::{Quat, Vec3};
-    let probes = engine::render::scene_probes(&scene.world);
+    let probes = engine::components::scene_probes(&scene.world);
     let per_group = probes.len().div_ceil(groups.max(1)).max(1);
     let bounds = |b: &OrientedBox| {
         let half = b.size * 0.5;

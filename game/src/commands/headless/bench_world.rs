@@ -4,8 +4,10 @@
 //! what a frame pays for rooms nobody sees, and what culling saves. Configurations run
 //! interleaved round by round. Input: the bench's arguments; output: a table, ratios
 //! against one room, and JSON with per-pass CPU and GPU medians, draws submitted and
-//! culled per pass, triangles and bake time per probe.
+//! culled per pass, triangles, bake time per probe, and the bake judgement's times at
+//! load and after a switch of the first room's shutter (`bench_bake.rs`, `JudgeTimes`).
 
+use super::bench_bake::{bench_toggle, judge_times, JudgeTimes};
 use super::bench_compare::{run_rounds, write_report, RoundConfig, Samples};
 use super::*;
 use engine::render::visibility::DrawCounts;
@@ -20,8 +22,14 @@ struct WorldConfig {
     triangles: usize,
     probes: usize,
     bake_ms_per_probe: f64,
+    judge: JudgeTimes,
     samples: Samples,
 }
+
+/// The switch whose judgement the bench times (in every level: the first room's).
+const SWITCH: &str = "r0_shutter=closed";
+/// Judgements timed per level (an even number: the shutter ends as it started).
+const JUDGEMENTS: usize = 8;
 
 impl RoundConfig for WorldConfig {
     fn parts(&mut self) -> (&mut Renderer, &mut Scene, &mut Samples) {
@@ -64,6 +72,8 @@ pub(super) fn bench_world(args: &BenchArgs) -> Result<()> {
         let start = Instant::now();
         let probes = renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
         let bake_ms = start.elapsed().as_secs_f64() * 1e3;
+        let toggle = bench_toggle(&scene, Some(SWITCH))?;
+        let judge = judge_times(&mut renderer, &mut scene, toggle, JUDGEMENTS)?;
         configs.push(WorldConfig {
             label: format!(
                 "{rooms} room{}{}",
@@ -77,6 +87,7 @@ pub(super) fn bench_world(args: &BenchArgs) -> Result<()> {
             renderer,
             probes,
             bake_ms_per_probe: bake_ms / probes.max(1) as f64,
+            judge,
             samples: Samples::default(),
         });
     }
@@ -86,8 +97,8 @@ pub(super) fn bench_world(args: &BenchArgs) -> Result<()> {
     let mut frames = BTreeMap::new();
     let mut bakes = BTreeMap::new();
     println!(
-        "{:<18} {:>8} {:>10} {:>14} {:>16} {:>12}",
-        "level", "tris", "frame ms", "camera draws", "shadow draws", "bake ms/probe"
+        "{:<18} {:>8} {:>10} {:>14} {:>16} {:>12} {:>12} {:>14}",
+        "level", "tris", "frame ms", "camera draws", "shadow draws", "bake ms/probe", "judge load", "judge switch"
     );
     for c in configs.iter_mut() {
         let frame = median(&mut c.samples.frame_ms).unwrap_or(f64::NAN);
@@ -118,7 +129,7 @@ pub(super) fn bench_world(args: &BenchArgs) -> Result<()> {
         let camera = counts(engine::render::forward::ForwardPass::NAME);
         let shadow = counts(engine::render::shadow_map::ShadowMapPass::NAME);
         println!(
-            "{:<18} {:>8} {:>10.2} {:>6} ({:>5} culled) {:>6} ({:>5} culled) {:>8.1}",
+            "{:<18} {:>8} {:>10.2} {:>6} ({:>5} culled) {:>6} ({:>5} culled) {:>13.1} {:>9.2} ms {:>11.2} ms",
             c.label,
             c.triangles,
             frame,
@@ -126,12 +137,15 @@ pub(super) fn bench_world(args: &BenchArgs) -> Result<()> {
             camera.culled,
             shadow.submitted,
             shadow.culled,
-            c.bake_ms_per_probe
+            c.bake_ms_per_probe,
+            c.judge.load_ms,
+            c.judge.switch_ms
         );
         rows.push(serde_json::json!({
             "config": c.label, "rooms": c.rooms, "culling": c.culling, "triangles": c.triangles,
             "probes": c.probes, "bake_ms_per_probe": c.bake_ms_per_probe,
             "frame_ms_median": frame, "frames": c.samples.frame_ms.len(), "passes": passes,
+            "judge": c.judge.json(), "judge_switch": SWITCH,
         }));
     }
     let mut ratios = serde_json::Map::new();
@@ -143,6 +157,23 @@ pub(super) fn bench_world(args: &BenchArgs) -> Result<()> {
         ratios.insert(
             format!("bake per probe: {rooms} rooms / 1 room"),
             serde_json::json!(bakes[&(rooms, true)] / bakes[&(1, true)]),
+        );
+    }
+    for rooms in [8, 32] {
+        let judge = |r: usize| {
+            &configs
+                .iter()
+                .find(|c| c.rooms == r && c.culling)
+                .expect("every level")
+                .judge
+        };
+        ratios.insert(
+            format!("judge at load: {rooms} rooms / 1 room"),
+            serde_json::json!(judge(rooms).load_ms / judge(1).load_ms),
+        );
+        ratios.insert(
+            format!("judge after a switch: {rooms} rooms / 1 room"),
+            serde_json::json!(judge(rooms).switch_ms / judge(1).switch_ms),
         );
     }
     ratios.insert(
