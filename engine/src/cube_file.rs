@@ -304,20 +304,7 @@ pub fn encode_ktx2(cube: &CubeData, hash: u64, compression: Supercompression) ->
 /// (parallel test runs, the editor beside `game bake`) each rename a whole file of
 /// theirs: the last one wins, neither fails nor leaves a mix.
 pub fn write_ktx2(path: &Path, cube: &CubeData, hash: u64) -> Result<()> {
-    static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| EngineError::io(dir, e))?;
-    }
-    let name = path.file_name().unwrap_or_default().to_string_lossy();
-    let write = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = path.with_file_name(format!(".{name}.{}-{write}.tmp", std::process::id()));
-    let result = std::fs::write(&tmp, encode_ktx2(cube, hash, Supercompression::Zstd))
-        .map_err(|e| EngineError::io(&tmp, e))
-        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| EngineError::io(path, e)));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    crate::files::write_replacing(path, &encode_ktx2(cube, hash, Supercompression::Zstd))
 }
 
 /// Reads a probe bake, checking it is a cube of `size` with `mips` levels of `format`.

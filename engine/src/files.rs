@@ -3,7 +3,8 @@
 //! the scene's files over HTTP and [`provide`]s them before loading, and bakes made in
 //! the browser are kept there for the session. Paths are compared after lexical
 //! normalisation (`a/b/../c` is `a/c`), as the scene names its assets relative to itself.
-//! Input: paths and, on the web, the fetched bytes; output: file contents.
+//! Input: paths and, on the web, the fetched bytes; output: file contents, and (natively)
+//! files replaced whole ([`write_replacing`]: bakes and their parts).
 
 use std::path::{Component, Path, PathBuf};
 
@@ -175,6 +176,26 @@ pub fn read_asset_file(path: &Path) -> crate::error::Result<Vec<u8>> {
 /// filled from the server and lives for the page: a bake made in the browser stays in
 /// the GPU atlas (reading it back would need an asynchronous map), so none is written.
 pub const BAKES_PERSIST: bool = cfg!(not(target_arch = "wasm32"));
+
+/// Writes `bytes` to `path` (its folder made if missing) through a temporary file beside
+/// it, renamed over it: a reader sees the old file or the new one, never half of one.
+pub fn write_replacing(path: &Path, bytes: &[u8]) -> crate::error::Result<()> {
+    use crate::error::EngineError;
+    static WRITES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| EngineError::io(dir, e))?;
+    }
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    let write = WRITES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = path.with_file_name(format!(".{name}.{}-{write}.tmp", std::process::id()));
+    let result = std::fs::write(&tmp, bytes)
+        .map_err(|e| EngineError::io(&tmp, e))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| EngineError::io(path, e)));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
 
 #[cfg(test)]
 mod tests {

@@ -150,6 +150,12 @@ fn checks_approve_then_catch_a_moved_wall_but_not_a_moved_crate() {
     assert_eq!(code, Some(1), "{err}");
     assert_word(&lines, "bakes", "FAIL");
     assert!(line(&lines, "bakes").contains("`probe`"), "names the probe");
+    // And what changed: the wall, from the parts of the key the bake folder keeps.
+    assert!(
+        line(&lines, "bakes").contains("the scene changed since the bake: `wall` changed"),
+        "names the entity: {}",
+        line(&lines, "bakes")
+    );
     assert_word(&lines, "front", "FAIL");
     assert_word(&lines, "covered", "pass");
     // The probe's box still ends where the wall was: its lookups are off by degrees.

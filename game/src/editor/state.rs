@@ -9,7 +9,7 @@ use engine::components::scene_probes;
 use engine::components::ReflectionProbe;
 use engine::components::{Name, Parent};
 use engine::hecs::Entity;
-use engine::render::probes::key::{BakeJudge, BakeKey, SeenMemo};
+use engine::render::probes::key::{describe_changes, BakeJudge, BakeKey, NamedParts, SeenMemo};
 use engine::render::probes::seen::SeenDistances;
 use engine::render::rooms::KeptRoomGraph;
 use engine::scene::{EntityDesc, Scene};
@@ -64,6 +64,11 @@ pub struct Editor {
     pub baked: HashMap<String, (u64, SeenDistances)>,
     /// Probes whose bake no longer matches the scene.
     pub stale: Vec<String>,
+    /// Per stale probe, what changed since its bake: the entities whose part of its key
+    /// changed (`engine::render::probes::key::NamedParts`), or that it has none.
+    pub stale_why: HashMap<String, String>,
+    /// Per probe name: its bake's key in parts, by entity (what `stale_why` compares).
+    baked_parts: HashMap<String, NamedParts>,
     /// Per probe name: the light key of the radiance the atlas holds for it (its bake's,
     /// or its last relight's).
     pub lit: HashMap<String, u64>,
@@ -120,6 +125,8 @@ impl Editor {
             debug_image: DebugImage::None,
             baked: HashMap::new(),
             stale: Vec::new(),
+            stale_why: HashMap::new(),
+            baked_parts: HashMap::new(),
             lit: HashMap::new(),
             relight_due: Vec::new(),
             judging: Default::default(),
@@ -279,18 +286,32 @@ impl Editor {
             rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling),
         );
         self.stale.clear();
+        self.stale_why.clear();
         self.relight_due.clear();
         for (e, p) in scene_probes(&scene.world) {
             match self.baked.get(&p.name) {
                 Some((key, seen)) => {
                     let now = judge.key_remembering((e, &p), seen, memo);
                     if now.surface != *key {
+                        // Judged again in parts, for this probe only: it is stale.
+                        let changes = self
+                            .baked_parts
+                            .get(&p.name)
+                            .map_or_else(Vec::new, |old| judge.named_parts(&p, seen).changes_since(old));
+                        let why = match changes.is_empty() {
+                            true => "its key differs".to_string(),
+                            false => describe_changes(&changes),
+                        };
+                        self.stale_why.insert(p.name.clone(), why);
                         self.stale.push(p.name);
                     } else if self.lit.get(&p.name) != Some(&now.light) {
                         self.relight_due.push(p.name);
                     }
                 }
-                None => self.stale.push(p.name),
+                None => {
+                    self.stale_why.insert(p.name.clone(), "not baked".to_string());
+                    self.stale.push(p.name);
+                }
             }
         }
     }
@@ -324,6 +345,13 @@ impl Editor {
             .find(|(_, p)| p.name == probe)
         {
             let key = self.judge_key((e, &p), &seen);
+            let scene = &self.scene;
+            let rooms = self
+                .judging
+                .0
+                .for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+            let parts = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms).named_parts(&p, &seen);
+            self.baked_parts.insert(p.name.clone(), parts);
             self.lit.insert(p.name.clone(), key.light);
             self.baked.insert(p.name, (key.surface, seen));
         }
@@ -460,6 +488,12 @@ mod tests {
         // Not the alcove's: its bake faces skip the hall behind the shut door (room
         // culling), so its bake never draws the hall's north wall.
         assert_eq!(ed.stale, ["hall_probe", "ice_probe"]);
+        // Each says what changed: the wall first (moved, it also opens the hall's faces
+        // onto more of the level, which those bakes saw nothing of).
+        for probe in ["hall_probe", "ice_probe"] {
+            let why = &ed.stale_why[probe];
+            assert!(why.starts_with("`wall_north` changed"), "{probe}: {why}");
+        }
         ed.request_rebake();
         assert_eq!(ed.bake_job.as_ref().unwrap().probes.len(), 2);
     }

@@ -242,7 +242,17 @@ fn status_bar(ui: &mut egui::Ui, ed: &Editor) {
         } else if !ed.stale.is_empty() {
             ui.colored_label(
                 egui::Color32::from_rgb(250, 200, 80),
-                format!("stale bakes: {}", ed.stale.join(", ")),
+                format!(
+                    "stale bakes: {}",
+                    ed.stale
+                        .iter()
+                        .map(|p| match ed.stale_why.get(p) {
+                            Some(why) => format!("{p} ({why})"),
+                            None => p.clone(),
+                        })
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
             );
         } else {
             ui.label("bakes current");

@@ -14,7 +14,7 @@
 //! `game bench`).
 
 use super::atlas::ProbeFormats;
-use super::key::BakeJudge;
+use super::key::{describe_changes, BakeJudge, NamedParts};
 use super::seen::SeenDistances;
 use super::surface::SURFACE_TARGETS;
 use crate::components::ReflectionProbe;
@@ -93,7 +93,30 @@ pub fn surface_files(dir: &Path, name: &str) -> Vec<PathBuf> {
         .collect()
 }
 
-/// Every file of probe `name`'s bake in `dir`.
+/// The file beside probe `name`'s bake in `dir` that keeps its key's parts by entity
+/// (`key::NamedParts`), to say what changed when the key no longer matches. Messages
+/// only: a bake missing it, or with a damaged one, is as current as its key says.
+pub fn parts_file(dir: &Path, name: &str) -> PathBuf {
+    probe_file(dir, name).with_extension("parts")
+}
+
+/// Why `probe`'s bake whose point saw `seen` is stale for the scene `judge` judges: the
+/// entities whose part of the key changed since the bake, from its parts file in `dir`
+/// (or, without a readable one, that the key differs).
+fn why_stale(dir: &Path, probe: &ReflectionProbe, judge: &BakeJudge, seen: &SeenDistances) -> String {
+    let stored = crate::files::read_asset_file(&parts_file(dir, &probe.name))
+        .ok()
+        .and_then(|bytes| NamedParts::from_text(&String::from_utf8_lossy(&bytes)));
+    let changes = stored.map(|old| judge.named_parts(probe, seen).changes_since(&old));
+    match changes {
+        Some(changes) if !changes.is_empty() => {
+            format!("the scene changed since the bake: {}", describe_changes(&changes))
+        }
+        _ => "the scene changed since the bake (its key differs)".to_string(),
+    }
+}
+
+/// Every file of probe `name`'s bake in `dir` (not its parts file: messages only).
 pub fn all_files(dir: &Path, name: &str) -> Vec<PathBuf> {
     probe_files(dir, name)
         .into_iter()
@@ -379,7 +402,7 @@ fn read_current_bake(
     let seen = SeenDistances::from_cube(&seen);
     let key = judge.key(probe, &seen);
     if key.surface != baked_key {
-        return Err("the scene changed since the bake (its key differs)".to_string());
+        return Err(why_stale(dir, probe, judge, &seen));
     }
     // One of the bake's files, of `mips` levels in `format`, holding `want` as its key.
     let read = |file: &Path, mips: u32, format: TexelFormat, want: u64| match read_ktx2(
@@ -472,6 +495,10 @@ pub fn save_probe(
     {
         write_ktx2(file, &cube, key.surface)?;
     }
+    crate::files::write_replacing(
+        &parts_file(dir, &desc.name),
+        judge.named_parts(desc, seen).to_text().as_bytes(),
+    )?;
     // Last: a bake whose seen file is missing reads as not on disk.
     write_ktx2(&seen_file(dir, &desc.name), &seen.to_cube(), key.surface)
 }

@@ -120,6 +120,121 @@ pub struct BakeKey {
     pub light: u64,
 }
 
+/// A seen draw's share of the surface key: its hash and the faces that draw it where the
+/// bake point may see it.
+fn draw_part(draw_hash: u64, faces: u8) -> u64 {
+    Fnv::default().u64(draw_hash).u64(faces as u64).finish()
+}
+
+/// A surface key in its parts: each seen draw's share (by entity) and the rest (the face
+/// cameras, the probe's size, the shaders, the format version). The key is their hash;
+/// two bakes' parts, by entity name, say what changed between them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeyParts {
+    pub rest: u64,
+    pub draws: Vec<(Entity, u64)>,
+}
+
+impl KeyParts {
+    /// The surface key these parts make (whatever the draws' order).
+    pub fn key(&self) -> u64 {
+        let mut parts: Vec<u64> = self.draws.iter().map(|(_, p)| *p).collect();
+        parts.sort_unstable();
+        let mut h = Fnv::default();
+        h.u64(self.rest);
+        for p in parts {
+            h.u64(p);
+        }
+        h.finish()
+    }
+
+    /// The parts by entity name (`names`: the world's), as a bake folder stores them.
+    pub fn named(&self, names: &HashMap<Entity, String>) -> NamedParts {
+        let mut draws = std::collections::BTreeMap::new();
+        for (entity, part) in &self.draws {
+            let name = names.get(entity).cloned().unwrap_or_else(|| "(unnamed)".to_string());
+            // Several draws of one name (a model's meshes) make one part.
+            let sum: &mut u64 = draws.entry(name).or_default();
+            *sum = sum.wrapping_add(*part);
+        }
+        NamedParts { rest: self.rest, draws }
+    }
+}
+
+/// [`KeyParts`] by entity name: what a bake folder keeps beside a bake
+/// (`<probe>.parts`), to say which entities changed when its key no longer matches.
+/// Messages only: whether a bake is current is the key's alone.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NamedParts {
+    pub rest: u64,
+    pub draws: std::collections::BTreeMap<String, u64>,
+}
+
+/// The first line of a parts file.
+const PARTS_HEADER: &str = "lc-engine bake key parts 1";
+
+impl NamedParts {
+    /// As text: a header, `rest HEX`, then a line `HEX NAME` per entity.
+    pub fn to_text(&self) -> String {
+        let mut out = format!("{PARTS_HEADER}\nrest {:016x}\n", self.rest);
+        for (name, part) in &self.draws {
+            // A name is one line of the file: one with a line break is left out.
+            if !name.contains(['\n', '\r']) {
+                out.push_str(&format!("{part:016x} {name}\n"));
+            }
+        }
+        out
+    }
+
+    /// From [`NamedParts::to_text`]'s text; None when it is not that.
+    pub fn from_text(text: &str) -> Option<NamedParts> {
+        let mut lines = text.lines();
+        if lines.next()? != PARTS_HEADER {
+            return None;
+        }
+        let rest = u64::from_str_radix(lines.next()?.strip_prefix("rest ")?, 16).ok()?;
+        let mut draws = std::collections::BTreeMap::new();
+        for line in lines {
+            let (part, name) = line.split_once(' ')?;
+            draws.insert(name.to_string(), u64::from_str_radix(part, 16).ok()?);
+        }
+        Some(NamedParts { rest, draws })
+    }
+
+    /// What changed from `old` to these parts, in words, one entry per entity: the rest
+    /// first, then the entities that changed in sight (what was edited, mostly), then
+    /// those that came into sight, then those that left it; by name within each.
+    pub fn changes_since(&self, old: &NamedParts) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.rest != old.rest {
+            out.push("the probe's bake point or size, or the engine's shaders".to_string());
+        }
+        let (mut came, mut went) = (Vec::new(), Vec::new());
+        let names: std::collections::BTreeSet<&String> = self.draws.keys().chain(old.draws.keys()).collect();
+        for name in names {
+            match (old.draws.get(name), self.draws.get(name)) {
+                (Some(a), Some(b)) if a != b => out.push(format!("`{name}` changed")),
+                (None, Some(_)) => came.push(format!("`{name}` came into sight (moved, shown or added)")),
+                (Some(_), None) => went.push(format!("`{name}` went out of sight (moved, hidden or removed)")),
+                _ => {}
+            }
+        }
+        out.extend(came);
+        out.extend(went);
+        out
+    }
+}
+
+/// [`NamedParts::changes_since`] as one clause: the first few, and how many more.
+pub fn describe_changes(changes: &[String]) -> String {
+    const SHOWN: usize = 4;
+    let mut text = changes.iter().take(SHOWN).cloned().collect::<Vec<_>>().join(", ");
+    if changes.len() > SHOWN {
+        text.push_str(&format!(" and {} more", changes.len() - SHOWN));
+    }
+    text
+}
+
 /// The bytes of a draw's mesh, hashed once per mesh.
 fn mesh_hash(assets: &Assets, d: &DrawItem, meshes: &mut HashMap<MeshHandle, u64>) -> u64 {
     *meshes.entry(d.mesh).or_insert_with(|| {
@@ -263,7 +378,7 @@ impl Scope {
         let mut sees_boundary = false;
         for ((d, hash), faces) in self.inputs.draws.iter().zip(&self.draw_hashes).zip(seen_draws) {
             if *faces != 0 {
-                draws.push(Fnv::default().u64(*hash).u64(*faces as u64).finish());
+                draws.push(draw_part(*hash, *faces));
                 lights_read |= d.uniforms.light_mask;
                 sees_boundary |= bakes_boundary(probe, d);
             }
@@ -291,7 +406,11 @@ impl Scope {
     /// surface passes read. Of the face uniforms those read the camera only (`fs_surface`
     /// writes no light, `fs_transmittance` none either), so the ambient is not in it.
     fn surface_key(&self, shaders: u64, probe: &ReflectionProbe, seen_draws: &[u8]) -> u64 {
-        let (draws, _) = self.seen(probe, seen_draws, &self.inputs.lights);
+        self.surface_parts(shaders, probe, seen_draws).key()
+    }
+
+    /// The surface key in its parts: each seen draw's, and the rest.
+    fn surface_parts(&self, shaders: u64, probe: &ReflectionProbe, seen_draws: &[u8]) -> KeyParts {
         let mut h = Fnv::default();
         h.u64(BAKE_FORMAT_VERSION).u64(shaders);
         for face in 0..6 {
@@ -307,10 +426,14 @@ impl Scope {
         // Not the formats the cubes are stored in: each file names its own, and the
         // loader takes a bake only into an atlas of those (`cache.rs`,
         // `read_current_bake`).
-        for d in draws {
-            h.u64(d);
+        let draws = (self.inputs.draws.iter().zip(&self.draw_hashes).zip(seen_draws))
+            .filter(|(_, faces)| **faces != 0)
+            .map(|((d, hash), faces)| (d.entity, draw_part(*hash, *faces)))
+            .collect();
+        KeyParts {
+            rest: h.finish(),
+            draws,
         }
-        h.finish()
     }
 
     /// The light key of `probe`'s bake (of the lit scope), over its `surface` key: what
@@ -391,6 +514,8 @@ pub struct BakeJudge<'a> {
     lit: Option<Scope>,
     unlit: Scope,
     rooms: BakeRooms<'a>,
+    /// Each entity's name, for what a key's parts say.
+    names: HashMap<Entity, String>,
 }
 
 impl<'a> BakeJudge<'a> {
@@ -429,7 +554,21 @@ impl<'a> BakeJudge<'a> {
                 culling: settings.culling,
                 touching,
             },
+            names: world
+                .query::<(Entity, &crate::components::Name)>()
+                .iter()
+                .map(|(e, n)| (e, n.0.clone()))
+                .collect(),
         }
+    }
+
+    /// The surface key of `probe`'s bake in its parts, by entity name (what a bake
+    /// folder keeps beside the bake, and what says which entities changed).
+    pub fn named_parts(&self, probe: &ReflectionProbe, seen: &SeenDistances) -> NamedParts {
+        let seen_draws = self.unlit.seen_draws(probe, seen, &self.rooms, None);
+        self.unlit
+            .surface_parts(self.surface_shaders, probe, &seen_draws)
+            .named(&self.names)
     }
 
     /// The key of `probe`'s bake for this world, judged against what its bake saw
@@ -589,3 +728,59 @@ fn shaders_hash(shaders: &[&str], kept: &std::sync::OnceLock<u64>) -> u64 {
 }
 static SURFACE_SHADERS_HASH: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
 static LIGHT_SHADERS_HASH: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parts(draws: &[(&str, u64)], rest: u64) -> NamedParts {
+        NamedParts {
+            rest,
+            draws: draws.iter().map(|(n, p)| (n.to_string(), *p)).collect(),
+        }
+    }
+
+    #[test]
+    fn parts_read_back_as_written_and_anything_else_reads_as_none() {
+        let p = parts(&[("wall north", 7), ("door", u64::MAX)], 42);
+        assert_eq!(NamedParts::from_text(&p.to_text()), Some(p));
+        for text in [
+            "",
+            "lc-engine bake key parts 2\nrest 0\n",
+            "lc-engine bake key parts 1\nrest zz\n",
+        ] {
+            assert_eq!(NamedParts::from_text(text), None, "{text:?}");
+        }
+        // A name holding a line break is left out, not split into a bogus entry.
+        let odd = parts(&[("a\nb", 1)], 0);
+        assert_eq!(NamedParts::from_text(&odd.to_text()), Some(parts(&[], 0)));
+    }
+
+    #[test]
+    fn changes_name_the_changed_entities_first_then_those_that_came_and_went() {
+        let old = parts(&[("door", 1), ("lamp", 2), ("wall", 3)], 9);
+        let new = parts(&[("crate", 5), ("door", 1), ("wall", 4)], 9);
+        assert_eq!(
+            new.changes_since(&old),
+            [
+                "`wall` changed",
+                "`crate` came into sight (moved, shown or added)",
+                "`lamp` went out of sight (moved, hidden or removed)",
+            ]
+        );
+        assert!(new.changes_since(&new).is_empty());
+        let moved = NamedParts {
+            rest: 10,
+            ..new.clone()
+        };
+        assert_eq!(
+            moved.changes_since(&new)[0],
+            "the probe's bake point or size, or the engine's shaders"
+        );
+        let many: Vec<String> = (0..6).map(|i| format!("`e{i}` changed")).collect();
+        assert_eq!(
+            describe_changes(&many),
+            "`e0` changed, `e1` changed, `e2` changed, `e3` changed and 2 more"
+        );
+    }
+}
