@@ -34,12 +34,21 @@ pub enum Field {
 /// sealed, are one undo step.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum EditGroup {
-    Entity { name: String, field: Field },
+    Entity {
+        name: String,
+        field: Field,
+    },
     Add,
     Delete,
     Duplicate,
     Settings,
     CameraPaths,
+    /// The named material `name` (of the file's `materials:`), edited for every user.
+    Material {
+        name: String,
+    },
+    /// An entity's material made into a named material.
+    MakeNamed,
 }
 
 impl EditGroup {

@@ -1,11 +1,12 @@
 //! The editor's inspector: the sections of the selected entity (transform, mobility,
-//! material, light, probe with its fitted box, planar reflector, switch states; the rest
+//! material (its own, or the named material it is of, for every user), light, probe
+//! with its fitted box, planar reflector, switch states; the rest
 //! are `fields.rs`), built from the labelled widgets of `widgets.rs`. Input: the
 //! selection's description in the document; output: one undoable edit per change
 //! (`widgets::commit`), named by its field so a drag is one undo step.
 
 use super::document::Field;
-use super::state::Editor;
+use super::state::{Editor, MaterialScope};
 use super::widgets::{commit, number, slider, vec3};
 use engine::components::{LightKind, Mobility, ShadowRole};
 use engine::scene::{EntityDesc, MaterialDesc};
@@ -48,9 +49,7 @@ pub(super) fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
     commit(ed, index, Field::Mobility, &desc);
 
     if original.mesh.is_some() {
-        let mut desc = ed.doc.file.entities[index].clone();
-        material_section(ui, ed, &mut desc);
-        commit(ed, index, Field::Material, &desc);
+        material_section(ui, ed, index);
     }
     if original.light.is_some() {
         let mut desc = ed.doc.file.entities[index].clone();
@@ -108,42 +107,97 @@ fn planar_view_line(ed: &Editor, name: &str) -> String {
     }
 }
 
-fn material_section(ui: &mut egui::Ui, ed: &Editor, desc: &mut EntityDesc) {
+/// The entity's material: its own overrides, or, when it is `of` a named material and
+/// the scope says so, the named material itself (every user follows); and a name to
+/// make its material a named one.
+fn material_section(ui: &mut egui::Ui, ed: &mut Editor, index: usize) {
+    let desc = ed.doc.file.entities[index].clone();
     // Shown values: the override where there is one, else what the mesh's material has.
     let built = ed
         .entity_named(&desc.name)
         .and_then(|e| material_of(ed, e))
         .unwrap_or_else(engine::scene::primitive_material);
+    let named = (desc.material.as_ref())
+        .and_then(|m| m.of.clone())
+        .filter(|n| ed.doc.file.materials.contains_key(n));
     egui::CollapsingHeader::new("Material")
         .default_open(true)
         .show(ui, |ui| {
-            let m = desc.material.get_or_insert_with(MaterialDesc::default);
-            let mut color = m.base_color.unwrap_or(built.base_color);
-            let changed = ui
-                .horizontal(|ui| {
-                    let label = ui.label("base colour");
-                    ui.color_edit_button_rgba_unmultiplied(&mut color)
-                        .labelled_by(label.id)
-                        .changed()
-                })
-                .inner;
-            if changed {
-                m.base_color = Some(color);
+            if let Some(name) = &named {
+                ui.label(format!(
+                    "of the named material `{name}` ({} users)",
+                    ed.material_users(name)
+                ));
+                ui.horizontal(|ui| {
+                    ui.label("edit");
+                    ui.radio_value(&mut ed.material_scope, MaterialScope::Named, "the named material");
+                    ui.radio_value(&mut ed.material_scope, MaterialScope::Entity, "this entity only");
+                });
             }
-            for (name, field, fallback, range) in [
-                ("roughness", &mut m.roughness, built.roughness, 0.0..=1.0),
-                ("metallic", &mut m.metallic, built.metallic, 0.0..=1.0),
-                ("transmission", &mut m.transmission, built.transmission, 0.0..=1.0),
-                ("ior", &mut m.ior, built.ior, 1.0..=3.0),
-            ] {
-                let mut v = field.unwrap_or(fallback);
-                if slider(ui, name, &mut v, range) {
-                    *field = Some(v);
+            match named.filter(|_| ed.material_scope == MaterialScope::Named) {
+                Some(name) => {
+                    // The named material's fields, over the mesh's own (a primitive's).
+                    let before = ed.doc.file.materials[&name].clone();
+                    let mut m = before.clone();
+                    material_fields(ui, &mut m, &engine::scene::primitive_material());
+                    if m != before {
+                        ed.edit_named_material(&name, m);
+                    }
+                }
+                None => {
+                    let mut desc = desc.clone();
+                    material_fields(ui, desc.material.get_or_insert_with(MaterialDesc::default), &built);
+                    if desc.material == Some(MaterialDesc::default()) {
+                        desc.material = None;
+                    }
+                    commit(ed, index, Field::Material, &desc);
                 }
             }
+            ui.horizontal(|ui| {
+                ui.add(
+                    egui::TextEdit::singleline(&mut ed.material_name)
+                        .hint_text("name")
+                        .desired_width(110.0),
+                );
+                if ui
+                    .button("Make named")
+                    .on_hover_text("Make this material a named one that other entities can take (one undo step)")
+                    .clicked()
+                {
+                    let name = ed.material_name.clone();
+                    match ed.make_material_named(index, &name) {
+                        Ok(()) => ed.material_name.clear(),
+                        Err(e) => ed.status = format!("{e:#}"),
+                    }
+                }
+            });
         });
-    if desc.material == Some(MaterialDesc::default()) {
-        desc.material = None;
+}
+
+/// The sliders of material `m`, each showing `fallback`'s value where `m` leaves it out.
+fn material_fields(ui: &mut egui::Ui, m: &mut MaterialDesc, fallback: &engine::components::Material) {
+    let mut color = m.base_color.unwrap_or(fallback.base_color);
+    let changed = ui
+        .horizontal(|ui| {
+            let label = ui.label("base colour");
+            ui.color_edit_button_rgba_unmultiplied(&mut color)
+                .labelled_by(label.id)
+                .changed()
+        })
+        .inner;
+    if changed {
+        m.base_color = Some(color);
+    }
+    for (name, field, fallback, range) in [
+        ("roughness", &mut m.roughness, fallback.roughness, 0.0..=1.0),
+        ("metallic", &mut m.metallic, fallback.metallic, 0.0..=1.0),
+        ("transmission", &mut m.transmission, fallback.transmission, 0.0..=1.0),
+        ("ior", &mut m.ior, fallback.ior, 1.0..=3.0),
+    ] {
+        let mut v = field.unwrap_or(fallback);
+        if slider(ui, name, &mut v, range) {
+            *field = Some(v);
+        }
     }
 }
 

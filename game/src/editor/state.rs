@@ -12,7 +12,7 @@ use engine::hecs::Entity;
 use engine::render::probes::key::{describe_changes, BakeJudge, BakeKey, NamedParts, SeenMemo};
 use engine::render::probes::seen::SeenDistances;
 use engine::render::rooms::KeptRoomGraph;
-use engine::scene::{EntityDesc, Scene};
+use engine::scene::{EntityDesc, MaterialDesc, Scene};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -42,6 +42,15 @@ impl BakeJob {
         let done = self.probe * steps + self.step as usize;
         done as f32 / (self.probes.len() * steps).max(1) as f32
     }
+}
+
+/// What the inspector's material fields edit for an entity `of` a named material.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MaterialScope {
+    /// The named material: every entity of it follows.
+    Named,
+    /// This entity's overrides over it.
+    Entity,
 }
 
 pub struct Editor {
@@ -75,6 +84,10 @@ pub struct Editor {
     /// Current probes whose lights changed since: the window loop relights them at once
     /// (no re-bake: a light edit changes no surface).
     pub relight_due: Vec<String>,
+    /// What the inspector's material fields edit for an entity of a named material.
+    pub material_scope: MaterialScope,
+    /// The name typed for "Make named".
+    pub material_name: String,
     /// The rooms the bake faces cull to, and what each bake's point was found to see:
     /// kept between judgements, so judging after an edit tests only what it changed.
     judging: (KeptRoomGraph, SeenMemo),
@@ -130,6 +143,8 @@ impl Editor {
             lit: HashMap::new(),
             relight_due: Vec::new(),
             judging: Default::default(),
+            material_scope: MaterialScope::Named,
+            material_name: String::new(),
             bake_job: None,
             status: String::new(),
             confirm_quit: false,
@@ -417,6 +432,58 @@ impl Editor {
         self.doc.edit(group, |f| f.entities[index] = desc)
     }
 
+    /// Sets the named material `name` (of the file's `materials:`) to `material`: every
+    /// entity `of` it follows, one undo step per drag. Returns whether it changed.
+    pub fn edit_named_material(&mut self, name: &str, material: MaterialDesc) -> bool {
+        self.doc.edit(EditGroup::Material { name: name.to_string() }, |f| {
+            if let Some(m) = f.materials.get_mut(name) {
+                *m = MaterialDesc { of: None, ..material };
+            }
+        })
+    }
+
+    /// How many entities take their material from the named material `name`.
+    pub fn material_users(&self, name: &str) -> usize {
+        (self.doc.file.entities.iter())
+            .filter(|e| e.material.as_ref().and_then(|m| m.of.as_deref()) == Some(name))
+            .count()
+    }
+
+    /// Makes entity `index`'s material the new named material `name`, in one undo step:
+    /// the material has the fields the entity has now (its overrides over the named
+    /// material it was `of`, if any), and the entity takes it with no override, so the
+    /// world does not change. Refused for an empty name or one the file has.
+    pub fn make_material_named(&mut self, index: usize, name: &str) -> Result<()> {
+        let name = name.trim();
+        anyhow::ensure!(!name.is_empty(), "a named material needs a name");
+        let file = &self.doc.file;
+        anyhow::ensure!(
+            !file.materials.contains_key(name),
+            "the scene already has a material named `{name}`"
+        );
+        let own = file.entities[index].material.clone().unwrap_or_default();
+        let fields = match own.of.as_ref().and_then(|of| file.materials.get(of)) {
+            Some(base) => own.over(base),
+            None => own,
+        };
+        let named = MaterialDesc { of: None, ..fields };
+        let entity = MaterialDesc {
+            of: Some(name.to_string()),
+            ..MaterialDesc::default()
+        };
+        self.doc.seal();
+        self.doc.edit(EditGroup::MakeNamed, |f| {
+            f.materials.insert(name.to_string(), named);
+            f.entities[index].material = Some(entity);
+        });
+        self.doc.seal();
+        self.status = format!(
+            "made `{}`'s material the named material `{name}`",
+            self.doc.file.entities[index].name
+        );
+        Ok(())
+    }
+
     /// Fits the selected probe's proxy box to the room around its bake point, as one
     /// undo step; the figures before and after go to the status bar.
     pub fn fit_selected_probe(&mut self) {
@@ -496,6 +563,70 @@ mod tests {
         }
         ed.request_rebake();
         assert_eq!(ed.bake_job.as_ref().unwrap().probes.len(), 2);
+    }
+
+    /// The material of the entity named `name` in the built world.
+    fn material(ed: &Editor, name: &str) -> engine::components::Material {
+        let e = ed.entity_named(name).unwrap();
+        (*ed.scene.world.get::<&engine::components::Material>(e).unwrap()).clone()
+    }
+
+    /// An edit of a named material reaches every entity of it (one undo step takes it
+    /// back) and stales the bakes that draw one; making an entity's material named
+    /// changes nothing the world shows, and a taken or empty name is refused.
+    #[test]
+    fn a_named_material_edit_reaches_every_user_and_making_one_changes_no_material() {
+        let mut ed = level();
+        for name in ["hall_probe", "alcove_probe", "ice_probe"] {
+            ed.mark_baked(name, SeenDistances::unobstructed(32));
+        }
+        let users: Vec<String> = (ed.doc.file.entities.iter())
+            .filter(|e| e.material.as_ref().and_then(|m| m.of.as_deref()) == Some("frost_stone"))
+            .filter(|e| e.material.as_ref().is_some_and(|m| m.roughness.is_none()))
+            .map(|e| e.name.clone())
+            .collect();
+        assert!(users.len() > 10, "Frost Hall's stone: {users:?}");
+        // 17 entities write `material: "frost_stone"`, 4 `(of: "frost_stone", ...)`.
+        assert_eq!(ed.material_users("frost_stone"), 21);
+        let before: Vec<f32> = users.iter().map(|u| material(&ed, u).roughness).collect();
+        let mut stone = ed.doc.file.materials["frost_stone"].clone();
+        stone.roughness = Some(0.25);
+        assert!(ed.edit_named_material("frost_stone", stone));
+        ed.sync();
+        for u in &users {
+            assert_eq!(material(&ed, u).roughness, 0.25, "{u} follows its named material");
+        }
+        // The probes whose faces draw the stone see it change, each naming a user.
+        assert!(!ed.stale.is_empty());
+        for probe in &ed.stale {
+            let why = &ed.stale_why[probe];
+            assert!(
+                users.iter().any(|u| why.contains(&format!("`{u}` changed"))),
+                "{probe}: {why}"
+            );
+        }
+        assert!(ed.doc.undo());
+        ed.sync();
+        let after: Vec<f32> = users.iter().map(|u| material(&ed, u).roughness).collect();
+        assert_eq!(after, before, "one undo step takes the edit back");
+        assert!(ed.stale.is_empty(), "{:?}", ed.stale);
+
+        let door = ed.index_of("alcove_door").unwrap();
+        assert!(ed.doc.file.entities[door].material.as_ref().unwrap().of.is_none());
+        let shown = material(&ed, "alcove_door");
+        ed.make_material_named(door, "door_wood").unwrap();
+        ed.sync();
+        let m = ed.doc.file.entities[door].material.clone().unwrap();
+        assert_eq!(m.of.as_deref(), Some("door_wood"));
+        assert_eq!(
+            MaterialDesc { of: None, ..m },
+            MaterialDesc::default(),
+            "no override left"
+        );
+        assert_eq!(material(&ed, "alcove_door"), shown, "the door looks as it did");
+        assert!(ed.stale.is_empty(), "nothing a bake sees changed: {:?}", ed.stale);
+        assert!(ed.make_material_named(door, "door_wood").is_err(), "a taken name");
+        assert!(ed.make_material_named(door, "  ").is_err(), "an empty name");
     }
 
     #[test]
