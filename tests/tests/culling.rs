@@ -297,3 +297,85 @@ fn culling_changes_nothing_seen_from_the_bake_points() {
     let skipped = culled_images_match("bake_points", &scene, &views);
     assert!(skipped.camera > 0, "culling culled nothing");
 }
+
+/// The renderer's kept room graph, rebuilt after each edit only in the room faces the
+/// edit can reach, equals the graph found from nothing: over random edits of Frost Hall
+/// and the row of rooms (switches, static entities moved or hidden, probe boxes moved),
+/// opening for opening. A door's switch finds few faces again.
+#[test]
+fn a_kept_room_graph_equals_one_found_from_nothing_after_every_edit() {
+    use engine::components::{Hidden, Mobility, ReflectionProbe, Switchable, Transform};
+    use engine::render::rooms::{KeptRoomGraph, RoomGraph};
+    use scene_tests::rooms::{frost_hall, row_of_rooms, Rng};
+    for (name, load) in [
+        ("Frost Hall", frost_hall as fn() -> Scene),
+        ("row of rooms", row_of_rooms),
+    ] {
+        let mut scene = load();
+        let mut kept = KeptRoomGraph::default();
+        kept.get(&scene.world, &scene.assets);
+        let mut rng = Rng(0x0ca1_0ca1);
+        let (mut partial, mut faces) = (0, 0);
+        for i in 0..30 {
+            let mut statics: Vec<engine::hecs::Entity> = scene
+                .world
+                .query::<(engine::hecs::Entity, &engine::components::MeshHandle, Option<&Mobility>)>()
+                .iter()
+                .filter(|(_, _, m)| m.copied().unwrap_or_default() == Mobility::Static)
+                .map(|(e, _, _)| e)
+                .collect();
+            statics.sort_by_key(|e| e.to_bits());
+            let what = match i % 4 {
+                0 => {
+                    let switches: Vec<engine::hecs::Entity> = scene
+                        .world
+                        .query::<(engine::hecs::Entity, &Switchable)>()
+                        .iter()
+                        .map(|(e, _)| e)
+                        .collect();
+                    let e = switches[rng.below(switches.len())];
+                    let s = (*scene.world.get::<&Switchable>(e).unwrap()).clone();
+                    engine::systems::set_switch(&mut scene.world, e, (s.current + 1) % s.states.len());
+                    "a switch"
+                }
+                1 => {
+                    let e = statics[rng.below(statics.len())];
+                    let by = rng.range(0.1, 1.0);
+                    scene.world.get::<&mut Transform>(e).unwrap().translation += rng.offset(by);
+                    "a static entity moved"
+                }
+                2 => {
+                    let e = statics[rng.below(statics.len())];
+                    if scene.world.get::<&Hidden>(e).is_ok() {
+                        scene.world.remove_one::<Hidden>(e).unwrap();
+                    } else {
+                        scene.world.insert_one(e, Hidden).unwrap();
+                    }
+                    "a static entity hidden or shown"
+                }
+                _ => {
+                    let probes: Vec<engine::hecs::Entity> = scene
+                        .world
+                        .query::<(engine::hecs::Entity, &ReflectionProbe)>()
+                        .iter()
+                        .map(|(e, _)| e)
+                        .collect();
+                    let e = probes[rng.below(probes.len())];
+                    scene.world.get::<&mut ReflectionProbe>(e).unwrap().proxy.center += rng.offset(0.2);
+                    "a probe's box moved"
+                }
+            };
+            engine::systems::propagate_transforms(&mut scene.world);
+            let full = RoomGraph::build(&scene.world, &scene.assets);
+            let graph = kept.get(&scene.world, &scene.assets);
+            assert_eq!(graph.rooms, full.rooms, "{name}, edit {i} ({what})");
+            assert_eq!(graph.openings, full.openings, "{name}, edit {i} ({what})");
+            if i % 4 != 3 {
+                partial += kept.last_rebuild.0;
+                faces += kept.last_rebuild.1;
+            }
+        }
+        eprintln!("{name}: the edits of blockers found {partial} of {faces} room faces again");
+        assert!(partial * 3 < faces, "{name}: most faces are kept: {partial} of {faces}");
+    }
+}

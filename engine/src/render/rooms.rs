@@ -91,8 +91,48 @@ fn segment_hits(p: Vec3, q: Vec3, t: &Blocker) -> bool {
     (0.0..=1.0).contains(&along)
 }
 
+/// A static entity that can close an opening: its mesh, world matrix and bounds.
+type Blocking = (MeshHandle, Mat4, Aabb);
+
+/// The rooms of `world`: its probes' proxy boxes' bounds, in probe order.
+fn room_boxes(world: &World) -> Vec<Aabb> {
+    crate::components::scene_probes(world)
+        .iter()
+        .map(|(_, p)| p.proxy.bounds())
+        .collect()
+}
+
+/// Every face of `rooms` rooms, in the graph's order: (index, room, axis, outward).
+fn room_faces(rooms: usize) -> impl Iterator<Item = (usize, usize, usize, f32)> {
+    (0..rooms * 6).map(|i| (i, i / 6, (i % 6) / 2, if i % 2 == 0 { -1.0 } else { 1.0 }))
+}
+
+/// The boxes of the blockers in `old` but not `new` and in `new` but not `old` (as
+/// multisets: a moved blocker is in both lists, once at each place).
+fn changed_blockers(old: &[Blocking], new: &[Blocking]) -> Vec<Aabb> {
+    let bits = |(mesh, matrix, bounds): &Blocking| {
+        (
+            mesh.0,
+            matrix.to_cols_array().map(f32::to_bits),
+            [bounds.min.to_array(), bounds.max.to_array()].map(|v| v.map(f32::to_bits)),
+        )
+    };
+    let mut count: std::collections::HashMap<_, (i64, Aabb)> = std::collections::HashMap::new();
+    for b in old {
+        count.entry(bits(b)).or_insert((0, b.2)).0 += 1;
+    }
+    for b in new {
+        count.entry(bits(b)).or_insert((0, b.2)).0 -= 1;
+    }
+    count
+        .into_values()
+        .filter(|(n, _)| *n != 0)
+        .map(|(_, bounds)| bounds)
+        .collect()
+}
+
 /// The static entities that can close an opening, with their world matrix and bounds.
-fn blockers(world: &World) -> Vec<(MeshHandle, Mat4, Aabb)> {
+fn blockers(world: &World) -> Vec<Blocking> {
     world
         .query::<(&MeshHandle, &Material, &GlobalTransform, &DrawBounds, Option<&Mobility>)>()
         .without::<&Hidden>()
@@ -130,29 +170,74 @@ pub fn graph_key(world: &World) -> u64 {
 
 /// A level's room graph kept built: rebuilt only when what it is built from changed
 /// ([`graph_key`]: a switched door, a moved probe), as finding openings casts thousands
-/// of segments. The renderer keeps one for its frames and bakes, the editor one for its
-/// judgements.
+/// of segments; and then only the room faces a change can reach: a blocker moved,
+/// shown or hidden changes no face whose slab (what the face's segments cross) neither
+/// its old nor its new box meets; a room's box changed rebuilds all. The result equals
+/// [`RoomGraph::build`]'s (`tests/tests/culling.rs` compares them over random edits).
+/// The renderer keeps one for its frames and bakes, the editor one for its judgements.
 #[derive(Clone, Debug, Default)]
 pub struct KeptRoomGraph {
-    built: Option<(u64, RoomGraph)>,
+    built: Option<KeptBuild>,
+    /// Room faces found again by the last rebuild, and faces in all.
+    pub last_rebuild: (usize, usize),
+}
+
+/// A graph and what it was built from.
+#[derive(Clone, Debug)]
+struct KeptBuild {
+    key: u64,
+    graph: RoomGraph,
+    blockers: Vec<Blocking>,
+    /// Each room face's openings: six a room (axis by axis, the min side first).
+    faces: Vec<Vec<Opening>>,
 }
 
 impl KeptRoomGraph {
     /// The rooms of `world` and their openings.
     pub fn get(&mut self, world: &World, assets: &crate::assets::Assets) -> &RoomGraph {
         let key = graph_key(world);
-        if self.built.as_ref().is_none_or(|(k, _)| *k != key) {
+        if self.built.as_ref().is_none_or(|b| b.key != key) {
             let start = web_time::Instant::now();
-            let graph = RoomGraph::build(world, assets);
+            let rooms = room_boxes(world);
+            let blockers = blockers(world);
+            let old = self.built.take().filter(|b| b.graph.rooms == rooms);
+            // The boxes of blockers gone or come (moved ones are both).
+            let changed: Option<Vec<Aabb>> = old.as_ref().map(|old| changed_blockers(&old.blockers, &blockers));
+            let mut rebuilt = 0;
+            let faces: Vec<Vec<Opening>> = room_faces(rooms.len())
+                .map(|(i, r, axis, outward)| {
+                    let slab = face_slab(&rooms[r], axis, outward);
+                    match (&old, &changed) {
+                        (Some(old), Some(changed)) if !changed.iter().any(|b| b.intersects(&slab)) => {
+                            old.faces[i].clone()
+                        }
+                        _ => {
+                            rebuilt += 1;
+                            face_openings(&rooms, r, axis, outward, &blockers, assets)
+                        }
+                    }
+                })
+                .collect();
+            self.last_rebuild = (rebuilt, faces.len());
+            let graph = RoomGraph {
+                openings: faces.iter().flatten().copied().collect(),
+                rooms,
+            };
             log::info!(
-                "rooms: {} rooms, {} openings, found in {:.1} ms",
+                "rooms: {} rooms, {} openings, {rebuilt} of {} faces found in {:.1} ms",
                 graph.rooms.len(),
                 graph.openings.len(),
+                faces.len(),
                 start.elapsed().as_secs_f64() * 1e3
             );
-            self.built = Some((key, graph));
+            self.built = Some(KeptBuild {
+                key,
+                graph,
+                blockers,
+                faces,
+            });
         }
-        &self.built.as_ref().expect("built above").1
+        &self.built.as_ref().expect("built above").graph
     }
 
     /// The rooms bake faces cull to under `culling`: the level's, or none without room
@@ -195,19 +280,11 @@ impl RoomGraph {
 
     /// The rooms of `world` (its probes, in name order) and their openings.
     pub fn build(world: &World, assets: &crate::assets::Assets) -> RoomGraph {
-        let rooms: Vec<Aabb> = crate::components::scene_probes(world)
-            .iter()
-            .map(|(_, p)| p.proxy.bounds())
-            .collect();
+        let rooms = room_boxes(world);
         let blockers = blockers(world);
-        let mut openings = Vec::new();
-        for (r, room) in rooms.iter().enumerate() {
-            for axis in 0..3 {
-                for outward in [-1.0f32, 1.0] {
-                    openings.extend(face_openings(&rooms, r, room, axis, outward, &blockers, assets));
-                }
-            }
-        }
+        let openings = room_faces(rooms.len())
+            .flat_map(|(_, r, axis, outward)| face_openings(&rooms, r, axis, outward, &blockers, assets))
+            .collect();
         RoomGraph { rooms, openings }
     }
 
@@ -272,18 +349,16 @@ impl RoomGraph {
 fn face_openings(
     rooms: &[Aabb],
     r: usize,
-    room: &Aabb,
     axis: usize,
     outward: f32,
-    blockers: &[(MeshHandle, Mat4, Aabb)],
+    blockers: &[Blocking],
     assets: &crate::assets::Assets,
 ) -> Vec<Opening> {
+    let room = &rooms[r];
     let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
     let face = if outward > 0.0 { room.max[axis] } else { room.min[axis] };
-    // The slab the segments cross; only triangles in it can close a cell.
-    let mut slab = *room;
-    slab.min[axis] = face.min(face + outward * WALL_REACH) - INSIDE;
-    slab.max[axis] = face.max(face + outward * WALL_REACH) + INSIDE;
+    // Only triangles in the slab the segments cross can close a cell.
+    let slab = face_slab(room, axis, outward);
     let mut triangles = Vec::new();
     for (mesh, matrix, bounds) in blockers {
         if !bounds.intersects(&slab) {
@@ -375,6 +450,17 @@ fn face_openings(
         o.bounds.max[v] += dv;
     }
     found
+}
+
+/// The slab the segments of `room`'s face across `axis` on its `outward` side cross:
+/// the face, out to [`WALL_REACH`] past it and [`INSIDE`] into both rooms. Only what
+/// meets it can close one of the face's cells.
+fn face_slab(room: &Aabb, axis: usize, outward: f32) -> Aabb {
+    let face = if outward > 0.0 { room.max[axis] } else { room.min[axis] };
+    let mut slab = *room;
+    slab.min[axis] = face.min(face + outward * WALL_REACH) - INSIDE;
+    slab.max[axis] = face.max(face + outward * WALL_REACH) + INSIDE;
+    slab
 }
 
 /// The room of `near` (the other rooms near the face) past point `p` on a room's face
