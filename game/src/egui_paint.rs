@@ -33,16 +33,14 @@ impl EguiPainter {
         }
     }
 
-    /// Paints `output` (of a pass of `context`) over `target`: over the frame already
-    /// there, or over `clear`.
-    #[allow(clippy::too_many_arguments)]
+    /// Paints `output` (of a pass of `context`) over `target` (a view of `size` pixels):
+    /// over the frame already there, or over `clear`.
     pub fn paint(
         &mut self,
         context: &egui::Context,
         gpu: &engine::gpu::Gpu,
         encoder: &mut wgpu::CommandEncoder,
-        target: &wgpu::TextureView,
-        size: (u32, u32),
+        (target, size): (&wgpu::TextureView, (u32, u32)),
         clear: Option<wgpu::Color>,
         mut output: egui::FullOutput,
     ) {

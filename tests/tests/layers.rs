@@ -72,7 +72,6 @@ fn a_cycle_is_found_and_named() {
 /// `seen.rs` broke the bake pass's ring with the bake key). The check fails on any ring
 /// not listed here, and on a listed one that is gone, so the list only shrinks.
 const KNOWN_RINGS: &[(&str, &[&str])] = &[
-    ("engine/src", &["assets/gltf_check/mod.rs", "assets/gltf_check/uris.rs"]),
     (
         "engine/src",
         &[
@@ -80,10 +79,6 @@ const KNOWN_RINGS: &[(&str, &[&str])] = &[
             "assets/gltf_import/importer.rs",
             "assets/gltf_import/mod.rs",
         ],
-    ),
-    (
-        "engine/src",
-        &["scene/build.rs", "scene/entity_parts.rs", "scene/mod.rs"],
     ),
     (
         "engine/src",

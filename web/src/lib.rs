@@ -351,8 +351,7 @@ impl App {
                     &self.egui,
                     &self.gpu,
                     &mut encoder,
-                    &offscreen.ui_view(),
-                    size,
+                    (&offscreen.ui_view(), size),
                     None,
                     output.clone(),
                 ),
@@ -364,7 +363,7 @@ impl App {
             ..Default::default()
         });
         self.painter
-            .paint(&self.egui, &self.gpu, &mut encoder, &ui_view, size, None, output);
+            .paint(&self.egui, &self.gpu, &mut encoder, (&ui_view, size), None, output);
         self.gpu.queue.submit([encoder.finish()]);
         self.gpu.queue.present(frame);
         if let Some(offscreen) = readback {

@@ -350,25 +350,6 @@ impl GpuScene {
         self.materials.insert(key, group);
     }
 
-    /// Uploads what the world's mesh entities that `needed` keeps need and writes their
-    /// draw uniforms, each with the probes `probes` gives it and the mask of `lights`
-    /// that reach it.
-    #[allow(clippy::too_many_arguments)]
-    pub fn prepare(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        world: &World,
-        assets: &Assets,
-        probes: ProbeChoice<'_>,
-        lights: &[GpuLight],
-        needed: impl FnMut(&DrawCandidate) -> bool,
-    ) -> Vec<DrawItem> {
-        let mut draws = draw_list(world, assets, probes, lights, needed);
-        self.upload(device, queue, assets, &mut draws);
-        draws
-    }
-
     /// Uploads the meshes, textures and material groups `draws` need (on first use) and
     /// writes their uniforms into the draw buffer, setting each draw's offset there.
     pub fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, assets: &Assets, draws: &mut [DrawItem]) {

@@ -6,13 +6,14 @@
 
 use super::entity_parts::{checked_reflector, checked_spin, At};
 use super::format::*;
-use super::{scene_err, with_descendants, Scene, MAX_ENTITIES, MAX_TRIANGLES};
+use super::loaded::{scene_err, Scene, MAX_ENTITIES, MAX_TRIANGLES};
 use crate::assets::gltf_import::{load_gltf, spawn_gltf};
 use crate::assets::primitives::Primitive;
 use crate::assets::Assets;
 use crate::components::*;
 use crate::error::Result;
 use crate::hierarchy::propagate_transforms;
+use crate::hierarchy::with_descendants;
 use crate::ranges;
 use glam::{EulerRot, Quat, Vec3};
 use hecs::{Entity, World};

@@ -5,7 +5,7 @@
 //! (file, entity, state); output: components, or an error naming all three and the field.
 
 use super::format::*;
-use super::scene_err;
+use super::loaded::scene_err;
 use crate::assets::{Assets, SamplerDesc, TextureData};
 use crate::components::*;
 use crate::error::Result;

@@ -10,14 +10,16 @@
 mod build;
 mod entity_parts;
 mod format;
+mod loaded;
 pub use crate::ranges;
 
 pub use build::primitive_material;
 pub use format::*;
+pub(crate) use loaded::scene_err;
+pub use loaded::{Scene, MAX_ENTITIES, MAX_TRIANGLES};
 
-use crate::assets::gltf_import::{load_gltf_from_slice, spawn_gltf, GltfStats};
+use crate::assets::gltf_import::{load_gltf_from_slice, spawn_gltf};
 use crate::assets::{Aabb, Assets};
-use crate::camera_path::CameraPath;
 use crate::components::*;
 use crate::error::{EngineError, Result};
 use crate::hierarchy::propagate_transforms;
@@ -25,17 +27,6 @@ use crate::settings::RenderSettings;
 use glam::Vec3;
 use hecs::{Entity, World};
 use std::path::{Path, PathBuf};
-
-/// A loaded scene: the world, its assets, and the render settings from the file.
-pub struct Scene {
-    pub path: PathBuf,
-    pub world: World,
-    pub assets: Assets,
-    pub settings: RenderSettings,
-    /// Per glTF file referenced: what it contained (for `inspect`).
-    pub gltf_stats: Vec<(PathBuf, GltfStats)>,
-    pub camera_paths: Vec<CameraPath>,
-}
 
 /// Where the shipped level lies in a checkout or an install of the game.
 pub const DEFAULT_SCENE: &str = "assets/scenes/default.ron";
@@ -55,13 +46,6 @@ pub fn default_scene_path() -> Result<PathBuf> {
                 format!("no scene named, and no {DEFAULT_SCENE} here or in a folder above: name a scene file"),
             )
         })
-}
-
-pub(crate) fn scene_err(path: &Path, message: impl Into<String>) -> EngineError {
-    EngineError::Scene {
-        path: path.to_path_buf(),
-        message: message.into(),
-    }
 }
 
 impl Scene {
@@ -207,8 +191,3 @@ pub fn world_bounds(world: &World, assets: &crate::assets::Assets) -> crate::ass
     }
     out
 }
-
-/// Most entities and triangles a scene may hold: beyond these a load is refused with a
-/// clear error rather than failing later in an allocation.
-pub const MAX_ENTITIES: usize = 200_000;
-pub const MAX_TRIANGLES: usize = 20_000_000;

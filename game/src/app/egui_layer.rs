@@ -65,6 +65,6 @@ impl EguiLayer {
         output: egui::FullOutput,
     ) {
         self.painter
-            .paint(&self.context, gpu, encoder, target, size, clear, output);
+            .paint(&self.context, gpu, encoder, (target, size), clear, output);
     }
 }

@@ -3,7 +3,7 @@
 //! the parsed JSON, the folder URIs resolve against, the GLB binary chunk; output: the
 //! buffers' bytes for the importer.
 
-use super::Findings;
+use super::findings::Findings;
 use crate::files::read_asset_file;
 use gltf::json;
 use std::path::Path;

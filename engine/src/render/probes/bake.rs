@@ -80,7 +80,7 @@ impl Renderer {
             let slot = self.probe_slot(world, *entity)?;
             let inputs = self.bake_inputs(gpu, world, assets, slot);
             for step in 0..bake_pass::BAKE_STEPS {
-                self.record_bake_step(gpu, (world, assets), &inputs, settings, *entity, slot, step)?;
+                self.record_bake_step(gpu, (world, assets), &inputs, settings, (*entity, slot), step)?;
             }
             // One probe at a time: the face views are reused by the next bake.
             gpu.wait_idle();
@@ -208,7 +208,7 @@ impl Renderer {
             .spare_slot()
             .ok_or_else(|| EngineError::Device("the probe atlas has no spare slot".into()))?;
         let inputs = self.bake_inputs(gpu, world, assets, spare);
-        self.record_bake_step(gpu, (world, assets), &inputs, settings, probe, spare, step)?;
+        self.record_bake_step(gpu, (world, assets), &inputs, settings, (probe, spare), step)?;
         if step + 1 == bake_pass::BAKE_STEPS {
             self.probes.swap_in(probe, spare);
             return Ok(Some(spare));
@@ -253,15 +253,13 @@ impl Renderer {
     }
 
     /// Step `step` of the bake of `probe` into atlas slot `slot`.
-    #[allow(clippy::too_many_arguments)]
     fn record_bake_step(
         &mut self,
         gpu: &Gpu,
         (world, assets): (&World, &crate::assets::Assets),
         inputs: &BakeInputs,
         settings: &RenderSettings,
-        probe: Entity,
-        slot: u32,
+        (probe, slot): (Entity, u32),
         step: u32,
     ) -> Result<()> {
         let desc = probe_of(world, probe, "bake")?;
