@@ -648,7 +648,7 @@ fn room_culled_bakes_equal_unculled_ones() {
 /// kind, while testing only what the edits moved: fewer draws than judging from nothing.
 #[test]
 fn judging_with_kept_results_equals_judging_from_nothing() {
-    use engine::render::probes::key::SeenMemo;
+    use engine::render::probes::seen_memo::SeenMemo;
     let gpu = require_gpu!();
     for (name, load) in [
         ("row of rooms", row_of_rooms as fn() -> Scene),

@@ -14,7 +14,8 @@
 //! `game bench`).
 
 use super::atlas::ProbeFormats;
-use super::key::{describe_changes, BakeJudge, NamedParts};
+use super::key::BakeJudge;
+use super::key_parts::{describe_changes, NamedParts};
 use super::seen::SeenDistances;
 use super::surface::SURFACE_TARGETS;
 use crate::components::ReflectionProbe;

@@ -47,9 +47,11 @@ use super::inputs::{
     bake_probe_uniforms, bakes, bakes_boundary, drawing_faces, face_frusta, face_projection, face_rooms, face_uniforms,
     face_view, radiance_clear, BakeInputs, RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
 };
+use super::key_parts::NamedParts;
 use super::prefilter::bake_parameters;
 use super::relight::relight_draw;
 use super::seen::SeenDistances;
+use super::seen_memo::{ProbeMemo, SeenMemo};
 use super::surface::SURFACE_CLEAR;
 use crate::assets::{Aabb, Assets};
 use crate::bounds::Frustum;
@@ -159,80 +161,6 @@ impl KeyParts {
         }
         NamedParts { rest: self.rest, draws }
     }
-}
-
-/// [`KeyParts`] by entity name: what a bake folder keeps beside a bake
-/// (`<probe>.parts`), to say which entities changed when its key no longer matches.
-/// Messages only: whether a bake is current is the key's alone.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct NamedParts {
-    pub rest: u64,
-    pub draws: std::collections::BTreeMap<String, u64>,
-}
-
-/// The first line of a parts file.
-const PARTS_HEADER: &str = "lc-engine bake key parts 1";
-
-impl NamedParts {
-    /// As text: a header, `rest HEX`, then a line `HEX NAME` per entity.
-    pub fn to_text(&self) -> String {
-        let mut out = format!("{PARTS_HEADER}\nrest {:016x}\n", self.rest);
-        for (name, part) in &self.draws {
-            // A name is one line of the file: one with a line break is left out.
-            if !name.contains(['\n', '\r']) {
-                out.push_str(&format!("{part:016x} {name}\n"));
-            }
-        }
-        out
-    }
-
-    /// From [`NamedParts::to_text`]'s text; None when it is not that.
-    pub fn from_text(text: &str) -> Option<NamedParts> {
-        let mut lines = text.lines();
-        if lines.next()? != PARTS_HEADER {
-            return None;
-        }
-        let rest = u64::from_str_radix(lines.next()?.strip_prefix("rest ")?, 16).ok()?;
-        let mut draws = std::collections::BTreeMap::new();
-        for line in lines {
-            let (part, name) = line.split_once(' ')?;
-            draws.insert(name.to_string(), u64::from_str_radix(part, 16).ok()?);
-        }
-        Some(NamedParts { rest, draws })
-    }
-
-    /// What changed from `old` to these parts, in words, one entry per entity: the rest
-    /// first, then the entities that changed in sight (what was edited, mostly), then
-    /// those that came into sight, then those that left it; by name within each.
-    pub fn changes_since(&self, old: &NamedParts) -> Vec<String> {
-        let mut out = Vec::new();
-        if self.rest != old.rest {
-            out.push("the probe's bake point or size, or the engine's shaders".to_string());
-        }
-        let (mut came, mut went) = (Vec::new(), Vec::new());
-        let names: std::collections::BTreeSet<&String> = self.draws.keys().chain(old.draws.keys()).collect();
-        for name in names {
-            match (old.draws.get(name), self.draws.get(name)) {
-                (Some(a), Some(b)) if a != b => out.push(format!("`{name}` changed")),
-                (None, Some(_)) => came.push(format!("`{name}` came into sight (moved, shown or added)")),
-                (Some(_), None) => went.push(format!("`{name}` went out of sight (moved, hidden or removed)")),
-                _ => {}
-            }
-        }
-        out.extend(came);
-        out.extend(went);
-        out
-    }
-}
-
-/// [`NamedParts::changes_since`] as one clause: the first few, and how many more.
-pub fn describe_changes(changes: &[String]) -> String {
-    const SHOWN: usize = 4;
-    let mut text = changes.iter().take(SHOWN).cloned().collect::<Vec<_>>().join(", ");
-    if changes.len() > SHOWN {
-        text.push_str(&format!(" and {} more", changes.len() - SHOWN));
-    }
-    text
 }
 
 /// The bytes of a draw's mesh, hashed once per mesh.
@@ -608,105 +536,6 @@ impl<'a> BakeJudge<'a> {
     }
 }
 
-/// Where a draw's mesh box was, as bits: a visibility result holds for this place only.
-#[derive(Clone, Copy, PartialEq, Eq)]
-struct Placement {
-    local: [u32; 6],
-    model: [u32; 16],
-    boundary: bool,
-}
-
-impl Placement {
-    fn of(local: &Aabb, model: &Mat4, boundary: bool) -> Self {
-        let (min, max) = (local.min.to_array(), local.max.to_array());
-        Placement {
-            local: std::array::from_fn(|i| if i < 3 { min[i] } else { max[i - 3] }.to_bits()),
-            model: model.to_cols_array().map(f32::to_bits),
-            boundary,
-        }
-    }
-}
-
-/// One probe's visibility results: for its bake's depths from its bake point, per draw
-/// (entity and mesh), where the draw was, the faces tested there and those of them that
-/// may see it.
-#[derive(Default)]
-struct ProbeMemo {
-    /// The bake the results are of ([`SeenDistances::id`]) and its bake point's bits.
-    bake: Option<(u64, [u32; 3])>,
-    results: HashMap<(Entity, MeshHandle), FaceResults>,
-    /// Draws tested against the depths in the judgement running.
-    tested: usize,
-}
-
-/// A draw's visibility results in one place.
-#[derive(Clone, Copy)]
-struct FaceResults {
-    at: Placement,
-    tested: u8,
-    seen: u8,
-}
-
-impl ProbeMemo {
-    /// Before a judgement against `seen` from `c`: results of another bake are void.
-    fn start(&mut self, seen: &SeenDistances, c: Vec3) {
-        let bake = Some((seen.id(), c.to_array().map(f32::to_bits)));
-        if self.bake != bake {
-            self.results.clear();
-            self.bake = bake;
-        }
-    }
-
-    /// Of `faces`, those where the bake point may see draw `d` at `shape`: kept results
-    /// for faces tested with the draw there, `test`'s (of the faces it asks) for the rest.
-    fn seen_faces(
-        &mut self,
-        d: &DrawItem,
-        (local, model): (&Aabb, &Mat4),
-        boundary: bool,
-        faces: u8,
-        test: impl FnOnce(u8) -> u8,
-    ) -> u8 {
-        let at = Placement::of(local, model, boundary);
-        let kept = self
-            .results
-            .get(&(d.entity, d.mesh))
-            .filter(|r| r.at == at)
-            .copied()
-            .unwrap_or(FaceResults { at, tested: 0, seen: 0 });
-        let untested = faces & !kept.tested;
-        if untested == 0 {
-            return kept.seen & faces;
-        }
-        self.tested += 1;
-        let results = FaceResults {
-            at,
-            tested: kept.tested | untested,
-            seen: kept.seen | test(untested),
-        };
-        self.results.insert((d.entity, d.mesh), results);
-        results.seen & faces
-    }
-}
-
-/// Each probe's visibility results between judgements ([`BakeJudge::key_remembering`]):
-/// what play's re-baker and the editor keep, so a judgement after a switch or an edit
-/// tests only what changed.
-#[derive(Default)]
-pub struct SeenMemo {
-    probes: HashMap<Entity, ProbeMemo>,
-    /// Draws tested against a bake's depths so far (judgements' work, for the bench and
-    /// the tests that show an edit is judged by testing only what it changed).
-    pub tested: usize,
-}
-
-impl SeenMemo {
-    /// Forgets the results of probes not in `probes` (deleted ones).
-    pub fn keep_only(&mut self, probes: &[Entity]) {
-        self.probes.retain(|e, _| probes.contains(e));
-    }
-}
-
 /// What the surface key's shaders are: the passes that draw the transmittance and the
 /// surface bake and store them (`forward.wgsl` composes the shading too, so an edit of
 /// it re-bakes; the relight alone is in [`LIGHT_SHADERS`]).
@@ -728,59 +557,3 @@ fn shaders_hash(shaders: &[&str], kept: &std::sync::OnceLock<u64>) -> u64 {
 }
 static SURFACE_SHADERS_HASH: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
 static LIGHT_SHADERS_HASH: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn parts(draws: &[(&str, u64)], rest: u64) -> NamedParts {
-        NamedParts {
-            rest,
-            draws: draws.iter().map(|(n, p)| (n.to_string(), *p)).collect(),
-        }
-    }
-
-    #[test]
-    fn parts_read_back_as_written_and_anything_else_reads_as_none() {
-        let p = parts(&[("wall north", 7), ("door", u64::MAX)], 42);
-        assert_eq!(NamedParts::from_text(&p.to_text()), Some(p));
-        for text in [
-            "",
-            "lc-engine bake key parts 2\nrest 0\n",
-            "lc-engine bake key parts 1\nrest zz\n",
-        ] {
-            assert_eq!(NamedParts::from_text(text), None, "{text:?}");
-        }
-        // A name holding a line break is left out, not split into a bogus entry.
-        let odd = parts(&[("a\nb", 1)], 0);
-        assert_eq!(NamedParts::from_text(&odd.to_text()), Some(parts(&[], 0)));
-    }
-
-    #[test]
-    fn changes_name_the_changed_entities_first_then_those_that_came_and_went() {
-        let old = parts(&[("door", 1), ("lamp", 2), ("wall", 3)], 9);
-        let new = parts(&[("crate", 5), ("door", 1), ("wall", 4)], 9);
-        assert_eq!(
-            new.changes_since(&old),
-            [
-                "`wall` changed",
-                "`crate` came into sight (moved, shown or added)",
-                "`lamp` went out of sight (moved, hidden or removed)",
-            ]
-        );
-        assert!(new.changes_since(&new).is_empty());
-        let moved = NamedParts {
-            rest: 10,
-            ..new.clone()
-        };
-        assert_eq!(
-            moved.changes_since(&new)[0],
-            "the probe's bake point or size, or the engine's shaders"
-        );
-        let many: Vec<String> = (0..6).map(|i| format!("`e{i}` changed")).collect();
-        assert_eq!(
-            describe_changes(&many),
-            "`e0` changed, `e1` changed, `e2` changed, `e3` changed and 2 more"
-        );
-    }
-}

@@ -2,7 +2,8 @@
 //! storage formats (`atlas.rs`), which probes reach each draw (`reach.rs`), what a bake
 //! draws (`inputs.rs`) and the lamp shadows it shades with (`bake_shadows.rs`), the bake pass (`bake_pass.rs`) with its prefilter and store
 //! passes (`prefilter.rs`, `store.rs`, each beside its WGSL), what a bake point saw
-//! (`seen.rs`) and the bake key judged against it (`key.rs`), the Renderer's bake API
+//! (`seen.rs`) and the bake key judged against it (`key.rs`; its visibility results
+//! kept between judgements, `seen_memo.rs`; its parts by entity, `key_parts.rs`), the Renderer's bake API
 //! (`bake.rs`), bakes on disk (`cache.rs`), background re-bakes during play
 //! (`rebake.rs`), the surface bake (`surface.rs`) a probe is relit from when a light
 //! changes (`relight.rs` beside its WGSL) and when play relights
@@ -24,11 +25,13 @@ pub mod cube_io;
 pub mod fit;
 pub mod inputs;
 pub mod key;
+pub mod key_parts;
 pub mod prefilter;
 pub mod reach;
 pub mod rebake;
 pub mod relight;
 pub mod relight_schedule;
 pub mod seen;
+pub mod seen_memo;
 pub mod store;
 pub mod surface;

@@ -15,7 +15,8 @@
 //! they never start one.
 
 use super::bake_pass::BAKE_STEPS;
-use super::key::{BakeJudge, SeenMemo};
+use super::key::BakeJudge;
+use super::seen_memo::SeenMemo;
 use crate::assets::Assets;
 use crate::components::scene_probes;
 use crate::error::Result;

@@ -274,7 +274,8 @@ pub(super) fn judge_times(
     toggle: Option<(engine::hecs::Entity, usize, usize)>,
     judgements: usize,
 ) -> Result<JudgeTimes> {
-    use engine::render::probes::key::{BakeJudge, BakeKey, SeenMemo};
+    use engine::render::probes::key::{BakeJudge, BakeKey};
+    use engine::render::probes::seen_memo::SeenMemo;
     let probes = engine::components::scene_probes(&scene.world);
     let seen: Vec<_> = probes
         .iter()
