@@ -18,7 +18,7 @@ use engine::render::probes::{
     key::{BakeJudge, Fnv},
     seen::SeenDistances,
 };
-use engine::render::rooms::RoomGraph;
+use engine::render::rooms::{KeptRoomGraph, RoomGraph};
 use engine::render::target::OffscreenTarget;
 use engine::render::{ProbeTexture, Renderer};
 use engine::scene::Scene;
@@ -91,8 +91,9 @@ enum Judged {
 }
 
 fn engine_keys(scene: &Scene, seen: &[SeenDistances]) -> Vec<engine::render::probes::key::BakeKey> {
-    let rooms = RoomGraph::for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+    let mut rooms = KeptRoomGraph::default();
+    let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms);
     scene_probes(&scene.world)
         .iter()
         .zip(seen)
@@ -664,8 +665,9 @@ fn judging_with_kept_results_equals_judging_from_nothing() {
         let mut scene = load();
         for i in 0..40 {
             let edit = edit(&mut scene, &mut rng, i % 8);
-            let rooms = RoomGraph::for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-            let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+            let mut rooms = KeptRoomGraph::default();
+            let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+            let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms);
             let before = memo.tested;
             let mut from_nothing = SeenMemo::default();
             for ((entity, _), seen) in probes.iter().zip(&baked.seen) {

@@ -224,8 +224,9 @@ fn the_key_follows_static_content_only() {
     let probe = scene_probes(&scene.world)[0].1.clone();
     let seen = SeenDistances::unobstructed(probe.resolution);
     let key = |scene: &Scene, probe: &engine::components::ReflectionProbe| {
-        let rooms = engine::render::rooms::RoomGraph::for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-        BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms).key(probe, &seen)
+        let mut rooms = engine::render::rooms::KeptRoomGraph::default();
+        let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+        BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms).key(probe, &seen)
     };
     let base = key(&scene, &probe);
     assert_eq!(base, key(&scene, &probe), "deterministic");

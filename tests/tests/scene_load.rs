@@ -452,8 +452,9 @@ fn switchables_start_in_their_initial_state_and_their_state_moves_the_bake_hash(
     // Judged against a bake that saw everything around it.
     let seen = SeenDistances::unobstructed(probe.resolution);
     let hash = |scene: &Scene| {
-        let rooms = engine::render::rooms::RoomGraph::for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-        BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms).key(&probe, &seen)
+        let mut rooms = engine::render::rooms::KeptRoomGraph::default();
+        let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+        BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms).key(&probe, &seen)
     };
     let open = hash(&scene);
 

@@ -241,7 +241,8 @@ impl KeptRoomGraph {
     }
 
     /// The rooms bake faces cull to under `culling`: the level's, or none without room
-    /// culling (what a `BakeJudge` of the world's bakes takes).
+    /// culling (what a `BakeJudge` of the world's bakes takes; a fresh `KeptRoomGraph` where
+    /// none is kept).
     pub fn for_bakes(
         &mut self,
         world: &World,
@@ -263,20 +264,6 @@ impl RoomGraph {
         rooms: Vec::new(),
         openings: Vec::new(),
     };
-
-    /// The rooms bake faces cull to under `culling`, built anew (where no
-    /// [`KeptRoomGraph`] is kept): the level's graph, or none without room culling.
-    pub fn for_bakes(
-        world: &World,
-        assets: &crate::assets::Assets,
-        culling: &crate::settings::CullingSettings,
-    ) -> RoomGraph {
-        if culling.culls_rooms() {
-            RoomGraph::build(world, assets)
-        } else {
-            RoomGraph::NONE
-        }
-    }
 
     /// The rooms of `world` (its probes, in name order) and their openings.
     pub fn build(world: &World, assets: &crate::assets::Assets) -> RoomGraph {

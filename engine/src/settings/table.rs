@@ -88,6 +88,23 @@ macro_rules! choice {
     };
 }
 
+macro_rules! number {
+    ($range:expr, |$s:ident| $field:expr) => {
+        number!(@ $range, false, |$s| $field)
+    };
+    ($range:expr, above_min, |$s:ident| $field:expr) => {
+        number!(@ $range, true, |$s| $field)
+    };
+    (@ $range:expr, $above_min:expr, |$s:ident| $field:expr) => {
+        Kind::Number {
+            range: $range,
+            above_min: $above_min,
+            get: |$s: &RenderSettings| $field,
+            set: |$s: &mut RenderSettings, v: f32| $field = v,
+        }
+    };
+}
+
 macro_rules! flag {
     (|$s:ident| $field:expr) => {
         Kind::Bool {
@@ -104,12 +121,7 @@ pub static SETTINGS: &[Setting] = &[
         values: "number > 0",
         help: "linear multiplier before tone mapping",
         label: "exposure",
-        kind: Kind::Number {
-            range: 0.0..=64.0,
-            above_min: true,
-            get: |s| s.exposure,
-            set: |s, v| s.exposure = v,
-        },
+        kind: number!(0.0..=64.0, above_min, |s| s.exposure),
         shown: EDITOR,
     },
     Setting {
@@ -147,12 +159,7 @@ pub static SETTINGS: &[Setting] = &[
         values: "number >= 0",
         help: "scale of the hemisphere ambient",
         label: "ambient",
-        kind: Kind::Number {
-            range: 0.0..=64.0,
-            above_min: false,
-            get: |s| s.ambient.intensity,
-            set: |s, v| s.ambient.intensity = v,
-        },
+        kind: number!(0.0..=64.0, |s| s.ambient.intensity),
         shown: NOWHERE,
     },
     Setting {
@@ -205,12 +212,7 @@ pub static SETTINGS: &[Setting] = &[
         values: "number in 0.25..=1",
         help: "the 3D view's size as a fraction of the output's (scaled up in tone mapping; the HUD stays sharp): fixed, or the top of the dynamic range",
         label: "render scale",
-        kind: Kind::Number {
-            range: 0.25..=1.0,
-            above_min: false,
-            get: |s| s.render.scale,
-            set: |s, v| s.render.scale = v,
-        },
+        kind: number!(0.25..=1.0, |s| s.render.scale),
         shown: EDITOR,
     },
     Setting {
@@ -226,12 +228,7 @@ pub static SETTINGS: &[Setting] = &[
         values: "number in 0.25..=1",
         help: "the bottom of the dynamic render scale's range",
         label: "min scale",
-        kind: Kind::Number {
-            range: 0.25..=1.0,
-            above_min: false,
-            get: |s| s.render.min_scale,
-            set: |s, v| s.render.min_scale = v,
-        },
+        kind: number!(0.25..=1.0, |s| s.render.min_scale),
         shown: EDITOR,
     },
     Setting {
@@ -239,12 +236,7 @@ pub static SETTINGS: &[Setting] = &[
         values: "number in (0, 1000]",
         help: "the frame time, in milliseconds, the dynamic render scale holds (33.3: 30 frames a second)",
         label: "target ms",
-        kind: Kind::Number {
-            range: 0.0..=1000.0,
-            above_min: true,
-            get: |s| s.render.target_ms,
-            set: |s, v| s.render.target_ms = v,
-        },
+        kind: number!(0.0..=1000.0, above_min, |s| s.render.target_ms),
         shown: EDITOR,
     },
     Setting {
@@ -369,12 +361,7 @@ pub static SETTINGS: &[Setting] = &[
         values: "number in 0..=1000",
         help: "milliseconds of background re-bake work per frame (at least one step runs)",
         label: "bake budget",
-        kind: Kind::Number {
-            range: 0.0..=1000.0,
-            above_min: false,
-            get: |s| s.bake.budget_ms,
-            set: |s, v| s.bake.budget_ms = v,
-        },
+        kind: number!(0.0..=1000.0, |s| s.bake.budget_ms),
         shown: NOWHERE,
     },
     Setting {

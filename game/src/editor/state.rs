@@ -311,10 +311,9 @@ impl Editor {
                     let now = judge.key_remembering((e, &p), seen, memo);
                     if now.surface != *key {
                         // Judged again in parts, for this probe only: it is stale.
-                        let changes = self
-                            .baked_parts
-                            .get(&p.name)
-                            .map_or_else(Vec::new, |old| judge.named_parts(&p, seen).changes_since(old));
+                        let changes = self.baked_parts.get(&p.name).map_or_else(Vec::new, |old| {
+                            judge.named_parts(&p, seen, Some((e, &mut *memo))).changes_since(old)
+                        });
                         let why = match changes.is_empty() {
                             true => "its key differs".to_string(),
                             false => describe_changes(&changes),
@@ -333,12 +332,18 @@ impl Editor {
         }
     }
 
-    /// The key of the bake of `probe` (on its entity) that saw `seen`, for the scene now.
-    fn judge_key(&mut self, probe: (Entity, &ReflectionProbe), seen: &SeenDistances) -> BakeKey {
-        let scene = &self.scene;
-        let (rooms, memo) = &mut self.judging;
+    /// The key of the bake of `probe` (on its entity) that saw `seen` for the scene now,
+    /// and its parts by entity, judged once with the results the editor keeps.
+    fn judged(
+        scene: &Scene,
+        (rooms, memo): &mut (KeptRoomGraph, SeenMemo),
+        (entity, probe): (Entity, &ReflectionProbe),
+        seen: &SeenDistances,
+    ) -> (BakeKey, NamedParts) {
         let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-        BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms).key_remembering(probe, seen, memo)
+        let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms);
+        let key = judge.key_remembering((entity, probe), seen, memo);
+        (key, judge.named_parts(probe, seen, Some((entity, memo))))
     }
 
     /// Records that `probe`'s radiance in the atlas was relit under the scene's lights now.
@@ -347,9 +352,9 @@ impl Editor {
             .into_iter()
             .find(|(_, p)| p.name == probe)
         {
-            if let Some((_, seen)) = self.baked.get(probe).cloned() {
-                let light = self.judge_key((e, &p), &seen).light;
-                self.lit.insert(p.name, light);
+            if let Some((_, seen)) = self.baked.get(probe) {
+                let (key, _) = Self::judged(&self.scene, &mut self.judging, (e, &p), seen);
+                self.lit.insert(p.name, key.light);
             }
         }
         self.relight_due.retain(|n| n != probe);
@@ -361,13 +366,7 @@ impl Editor {
             .into_iter()
             .find(|(_, p)| p.name == probe)
         {
-            let key = self.judge_key((e, &p), &seen);
-            let scene = &self.scene;
-            let rooms = self
-                .judging
-                .0
-                .for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-            let parts = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms).named_parts(&p, &seen);
+            let (key, parts) = Self::judged(&self.scene, &mut self.judging, (e, &p), &seen);
             self.baked_parts.insert(p.name.clone(), parts);
             self.lit.insert(p.name.clone(), key.light);
             self.baked.insert(p.name, (key.surface, seen));

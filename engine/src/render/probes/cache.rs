@@ -21,7 +21,7 @@ use super::surface::SURFACE_TARGETS;
 use crate::components::ReflectionProbe;
 use crate::cube_file::{read_ktx2, write_ktx2, CubeData, TexelFormat};
 use crate::error::Result;
-use crate::render::rooms::RoomGraph;
+use crate::render::rooms::KeptRoomGraph;
 use crate::render::{ProbeTexture, Renderer};
 use hecs::Entity;
 use std::path::{Path, PathBuf};
@@ -108,7 +108,7 @@ fn why_stale(dir: &Path, probe: &ReflectionProbe, judge: &BakeJudge, seen: &Seen
     let stored = crate::files::read_asset_file(&parts_file(dir, &probe.name))
         .ok()
         .and_then(|bytes| NamedParts::from_text(&String::from_utf8_lossy(&bytes)));
-    let changes = stored.map(|old| judge.named_parts(probe, seen).changes_since(&old));
+    let changes = stored.map(|old| judge.named_parts(probe, seen, None).changes_since(&old));
     match changes {
         Some(changes) if !changes.is_empty() => {
             format!("the scene changed since the bake: {}", describe_changes(&changes))
@@ -456,8 +456,9 @@ fn read_current_bake(
 /// formats (`Renderer::probes.formats`: what `bake.format` stands for on the adapter),
 /// by name: `None` when it does, else why not. Reads the files; needs no GPU.
 pub fn bake_status(scene: &crate::scene::Scene, dir: &Path, atlas: ProbeFormats) -> Vec<(String, Option<String>)> {
-    let rooms = RoomGraph::for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+    let mut rooms = KeptRoomGraph::default();
+    let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
+    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms);
     crate::components::scene_probes(&scene.world)
         .iter()
         .map(|(_, probe)| (probe.name.clone(), read_current_bake(dir, probe, &judge, atlas).err()))
@@ -498,7 +499,7 @@ pub fn save_probe(
     }
     crate::files::write_replacing(
         &parts_file(dir, &desc.name),
-        judge.named_parts(desc, seen).to_text().as_bytes(),
+        judge.named_parts(desc, seen, None).to_text().as_bytes(),
     )?;
     // Last: a bake whose seen file is missing reads as not on disk.
     write_ktx2(&seen_file(dir, &desc.name), &seen.to_cube(), key.surface)

@@ -150,11 +150,13 @@ impl KeyParts {
         h.finish()
     }
 
-    /// The parts by entity name (`names`: the world's), as a bake folder stores them.
-    pub fn named(&self, names: &HashMap<Entity, String>) -> NamedParts {
+    /// The parts by entity name (in `world`), as a bake folder stores them.
+    pub fn named(&self, world: &World) -> NamedParts {
         let mut draws = std::collections::BTreeMap::new();
         for (entity, part) in &self.draws {
-            let name = names.get(entity).cloned().unwrap_or_else(|| "(unnamed)".to_string());
+            let name = world
+                .get::<&crate::components::Name>(*entity)
+                .map_or_else(|_| "(unnamed)".to_string(), |n| n.0.clone());
             // Several draws of one name (a model's meshes) make one part.
             let sum: &mut u64 = draws.entry(name).or_default();
             *sum = sum.wrapping_add(*part);
@@ -442,24 +444,24 @@ pub struct BakeJudge<'a> {
     lit: Option<Scope>,
     unlit: Scope,
     rooms: BakeRooms<'a>,
-    /// Each entity's name, for what a key's parts say.
-    names: HashMap<Entity, String>,
+    /// The world judged: its entities' names, for what a key's parts say.
+    world: &'a World,
 }
 
 impl<'a> BakeJudge<'a> {
     /// Both keys (load, `game check`, the editor, the web build), for bakes whose faces
-    /// cull to `rooms` (the world's room graph: `RoomGraph::for_bakes`).
-    pub fn new(world: &World, assets: &Assets, settings: &'a RenderSettings, rooms: &'a RoomGraph) -> Self {
+    /// cull to `rooms` (the world's room graph: `KeptRoomGraph::for_bakes`).
+    pub fn new(world: &'a World, assets: &Assets, settings: &'a RenderSettings, rooms: &'a RoomGraph) -> Self {
         Self::with_scopes(world, assets, settings, rooms, true)
     }
 
     /// The surface key only (play's background re-bakes), at half the cost.
-    pub fn surface_only(world: &World, assets: &Assets, settings: &'a RenderSettings, rooms: &'a RoomGraph) -> Self {
+    pub fn surface_only(world: &'a World, assets: &Assets, settings: &'a RenderSettings, rooms: &'a RoomGraph) -> Self {
         Self::with_scopes(world, assets, settings, rooms, false)
     }
 
     fn with_scopes(
-        world: &World,
+        world: &'a World,
         assets: &Assets,
         settings: &'a RenderSettings,
         graph: &'a RoomGraph,
@@ -482,27 +484,30 @@ impl<'a> BakeJudge<'a> {
                 culling: settings.culling,
                 touching,
             },
-            names: world
-                .query::<(Entity, &crate::components::Name)>()
-                .iter()
-                .map(|(e, n)| (e, n.0.clone()))
-                .collect(),
+            world,
         }
     }
 
     /// The surface key of `probe`'s bake in its parts, by entity name (what a bake
-    /// folder keeps beside the bake, and what says which entities changed).
-    pub fn named_parts(&self, probe: &ReflectionProbe, seen: &SeenDistances) -> NamedParts {
-        let seen_draws = self.unlit.seen_draws(probe, seen, &self.rooms, None);
+    /// folder keeps beside the bake, and what says which entities changed); with the
+    /// probe's entity and a `memo`, testing only what [`BakeJudge::key_remembering`]
+    /// did not.
+    pub fn named_parts(
+        &self,
+        probe: &ReflectionProbe,
+        seen: &SeenDistances,
+        memo: Option<(Entity, &mut SeenMemo)>,
+    ) -> NamedParts {
+        let seen_draws = self.seen_draws(probe, seen, memo);
         self.unlit
             .surface_parts(self.surface_shaders, probe, &seen_draws)
-            .named(&self.names)
+            .named(self.world)
     }
 
     /// The key of `probe`'s bake for this world, judged against what its bake saw
     /// (`light` is 0 for a judge made with [`BakeJudge::surface_only`]).
     pub fn key(&self, probe: &ReflectionProbe, seen: &SeenDistances) -> BakeKey {
-        self.key_of(probe, self.unlit.seen_draws(probe, seen, &self.rooms, None))
+        self.key_of(probe, self.seen_draws(probe, seen, None))
     }
 
     /// [`BakeJudge::key`] of the probe on entity `entity`, testing against its bake's
@@ -514,11 +519,25 @@ impl<'a> BakeJudge<'a> {
         seen: &SeenDistances,
         memo: &mut SeenMemo,
     ) -> BakeKey {
+        self.key_of(probe, self.seen_draws(probe, seen, Some((entity, memo))))
+    }
+
+    /// The scope's `seen_draws` for `probe`, with the results `memo` keeps for the
+    /// probe's entity, if given.
+    fn seen_draws(
+        &self,
+        probe: &ReflectionProbe,
+        seen: &SeenDistances,
+        memo: Option<(Entity, &mut SeenMemo)>,
+    ) -> Vec<u8> {
+        let Some((entity, memo)) = memo else {
+            return self.unlit.seen_draws(probe, seen, &self.rooms, None);
+        };
         let probe_memo = memo.probes.entry(entity).or_default();
         let seen_draws = self.unlit.seen_draws(probe, seen, &self.rooms, Some(probe_memo));
         memo.tested += probe_memo.tested;
         probe_memo.tested = 0;
-        self.key_of(probe, seen_draws)
+        seen_draws
     }
 
     fn key_of(&self, probe: &ReflectionProbe, seen_draws: Vec<u8>) -> BakeKey {
