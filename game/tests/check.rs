@@ -384,7 +384,7 @@ fn approve_writes_only_pngs_inside_the_scene_folder() {
 /// A copy of Frost Hall (scene, models, textures) in its own folder, with its sun's
 /// softness set to `softness`, and a checks file holding BakesCurrent alone.
 fn frost_hall_copy(dir: &Path, softness: &str) -> PathBuf {
-    for sub in ["models", "textures"] {
+    for sub in ["models", "parts", "textures"] {
         let to = dir.join(sub);
         std::fs::create_dir_all(&to).unwrap();
         for entry in std::fs::read_dir(root().join("assets").join(sub)).unwrap() {

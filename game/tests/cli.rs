@@ -806,7 +806,7 @@ fn probes_prints_figures_and_fit_writes_the_box_in_place() {
     let dir = out("probes_fit");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("scenes")).unwrap();
-    for sub in ["models", "textures"] {
+    for sub in ["models", "parts", "textures"] {
         std::os::unix::fs::symlink(root().join("assets").join(sub), dir.join(sub)).unwrap();
     }
     let shipped = std::fs::read_to_string(root().join("assets/scenes/default.ron")).unwrap();

@@ -918,3 +918,37 @@ fn a_named_material_edit_rebakes_exactly_the_probes_it_changes() {
         "the edit reaches some probes and not others: {stale:?}"
     );
 }
+
+/// Frost Hall's pillars are a part (`assets/parts/pillar.ron`, placed four times); the
+/// same hall with each pillar's mesh written in place, as the file had it before, bakes
+/// the same bytes in every probe, and its keys are the same (so a bake made from either
+/// file is current for the other).
+#[test]
+fn frost_halls_instanced_pillars_bake_as_written_in_place() {
+    let gpu = require_gpu!();
+    let instanced = scene_tests::rooms::frost_hall_file();
+    let mut in_place = instanced.clone();
+    let mut placed = 0;
+    for e in &mut in_place.entities {
+        if e.instance.as_deref() == Some("../parts/pillar.ron") {
+            e.instance = None;
+            e.mesh = Some(engine::scene::MeshSource::Gltf("../models/pillar.gltf".into()));
+            e.shadow_role = Some(engine::components::ShadowRole::Interior);
+            placed += 1;
+        }
+    }
+    assert_eq!(placed, 4, "Frost Hall places its four pillars as a part");
+    let (instanced, in_place) = (
+        scene_tests::build_scene(scene_tests::rooms::FROST_HALL, &instanced),
+        scene_tests::build_scene(scene_tests::rooms::FROST_HALL, &in_place),
+    );
+    let (a, b) = (bake(&gpu, &instanced), bake(&gpu, &in_place));
+    assert_eq!(a.bytes.len(), 3);
+    for (p, (a, b)) in a.bytes.iter().zip(&b.bytes).enumerate() {
+        assert!(a == b, "probe {p}: the instanced pillars bake other bytes");
+    }
+    let keys = |scene: &Scene, seen: &[SeenDistances]| -> Vec<(u64, u64)> {
+        engine_keys(scene, seen).iter().map(|k| (k.surface, k.light)).collect()
+    };
+    assert_eq!(keys(&instanced, &a.seen), keys(&in_place, &b.seen));
+}

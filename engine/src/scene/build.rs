@@ -33,6 +33,8 @@ pub fn primitive_material() -> Material {
 impl Scene {
     /// Builds the world from a parsed scene file; `path` is the base for relative paths.
     pub fn from_file(path: &Path, file: &SceneFile) -> Result<Scene> {
+        // Parts first: what follows builds the file as if they were written in place.
+        let file = &*super::instances::expand(path, file)?;
         let mut world = World::new();
         let mut assets = Assets::default();
         let mut gltf_stats = Vec::new();

@@ -88,6 +88,10 @@ pub struct EntityDesc {
     /// switching re-bakes the probes it affects.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub switch: Option<SwitchDesc>,
+    /// A part (a scene file of entities, relative to this one) placed here: its
+    /// entities become this entity's children, named `<name>/<theirs>` (`instances.rs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub instance: Option<String>,
 }
 
 /// A switchable's states and the one it starts in.
@@ -132,6 +136,7 @@ impl EntityDesc {
             day_cycle: None,
             collectible: None,
             switch: None,
+            instance: None,
         }
     }
 }

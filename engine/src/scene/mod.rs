@@ -4,17 +4,20 @@
 //!
 //! A scene file is a list of entities; each may carry a mesh (a glTF file, by path
 //! relative to the scene file, or a built-in primitive), a material override, a light
-//! and a camera. Unknown fields are errors (so a typo is never silently dropped), and
-//! syntax errors report the file, line and column. See `assets/scenes/default.ron`.
+//! and a camera, or place a part (another scene file's entities: `instances.rs`).
+//! Unknown fields are errors (so a typo is never silently dropped), and syntax errors
+//! report the file, line and column. See `assets/scenes/default.ron`.
 
 mod build;
 mod entity_parts;
 mod format;
+mod instances;
 mod loaded;
 pub use crate::ranges;
 
 pub use build::primitive_material;
 pub use format::*;
+pub use instances::MAX_INSTANCE_DEPTH;
 pub(crate) use loaded::scene_err;
 pub use loaded::{Scene, MAX_ENTITIES, MAX_TRIANGLES};
 

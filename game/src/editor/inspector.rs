@@ -1,7 +1,7 @@
 //! The editor's inspector: the sections of the selected entity (transform, mobility,
 //! material (its own, or the named material it is of, for every user), light, probe
-//! with its fitted box, planar reflector, switch states; the rest
-//! are `fields.rs`), built from the labelled widgets of `widgets.rs`. Input: the
+//! with its fitted box, planar reflector, switch states; the rest are `fields.rs`, an
+//! instance's `parts.rs`), built from the labelled widgets of `widgets.rs`. Input: the
 //! selection's description in the document; output: one undoable edit per change
 //! (`widgets::commit`), named by its field so a drag is one undo step.
 
@@ -19,6 +19,9 @@ pub(super) fn inspector(ui: &mut egui::Ui, ed: &mut Editor) {
     };
     let original = ed.doc.file.entities[index].clone();
     ui.strong(&original.name);
+    if original.instance.is_some() {
+        return super::parts::instance_inspector(ui, ed, index);
+    }
 
     // Each section edits a copy of the entity as it stands (after the sections above);
     // a changed copy becomes one undoable edit of the document.

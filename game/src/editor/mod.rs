@@ -17,6 +17,7 @@ mod document;
 mod fields;
 mod handles;
 mod inspector;
+mod parts;
 mod paths;
 mod side_panels;
 mod state;

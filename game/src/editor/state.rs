@@ -115,6 +115,8 @@ pub struct Editor {
     /// The camera path the Camera paths panel edits, and its scrubbed time.
     pub path_selected: Option<String>,
     pub path_time: f32,
+    /// The scenes a part was opened from, outermost first: Back returns to the last.
+    pub return_to: Vec<std::path::PathBuf>,
     /// The planar views of the viewport's last frame (the Planar reflector section says
     /// whether the selected mirror has one).
     pub planar_views: Vec<engine::render::PlanarViewStats>,
@@ -159,6 +161,7 @@ impl Editor {
             preview: None,
             path_selected: None,
             path_time: 0.0,
+            return_to: Vec::new(),
         };
         editor.update_stale();
         editor

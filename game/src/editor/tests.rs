@@ -141,7 +141,7 @@ fn scratch_level(name: &str) -> PathBuf {
     let dir = root.join("target/test-scenes").join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("scenes")).unwrap();
-    for sub in ["models", "textures"] {
+    for sub in ["models", "parts", "textures"] {
         let target = std::fs::canonicalize(root.join("assets").join(sub)).unwrap();
         std::os::unix::fs::symlink(target, dir.join(sub)).unwrap();
     }
@@ -1073,4 +1073,70 @@ fn add_here_places_on_the_surface_under_the_pointer() {
     rig.h.run();
     let cube = Vec3::from(rig.entity("cube_1").transform.translation);
     assert!(cube.distance(spot + Vec3::Y * 0.5) < 0.02, "{cube}");
+}
+
+/// The world entity called `name`, document entity or not.
+fn named_in_world(ed: &Editor, name: &str) -> engine::hecs::Entity {
+    let mut q = ed
+        .scene
+        .world
+        .query::<(engine::hecs::Entity, &engine::components::Name)>();
+    let found = q.iter().find(|(_, n)| n.0 == name).map(|(e, _)| e);
+    found.unwrap_or_else(|| panic!("no `{name}` in the world"))
+}
+
+/// An instance is one node: the outliner lists it and not its part's entities, its
+/// inspector names the part, and Open part (refused while the scene has unsaved edits)
+/// edits the part's own file; saved, the edit shows in every instance once Back returns
+/// to the scene.
+#[test]
+fn an_instance_is_one_node_and_open_part_edits_it_for_every_instance() {
+    let path = scratch_level("editor-parts");
+    let parts = path.parent().unwrap().with_file_name("parts");
+    // The scratch copy links the shipped parts; this test writes its own.
+    std::fs::remove_file(&parts).unwrap();
+    std::fs::create_dir_all(&parts).unwrap();
+    let shipped = engine::scene::default_scene_path().unwrap();
+    std::fs::copy(shipped.with_file_name("../parts/pillar.ron"), parts.join("pillar.ron")).unwrap();
+
+    let mut h = harness(Editor::open(&path).unwrap());
+    select(&mut h, "pillar_1");
+    assert!(h.query_by_role_and_label(Role::Button, "pillar_1/shaft").is_none());
+    let shaft = named_in_world(h.state(), "pillar_1/shaft");
+    assert_eq!(h.state().owner_name(shaft).as_deref(), Some("pillar_1"));
+    h.get_by_label("instance of ../parts/pillar.ron");
+
+    // An unsaved move holds the scene open.
+    let i = h.state().index_of("pillar_1").unwrap();
+    let mut moved = h.state().doc.file.entities[i].clone();
+    moved.transform.translation[1] = 0.5;
+    h.state_mut().edit_entity(i, Field::Transform, moved);
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Open part").click();
+    h.run();
+    assert_eq!(h.state().doc.path, path, "{}", h.state().status);
+    assert!(h.state().status.contains("save or undo"), "{}", h.state().status);
+    undo(&mut h);
+    h.get_by_role_and_label(Role::Button, "Open part").click();
+    h.run();
+    assert!(h.state().doc.path.ends_with("parts/pillar.ron"), "{}", h.state().status);
+
+    // The part alone: its shaft, shortened and saved.
+    select(&mut h, "shaft");
+    let mut shaft = h.state().doc.file.entities[0].clone();
+    shaft.transform.scale = [1.0, 0.5, 1.0];
+    h.state_mut().edit_entity(0, Field::Transform, shaft);
+    h.run();
+    h.state_mut().doc.save().unwrap();
+    h.get_by_role_and_label(Role::Button, "Back").click();
+    h.run();
+    let ed = h.state();
+    assert_eq!(ed.doc.path, path);
+    assert!(ed.return_to.is_empty());
+    for n in 1..=4 {
+        let e = named_in_world(ed, &format!("pillar_{n}/shaft"));
+        let global = ed.scene.world.get::<&engine::components::GlobalTransform>(e).unwrap().0;
+        let height = global.y_axis.truncate().length();
+        assert!((height - 0.5).abs() < 1e-6, "pillar_{n}: {height}");
+    }
 }

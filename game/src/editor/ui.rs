@@ -279,6 +279,7 @@ fn tags(desc: &EntityDesc) -> String {
             "animated",
         ),
         (desc.collectible.is_some(), "collectible"),
+        (desc.instance.is_some(), "part"),
     ] {
         if present {
             tags.push(tag);
@@ -289,6 +290,7 @@ fn tags(desc: &EntityDesc) -> String {
 
 fn outliner(ui: &mut egui::Ui, ed: &mut Editor) {
     ui.heading("Outliner");
+    super::parts::back_bar(ui, ed);
     egui::ScrollArea::vertical().show(ui, |ui| {
         let mut clicked = None;
         for desc in &ed.doc.file.entities {

@@ -154,15 +154,39 @@ impl KeyParts {
     pub fn named(&self, world: &World) -> NamedParts {
         let mut draws = std::collections::BTreeMap::new();
         for (entity, part) in &self.draws {
-            let name = world
-                .get::<&crate::components::Name>(*entity)
-                .map_or_else(|_| "(unnamed)".to_string(), |n| n.0.clone());
+            let name = path_name(world, *entity);
             // Several draws of one name (a model's meshes) make one part.
             let sum: &mut u64 = draws.entry(name).or_default();
             *sum = sum.wrapping_add(*part);
         }
         NamedParts { rest: self.rest, draws }
     }
+}
+
+/// `entity`'s name under its ancestors' (`pillar_2/shaft/pillar/0`), so that the meshes
+/// of one model placed twice are told apart; a name already written under its parent's
+/// (a part's `pillar_2/shaft`, a model's `ice_sculpture/0`) is not repeated.
+fn path_name(world: &World, entity: hecs::Entity) -> String {
+    use crate::components::{Name, Parent};
+    let name_of = |e: hecs::Entity| {
+        world
+            .get::<&Name>(e)
+            .map_or_else(|_| "(unnamed)".to_string(), |n| n.0.clone())
+    };
+    let mut path = name_of(entity);
+    let mut at = entity;
+    // A parent chain is bounded by the scene loader (no loops); the bound is a guard.
+    for _ in 0..256 {
+        let Ok(parent) = world.get::<&Parent>(at).map(|p| p.0) else {
+            break;
+        };
+        let above = name_of(parent);
+        if !path.starts_with(&format!("{above}/")) {
+            path = format!("{above}/{path}");
+        }
+        at = parent;
+    }
+    path
 }
 
 /// The bytes of a draw's mesh, hashed once per mesh.
