@@ -67,69 +67,19 @@ fn a_cycle_is_found_and_named() {
     );
 }
 
-/// Rings of files that were there when the file check came in, each to be broken by
-/// moving what both sides share into a file below them (as `render/probes/inputs.rs` and
-/// `seen.rs` broke the bake pass's ring with the bake key). The check fails on any ring
-/// not listed here, and on a listed one that is gone, so the list only shrinks.
-const KNOWN_RINGS: &[(&str, &[&str])] = &[
-    (
-        "engine/src",
-        &[
-            "assets/gltf_import/accessors.rs",
-            "assets/gltf_import/importer.rs",
-            "assets/gltf_import/mod.rs",
-        ],
-    ),
-    (
-        "engine/src",
-        &["settings/mod.rs", "settings/parse.rs", "settings/table.rs"],
-    ),
-    (
-        "game/src",
-        &[
-            "commands/headless/bench.rs",
-            "commands/headless/bench_bake.rs",
-            "commands/headless/bench_compare.rs",
-            "commands/headless/bench_world.rs",
-            "commands/headless/mod.rs",
-        ],
-    ),
-    (
-        "game/src",
-        &[
-            "editor/create.rs",
-            "editor/handles.rs",
-            "editor/mod.rs",
-            "editor/paths.rs",
-            "editor/side_panels.rs",
-            "editor/ui.rs",
-            "editor/viewport.rs",
-        ],
-    ),
-];
-
 /// No files of a crate name each other, directly or around a ring, within a folder or
-/// across, beyond the rings listed in [`KNOWN_RINGS`].
+/// across. What two files share goes into a file below both (as `render/probes/inputs.rs`
+/// and `seen.rs` broke the bake pass's ring with the bake key, `settings/values.rs` the
+/// settings', `commands/headless/bench_rounds.rs` the benchmarks', `editor/screen.rs` the
+/// editor's).
 #[test]
-fn no_files_form_a_new_ring() {
+fn no_files_form_a_ring() {
     for krate in ["engine/src", "game/src", "web/src", "tests/src"] {
         let graph = file_graph(&repo_root().join(krate));
         assert!(graph.len() >= 3, "{krate}: read too few files: {graph:?}");
         let found = rings(&graph);
-        let known: Vec<Vec<String>> = KNOWN_RINGS
-            .iter()
-            .filter(|(k, _)| *k == krate)
-            .map(|(_, files)| files.iter().map(|f| f.to_string()).collect())
-            .collect();
-        let show = |rings: &[Vec<String>]| rings.iter().map(|r| r.join(" <-> ")).collect::<Vec<_>>().join("\n");
-        let new: Vec<Vec<String>> = found.iter().filter(|r| !known.contains(r)).cloned().collect();
-        let gone: Vec<Vec<String>> = known.iter().filter(|r| !found.contains(r)).cloned().collect();
-        assert!(new.is_empty(), "{krate}: files that name each other:\n{}", show(&new));
-        assert!(
-            gone.is_empty(),
-            "{krate}: rings in KNOWN_RINGS no longer there (take them out):\n{}",
-            show(&gone)
-        );
+        let show = found.iter().map(|r| r.join(" <-> ")).collect::<Vec<_>>().join("\n");
+        assert!(found.is_empty(), "{krate}: files that name each other:\n{show}");
     }
 }
 

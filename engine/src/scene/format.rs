@@ -212,6 +212,14 @@ impl Default for TransformDesc {
 }
 
 impl TransformDesc {
+    /// A rotation as `rotation_deg` writes it (pitch, yaw, roll in degrees, applied as
+    /// yaw · pitch · roll): what [`TransformDesc::to_transform`] turns back into it.
+    pub fn rotation_deg_of(rotation: Quat) -> [f32; 3] {
+        let (yaw, pitch, roll) = rotation.to_euler(EulerRot::YXZ);
+        // `+ 0.0` writes -0 as 0.
+        [pitch, yaw, roll].map(|a| a.to_degrees() + 0.0)
+    }
+
     pub fn to_transform(&self) -> Transform {
         let translation = Vec3::from(self.translation);
         let rotation = match self.look_at {

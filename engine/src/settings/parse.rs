@@ -4,7 +4,9 @@
 //! Input: key and value strings, or settings read by serde; output: the settings, or an
 //! error naming the key.
 
-use super::*;
+use super::table::{Kind, Setting, DEPRECATED, SETTINGS};
+use super::values::*;
+use crate::error::{EngineError, Result};
 
 fn bad(key: &str, message: String) -> EngineError {
     EngineError::Setting {
@@ -212,6 +214,7 @@ impl RenderSettings {
 
 #[cfg(test)]
 mod tests {
+    use super::super::named::choices;
     use super::*;
 
     #[test]

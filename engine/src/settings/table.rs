@@ -3,7 +3,9 @@
 //! show it; and [`DEPRECATED`], keys merged into others that still parse. Input: none
 //! (static data); output: the rows `--set`, the help, the HUD and the editor read.
 
-use super::*;
+use super::named::*;
+use super::values::*;
+use std::ops::RangeInclusive;
 
 /// A setting's type, with its accessors into [`RenderSettings`].
 #[derive(Clone)]

@@ -89,7 +89,7 @@ const PLACED_TOLERANCE: f32 = 0.005;
 /// hold the box: a parent scaled unevenly with the box turned against its axes would
 /// shear it, and a mirroring or zero scale has no box; the message says which.
 pub fn placed_transform(scene: &Scene, file: &SceneFile, name: &str, fit: &ProxyFit) -> Result<TransformDesc> {
-    use engine::glam::{EulerRot, Mat4, Quat, Vec3};
+    use engine::glam::{Mat4, Quat, Vec3};
     let desc = file
         .entities
         .iter()
@@ -121,11 +121,10 @@ pub fn placed_transform(scene: &Scene, file: &SceneFile, name: &str, fit: &Proxy
     let world_box = Mat4::from_scale_rotation_translation(fit.proxy.size, fit.proxy.rotation, fit.proxy.center);
     let local = parent_world.inverse() * world_box;
     let (scale, rotation, translation) = local.to_scale_rotation_translation();
-    let (y, x, z) = rotation.to_euler(EulerRot::YXZ);
-    let hundredths = |radians: f32| (radians.to_degrees() * 100.0).round() / 100.0 + 0.0;
+    let hundredths = |degrees: f32| (degrees * 100.0).round() / 100.0 + 0.0;
     let transform = TransformDesc {
         translation: translation.to_array().map(millimetres),
-        rotation_deg: [hundredths(x), hundredths(y), hundredths(z)],
+        rotation_deg: TransformDesc::rotation_deg_of(rotation).map(hundredths),
         scale: scale.to_array().map(millimetres),
         look_at: None,
     };

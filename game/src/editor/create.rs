@@ -14,7 +14,7 @@ use super::document::{EditGroup, Field};
 use super::state::Editor;
 use anyhow::{Context, Result};
 use engine::components::LightKind;
-use engine::glam::{EulerRot, Quat, Vec3};
+use engine::glam::{Quat, Vec3};
 use engine::render::CameraView;
 use engine::scene::{CameraDesc, EntityDesc, LightDesc, MaterialDesc, MeshSource, ProbeDesc, Scene, TransformDesc};
 use engine::static_geometry::StaticGeometry;
@@ -102,7 +102,8 @@ impl Gaze {
             .and_then(|c| CameraView::of_entity(&scene.world, c, 16.0 / 9.0))
             .map(|v| Gaze::of_view(&v))
             .unwrap_or_else(|| {
-                let t = engine::scene::framing_transform(&scene.bounds(), &super::viewport_camera(), 16.0 / 9.0);
+                let t =
+                    engine::scene::framing_transform(&scene.bounds(), &super::screen::viewport_camera(), 16.0 / 9.0);
                 Gaze {
                     eye: t.translation,
                     rotation: t.rotation,
@@ -112,7 +113,7 @@ impl Gaze {
 
     /// Along the viewport ray under the pointer at `p` (in the viewport `rect`).
     pub fn through(view: &CameraView, rect: egui::Rect, p: egui::Pos2) -> Gaze {
-        let (eye, dir) = super::handles::pointer_ray(view, rect, p);
+        let (eye, dir) = super::screen::pointer_ray(view, rect, p);
         Gaze {
             eye,
             rotation: engine::components::Transform::looking_at(eye, eye + dir, Vec3::Y).rotation,
@@ -133,12 +134,6 @@ pub fn placement(scene: &Scene, gaze: &Gaze) -> [f32; 3] {
 /// What placement and a new probe's fit see: the scene's static opaque surfaces.
 fn static_surfaces(scene: &Scene) -> StaticGeometry {
     StaticGeometry::of_world(&scene.world, &scene.assets, &[])
-}
-
-/// Euler angles in degrees as scene files store them (yaw · pitch · roll).
-pub(super) fn euler_deg(rotation: Quat) -> [f32; 3] {
-    let (yaw, pitch, roll) = rotation.to_euler(EulerRot::YXZ);
-    [pitch, yaw, roll].map(|a| a.to_degrees() + 0.0)
 }
 
 fn rounded(v: Vec3) -> [f32; 3] {
@@ -170,7 +165,7 @@ pub fn describe(kind: NewObject, name: &str, scene: &Scene, gaze: &Gaze) -> Enti
     let mut desc = EntityDesc::new(name);
     let place = |translation: Vec3, rotation: Quat, scale: f32| TransformDesc {
         translation: rounded(translation),
-        rotation_deg: euler_deg(rotation),
+        rotation_deg: TransformDesc::rotation_deg_of(rotation),
         scale: [scale; 3],
         look_at: None,
     };

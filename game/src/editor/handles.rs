@@ -10,13 +10,12 @@
 //! and sets the result from the pointer's whole travel each frame, so snapping is exact
 //! and the whole drag is one undo step (the document's group ends when it is let go).
 
-use super::create::euler_deg;
 use super::document::Field;
+use super::screen::{pointer_ray, ScreenProjection};
 use super::state::Editor;
-use super::viewport::ScreenProjection;
 use engine::glam::{EulerRot, Quat, Vec2, Vec3};
 use engine::render::CameraView;
-use engine::scene::{BoxDesc, EntityDesc};
+use engine::scene::{BoxDesc, EntityDesc, TransformDesc};
 
 /// Snapping steps with Ctrl held.
 pub const SNAP_METRES: f32 = 0.25;
@@ -318,7 +317,7 @@ pub fn dragged(drag: &Drag, view: &CameraView, rect: egui::Rect, p: egui::Pos2, 
                 let turn = normal.dot(a.cross(b)).atan2(a.dot(b)).to_degrees();
                 let degrees = snap(turn, SNAP_DEGREES, snapping);
                 let rotation = Quat::from_axis_angle(normal, degrees.to_radians()) * rotation_of(&drag.start);
-                t.rotation_deg = euler_deg(rotation);
+                t.rotation_deg = TransformDesc::rotation_deg_of(rotation);
             }
         }
         Handle::ProxyFace(side) => {
@@ -357,17 +356,6 @@ pub fn dragged(drag: &Drag, view: &CameraView, rect: egui::Rect, p: egui::Pos2, 
         }
     }
     desc
-}
-
-/// The world ray under the pointer at `p` in the viewport `rect`: origin and unit
-/// direction.
-pub fn pointer_ray(view: &CameraView, rect: egui::Rect, p: egui::Pos2) -> (Vec3, Vec3) {
-    let ndc = Vec2::new(
-        (p.x - rect.left()) / rect.width() * 2.0 - 1.0,
-        1.0 - (p.y - rect.top()) / rect.height() * 2.0,
-    );
-    let far = view.view_proj().inverse().project_point3(ndc.extend(0.5));
-    (view.position, (far - view.position).normalize_or_zero())
 }
 
 /// The field of the document a handle edits (an undo group).

@@ -19,6 +19,7 @@ mod handles;
 mod inspector;
 mod parts;
 mod paths;
+mod screen;
 mod side_panels;
 mod state;
 #[cfg(test)]
@@ -86,7 +87,9 @@ pub fn run(args: EditArgs) -> Result<()> {
         .scene
         .camera(None)
         .and_then(|c| editor.scene.world.get::<&Transform>(c).ok().map(|t| *t))
-        .unwrap_or_else(|| engine::scene::framing_transform(&editor.scene.bounds(), &viewport_camera(), 16.0 / 9.0));
+        .unwrap_or_else(|| {
+            engine::scene::framing_transform(&editor.scene.bounds(), &screen::viewport_camera(), 16.0 / 9.0)
+        });
     let mut app = App {
         camera: CameraController::from_transform(&start, 5.0),
         editor,
@@ -99,16 +102,6 @@ pub fn run(args: EditArgs) -> Result<()> {
     };
     crate::app::window::run_event_loop(&mut app)?;
     app.error.map_or(Ok(()), Err)
-}
-
-/// The lens of the editor's viewport camera.
-fn viewport_camera() -> engine::components::Camera {
-    engine::components::Camera {
-        name: "editor".into(),
-        fov_y_deg: 60.0,
-        near: 0.05,
-        far: 500.0,
-    }
 }
 
 struct ViewportTarget {
@@ -224,7 +217,7 @@ impl App {
             if size.0 >= 8 && size.1 >= 8 {
                 let target = viewport_target(ew, size);
                 let view = CameraView::new(
-                    &viewport_camera(),
+                    &screen::viewport_camera(),
                     &engine::components::GlobalTransform(self.camera.transform().matrix()),
                     size.0 as f32 / size.1 as f32,
                 );

@@ -7,9 +7,10 @@
 
 use super::create::{Gaze, NewObject};
 use super::handles;
+use super::screen::{pointer_ray, ScreenProjection};
 use super::state::Editor;
-use engine::components::{LightKind, OrientedBox, ReflectionProbe};
-use engine::glam::{Mat4, Vec3};
+use engine::components::{LightKind, ReflectionProbe};
+use engine::glam::Vec3;
 use engine::render::CameraView;
 
 /// What the window loop hands the UI about the viewport, and gets back.
@@ -100,71 +101,6 @@ pub(super) fn viewport_ui(ui: &mut egui::Ui, ed: &mut Editor, viewport: &mut Vie
             }
         }
     });
-}
-
-/// World → points inside the viewport rectangle.
-pub(super) struct ScreenProjection {
-    pub(super) view_proj: Mat4,
-    pub(super) rect: egui::Rect,
-}
-
-impl ScreenProjection {
-    pub(super) fn project(&self, p: Vec3) -> Option<egui::Pos2> {
-        let clip = self.view_proj * p.extend(1.0);
-        if clip.w <= 1e-3 {
-            return None; // behind the camera
-        }
-        let ndc = clip.truncate() / clip.w;
-        Some(egui::pos2(
-            self.rect.left() + (ndc.x * 0.5 + 0.5) * self.rect.width(),
-            self.rect.top() + (0.5 - ndc.y * 0.5) * self.rect.height(),
-        ))
-    }
-
-    /// A world-space segment, clipped to the near side of the camera.
-    fn segment(&self, painter: &egui::Painter, a: Vec3, b: Vec3, stroke: egui::Stroke) {
-        let (ca, cb) = (self.view_proj * a.extend(1.0), self.view_proj * b.extend(1.0));
-        let near = 1e-3;
-        if ca.w <= near && cb.w <= near {
-            return;
-        }
-        let (mut a, mut b) = (a, b);
-        if ca.w <= near {
-            a = a.lerp(b, (near - ca.w) / (cb.w - ca.w));
-        } else if cb.w <= near {
-            b = b.lerp(a, (near - cb.w) / (ca.w - cb.w));
-        }
-        if let (Some(pa), Some(pb)) = (self.project(a), self.project(b)) {
-            painter.line_segment([pa, pb], stroke);
-        }
-    }
-
-    fn oriented_box(&self, painter: &egui::Painter, b: &OrientedBox, stroke: egui::Stroke) {
-        let corner = |i: u32| {
-            let s = Vec3::new(
-                if i & 1 == 0 { -0.5 } else { 0.5 },
-                if i & 2 == 0 { -0.5 } else { 0.5 },
-                if i & 4 == 0 { -0.5 } else { 0.5 },
-            );
-            b.center + b.rotation * (s * b.size)
-        };
-        for (i, j) in [
-            (0, 1),
-            (2, 3),
-            (4, 5),
-            (6, 7),
-            (0, 2),
-            (1, 3),
-            (4, 6),
-            (5, 7),
-            (0, 4),
-            (1, 5),
-            (2, 6),
-            (3, 7),
-        ] {
-            self.segment(painter, corner(i), corner(j), stroke);
-        }
-    }
 }
 
 fn draw_gizmos(painter: &egui::Painter, ed: &Editor, to_screen: &ScreenProjection) {
@@ -258,7 +194,7 @@ fn pick(ed: &Editor, view: &CameraView, to_screen: &ScreenProjection, p: egui::P
             return ed.owner_name(e);
         }
     }
-    let (_, dir) = handles::pointer_ray(view, to_screen.rect, p);
+    let (_, dir) = pointer_ray(view, to_screen.rect, p);
     let mut best: Option<(f32, engine::hecs::Entity)> = None;
     for (e, mesh, g) in world
         .query::<(

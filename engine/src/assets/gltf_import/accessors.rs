@@ -3,7 +3,8 @@
 //! shared views without a stride. Input: the typed document and the loaded buffers;
 //! output: findings, each naming the accessor.
 
-use super::*;
+use crate::assets::gltf_check::Findings;
+use std::collections::HashMap;
 
 /// Every accessor (and sparse sub-accessor) lies inside its buffer view, with a stride
 /// no smaller than its element, so the readers below cannot go out of bounds. Views

@@ -3,7 +3,30 @@
 //! textures and samplers, and the node hierarchy. Input: the document and its buffers;
 //! output: the nodes and the handles of what went into `Assets`.
 
-use super::*;
+use crate::assets::gltf_check::{self, Findings};
+use crate::assets::texture::{Filter, Wrap};
+use crate::assets::{Assets, MeshData, SamplerDesc, TextureData, Vertex};
+use crate::components::{Material, MeshHandle, TextureHandle};
+use glam::Vec3;
+use gltf::mesh::Mode;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// What a glTF file contains, for `game inspect` and tests.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct GltfStats {
+    pub nodes: usize,
+    pub meshes: usize,
+    pub primitives: usize,
+    pub triangles: usize,
+    pub materials: usize,
+    pub textures: usize,
+    pub images: usize,
+    pub skins: usize,
+    pub animations: usize,
+    pub cameras: usize,
+    pub lights: usize,
+}
 
 /// What converting one file needs: where it is, its buffers, where the assets go.
 pub(super) struct Importer<'a> {

@@ -15,15 +15,14 @@ mod accessors;
 mod importer;
 
 use accessors::{check_accessors, check_attribute_types, check_shared_views_without_stride, check_texture_coordinates};
+pub use importer::GltfStats;
 use importer::Importer;
 
 use super::gltf_check::{self, Findings};
-use super::texture::{Filter, Wrap};
-use super::{Assets, MeshData, SamplerDesc, TextureData, Vertex};
-use crate::components::{Light, LightKind, Material, MeshHandle, Mobility, Name, Parent, TextureHandle, Transform};
+use super::Assets;
+use crate::components::{Light, LightKind, Material, MeshHandle, Mobility, Name, Parent, Transform};
 use crate::error::{EngineError, Result};
-use glam::{Mat4, Vec3};
-use gltf::mesh::Mode;
+use glam::Mat4;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -36,22 +35,6 @@ pub struct GltfNode {
     pub primitives: Vec<(MeshHandle, Material)>,
     /// KHR_lights_punctual light attached to the node.
     pub light: Option<Light>,
-}
-
-/// What a glTF file contains, for `game inspect` and tests.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct GltfStats {
-    pub nodes: usize,
-    pub meshes: usize,
-    pub primitives: usize,
-    pub triangles: usize,
-    pub materials: usize,
-    pub textures: usize,
-    pub images: usize,
-    pub skins: usize,
-    pub animations: usize,
-    pub cameras: usize,
-    pub lights: usize,
 }
 
 #[derive(Clone, Debug)]

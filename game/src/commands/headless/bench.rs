@@ -3,24 +3,18 @@
 //! output: JSON on stdout or in `--out`.
 
 use super::bench_bake::{bench_judge, bench_rebake, bench_relight};
-use super::bench_compare::{bench_compare, bench_frame};
-use super::*;
+use super::bench_compare::bench_compare;
+use super::bench_rounds::{bench_frame, median};
+use crate::app::session::{camera_view, scene_renderer};
+use crate::{scene_path, BenchArgs};
+use anyhow::{Context, Result};
+use engine::gpu::Gpu;
 use engine::render::forward::ForwardPass;
 use engine::render::probes::atlas::ProbeFormats;
+use engine::render::target::OffscreenTarget;
 use engine::render::tonemap::TonemapPass;
-
-pub(super) fn median(values: &mut [f64]) -> Option<f64> {
-    if values.is_empty() {
-        return None;
-    }
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    Some(if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        (values[n / 2 - 1] + values[n / 2]) * 0.5
-    })
-}
+use engine::scene::Scene;
+use std::collections::BTreeMap;
 
 pub fn bench(args: BenchArgs) -> Result<()> {
     if let Some(json) = &args.json {

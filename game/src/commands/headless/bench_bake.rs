@@ -5,9 +5,15 @@
 //! each optionally after `--switch NAME=STATE`. Input: the bench's arguments; output:
 //! medians and maxima as text and JSON.
 
-use super::bench::median;
-use super::bench_compare::bench_frame;
-use super::*;
+use super::bench_rounds::{bench_frame, median};
+use crate::app::session::{camera_view, load_scene, scene_renderer};
+use crate::{scene_path, BenchArgs};
+use anyhow::{anyhow, Context, Result};
+use engine::gpu::Gpu;
+use engine::render::target::OffscreenTarget;
+use engine::render::Renderer;
+use engine::scene::Scene;
+use std::time::Instant;
 
 /// The benchmarks' `--switch NAME=STATE`: the switchable, the state to switch it to, and
 /// the state it starts in (switched back every other round).

@@ -8,9 +8,17 @@
 //! load and after a switch of the first room's shutter (`bench_bake.rs`, `JudgeTimes`).
 
 use super::bench_bake::{bench_toggle, judge_times, JudgeTimes};
-use super::bench_compare::{run_rounds, write_report, RoundConfig, Samples};
-use super::*;
+use super::bench_rounds::{median, run_rounds, write_report, RoundConfig, Samples};
+use crate::app::session::load_scene;
+use crate::BenchArgs;
+use anyhow::Result;
+use engine::gpu::Gpu;
+use engine::render::target::OffscreenTarget;
 use engine::render::visibility::DrawCounts;
+use engine::render::Renderer;
+use engine::scene::Scene;
+use std::collections::BTreeMap;
+use std::time::Instant;
 
 /// One level of the comparison, with its renderer and samples.
 struct WorldConfig {

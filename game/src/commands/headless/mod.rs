@@ -7,21 +7,21 @@
 mod bench;
 mod bench_bake;
 mod bench_compare;
+mod bench_rounds;
 mod bench_world;
 
 pub use bench::bench;
-use bench::median;
+use bench_rounds::median;
 
 use crate::app::session::{camera_view, load_scene, scene_renderer, sync_bakes};
-use crate::{scene_path, BakeArgs, BenchArgs, CompareArgs, RenderArgs};
-use anyhow::{anyhow, Context, Result};
+use crate::{scene_path, BakeArgs, CompareArgs, RenderArgs};
+use anyhow::{Context, Result};
 use engine::gpu::Gpu;
 use engine::render::probes::cache;
 use engine::render::target::OffscreenTarget;
-use engine::render::{CameraView, FrameOutput, Renderer};
+use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
-use engine::settings::{Named, ReflectionPreset, RenderSettings, ShadowMode};
-use std::collections::BTreeMap;
+use engine::settings::RenderSettings;
 use std::path::Path;
 use std::time::Instant;
 
