@@ -21,11 +21,14 @@ mod page;
 
 use anyhow::{anyhow, Context, Result};
 use engine::gpu::Gpu;
+use engine::render::probes::cache::ProbeStatus;
+use engine::render::probes::startup::Step;
 use engine::render::target::{OffscreenTarget, PendingRead};
-use engine::render::{CameraView, FrameOutput, Renderer};
+use engine::render::FrameOutput;
 use engine::scene::Scene;
 use game::egui_paint::EguiPainter;
 use game::hud::{action_label, Hud};
+use game::play::frames::{PlayFrames, PlayStartup};
 use game::play::session::{PlaySession, ShellAction};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
@@ -116,7 +119,6 @@ async fn run() -> Result<()> {
     // The same session as native play: camera, player (walking where there is ground),
     // path and its events, crystals, re-bakes.
     let mut session = PlaySession::new(scene, params.camera.as_deref(), params.path.as_deref(), false)?;
-    let scene = &session.scene;
 
     let canvas = page::canvas()?;
     let size = page::fit_canvas(&canvas);
@@ -150,63 +152,49 @@ async fn run() -> Result<()> {
     };
     surface.configure(&gpu.device, &config);
 
-    let mut renderer = Renderer::new(&gpu, view_format, &scene.settings)?;
+    // The start-up bakes, as native's: the served bakes that are current loaded (those
+    // of other lights relit), the rest baked here one probe at a time, the page drawing
+    // its progress in between (what a bake point saw comes back on the event loop).
     let bake_dir = engine::render::probes::cache::bake_dir(&scene_path);
-    let (loaded, stale) = engine::render::probes::cache::load_current(&mut renderer, &gpu, scene, &bake_dir, false);
-    // Served bakes of other lights were relit as they loaded (no bake for a light).
-    let relit_in_browser = loaded
-        .iter()
-        .filter(|(_, s)| matches!(s, engine::render::probes::cache::ProbeStatus::Relit(_)))
-        .count();
-    // The served bakes are for another scene's surfaces (or missing): bake here, one
-    // probe at a time, letting the page draw its progress in between.
-    for (i, probe) in stale.iter().enumerate() {
+    let mut startup = PlayStartup::begin(&gpu, view_format, &session, &bake_dir)?;
+    while let Some((done, total, probe)) = startup.next() {
         page::status(
             &format!(
-                "Baking probe {} of {} in the browser ({}: {})…",
-                i + 1,
-                stale.len(),
+                "Baking probe {} of {total} in the browser ({}: {})…",
+                done + 1,
                 probe.name,
                 probe.why
             ),
-            Some(i as f64 / stale.len() as f64),
+            Some(done as f64 / total as f64),
         );
         page::next_frame().await;
-        renderer.bake_selected(
-            &gpu,
-            &scene.world,
-            &scene.assets,
-            &scene.settings,
-            &[probe.entity],
-            |_, _, _| {},
-        )?;
-        // What the bake point saw comes back from the GPU on the browser's event loop.
-        while !renderer.poll_seen()? {
+        while startup.step(&gpu, &session)? == Step::Waiting {
             page::next_frame().await;
         }
     }
-    renderer.prepare_variants(&gpu, &scene.world, &scene.assets, &scene.settings)?;
-    gpu.check_lost().context("after the bake")?;
-    page::status("", None);
-    session.start_rebaker(&mut renderer);
     let mut hud = Hud::default();
     hud.visible = params.hud;
+    let (frames, report) = startup.finish(&gpu, &mut session, hud, params.frames)?;
+    page::status("", None);
+    let baked_in_browser = report.iter().filter(|(_, s)| s.baked()).count();
+    let relit_in_browser = report
+        .iter()
+        .filter(|(_, s)| matches!(s, ProbeStatus::Relit(_)))
+        .count();
     let app = Rc::new(RefCell::new(App {
         painter: EguiPainter::new(&gpu.device, config.format),
         readback_painter: params
             .frames
             .map(|_| EguiPainter::new(&gpu.device, OffscreenTarget::UI_FORMAT)),
         egui: egui::Context::default(),
-        hud,
         input: input::Input::install(&canvas)?,
-        baked_in_browser: stale.len(),
+        baked_in_browser,
         relit_in_browser,
         canvas,
         surface,
         config: config.clone(),
-        renderer,
+        frames,
         session,
-        target_frames: params.frames,
         last: Instant::now(),
         readback: None,
         gpu,
@@ -221,8 +209,8 @@ struct App {
     canvas: web_sys::HtmlCanvasElement,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
-    renderer: Renderer,
-    /// The frame of play, as native's (`game/src/play/session.rs`).
+    /// Play's frames, as native's (`game/src/play/frames.rs`): the renderer, the HUD.
+    frames: PlayFrames,
     session: PlaySession,
     input: input::Input,
     /// Probes baked in the browser at start-up (0 when the served bakes were current).
@@ -230,12 +218,10 @@ struct App {
     /// Probes whose served radiance was relit at start-up (the lights differ from the
     /// served bake's, its surfaces do not).
     relit_in_browser: usize,
-    target_frames: Option<u64>,
     last: Instant,
     /// The last frame on its way back from the GPU (scripted runs).
     readback: Option<(PendingRead, OffscreenTarget)>,
-    /// The HUD, as native: egui, painted over the canvas.
-    hud: Hud,
+    /// The HUD's egui, painted over the canvas as native's.
     egui: egui::Context,
     painter: EguiPainter,
     /// Paints the HUD into the scripted run's read-back target too (kept in step with
@@ -294,23 +280,16 @@ impl App {
             self.surface.configure(&self.gpu.device, &self.config);
         }
 
-        // Input → the session's frame (as native's) → re-bakes within the budget.
+        // Input → play's frame (as native's): the world, re-bakes, the render, the HUD's times.
         for action in self.input.apply(&mut self.session) {
             match action {
-                ShellAction::ToggleHud => self.hud.visible = !self.hud.visible,
+                ShellAction::ToggleHud => self.frames.hud.visible = !self.frames.hud.visible,
                 ShellAction::ReleaseCursor => page::exit_pointer_lock(),
                 // The browser lets pointer lock go on Esc itself; a page is not quit.
                 ShellAction::Escape | ShellAction::None => {}
                 ShellAction::ToggleProfiling => log::info!("GPU pass timings are not read back in the browser"),
             }
         }
-        for name in self.session.advance(wall_dt) {
-            log::info!("collected {name} ({})", self.session.hunt.progress());
-        }
-        let controller = &self.session.player.controller;
-        page::publish_player(controller.position, controller.yaw, controller.pitch);
-        self.session.rebake(&mut self.renderer, &self.gpu, wall_dt)?;
-        let view = self.session.view(size.0 as f32 / size.1 as f32)?;
         let frame = match self.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
@@ -324,11 +303,18 @@ impl App {
             format: Some(self.config.view_formats[0]),
             ..Default::default()
         });
-        let cpu = self.render_into(&view, &target, self.config.view_formats[0], size)?;
-        let scale = self.session.render_settings().render.scale;
-        self.hud.record(wall_dt as f64 * 1e3, cpu, None, scale);
-        let frames = self.session.frames();
-        let last = self.target_frames.is_some_and(|n| frames >= n);
+        let output = FrameOutput {
+            view: &target,
+            format: self.config.view_formats[0],
+            size,
+        };
+        let drawn = self.frames.frame(&mut self.session, &self.gpu, wall_dt, output)?;
+        for line in &drawn.collected {
+            log::info!("{line}");
+        }
+        let controller = &self.session.player.controller;
+        page::publish_player(controller.position, controller.yaw, controller.pitch);
+        let (view, last) = (drawn.view, drawn.last);
         // The HUD: one egui pass, painted over the canvas (and, on a scripted run's last
         // frame, over the read-back target).
         let output = self.run_hud(size);
@@ -340,7 +326,12 @@ impl App {
             // The canvas's own texture cannot be read back after presenting: the same
             // view goes once more into an offscreen target, which can.
             let offscreen = OffscreenTarget::new(&self.gpu.device, size);
-            self.render_into(&view, &offscreen.view, offscreen.format, size)?;
+            let output = FrameOutput {
+                view: &offscreen.view,
+                format: offscreen.format,
+                size,
+            };
+            self.frames.render_again(&self.session, &self.gpu, &view, output)?;
             Some(offscreen)
         } else {
             None
@@ -373,25 +364,6 @@ impl App {
         Ok(true)
     }
 
-    /// The engine's frame of `view` into `target`.
-    fn render_into(
-        &mut self,
-        view: &CameraView,
-        target: &wgpu::TextureView,
-        format: wgpu::TextureFormat,
-        size: (u32, u32),
-    ) -> Result<engine::render::FrameCpuTimes> {
-        let scene = &self.session.scene;
-        let settings = &self.session.render_settings();
-        let (world, assets) = (&scene.world, &scene.assets);
-        let output = FrameOutput {
-            view: target,
-            format,
-            size,
-        };
-        Ok(self.renderer.render(&self.gpu, world, assets, settings, view, output)?)
-    }
-
     /// One egui pass of the HUD over a canvas of `size` pixels.
     fn run_hud(&mut self, size: (u32, u32)) -> egui::FullOutput {
         let pixels_per_point = page::device_pixel_ratio() as f32;
@@ -411,18 +383,17 @@ impl App {
         // The page's own button says what the switch in reach does; the test reads the
         // HUD's report as it plays.
         page::show_action(action_label(&status).as_deref());
-        if let Err(e) = page::publish_hud(&self.hud.report(self.session.frames(), &status)) {
+        if let Err(e) = page::publish_hud(&self.frames.report(&self.session, self.input.shell_input())) {
             log::warn!("lcHud: {e}");
         }
-        let hud = &self.hud;
+        let hud = &self.frames.hud;
         self.egui.run_pass(input, |ctx| hud.ui(ctx, &status))
     }
 
     /// `window.lcReport`: the HUD's report, the one native `play --frames` prints as its
     /// `hud:` line, and what only the page knows (adapter, errors, bakes, canvas size).
     fn report(&self) -> serde_json::Value {
-        let status = self.session.status(self.input.shell_input());
-        let mut report = self.hud.report(self.session.frames(), &status);
+        let mut report = self.frames.report(&self.session, self.input.shell_input());
         for (key, value) in [
             ("adapter", serde_json::json!(page::adapter_name(&self.gpu.info))),
             ("backend", serde_json::json!(format!("{:?}", self.gpu.info.backend))),

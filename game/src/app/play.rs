@@ -4,19 +4,22 @@
 //! exits after N frames and `--screenshot PATH` saves the last one, and then a `hud:`
 //! line reports what the HUD measured (for tests under xvfb-run).
 //!
-//! The frame itself is the play session's (`game::play::session`, shared with the web
-//! build); this file is the window around it: winit's events, rendering into the
-//! surface, the HUD's paint, the screenshot and the report.
+//! The frame sequence is play's own (`game::play::frames`, shared with the web build);
+//! this file is the window around it: winit's events, the surface it renders into, the
+//! start-up bakes' progress bar, the HUD's paint, the screenshot and the report.
 
 use crate::app::egui_layer::EguiLayer;
-use crate::app::session::load_scene;
+use crate::app::session::{load_scene, report_bakes, BakeProgress};
 use crate::app::window::WindowGpu;
 use crate::{scene_path, PlayArgs};
 use anyhow::{Context, Result};
-use engine::render::{CameraView, FrameOutput, Renderer};
+use engine::render::probes::cache;
+use engine::render::probes::startup::Step;
+use engine::render::{CameraView, FrameOutput};
 use engine::scene::Scene;
 use game::hud::Hud;
 use game::play::controller::Mode;
+use game::play::frames::{PlayFrames, PlayStartup};
 use game::play::session::{PlaySession, ShellAction, ShellInput};
 use std::time::Instant;
 use winit::application::ApplicationHandler;
@@ -43,8 +46,8 @@ pub fn run(args: PlayArgs) -> Result<()> {
 
 struct WindowState {
     win: WindowGpu,
-    renderer: Renderer,
-    hud: Hud,
+    /// Play's frames: the renderer and the HUD (`game::play::frames`, shared with the web).
+    frames: PlayFrames,
     /// egui on the window, for the HUD.
     egui: EguiLayer,
     profiling: bool,
@@ -71,18 +74,25 @@ impl App {
         let scene = &self.session.scene;
         let title = format!("game — {}", scene.path.display());
         let win = WindowGpu::create(event_loop, &title, self.args.size)?;
-        let mut renderer = crate::app::session::scene_renderer(&win.gpu, scene, win.config.format)?;
-        let profiling = scene.settings.profiling;
-        // The bakes are current now: re-bake what later switches change.
-        self.session.start_rebaker(&mut renderer);
+        // The start-up bakes, probe by probe as the browser makes them, under a bar.
+        let dir = cache::bake_dir(&scene.path);
+        let started = Instant::now();
+        let mut startup = PlayStartup::begin(&win.gpu, win.config.format, &self.session, &dir)?;
+        let bar = BakeProgress::new();
+        while let Some((done, total, probe)) = startup.next() {
+            bar.show(done, total, &probe.name);
+            while startup.step(&win.gpu, &self.session)? == Step::Waiting {}
+        }
         let mut hud = Hud::default();
         hud.visible = self.args.hud;
+        let (frames, report) = startup.finish(&win.gpu, &mut self.session, hud, self.args.frames)?;
+        bar.finish();
+        report_bakes(&report, &dir, started);
         Ok(WindowState {
-            profiling,
+            profiling: self.session.scene.settings.profiling,
             egui: EguiLayer::new(&win.window, &win.gpu.device, win.ui_format()),
             win,
-            renderer,
-            hud,
+            frames,
         })
     }
 
@@ -95,55 +105,41 @@ impl App {
         let wall_dt = (now - self.last_frame).as_secs_f32();
         self.last_frame = now;
 
-        for name in self.session.advance(wall_dt) {
-            println!("collected {name} ({})", self.session.hunt.progress());
-        }
-        let gpu = &ws.win.gpu;
-        self.session.rebake(&mut ws.renderer, gpu, wall_dt)?;
-
         let target = frame.texture.create_view(&Default::default());
         let extent = ws.win.extent();
-        let view = self.session.view(extent.0 as f32 / extent.1 as f32)?;
-        let scene = &self.session.scene;
-        let settings = self.session.render_settings();
-        let cpu = ws.renderer.render(
-            gpu,
-            &scene.world,
-            &scene.assets,
-            &settings,
-            &view,
-            FrameOutput {
-                view: &target,
-                format: ws.win.config.format,
-                size: extent,
-            },
-        )?;
-        let gpu_times = ws.renderer.take_gpu_times(gpu);
-        ws.hud
-            .record(wall_dt as f64 * 1e3, cpu, gpu_times, settings.render.scale);
-        let status = self.session.status(ShellInput {
+        let output = FrameOutput {
+            view: &target,
+            format: ws.win.config.format,
+            size: extent,
+        };
+        let drawn = ws.frames.frame(&mut self.session, &ws.win.gpu, wall_dt, output)?;
+        for line in &drawn.collected {
+            println!("{line}");
+        }
+        let input = ShellInput {
             grabbed: self.grabbed,
             ..Default::default()
-        });
+        };
+        let status = self.session.status(input);
+        let gpu = &ws.win.gpu;
         let mut encoder = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("hud") });
         let hud_target = ws.win.ui_view(&frame);
-        let output = ws.egui.run(&ws.win.window, |ctx| ws.hud.ui(ctx, &status));
+        let hud = &ws.frames.hud;
+        let output = ws.egui.run(&ws.win.window, |ctx| hud.ui(ctx, &status));
         ws.egui.paint(gpu, &mut encoder, &hud_target, extent, None, output);
         gpu.queue.submit([encoder.finish()]);
 
-        let frames = self.session.frames();
-        let last = self.args.frames.is_some_and(|n| frames >= n);
-        if last {
+        if drawn.last {
             if let Some(path) = &self.args.screenshot {
-                save_screenshot(ws, &frame, scene, &view, path)?;
+                save_screenshot(ws, &frame, &self.session.scene, &drawn.view, path)?;
             }
         }
         ws.win.window.pre_present_notify();
         ws.win.gpu.queue.present(frame);
-        if last {
-            println!("hud: {}", ws.hud.report(frames, &status));
+        if drawn.last {
+            println!("hud: {}", ws.frames.report(&self.session, input));
             event_loop.exit();
         }
         Ok(())
@@ -181,7 +177,7 @@ fn save_screenshot(
 ) -> Result<()> {
     let image = match ws.win.read_frame(frame)? {
         Some(image) => image,
-        None => ws.renderer.render_image(
+        None => ws.frames.renderer.render_image(
             &ws.win.gpu,
             &scene.world,
             &scene.assets,
@@ -214,7 +210,7 @@ impl ApplicationHandler for App {
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let consumed = match self.window.as_mut() {
             // egui's answer counts only while the engine panel is up (the corner takes no input).
-            Some(ws) => ws.egui.on_event(&ws.win.window, &event) && ws.hud.visible,
+            Some(ws) => ws.egui.on_event(&ws.win.window, &event) && ws.frames.hud.visible,
             None => return,
         };
         match event {
@@ -247,13 +243,13 @@ impl ApplicationHandler for App {
                     ShellAction::ReleaseCursor => self.set_grab(false),
                     ShellAction::ToggleHud => {
                         if let Some(ws) = self.window.as_mut() {
-                            ws.hud.visible = !ws.hud.visible;
+                            ws.frames.hud.visible = !ws.frames.hud.visible;
                         }
                     }
                     ShellAction::ToggleProfiling => {
                         if let Some(ws) = self.window.as_mut() {
                             ws.profiling = !ws.profiling;
-                            ws.renderer.set_profiling(&ws.win.gpu, ws.profiling);
+                            ws.frames.renderer.set_profiling(&ws.win.gpu, ws.profiling);
                         }
                     }
                 }

@@ -173,29 +173,40 @@ pub fn require_written(report: &[(String, ProbeStatus)], dir: &Path) -> Result<(
     }
 }
 
-/// Brings the probes up to date with a progress bar; says what was baked and why.
-pub fn sync_bakes(
-    renderer: &mut Renderer,
-    gpu: &Gpu,
-    scene: &Scene,
-    dir: &Path,
-    force: bool,
-) -> Result<Vec<(String, ProbeStatus)>> {
-    let bar = indicatif::ProgressBar::hidden().with_style(
-        indicatif::ProgressStyle::with_template("baking probes {bar:30} {pos}/{len} {msg}").expect("static template"),
-    );
-    let start = Instant::now();
-    let report = cache::sync_probes(renderer, gpu, scene, dir, force, |done, total, name| {
+/// The start-up bakes' progress bar on stderr, shown once there is a probe to bake.
+pub struct BakeProgress(indicatif::ProgressBar);
+
+impl BakeProgress {
+    pub fn new() -> BakeProgress {
+        BakeProgress(
+            indicatif::ProgressBar::hidden().with_style(
+                indicatif::ProgressStyle::with_template("baking probes {bar:30} {pos}/{len} {msg}")
+                    .expect("static template"),
+            ),
+        )
+    }
+
+    /// `done` of `total` probes baked, `name` the one under way.
+    pub fn show(&self, done: usize, total: usize, name: &str) {
+        let bar = &self.0;
         if total > 0 && bar.is_hidden() {
             bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
         }
         bar.set_length(total as u64);
         bar.set_position(done as u64);
         bar.set_message(name.to_string());
-    })?;
-    bar.finish_and_clear();
+    }
+
+    pub fn finish(self) {
+        self.0.finish_and_clear();
+    }
+}
+
+/// Says on stderr what the start-up bakes did (begun at `start`): the probes baked but
+/// not written, relit, and baked into `dir`.
+pub fn report_bakes(report: &[(String, ProbeStatus)], dir: &Path, start: Instant) {
     let baked = report.iter().filter(|(_, s)| s.baked()).count();
-    for (name, status) in &report {
+    for (name, status) in report {
         if let ProbeStatus::Unsaved(_, error) = status {
             eprintln!("warning: probe `{name}` was baked but not written ({error}); this run uses it from memory");
         }
@@ -217,5 +228,23 @@ pub fn sync_bakes(
             dir.display()
         );
     }
+}
+
+/// Brings the probes up to date with a progress bar; says what was baked and why.
+pub fn sync_bakes(
+    renderer: &mut Renderer,
+    gpu: &Gpu,
+    scene: &Scene,
+    dir: &Path,
+    force: bool,
+) -> Result<Vec<(String, ProbeStatus)>> {
+    let bar = BakeProgress::new();
+    let start = Instant::now();
+    let report =
+        engine::render::probes::startup::sync_probes(renderer, gpu, scene, dir, force, |done, total, name| {
+            bar.show(done, total, name)
+        })?;
+    bar.finish();
+    report_bakes(&report, dir, start);
     Ok(report)
 }

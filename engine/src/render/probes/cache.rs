@@ -188,7 +188,7 @@ pub struct StaleProbe {
 
 /// Sizes the renderer's probe atlas for `scene` and loads each probe's bakes from `dir`
 /// when they are current (none with `force`), relighting those whose stored radiance is
-/// not (it writes nothing: [`sync_probes`] does). Returns the probes loaded (or relit)
+/// not (it writes nothing: `startup.rs` does). Returns the probes loaded (or relit)
 /// and the ones still to bake.
 pub fn load_current(
     renderer: &mut Renderer,
@@ -273,57 +273,9 @@ pub fn load_current(
     (loaded, stale)
 }
 
-/// Makes the renderer's probes current for `scene`: loads each probe's bakes from `dir`
-/// when their hash matches, bakes the others (all of them with `force`) and writes their
-/// files (natively; see `files::BAKES_PERSIST`). Reports what happened to each probe, by
-/// name.
-pub fn sync_probes(
-    renderer: &mut Renderer,
-    gpu: &crate::gpu::Gpu,
-    scene: &crate::scene::Scene,
-    dir: &Path,
-    force: bool,
-    mut progress: impl FnMut(usize, usize, &str),
-) -> Result<Vec<(String, ProbeStatus)>> {
-    let (mut report, to_bake) = load_current(renderer, gpu, scene, dir, force);
-    save_relit(renderer, gpu, scene, dir, &mut report);
-    if to_bake.is_empty() {
-        return Ok(report);
-    }
-    let start = web_time::Instant::now();
-    bake_stale(renderer, gpu, scene, &to_bake, &mut progress)?;
-    let baked = start.elapsed();
-    let rooms = renderer
-        .bake_rooms(&scene.world, &scene.assets, &scene.settings)
-        .clone();
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
-    for probe in to_bake {
-        if crate::files::BAKES_PERSIST {
-            let desc = scene.world.get::<&ReflectionProbe>(probe.entity).map(|p| (*p).clone());
-            if let Ok(desc) = desc {
-                // The bake is made and bound: a folder that cannot take it costs the next
-                // run a bake, not this run its frame.
-                if let Err(e) = save_probe(renderer, gpu, &judge, (probe.entity, &desc), dir) {
-                    log::warn!("probe `{}`: baked, but not written: {e}", probe.name);
-                    report.push((probe.name, ProbeStatus::Unsaved(probe.why, e.to_string())));
-                    continue;
-                }
-            }
-        }
-        report.push((probe.name, ProbeStatus::Baked(probe.why)));
-    }
-    log::info!(
-        "baked {} probe(s) in {:.1} ms on the GPU, then wrote them in {:.1} ms",
-        report.iter().filter(|(_, s)| s.baked()).count(),
-        baked.as_secs_f64() * 1e3,
-        (start.elapsed() - baked).as_secs_f64() * 1e3
-    );
-    Ok(report)
-}
-
 /// Writes the radiance of the probes `report` says were relit, with its light key, so the
 /// next load takes it as stored; one that cannot be written is relit again next time.
-fn save_relit(
+pub(super) fn save_relit(
     renderer: &mut Renderer,
     gpu: &crate::gpu::Gpu,
     scene: &crate::scene::Scene,

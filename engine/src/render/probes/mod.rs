@@ -33,5 +33,6 @@ pub mod relight;
 pub mod relight_schedule;
 pub mod seen;
 pub mod seen_memo;
+pub mod startup;
 pub mod store;
 pub mod surface;

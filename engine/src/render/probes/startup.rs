@@ -1,0 +1,156 @@
+//! A scene's probes brought up to date at start-up, one probe a step: the current bakes
+//! loaded (those of other lights relit and, natively, written back), then each stale
+//! probe baked, what its bake point saw read back, and (natively) its files written. A
+//! shell that must yield between probes (the browser, whose read-backs arrive on its
+//! event loop) calls [`StartupBakes::step`] once a frame; [`sync_probes`] runs the same
+//! steps through. Input: the renderer, the scene and its bake folder; output: what each
+//! probe's bake now is ([`ProbeStatus`]).
+
+use super::cache::{load_current, save_probe, save_relit, ProbeStatus, StaleProbe};
+use super::key::BakeJudge;
+use crate::components::ReflectionProbe;
+use crate::error::Result;
+use crate::render::Renderer;
+use crate::scene::Scene;
+use std::path::{Path, PathBuf};
+use web_time::{Duration, Instant};
+
+/// The start-up bakes of one scene, in progress.
+pub struct StartupBakes {
+    dir: PathBuf,
+    report: Vec<(String, ProbeStatus)>,
+    to_bake: Vec<StaleProbe>,
+    /// The probe of `to_bake` the next step works on.
+    next: usize,
+    /// Whether `to_bake[next]` is baked and waits for its seen depths.
+    waiting: bool,
+    /// Time on the GPU bakes, and on writing them.
+    baking: Duration,
+    writing: Duration,
+}
+
+/// What a step did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Step {
+    /// A probe was baked and is done with.
+    Baked,
+    /// A probe is baked, and what its bake point saw is still on its way back: step
+    /// again on a later frame.
+    Waiting,
+    /// Nothing is left to bake.
+    Done,
+}
+
+impl StartupBakes {
+    /// Sizes the atlas, loads every current bake from `dir` (none with `force`), relights
+    /// those of other lights and writes their radiance back, and lists the probes to bake.
+    pub fn begin(renderer: &mut Renderer, gpu: &crate::gpu::Gpu, scene: &Scene, dir: &Path, force: bool) -> Self {
+        let (mut report, to_bake) = load_current(renderer, gpu, scene, dir, force);
+        save_relit(renderer, gpu, scene, dir, &mut report);
+        StartupBakes {
+            dir: dir.to_path_buf(),
+            report,
+            to_bake,
+            next: 0,
+            waiting: false,
+            baking: Duration::ZERO,
+            writing: Duration::ZERO,
+        }
+    }
+
+    /// The probe the next step bakes, with how many were baked before it and the count
+    /// to bake; none once all are.
+    pub fn next(&self) -> Option<(usize, usize, &StaleProbe)> {
+        self.to_bake.get(self.next).map(|p| (self.next, self.to_bake.len(), p))
+    }
+
+    /// Bakes the next probe, or takes in its seen depths if they are on their way; a
+    /// probe whose depths are in is written (natively) and counted in the report.
+    pub fn step(&mut self, renderer: &mut Renderer, gpu: &crate::gpu::Gpu, scene: &Scene) -> Result<Step> {
+        let Some(probe) = self.to_bake.get(self.next) else {
+            return Ok(Step::Done);
+        };
+        if !self.waiting {
+            let start = Instant::now();
+            let (world, assets, settings) = (&scene.world, &scene.assets, &scene.settings);
+            renderer.bake_selected(gpu, world, assets, settings, &[probe.entity], |_, _, _| {})?;
+            self.baking += start.elapsed();
+            self.waiting = true;
+        }
+        if !renderer.poll_seen()? {
+            return Ok(Step::Waiting);
+        }
+        let start = Instant::now();
+        let probe = probe.clone();
+        let status = self.save(renderer, gpu, scene, &probe);
+        self.report.push((probe.name, status));
+        self.writing += start.elapsed();
+        self.next += 1;
+        self.waiting = false;
+        Ok(Step::Baked)
+    }
+
+    /// Writes `probe`'s bake where the scene's bakes live (natively): a folder that cannot
+    /// take it costs the next run a bake, not this run its frame.
+    fn save(&self, renderer: &mut Renderer, gpu: &crate::gpu::Gpu, scene: &Scene, probe: &StaleProbe) -> ProbeStatus {
+        if !crate::files::BAKES_PERSIST {
+            return ProbeStatus::Baked(probe.why.clone());
+        }
+        let Ok(desc) = scene.world.get::<&ReflectionProbe>(probe.entity).map(|p| (*p).clone()) else {
+            return ProbeStatus::Baked(probe.why.clone());
+        };
+        let rooms = renderer
+            .bake_rooms(&scene.world, &scene.assets, &scene.settings)
+            .clone();
+        let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+        match save_probe(renderer, gpu, &judge, (probe.entity, &desc), &self.dir) {
+            Ok(()) => ProbeStatus::Baked(probe.why.clone()),
+            Err(e) => {
+                log::warn!("probe `{}`: baked, but not written: {e}", probe.name);
+                ProbeStatus::Unsaved(probe.why.clone(), e.to_string())
+            }
+        }
+    }
+
+    /// Probes baked so far.
+    pub fn baked(&self) -> usize {
+        self.next
+    }
+
+    /// What each probe's bake is: loaded, relit, baked (and written, or why not).
+    pub fn finish(self) -> Vec<(String, ProbeStatus)> {
+        if !self.to_bake.is_empty() {
+            log::info!(
+                "baked {} probe(s) in {:.1} ms on the GPU, then wrote them in {:.1} ms",
+                self.next,
+                self.baking.as_secs_f64() * 1e3,
+                self.writing.as_secs_f64() * 1e3
+            );
+        }
+        self.report
+    }
+}
+
+/// Loads the scene's current bakes from `dir` (none with `force`), relights those of
+/// other lights, bakes the rest and writes what it made (natively); `progress` is told
+/// each probe as it starts (done, total, name) and the end. Returns each probe's status.
+pub fn sync_probes(
+    renderer: &mut Renderer,
+    gpu: &crate::gpu::Gpu,
+    scene: &Scene,
+    dir: &Path,
+    force: bool,
+    mut progress: impl FnMut(usize, usize, &str),
+) -> Result<Vec<(String, ProbeStatus)>> {
+    let mut bakes = StartupBakes::begin(renderer, gpu, scene, dir, force);
+    let total = bakes.to_bake.len();
+    while let Some((done, total, probe)) = bakes.next() {
+        progress(done, total, &probe.name);
+        // Natively a bake's depths are back when it returns; the loop holds either way.
+        while bakes.step(renderer, gpu, scene)? == Step::Waiting {}
+    }
+    if total > 0 {
+        progress(total, total, "");
+    }
+    Ok(bakes.finish())
+}
