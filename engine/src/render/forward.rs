@@ -460,6 +460,26 @@ pub struct FrameTargets {
     pub depth: wgpu::TextureView,
 }
 
+/// The camera view's targets, kept between frames: made anew when a frame asks for
+/// another size or sample count.
+#[derive(Default)]
+pub struct KeptTargets(Option<FrameTargets>);
+
+impl KeptTargets {
+    /// The targets of a frame of `size` with `samples` samples.
+    pub fn for_frame(&mut self, device: &wgpu::Device, size: (u32, u32), samples: u32) -> &FrameTargets {
+        if self
+            .0
+            .as_ref()
+            .is_some_and(|kept| kept.size != size || kept.samples != samples)
+        {
+            self.0 = None;
+        }
+        self.0
+            .get_or_insert_with(|| FrameTargets::new(device, size, samples, "frame"))
+    }
+}
+
 impl FrameTargets {
     pub fn new(device: &wgpu::Device, size: (u32, u32), samples: u32, label: &str) -> Self {
         let view = |t: wgpu::Texture| t.create_view(&Default::default());

@@ -5,7 +5,7 @@
 //! and the frame's shader features. Inputs: the world, its assets, the settings and the
 //! camera; output: [`FrameInputs`], which the passes of `Renderer::render` take.
 
-use super::forward::{ForwardPass, FrameTargets};
+use super::forward::ForwardPass;
 use super::gpu_scene::{self, DrawItem};
 use super::planar::choice::Candidate;
 use super::planar::mirror::{self, Footprint, ViewRect};
@@ -465,8 +465,8 @@ impl Renderer {
         self.rooms.get(world, assets)
     }
 
-    /// Step 1 of a frame: extracts what it draws, writes the camera's uniforms and makes
-    /// the frame's targets at `size`.
+    /// Step 1 of a frame: extracts what it draws and writes the camera's uniforms.
+    /// Returns the inputs and the camera view's sample count (what its targets take).
     pub(super) fn prepare(
         &mut self,
         gpu: &Gpu,
@@ -475,7 +475,7 @@ impl Renderer {
         settings: &RenderSettings,
         camera: &CameraView,
         size: (u32, u32),
-    ) -> Result<FrameInputs> {
+    ) -> Result<(FrameInputs, u32)> {
         // The camera view's samples: the setting's, or the most the adapter takes below it.
         let samples = [4, 2, 1]
             .into_iter()
@@ -495,13 +495,6 @@ impl Renderer {
             &gpu.queue,
             &FrameUniforms::new(camera.view_proj(), camera.position, settings, &inputs.lights),
         );
-        if self
-            .targets
-            .as_ref()
-            .is_none_or(|t| t.size != size || t.samples != samples)
-        {
-            self.targets = Some(FrameTargets::new(&gpu.device, size, samples, "frame"));
-        }
-        Ok(inputs)
+        Ok((inputs, samples))
     }
 }

@@ -36,7 +36,7 @@ use crate::settings::RenderSettings;
 pub use camera::CameraView;
 use context::PassContext;
 use environment::{Environment, EnvironmentInputs};
-use forward::{ForwardPass, ForwardView, FrameTargets, Shading, VariantStats};
+use forward::{ForwardPass, ForwardView, KeptTargets, Shading, VariantStats};
 use glam::Vec3;
 use gpu_scene::{GpuScene, ViewBinding};
 use hecs::{Entity, World};
@@ -110,7 +110,7 @@ pub struct Renderer {
     planar: PlanarReflectionPass,
     environment: Environment,
     view: ViewBinding,
-    targets: Option<FrameTargets>,
+    targets: KeptTargets,
     forward: ForwardPass,
     probe_bake: ProbeBakePass,
     tonemap: TonemapPass,
@@ -181,7 +181,7 @@ impl Renderer {
             planar,
             environment,
             view,
-            targets: None,
+            targets: KeptTargets::default(),
             forward,
             probe_bake,
             tonemap,
@@ -272,10 +272,10 @@ impl Renderer {
         //    with their shadow maps, the reflectors, the shader features; the camera.
         //    The scene is drawn at `render.scale` of the output's size.
         let render_size = scale::render_size(output.size, settings.render.scale);
-        let inputs = cpu.time(PREPARE, || {
+        let (inputs, samples) = cpu.time(PREPARE, || {
             self.prepare(gpu, world, assets, settings, camera, render_size)
         })?;
-        let targets = self.targets.as_ref().expect("made by prepare");
+        let targets = self.targets.for_frame(device, render_size, samples);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         let ctx = PassContext {
             device,
@@ -361,6 +361,37 @@ impl Renderer {
             log::warn!("profiler: {e}");
         }
         Ok(cpu)
+    }
+
+    /// The atlas's texel formats: what `bake.format` stands for on this adapter (a bake
+    /// loads only in them; `game check` judges bakes and the bench reports costs by them).
+    pub fn probe_formats(&self) -> ProbeFormats {
+        self.probes.formats
+    }
+
+    /// The atlas slot of `probe`'s bake, when the atlas holds one for it.
+    pub fn atlas_slot(&self, probe: Entity) -> Option<u32> {
+        self.probes.slot(probe)
+    }
+
+    /// What the frames bind of the atlas: it changes when the atlas is made anew (a
+    /// probe's size or count changed), and every bake it held is gone.
+    pub fn probe_bindings(&self) -> probes::atlas::ProbeBindings {
+        self.probes.bindings()
+    }
+
+    /// Face `face` (mip 0) of the radiance in atlas slot `slot`, linear RGBA texels row
+    /// by row, and the face's size (a probe's debug image).
+    pub fn read_probe_face(&self, gpu: &Gpu, slot: u32, face: u32) -> Result<(u32, Vec<[f32; 4]>)> {
+        let (size, _, texels) =
+            target::read_layer_linear(&gpu.device, &gpu.queue, &self.probes.radiance, slot * 6 + face, 0)?;
+        Ok((size, texels))
+    }
+
+    /// Layer `layer` of the shadow maps' depth array: width, height and depths (the
+    /// editor's debug image).
+    pub fn read_shadow_map(&self, gpu: &Gpu, layer: u32) -> Result<(u32, u32, Vec<f32>)> {
+        target::read_depth_layer(&gpu.device, &gpu.queue, &self.shadow_maps.texture, layer)
     }
 
     /// Renders one frame into a new offscreen target and reads it back (`game render`,

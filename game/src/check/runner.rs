@@ -132,7 +132,7 @@ impl FileRun<'_> {
             Kind::BakesCurrent => {
                 // Current for this adapter's atlas (its formats are what `bake.format`
                 // stands for here).
-                let formats = self.renders(scene)?.renderer.probes.formats;
+                let formats = self.renders(scene)?.renderer.probe_formats();
                 let status = cache::bake_status(scene, &cache::bake_dir(&self.scene_path), formats);
                 let stale: Vec<String> = status
                     .iter()

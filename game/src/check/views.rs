@@ -24,7 +24,7 @@ impl FileRun<'_> {
             let gpu = Gpu::headless()?;
             let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
             let dir = cache::bake_dir(&self.scene_path);
-            let current = cache::bake_status(scene, &dir, renderer.probes.formats)
+            let current = cache::bake_status(scene, &dir, renderer.probe_formats())
                 .iter()
                 .all(|(_, why)| why.is_none());
             if current {

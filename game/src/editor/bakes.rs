@@ -31,9 +31,9 @@ pub(super) struct PreviewBakes {
 /// its bakes are gone, so every probe becomes stale.
 pub(super) fn follow_rebuild(renderer: &mut Renderer, gpu: &engine::gpu::Gpu, editor: &mut Editor) {
     renderer.forget_scene_assets();
-    let atlas_before = renderer.probes.bindings();
+    let atlas_before = renderer.probe_bindings();
     renderer.configure_probes(gpu, &editor.scene.world, &editor.scene.settings);
-    if renderer.probes.bindings() != atlas_before {
+    if renderer.probe_bindings() != atlas_before {
         editor.baked.clear();
         editor.update_stale();
     }
@@ -104,7 +104,7 @@ pub(super) fn run_relights(editor: &mut Editor, renderer: &mut Renderer, gpu: &e
     let probes = engine::components::scene_probes(&editor.scene.world);
     let due: Vec<engine::hecs::Entity> = probes
         .iter()
-        .filter(|(e, p)| editor.relight_due.contains(&p.name) && renderer.probes.slot(*e).is_some())
+        .filter(|(e, p)| editor.relight_due.contains(&p.name) && renderer.atlas_slot(*e).is_some())
         .map(|(e, _)| *e)
         .collect();
     let scene = &editor.scene;
@@ -132,7 +132,7 @@ pub(super) fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: 
         let Some((entity, probe)) = probes
             .iter()
             .find(|(_, p)| p.name == name)
-            .filter(|(e, _)| renderer.probes.slot(*e).is_some())
+            .filter(|(e, _)| renderer.atlas_slot(*e).is_some())
         else {
             job.probe += 1;
             job.step = 0;

@@ -358,8 +358,7 @@ fn update_debug_image(ew: &mut EditorWindow, editor: &Editor, viewport: &mut Vie
 
 /// The first shadow map as grey levels, stretched over the depths it holds (near dark).
 fn shadow_map_image(renderer: &Renderer, gpu: &engine::gpu::Gpu) -> Result<image::RgbaImage> {
-    let (w, h, depths) =
-        engine::render::target::read_depth_layer(&gpu.device, &gpu.queue, &renderer.shadow_maps.texture, 0)?;
+    let (w, h, depths) = renderer.read_shadow_map(gpu, 0)?;
     let written: Vec<f32> = depths.iter().copied().filter(|d| *d < 1.0).collect();
     let lo = written.iter().copied().fold(1.0f32, f32::min);
     let hi = written.iter().copied().fold(0.0f32, f32::max).max(lo + 1e-6);

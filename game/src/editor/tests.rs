@@ -234,7 +234,7 @@ fn radiance(gpu: &engine::gpu::Gpu, r: &engine::render::Renderer, probe: engine:
     r.probes
         .download(
             gpu,
-            r.probes.slot(probe).unwrap(),
+            r.atlas_slot(probe).unwrap(),
             engine::render::ProbeTexture::Radiance,
         )
         .unwrap()

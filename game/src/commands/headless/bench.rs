@@ -109,8 +109,8 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             "build_ms": variants.build_ms,
         },
         "settings": serde_json::to_value(scene.settings)?,
-        "probes": probe_report(&scene, &path, renderer.probes.formats),
-        "texture_bytes_read_estimate": texture_reads_estimate(&scene, size, renderer.probes.formats),
+        "probes": probe_report(&scene, &path, renderer.probe_formats()),
+        "texture_bytes_read_estimate": texture_reads_estimate(&scene, size, renderer.probe_formats()),
     });
     let text = serde_json::to_string_pretty(&report)?;
     match &args.json {

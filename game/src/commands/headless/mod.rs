@@ -144,7 +144,7 @@ fn debug_probe(scene: &mut Scene, name: &str, out: &Path, switches: &[(engine::h
         )))
     })?;
     let image = probe_cross(&renderer, &gpu, slot as u32, scene.settings.exposure)?;
-    let size = renderer.probes.face_size;
+    let size = image.height() / 3;
     image.save(out).with_context(|| format!("writing {}", out.display()))?;
     println!("wrote {} (probe `{name}`, {size}x{size} faces)", out.display());
     Ok(())
@@ -153,7 +153,6 @@ fn debug_probe(scene: &mut Scene, name: &str, out: &Path, switches: &[(engine::h
 /// The six faces (mip 0) of the radiance bake in atlas slot `slot` as a 4x3 cross
 /// (+Y on top; -X, +Z, +X, -Z; -Y below), tone mapped for display.
 pub fn probe_cross(renderer: &Renderer, gpu: &Gpu, slot: u32, exposure: f32) -> Result<image::RgbaImage> {
-    let size = renderer.probes.face_size;
     // (face, column, row) in the cross.
     let layout = [
         (2u32, 1u32, 0u32),
@@ -163,22 +162,18 @@ pub fn probe_cross(renderer: &Renderer, gpu: &Gpu, slot: u32, exposure: f32) -> 
         (5, 3, 1),
         (3, 1, 2),
     ];
-    let mut image = image::RgbaImage::from_pixel(4 * size, 3 * size, image::Rgba([24, 24, 24, 255]));
+    let mut image: Option<image::RgbaImage> = None;
     for (face, col, row) in layout {
-        let (_, _, texels) = engine::render::target::read_layer_linear(
-            &gpu.device,
-            &gpu.queue,
-            &renderer.probes.radiance,
-            slot * 6 + face,
-            0,
-        )?;
+        let (size, texels) = renderer.read_probe_face(gpu, slot, face)?;
+        let image = image
+            .get_or_insert_with(|| image::RgbaImage::from_pixel(4 * size, 3 * size, image::Rgba([24, 24, 24, 255])));
         for (i, t) in texels.iter().enumerate() {
             let (x, y) = (i as u32 % size, i as u32 / size);
             let [r, g, b] = display_rgb(*t, exposure);
             image.put_pixel(col * size + x, row * size + y, image::Rgba([r, g, b, 255]));
         }
     }
-    Ok(image)
+    Ok(image.expect("six faces read"))
 }
 
 /// `game compare`: FLIP between two images (e.g. the web build's frame and the native
