@@ -28,8 +28,8 @@ use engine::render::FrameOutput;
 use engine::scene::Scene;
 use game::egui_paint::EguiPainter;
 use game::hud::{action_label, Hud};
-use game::play::frames::{PlayFrames, PlayStartup};
 use game::play::session::{PlaySession, ShellAction};
+use game::play_loop::{PlayFrames, PlayStartup};
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -209,7 +209,7 @@ struct App {
     canvas: web_sys::HtmlCanvasElement,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
-    /// Play's frames, as native's (`game/src/play/frames.rs`): the renderer, the HUD.
+    /// Play's frames, as native's (`game/src/play_loop.rs`): the renderer, the HUD.
     frames: PlayFrames,
     session: PlaySession,
     input: input::Input,

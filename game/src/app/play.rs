@@ -4,7 +4,7 @@
 //! exits after N frames and `--screenshot PATH` saves the last one, and then a `hud:`
 //! line reports what the HUD measured (for tests under xvfb-run).
 //!
-//! The frame sequence is play's own (`game::play::frames`, shared with the web build);
+//! The frame sequence is play's own (`game::play_loop`, shared with the web build);
 //! this file is the window around it: winit's events, the surface it renders into, the
 //! start-up bakes' progress bar, the HUD's paint, the screenshot and the report.
 
@@ -19,8 +19,8 @@ use engine::render::{CameraView, FrameOutput};
 use engine::scene::Scene;
 use game::hud::Hud;
 use game::play::controller::Mode;
-use game::play::frames::{PlayFrames, PlayStartup};
 use game::play::session::{PlaySession, ShellAction, ShellInput};
+use game::play_loop::{PlayFrames, PlayStartup};
 use std::time::Instant;
 use winit::application::ApplicationHandler;
 use winit::event::{DeviceEvent, ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -46,7 +46,7 @@ pub fn run(args: PlayArgs) -> Result<()> {
 
 struct WindowState {
     win: WindowGpu,
-    /// Play's frames: the renderer and the HUD (`game::play::frames`, shared with the web).
+    /// Play's frames: the renderer and the HUD (`game::play_loop`, shared with the web).
     frames: PlayFrames,
     /// egui on the window, for the HUD.
     egui: EguiLayer,

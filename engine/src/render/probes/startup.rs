@@ -1,6 +1,7 @@
 //! A scene's probes brought up to date at start-up, one probe a step: the current bakes
 //! loaded (those of other lights relit and, natively, written back), then each stale
-//! probe baked, what its bake point saw read back, and (natively) its files written. A
+//! probe baked and what its bake point saw read back, and (natively) the files of all
+//! written. A
 //! shell that must yield between probes (the browser, whose read-backs arrive on its
 //! event loop) calls [`StartupBakes::step`] once a frame; [`sync_probes`] runs the same
 //! steps through. Input: the renderer, the scene and its bake folder; output: what each
@@ -64,8 +65,8 @@ impl StartupBakes {
         self.to_bake.get(self.next).map(|p| (self.next, self.to_bake.len(), p))
     }
 
-    /// Bakes the next probe, or takes in its seen depths if they are on their way; a
-    /// probe whose depths are in is written (natively) and counted in the report.
+    /// Bakes the next probe, or takes in its seen depths if they are on their way; once
+    /// the last probe's are in, every bake made is written (natively) and reported.
     pub fn step(&mut self, renderer: &mut Renderer, gpu: &crate::gpu::Gpu, scene: &Scene) -> Result<Step> {
         let Some(probe) = self.to_bake.get(self.next) else {
             return Ok(Step::Done);
@@ -80,34 +81,41 @@ impl StartupBakes {
         if !renderer.poll_seen()? {
             return Ok(Step::Waiting);
         }
-        let start = Instant::now();
-        let probe = probe.clone();
-        let status = self.save(renderer, gpu, scene, &probe);
-        self.report.push((probe.name, status));
-        self.writing += start.elapsed();
         self.next += 1;
         self.waiting = false;
+        if self.next == self.to_bake.len() {
+            let start = Instant::now();
+            self.save_all(renderer, gpu, scene);
+            self.writing += start.elapsed();
+        }
         Ok(Step::Baked)
     }
 
-    /// Writes `probe`'s bake where the scene's bakes live (natively): a folder that cannot
-    /// take it costs the next run a bake, not this run its frame.
-    fn save(&self, renderer: &mut Renderer, gpu: &crate::gpu::Gpu, scene: &Scene, probe: &StaleProbe) -> ProbeStatus {
+    /// Writes the bakes made where the scene's bakes live (natively), with one judge for
+    /// all (the scene does not change while they bake), and reports each: a folder that
+    /// cannot take one costs the next run a bake, not this run its frame.
+    fn save_all(&mut self, renderer: &mut Renderer, gpu: &crate::gpu::Gpu, scene: &Scene) {
+        let baked = |p: &StaleProbe| (p.name.clone(), ProbeStatus::Baked(p.why.clone()));
         if !crate::files::BAKES_PERSIST {
-            return ProbeStatus::Baked(probe.why.clone());
+            self.report.extend(self.to_bake.iter().map(baked));
+            return;
         }
-        let Ok(desc) = scene.world.get::<&ReflectionProbe>(probe.entity).map(|p| (*p).clone()) else {
-            return ProbeStatus::Baked(probe.why.clone());
-        };
         let rooms = renderer
             .bake_rooms(&scene.world, &scene.assets, &scene.settings)
             .clone();
         let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
-        match save_probe(renderer, gpu, &judge, (probe.entity, &desc), &self.dir) {
-            Ok(()) => ProbeStatus::Baked(probe.why.clone()),
-            Err(e) => {
-                log::warn!("probe `{}`: baked, but not written: {e}", probe.name);
-                ProbeStatus::Unsaved(probe.why.clone(), e.to_string())
+        for probe in &self.to_bake {
+            let Ok(desc) = scene.world.get::<&ReflectionProbe>(probe.entity).map(|p| (*p).clone()) else {
+                self.report.push(baked(probe));
+                continue;
+            };
+            match save_probe(renderer, gpu, &judge, (probe.entity, &desc), &self.dir) {
+                Ok(()) => self.report.push(baked(probe)),
+                Err(e) => {
+                    log::warn!("probe `{}`: baked, but not written: {e}", probe.name);
+                    let status = ProbeStatus::Unsaved(probe.why.clone(), e.to_string());
+                    self.report.push((probe.name.clone(), status));
+                }
             }
         }
     }

@@ -7,8 +7,8 @@
 //! last frame came. A shell keeps its surface, its input and painting the HUD. Input: the
 //! session, the shell's target and clock; output: the frame drawn and what it showed.
 
-use super::session::{PlaySession, ShellInput};
 use crate::hud::Hud;
+use crate::play::session::{PlaySession, ShellInput};
 use anyhow::{Context, Result};
 use engine::gpu::Gpu;
 use engine::render::probes::cache::{ProbeStatus, StaleProbe};
