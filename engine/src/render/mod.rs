@@ -43,10 +43,9 @@ use hecs::{Entity, World};
 use planar::pass::PlanarReflectionPass;
 pub use probes::atlas::ProbeTexture;
 use probes::atlas::{AdapterFormats, ProbeAtlas, ProbeFormats};
-use probes::bake_pass::{PendingDepths, ProbeBakePass};
-use probes::seen::SeenDistances;
+use probes::bake::BakeState;
+use probes::bake_pass::ProbeBakePass;
 use shadow_map::ShadowMapPass;
-use std::collections::HashMap;
 pub use target::FrameOutput;
 use tonemap::TonemapPass;
 use variant::FrameFeatures;
@@ -112,7 +111,8 @@ pub struct Renderer {
     view: ViewBinding,
     targets: KeptTargets,
     forward: ForwardPass,
-    probe_bake: ProbeBakePass,
+    /// The bake pass, and what the bakes it made saw (`probes/bake.rs`).
+    bakes: BakeState,
     tonemap: TonemapPass,
     profiler: GpuProfiler,
     warned_lights: bool,
@@ -125,11 +125,6 @@ pub struct Renderer {
     pub bakes_done: usize,
     /// Probes relit since creation (`relight_probes`, `relight_probe`).
     pub relights_done: usize,
-    /// What each bound probe bake's point saw (from its bake, or its bake file): what
-    /// the bake key judges it against (`render/probes/key.rs`).
-    seen: HashMap<Entity, SeenDistances>,
-    /// Finished bakes whose depths are still on their way back from the GPU.
-    pending_seen: Vec<(Entity, PendingDepths)>,
     /// The level's rooms and openings, rebuilt when what they are built from changes.
     rooms: rooms::KeptRoomGraph,
 }
@@ -183,7 +178,7 @@ impl Renderer {
             view,
             targets: KeptTargets::default(),
             forward,
-            probe_bake,
+            bakes: BakeState::new(probe_bake),
             tonemap,
             profiler,
             warned_lights: false,
@@ -194,8 +189,6 @@ impl Renderer {
                 .collect(),
             bakes_done: 0,
             relights_done: 0,
-            seen: HashMap::new(),
-            pending_seen: Vec::new(),
             rooms: rooms::KeptRoomGraph::default(),
         })
     }
@@ -245,7 +238,7 @@ impl Renderer {
     pub fn shader_variant_stats(&self) -> VariantStats {
         [self.forward.stats(), self.planar.forward().stats()]
             .into_iter()
-            .chain(self.probe_bake.stats())
+            .chain(self.bakes.pass().stats())
             .fold(VariantStats::default(), |sum, p| VariantStats {
                 pipelines: sum.pipelines + p.pipelines,
                 build_ms: sum.build_ms + p.build_ms,

@@ -16,7 +16,7 @@
 //! atlas: as a top-level module it would form a ring with `render`.
 
 pub mod atlas;
-mod bake;
+pub(crate) mod bake;
 pub mod bake_pass;
 pub mod bake_shadows;
 pub mod cache;
