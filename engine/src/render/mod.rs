@@ -43,8 +43,8 @@ use hecs::{Entity, World};
 use planar::pass::PlanarReflectionPass;
 pub use probes::atlas::ProbeTexture;
 use probes::atlas::{AdapterFormats, ProbeAtlas, ProbeFormats};
-use probes::bake::BakeState;
 use probes::bake_pass::ProbeBakePass;
+use probes::bake_state::BakeState;
 use shadow_map::ShadowMapPass;
 pub use target::FrameOutput;
 use tonemap::TonemapPass;
@@ -111,7 +111,7 @@ pub struct Renderer {
     view: ViewBinding,
     targets: KeptTargets,
     forward: ForwardPass,
-    /// The bake pass, and what the bakes it made saw (`probes/bake.rs`).
+    /// The bake pass, and what the bakes it made saw (`probes/bake_state.rs`).
     bakes: BakeState,
     tonemap: TonemapPass,
     profiler: GpuProfiler,

@@ -1,6 +1,7 @@
 //! The renderer's bake API: sizes the probe atlas for a world's probes, bakes them
 //! (all, a selection, or one step of a background re-bake into the spare slot), and keeps
-//! what each bound bake saw (its depths, for the bake key) in [`BakeState`]. Inputs: the world, its
+//! what each bound bake saw (its depths, for the bake key) in its `BakeState`
+//! (`bake_state.rs`). Inputs: the world, its
 //! assets and the settings; outputs: the atlas's filled slots and the seen distances.
 //! The passes themselves are `bake_pass.rs` (faces, transmittance, prefilter) and
 //! `store.rs` (packing into the atlas).
@@ -19,31 +20,6 @@ use crate::render::uniforms::{MAX_LIGHTS, NO_SHADOW_MAP};
 use crate::render::Renderer;
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
-use std::collections::HashMap;
-
-/// What the renderer keeps for its bakes, beside its frame's passes: the bake pass, what
-/// each bound bake's point saw (the depths the bake key is judged against) and the
-/// depths of finished bakes still on their way back from the GPU.
-pub struct BakeState {
-    pass: bake_pass::ProbeBakePass,
-    seen: HashMap<Entity, SeenDistances>,
-    pending: Vec<(Entity, bake_pass::PendingDepths)>,
-}
-
-impl BakeState {
-    pub(crate) fn new(pass: bake_pass::ProbeBakePass) -> BakeState {
-        BakeState {
-            pass,
-            seen: HashMap::new(),
-            pending: Vec::new(),
-        }
-    }
-
-    /// The bake pass's pipelines (the shader statistics).
-    pub(crate) fn pass(&self) -> &bake_pass::ProbeBakePass {
-        &self.pass
-    }
-}
 
 impl Renderer {
     /// Sizes the probe atlas for `world`'s probes (slot i = i-th probe by name), in the
@@ -156,7 +132,7 @@ impl Renderer {
         let draws = inputs.as_ref().map_or(&[][..], |i| &i.draws);
         let ctx = bake_context(gpu, &self.scene, (draws, lights), settings);
         self.bakes
-            .pass
+            .pass_mut()
             .relight(&ctx, &self.probes, &self.environment, &desc, slot)?;
         self.relights_done += 1;
         Ok(())
@@ -165,7 +141,7 @@ impl Renderer {
     /// How bakes make their radiance: relit from their surface bake (always, but for
     /// the tests that prove it equal to the forward bake, the plain path).
     pub fn set_radiance_bake(&mut self, how: bake_pass::RadianceBake) {
-        self.bakes.pass.radiance_bake = how;
+        self.bakes.pass_mut().radiance_bake = how;
     }
 
     /// Relights in shader variant `frame` instead of the bake's: only for the tests that
@@ -173,43 +149,31 @@ impl Renderer {
     pub fn use_relight_variant(&mut self, gpu: &Gpu, frame: crate::render::variant::FrameVariant) -> Result<()> {
         let pass =
             super::relight::RelightPass::with_frame(&gpu.device, &self.scene.layouts, &self.environment.layout, frame)?;
-        self.bakes.pass.set_relight(pass);
+        self.bakes.pass_mut().set_relight(pass);
         Ok(())
     }
 
     /// What the bound bake of `probe` saw, once known (after its bake's depths arrived,
     /// or from its bake file).
     pub fn seen(&self, probe: Entity) -> Option<&SeenDistances> {
-        self.bakes.seen.get(&probe)
+        self.bakes.seen(probe)
     }
 
     /// Records what the bake of `probe` loaded from a file saw.
     pub fn set_seen(&mut self, probe: Entity, seen: SeenDistances) {
-        self.bakes.pending.retain(|(e, _)| *e != probe);
-        self.bakes.seen.insert(probe, seen);
+        self.bakes.set_seen(probe, seen);
     }
 
     /// Takes in the depths of finished bakes that have arrived. Returns whether none is
     /// still on its way (natively, after a wait for the GPU, never; in the browser, ask
     /// again on a later frame).
     pub fn poll_seen(&mut self) -> Result<bool> {
-        let bakes = &mut self.bakes;
-        let mut still = Vec::new();
-        for (probe, mut pending) in std::mem::take(&mut bakes.pending) {
-            match pending.try_finish() {
-                Some(seen) => {
-                    bakes.seen.insert(probe, seen?);
-                }
-                None => still.push((probe, pending)),
-            }
-        }
-        bakes.pending = still;
-        Ok(bakes.pending.is_empty())
+        self.bakes.poll()
     }
 
     /// Whether the depths of `probe`'s latest bake are still on their way.
     pub fn seen_pending(&self, probe: Entity) -> bool {
-        self.bakes.pending.iter().any(|(e, _)| *e == probe)
+        self.bakes.pending(probe)
     }
 
     /// Records and submits step `step` (of `bake_pass::BAKE_STEPS`) of a re-bake of the
@@ -297,13 +261,12 @@ impl Renderer {
         );
         let ctx = bake_context(gpu, &self.scene, (&inputs.draws, &inputs.lights), settings);
         self.bakes
-            .pass
+            .pass_mut()
             .bake_step(&ctx, &self.probes, &self.environment, (&desc, &rooms), slot, step)?;
         if step + 1 == bake_pass::BAKE_STEPS {
             self.bakes_done += 1;
-            if let Some(depths) = self.bakes.pass.read_depths(&gpu.device, &gpu.queue) {
-                self.bakes.pending.retain(|(e, _)| *e != probe);
-                self.bakes.pending.push((probe, depths));
+            if let Some(depths) = self.bakes.pass_mut().read_depths(&gpu.device, &gpu.queue) {
+                self.bakes.expect_depths(probe, depths);
             }
         }
         Ok(())

@@ -16,9 +16,10 @@
 //! atlas: as a top-level module it would form a ring with `render`.
 
 pub mod atlas;
-pub(crate) mod bake;
+mod bake;
 pub mod bake_pass;
 pub mod bake_shadows;
+pub mod bake_state;
 pub mod cache;
 pub mod cube_io;
 #[cfg(not(target_arch = "wasm32"))]
