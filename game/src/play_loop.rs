@@ -95,21 +95,17 @@ impl PlayFrames {
         session.rebake(&mut self.renderer, gpu, wall_dt)?;
         let size = output.size;
         let view = session.view(size.0 as f32 / size.1 as f32)?;
-        let settings = session.render_settings();
-        let scene = &session.scene;
-        let cpu = self
-            .renderer
-            .render(gpu, &scene.world, &scene.assets, &settings, &view, output)?;
+        let cpu = self.draw(session, gpu, &view, output)?;
         let gpu_times = self.renderer.take_gpu_times(gpu);
-        self.hud
-            .record(wall_dt as f64 * 1e3, cpu, gpu_times, settings.render.scale);
+        let scale = session.render_settings().render.scale;
+        self.hud.record(wall_dt as f64 * 1e3, cpu, gpu_times, scale);
         let last = self.target_frames.is_some_and(|n| session.frames() >= n);
         Ok(Drawn { view, last, collected })
     }
 
-    /// The frame's view rendered once more, into `output` (a target that can be read
-    /// back, where the shell's own cannot).
-    pub fn render_again(
+    /// `view` rendered into `output` with the session's settings: the frame's own draw,
+    /// and the shells' second one into a target that can be read back.
+    pub fn draw(
         &mut self,
         session: &PlaySession,
         gpu: &Gpu,

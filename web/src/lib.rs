@@ -331,7 +331,7 @@ impl App {
                 format: offscreen.format,
                 size,
             };
-            self.frames.render_again(&self.session, &self.gpu, &view, output)?;
+            self.frames.draw(&self.session, &self.gpu, &view, output)?;
             Some(offscreen)
         } else {
             None

@@ -68,16 +68,15 @@ struct Expander<'a> {
 
 impl Expander<'_> {
     fn place(&mut self, out: &mut SceneFile, entities: &[EntityDesc], at: &Placement) -> Result<()> {
-        let in_part = at.parent.is_some();
         let err = |name: &str, what: String| scene_err(&at.file, format!("entity `{name}`: {what}"));
         for desc in entities {
             let mut placed = desc.clone();
             placed.instance = None;
-            if in_part {
+            if let Some(instance) = &at.parent {
                 placed.name = format!("{}{}", at.prefix, desc.name);
                 placed.parent = Some(match &desc.parent {
                     Some(p) => format!("{}{p}", at.prefix),
-                    None => at.parent.clone().expect("in a part"),
+                    None => instance.clone(),
                 });
                 if let Some(probe) = &mut placed.probe {
                     for hidden in &mut probe.hide {

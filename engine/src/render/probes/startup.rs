@@ -120,11 +120,6 @@ impl StartupBakes {
         }
     }
 
-    /// Probes baked so far.
-    pub fn baked(&self) -> usize {
-        self.next
-    }
-
     /// What each probe's bake is: loaded, relit, baked (and written, or why not).
     pub fn finish(self) -> Vec<(String, ProbeStatus)> {
         if !self.to_bake.is_empty() {
