@@ -53,8 +53,7 @@ impl PlayStartup {
         target_frames: Option<u64>,
     ) -> Result<(PlayFrames, Vec<(String, ProbeStatus)>)> {
         let scene = &session.scene;
-        self.renderer
-            .prepare_variants(gpu, &scene.world, &scene.assets, &scene.settings)?;
+        self.renderer.prepare_variants(gpu, scene.by_ref())?;
         gpu.check_lost().context("after the start-up bakes")?;
         session.start_rebaker(&mut self.renderer);
         let frames = PlayFrames {
@@ -116,7 +115,7 @@ impl PlayFrames {
         let settings = session.render_settings();
         Ok(self
             .renderer
-            .render(gpu, &scene.world, &scene.assets, &settings, view, output)?)
+            .render(gpu, scene.by_ref().with_settings(&settings), view, output)?)
     }
 
     /// The HUD's report of the run so far (native prints it as its `hud:` line, the

@@ -83,8 +83,8 @@ pub fn camera_view(scene: &Scene, camera: Option<&str>, size: (u32, u32)) -> Res
 
 pub fn render_view(gpu: &Gpu, scene: &Scene, view: &CameraView, size: (u32, u32)) -> Result<image::RgbaImage> {
     let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings)?;
-    renderer.bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
-    Ok(renderer.render_image(gpu, &scene.world, &scene.assets, &scene.settings, view, size)?)
+    renderer.bake_probes(gpu, scene.by_ref(), |_, _, _| {})?;
+    Ok(renderer.render_image(gpu, scene.by_ref(), view, size)?)
 }
 
 /// Where tests write images for inspection (ignored by git).
@@ -178,9 +178,7 @@ pub fn build_scene(path: &str, file: &engine::scene::SceneFile) -> Scene {
 /// A renderer for `scene` with every probe baked (panics on failure: tests only).
 pub fn baked_renderer(gpu: &Gpu, scene: &Scene) -> Renderer {
     let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     renderer
 }
 
@@ -200,6 +198,6 @@ pub fn render_frame(
         format: target.format,
         size,
     };
-    let times = renderer.render(gpu, &scene.world, &scene.assets, settings, camera, output)?;
+    let times = renderer.render(gpu, scene.by_ref().with_settings(settings), camera, output)?;
     Ok((target.read_rgba8(&gpu.device, &gpu.queue)?, times))
 }

@@ -40,30 +40,28 @@ struct Baked {
 fn bake(gpu: &engine::gpu::Gpu, scene: &Scene) -> Baked {
     let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
     let probes = renderer.configure_probes(gpu, &scene.world, &scene.settings);
-    renderer
-        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     let mut out = Baked {
         bytes: Vec::new(),
         surface_bytes: Vec::new(),
         seen: Vec::new(),
-        formats: renderer.probes.formats,
+        formats: renderer.probe_atlas().formats,
     };
     for (entity, _) in &probes {
-        let slot = renderer.probes.slot(*entity).unwrap();
+        let slot = renderer.probe_atlas().slot(*entity).unwrap();
         let mut surface = Vec::new();
         let transmittance = renderer
-            .probes
+            .probe_atlas()
             .download(gpu, slot, ProbeTexture::Transmittance)
             .unwrap();
-        for cube in std::iter::once(transmittance).chain(renderer.probes.surface.download(gpu, slot).unwrap()) {
+        for cube in std::iter::once(transmittance).chain(renderer.probe_atlas().surface.download(gpu, slot).unwrap()) {
             for level in cube.levels {
                 surface.extend_from_slice(&level);
             }
         }
         let mut bytes = Vec::new();
         for level in renderer
-            .probes
+            .probe_atlas()
             .download(gpu, slot, ProbeTexture::Radiance)
             .unwrap()
             .levels
@@ -92,8 +90,8 @@ enum Judged {
 
 fn engine_keys(scene: &Scene, seen: &[SeenDistances]) -> Vec<engine::render::probes::key::BakeKey> {
     let mut rooms = KeptRoomGraph::default();
-    let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms);
+    let rooms = rooms.for_bakes(scene.by_ref());
+    let judge = BakeJudge::new(scene.by_ref(), rooms);
     scene_probes(&scene.world)
         .iter()
         .zip(seen)
@@ -666,8 +664,8 @@ fn judging_with_kept_results_equals_judging_from_nothing() {
         for i in 0..40 {
             let edit = edit(&mut scene, &mut rng, i % 8);
             let mut rooms = KeptRoomGraph::default();
-            let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-            let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms);
+            let rooms = rooms.for_bakes(scene.by_ref());
+            let judge = BakeJudge::new(scene.by_ref(), rooms);
             let before = memo.tested;
             let mut from_nothing = SeenMemo::default();
             for ((entity, _), seen) in probes.iter().zip(&baked.seen) {

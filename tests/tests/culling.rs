@@ -108,9 +108,7 @@ fn culled_images_match(name: &str, scene: &Scene, views: &[CameraView]) -> Skipp
         };
     };
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     for (i, v) in views.iter().enumerate() {
         let (with, counts) = frame(&gpu, &mut renderer, scene, v, ALL);
         let (without, _) = frame(&gpu, &mut renderer, scene, v, NONE);
@@ -214,9 +212,7 @@ fn the_mirror_view_keeps_a_draw_seen_only_in_the_mirror() {
     assert!(engine::bounds::Frustum::from_view_proj(&mirrored.view_proj()).intersects(&bounds));
 
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     let (with, counts) = frame(&gpu, &mut renderer, &scene, &camera, ALL);
     let (without, _) = frame(&gpu, &mut renderer, &scene, &camera, NONE);
     with.save(out_dir().join("culling_mirror_only.png")).unwrap();
@@ -244,9 +240,7 @@ fn a_room_behind_a_shut_door_is_culled_and_comes_back_when_it_opens() {
     let mut scene = Scene::load(&fixture("assets/scenes/default.ron")).unwrap();
     let camera = view(Vec3::new(3.0, 1.7, 0.3), Vec3::new(9.0, 1.4, 0.0), 50.0);
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     let (shut_image, shut) = frame(&gpu, &mut renderer, &scene, &camera, ALL);
     let (shut_reference, shut_frustum) = frame(&gpu, &mut renderer, &scene, &camera, FRUSTUM_ONLY);
     let (shut_rooms, shut_frustum) = (submitted(&shut, "forward"), submitted(&shut_frustum, "forward"));

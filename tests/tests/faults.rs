@@ -13,7 +13,7 @@ fn a_lost_device_stops_frames_and_bakes_with_a_clear_error() {
     let scene = Scene::load(&fixture("tests/scenes/sphere_lit.ron")).unwrap();
     let mut renderer = Renderer::new(&gpu, engine::render::target::OffscreenTarget::FORMAT, &scene.settings).unwrap();
     let view = camera_view(&scene, None, (64, 64)).unwrap();
-    let frame = |r: &mut Renderer| r.render_image(&gpu, &scene.world, &scene.assets, &scene.settings, &view, (64, 64));
+    let frame = |r: &mut Renderer| r.render_image(&gpu, scene.by_ref(), &view, (64, 64));
     frame(&mut renderer).expect("a frame before the loss");
     gpu.check_lost().unwrap();
 
@@ -27,7 +27,7 @@ fn a_lost_device_stops_frames_and_bakes_with_a_clear_error() {
         message.contains("GPU device was lost") && message.contains("Destroyed"),
         "{message}"
     );
-    let bake = renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {});
+    let bake = renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {});
     assert!(matches!(bake, Err(EngineError::DeviceLost(_))), "{bake:?}");
 }
 

@@ -202,7 +202,7 @@ fn read_faces(gpu: &engine::gpu::Gpu, renderer: &Renderer) -> Vec<(u32, Vec<[f32
     (0..6)
         .map(|face| {
             let (w, _, texels) =
-                read_layer_linear(&gpu.device, &gpu.queue, &renderer.probes.radiance, face, 0).unwrap();
+                read_layer_linear(&gpu.device, &gpu.queue, &renderer.probe_atlas().radiance, face, 0).unwrap();
             (w, texels)
         })
         .collect()
@@ -539,9 +539,7 @@ fn sweep(gpu: &engine::gpu::Gpu, margin: f32) -> Vec<[f32; 3]> {
     let size = (128, 128);
     let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
     // Baked once: moving a dynamic object never needs a bake.
-    renderer
-        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     let ball = entity(&scene, "ball");
     let camera = entity(&scene, "camera");
     let mut colours = Vec::new();
@@ -563,9 +561,7 @@ fn sweep(gpu: &engine::gpu::Gpu, margin: f32) -> Vec<[f32; 3]> {
             .x = x;
         engine::systems::propagate_transforms(&mut scene.world);
         let view = scene_tests::camera_view(&scene, None, size).unwrap();
-        let image = renderer
-            .render_image(gpu, &scene.world, &scene.assets, &scene.settings, &view, size)
-            .unwrap();
+        let image = renderer.render_image(gpu, scene.by_ref(), &view, size).unwrap();
         let sum = scene_tests::mean_linear_around(&image, &view, Vec3::new(x, 1.5, 0.0), 2);
         colours.push(sum);
     }
@@ -632,7 +628,7 @@ fn many_probes_each_draw_blends_its_own() {
     let atlas_slot = {
         let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
         renderer.configure_probes(&gpu, &scene.world, &scene.settings);
-        renderer.probes.slot(entity(&scene, "probe")).unwrap()
+        renderer.probe_atlas().slot(entity(&scene, "probe")).unwrap()
     };
     assert_eq!(atlas_slot, 40, "the room's probe should take the last slot");
     let many = compare_reflection(&gpu, &scene, "many-probes-corrected");

@@ -21,9 +21,7 @@ fn frost_hall(overrides: &[&str]) -> Scene {
 
 fn frame(gpu: &engine::gpu::Gpu, renderer: &mut Renderer, scene: &Scene, size: (u32, u32)) -> image::RgbaImage {
     let view = camera_view(scene, None, size).unwrap();
-    renderer
-        .render_image(gpu, &scene.world, &scene.assets, &scene.settings, &view, size)
-        .unwrap()
+    renderer.render_image(gpu, scene.by_ref(), &view, size).unwrap()
 }
 
 #[test]
@@ -40,16 +38,12 @@ fn a_renderer_draws_what_its_passes_handed_over_this_frame() {
     ];
     let first = frost_hall(steps[0].0);
     let mut reused = Renderer::new(&gpu, OffscreenTarget::FORMAT, &first.settings).unwrap();
-    reused
-        .bake_probes(&gpu, &first.world, &first.assets, &first.settings, |_, _, _| {})
-        .unwrap();
+    reused.bake_probes(&gpu, first.by_ref(), |_, _, _| {}).unwrap();
     for (i, (overrides, size)) in steps.iter().enumerate() {
         let scene = frost_hall(overrides);
         let drawn = frame(&gpu, &mut reused, &scene, *size);
         let mut fresh = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-        fresh
-            .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-            .unwrap();
+        fresh.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
         let expected = frame(&gpu, &mut fresh, &scene, *size);
         let differing = drawn.pixels().zip(expected.pixels()).filter(|(a, b)| a != b).count();
         if differing > 0 {

@@ -28,9 +28,7 @@ fn load(point_lights: u32) -> Scene {
 fn render(gpu: &engine::gpu::Gpu, scene: &Scene, camera: &str) -> image::RgbaImage {
     let mut renderer = scene_tests::baked_renderer(gpu, scene);
     let view = scene_tests::camera_view(scene, Some(camera), SIZE).unwrap();
-    renderer
-        .render_image(gpu, &scene.world, &scene.assets, &scene.settings, &view, SIZE)
-        .unwrap()
+    renderer.render_image(gpu, scene.by_ref(), &view, SIZE).unwrap()
 }
 
 /// One frame of `scene` from `view` into `target`: what the shadow pass did, and the image.
@@ -46,9 +44,7 @@ fn render_frame(
         format: target.format,
         size: SIZE,
     };
-    let cpu = renderer
-        .render(gpu, &scene.world, &scene.assets, &scene.settings, view, output)
-        .unwrap();
+    let cpu = renderer.render(gpu, scene.by_ref(), view, output).unwrap();
     (cpu.shadow, target.read_rgba8(&gpu.device, &gpu.queue).unwrap())
 }
 
@@ -193,9 +189,9 @@ fn a_dynamic_object_casts_the_lamps_shadow_where_the_ray_cast_puts_it() {
 /// The east probe's radiance (level 0, red channel, linear), per face, row and column.
 fn east_radiance(gpu: &engine::gpu::Gpu, renderer: &Renderer, scene: &Scene) -> Vec<f32> {
     let probe = scene_tests::entity_named(scene, "east_probe");
-    let slot = renderer.probes.slot(probe).unwrap();
+    let slot = renderer.probe_atlas().slot(probe).unwrap();
     let cube = renderer
-        .probes
+        .probe_atlas()
         .download(gpu, slot, engine::render::ProbeTexture::Radiance)
         .unwrap();
     cube.format
@@ -279,9 +275,7 @@ fn the_dark_rooms_probe_holds_no_lamp_light() {
         if let Some(frame) = relight {
             renderer.use_relight_variant(&gpu, frame).unwrap();
         }
-        renderer
-            .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-            .unwrap();
+        renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
         east_radiance(&gpu, &renderer, scene)
     };
     let sixteen_bit = |mut scene: Scene| {

@@ -226,8 +226,8 @@ fn the_key_follows_static_content_only() {
     let seen = SeenDistances::unobstructed(probe.resolution);
     let key = |scene: &Scene, probe: &engine::components::ReflectionProbe| {
         let mut rooms = engine::render::rooms::KeptRoomGraph::default();
-        let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-        BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms).key(probe, &seen)
+        let rooms = rooms.for_bakes(scene.by_ref());
+        BakeJudge::new(scene.by_ref(), rooms).key(probe, &seen)
     };
     let base = key(&scene, &probe);
     assert_eq!(base, key(&scene, &probe), "deterministic");
@@ -273,7 +273,10 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
         report,
         vec![("probe".to_string(), ProbeStatus::Baked("no bake on disk".into()))]
     );
-    let baked = renderer.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap();
+    let baked = renderer
+        .probe_atlas()
+        .download(&gpu, 0, ProbeTexture::Radiance)
+        .unwrap();
     assert!(probe_file(&dir, "probe").exists());
 
     // A fresh renderer loads the file: same texels, no bake.
@@ -281,7 +284,7 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
     let report = sync_probes(&mut fresh, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
     assert_eq!(report, vec![("probe".to_string(), ProbeStatus::Loaded)]);
     assert_eq!(
-        fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap(),
+        fresh.probe_atlas().download(&gpu, 0, ProbeTexture::Radiance).unwrap(),
         baked,
         "loaded texels equal the baked ones"
     );
@@ -298,11 +301,14 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
         matches!(&report[0].1, ProbeStatus::Baked(why) if why.contains("changed")),
         "{report:?}"
     );
-    assert_ne!(fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap(), baked);
+    assert_ne!(
+        fresh.probe_atlas().download(&gpu, 0, ProbeTexture::Radiance).unwrap(),
+        baked
+    );
 
     // A truncated file is not trusted: a radiance file is relit from the surface bake
     // (and written again), any other file re-baked.
-    let current = fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap();
+    let current = fresh.probe_atlas().download(&gpu, 0, ProbeTexture::Radiance).unwrap();
     let truncate = |file: &Path| {
         let bytes = std::fs::read(file).unwrap();
         std::fs::write(file, &bytes[..bytes.len() / 2]).unwrap();
@@ -313,7 +319,10 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
         matches!(&report[0].1, ProbeStatus::Relit(why) if why.contains("unreadable")),
         "{report:?}"
     );
-    assert_eq!(fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap(), current);
+    assert_eq!(
+        fresh.probe_atlas().download(&gpu, 0, ProbeTexture::Radiance).unwrap(),
+        current
+    );
     let report = sync_probes(&mut fresh, &gpu, &scene, &dir, false, |_, _, _| {}).unwrap();
     assert_eq!(report, vec![("probe".to_string(), ProbeStatus::Loaded)], "written back");
     for file in engine::render::probes::cache::all_files(&dir, "probe").iter().skip(1) {
@@ -324,7 +333,10 @@ fn sync_loads_current_bakes_and_rebakes_stale_ones() {
             "{}: {report:?}",
             file.display()
         );
-        assert_eq!(fresh.probes.download(&gpu, 0, ProbeTexture::Radiance).unwrap(), current);
+        assert_eq!(
+            fresh.probe_atlas().download(&gpu, 0, ProbeTexture::Radiance).unwrap(),
+            current
+        );
     }
 }
 
@@ -340,13 +352,12 @@ fn a_staged_rebake_keeps_the_old_bake_bound_until_it_swaps_in_the_new() {
     let mut scene = Scene::load(&fixture("tests/scenes/window_room.ron")).unwrap();
     let probe = entity(&scene, "probe");
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
-    let both = |r: &Renderer, slot: u32| ProbeTexture::ALL.map(|which| r.probes.download(&gpu, slot, which).unwrap());
-    let old_slot = renderer.probes.slot(probe).unwrap();
+    renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
+    let both =
+        |r: &Renderer, slot: u32| ProbeTexture::ALL.map(|which| r.probe_atlas().download(&gpu, slot, which).unwrap());
+    let old_slot = renderer.probe_atlas().slot(probe).unwrap();
     assert_eq!(
-        renderer.probes.spare_slot(),
+        renderer.probe_atlas().spare_slot(),
         Some(old_slot + 1),
         "one spare slot after the probes"
     );
@@ -359,14 +370,12 @@ fn a_staged_rebake_keeps_the_old_bake_bound_until_it_swaps_in_the_new() {
     let steps = engine::render::probes::bake_pass::BAKE_STEPS;
     let mut new_slot = None;
     for step in 0..steps {
-        new_slot = renderer
-            .rebake_step(&gpu, &scene.world, &scene.assets, &scene.settings, probe, step)
-            .unwrap();
+        new_slot = renderer.rebake_step(&gpu, scene.by_ref(), probe, step).unwrap();
         gpu.wait_idle();
         if step + 1 < steps {
             assert_eq!(new_slot, None);
             assert_eq!(
-                renderer.probes.slot(probe),
+                renderer.probe_atlas().slot(probe),
                 Some(old_slot),
                 "still bound to the old bake"
             );
@@ -375,9 +384,9 @@ fn a_staged_rebake_keeps_the_old_bake_bound_until_it_swaps_in_the_new() {
     }
     let new_slot = new_slot.expect("the last step swaps");
     assert_ne!(new_slot, old_slot);
-    assert_eq!(renderer.probes.slot(probe), Some(new_slot));
+    assert_eq!(renderer.probe_atlas().slot(probe), Some(new_slot));
     assert_eq!(
-        renderer.probes.spare_slot(),
+        renderer.probe_atlas().spare_slot(),
         Some(old_slot),
         "the old slot is the spare now"
     );
@@ -388,10 +397,8 @@ fn a_staged_rebake_keeps_the_old_bake_bound_until_it_swaps_in_the_new() {
 
     // A full bake of the new state in a fresh renderer: the same texels.
     let mut fresh = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    fresh
-        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
-    let full = both(&fresh, fresh.probes.slot(probe).unwrap());
+    fresh.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
+    let full = both(&fresh, fresh.probe_atlas().slot(probe).unwrap());
     for (which, (a, b)) in ProbeTexture::ALL.iter().zip(rebaked.iter().zip(&full)) {
         assert!(a == b, "{which:?}: the staged re-bake differs from a full bake");
     }
@@ -426,30 +433,24 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
         .collect();
     scene.world.insert_one(sill, Switchable { states, current: 0 }).unwrap();
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
-    let mut rebaker = Rebaker::new(&mut renderer, &scene.world, &scene.assets, &scene.settings);
+    renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
+    let mut rebaker = Rebaker::new(&mut renderer, scene.by_ref());
     let switch = |scene: &mut Scene, rebaker: &mut Rebaker, state: usize| {
         rebaker.switch(&mut scene.world, sill, state);
     };
     let frames = |scene: &Scene, renderer: &mut Renderer, rebaker: &mut Rebaker, n: usize| {
         for _ in 0..n {
-            rebaker
-                .run(renderer, &gpu, &scene.world, &scene.assets, &scene.settings, 0.0)
-                .unwrap();
+            rebaker.run(renderer, &gpu, scene.by_ref(), 0.0).unwrap();
         }
     };
     let radiance = |r: &Renderer| {
-        r.probes
-            .download(&gpu, r.probes.slot(probe).unwrap(), ProbeTexture::Radiance)
+        r.probe_atlas()
+            .download(&gpu, r.probe_atlas().slot(probe).unwrap(), ProbeTexture::Radiance)
             .unwrap()
     };
     let full_bake = |scene: &Scene| {
         let mut fresh = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-        fresh
-            .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-            .unwrap();
+        fresh.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
         radiance(&fresh)
     };
     let steps = engine::render::probes::bake_pass::BAKE_STEPS as usize;
@@ -461,7 +462,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     engine::systems::propagate_transforms(&mut scene.world);
     rebaker.changed();
     assert!(
-        !rebaker.busy(&mut renderer, &scene.world, &scene.assets, &scene.settings),
+        !rebaker.busy(&mut renderer, scene.by_ref()),
         "a dynamic move re-bakes nothing"
     );
     // Nor does a moving sun: LC shadows follow it without a bake.
@@ -470,12 +471,12 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     engine::systems::propagate_transforms(&mut scene.world);
     rebaker.changed();
     assert!(
-        !rebaker.busy(&mut renderer, &scene.world, &scene.assets, &scene.settings),
+        !rebaker.busy(&mut renderer, scene.by_ref()),
         "a moving sun re-bakes nothing"
     );
-    let bakes = renderer.bakes_done;
+    let bakes = renderer.bakes_done();
     frames(&scene, &mut renderer, &mut rebaker, 3);
-    assert_eq!(renderer.bakes_done, bakes);
+    assert_eq!(renderer.bakes_done(), bakes);
 
     // Raise the sill: one step a frame, swapped in after the last.
     let before = radiance(&renderer);
@@ -488,7 +489,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     );
     frames(&scene, &mut renderer, &mut rebaker, 1);
     assert_eq!(rebaker.rebakes_done, 1);
-    assert!(!rebaker.busy(&mut renderer, &scene.world, &scene.assets, &scene.settings));
+    assert!(!rebaker.busy(&mut renderer, scene.by_ref()));
     assert!(
         radiance(&renderer) == full_bake(&scene),
         "the re-bake equals a full bake of the new state"
@@ -511,7 +512,7 @@ fn switching_a_static_rebakes_its_probe_in_the_background() {
     switch(&mut scene, &mut rebaker, 0);
     frames(&scene, &mut renderer, &mut rebaker, steps);
     assert_eq!(rebaker.rebakes_done, 2, "nothing to re-bake after switching back");
-    assert!(!rebaker.busy(&mut renderer, &scene.world, &scene.assets, &scene.settings));
+    assert!(!rebaker.busy(&mut renderer, scene.by_ref()));
 }
 
 /// Frost Hall's shutters and door. Closing the east shutter re-bakes the hall's and the
@@ -553,26 +554,26 @@ fn frost_hall_shutters_and_door_rebake_the_probes_they_reach() {
     assert_eq!(to_crystal(&scene), Some(door), "shut, the door hides crystal_6");
 
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     let alcove = entity(&scene, "alcove_probe");
     let both = |r: &Renderer, probe: Entity| {
-        ProbeTexture::ALL.map(|which| r.probes.download(&gpu, r.probes.slot(probe).unwrap(), which).unwrap())
+        ProbeTexture::ALL.map(|which| {
+            r.probe_atlas()
+                .download(&gpu, r.probe_atlas().slot(probe).unwrap(), which)
+                .unwrap()
+        })
     };
     let alcove_before = both(&renderer, alcove);
-    let mut rebaker = Rebaker::new(&mut renderer, &scene.world, &scene.assets, &scene.settings);
+    let mut rebaker = Rebaker::new(&mut renderer, scene.by_ref());
     let run_to_end = |scene: &Scene, renderer: &mut Renderer, rebaker: &mut Rebaker| {
-        let (bakes, done) = (renderer.bakes_done, rebaker.rebakes_done);
+        let (bakes, done) = (renderer.bakes_done(), rebaker.rebakes_done);
         let mut frames = 0;
-        while rebaker.busy(renderer, &scene.world, &scene.assets, &scene.settings) {
-            rebaker
-                .run(renderer, &gpu, &scene.world, &scene.assets, &scene.settings, 0.0)
-                .unwrap();
+        while rebaker.busy(renderer, scene.by_ref()) {
+            rebaker.run(renderer, &gpu, scene.by_ref(), 0.0).unwrap();
             frames += 1;
             assert!(frames < 200, "the re-bake never ends");
         }
-        (renderer.bakes_done - bakes, rebaker.rebakes_done - done)
+        (renderer.bakes_done() - bakes, rebaker.rebakes_done - done)
     };
 
     let shutter = entity(&scene, "shutter_e");
@@ -587,9 +588,7 @@ fn frost_hall_shutters_and_door_rebake_the_probes_they_reach() {
     assert_eq!(rebaked, 2, "the hall's and the ice's probes, not the alcove's");
     assert!(both(&renderer, alcove) == alcove_before, "the alcove's bake is kept");
     let mut fresh = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    fresh
-        .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    fresh.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     assert!(
         both(&fresh, alcove) == alcove_before,
         "a full bake of the alcove's probe with the shutter closed is the bake it kept"
@@ -638,15 +637,13 @@ fn bake_cubes_into(gpu: &engine::gpu::Gpu, scene: &Scene, dir: Option<&Path>) ->
     if let Some(dir) = dir {
         sync_probes(&mut renderer, gpu, scene, dir, true, |_, _, _| {}).unwrap();
     } else {
-        renderer
-            .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-            .unwrap();
+        renderer.bake_probes(gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     }
     let (entity, _) = scene_probes(&scene.world)[0].clone();
-    let slot = renderer.probes.slot(entity).unwrap();
+    let slot = renderer.probe_atlas().slot(entity).unwrap();
     ProbeTexture::ALL
         .iter()
-        .map(|which| renderer.probes.download(gpu, slot, *which).unwrap())
+        .map(|which| renderer.probe_atlas().download(gpu, slot, *which).unwrap())
         .collect()
 }
 
@@ -699,11 +696,11 @@ fn packed_bakes_hold_the_float16_bake_to_the_formats_precision() {
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
     renderer.configure_probes(&gpu, &scene.world, &scene.settings);
     let (entity, _) = scene_probes(&scene.world)[0].clone();
-    let slot = renderer.probes.slot(entity).unwrap();
+    let slot = renderer.probe_atlas().slot(entity).unwrap();
     for (which, cube) in ProbeTexture::ALL.iter().zip(&packed) {
-        renderer.probes.upload(&gpu, slot, *which, cube);
+        renderer.probe_atlas_mut().upload(&gpu, slot, *which, cube);
         assert_eq!(
-            &renderer.probes.download(&gpu, slot, *which).unwrap(),
+            &renderer.probe_atlas().download(&gpu, slot, *which).unwrap(),
             cube,
             "{which:?}"
         );
@@ -770,10 +767,15 @@ fn bc6h_bakes_hold_the_float16_bake_within_bc6hs_error() {
     let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
     renderer.configure_probes(&gpu, &scene.world, &scene.settings);
     let (entity, _) = scene_probes(&scene.world)[0].clone();
-    let slot = renderer.probes.slot(entity).unwrap();
-    renderer.probes.upload(&gpu, slot, ProbeTexture::Radiance, &bc6h[0]);
+    let slot = renderer.probe_atlas().slot(entity).unwrap();
+    renderer
+        .probe_atlas_mut()
+        .upload(&gpu, slot, ProbeTexture::Radiance, &bc6h[0]);
     assert_eq!(
-        renderer.probes.download(&gpu, slot, ProbeTexture::Radiance).unwrap(),
+        renderer
+            .probe_atlas()
+            .download(&gpu, slot, ProbeTexture::Radiance)
+            .unwrap(),
         bc6h[0]
     );
 }
@@ -846,7 +848,7 @@ fn a_bake_loads_only_into_an_atlas_of_its_own_formats() {
             }
             for (which, own) in ProbeTexture::ALL.iter().zip(&own) {
                 assert!(
-                    &renderer.probes.download(&gpu, 0, *which).unwrap() == own,
+                    &renderer.probe_atlas().download(&gpu, 0, *which).unwrap() == own,
                     "{case}: the atlas's {which:?} is not its own bake's, byte for byte"
                 );
             }

@@ -190,9 +190,7 @@ fn doorway_sweep(gpu: &engine::gpu::Gpu, margin: f32, normal_blend: bool, name: 
     });
     let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
     // Baked once: the camera moves, the scene does not.
-    renderer
-        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     let camera = scene_tests::entity_named(&scene, "camera");
     (0..=STEPS)
         .map(|step| {
@@ -200,9 +198,7 @@ fn doorway_sweep(gpu: &engine::gpu::Gpu, margin: f32, normal_blend: bool, name: 
             scene.world.get::<&mut Transform>(camera).unwrap().translation.x = x;
             engine::systems::propagate_transforms(&mut scene.world);
             let view = scene_tests::camera_view(&scene, None, SIZE).unwrap();
-            let image = renderer
-                .render_image(gpu, &scene.world, &scene.assets, &scene.settings, &view, SIZE)
-                .unwrap();
+            let image = renderer.render_image(gpu, scene.by_ref(), &view, SIZE).unwrap();
             if step == STEPS / 2 {
                 image.save(out_dir().join(format!("{name}.png"))).unwrap();
             }

@@ -50,8 +50,11 @@ fn radiance(gpu: &Gpu, renderer: &Renderer, scene: &Scene) -> Vec<CubeData> {
     scene_probes(&scene.world)
         .iter()
         .map(|(e, _)| {
-            let slot = renderer.probes.slot(*e).unwrap();
-            renderer.probes.download(gpu, slot, ProbeTexture::Radiance).unwrap()
+            let slot = renderer.probe_atlas().slot(*e).unwrap();
+            renderer
+                .probe_atlas()
+                .download(gpu, slot, ProbeTexture::Radiance)
+                .unwrap()
         })
         .collect()
 }
@@ -59,9 +62,7 @@ fn radiance(gpu: &Gpu, renderer: &Renderer, scene: &Scene) -> Vec<CubeData> {
 fn bake(gpu: &Gpu, scene: &Scene, how: RadianceBake) -> (Renderer, Vec<CubeData>) {
     let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
     renderer.set_radiance_bake(how);
-    renderer
-        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     let cubes = radiance(gpu, &renderer, scene);
     (renderer, cubes)
 }
@@ -227,14 +228,12 @@ fn relit_probes_follow_light_edits_as_a_fresh_bake_would() {
     for (name, mut scene) in scenes() {
         scene.settings.bake.format = ProbeStorage::Packed;
         let (mut renderer, _) = bake(&gpu, &scene, RadianceBake::Relit);
-        let bakes = renderer.bakes_done;
+        let bakes = renderer.bakes_done();
         for round in 0..4 {
             let edit = edit_lights(&mut scene, &mut rng);
             let probes: Vec<Entity> = scene_probes(&scene.world).iter().map(|(e, _)| *e).collect();
-            renderer
-                .relight_probes(&gpu, &scene.world, &scene.assets, &scene.settings, &probes)
-                .unwrap();
-            assert_eq!(renderer.bakes_done, bakes, "a relight draws no bake");
+            renderer.relight_probes(&gpu, scene.by_ref(), &probes).unwrap();
+            assert_eq!(renderer.bakes_done(), bakes, "a relight draws no bake");
             let relit = radiance(&gpu, &renderer, &scene);
             let (_, fresh) = bake(&gpu, &scene, RadianceBake::Relit);
             assert!(
@@ -278,9 +277,7 @@ fn a_wrong_relight_fails_the_comparison() {
     for (what, frame) in wrong {
         let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
         renderer.use_relight_variant(&gpu, frame).unwrap();
-        renderer
-            .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-            .unwrap();
+        renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
         let c = compare(&radiance(&gpu, &renderer, &scene), &forward);
         report(&format!("relight {what}"), &c);
         assert!(c.outside > 100, "a relight {what} passed: {c:?}");
@@ -314,28 +311,18 @@ fn reflections_follow_the_moving_sun() {
         let mut scene = Scene::load(&path).unwrap();
         scene.settings.bake.relights_per_frame = relights_per_frame;
         let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-        renderer
-            .bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-            .unwrap();
+        renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {}).unwrap();
         let mut schedule = RelightSchedule::new(&renderer, &scene.world, &scene.settings);
         for _ in 0..FRAMES {
             engine::systems::scrub_day(&mut scene.world, HOURS / FRAMES as f32);
             engine::systems::propagate_transforms(&mut scene.world);
             schedule
-                .run(
-                    &mut renderer,
-                    &gpu,
-                    (&scene.world, &scene.assets),
-                    &scene.settings,
-                    Vec3::new(-1.2, 1.6, 0.0),
-                )
+                .run(&mut renderer, &gpu, scene.by_ref(), Vec3::new(-1.2, 1.6, 0.0))
                 .unwrap();
         }
         let view = scene_tests::camera_view(&scene, None, size).unwrap();
-        let image = renderer
-            .render_image(&gpu, &scene.world, &scene.assets, &scene.settings, &view, size)
-            .unwrap();
-        (image, schedule.relights_done, renderer.bakes_done)
+        let image = renderer.render_image(&gpu, scene.by_ref(), &view, size).unwrap();
+        (image, schedule.relights_done, renderer.bakes_done())
     };
     let (relit, relights, bakes) = run(1);
     let (frozen, none, _) = run(0);

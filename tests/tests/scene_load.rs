@@ -453,8 +453,8 @@ fn switchables_start_in_their_initial_state_and_their_state_moves_the_bake_hash(
     let seen = SeenDistances::unobstructed(probe.resolution);
     let hash = |scene: &Scene| {
         let mut rooms = engine::render::rooms::KeptRoomGraph::default();
-        let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-        BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms).key(&probe, &seen)
+        let rooms = rooms.for_bakes(scene.by_ref());
+        BakeJudge::new(scene.by_ref(), rooms).key(&probe, &seen)
     };
     let open = hash(&scene);
 

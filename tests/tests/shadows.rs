@@ -34,17 +34,13 @@ fn set_softness(file: &mut SceneFile, k: f32) {
 /// A renderer with the scene's probes baked.
 fn setup(gpu: &engine::gpu::Gpu, scene: &Scene) -> Renderer {
     let mut renderer = Renderer::new(gpu, OffscreenTarget::FORMAT, &scene.settings).unwrap();
-    renderer
-        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     renderer
 }
 
 fn draw(gpu: &engine::gpu::Gpu, scene: &Scene, renderer: &mut Renderer) -> image::RgbaImage {
     let view = scene_tests::camera_view(scene, None, SIZE).unwrap();
-    renderer
-        .render_image(gpu, &scene.world, &scene.assets, &scene.settings, &view, SIZE)
-        .unwrap()
+    renderer.render_image(gpu, scene.by_ref(), &view, SIZE).unwrap()
 }
 
 fn sun_direction(scene: &Scene) -> Vec3 {
@@ -259,8 +255,8 @@ fn a_dynamic_box_casts_a_shadow_map_shadow_and_stays_out_of_the_bake() {
     let plain = setup(&gpu, &build(&window_file()));
     for which in [ProbeTexture::Transmittance, ProbeTexture::Radiance] {
         assert_eq!(
-            renderer.probes.download(&gpu, 0, which).unwrap(),
-            plain.probes.download(&gpu, 0, which).unwrap(),
+            renderer.probe_atlas().download(&gpu, 0, which).unwrap(),
+            plain.probe_atlas().download(&gpu, 0, which).unwrap(),
             "{which:?} bake changed by a dynamic box"
         );
     }
@@ -271,7 +267,7 @@ fn a_moving_sun_moves_the_shadow_without_a_bake() {
     let gpu = require_gpu!();
     let mut scene = build(&window_file());
     let mut renderer = setup(&gpu, &scene);
-    assert_eq!(renderer.bakes_done, 1);
+    assert_eq!(renderer.bakes_done(), 1);
     let before = draw(&gpu, &scene, &mut renderer);
     let sun = entity(&scene, "sun");
     *scene.world.get::<&mut Transform>(sun).unwrap() =
@@ -289,11 +285,11 @@ fn a_moving_sun_moves_the_shadow_without_a_bake() {
     eprintln!(
         "moved sun: {changed} px changed, {:.2}% of {n} floor pixels agree with the new ray cast, bakes: {}",
         agree * 100.0,
-        renderer.bakes_done
+        renderer.bakes_done()
     );
     assert!(changed > 1000, "the patch should move");
     assert!(agree >= 0.99, "agreement {agree}");
-    assert_eq!(renderer.bakes_done, 1, "moving the light must not bake");
+    assert_eq!(renderer.bakes_done(), 1, "moving the light must not bake");
 }
 
 #[test]
@@ -384,7 +380,7 @@ fn a_closed_shutter_rebakes_and_the_patch_matches_the_new_ray_cast() {
 
     let e = entity(&scene, "shutter");
     let closed = (*scene.world.get::<&Switchable>(e).unwrap()).state("closed").unwrap();
-    let mut rebaker = Rebaker::new(&mut renderer, &scene.world, &scene.assets, &scene.settings);
+    let mut rebaker = Rebaker::new(&mut renderer, scene.by_ref());
     engine::systems::set_switch(&mut scene.world, e, closed);
     engine::systems::propagate_transforms(&mut scene.world);
     rebaker.changed();
@@ -395,9 +391,7 @@ fn a_closed_shutter_rebakes_and_the_patch_matches_the_new_ray_cast() {
         .collect();
     let mut frames = 0;
     while rebaker.rebakes_done == 0 {
-        rebaker
-            .run(&mut renderer, &gpu, &scene.world, &scene.assets, &scene.settings, 0.0)
-            .unwrap();
+        rebaker.run(&mut renderer, &gpu, scene.by_ref(), 0.0).unwrap();
         frames += 1;
         assert!(frames < 100, "the re-bake never ends");
         if rebaker.rebakes_done == 0 {
@@ -440,13 +434,11 @@ fn switch_in_play(gpu: &engine::gpu::Gpu, scene: &mut Scene, renderer: &mut Rend
     use engine::render::probes::rebake::Rebaker;
     let e = entity(scene, name);
     let to = (*scene.world.get::<&Switchable>(e).unwrap()).state(state).unwrap();
-    let mut rebaker = Rebaker::new(renderer, &scene.world, &scene.assets, &scene.settings);
+    let mut rebaker = Rebaker::new(renderer, scene.by_ref());
     assert!(rebaker.switch(&mut scene.world, e, to));
     let mut frames = 0;
-    while rebaker.busy(renderer, &scene.world, &scene.assets, &scene.settings) {
-        rebaker
-            .run(renderer, gpu, &scene.world, &scene.assets, &scene.settings, 0.0)
-            .unwrap();
+    while rebaker.busy(renderer, scene.by_ref()) {
+        rebaker.run(renderer, gpu, scene.by_ref(), 0.0).unwrap();
         frames += 1;
         assert!(frames < 200, "the re-bake never ends");
     }
@@ -458,10 +450,10 @@ fn atlas_bytes(gpu: &engine::gpu::Gpu, scene: &Scene, renderer: &Renderer) -> Ve
     engine::components::scene_probes(&scene.world)
         .iter()
         .map(|(e, _)| {
-            let slot = renderer.probes.slot(*e).unwrap();
+            let slot = renderer.probe_atlas().slot(*e).unwrap();
             ProbeTexture::ALL
                 .iter()
-                .flat_map(|w| renderer.probes.download(gpu, slot, *w).unwrap().levels.concat())
+                .flat_map(|w| renderer.probe_atlas().download(gpu, slot, *w).unwrap().levels.concat())
                 .collect()
         })
         .collect()

@@ -11,10 +11,17 @@
 //! planar pass a group without its own target, so no pass samples what it is writing.
 
 use super::bindings::{entry, texture, uniform, COMPARISON_SAMPLER, FILTERING_SAMPLER};
-use super::planar::pass::PlanarView;
 use super::probes::atlas::{cube_array, ProbeBindings};
 use super::shadow_map::{ShadowMaps, SHADOW_FORMAT};
 use super::uniforms::{PlanarUniforms, ProbeUniforms, ShadowUniforms, MAX_SHADOW_MAPS, POINT_SHADOW_LAYERS};
+
+/// What the planar pass hands over to the forward pass: handles to the planar target
+/// and its uniforms (how a fragment finds its texel in its reflector's layer).
+#[derive(Clone, PartialEq)]
+pub struct PlanarView {
+    pub color: wgpu::Texture,
+    pub uniforms: wgpu::Buffer,
+}
 
 /// What one environment bind group is built from: each part as its producer handed it
 /// over, `None` where the frame does not draw it.

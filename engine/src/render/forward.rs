@@ -450,6 +450,8 @@ fn scene_pipeline(
 /// Colour (HDR) and depth textures of one size and sample count, recreated when either
 /// changes. With several samples the pass draws into multisampled colour and depth and
 /// resolves the colour into `hdr`, which tone mapping reads; the samples are not kept.
+/// (Cloning copies the handles, not the textures.)
+#[derive(Clone)]
 pub struct FrameTargets {
     pub size: (u32, u32),
     pub samples: u32,

@@ -1,11 +1,13 @@
 //! Step 1 of a frame: what it draws, gathered from the world once. The lights (with
 //! their shadow-map layers), the probes the frame shades with, the reflectors that get a
-//! planar view and their mirrored views, the rooms a view can see, the draws every view needs with the probes
-//! and lights that reach each (their uniforms written), what each view submits of them,
-//! and the frame's shader features. Inputs: the world, its assets, the settings and the
-//! camera; output: [`FrameInputs`], which the passes of `Renderer::render` take.
+//! planar view and their mirrored views, the rooms a view can see, the draws every view
+//! needs with the probes and lights that reach each (their uniforms written), what each
+//! view submits of them, and the frame's shader features. Inputs: the scene (world,
+//! assets, settings) and the camera; output: a `PreparedFrame` (`frame.rs`: these
+//! `FrameInputs`, the camera view's targets and uniforms), which the passes of
+//! `Renderer::render` take.
 
-use super::forward::ForwardPass;
+use super::frame::{FrameInputs, PreparedFrame};
 use super::gpu_scene::{self, DrawItem};
 use super::planar::choice::Candidate;
 use super::planar::mirror::{self, Footprint, ViewRect};
@@ -13,44 +15,21 @@ use super::planar::{self, MirrorView, PlanarReflectionPass, Plane};
 use super::probes::reach::{ProbeChoice, ProbeInfluence};
 use super::rooms;
 use super::rooms::RoomFilter;
-use super::shadow_map::ShadowMapPass;
 use super::shadow_views::ShadowView;
 use super::uniforms::{FrameUniforms, GpuLight, MAX_LIGHTS};
 use super::variant::{FrameFeatures, FrameVariant};
-use super::visibility::{self, DrawCounts, FrameViews, ViewDraws};
-use super::{CameraView, PlanarViewStats, Renderer};
+use super::visibility::{self, FrameViews, ViewDraws};
+use super::{CameraView, Renderer};
 use crate::bounds;
 use crate::components::{
     DrawBounds, GlobalTransform, Hidden, Light, Material, PlanarReflector, ReflectionProbe, ShadowRole,
 };
 use crate::error::Result;
 use crate::gpu::Gpu;
+use crate::scene::SceneRef;
 use crate::settings::{PlanarMode, RenderSettings, ShadowMode};
 use glam::{Mat4, UVec2, Vec3};
 use hecs::{Entity, World};
-
-/// What one frame draws, gathered from the world once by `Renderer::extract`.
-pub(super) struct FrameInputs {
-    /// The draws some view needs, with their uniforms.
-    pub(super) draws: Vec<DrawItem>,
-    /// Draws no view needed (left out of `draws`).
-    pub(super) unneeded: u32,
-    /// What the camera's view submits of `draws`.
-    pub(super) camera_draws: ViewDraws,
-    /// What each shadow map submits of `draws` (in `shadow_views` order).
-    pub(super) shadow_draws: Vec<ViewDraws>,
-    /// The planar views of the reflectors chosen this frame, with what each submits.
-    pub(super) mirrors: Vec<MirrorView>,
-    /// The size of a layer of the planar target: the whole view at the largest
-    /// reflector scale in the scene.
-    pub(super) planar_layer_size: UVec2,
-    /// The scene's lights, each with its shadow-map layer if it has one.
-    pub(super) lights: Vec<GpuLight>,
-    /// The shadow maps to render this frame (none when they are off or nothing casts).
-    pub(super) shadow_views: Vec<ShadowView>,
-    /// The frame's shader features.
-    pub(super) frame: FrameVariant,
-}
 
 /// Draws no view of a frame needed (left out of its draw list before their uniforms),
 /// counted as culled by the views that would have drawn them.
@@ -61,39 +40,6 @@ struct Unneeded {
     casters: u32,
     /// Of them, draws each mirror's view would have drawn.
     mirrored: u32,
-}
-
-impl FrameInputs {
-    /// What each scene-drawing pass submits and culls, in frame order.
-    pub(super) fn draw_counts(&self) -> Vec<(&'static str, DrawCounts)> {
-        let mut shadow = DrawCounts::default();
-        for d in &self.shadow_draws {
-            shadow += d.counts();
-        }
-        let mut mirror = DrawCounts::default();
-        for m in &self.mirrors {
-            mirror += m.draws.counts();
-        }
-        vec![
-            (ShadowMapPass::NAME, shadow),
-            (PlanarReflectionPass::NAME, mirror),
-            (ForwardPass::NAME, self.camera_draws.counts()),
-        ]
-    }
-
-    /// The planar views rendered, in layer order.
-    pub(super) fn planar_view_stats(&self) -> Vec<PlanarViewStats> {
-        self.mirrors
-            .iter()
-            .map(|m| PlanarViewStats {
-                reflector: m.reflector,
-                layer: m.layer,
-                weight: m.weight,
-                texels: (m.rect.size.x, m.rect.size.y),
-                draws: m.draws.counts(),
-            })
-            .collect()
-    }
 }
 
 /// A planar reflector of the scene, as the frame sees it.
@@ -273,11 +219,14 @@ impl Renderer {
     pub(super) fn extract(
         &mut self,
         gpu: &Gpu,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
+        scene: SceneRef<'_>,
         view: Option<(&CameraView, (u32, u32))>,
     ) -> Result<FrameInputs> {
+        let SceneRef {
+            world,
+            assets,
+            settings,
+        } = scene;
         let camera = view.map(|(c, _)| c);
         let (device, queue) = (&gpu.device, &gpu.queue);
         let lights = self.scene_lights(world);
@@ -311,23 +260,23 @@ impl Renderer {
         // maps are on (the bounds once a frame: the plan and the face culling share them).
         // A map fitted to the views covers each mirror's whole mirrored view, not its
         // crop, so the map does not move as a mirror's outline moves on screen.
-        let scene = settings
+        let scene_bounds = settings
             .shadows
             .maps_on()
             .then(|| crate::scene::world_bounds(world, assets));
-        let seen = camera.zip(scene.as_ref()).map(|(c, scene)| {
+        let seen = camera.zip(scene_bounds.as_ref()).map(|(c, bounds)| {
             let views: Vec<Mat4> = std::iter::once(c.view_proj())
                 .chain(planar_views.iter().map(|(_, _, whole)| whole.view_proj()))
                 .collect();
-            (visibility::seen_part(scene, &views), c.position)
+            (visibility::seen_part(bounds, &views), c.position)
         });
-        let shadow_plan = match &scene {
+        let shadow_plan = match &scene_bounds {
             // Directional maps cover what the views see; lamps that light none of it
             // get no map.
-            Some(scene) => {
+            Some(bounds) => {
                 let receivers = seen.as_ref().filter(|_| settings.shadows.fit_view).map(|(r, _)| r);
                 let seen = seen.as_ref().map(|(r, at)| (r, *at));
-                self.shadow_maps.plan(&lights, scene, receivers, seen, settings)
+                self.shadow_maps.plan(&lights, bounds, receivers, seen, settings)
             }
             None => Vec::new(),
         };
@@ -465,17 +414,17 @@ impl Renderer {
         self.rooms.get(world, assets)
     }
 
-    /// Step 1 of a frame: extracts what it draws and writes the camera's uniforms.
-    /// Returns the inputs and the camera view's sample count (what its targets take).
+    /// Step 1 of a frame: extracts what it draws, writes the camera's uniforms and
+    /// finds the camera view's targets (of `size`, with the samples the settings ask
+    /// for and the adapter takes). Returns them as the frame the later steps consume.
     pub(super) fn prepare(
         &mut self,
         gpu: &Gpu,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
+        scene: SceneRef<'_>,
         camera: &CameraView,
         size: (u32, u32),
-    ) -> Result<(FrameInputs, u32)> {
+    ) -> Result<PreparedFrame> {
+        let settings = scene.settings;
         // The camera view's samples: the setting's, or the most the adapter takes below it.
         let samples = [4, 2, 1]
             .into_iter()
@@ -490,11 +439,18 @@ impl Renderer {
             );
         }
         self.forward.set_samples(&gpu.device, samples)?;
-        let inputs = self.extract(gpu, world, assets, settings, Some((camera, size)))?;
+        let inputs = self.extract(gpu, scene, Some((camera, size)))?;
         self.view.write(
             &gpu.queue,
             &FrameUniforms::new(camera.view_proj(), camera.position, settings, &inputs.lights),
         );
-        Ok((inputs, samples))
+        Ok(PreparedFrame {
+            inputs,
+            // Handles of the kept targets and the camera's binding: the frame holds what
+            // it draws into, the renderer keeps them for the next frame of this size.
+            targets: self.targets.for_frame(&gpu.device, size, samples).clone(),
+            view: self.view.clone(),
+            size,
+        })
     }
 }

@@ -67,7 +67,8 @@ pub struct SceneLayouts {
 }
 
 /// A view's per-frame uniforms (camera and lights) with its bind group. A pass that draws
-/// the scene from another viewpoint owns another one.
+/// the scene from another viewpoint owns another one. (Cloning copies the handles.)
+#[derive(Clone)]
 pub struct ViewBinding {
     pub buffer: wgpu::Buffer,
     pub bind_group: wgpu::BindGroup,

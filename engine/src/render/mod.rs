@@ -15,6 +15,7 @@ pub mod camera;
 pub mod context;
 pub mod environment;
 pub mod forward;
+mod frame;
 mod frame_inputs;
 pub mod gpu_scene;
 mod material_textures;
@@ -32,6 +33,7 @@ pub mod visibility;
 
 use crate::error::{EngineError, Result};
 use crate::gpu::Gpu;
+use crate::scene::SceneRef;
 use crate::settings::RenderSettings;
 pub use camera::CameraView;
 use context::PassContext;
@@ -39,7 +41,7 @@ use environment::{Environment, EnvironmentInputs};
 use forward::{ForwardPass, ForwardView, KeptTargets, Shading, VariantStats};
 use glam::Vec3;
 use gpu_scene::{GpuScene, ViewBinding};
-use hecs::{Entity, World};
+use hecs::Entity;
 use planar::pass::PlanarReflectionPass;
 pub use probes::atlas::ProbeTexture;
 use probes::atlas::{AdapterFormats, ProbeAtlas, ProbeFormats};
@@ -103,9 +105,9 @@ impl FrameCpuTimes {
 pub type GpuPassTimes = Vec<(String, f64)>;
 
 pub struct Renderer {
-    pub scene: GpuScene,
-    pub probes: ProbeAtlas,
-    pub shadow_maps: ShadowMapPass,
+    scene: GpuScene,
+    probes: ProbeAtlas,
+    shadow_maps: ShadowMapPass,
     planar: PlanarReflectionPass,
     environment: Environment,
     view: ViewBinding,
@@ -122,11 +124,19 @@ pub struct Renderer {
     warned_samples: bool,
     /// Probe bakes performed by this renderer (tests check that moving lights or
     /// dynamic objects never causes one).
-    pub bakes_done: usize,
+    bakes_done: usize,
     /// Probes relit since creation (`relight_probes`, `relight_probe`).
-    pub relights_done: usize,
+    relights_done: usize,
     /// The level's rooms and openings, rebuilt when what they are built from changes.
     rooms: rooms::KeptRoomGraph,
+}
+
+/// What the camera view's colour clears to: the sky's radiance (ambient colour times
+/// intensity), opaque.
+fn sky_clear(settings: &RenderSettings) -> [f32; 4] {
+    (Vec3::from(settings.ambient.sky) * settings.ambient.intensity)
+        .extend(1.0)
+        .into()
 }
 
 fn elapsed_ms(t: Instant) -> f64 {
@@ -208,19 +218,13 @@ impl Renderer {
     /// current settings (in the camera view and the planar reflection), so the first
     /// frames do not stall on shader compilation, and (with room culling) the rooms'
     /// openings. Later frames build what a changed setting or material needs, once.
-    pub fn prepare_variants(
-        &mut self,
-        gpu: &Gpu,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
-    ) -> Result<()> {
+    pub fn prepare_variants(&mut self, gpu: &Gpu, scene: SceneRef<'_>) -> Result<()> {
         // The extract step builds the camera view's; the mirrored view's follow, for every
         // draw the mirror could show from some camera.
-        let inputs = self.extract(gpu, world, assets, settings, None)?;
+        let inputs = self.extract(gpu, scene, None)?;
         // The rooms' openings too, so the first frame does not pay for finding them.
-        if settings.culling.culls_rooms() {
-            self.room_graph(world, assets);
+        if scene.settings.culling.culls_rooms() {
+            self.room_graph(scene.world, scene.assets);
         }
         if inputs.frame.features.contains(FrameFeatures::PLANAR_REFLECTION) {
             let mirrored = PlanarReflectionPass::frame_variant(inputs.frame);
@@ -245,38 +249,39 @@ impl Renderer {
             })
     }
 
-    /// Renders one frame of `world` from `camera` into `output`. This function is the
-    /// frame order.
+    /// Renders one frame of `scene` from `camera` into `output`. This function is the
+    /// frame order: each step takes what the ones before returned.
     pub fn render(
         &mut self,
         gpu: &Gpu,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
+        scene: SceneRef<'_>,
         camera: &CameraView,
         output: FrameOutput<'_>,
     ) -> Result<FrameCpuTimes> {
         gpu.check_lost()?;
-        let (device, queue) = (&gpu.device, &gpu.queue);
+        let (device, queue, settings) = (&gpu.device, &gpu.queue, scene.settings);
         let mut cpu = FrameCpuTimes::default();
         self.tonemap.prepare_format(device, output.format)?;
 
         // 1. What the frame draws: the draws with their probes and lights, the lights
-        //    with their shadow maps, the reflectors, the shader features; the camera.
-        //    The scene is drawn at `render.scale` of the output's size.
-        let render_size = scale::render_size(output.size, settings.render.scale);
-        let (inputs, samples) = cpu.time(PREPARE, || {
-            self.prepare(gpu, world, assets, settings, camera, render_size)
+        //    with their shadow maps, the reflectors, the shader features; the camera's
+        //    uniforms and targets. The scene is drawn at `render.scale` of the output's size.
+        let frame = cpu.time(PREPARE, || {
+            self.prepare(
+                gpu,
+                scene,
+                camera,
+                scale::render_size(output.size, settings.render.scale),
+            )
         })?;
-        let targets = self.targets.for_frame(device, render_size, samples);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
         let ctx = PassContext {
             device,
             queue,
             profiler: Some(&self.profiler),
             scene: &self.scene,
-            draws: &inputs.draws,
-            lights: &inputs.lights,
+            draws: &frame.inputs.draws,
+            lights: &frame.inputs.lights,
             settings,
         };
 
@@ -288,64 +293,48 @@ impl Renderer {
             self.shadow_maps.record(
                 &ctx,
                 &mut encoder,
-                &inputs.shadow_views,
-                &inputs.shadow_draws,
+                &frame.inputs.shadow_views,
+                &frame.inputs.shadow_draws,
                 settings.shadows.pcf_radius(),
             )
         });
-        cpu.shadow = shadow_work;
-
-        // 3. Planar reflections: the mirrored view of each reflector chosen this frame,
-        //    each into its layer, lit by the probes and the shadow maps.
         let lit_by = EnvironmentInputs {
             probes: self.probes.bindings(),
             shadow_maps,
             planar: None,
         };
+
+        // 3. Planar reflections: the mirrored view of each reflector chosen this frame,
+        //    each into its layer, lit by the probes and the shadow maps.
         let (planar, mirrored_variants) = cpu.time(PlanarReflectionPass::NAME, || {
-            if inputs.mirrors.is_empty() {
-                return Ok::<_, EngineError>((None, 0));
-            }
-            self.planar
-                .prepare(device, inputs.planar_layer_size, settings.reflections.planar_views);
-            let environment = self.environment.bind_group(device, lit_by.clone());
-            let (view, variants) = self.planar.record(
+            self.planar.record(
                 &ctx,
                 &mut encoder,
-                environment,
-                inputs.frame,
-                &inputs.mirrors,
-                render_size,
-            )?;
-            Ok((Some(view), variants))
+                &mut self.environment,
+                lit_by.clone(),
+                frame.mirrors(),
+            )
         })?;
 
         // 4. Forward shading into HDR, with probes, shadow maps and the planar reflection.
-        let environment = self
-            .environment
-            .bind_group(device, EnvironmentInputs { planar, ..lit_by });
-        let sky = Vec3::from(settings.ambient.sky) * settings.ambient.intensity;
-        let forward_view = ForwardView {
-            view: &self.view,
-            environment,
-            frame: inputs.frame,
-        };
-        let hdr_target = targets.target(sky.extend(1.0).into());
         let camera_variants = cpu.time(ForwardPass::NAME, || {
+            let forward_view = ForwardView {
+                view: &frame.view,
+                environment: self
+                    .environment
+                    .bind_group(device, EnvironmentInputs { planar, ..lit_by }),
+                frame: frame.inputs.frame,
+            };
+            let hdr = frame.targets.target(sky_clear(settings));
             self.forward
-                .record(&ctx, &mut encoder, hdr_target, forward_view, &inputs.camera_draws)
+                .record(&ctx, &mut encoder, hdr, forward_view, &frame.inputs.camera_draws)
         });
-        cpu.variants_in_use = camera_variants + mirrored_variants;
-        cpu.draws = inputs.draw_counts();
-        cpu.planar_views = inputs.planar_view_stats();
-        cpu.render_size = render_size;
-        cpu.draws_unneeded = inputs.unneeded;
 
         // 5. Tone mapping into the output, scaled up to its size (Catmull-Rom) when the
         //    scene was drawn below it.
         cpu.time(TonemapPass::NAME, || {
             self.tonemap
-                .record(&ctx, &mut encoder, &targets.hdr, render_size, output)
+                .record(&ctx, &mut encoder, &frame.targets.hdr, frame.size, output)
         });
 
         self.profiler.resolve_queries(&mut encoder);
@@ -353,7 +342,31 @@ impl Renderer {
         if let Err(e) = self.profiler.end_frame() {
             log::warn!("profiler: {e}");
         }
+        frame.record_stats(&mut cpu, shadow_work, camera_variants + mirrored_variants);
         Ok(cpu)
+    }
+
+    /// Probe bakes this renderer has made (each bake's last step counts one): moving
+    /// lights or dynamic objects never makes one.
+    pub fn bakes_done(&self) -> usize {
+        self.bakes_done
+    }
+
+    /// Probes relit since creation (`relight_probes`, `relight_probe`).
+    pub fn relights_done(&self) -> usize {
+        self.relights_done
+    }
+
+    /// The probe atlas, to read bakes back from (`ProbeAtlas::download`: the cache, the
+    /// tests that compare a bake with another or with a ray cast).
+    pub fn probe_atlas(&self) -> &ProbeAtlas {
+        &self.probes
+    }
+
+    /// The probe atlas, to put a bake into one of its slots (`ProbeAtlas::upload`: a bake
+    /// loaded from elsewhere, the tests that round-trip a cube through a slot).
+    pub fn probe_atlas_mut(&mut self) -> &mut ProbeAtlas {
+        &mut self.probes
     }
 
     /// The atlas's texel formats: what `bake.format` stands for on this adapter (a bake
@@ -392,9 +405,7 @@ impl Renderer {
     pub fn render_image(
         &mut self,
         gpu: &Gpu,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
+        scene: SceneRef<'_>,
         camera: &CameraView,
         size: (u32, u32),
     ) -> Result<image::RgbaImage> {
@@ -404,7 +415,7 @@ impl Renderer {
             format: target.format,
             size,
         };
-        self.render(gpu, world, assets, settings, camera, output)?;
+        self.render(gpu, scene, camera, output)?;
         target.read_rgba8(&gpu.device, &gpu.queue)
     }
 

@@ -240,18 +240,13 @@ impl KeptRoomGraph {
         &self.built.as_ref().expect("built above").graph
     }
 
-    /// The rooms bake faces cull to under `culling`: the level's, or none without room
-    /// culling (what a `BakeJudge` of the world's bakes takes; a fresh `KeptRoomGraph` where
-    /// none is kept).
-    pub fn for_bakes(
-        &mut self,
-        world: &World,
-        assets: &crate::assets::Assets,
-        culling: &crate::settings::CullingSettings,
-    ) -> &RoomGraph {
+    /// The rooms bake faces cull to under the scene's culling settings: the level's, or
+    /// none without room culling (what a `BakeJudge` of the world's bakes takes; a fresh
+    /// `KeptRoomGraph` where none is kept).
+    pub fn for_bakes(&mut self, scene: crate::scene::SceneRef<'_>) -> &RoomGraph {
         static NO_ROOMS: RoomGraph = RoomGraph::NONE;
-        if culling.culls_rooms() {
-            self.get(world, assets)
+        if scene.settings.culling.culls_rooms() {
+            self.get(scene.world, scene.assets)
         } else {
             &NO_ROOMS
         }

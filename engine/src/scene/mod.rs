@@ -19,7 +19,7 @@ pub use build::primitive_material;
 pub use format::*;
 pub use instances::MAX_INSTANCE_DEPTH;
 pub(crate) use loaded::scene_err;
-pub use loaded::{Scene, MAX_ENTITIES, MAX_TRIANGLES};
+pub use loaded::{Scene, SceneRef, MAX_ENTITIES, MAX_TRIANGLES};
 
 use crate::assets::gltf_import::{load_gltf_from_slice, spawn_gltf};
 use crate::assets::{Aabb, Assets};

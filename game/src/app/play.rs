@@ -177,14 +177,10 @@ fn save_screenshot(
 ) -> Result<()> {
     let image = match ws.win.read_frame(frame)? {
         Some(image) => image,
-        None => ws.frames.renderer.render_image(
-            &ws.win.gpu,
-            &scene.world,
-            &scene.assets,
-            &scene.settings,
-            view,
-            ws.win.extent(),
-        )?,
+        None => ws
+            .frames
+            .renderer
+            .render_image(&ws.win.gpu, scene.by_ref(), view, ws.win.extent())?,
     };
     image
         .save(path)

@@ -60,20 +60,13 @@ pub fn switch_as_play(
     scene: &mut Scene,
     switches: &[(Entity, usize)],
 ) -> Result<()> {
-    let mut rebaker = Rebaker::new(renderer, &scene.world, &scene.assets, &scene.settings);
+    let mut rebaker = Rebaker::new(renderer, scene.by_ref());
     for (entity, state) in switches {
         rebaker.switch(&mut scene.world, *entity, *state);
     }
     let mut runs = 0;
-    while rebaker.busy(renderer, &scene.world, &scene.assets, &scene.settings) {
-        rebaker.run(
-            renderer,
-            gpu,
-            &scene.world,
-            &scene.assets,
-            &scene.settings,
-            f32::INFINITY,
-        )?;
+    while rebaker.busy(renderer, scene.by_ref()) {
+        rebaker.run(renderer, gpu, scene.by_ref(), f32::INFINITY)?;
         runs += 1;
         anyhow::ensure!(
             runs < 10_000,
@@ -145,7 +138,7 @@ pub fn switched_renderer(
     let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
     sync_bakes(&mut renderer, gpu, scene, &cache::bake_dir(&scene.path), false)?;
     switch_as_play(&mut renderer, gpu, scene, switches)?;
-    renderer.prepare_variants(gpu, &scene.world, &scene.assets, &scene.settings)?;
+    renderer.prepare_variants(gpu, scene.by_ref())?;
     Ok(renderer)
 }
 
@@ -154,7 +147,7 @@ pub fn switched_renderer(
 pub fn scene_renderer(gpu: &Gpu, scene: &Scene, format: wgpu::TextureFormat) -> Result<Renderer> {
     let mut renderer = Renderer::new(gpu, format, &scene.settings)?;
     sync_bakes(&mut renderer, gpu, scene, &cache::bake_dir(&scene.path), false)?;
-    renderer.prepare_variants(gpu, &scene.world, &scene.assets, &scene.settings)?;
+    renderer.prepare_variants(gpu, scene.by_ref())?;
     Ok(renderer)
 }
 

@@ -31,7 +31,7 @@ impl FileRun<'_> {
                 // Loaded, and relit in memory where a light changed: nothing written.
                 cache::load_current(&mut renderer, &gpu, scene, &dir, false);
             } else {
-                renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+                renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {})?;
             }
             self.renders = Some(Renders { gpu, renderer });
         }
@@ -101,18 +101,21 @@ impl FileRun<'_> {
             // Play's re-bake of what the switches change, at the path's time.
             let gpu = &self.renders(&scene)?.gpu;
             crate::app::session::switch_as_play(&mut renderer, gpu, &mut scene, &switches)?;
-            renderer.prepare_variants(gpu, &scene.world, &scene.assets, &settings)?;
-            return Ok(renderer.render_image(gpu, &scene.world, &scene.assets, &settings, &camera, view.size)?);
+            renderer.prepare_variants(gpu, scene.by_ref().with_settings(&settings))?;
+            return Ok(renderer.render_image(gpu, scene.by_ref().with_settings(&settings), &camera, view.size)?);
         }
         let renders = self.renders(&scene)?;
         // Each view loads the scene anew: its meshes are uploaded again.
         renders.renderer.forget_scene_assets();
         renders
             .renderer
-            .prepare_variants(&renders.gpu, &scene.world, &scene.assets, &settings)?;
-        Ok(renders
-            .renderer
-            .render_image(&renders.gpu, &scene.world, &scene.assets, &settings, &camera, view.size)?)
+            .prepare_variants(&renders.gpu, scene.by_ref().with_settings(&settings))?;
+        Ok(renders.renderer.render_image(
+            &renders.gpu,
+            scene.by_ref().with_settings(&settings),
+            &camera,
+            view.size,
+        )?)
     }
 
     /// The median frame time of `frames` frames at `size` from the scene's first camera,
@@ -135,14 +138,7 @@ impl FileRun<'_> {
                 format: target.format,
                 size,
             };
-            renders.renderer.render(
-                &renders.gpu,
-                &scene.world,
-                &scene.assets,
-                &scene.settings,
-                &view,
-                output,
-            )?;
+            renders.renderer.render(&renders.gpu, scene.by_ref(), &view, output)?;
             renders.gpu.wait_idle();
             if i >= 3 {
                 times.push(start.elapsed().as_secs_f64() * 1e3);

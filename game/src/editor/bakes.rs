@@ -54,18 +54,11 @@ pub(super) fn run_preview_bakes(
     previews.baking = editor.bake_job.is_some();
     previews.generation = editor.scene_generation;
     let idle = |p: &mut PreviewBakes, renderer: &mut Renderer| {
-        p.rebaker
-            .as_mut()
-            .is_none_or(|r| !r.busy(renderer, &scene.world, &scene.assets, &scene.settings))
+        p.rebaker.as_mut().is_none_or(|r| !r.busy(renderer, scene.by_ref()))
     };
     if editor.preview.is_none() && previews.preview.is_none() {
         if (rebuilt || job_ended || previews.rebaker.is_none()) && idle(previews, renderer) {
-            previews.rebaker = Some(engine::render::probes::rebake::Rebaker::new(
-                renderer,
-                &scene.world,
-                &scene.assets,
-                &scene.settings,
-            ));
+            previews.rebaker = Some(engine::render::probes::rebake::Rebaker::new(renderer, scene.by_ref()));
         }
     } else if rebuilt {
         let mut rebaker = engine::render::probes::rebake::Rebaker::default();
@@ -80,14 +73,7 @@ pub(super) fn run_preview_bakes(
     }
     if editor.bake_job.is_none() {
         if let Some(rebaker) = previews.rebaker.as_mut() {
-            rebaker.run(
-                renderer,
-                gpu,
-                &scene.world,
-                &scene.assets,
-                &scene.settings,
-                PREVIEW_BAKE_MS,
-            )?;
+            rebaker.run(renderer, gpu, scene.by_ref(), PREVIEW_BAKE_MS)?;
         }
     }
     Ok(())
@@ -108,7 +94,7 @@ pub(super) fn run_relights(editor: &mut Editor, renderer: &mut Renderer, gpu: &e
         .map(|(e, _)| *e)
         .collect();
     let scene = &editor.scene;
-    renderer.relight_probes(gpu, &scene.world, &scene.assets, &scene.settings, &due)?;
+    renderer.relight_probes(gpu, scene.by_ref(), &due)?;
     for name in std::mem::take(&mut editor.relight_due) {
         editor.mark_relit(&name);
     }
@@ -140,18 +126,15 @@ pub(super) fn run_bake_steps(editor: &mut Editor, renderer: &mut Renderer, gpu: 
         };
         let scene = &editor.scene;
         // Staged: the viewport keeps the old bake until the new one is complete.
-        let finished = renderer.rebake_step(gpu, &scene.world, &scene.assets, &scene.settings, *entity, job.step)?;
+        let finished = renderer.rebake_step(gpu, scene.by_ref(), *entity, job.step)?;
         job.step += 1;
         if finished.is_some() {
             job.probe += 1;
             job.step = 0;
             gpu.wait_idle();
             renderer.poll_seen()?;
-            let rooms = renderer
-                .bake_rooms(&scene.world, &scene.assets, &scene.settings)
-                .clone();
-            let judge =
-                engine::render::probes::key::BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+            let rooms = renderer.bake_rooms(scene.by_ref()).clone();
+            let judge = engine::render::probes::key::BakeJudge::new(scene.by_ref(), &rooms);
             let dir = engine::render::probes::cache::bake_dir(&scene.path);
             engine::render::probes::cache::save_probe(renderer, gpu, &judge, (*entity, probe), &dir)?;
             if let Some(seen) = renderer.seen(*entity) {

@@ -226,9 +226,7 @@ impl App {
                 settings.debug_view = self.editor.debug_view;
                 let times = ew.renderer.render(
                     &ew.win.gpu,
-                    &scene.world,
-                    &scene.assets,
-                    &settings,
+                    scene.by_ref().with_settings(&settings),
                     &view,
                     FrameOutput {
                         view: &target.1,
@@ -311,7 +309,7 @@ fn viewport_target(ew: &mut EditorWindow, size: (u32, u32)) -> (egui::TextureId,
 
 fn update_debug_image(ew: &mut EditorWindow, editor: &Editor, viewport: &mut Viewport) -> Result<()> {
     let wanted = editor.debug_image.clone();
-    let bakes = ew.renderer.bakes_done;
+    let bakes = ew.renderer.bakes_done();
     if wanted == DebugImage::None {
         ew.debug = None;
         viewport.debug_texture = None;

@@ -299,12 +299,7 @@ impl Editor {
         }
         let scene = &self.scene;
         let (rooms, memo) = &mut self.judging;
-        let judge = BakeJudge::new(
-            &scene.world,
-            &scene.assets,
-            &scene.settings,
-            rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling),
-        );
+        let judge = BakeJudge::new(scene.by_ref(), rooms.for_bakes(scene.by_ref()));
         self.stale.clear();
         self.stale_why.clear();
         self.relight_due.clear();
@@ -343,8 +338,8 @@ impl Editor {
         (entity, probe): (Entity, &ReflectionProbe),
         seen: &SeenDistances,
     ) -> (BakeKey, NamedParts) {
-        let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-        let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms);
+        let rooms = rooms.for_bakes(scene.by_ref());
+        let judge = BakeJudge::new(scene.by_ref(), rooms);
         let key = judge.key_remembering((entity, probe), seen, memo);
         (key, judge.named_parts(probe, seen, Some((entity, memo))))
     }

@@ -212,9 +212,7 @@ fn baked_scratch_level(gpu: &engine::gpu::Gpu, name: &str) -> (PathBuf, Editor, 
 fn baked_renderer(gpu: &engine::gpu::Gpu, ed: &mut Editor) -> engine::render::Renderer {
     let mut renderer = engine::render::Renderer::new(gpu, wgpu::TextureFormat::Rgba8Unorm, &ed.scene.settings).unwrap();
     let scene = &ed.scene;
-    renderer
-        .bake_probes(gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})
-        .unwrap();
+    renderer.bake_probes(gpu, scene.by_ref(), |_, _, _| {}).unwrap();
     for (e, p) in engine::components::scene_probes(&ed.scene.world) {
         ed.mark_baked(&p.name, renderer.seen(e).expect("baked").clone());
     }
@@ -231,7 +229,7 @@ fn probe_entity(ed: &Editor, name: &str) -> engine::hecs::Entity {
 
 /// The radiance bake (mip 0) in `probe`'s bound atlas slot.
 fn radiance(gpu: &engine::gpu::Gpu, r: &engine::render::Renderer, probe: engine::hecs::Entity) -> Vec<u8> {
-    r.probes
+    r.probe_atlas()
         .download(
             gpu,
             r.atlas_slot(probe).unwrap(),
@@ -262,11 +260,11 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
         ed.sync();
         super::bakes::follow_rebuild(renderer, &gpu, ed);
     };
-    let bakes = renderer.bakes_done;
+    let bakes = renderer.bakes_done();
 
     edit(&mut ed, &mut renderer, "sled_ring", 1.0);
     assert!(ed.stale.is_empty(), "{:?}", ed.stale);
-    assert_eq!(renderer.bakes_done, bakes, "no bake for a dynamic edit");
+    assert_eq!(renderer.bakes_done(), bakes, "no bake for a dynamic edit");
 
     edit(&mut ed, &mut renderer, "wall_north", 0.6);
     // The hall's and the ice sculpture's bake points see the hall's north wall; the
@@ -295,7 +293,7 @@ fn rebake_follows_static_edits_and_ignores_dynamic_ones() {
         "spread over {frames} frames"
     );
     assert!(ed.stale.is_empty(), "{:?}", ed.stale);
-    assert_eq!(renderer.bakes_done, bakes + stale);
+    assert_eq!(renderer.bakes_done(), bakes + stale);
     assert_ne!(bake(&renderer), before, "the moved wall is in the new bake");
     // The bakes went where `play` looks for them.
     let dir = engine::render::probes::cache::bake_dir(&path);
@@ -310,7 +308,7 @@ fn a_light_edit_relights_the_probes_without_a_rebake() {
     let Some(gpu) = scene_tests::gpu() else { return };
     let (_, mut ed, mut renderer) = baked_scratch_level(&gpu, "editor-relight");
     let before = radiance(&gpu, &renderer, probe_entity(&ed, "hall_probe"));
-    let (bakes, relights) = (renderer.bakes_done, renderer.relights_done);
+    let (bakes, relights) = (renderer.bakes_done(), renderer.relights_done());
     let i = ed.index_of("sun").unwrap();
     let mut desc = ed.doc.file.entities[i].clone();
     let light = desc.light.as_mut().unwrap();
@@ -328,8 +326,8 @@ fn a_light_edit_relights_the_probes_without_a_rebake() {
     );
     super::bakes::run_relights(&mut ed, &mut renderer, &gpu).unwrap();
     assert!(ed.relight_due.is_empty());
-    assert_eq!(renderer.bakes_done, bakes, "relit, not re-baked");
-    assert!(renderer.relights_done > relights);
+    assert_eq!(renderer.bakes_done(), bakes, "relit, not re-baked");
+    assert!(renderer.relights_done() > relights);
     let relit = radiance(&gpu, &renderer, probe_entity(&ed, "hall_probe"));
     assert_ne!(relit, before, "the sun's new colour is in the reflections");
     let fresh = baked_renderer(&gpu, &mut ed);
@@ -887,17 +885,17 @@ fn previewing_a_switch_state_rebakes_its_probes_and_back() {
     let shut = bake(&renderer);
     let mut previews = super::bakes::PreviewBakes::default();
     let settle = |ed: &Editor, renderer: &mut engine::render::Renderer, previews: &mut super::bakes::PreviewBakes| {
-        let before = renderer.bakes_done;
+        let before = renderer.bakes_done();
         for frame in 0.. {
             super::bakes::run_preview_bakes(previews, ed, renderer, &gpu).unwrap();
             let scene = &ed.scene;
             let rebaker = previews.rebaker.as_mut().unwrap();
-            if !rebaker.busy(renderer, &scene.world, &scene.assets, &scene.settings) {
+            if !rebaker.busy(renderer, scene.by_ref()) {
                 break;
             }
             assert!(frame < 400, "the re-bakes never end");
         }
-        renderer.bakes_done - before
+        renderer.bakes_done() - before
     };
     assert_eq!(
         settle(&ed, &mut renderer, &mut previews),

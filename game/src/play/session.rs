@@ -226,7 +226,7 @@ impl PlaySession {
     /// probes; call once `renderer`'s bakes are current.
     pub fn start_rebaker(&mut self, renderer: &mut Renderer) {
         let scene = &self.scene;
-        self.rebaker = Some(Rebaker::new(renderer, &scene.world, &scene.assets, &scene.settings));
+        self.rebaker = Some(Rebaker::new(renderer, scene.by_ref()));
         self.relights = Some(RelightSchedule::new(renderer, &scene.world, &scene.settings));
     }
 
@@ -346,13 +346,13 @@ impl PlaySession {
         let Some(rebaker) = self.rebaker.as_mut() else {
             return Ok(());
         };
-        let (world, assets, settings) = (&self.scene.world, &self.scene.assets, &self.scene.settings);
-        if rebaker.busy(renderer, world, assets, settings) {
+        let scene = self.scene.by_ref();
+        if rebaker.busy(renderer, scene) {
             self.rebake_frame_ms_max = self.rebake_frame_ms_max.max(wall_dt as f64 * 1e3);
         }
-        rebaker.run(renderer, gpu, world, assets, settings, settings.bake.budget_ms)?;
+        rebaker.run(renderer, gpu, scene, scene.settings.bake.budget_ms)?;
         if let Some(relights) = self.relights.as_mut() {
-            relights.run(renderer, gpu, (world, assets), settings, camera)?;
+            relights.run(renderer, gpu, scene, camera)?;
         }
         Ok(())
     }

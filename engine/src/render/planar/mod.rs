@@ -13,4 +13,4 @@ pub mod mirror;
 pub mod pass;
 
 pub use mirror::{mirrored_view, Plane};
-pub use pass::{MirrorView, PlanarReflectionPass, PlanarView};
+pub use pass::{MirrorView, PlanarReflectionPass};

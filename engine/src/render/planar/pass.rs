@@ -27,6 +27,7 @@ use crate::error::Result;
 use crate::limits::MAX_PLANAR_VIEWS;
 use crate::render::camera::CameraView;
 use crate::render::context::PassContext;
+use crate::render::environment::{Environment, EnvironmentInputs, PlanarView};
 use crate::render::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, DEPTH_FORMAT, HDR_FORMAT};
 use crate::render::gpu_scene::{GpuScene, ViewBinding};
 use crate::render::uniforms::{FrameUniforms, PlanarUniforms, PlanarViewUniforms};
@@ -34,6 +35,16 @@ use crate::render::variant::{FrameFeatures, FrameVariant};
 use crate::render::visibility::ViewDraws;
 use crate::settings::{PlanarMode, RenderSettings};
 use glam::{UVec2, Vec3};
+
+/// What step 3 of a frame mirrors: the views of the reflectors chosen for it, drawn with
+/// the frame's shader features into layers of `layer_size` texels, for a camera view of
+/// `view_size` pixels.
+pub struct FrameMirrors<'a> {
+    pub views: &'a [MirrorView],
+    pub frame: FrameVariant,
+    pub layer_size: UVec2,
+    pub view_size: (u32, u32),
+}
 
 /// One reflector's view this frame, as the frame's inputs hand it to the pass.
 pub struct MirrorView {
@@ -48,14 +59,6 @@ pub struct MirrorView {
     pub rect: ViewRect,
     /// What it submits of the frame's draws.
     pub draws: ViewDraws,
-}
-
-/// What the planar pass hands over to the forward pass: handles to the planar target
-/// and its uniforms (how a fragment finds its texel in its reflector's layer).
-#[derive(Clone, PartialEq)]
-pub struct PlanarView {
-    pub color: wgpu::Texture,
-    pub uniforms: wgpu::Buffer,
 }
 
 /// The planar target: one colour layer per view, and one depth buffer the views share in
@@ -153,7 +156,7 @@ impl PlanarReflectionPass {
     }
 
     /// Sizes the target: `layers` layers of `size` texels each (before `record`).
-    pub fn prepare(&mut self, device: &wgpu::Device, size: UVec2, layers: u32) {
+    fn prepare(&mut self, device: &wgpu::Device, size: UVec2, layers: u32) {
         let layers = layers.max(1);
         if self
             .target
@@ -186,22 +189,28 @@ impl PlanarReflectionPass {
             .any(|c| plane.signed_distance(*c) * camera_side > 0.0)
     }
 
-    /// Records each of `mirrors` into its layer, drawing its draws (of [`Self::selects`],
-    /// culled to its view) with the `frame` features (less the planar reflection), and
-    /// writes how the camera view's fragments, in a view of `view_size` pixels, find their
-    /// texels. The caller binds `environment` without the planar target. Returns the
-    /// reflection for the forward pass and how many variants it drew with.
+    /// Step 3 of a frame: records each of the frame's mirror views into its layer,
+    /// drawing its draws (of [`Self::selects`], culled to its view) with the frame's
+    /// features (less the planar reflection), lit by `lit_by` (which holds no planar
+    /// view: no pass samples what it writes), and writes how the camera view's fragments
+    /// find their texels. Returns the reflection for the forward pass and how many
+    /// variants it drew with; without views, none, and nothing is bound or drawn.
     pub fn record(
         &mut self,
         ctx: &PassContext,
         encoder: &mut wgpu::CommandEncoder,
-        environment: &wgpu::BindGroup,
-        frame: FrameVariant,
-        mirrors: &[MirrorView],
-        view_size: (u32, u32),
-    ) -> Result<(PlanarView, usize)> {
+        environment: &mut Environment,
+        lit_by: EnvironmentInputs,
+        mirrors: FrameMirrors<'_>,
+    ) -> Result<(Option<PlanarView>, usize)> {
+        if mirrors.views.is_empty() {
+            return Ok((None, 0));
+        }
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
-        let frame = Self::frame_variant(frame);
+        self.prepare(device, mirrors.layer_size, settings.reflections.planar_views);
+        let environment = environment.bind_group(device, lit_by);
+        let (frame, view_size) = (Self::frame_variant(mirrors.frame), mirrors.view_size);
+        let mirrors = mirrors.views;
         self.forward
             .prepare_variants(device, frame, mirrors.iter().flat_map(|m| m.draws.iter(ctx.draws)))?;
         let target = self.target.as_ref().expect("created in new");
@@ -253,7 +262,7 @@ impl PlanarReflectionPass {
             color: target.color.clone(),
             uniforms: self.uniforms.clone(),
         };
-        Ok((reflection, variants))
+        Ok((Some(reflection), variants))
     }
 
     /// The mirrored view's features: the frame's, without the reflection it is drawing.

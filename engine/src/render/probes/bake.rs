@@ -1,10 +1,10 @@
 //! The renderer's bake API: sizes the probe atlas for a world's probes, bakes them
 //! (all, a selection, or one step of a background re-bake into the spare slot), and keeps
 //! what each bound bake saw (its depths, for the bake key) in its `BakeState`
-//! (`bake_state.rs`). Inputs: the world, its
-//! assets and the settings; outputs: the atlas's filled slots and the seen distances.
-//! The passes themselves are `bake_pass.rs` (faces, transmittance, prefilter) and
-//! `store.rs` (packing into the atlas).
+//! (`bake_state.rs`). Inputs: the scene (its world, assets and settings: `SceneRef`);
+//! outputs: the atlas's filled slots and the seen distances. The passes themselves are
+//! `bake_pass.rs` (faces, transmittance, prefilter) and `store.rs` (packing into the
+//! atlas).
 
 use super::atlas::{AdapterFormats, ProbeFormats};
 use super::bake_pass;
@@ -18,6 +18,7 @@ use crate::gpu::Gpu;
 use crate::render::context::PassContext;
 use crate::render::uniforms::{MAX_LIGHTS, NO_SHADOW_MAP};
 use crate::render::Renderer;
+use crate::scene::SceneRef;
 use crate::settings::RenderSettings;
 use hecs::{Entity, World};
 
@@ -48,14 +49,12 @@ impl Renderer {
     pub fn bake_probes(
         &mut self,
         gpu: &Gpu,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
+        scene: SceneRef<'_>,
         progress: impl FnMut(usize, usize, &str),
     ) -> Result<usize> {
-        let probes = self.configure_probes(gpu, world, settings);
+        let probes = self.configure_probes(gpu, scene.world, scene.settings);
         let all: Vec<Entity> = probes.iter().map(|(e, _)| *e).collect();
-        self.bake_selected(gpu, world, assets, settings, &all, progress)?;
+        self.bake_selected(gpu, scene, &all, progress)?;
         Ok(all.len())
     }
 
@@ -63,13 +62,12 @@ impl Renderer {
     pub fn bake_selected(
         &mut self,
         gpu: &Gpu,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
+        scene: SceneRef<'_>,
         which: &[Entity],
         mut progress: impl FnMut(usize, usize, &str),
     ) -> Result<()> {
         gpu.check_lost()?;
+        let world = scene.world;
         for (i, entity) in which.iter().enumerate() {
             let name = world
                 .get::<&ReflectionProbe>(*entity)
@@ -79,9 +77,9 @@ impl Renderer {
             // One preparation serves the probe's steps: nothing else writes the draws in
             // between.
             let slot = self.probe_slot(world, *entity)?;
-            let inputs = self.bake_inputs(gpu, world, assets, slot);
+            let inputs = self.bake_inputs(gpu, world, scene.assets, slot);
             for step in 0..bake_pass::BAKE_STEPS {
-                self.record_bake_step(gpu, (world, assets), &inputs, settings, (*entity, slot), step)?;
+                self.record_bake_step(gpu, scene, &inputs, (*entity, slot), step)?;
             }
             // One probe at a time: the face views are reused by the next bake.
             gpu.wait_idle();
@@ -95,18 +93,11 @@ impl Renderer {
     /// bake) under `world`'s lights and the settings' ambient, each in one submission,
     /// drawing only the shadow maps of the lamps it shadows (`bake_shadows.rs`) where
     /// they changed. Blocks until the GPU is done. Counts each in `relights_done`.
-    pub fn relight_probes(
-        &mut self,
-        gpu: &Gpu,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
-        which: &[Entity],
-    ) -> Result<()> {
+    pub fn relight_probes(&mut self, gpu: &Gpu, scene: SceneRef<'_>, which: &[Entity]) -> Result<()> {
         gpu.check_lost()?;
-        let lights = bake_lights(world);
+        let lights = bake_lights(scene.world);
         for entity in which {
-            self.relight_probe(gpu, (world, assets), settings, &lights, *entity)?;
+            self.relight_probe(gpu, scene, &lights, *entity)?;
         }
         gpu.wait_idle();
         Ok(())
@@ -117,11 +108,15 @@ impl Renderer {
     pub fn relight_probe(
         &mut self,
         gpu: &Gpu,
-        (world, assets): (&World, &crate::assets::Assets),
-        settings: &RenderSettings,
+        scene: SceneRef<'_>,
         lights: &[crate::render::uniforms::GpuLight],
         probe: Entity,
     ) -> Result<()> {
+        let SceneRef {
+            world,
+            assets,
+            settings,
+        } = scene;
         let slot = self.probe_slot(world, probe)?;
         let desc = probe_of(world, probe, "relight")?;
         // The static draws, for the maps of the lamps it shadows (if any).
@@ -183,23 +178,15 @@ impl Renderer {
     /// returns the probe's new slot, so no frame sees a half-updated cube or faces of two
     /// states. The draws are prepared anew each step, as the frames between steps rewrite
     /// them. The last step counts the bake in `bakes_done`.
-    pub fn rebake_step(
-        &mut self,
-        gpu: &Gpu,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
-        probe: Entity,
-        step: u32,
-    ) -> Result<Option<u32>> {
+    pub fn rebake_step(&mut self, gpu: &Gpu, scene: SceneRef<'_>, probe: Entity, step: u32) -> Result<Option<u32>> {
         gpu.check_lost()?;
-        self.probe_slot(world, probe)?;
+        self.probe_slot(scene.world, probe)?;
         let spare = self
             .probes
             .spare_slot()
             .ok_or_else(|| EngineError::Device("the probe atlas has no spare slot".into()))?;
-        let inputs = self.bake_inputs(gpu, world, assets, spare);
-        self.record_bake_step(gpu, (world, assets), &inputs, settings, (probe, spare), step)?;
+        let inputs = self.bake_inputs(gpu, scene.world, scene.assets, spare);
+        self.record_bake_step(gpu, scene, &inputs, (probe, spare), step)?;
         if step + 1 == bake_pass::BAKE_STEPS {
             self.probes.swap_in(probe, spare);
             return Ok(Some(spare));
@@ -223,13 +210,8 @@ impl Renderer {
     /// The rooms bake faces cull to (`inputs::face_rooms`) under `settings`: the level's
     /// graph, kept built for the frames too, or none without room culling. What a
     /// [`BakeJudge`](super::key::BakeJudge) of this world's bakes takes.
-    pub fn bake_rooms(
-        &mut self,
-        world: &World,
-        assets: &crate::assets::Assets,
-        settings: &RenderSettings,
-    ) -> &crate::render::rooms::RoomGraph {
-        self.rooms.for_bakes(world, assets, &settings.culling)
+    pub fn bake_rooms(&mut self, scene: SceneRef<'_>) -> &crate::render::rooms::RoomGraph {
+        self.rooms.for_bakes(scene)
     }
 
     /// The atlas slot of the probe on entity `probe`.
@@ -247,18 +229,14 @@ impl Renderer {
     fn record_bake_step(
         &mut self,
         gpu: &Gpu,
-        (world, assets): (&World, &crate::assets::Assets),
+        scene: SceneRef<'_>,
         inputs: &BakeInputs,
-        settings: &RenderSettings,
         (probe, slot): (Entity, u32),
         step: u32,
     ) -> Result<()> {
-        let desc = probe_of(world, probe, "bake")?;
-        let rooms = face_rooms(
-            self.bake_rooms(world, assets, settings),
-            desc.bake_position,
-            &settings.culling,
-        );
+        let settings = scene.settings;
+        let desc = probe_of(scene.world, probe, "bake")?;
+        let rooms = face_rooms(self.bake_rooms(scene), desc.bake_position, &settings.culling);
         let ctx = bake_context(gpu, &self.scene, (&inputs.draws, &inputs.lights), settings);
         self.bakes
             .pass_mut()

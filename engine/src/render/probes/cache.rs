@@ -198,10 +198,8 @@ pub fn load_current(
     force: bool,
 ) -> (Vec<(String, ProbeStatus)>, Vec<StaleProbe>) {
     let probes = renderer.configure_probes(gpu, &scene.world, &scene.settings);
-    let rooms = renderer
-        .bake_rooms(&scene.world, &scene.assets, &scene.settings)
-        .clone();
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+    let rooms = renderer.bake_rooms(scene.by_ref()).clone();
+    let judge = BakeJudge::new(scene.by_ref(), &rooms);
     let mut loaded = Vec::new();
     let mut stale = Vec::new();
     let mut to_relight = Vec::new();
@@ -251,7 +249,7 @@ pub fn load_current(
             }
         }
     }
-    if let Err(e) = renderer.relight_probes(gpu, &scene.world, &scene.assets, &scene.settings, &to_relight) {
+    if let Err(e) = renderer.relight_probes(gpu, scene.by_ref(), &to_relight) {
         // A device lost now fails the first frame with its own error; the probes are
         // re-baked rather than shown with another light's radiance.
         log::error!("relighting loaded probes failed: {e}; re-baking them");
@@ -285,10 +283,8 @@ pub(super) fn save_relit(
     if !crate::files::BAKES_PERSIST || !report.iter().any(|(_, s)| matches!(s, ProbeStatus::Relit(_))) {
         return;
     }
-    let rooms = renderer
-        .bake_rooms(&scene.world, &scene.assets, &scene.settings)
-        .clone();
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+    let rooms = renderer.bake_rooms(scene.by_ref()).clone();
+    let judge = BakeJudge::new(scene.by_ref(), &rooms);
     for (entity, probe) in crate::components::scene_probes(&scene.world) {
         let Some((_, ProbeStatus::Relit(why))) = report.iter_mut().find(|(n, _)| *n == probe.name) else {
             continue;
@@ -316,7 +312,7 @@ pub fn bake_stale(
     progress: impl FnMut(usize, usize, &str),
 ) -> Result<()> {
     let entities: Vec<Entity> = stale.iter().map(|p| p.entity).collect();
-    renderer.bake_selected(gpu, &scene.world, &scene.assets, &scene.settings, &entities, progress)
+    renderer.bake_selected(gpu, scene.by_ref(), &entities, progress)
 }
 
 /// A current bake read from its files: what the surface key judges, and the radiance,
@@ -409,8 +405,8 @@ fn read_current_bake(
 /// by name: `None` when it does, else why not. Reads the files; needs no GPU.
 pub fn bake_status(scene: &crate::scene::Scene, dir: &Path, atlas: ProbeFormats) -> Vec<(String, Option<String>)> {
     let mut rooms = KeptRoomGraph::default();
-    let rooms = rooms.for_bakes(&scene.world, &scene.assets, &scene.settings.culling);
-    let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, rooms);
+    let rooms = rooms.for_bakes(scene.by_ref());
+    let judge = BakeJudge::new(scene.by_ref(), rooms);
     crate::components::scene_probes(&scene.world)
         .iter()
         .map(|(_, probe)| (probe.name.clone(), read_current_bake(dir, probe, &judge, atlas).err()))

@@ -61,6 +61,7 @@ use crate::render::rooms::RoomGraph;
 use crate::render::rooms::RoomSet;
 use crate::render::uniforms::{GpuLight, LIGHT_DIRECTIONAL, NO_SHADOW_MAP};
 use crate::render::variant::{FrameVariant, VariantKey};
+use crate::scene::SceneRef;
 use crate::settings::RenderSettings;
 use glam::{Mat4, Vec3};
 use hecs::{Entity, World};
@@ -475,22 +476,21 @@ pub struct BakeJudge<'a> {
 impl<'a> BakeJudge<'a> {
     /// Both keys (load, `game check`, the editor, the web build), for bakes whose faces
     /// cull to `rooms` (the world's room graph: `KeptRoomGraph::for_bakes`).
-    pub fn new(world: &'a World, assets: &Assets, settings: &'a RenderSettings, rooms: &'a RoomGraph) -> Self {
-        Self::with_scopes(world, assets, settings, rooms, true)
+    pub fn new(scene: SceneRef<'a>, rooms: &'a RoomGraph) -> Self {
+        Self::with_scopes(scene, rooms, true)
     }
 
     /// The surface key only (play's background re-bakes), at half the cost.
-    pub fn surface_only(world: &'a World, assets: &Assets, settings: &'a RenderSettings, rooms: &'a RoomGraph) -> Self {
-        Self::with_scopes(world, assets, settings, rooms, false)
+    pub fn surface_only(scene: SceneRef<'a>, rooms: &'a RoomGraph) -> Self {
+        Self::with_scopes(scene, rooms, false)
     }
 
-    fn with_scopes(
-        world: &'a World,
-        assets: &Assets,
-        settings: &'a RenderSettings,
-        graph: &'a RoomGraph,
-        lit: bool,
-    ) -> Self {
+    fn with_scopes(scene: SceneRef<'a>, graph: &'a RoomGraph, lit: bool) -> Self {
+        let SceneRef {
+            world,
+            assets,
+            settings,
+        } = scene;
         let unlit = Scope::new(world, assets, false);
         let touching = unlit
             .inputs

@@ -9,7 +9,7 @@
 //! entity, in its old state or its new one, through any opening, however far outside
 //! their boxes; a switch no bake point sees re-bakes nothing. Each judgement keeps its
 //! visibility results (`key.rs`, `SeenMemo`), so the one after a switch tests only the
-//! draws the switch moved, hid or showed. Input: the world, the
+//! draws the switch moved, hid or showed. Input: the scene (`SceneRef`), the
 //! renderer's bound bakes and what they saw; output: bake steps recorded into the
 //! renderer, and the count of finished re-bakes. Dynamic objects are not in the key, so
 //! they never start one.
@@ -17,12 +17,11 @@
 use super::bake_pass::BAKE_STEPS;
 use super::key::BakeJudge;
 use super::seen_memo::SeenMemo;
-use crate::assets::Assets;
 use crate::components::scene_probes;
 use crate::error::Result;
 use crate::gpu::Gpu;
 use crate::render::Renderer;
-use crate::settings::RenderSettings;
+use crate::scene::SceneRef;
 use hecs::{Entity, World};
 use std::collections::HashMap;
 use web_time::Instant;
@@ -59,11 +58,11 @@ pub struct Rebaker {
 
 impl Rebaker {
     /// Starts from the renderer's bound bakes, current for `world` as it is.
-    pub fn new(renderer: &mut Renderer, world: &World, assets: &Assets, settings: &RenderSettings) -> Rebaker {
+    pub fn new(renderer: &mut Renderer, scene: SceneRef<'_>) -> Rebaker {
         let mut rebaker = Rebaker::default();
-        let rooms = renderer.bake_rooms(world, assets, settings).clone();
-        let judge = BakeJudge::surface_only(world, assets, settings, &rooms);
-        for (e, p) in scene_probes(world) {
+        let rooms = renderer.bake_rooms(scene).clone();
+        let judge = BakeJudge::surface_only(scene, &rooms);
+        for (e, p) in scene_probes(scene.world) {
             if let Some(seen) = renderer.seen(e) {
                 let key = judge.key_remembering((e, &p), seen, &mut rebaker.memo).surface;
                 rebaker.bound.insert(e, key);
@@ -94,21 +93,21 @@ impl Rebaker {
     }
 
     /// Whether a re-bake is running or due.
-    pub fn busy(&mut self, renderer: &mut Renderer, world: &World, assets: &Assets, settings: &RenderSettings) -> bool {
-        self.compare(renderer, world, assets, settings);
+    pub fn busy(&mut self, renderer: &mut Renderer, scene: SceneRef<'_>) -> bool {
+        self.compare(renderer, scene);
         self.job.is_some() || !self.queue.is_empty() || !self.finishing.is_empty()
     }
 
     /// After a change: queues the probes whose bake no longer matches the scene,
     /// restarts a running re-bake whose target moved, and drops one whose probe is
     /// current again.
-    fn compare(&mut self, renderer: &mut Renderer, world: &World, assets: &Assets, settings: &RenderSettings) {
+    fn compare(&mut self, renderer: &mut Renderer, scene: SceneRef<'_>) {
         if !std::mem::take(&mut self.changed) {
             return;
         }
-        let rooms = renderer.bake_rooms(world, assets, settings).clone();
-        let judge = BakeJudge::surface_only(world, assets, settings, &rooms);
-        let probes = scene_probes(world);
+        let rooms = renderer.bake_rooms(scene).clone();
+        let judge = BakeJudge::surface_only(scene, &rooms);
+        let probes = scene_probes(scene.world);
         for (entity, probe) in &probes {
             let entity = *entity;
             // A bake without known depths is judged when they arrive.
@@ -151,19 +150,13 @@ impl Rebaker {
     }
 
     /// Records the keys of finished re-bakes whose depths have arrived.
-    fn finish(
-        &mut self,
-        renderer: &mut Renderer,
-        world: &World,
-        assets: &Assets,
-        settings: &RenderSettings,
-    ) -> Result<()> {
+    fn finish(&mut self, renderer: &mut Renderer, scene: SceneRef<'_>) -> Result<()> {
         if self.finishing.is_empty() || !renderer.poll_seen()? {
             return Ok(());
         }
-        let rooms = renderer.bake_rooms(world, assets, settings).clone();
-        let judge = BakeJudge::surface_only(world, assets, settings, &rooms);
-        for (entity, probe) in scene_probes(world) {
+        let rooms = renderer.bake_rooms(scene).clone();
+        let judge = BakeJudge::surface_only(scene, &rooms);
+        for (entity, probe) in scene_probes(scene.world) {
             if let (true, Some(seen)) = (self.finishing.contains(&entity), renderer.seen(entity)) {
                 let key = judge.key_remembering((entity, &probe), seen, &mut self.memo).surface;
                 self.bound.insert(entity, key);
@@ -177,18 +170,10 @@ impl Rebaker {
 
     /// Runs bake steps until `budget_ms` is spent this frame (at least one step while a
     /// re-bake is due).
-    pub fn run(
-        &mut self,
-        renderer: &mut Renderer,
-        gpu: &Gpu,
-        world: &World,
-        assets: &Assets,
-        settings: &RenderSettings,
-        budget_ms: f32,
-    ) -> Result<()> {
+    pub fn run(&mut self, renderer: &mut Renderer, gpu: &Gpu, scene: SceneRef<'_>, budget_ms: f32) -> Result<()> {
         let start = Instant::now();
-        self.finish(renderer, world, assets, settings)?;
-        self.compare(renderer, world, assets, settings);
+        self.finish(renderer, scene)?;
+        self.compare(renderer, scene);
         loop {
             if self.job.is_none() && !self.queue.is_empty() {
                 let (probe, target) = self.queue.remove(0);
@@ -197,7 +182,7 @@ impl Rebaker {
             let Some(job) = self.job.as_mut() else {
                 return Ok(());
             };
-            let finished = renderer.rebake_step(gpu, world, assets, settings, job.probe, job.step)?;
+            let finished = renderer.rebake_step(gpu, scene, job.probe, job.step)?;
             // The budget is of GPU work too: recording a step costs the CPU little.
             gpu.wait_idle();
             job.step += 1;
@@ -206,7 +191,7 @@ impl Rebaker {
                 self.finishing.push(job.probe);
                 self.job = None;
                 self.rebakes_done += 1;
-                self.finish(renderer, world, assets, settings)?;
+                self.finish(renderer, scene)?;
             }
             if start.elapsed().as_secs_f32() * 1e3 >= budget_ms {
                 return Ok(());

@@ -21,6 +21,7 @@ use crate::components::scene_probes;
 use crate::error::Result;
 use crate::gpu::Gpu;
 use crate::render::Renderer;
+use crate::scene::SceneRef;
 use crate::settings::RenderSettings;
 use glam::Vec3;
 use hecs::{Entity, World};
@@ -90,14 +91,8 @@ impl RelightSchedule {
 
     /// Relights up to `settings.bake.relights_per_frame` out-of-date probes this frame.
     /// Returns how many it relit.
-    pub fn run(
-        &mut self,
-        renderer: &mut Renderer,
-        gpu: &Gpu,
-        (world, assets): (&World, &crate::assets::Assets),
-        settings: &RenderSettings,
-        camera: Vec3,
-    ) -> Result<usize> {
+    pub fn run(&mut self, renderer: &mut Renderer, gpu: &Gpu, scene: SceneRef<'_>, camera: Vec3) -> Result<usize> {
+        let (world, settings) = (scene.world, scene.settings);
         self.frame += 1;
         let budget = settings.bake.relights_per_frame as usize;
         if budget == 0 {
@@ -111,7 +106,7 @@ impl RelightSchedule {
         let lights = bake_lights(world);
         let mut done = 0;
         for (entity, slot) in due.into_iter().take(budget) {
-            renderer.relight_probe(gpu, (world, assets), settings, &lights, entity)?;
+            renderer.relight_probe(gpu, scene, &lights, entity)?;
             self.lit.insert(
                 entity,
                 Lit {

@@ -73,8 +73,7 @@ impl StartupBakes {
         };
         if !self.waiting {
             let start = Instant::now();
-            let (world, assets, settings) = (&scene.world, &scene.assets, &scene.settings);
-            renderer.bake_selected(gpu, world, assets, settings, &[probe.entity], |_, _, _| {})?;
+            renderer.bake_selected(gpu, scene.by_ref(), &[probe.entity], |_, _, _| {})?;
             self.baking += start.elapsed();
             self.waiting = true;
         }
@@ -100,10 +99,8 @@ impl StartupBakes {
             self.report.extend(self.to_bake.iter().map(baked));
             return;
         }
-        let rooms = renderer
-            .bake_rooms(&scene.world, &scene.assets, &scene.settings)
-            .clone();
-        let judge = BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms);
+        let rooms = renderer.bake_rooms(scene.by_ref()).clone();
+        let judge = BakeJudge::new(scene.by_ref(), &rooms);
         for probe in &self.to_bake {
             let Ok(desc) = scene.world.get::<&ReflectionProbe>(probe.entity).map(|p| (*p).clone()) else {
                 self.report.push(baked(probe));

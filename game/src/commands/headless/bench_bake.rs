@@ -45,8 +45,7 @@ pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
     let (mut plain, mut during) = (Vec::new(), Vec::new());
     let (mut rebake_frames, mut rebaked) = (Vec::new(), Vec::new());
     let toggle = bench_toggle(&scene, args.switch.as_deref())?;
-    let mut rebaker =
-        engine::render::probes::rebake::Rebaker::new(&mut renderer, &scene.world, &scene.assets, &scene.settings);
+    let mut rebaker = engine::render::probes::rebake::Rebaker::new(&mut renderer, scene.by_ref());
     for round in 0..args.rounds {
         for _ in 0..args.frames {
             plain.push(bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?.0);
@@ -66,16 +65,9 @@ pub(super) fn bench_rebake(args: &BenchArgs) -> Result<()> {
         }
         let done_before = rebaker.rebakes_done;
         let mut frames = 0;
-        while rebaker.busy(&mut renderer, &scene.world, &scene.assets, &scene.settings) {
+        while rebaker.busy(&mut renderer, scene.by_ref()) {
             let start = Instant::now();
-            rebaker.run(
-                &mut renderer,
-                &gpu,
-                &scene.world,
-                &scene.assets,
-                &scene.settings,
-                budget,
-            )?;
+            rebaker.run(&mut renderer, &gpu, scene.by_ref(), budget)?;
             let (_, _) = bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
             during.push(start.elapsed().as_secs_f64() * 1e3);
             frames += 1;
@@ -143,7 +135,7 @@ pub(super) fn bench_relight(args: &BenchArgs) -> Result<()> {
             p.mips = p.mips.min(engine::limits::full_chain(size));
         }
         let mut renderer = Renderer::new(&gpu, OffscreenTarget::FORMAT, &scene.settings)?;
-        renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+        renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {})?;
         let all: Vec<_> = engine::components::scene_probes(&scene.world)
             .iter()
             .map(|(e, _)| *e)
@@ -151,10 +143,10 @@ pub(super) fn bench_relight(args: &BenchArgs) -> Result<()> {
         let (mut relight_ms, mut bake_ms) = (Vec::new(), Vec::new());
         for _ in 0..args.rounds {
             let start = Instant::now();
-            renderer.relight_probes(&gpu, &scene.world, &scene.assets, &scene.settings, &all)?;
+            renderer.relight_probes(&gpu, scene.by_ref(), &all)?;
             relight_ms.push(start.elapsed().as_secs_f64() * 1e3 / all.len() as f64);
             let start = Instant::now();
-            renderer.bake_selected(&gpu, &scene.world, &scene.assets, &scene.settings, &all, |_, _, _| {})?;
+            renderer.bake_selected(&gpu, scene.by_ref(), &all, |_, _, _| {})?;
             bake_ms.push(start.elapsed().as_secs_f64() * 1e3 / all.len() as f64);
         }
         let (relight, bake) = (
@@ -202,13 +194,7 @@ pub(super) fn bench_relight(args: &BenchArgs) -> Result<()> {
         for _ in 0..args.frames {
             // bench_frame advances the day by a 60 Hz frame, as play does.
             let start = Instant::now();
-            schedule.run(
-                &mut renderer,
-                &gpu,
-                (&scene.world, &scene.assets),
-                &scene.settings,
-                camera(&scene),
-            )?;
+            schedule.run(&mut renderer, &gpu, scene.by_ref(), camera(&scene))?;
             bench_frame(&gpu, &mut renderer, &mut scene, args.camera.as_deref(), &target)?;
             let ms = start.elapsed().as_secs_f64() * 1e3;
             if relighting {
@@ -301,28 +287,18 @@ pub(super) fn judge_times(
             None => probes.iter().zip(&seen).map(|((_, p), s)| judge.key(p, s)).collect(),
         }
     };
-    let rooms = renderer
-        .bake_rooms(&scene.world, &scene.assets, &scene.settings)
-        .clone();
-    let bound: Vec<u64> = keys(
-        &BakeJudge::surface_only(&scene.world, &scene.assets, &scene.settings, &rooms),
-        Some(&mut memo),
-    )
-    .iter()
-    .map(|k| k.surface)
-    .collect();
+    let rooms = renderer.bake_rooms(scene.by_ref()).clone();
+    let bound: Vec<u64> = keys(&BakeJudge::surface_only(scene.by_ref(), &rooms), Some(&mut memo))
+        .iter()
+        .map(|k| k.surface)
+        .collect();
     let (mut load_ms, mut switch_ms, mut unkept_ms, mut rooms_ms, mut tested) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut stale = 0;
     for i in 0..judgements {
-        let rooms = renderer
-            .bake_rooms(&scene.world, &scene.assets, &scene.settings)
-            .clone();
+        let rooms = renderer.bake_rooms(scene.by_ref()).clone();
         let start = Instant::now();
-        std::hint::black_box(keys(
-            &BakeJudge::new(&scene.world, &scene.assets, &scene.settings, &rooms),
-            None,
-        ));
+        std::hint::black_box(keys(&BakeJudge::new(scene.by_ref(), &rooms), None));
         load_ms.push(start.elapsed().as_secs_f64() * 1e3);
 
         if let Some((entity, to, back)) = toggle {
@@ -330,21 +306,16 @@ pub(super) fn judge_times(
         }
         engine::systems::propagate_transforms(&mut scene.world);
         let start = Instant::now();
-        let rooms = renderer
-            .bake_rooms(&scene.world, &scene.assets, &scene.settings)
-            .clone();
+        let rooms = renderer.bake_rooms(scene.by_ref()).clone();
         rooms_ms.push(start.elapsed().as_secs_f64() * 1e3);
         let before = memo.tested;
         let start = Instant::now();
-        let judge = BakeJudge::surface_only(&scene.world, &scene.assets, &scene.settings, &rooms);
+        let judge = BakeJudge::surface_only(scene.by_ref(), &rooms);
         let now = keys(&judge, Some(&mut memo));
         switch_ms.push(start.elapsed().as_secs_f64() * 1e3);
         tested.push((memo.tested - before) as f64);
         let start = Instant::now();
-        let unkept = keys(
-            &BakeJudge::surface_only(&scene.world, &scene.assets, &scene.settings, &rooms),
-            None,
-        );
+        let unkept = keys(&BakeJudge::surface_only(scene.by_ref(), &rooms), None);
         unkept_ms.push(start.elapsed().as_secs_f64() * 1e3);
         anyhow::ensure!(
             now == unkept,

@@ -282,7 +282,7 @@ pub fn bench_compare(args: &BenchArgs, kind: crate::Compare) -> Result<()> {
             mode.apply(&mut scene);
             let triangles = subdivide_static_meshes(&mut scene, level);
             let mut renderer = Renderer::new(&gpu, target.format, &scene.settings)?;
-            renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+            renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {})?;
             configs.push(BenchConfig {
                 label: format!("{} x{subdivision}", mode.name()),
                 mode: mode.name(),

@@ -127,9 +127,7 @@ pub(super) fn bench_frame(
     let start = Instant::now();
     let cpu = renderer.render(
         gpu,
-        &scene.world,
-        &scene.assets,
-        &scene.settings,
+        scene.by_ref(),
         &view,
         FrameOutput {
             view: &target.view,

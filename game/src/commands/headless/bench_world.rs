@@ -76,9 +76,9 @@ pub(super) fn bench_world(args: &BenchArgs) -> Result<()> {
         scene.settings.culling.frustum = culling;
         let mut renderer = Renderer::new(&gpu, target.format, &scene.settings)?;
         // The first bake builds the bake's pipelines; the second is timed.
-        renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+        renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {})?;
         let start = Instant::now();
-        let probes = renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+        let probes = renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {})?;
         let bake_ms = start.elapsed().as_secs_f64() * 1e3;
         let toggle = bench_toggle(&scene, Some(SWITCH))?;
         let judge = judge_times(&mut renderer, &mut scene, toggle, JUDGEMENTS)?;

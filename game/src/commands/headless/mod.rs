@@ -21,20 +21,13 @@ use engine::render::probes::cache;
 use engine::render::target::OffscreenTarget;
 use engine::render::{CameraView, Renderer};
 use engine::scene::Scene;
-use engine::settings::RenderSettings;
 use std::path::Path;
 use std::time::Instant;
 
 /// Renders one frame of `scene` to an image.
-pub fn render_image(
-    gpu: &Gpu,
-    scene: &Scene,
-    settings: &RenderSettings,
-    view: &CameraView,
-    size: (u32, u32),
-) -> Result<image::RgbaImage> {
+pub fn render_image(gpu: &Gpu, scene: &Scene, view: &CameraView, size: (u32, u32)) -> Result<image::RgbaImage> {
     let mut renderer = scene_renderer(gpu, scene, OffscreenTarget::FORMAT)?;
-    Ok(renderer.render_image(gpu, &scene.world, &scene.assets, settings, view, size)?)
+    Ok(renderer.render_image(gpu, scene.by_ref(), view, size)?)
 }
 
 pub fn render(args: RenderArgs) -> Result<()> {
@@ -58,9 +51,9 @@ pub fn render(args: RenderArgs) -> Result<()> {
     let image = if !switches.is_empty() {
         let mut renderer =
             crate::app::session::switched_renderer(&gpu, &mut scene, &switches, OffscreenTarget::FORMAT)?;
-        renderer.render_image(&gpu, &scene.world, &scene.assets, &scene.settings, &view, size)?
+        renderer.render_image(&gpu, scene.by_ref(), &view, size)?
     } else {
-        render_image(&gpu, &scene, &scene.settings, &view, size)?
+        render_image(&gpu, &scene, &view, size)?
     };
     image
         .save(&args.out)
@@ -88,7 +81,7 @@ pub fn bake(args: BakeArgs) -> Result<()> {
         let mut rounds_ms = Vec::new();
         for _ in 0..args.rounds {
             let start = Instant::now();
-            renderer.bake_probes(&gpu, &scene.world, &scene.assets, &scene.settings, |_, _, _| {})?;
+            renderer.bake_probes(&gpu, scene.by_ref(), |_, _, _| {})?;
             rounds_ms.push(start.elapsed().as_secs_f64() * 1e3);
         }
         println!(
