@@ -579,7 +579,7 @@ fn row_of_rooms_bakes_are_stale_exactly_when_baking_again_changes_them() {
 /// face's frustum, not by its rooms.
 fn room_culled_pairs(scene: &Scene) -> usize {
     use engine::render::probes::inputs::{drawing_faces, face_frusta, face_rooms, BakeInputs};
-    use engine::render::rooms::{RoomFilter, RoomSet};
+    use engine::render::room_view::{RoomFilter, RoomSet};
     let graph = RoomGraph::build(&scene.world, &scene.assets);
     let inputs = BakeInputs::gather(&scene.world, &scene.assets, 0, false);
     let all: [RoomFilter; 6] = Default::default();

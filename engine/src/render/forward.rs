@@ -15,14 +15,14 @@
 //! behind it (`@invariant` positions make both passes' depths identical). The same pass
 //! renders the camera view (counter-clockwise front faces), the planar reflection and the
 //! probe bakes (mirrored views, so clockwise). The camera view's pass may be multisampled
-//! (`set_samples`, the `msaa` setting): its targets (`FrameTargets`) then hold several
+//! (`set_samples`, the `msaa` setting): its targets (`frame_targets.rs`) then hold several
 //! samples per pixel, resolved into the HDR texture at the pass's end; its pipelines are
 //! built for that count. Shader: `shaders/forward.wgsl`. BRDF: glTF 2.0 spec, appendix B.
 
 use super::context::PassContext;
 use super::gpu_scene::{vertex_layout, DrawItem, GpuScene, ViewBinding};
 use super::probes::surface::SURFACE_TARGETS;
-use super::target::{color_attachment, multisampled_2d, resolved_color_attachment, texture_2d};
+use super::target::{color_attachment, resolved_color_attachment};
 use super::variant::{FrameVariant, VariantKey};
 use super::visibility::ViewDraws;
 use crate::error::Result;
@@ -32,17 +32,6 @@ use web_time::Instant;
 
 pub const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-
-/// Whether the camera view's targets (HDR colour, depth) can take `samples` samples per
-/// pixel on this adapter (WebGPU guarantees 1 and 4).
-pub fn supports_samples(gpu: &crate::gpu::Gpu, samples: u32) -> bool {
-    [HDR_FORMAT, DEPTH_FORMAT].iter().all(|f| {
-        gpu.adapter
-            .get_texture_format_features(*f)
-            .flags
-            .sample_count_supported(samples)
-    })
-}
 
 /// Where the pass draws, and the colour it clears to.
 pub struct ForwardTarget<'a> {
@@ -445,96 +434,4 @@ fn scene_pipeline(
         multiview_mask: None,
         cache: None,
     })
-}
-
-/// Colour (HDR) and depth textures of one size and sample count, recreated when either
-/// changes. With several samples the pass draws into multisampled colour and depth and
-/// resolves the colour into `hdr`, which tone mapping reads; the samples are not kept.
-/// (Cloning copies the handles, not the textures.)
-#[derive(Clone)]
-pub struct FrameTargets {
-    pub size: (u32, u32),
-    pub samples: u32,
-    /// The (resolved) HDR colour.
-    pub hdr: wgpu::TextureView,
-    /// The multisampled HDR colour, with several samples.
-    hdr_samples: Option<wgpu::TextureView>,
-    pub depth: wgpu::TextureView,
-}
-
-/// The camera view's targets, kept between frames: made anew when a frame asks for
-/// another size or sample count.
-#[derive(Default)]
-pub struct KeptTargets(Option<FrameTargets>);
-
-impl KeptTargets {
-    /// The targets of a frame of `size` with `samples` samples.
-    pub fn for_frame(&mut self, device: &wgpu::Device, size: (u32, u32), samples: u32) -> &FrameTargets {
-        if self
-            .0
-            .as_ref()
-            .is_some_and(|kept| kept.size != size || kept.samples != samples)
-        {
-            self.0 = None;
-        }
-        self.0
-            .get_or_insert_with(|| FrameTargets::new(device, size, samples, "frame"))
-    }
-}
-
-impl FrameTargets {
-    pub fn new(device: &wgpu::Device, size: (u32, u32), samples: u32, label: &str) -> Self {
-        let view = |t: wgpu::Texture| t.create_view(&Default::default());
-        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING;
-        let hdr = view(texture_2d(
-            device,
-            &format!("{label} hdr colour"),
-            size,
-            HDR_FORMAT,
-            usage,
-        ));
-        let (hdr_samples, depth) = if samples > 1 {
-            (
-                Some(view(multisampled_2d(
-                    device,
-                    &format!("{label} hdr samples"),
-                    size,
-                    HDR_FORMAT,
-                    samples,
-                ))),
-                view(multisampled_2d(
-                    device,
-                    &format!("{label} depth samples"),
-                    size,
-                    DEPTH_FORMAT,
-                    samples,
-                )),
-            )
-        } else {
-            (
-                None,
-                view(texture_2d(device, &format!("{label} depth"), size, DEPTH_FORMAT, usage)),
-            )
-        };
-        FrameTargets {
-            size,
-            samples,
-            hdr,
-            hdr_samples,
-            depth,
-        }
-    }
-
-    /// The HDR target, cleared to `clear`.
-    pub fn target(&self, clear: [f32; 4]) -> ForwardTarget<'_> {
-        ForwardTarget {
-            keep_depth: false,
-            viewport: None,
-            color: self.hdr_samples.as_ref().unwrap_or(&self.hdr),
-            resolve: self.hdr_samples.as_ref().map(|_| &self.hdr),
-            depth: &self.depth,
-            clear,
-            more_colors: &[],
-        }
-    }
 }

@@ -4,7 +4,8 @@
 //! binding), which the later steps of `Renderer::render` consume. Input: step 1's
 //! results; output: what each later step takes, and the frame's counts for its timings.
 
-use super::forward::{ForwardPass, FrameTargets};
+use super::forward::ForwardPass;
+use super::frame_targets::FrameTargets;
 use super::gpu_scene::{DrawItem, ViewBinding};
 use super::planar::pass::FrameMirrors;
 use super::planar::{MirrorView, PlanarReflectionPass};

@@ -17,10 +17,12 @@ pub mod environment;
 pub mod forward;
 mod frame;
 mod frame_inputs;
+pub mod frame_targets;
 pub mod gpu_scene;
 mod material_textures;
 pub mod planar;
 pub mod probes;
+pub mod room_view;
 pub mod rooms;
 pub mod scale;
 pub mod shadow_map;
@@ -38,7 +40,8 @@ use crate::settings::RenderSettings;
 pub use camera::CameraView;
 use context::PassContext;
 use environment::{Environment, EnvironmentInputs};
-use forward::{ForwardPass, ForwardView, KeptTargets, Shading, VariantStats};
+use forward::{ForwardPass, ForwardView, Shading, VariantStats};
+use frame_targets::KeptTargets;
 use glam::Vec3;
 use gpu_scene::{GpuScene, ViewBinding};
 use hecs::Entity;
@@ -195,7 +198,7 @@ impl Renderer {
             warned_samples: false,
             sample_counts: [2, 4]
                 .into_iter()
-                .filter(|n| forward::supports_samples(gpu, *n))
+                .filter(|n| frame_targets::supports_samples(gpu, *n))
                 .collect(),
             bakes_done: 0,
             relights_done: 0,

@@ -12,7 +12,7 @@
 //! it lies wholly outside one plane.
 
 use super::gpu_scene::DrawItem;
-use super::rooms::RoomFilter;
+use super::room_view::RoomFilter;
 use super::shadow_views::ShadowCulling;
 use crate::bounds::{Aabb, Frustum};
 use glam::Mat4;

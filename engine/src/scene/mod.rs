@@ -13,6 +13,7 @@ mod entity_parts;
 mod format;
 mod instances;
 mod loaded;
+mod probe_parts;
 pub use crate::ranges;
 
 pub use build::primitive_material;

@@ -35,7 +35,7 @@ use crate::render::context::PassContext;
 use crate::render::environment::{Environment, EnvironmentInputs};
 use crate::render::forward::{ForwardPass, ForwardTarget, ForwardView, Shading, VariantStats, DEPTH_FORMAT};
 use crate::render::gpu_scene::{DrawItem, GpuScene, ViewBinding};
-use crate::render::rooms::RoomFilter;
+use crate::render::room_view::RoomFilter;
 use crate::render::shadow_map::ShadowMapPass;
 use crate::render::target::PendingRead;
 use crate::render::uniforms::ProbeUniforms;

@@ -17,8 +17,8 @@
 use crate::bounds::Frustum;
 use crate::components::{Mobility, ReflectionProbe, ShadowRole};
 use crate::render::gpu_scene::DrawItem;
+use crate::render::room_view::{RoomFilter, RoomSet};
 use crate::render::rooms::RoomGraph;
-use crate::render::rooms::{RoomFilter, RoomSet};
 use crate::render::uniforms::{FrameUniforms, GpuLight, GpuProbe, ProbeUniforms};
 use crate::render::variant::{FrameFeatures, FrameVariant};
 use glam::{Mat4, Vec3, Vec4};
