@@ -37,7 +37,7 @@ pub(super) struct FrameInputs {
     /// The shadow maps to render this frame (none when they are off or nothing casts).
     pub(super) shadow_views: Vec<ShadowView>,
     /// The frame's shader features.
-    pub(super) frame: FrameVariant,
+    pub(super) variant: FrameVariant,
 }
 
 impl FrameInputs {
@@ -89,7 +89,7 @@ impl PreparedFrame {
     pub(super) fn mirrors(&self) -> FrameMirrors<'_> {
         FrameMirrors {
             views: &self.inputs.mirrors,
-            frame: self.inputs.frame,
+            variant: self.inputs.variant,
             layer_size: self.inputs.planar_layer_size,
             view_size: self.size,
         }

@@ -404,7 +404,7 @@ impl Renderer {
             planar_layer_size,
             lights,
             shadow_views,
-            frame,
+            variant: frame,
         })
     }
 

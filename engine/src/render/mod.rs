@@ -229,8 +229,8 @@ impl Renderer {
         if scene.settings.culling.culls_rooms() {
             self.room_graph(scene.world, scene.assets);
         }
-        if inputs.frame.features.contains(FrameFeatures::PLANAR_REFLECTION) {
-            let mirrored = PlanarReflectionPass::frame_variant(inputs.frame);
+        if inputs.variant.features.contains(FrameFeatures::PLANAR_REFLECTION) {
+            let mirrored = PlanarReflectionPass::frame_variant(inputs.variant);
             self.planar.forward_mut().prepare_variants(
                 &gpu.device,
                 mirrored,
@@ -326,7 +326,7 @@ impl Renderer {
                 environment: self
                     .environment
                     .bind_group(device, EnvironmentInputs { planar, ..lit_by }),
-                frame: frame.inputs.frame,
+                frame: frame.inputs.variant,
             };
             let hdr = frame.targets.target(sky_clear(settings));
             self.forward
@@ -360,14 +360,14 @@ impl Renderer {
         self.relights_done
     }
 
-    /// The probe atlas, to read bakes back from (`ProbeAtlas::download`: the cache, the
-    /// tests that compare a bake with another or with a ray cast).
+    /// The probe atlas, to read bakes back from (`ProbeAtlas::download`: the tests that
+    /// compare a bake with another bake or with a ray cast).
     pub fn probe_atlas(&self) -> &ProbeAtlas {
         &self.probes
     }
 
-    /// The probe atlas, to put a bake into one of its slots (`ProbeAtlas::upload`: a bake
-    /// loaded from elsewhere, the tests that round-trip a cube through a slot).
+    /// The probe atlas, to put a cube into one of its slots (`ProbeAtlas::upload`: the
+    /// tests that round-trip a cube through a slot).
     pub fn probe_atlas_mut(&mut self) -> &mut ProbeAtlas {
         &mut self.probes
     }

@@ -41,7 +41,7 @@ use glam::{UVec2, Vec3};
 /// `view_size` pixels.
 pub struct FrameMirrors<'a> {
     pub views: &'a [MirrorView],
-    pub frame: FrameVariant,
+    pub variant: FrameVariant,
     pub layer_size: UVec2,
     pub view_size: (u32, u32),
 }
@@ -209,7 +209,7 @@ impl PlanarReflectionPass {
         let (device, queue, settings) = (ctx.device, ctx.queue, ctx.settings);
         self.prepare(device, mirrors.layer_size, settings.reflections.planar_views);
         let environment = environment.bind_group(device, lit_by);
-        let (frame, view_size) = (Self::frame_variant(mirrors.frame), mirrors.view_size);
+        let (frame, view_size) = (Self::frame_variant(mirrors.variant), mirrors.view_size);
         let mirrors = mirrors.views;
         self.forward
             .prepare_variants(device, frame, mirrors.iter().flat_map(|m| m.draws.iter(ctx.draws)))?;
