@@ -15,6 +15,7 @@ pub mod gpu;
 pub mod hierarchy;
 pub mod lc;
 pub mod limits;
+pub mod motion;
 pub mod ranges;
 pub mod render;
 pub mod scene;
