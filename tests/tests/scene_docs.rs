@@ -13,6 +13,7 @@ use scene_tests::repo_root;
 const FORMAT_SOURCES: &[&str] = &[
     "engine/src/scene/format.rs",
     "engine/src/components.rs",
+    "engine/src/motion.rs",
     "engine/src/camera_path.rs",
     "engine/src/assets/primitives.rs",
 ];
