@@ -78,10 +78,9 @@ impl FrameInputs {
 /// consume it.
 pub(super) struct PreparedFrame {
     pub(super) inputs: FrameInputs,
+    /// Of the size the scene is drawn at (`render.scale` of the output's): their `size`.
     pub(super) targets: FrameTargets,
     pub(super) view: ViewBinding,
-    /// The size the scene is drawn at (`render.scale` of the output's), in pixels.
-    pub(super) size: (u32, u32),
 }
 
 impl PreparedFrame {
@@ -91,7 +90,7 @@ impl PreparedFrame {
             views: &self.inputs.mirrors,
             variant: self.inputs.variant,
             layer_size: self.inputs.planar_layer_size,
-            view_size: self.size,
+            view_size: self.targets.size,
         }
     }
 
@@ -100,7 +99,7 @@ impl PreparedFrame {
     pub(super) fn record_stats(&self, cpu: &mut FrameCpuTimes, shadow: ShadowWork, variants_in_use: usize) {
         cpu.draws = self.inputs.draw_counts();
         cpu.planar_views = self.inputs.planar_view_stats();
-        cpu.render_size = self.size;
+        cpu.render_size = self.targets.size;
         cpu.draws_unneeded = self.inputs.unneeded;
         cpu.shadow = shadow;
         cpu.variants_in_use = variants_in_use;

@@ -450,7 +450,6 @@ impl Renderer {
             // it draws into, the renderer keeps them for the next frame of this size.
             targets: self.targets.for_frame(&gpu.device, size, samples).clone(),
             view: self.view.clone(),
-            size,
         })
     }
 }

@@ -42,7 +42,6 @@ use context::PassContext;
 use environment::{Environment, EnvironmentInputs};
 use forward::{ForwardPass, ForwardView, Shading, VariantStats};
 use frame_targets::KeptTargets;
-use glam::Vec3;
 use gpu_scene::{GpuScene, ViewBinding};
 use hecs::Entity;
 use planar::pass::PlanarReflectionPass;
@@ -132,14 +131,6 @@ pub struct Renderer {
     relights_done: usize,
     /// The level's rooms and openings, rebuilt when what they are built from changes.
     rooms: rooms::KeptRoomGraph,
-}
-
-/// What the camera view's colour clears to: the sky's radiance (ambient colour times
-/// intensity), opaque.
-fn sky_clear(settings: &RenderSettings) -> [f32; 4] {
-    (Vec3::from(settings.ambient.sky) * settings.ambient.intensity)
-        .extend(1.0)
-        .into()
 }
 
 fn elapsed_ms(t: Instant) -> f64 {
@@ -328,7 +319,7 @@ impl Renderer {
                     .bind_group(device, EnvironmentInputs { planar, ..lit_by }),
                 frame: frame.inputs.variant,
             };
-            let hdr = frame.targets.target(sky_clear(settings));
+            let hdr = frame.targets.target(probes::inputs::sky_clear(settings));
             self.forward
                 .record(&ctx, &mut encoder, hdr, forward_view, &frame.inputs.camera_draws)
         });
@@ -337,7 +328,7 @@ impl Renderer {
         //    scene was drawn below it.
         cpu.time(TonemapPass::NAME, || {
             self.tonemap
-                .record(&ctx, &mut encoder, &frame.targets.hdr, frame.size, output)
+                .record(&ctx, &mut encoder, &frame.targets.hdr, frame.targets.size, output)
         });
 
         self.profiler.resolve_queries(&mut encoder);

@@ -20,7 +20,7 @@
 use super::atlas::{ProbeAtlas, ProbeBindings, SCRATCH_FORMAT};
 use super::bake_shadows::{self, shadowed_lights};
 use super::inputs::{
-    bake_probe_uniforms, bakes, bakes_boundary, face_frusta, face_uniforms, radiance_clear, FACE_FAR, FACE_NEAR,
+    bake_probe_uniforms, bakes, bakes_boundary, face_frusta, face_uniforms, sky_clear, FACE_FAR, FACE_NEAR,
     RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
 };
 use super::prefilter::PrefilterPass;
@@ -312,7 +312,7 @@ impl ProbeBakePass {
                         ),
                         FaceTarget {
                             colors: vec![super::cube_io::face_view(&cube, 0, face, 0)],
-                            clear: radiance_clear(settings),
+                            clear: sky_clear(settings),
                             depth_layer: step - 1,
                         },
                     ),

@@ -74,8 +74,10 @@ pub const TRANSMITTANCE_FRAME: FrameVariant = FrameVariant {
 /// The transmittance cube's clear value: where no boundary surface is seen, light passes.
 pub const TRANSMITTANCE_CLEAR: [f32; 4] = [1.0; 4];
 
-/// The radiance cube's clear value: the ambient sky, where the bake point sees out.
-pub fn radiance_clear(settings: &crate::settings::RenderSettings) -> [f32; 4] {
+/// What a view's colour clears to: the ambient sky's radiance (colour times intensity),
+/// opaque. The camera view's HDR target, and a bake's radiance faces where the bake
+/// point sees out.
+pub fn sky_clear(settings: &crate::settings::RenderSettings) -> [f32; 4] {
     (Vec3::from(settings.ambient.sky) * settings.ambient.intensity)
         .extend(1.0)
         .into()

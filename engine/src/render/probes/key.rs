@@ -45,7 +45,7 @@ use super::atlas::full_chain;
 use super::bake_shadows::{self, shadowed_lights};
 use super::inputs::{
     bake_probe_uniforms, bakes, bakes_boundary, drawing_faces, face_frusta, face_projection, face_rooms, face_uniforms,
-    face_view, radiance_clear, BakeInputs, RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
+    face_view, sky_clear, BakeInputs, RADIANCE_FRAME, TRANSMITTANCE_CLEAR, TRANSMITTANCE_FRAME,
 };
 use super::key_parts::NamedParts;
 use super::prefilter::bake_parameters;
@@ -427,7 +427,7 @@ impl Scope {
             full_chain(probe.resolution),
         )));
         h.bytes(bytemuck::bytes_of(&relight_draw(KEY_SLOT, lights.len())));
-        h.f32s(&radiance_clear(settings));
+        h.f32s(&sky_clear(settings));
         h.finish()
     }
 }
